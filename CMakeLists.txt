@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(fingersight VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(FsHelpers)
+
+option(FS_BUILD_TESTS "Build unit tests, differential tests and benchmarks" ON)
+
+# OpenCV is for video files, drawing and test oracles; the hot path does not use it.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+find_package(PkgConfig REQUIRED)
+
+# Module order is the dependency order: vision and drivers know nothing of each other;
+# firmware wires them; tools sit on top.
+add_subdirectory(vision)
+add_subdirectory(drivers)
+add_subdirectory(board)
+add_subdirectory(firmware)
+add_subdirectory(tools)
+
+if(FS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,409 @@
+// Every vision kernel against OpenCV (or a plain per-pixel oracle where OpenCV has no twin),
+// on random images and on real photos.
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "fs/vision/components.h"
+#include "fs/vision/mean_window.h"
+#include "fs/vision/morphology.h"
+#include "fs/vision/target.h"
+#include "support/test_images.h"
+
+namespace fs::vision {
+namespace {
+
+using testing::LoadRealBgr;
+using testing::LoadRealGray;
+using testing::Pack;
+using testing::RandomBinary;
+using testing::RandomGray;
+using testing::RealPhotoPaths;
+using testing::Unpack;
+using testing::View;
+
+// Odd widths cross word boundaries in every way; 1-pixel images hit the borders from both sides.
+const std::vector<cv::Size> kSizes = {{640, 480}, {97, 61}, {64, 64}, {65, 3}, {1, 1},
+                                      {130, 1},   {1, 70},  {200, 150}};
+
+struct Workspace {
+  std::vector<std::byte> memory;
+  Arena arena;
+  explicit Workspace(size_t bytes) : memory(bytes), arena(memory) {}
+};
+
+// ---- mean window and stationary mask ----
+
+TEST(MeanWindow, SumMatchesTheLastNFramesAfterWrapping) {
+  cv::RNG rng(1);
+  const cv::Size size(97, 61);
+  const int n = 4;
+  Workspace ws(MeanWindow::BytesNeeded(size.width, size.height, n));
+  MeanWindow window;
+  ASSERT_EQ(window.Init(size.width, size.height, n, ws.arena), InitError::kNone);
+  std::vector<cv::Mat> frames;
+  for (int f = 0; f < 11; ++f) {
+    frames.push_back(RandomGray(rng, size));
+    window.Push(View(frames.back()));
+    cv::Mat expected = cv::Mat::zeros(size, CV_32S);
+    const int first = std::max(0, f - n + 1);
+    for (int g = first; g <= f; ++g) {
+      cv::Mat as_int;
+      frames[g].convertTo(as_int, CV_32S);
+      expected += as_int;
+    }
+    for (int y = 0; y < size.height; ++y) {
+      for (int x = 0; x < size.width; ++x) {
+        ASSERT_EQ(window.Sum(x, y), expected.at<int>(y, x)) << "frame " << f << " at " << x << ","
+                                                            << y;
+      }
+    }
+    EXPECT_EQ(window.count(), std::min(f + 1, n));
+  }
+}
+
+// OpenCV's version of steps 1-2: float mean of the window, absdiff, threshold.
+cv::Mat OpenCvStationary(const std::vector<cv::Mat>& window, const cv::Mat& frame, int h) {
+  cv::Mat sum = cv::Mat::zeros(frame.size(), CV_64F);
+  for (const cv::Mat& f : window) cv::accumulate(f, sum);
+  cv::Mat mean = sum / static_cast<double>(window.size());
+  cv::Mat frame64;
+  frame.convertTo(frame64, CV_64F);
+  cv::Mat diff;
+  cv::absdiff(frame64, mean, diff);
+  cv::Mat mask = diff <= h;  // 0/255
+  return mask / 255;
+}
+
+void ExpectMasksEqualOnSequence(const std::vector<cv::Mat>& frames, int n, int h, bool fused) {
+  const cv::Size size = frames[0].size();
+  Workspace ws(MeanWindow::BytesNeeded(size.width, size.height, n));
+  MeanWindow window;
+  ASSERT_EQ(window.Init(size.width, size.height, n, ws.arena), InitError::kNone);
+  testing::OwnedBits bits(size.width, size.height);
+  for (size_t f = 0; f < frames.size(); ++f) {
+    if (fused) {
+      window.PushAndMask(View(frames[f]), h, bits.image);
+    } else {
+      window.Push(View(frames[f]));
+      window.Mask(View(frames[f]), h, bits.image);
+    }
+    const size_t first = f + 1 >= static_cast<size_t>(n) ? f + 1 - n : 0;
+    std::vector<cv::Mat> in_window(frames.begin() + first, frames.begin() + f + 1);
+    const cv::Mat expected = OpenCvStationary(in_window, frames[f], h);
+    ASSERT_EQ(cv::countNonZero(Unpack(bits.image) != expected), 0)
+        << "frame " << f << " size " << size << " n " << n << " h " << h;
+  }
+}
+
+TEST(StationaryMask, MatchesOpenCvAbsdiffThresholdOnRandomFrames) {
+  cv::RNG rng(2);
+  for (const cv::Size& size : kSizes) {
+    std::vector<cv::Mat> frames;
+    cv::Mat base = RandomGray(rng, size);
+    for (int f = 0; f < 13; ++f) {
+      cv::Mat noise(size, CV_16S);
+      rng.fill(noise, cv::RNG::NORMAL, 0, 12);
+      cv::Mat frame;
+      cv::add(base, noise, frame, cv::noArray(), CV_8U);
+      frames.push_back(frame);
+    }
+    for (int h : {0, 1, 7, 13, 255}) {
+      ExpectMasksEqualOnSequence(frames, 10, h, /*fused=*/true);
+      ExpectMasksEqualOnSequence(frames, 3, h, /*fused=*/false);
+    }
+  }
+}
+
+TEST(StationaryMask, MatchesOpenCvOnRealPhotosPannedAcrossTheFrame) {
+  for (const std::string& path : RealPhotoPaths()) {
+    const cv::Mat photo = LoadRealGray(path);
+    std::vector<cv::Mat> frames;
+    for (int f = 0; f < 12; ++f) frames.push_back(photo(cv::Rect(6 * f, 3 * f, 560, 400)).clone());
+    ExpectMasksEqualOnSequence(frames, 10, 13, /*fused=*/true);
+  }
+}
+
+TEST(BlockMotion, CountsTilesWithMoreThanHalfTheirPixelsMoving) {
+  cv::RNG rng(3);
+  for (const cv::Size& size : kSizes) {
+    for (int block : {40, 7}) {
+      const cv::Mat stationary = RandomBinary(rng, size, 0.5);
+      const testing::OwnedBits bits = Pack(stationary);
+      int expected = 0;
+      for (int y0 = 0; y0 < size.height; y0 += block) {
+        for (int x0 = 0; x0 < size.width; x0 += block) {
+          const cv::Rect tile =
+              cv::Rect(x0, y0, block, block) & cv::Rect(0, 0, size.width, size.height);
+          const int moving = tile.area() - cv::countNonZero(stationary(tile));
+          if (2 * moving > tile.area()) ++expected;
+        }
+      }
+      EXPECT_EQ(CountMovingBlocks(bits.image, block), expected) << size << " block " << block;
+    }
+  }
+  EXPECT_EQ(BlockCount(640, 480, 40), 16 * 12);
+}
+
+// ---- morphology ----
+
+cv::Mat Square(int k) { return cv::getStructuringElement(cv::MORPH_RECT, {k, k}); }
+
+void ExpectMorphologyMatchesOpenCv(const cv::Mat& binary, int k) {
+  const cv::Size size = binary.size();
+  Workspace ws(Morphology::BytesNeeded(size.width, size.height));
+  Morphology morph;
+  ASSERT_EQ(morph.Init(size.width, size.height, ws.arena), InitError::kNone);
+  const testing::OwnedBits in = Pack(binary);
+  testing::OwnedBits out(size.width, size.height);
+  cv::Mat expected;
+
+  morph.Erode(in.image, out.image, k);
+  cv::erode(binary, expected, Square(k));
+  ASSERT_EQ(cv::countNonZero(Unpack(out.image) != expected), 0) << "erode k " << k << " " << size;
+
+  morph.Dilate(in.image, out.image, k);
+  cv::dilate(binary, expected, Square(k));
+  ASSERT_EQ(cv::countNonZero(Unpack(out.image) != expected), 0) << "dilate k " << k << " " << size;
+
+  morph.Open(in.image, out.image, k);
+  cv::morphologyEx(binary, expected, cv::MORPH_OPEN, Square(k));
+  ASSERT_EQ(cv::countNonZero(Unpack(out.image) != expected), 0) << "open k " << k << " " << size;
+}
+
+TEST(Morphology, ErodeDilateOpenMatchOpenCvOnRandomMasksForEveryK) {
+  cv::RNG rng(4);
+  for (const cv::Size& size : kSizes) {
+    for (int k : {1, 3, 11, 17, 23, 31, 63}) {
+      ExpectMorphologyMatchesOpenCv(RandomBinary(rng, size, 0.3), k);
+      ExpectMorphologyMatchesOpenCv(RandomBinary(rng, size, 0.9), k);
+    }
+  }
+}
+
+TEST(Morphology, OpenMatchesOpenCvOnThresholdedRealPhotos) {
+  for (const std::string& path : RealPhotoPaths()) {
+    const cv::Mat gray = LoadRealGray(path);
+    cv::Mat binary = gray > 128;
+    binary /= 255;
+    for (int k : {11, 17, 23}) ExpectMorphologyMatchesOpenCv(binary, k);
+  }
+}
+
+TEST(Morphology, AllOnesSurvivesErosionBecauseTheBorderDoesNotConstrain) {
+  const cv::Mat ones = cv::Mat::ones(48, 100, CV_8U);
+  ExpectMorphologyMatchesOpenCv(ones, 23);
+  Workspace ws(Morphology::BytesNeeded(100, 48));
+  Morphology morph;
+  ASSERT_EQ(morph.Init(100, 48, ws.arena), InitError::kNone);
+  const testing::OwnedBits in = Pack(ones);
+  testing::OwnedBits out(100, 48);
+  morph.Erode(in.image, out.image, 23);
+  EXPECT_EQ(cv::countNonZero(Unpack(out.image)), 100 * 48);
+}
+
+// ---- components and tip ----
+
+struct OpenCvLargest {
+  int area = 0;
+  cv::Rect box;
+  cv::Mat pixels;  // 0/1 mask of the component
+};
+
+// cv::connectedComponentsWithStats, largest area; ties go to the component whose first pixel
+// comes first in raster order (documented rule of Components).
+OpenCvLargest LargestWithOpenCv(const cv::Mat& binary) {
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> first(count, -1);
+  for (int i = 0; i < labels.rows * labels.cols; ++i) {
+    const int l = labels.at<int>(i / labels.cols, i % labels.cols);
+    if (first[l] < 0) first[l] = i;
+  }
+  int best = -1;
+  for (int l = 1; l < count; ++l) {
+    const int area = stats.at<int>(l, cv::CC_STAT_AREA);
+    if (best < 0 || area > stats.at<int>(best, cv::CC_STAT_AREA) ||
+        (area == stats.at<int>(best, cv::CC_STAT_AREA) && first[l] < first[best])) {
+      best = l;
+    }
+  }
+  OpenCvLargest out;
+  if (best < 0) return out;
+  out.area = stats.at<int>(best, cv::CC_STAT_AREA);
+  out.box = {stats.at<int>(best, cv::CC_STAT_LEFT), stats.at<int>(best, cv::CC_STAT_TOP),
+             stats.at<int>(best, cv::CC_STAT_WIDTH), stats.at<int>(best, cv::CC_STAT_HEIGHT)};
+  out.pixels = labels == best;
+  out.pixels /= 255;
+  return out;
+}
+
+// Brute force over the component's pixels in raster order, first maximum wins.
+Point FarthestByBruteForce(const cv::Mat& pixels, Hand hand) {
+  const int cx = hand == Hand::kRight ? pixels.cols - 1 : 0;
+  const int cy = pixels.rows - 1;
+  Point best;
+  int64_t best_d = -1;
+  for (int y = 0; y < pixels.rows; ++y) {
+    for (int x = 0; x < pixels.cols; ++x) {
+      if (!pixels.at<uint8_t>(y, x)) continue;
+      const int64_t d = int64_t{x - cx} * (x - cx) + int64_t{y - cy} * (y - cy);
+      if (d > best_d) {
+        best_d = d;
+        best = {x, y};
+      }
+    }
+  }
+  return best;
+}
+
+void ExpectComponentsMatchOpenCv(const cv::Mat& binary) {
+  const cv::Size size = binary.size();
+  Workspace ws(Components::BytesNeeded(size.width, size.height));
+  Components cc;
+  ASSERT_EQ(cc.Init(size.width, size.height, ws.arena), InitError::kNone);
+  const testing::OwnedBits bits = Pack(binary);
+  const Blob blob = cc.Largest(bits.image);
+  const OpenCvLargest expected = LargestWithOpenCv(binary);
+  ASSERT_EQ(blob.area, expected.area) << size;
+  if (expected.area == 0) {
+    EXPECT_EQ(cc.FarthestFromCorner(blob, Hand::kRight), Point{});
+    return;
+  }
+  EXPECT_EQ(blob.box, (Box{expected.box.x, expected.box.y, expected.box.width,
+                           expected.box.height}));
+  cv::Mat rendered(size, CV_8U);
+  cc.Render(blob, {rendered.data, size.width, size.height, static_cast<int>(rendered.step[0])});
+  EXPECT_EQ(cv::countNonZero(rendered != expected.pixels), 0) << size;
+  for (Hand hand : {Hand::kRight, Hand::kLeft}) {
+    EXPECT_EQ(cc.FarthestFromCorner(blob, hand), FarthestByBruteForce(expected.pixels, hand));
+  }
+}
+
+TEST(Components, LargestBlobMatchesOpenCvOnRandomMasks) {
+  cv::RNG rng(5);
+  for (const cv::Size& size : kSizes) {
+    for (double density : {0.0, 0.05, 0.5, 0.95}) {
+      ExpectComponentsMatchOpenCv(RandomBinary(rng, size, density));
+    }
+  }
+}
+
+TEST(Components, LargestBlobMatchesOpenCvOnThresholdedRealPhotos) {
+  for (const std::string& path : RealPhotoPaths()) {
+    const cv::Mat gray = LoadRealGray(path, {640, 480});
+    for (int level : {60, 128, 200}) {
+      cv::Mat binary = gray > level;
+      ExpectComponentsMatchOpenCv(binary / 255);
+    }
+  }
+}
+
+TEST(Components, DiagonalNeighboursJoinButGapsDoNot) {
+  cv::Mat m = cv::Mat::zeros(5, 130, CV_8U);
+  m.at<uint8_t>(0, 63) = 1;  // diagonal across a word boundary
+  m.at<uint8_t>(1, 64) = 1;
+  m.at<uint8_t>(3, 10) = 1;  // two pixels apart: separate
+  m.at<uint8_t>(3, 12) = 1;
+  Workspace ws(Components::BytesNeeded(130, 5));
+  Components cc;
+  ASSERT_EQ(cc.Init(130, 5, ws.arena), InitError::kNone);
+  const testing::OwnedBits bits = Pack(m);
+  const Blob blob = cc.Largest(bits.image);
+  EXPECT_EQ(blob.area, 2);
+  EXPECT_EQ(blob.box, (Box{63, 0, 2, 2}));
+  EXPECT_EQ(cc.component_count(), 3);
+}
+
+// ---- colour target ----
+
+TEST(TargetFinder, MomentsMatchOpenCvOnTheThresholdedChroma) {
+  cv::RNG rng(6);
+  std::vector<cv::Mat> images;
+  for (const std::string& path : RealPhotoPaths()) images.push_back(LoadRealBgr(path, {640, 480}));
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat noise(480, 640, CV_8UC3);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (cv::Mat& img : images) {
+    // A red disc and a skin-coloured disc: the first must count, the second must not.
+    cv::circle(img, {rng.uniform(60, 580), rng.uniform(60, 420)}, 40, {40, 40, 200}, cv::FILLED);
+    cv::circle(img, {rng.uniform(60, 580), rng.uniform(60, 420)}, 40, {140, 170, 220}, cv::FILLED);
+    const testing::I420Frame frame = testing::ToI420(img);
+    const TargetParams params;
+    Workspace ws(TargetFinder::BytesNeeded(640, 480));
+    TargetFinder finder;
+    ASSERT_EQ(finder.Init(640, 480, params, ws.arena), InitError::kNone);
+    const TargetEstimate t = finder.Process(frame.view);
+
+    // OpenCV: chroma-grid YUV image (luma subsampled at even pixels), inRange, moments.
+    cv::Mat y_sub(240, 320, CV_8U);
+    for (int j = 0; j < 240; ++j) {
+      for (int i = 0; i < 320; ++i) y_sub.at<uint8_t>(j, i) = frame.view.y.Row(2 * j)[2 * i];
+    }
+    const cv::Mat u(240, 320, CV_8U, const_cast<uint8_t*>(frame.view.u));
+    const cv::Mat v(240, 320, CV_8U, const_cast<uint8_t*>(frame.view.v));
+    cv::Mat yuv, pass;
+    cv::merge(std::vector<cv::Mat>{y_sub, u, v}, yuv);
+    cv::inRange(yuv, cv::Scalar(params.y_min, params.u_min, params.v_min),
+                cv::Scalar(params.y_max, params.u_max, params.v_max), pass);
+    const cv::Moments m = cv::moments(pass, /*binaryImage=*/true);
+    ASSERT_EQ(t.moments.m00, static_cast<int64_t>(m.m00));
+    EXPECT_EQ(t.moments.m10, static_cast<int64_t>(m.m10));
+    EXPECT_EQ(t.moments.m01, static_cast<int64_t>(m.m01));
+    EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8U, const_cast<uint8_t*>(finder.mask().data)) !=
+                               pass / 255),
+              0);
+    ASSERT_TRUE(t.found);
+    EXPECT_NEAR(t.x, 2 * m.m10 / m.m00 + 0.5, 1e-9);
+    EXPECT_NEAR(t.y, 2 * m.m01 / m.m00 + 0.5, 1e-9);
+  }
+}
+
+TEST(TargetFinder, FindsTheRedDiscCentreAndIgnoresSkin) {
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::circle(img, {420, 150}, 30, {40, 40, 200}, cv::FILLED);
+  cv::circle(img, {150, 350}, 50, {140, 170, 220}, cv::FILLED);
+  const testing::I420Frame frame = testing::ToI420(img);
+  Workspace ws(TargetFinder::BytesNeeded(640, 480));
+  TargetFinder finder;
+  ASSERT_EQ(finder.Init(640, 480, TargetParams{}, ws.arena), InitError::kNone);
+  const TargetEstimate t = finder.Process(frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 420, 1.5);
+  EXPECT_NEAR(t.y, 150, 1.5);
+  EXPECT_NEAR(t.area, M_PI * 30 * 30, 0.1 * M_PI * 30 * 30);
+}
+
+TEST(TargetFinder, QuadrantSumsMatchABruteForceSplitOfTheMask) {
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::circle(img, {300, 200}, 50, {40, 40, 200}, cv::FILLED);
+  const testing::I420Frame frame = testing::ToI420(img);
+  Workspace ws(TargetFinder::BytesNeeded(640, 480));
+  TargetFinder finder;
+  ASSERT_EQ(finder.Init(640, 480, TargetParams{}, ws.arena), InitError::kNone);
+  (void)finder.Process(frame.view);
+  for (Point tip : {Point{300, 200}, Point{0, 0}, Point{639, 479}, Point{281, 233}}) {
+    QuadrantSums expected;
+    const ImageView mask = finder.mask();
+    for (int j = 0; j < mask.height; ++j) {
+      for (int i = 0; i < mask.width; ++i) {
+        if (!mask.Row(j)[i]) continue;
+        const bool right = 2 * i >= tip.x;  // block starts at or right of the tip
+        const bool below = 2 * j >= tip.y;
+        (below ? (right ? expected.q4 : expected.q3) : (right ? expected.q1 : expected.q2)) += 1;
+      }
+    }
+    const QuadrantSums q = finder.Quadrants(tip);
+    EXPECT_EQ(q.q1, expected.q1);
+    EXPECT_EQ(q.q2, expected.q2);
+    EXPECT_EQ(q.q3, expected.q3);
+    EXPECT_EQ(q.q4, expected.q4);
+  }
+}
+
+}  // namespace
+}  // namespace fs::vision

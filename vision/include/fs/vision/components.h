@@ -1,0 +1,65 @@
+// Connected components of a packed binary image, 8-connectivity, by runs (SPEC §2 steps 4-5).
+//
+// A row's foreground is a handful of runs after the opening, so labelling works on runs, not
+// pixels: runs are found 64 pixels at a time, joined to overlapping runs of the row above with
+// union-find, and areas and boxes summed per root. Components are numbered in raster order of
+// their first pixel, as cv::connectedComponents numbers them; ties in area go to the earlier one.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "fs/vision/image.h"
+#include "fs/vision/status.h"
+
+namespace fs::vision {
+
+struct Blob {
+  int area = 0;  // pixels; 0 when the image has no foreground
+  Box box;
+  int root = -1;  // run index that names the component (for Tip and Render)
+};
+
+enum class Hand : uint8_t { kRight, kLeft };
+
+class Components {
+ public:
+  static size_t BytesNeeded(int width, int height);
+  [[nodiscard]] InitError Init(int width, int height, Arena& arena);
+
+  // Labels `image` and returns its largest component.
+  Blob Largest(const BitImage& image);
+
+  // The pixel of `blob` farthest (Euclidean) from the hand corner: bottom-right for a right hand,
+  // bottom-left for a left hand. The first such pixel in raster order wins a tie.
+  // Returns {-1, -1} for an empty blob. Valid until the next Largest().
+  Point FarthestFromCorner(const Blob& blob, Hand hand) const;
+
+  // Writes 1 on the blob's pixels and 0 elsewhere into `out` (drawing and tests).
+  void Render(const Blob& blob, const MutableImageView& out) const;
+
+  int run_count() const { return run_count_; }
+  int component_count() const { return component_count_; }
+
+ private:
+  struct Run {
+    int16_t x0;  // first pixel
+    int16_t x1;  // last pixel (inclusive)
+    int16_t y;
+  };
+  int Find(int i);
+  void Union(int a, int b);
+
+  int width_ = 0;
+  int height_ = 0;
+  int run_count_ = 0;
+  int component_count_ = 0;
+  std::span<Run> runs_;
+  std::span<int32_t> parent_;
+  std::span<int32_t> area_;
+  std::span<Box> box_;
+  std::span<int32_t> row_start_;  // height_ + 1 entries: runs of row y are [row_start_[y], [y+1])
+};
+
+}  // namespace fs::vision

@@ -1,0 +1,54 @@
+// Binary erosion, dilation and opening with a k x k square on packed bit images (SPEC §2 step 3).
+//
+// Border rule (the same as OpenCV's default for erode/dilate): pixels outside the image never
+// constrain the result. Erosion treats them as foreground (1), dilation as background (0), so an
+// opening here equals cv::morphologyEx(MORPH_OPEN, getStructuringElement(MORPH_RECT, {k, k})).
+//
+// Cost: the square is separable. Along a row, 64 pixels sit in one word and the k-wide window is
+// built by doubling (log2 k word shifts, at most 5 for k <= 63: 64 pixels per instruction).
+// Down the columns, van Herk / Gil-Werman prefix and suffix runs give 3 word operations per
+// 64 pixels for any k. Measured flat in k by the benchmarks (fs_vision_bench, BM_Open).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "fs/vision/image.h"
+#include "fs/vision/status.h"
+
+namespace fs::vision {
+
+class Morphology {
+ public:
+  static constexpr int kMaxK = 63;
+
+  static size_t BytesNeeded(int width, int height);
+  [[nodiscard]] InitError Init(int width, int height, Arena& arena);
+
+  // k odd, 1 <= k <= kMaxK; `out` must not alias `in` (Open needs a scratch of its own).
+  void Erode(const BitImage& in, const BitImage& out, int k);
+  void Dilate(const BitImage& in, const BitImage& out, int k);
+  void Open(const BitImage& in, const BitImage& out, int k);
+
+  static bool ValidK(int k) { return k >= 1 && k <= kMaxK && (k & 1) == 1; }
+
+ private:
+  template <bool kErode>
+  void Apply(const BitImage& in, const BitImage& out, int k);
+  template <bool kErode>
+  void Rows(const BitImage& in, const BitImage& out, int k);
+  template <bool kErode>
+  void Columns(const BitImage& in, const BitImage& out, int k);
+
+  int width_ = 0;
+  int height_ = 0;
+  int words_ = 0;
+  std::span<uint64_t> row_;      // one row plus a border word each side
+  std::span<uint64_t> between_;  // result of the row pass
+  std::span<uint64_t> prefix_;   // van Herk runs over height + kMaxK rows
+  std::span<uint64_t> suffix_;
+  std::span<uint64_t> opened_;   // erosion result inside Open()
+};
+
+}  // namespace fs::vision

@@ -1,0 +1,123 @@
+// The mean-frame tool detector with its reliability gate (SPEC §2 steps 1-6).
+//
+// One Process() per frame: push the luma into the mean window, mask the stationary pixels, open
+// the mask, take the largest blob and its tip, then decide whether to believe it:
+//   - the background must move: at least min_moving_blocks of the block x block tiles must have
+//     more than half their pixels changed (seed 000). A plain surface or a still hand fails this,
+//     because then everything is "stationary";
+//   - the blob must not fill the frame (max_blob_fraction), and must reach min_blob_area;
+//   - the tip must agree with the median of the last `history` raw tips within jump_px: a
+//     momentary jump is rejected (the paper's "clustering over recent tips"), a real change of
+//     grip is accepted once it persists for half the history.
+// When the frame is not believed, the last accepted tip is reported as held for hold_ms: the tool
+// does not move relative to the camera, so it is still where it was. After that, no tool.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "fs/vision/components.h"
+#include "fs/vision/image.h"
+#include "fs/vision/mean_window.h"
+#include "fs/vision/morphology.h"
+#include "fs/vision/status.h"
+
+namespace fs::vision {
+
+struct ToolParams {
+  int n = 10;        // frames in the mean window, 1..MeanWindow::kMaxN
+  int h = 13;        // stationary threshold on |I - M|, 0..255
+  int k = 11;        // opening square, odd, 1..Morphology::kMaxK
+  Hand hand = Hand::kRight;
+  // Pixel quantities below are for 640x480 and scale with the frame width.
+  int block = 40;                   // motion-test tile size
+  double min_moving_blocks = 0.30;  // fraction of tiles that must move, 0..1
+  double max_blob_fraction = 0.40;  // blob area / frame area above which it is not a tool, 0..1
+  int min_blob_area = 400;          // pixels (scaled with the frame area)
+  int jump_px = 60;                 // tip distance from the recent median counted as a jump
+  int history = 5;                  // raw tips in the median, 1..kMaxHistory
+  int hold_ms = 2000;               // how long a held tip stays valid, >= 0
+
+  static constexpr int kMaxHistory = 15;
+};
+
+enum class ToolState : uint8_t {
+  kNone,      // no tool to report
+  kTracking,  // the tip was seen this frame
+  kHeld,      // this frame was not reliable; the tip is the last reliable one
+};
+
+// Why the current frame was (not) believed. kOk goes with kTracking.
+enum class ToolReason : uint8_t {
+  kOk,
+  kWarmingUp,        // fewer than n frames in the window
+  kStillBackground,  // too few moving tiles: plain surface, or the hand is still
+  kBlobFillsFrame,
+  kNoBlob,           // nothing big enough survived the opening
+  kTipJump,
+};
+
+const char* Describe(ToolReason reason);
+
+struct ToolEstimate {
+  ToolState state = ToolState::kNone;
+  ToolReason reason = ToolReason::kWarmingUp;
+  Point tip;      // reported tip (seen or held); {-1, -1} with kNone
+  Point raw_tip;  // this frame's farthest blob pixel, believed or not; {-1, -1} without a blob
+  Blob blob;      // this frame's largest blob
+  int moving_blocks = 0;
+  int total_blocks = 0;
+
+  bool has_tool() const { return state != ToolState::kNone; }
+};
+
+// Checks every range documented on ToolParams; returns nullptr when all are valid, else the name
+// of the first bad field ("tool.k must be odd, 1..63" style text for error lines).
+const char* CheckToolParams(const ToolParams& params);
+
+class ToolTracker {
+ public:
+  static size_t BytesNeeded(int width, int height, const ToolParams& params);
+  // Fails on a bad size, a bad parameter (CheckToolParams) or a short arena.
+  [[nodiscard]] InitError Init(int width, int height, const ToolParams& params, Arena& arena);
+
+  // `luma` is the configured size; `t_us` is the frame time (monotonic, any origin).
+  ToolEstimate Process(ImageView luma, int64_t t_us);
+
+  // Forgets the window, the history and the held tip (camera restarted, clip looped).
+  void Reset();
+
+  // Intermediate images of the last Process(), for drawing and tests.
+  const BitImage& stationary() const { return stationary_; }
+  const BitImage& opened() const { return opened_; }
+  const Components& components() const { return components_; }
+  const ToolParams& params() const { return params_; }
+
+ private:
+  bool IsJump(Point raw) const;
+  void Remember(Point raw);
+
+  ToolParams params_;
+  int width_ = 0;
+  int height_ = 0;
+  // Scaled to the frame.
+  int block_ = 40;
+  int min_area_ = 0;
+  int max_area_ = 0;
+  int jump_px_ = 0;
+
+  MeanWindow window_;
+  Morphology morphology_;
+  Components components_;
+  BitImage stationary_;
+  BitImage opened_;
+
+  Point history_[ToolParams::kMaxHistory];
+  int history_count_ = 0;
+  int history_next_ = 0;
+  Point held_tip_;
+  int64_t held_since_us_ = 0;
+  bool have_held_ = false;
+};
+
+}  // namespace fs::vision

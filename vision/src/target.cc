@@ -1,0 +1,89 @@
+#include "fs/vision/target.h"
+
+#include <algorithm>
+
+namespace fs::vision {
+
+size_t TargetFinder::BytesNeeded(int width, int height) {
+  return Arena::Need<uint8_t>(static_cast<size_t>((width + 1) / 2) * ((height + 1) / 2));
+}
+
+InitError TargetFinder::Init(int width, int height, const TargetParams& params, Arena& arena) {
+  if (width <= 0 || height <= 0 || width > kMaxWidth || height > kMaxHeight) {
+    return InitError::kBadSize;
+  }
+  if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
+      params.min_area < 0) {
+    return InitError::kBadParameter;
+  }
+  params_ = params;
+  width_ = width;
+  height_ = height;
+  chroma_width_ = (width + 1) / 2;
+  chroma_height_ = (height + 1) / 2;
+  // min_area is given for 640x480 and scales with the frame's pixel count.
+  const double scale = static_cast<double>(width) * height / (640.0 * 480.0);
+  min_samples_ = std::max(1, static_cast<int>(params.min_area * scale / 4.0 + 0.5));
+  mask_ = arena.Take<uint8_t>(static_cast<size_t>(chroma_width_) * chroma_height_);
+  return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
+}
+
+TargetEstimate TargetFinder::Process(const YuvView& frame) {
+  const TargetParams& p = params_;
+  const int step = frame.chroma_step;
+  Moments m;
+  for (int j = 0; j < chroma_height_; ++j) {
+    const uint8_t* luma = frame.y.Row(std::min(2 * j, height_ - 1));
+    const uint8_t* u = frame.u + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
+    const uint8_t* v = frame.v + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
+    uint8_t* c = mask_.data() + static_cast<size_t>(j) * chroma_width_;
+    int64_t row_count = 0;
+    int64_t row_x = 0;
+    for (int i = 0; i < chroma_width_; ++i) {
+      const uint8_t yy = luma[2 * i];
+      const uint8_t uu = u[i * step];
+      const uint8_t vv = v[i * step];
+      const int pass = (yy >= p.y_min) & (yy <= p.y_max) & (uu >= p.u_min) & (uu <= p.u_max) &
+                       (vv >= p.v_min) & (vv <= p.v_max);
+      c[i] = static_cast<uint8_t>(pass);
+      row_count += pass;
+      row_x += pass * i;
+    }
+    m.m00 += row_count;
+    m.m10 += row_x;
+    m.m01 += row_count * j;
+  }
+  TargetEstimate t;
+  t.moments = m;
+  t.area = static_cast<int>(4 * m.m00);
+  if (m.m00 >= min_samples_) {
+    t.found = true;
+    t.x = 2.0 * static_cast<double>(m.m10) / static_cast<double>(m.m00) + 0.5;
+    t.y = 2.0 * static_cast<double>(m.m01) / static_cast<double>(m.m00) + 0.5;
+  }
+  return t;
+}
+
+QuadrantSums TargetFinder::Quadrants(Point center) const {
+  // The dividing chroma column/row: samples whose 2x2 block starts at or after the centre.
+  const int ci = std::clamp((center.x + 1) / 2, 0, chroma_width_);
+  const int cj = std::clamp((center.y + 1) / 2, 0, chroma_height_);
+  QuadrantSums q;
+  for (int j = 0; j < chroma_height_; ++j) {
+    const uint8_t* c = mask_.data() + static_cast<size_t>(j) * chroma_width_;
+    int64_t left = 0;
+    int64_t right = 0;
+    for (int i = 0; i < ci; ++i) left += c[i];
+    for (int i = ci; i < chroma_width_; ++i) right += c[i];
+    if (j < cj) {
+      q.q2 += left;
+      q.q1 += right;
+    } else {
+      q.q3 += left;
+      q.q4 += right;
+    }
+  }
+  return q;
+}
+
+}  // namespace fs::vision

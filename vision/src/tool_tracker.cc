@@ -1,0 +1,144 @@
+#include "fs/vision/tool_tracker.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace fs::vision {
+
+const char* Describe(ToolReason reason) {
+  switch (reason) {
+    case ToolReason::kOk:
+      return "ok";
+    case ToolReason::kWarmingUp:
+      return "warming_up";
+    case ToolReason::kStillBackground:
+      return "still_background";
+    case ToolReason::kBlobFillsFrame:
+      return "blob_fills_frame";
+    case ToolReason::kNoBlob:
+      return "no_blob";
+    case ToolReason::kTipJump:
+      return "tip_jump";
+  }
+  return "unknown";
+}
+
+const char* CheckToolParams(const ToolParams& p) {
+  if (p.n < 1 || p.n > MeanWindow::kMaxN) return "tool.n must be 1..128";
+  if (p.h < 0 || p.h > 255) return "tool.h must be 0..255";
+  if (!Morphology::ValidK(p.k)) return "tool.k must be odd, 1..63";
+  if (p.block < 4 || p.block > 320) return "tool.block must be 4..320";
+  if (!(p.min_moving_blocks >= 0.0 && p.min_moving_blocks <= 1.0)) {
+    return "tool.min_moving_blocks must be 0..1";
+  }
+  if (!(p.max_blob_fraction > 0.0 && p.max_blob_fraction <= 1.0)) {
+    return "tool.max_blob_fraction must be in (0, 1]";
+  }
+  if (p.min_blob_area < 0) return "tool.min_blob_area must be >= 0";
+  if (p.jump_px < 1) return "tool.jump_px must be >= 1";
+  if (p.history < 1 || p.history > ToolParams::kMaxHistory) return "tool.history must be 1..15";
+  if (p.hold_ms < 0) return "tool.hold_ms must be >= 0";
+  return nullptr;
+}
+
+size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params) {
+  const size_t plane = static_cast<size_t>(BitImage::WordsPerRow(width)) * height;
+  return MeanWindow::BytesNeeded(width, height, params.n) +
+         Morphology::BytesNeeded(width, height) + Components::BytesNeeded(width, height) +
+         2 * Arena::Need<uint64_t>(plane);
+}
+
+InitError ToolTracker::Init(int width, int height, const ToolParams& params, Arena& arena) {
+  if (CheckToolParams(params) != nullptr) return InitError::kBadParameter;
+  params_ = params;
+  width_ = width;
+  height_ = height;
+  if (InitError e = window_.Init(width, height, params.n, arena); e != InitError::kNone) return e;
+  if (InitError e = morphology_.Init(width, height, arena); e != InitError::kNone) return e;
+  if (InitError e = components_.Init(width, height, arena); e != InitError::kNone) return e;
+  const int words = BitImage::WordsPerRow(width);
+  const size_t plane = static_cast<size_t>(words) * height;
+  stationary_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+  opened_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+  if (arena.failed()) return InitError::kArenaTooSmall;
+
+  const double scale = width / 640.0;
+  block_ = std::max(4, static_cast<int>(std::lround(params.block * scale)));
+  jump_px_ = std::max(1, static_cast<int>(std::lround(params.jump_px * scale)));
+  min_area_ = static_cast<int>(std::lround(params.min_blob_area * scale * scale));
+  max_area_ = static_cast<int>(params.max_blob_fraction * width * height);
+  Reset();
+  return InitError::kNone;
+}
+
+void ToolTracker::Reset() {
+  window_.Reset();
+  history_count_ = 0;
+  history_next_ = 0;
+  have_held_ = false;
+}
+
+bool ToolTracker::IsJump(Point raw) const {
+  // Wait for a few tips before judging: with one or two, the median is the newcomer's peer.
+  if (history_count_ < std::min(3, params_.history)) return false;
+  int xs[ToolParams::kMaxHistory];
+  int ys[ToolParams::kMaxHistory];
+  for (int i = 0; i < history_count_; ++i) {
+    xs[i] = history_[i].x;
+    ys[i] = history_[i].y;
+  }
+  const int mid = history_count_ / 2;
+  std::nth_element(xs, xs + mid, xs + history_count_);
+  std::nth_element(ys, ys + mid, ys + history_count_);
+  const int64_t dx = raw.x - xs[mid];
+  const int64_t dy = raw.y - ys[mid];
+  return dx * dx + dy * dy > static_cast<int64_t>(jump_px_) * jump_px_;
+}
+
+void ToolTracker::Remember(Point raw) {
+  history_[history_next_] = raw;
+  history_next_ = (history_next_ + 1) % params_.history;
+  if (history_count_ < params_.history) ++history_count_;
+}
+
+ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
+  ToolEstimate e;
+  window_.PushAndMask(luma, params_.h, stationary_);
+  e.total_blocks = BlockCount(width_, height_, block_);
+  if (!window_.full()) {
+    e.reason = ToolReason::kWarmingUp;
+    return e;
+  }
+  morphology_.Open(stationary_, opened_, params_.k);
+  e.blob = components_.Largest(opened_);
+  e.raw_tip = components_.FarthestFromCorner(e.blob, params_.hand);
+  e.moving_blocks = CountMovingBlocks(stationary_, block_);
+
+  if (e.moving_blocks < params_.min_moving_blocks * e.total_blocks) {
+    e.reason = ToolReason::kStillBackground;
+  } else if (e.blob.area > max_area_) {
+    e.reason = ToolReason::kBlobFillsFrame;
+  } else if (e.blob.area == 0 || e.blob.area < min_area_) {
+    e.reason = ToolReason::kNoBlob;
+  } else {
+    // A believable blob: it enters the history whether or not it is a jump, so that a tip that
+    // stays at its new place wins the median after history/2 frames.
+    const bool jump = IsJump(e.raw_tip);
+    Remember(e.raw_tip);
+    e.reason = jump ? ToolReason::kTipJump : ToolReason::kOk;
+  }
+
+  if (e.reason == ToolReason::kOk) {
+    e.state = ToolState::kTracking;
+    e.tip = e.raw_tip;
+    held_tip_ = e.raw_tip;
+    held_since_us_ = t_us;
+    have_held_ = true;
+  } else if (have_held_ && t_us - held_since_us_ <= int64_t{params_.hold_ms} * 1000) {
+    e.state = ToolState::kHeld;
+    e.tip = held_tip_;
+  }
+  return e;
+}
+
+}  // namespace fs::vision
