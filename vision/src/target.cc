@@ -28,30 +28,52 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
 }
 
+namespace {
+
+// (v - lo) <= (hi - lo) in unsigned 8-bit arithmetic is lo <= v <= hi: one subtract, one compare.
+inline uint8_t InRange(uint8_t v, uint8_t lo, uint8_t span) {
+  return static_cast<uint8_t>(static_cast<uint8_t>(v - lo) <= span);
+}
+
+}  // namespace
+
 TargetEstimate TargetFinder::Process(const YuvView& frame) {
   const TargetParams& p = params_;
+  const uint8_t y_span = static_cast<uint8_t>(p.y_max - p.y_min);
+  const uint8_t u_span = static_cast<uint8_t>(p.u_max - p.u_min);
+  const uint8_t v_span = static_cast<uint8_t>(p.v_max - p.v_min);
   const int step = frame.chroma_step;
+  const int cw = chroma_width_;
+  const int last_x = width_ - 1;  // locals: byte stores could alias members
   Moments m;
+  alignas(64) uint8_t luma[kMaxWidth / 2 + 64];
   for (int j = 0; j < chroma_height_; ++j) {
-    const uint8_t* luma = frame.y.Row(std::min(2 * j, height_ - 1));
-    const uint8_t* u = frame.u + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
-    const uint8_t* v = frame.v + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
-    uint8_t* c = mask_.data() + static_cast<size_t>(j) * chroma_width_;
-    int64_t row_count = 0;
-    int64_t row_x = 0;
-    for (int i = 0; i < chroma_width_; ++i) {
-      const uint8_t yy = luma[2 * i];
-      const uint8_t uu = u[i * step];
-      const uint8_t vv = v[i * step];
-      const int pass = (yy >= p.y_min) & (yy <= p.y_max) & (uu >= p.u_min) & (uu <= p.u_max) &
-                       (vv >= p.v_min) & (vv <= p.v_max);
-      c[i] = static_cast<uint8_t>(pass);
-      row_count += pass;
-      row_x += pass * i;
+    const uint8_t* __restrict y_row = frame.y.Row(std::min(2 * j, height_ - 1));
+    const uint8_t* __restrict u = frame.u + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
+    const uint8_t* __restrict v = frame.v + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
+    uint8_t* __restrict c = mask_.data() + static_cast<size_t>(j) * cw;
+    // The luma of each 2x2 block is its top-left pixel (the last column repeats on odd widths).
+    for (int i = 0; i < cw; ++i) luma[i] = y_row[std::min(2 * i, last_x)];
+    if (step == 1) {  // planar I420: the common case gets a loop the compiler can vectorise
+      for (int i = 0; i < cw; ++i) {
+        c[i] = InRange(luma[i], p.y_min, y_span) & InRange(u[i], p.u_min, u_span) &
+               InRange(v[i], p.v_min, v_span);
+      }
+    } else {
+      for (int i = 0; i < cw; ++i) {
+        c[i] = InRange(luma[i], p.y_min, y_span) & InRange(u[i * step], p.u_min, u_span) &
+               InRange(v[i * step], p.v_min, v_span);
+      }
+    }
+    int32_t row_count = 0;
+    int32_t row_x = 0;
+    for (int i = 0; i < cw; ++i) {
+      row_count += c[i];
+      row_x += c[i] * i;
     }
     m.m00 += row_count;
     m.m10 += row_x;
-    m.m01 += row_count * j;
+    m.m01 += static_cast<int64_t>(row_count) * j;
   }
   TargetEstimate t;
   t.moments = m;

@@ -63,7 +63,8 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   if (arena.failed()) return InitError::kArenaTooSmall;
 
   const double scale = width / 640.0;
-  block_ = std::max(4, static_cast<int>(std::lround(params.block * scale)));
+  // Tiles that are a multiple of 8 wide start on byte boundaries: the fast count applies.
+  block_ = std::max(8, static_cast<int>(std::lround(params.block * scale / 8.0)) * 8);
   jump_px_ = std::max(1, static_cast<int>(std::lround(params.jump_px * scale)));
   min_area_ = static_cast<int>(std::lround(params.min_blob_area * scale * scale));
   max_area_ = static_cast<int>(params.max_blob_fraction * width * height);

@@ -38,8 +38,8 @@ class MeanWindow {
   uint16_t Sum(int x, int y) const { return sum_[static_cast<size_t>(y) * width_ + x]; }
 
  private:
-  void PushRow(int y, const uint8_t* in);
-  void MaskRow(int y, const uint8_t* in, int n, int h, uint64_t* out) const;
+  void PushRow(int y, const uint8_t* __restrict in);
+  void MaskRow(int y, const uint8_t* __restrict in, int n, int h, uint64_t* out) const;
 
   int width_ = 0;
   int height_ = 0;

@@ -1,0 +1,52 @@
+// A camera, or a video file standing in for one. One small interface for every backend.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "fs/drivers/status.h"
+
+namespace fs::drivers {
+
+// Pixel layouts a source may hand out. The loop takes 4:2:0 (what libcamera gives); sources that
+// read something else convert into their own pool.
+enum class PixelFormat : uint8_t {
+  kI420,  // planar Y, U, V
+  kNv12,  // planar Y, interleaved UV
+};
+
+// A frame lent by the source: valid until the next Read() or Close() on that source.
+struct Frame {
+  const uint8_t* y = nullptr;
+  const uint8_t* u = nullptr;  // for kNv12, the interleaved UV plane (v = u + 1)
+  const uint8_t* v = nullptr;
+  int y_stride = 0;
+  int chroma_stride = 0;
+  int width = 0;
+  int height = 0;
+  PixelFormat format = PixelFormat::kI420;
+  int64_t timestamp_us = 0;  // capture time on the source's clock (clip time for files)
+  uint64_t sequence = 0;     // frame number from the source, from 0
+};
+
+struct SourceInfo {
+  std::string name;  // "video file clips/sample.avi", "libcamera imx219", ...
+  int width = 0;
+  int height = 0;
+  double fps = 0;
+  int64_t frame_count = -1;  // files only; -1 when unknown or live
+};
+
+enum class ReadResult : uint8_t { kFrame, kEnd, kTimeout, kError };
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  virtual const SourceInfo& info() const = 0;
+  // Blocks until the next frame, the end of a file, or a timeout. The frame stays valid until
+  // the next call. On kError, last_error() says what happened.
+  virtual ReadResult Read(Frame& frame) = 0;
+  virtual const std::string& last_error() const = 0;
+};
+
+}  // namespace fs::drivers

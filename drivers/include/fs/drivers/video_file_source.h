@@ -1,0 +1,33 @@
+// Video files replace the camera on the bench (OpenCV VideoCapture). Decoding allocates inside
+// OpenCV; that is decode time, outside the hot path the bench measures. The converted 4:2:0
+// frame lives in a buffer sized once at Open().
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "fs/drivers/frame_source.h"
+
+namespace fs::drivers {
+
+class VideoFileSource final : public FrameSource {
+ public:
+  // Errors: missing or unreadable file, not a video, no frames, frame size above max_width x
+  // max_height or odd (4:2:0 needs even sizes).
+  static Status Open(const std::string& path, int max_width, int max_height,
+                     std::unique_ptr<VideoFileSource>& out);
+  ~VideoFileSource() override;
+
+  const SourceInfo& info() const override { return info_; }
+  ReadResult Read(Frame& frame) override;
+  const std::string& last_error() const override { return error_; }
+
+ private:
+  struct Impl;
+  explicit VideoFileSource(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  SourceInfo info_;
+  std::string error_;
+};
+
+}  // namespace fs::drivers

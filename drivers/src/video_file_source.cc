@@ -1,0 +1,99 @@
+#include "fs/drivers/video_file_source.h"
+
+#include <filesystem>
+#include <system_error>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+namespace fs::drivers {
+
+struct VideoFileSource::Impl {
+  cv::VideoCapture capture;
+  cv::Mat bgr;
+  cv::Mat i420;  // (h * 3 / 2) x w, allocated once by the first conversion
+  uint64_t next = 0;
+  double fps = 30;
+};
+
+VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+VideoFileSource::~VideoFileSource() = default;
+
+Status VideoFileSource::Open(const std::string& path, int max_width, int max_height,
+                             std::unique_ptr<VideoFileSource>& out) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    return Status::Error("cannot open video " + path + ": no such file (check the --video path)");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    return Status::Error("cannot open video " + path + ": it is a directory (give a video file)");
+  }
+  if (std::filesystem::file_size(path, ec) == 0) {
+    return Status::Error("cannot open video " + path + ": the file is empty (re-record or "
+                         "regenerate it)");
+  }
+  auto impl = std::make_unique<Impl>();
+  if (!impl->capture.open(path) || !impl->capture.isOpened()) {
+    return Status::Error("cannot open video " + path +
+                         ": not a video OpenCV can decode (use .avi/.mp4/.mkv with a common codec)");
+  }
+  // Read the first frame now so a broken file fails here, not halfway through a run.
+  if (!impl->capture.read(impl->bgr) || impl->bgr.empty()) {
+    return Status::Error("cannot read video " + path + ": no decodable frame (file truncated or "
+                         "corrupt; re-record it)");
+  }
+  const int w = impl->bgr.cols;
+  const int h = impl->bgr.rows;
+  if (w > max_width || h > max_height) {
+    return Status::Error("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                         ", above the " + std::to_string(max_width) + "x" +
+                         std::to_string(max_height) + " the runtime is built for (scale it down)");
+  }
+  if (w % 2 != 0 || h % 2 != 0) {
+    return Status::Error("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
+                         ": 4:2:0 frames need an even width and height (crop one pixel)");
+  }
+  double fps = impl->capture.get(cv::CAP_PROP_FPS);
+  if (!(fps > 0.5 && fps < 1000)) fps = 30;  // some containers do not say; cameras default to 30
+  impl->fps = fps;
+  auto source = std::unique_ptr<VideoFileSource>(new VideoFileSource(std::move(impl)));
+  source->info_.name = "video file " + path;
+  source->info_.width = w;
+  source->info_.height = h;
+  source->info_.fps = fps;
+  const double count = source->impl_->capture.get(cv::CAP_PROP_FRAME_COUNT);
+  source->info_.frame_count = count > 0 ? static_cast<int64_t>(count) : -1;
+  out = std::move(source);
+  return {};
+}
+
+ReadResult VideoFileSource::Read(Frame& frame) {
+  Impl& s = *impl_;
+  // The first frame was decoded by Open().
+  if (s.next > 0 && !s.capture.read(s.bgr)) return ReadResult::kEnd;
+  if (s.bgr.empty()) return ReadResult::kEnd;
+  if (s.bgr.cols != info_.width || s.bgr.rows != info_.height) {
+    error_ = info_.name + ": frame " + std::to_string(s.next) + " changes size to " +
+             std::to_string(s.bgr.cols) + "x" + std::to_string(s.bgr.rows) +
+             " (re-encode the clip at one size)";
+    return ReadResult::kError;
+  }
+  if (s.bgr.channels() == 1) cv::cvtColor(s.bgr, s.bgr, cv::COLOR_GRAY2BGR);
+  cv::cvtColor(s.bgr, s.i420, cv::COLOR_BGR2YUV_I420);
+  const int w = info_.width;
+  const int h = info_.height;
+  frame.width = w;
+  frame.height = h;
+  frame.format = PixelFormat::kI420;
+  frame.y = s.i420.data;
+  frame.y_stride = w;
+  frame.u = s.i420.data + static_cast<size_t>(w) * h;
+  frame.v = frame.u + static_cast<size_t>(w / 2) * (h / 2);
+  frame.chroma_stride = w / 2;
+  frame.sequence = s.next;
+  frame.timestamp_us = static_cast<int64_t>(static_cast<double>(s.next) * 1e6 / s.fps + 0.5);
+  ++s.next;
+  return ReadResult::kFrame;
+}
+
+}  // namespace fs::drivers

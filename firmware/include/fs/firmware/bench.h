@@ -1,0 +1,79 @@
+// `fingersight bench`: replay a video file in place of the camera and record what the ring does
+// on every frame. The hot loop (RunPreloaded) is the same per-frame pipeline the board runs,
+// on buffers sized before it starts; it never allocates.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/status.h"
+#include "fs/drivers/video_file_source.h"
+#include "fs/firmware/config.h"
+#include "fs/firmware/stats.h"
+#include "fs/vision/analyzer.h"
+
+namespace fs::firmware {
+
+using drivers::Status;
+
+// One row of the per-frame CSV (SPEC §10).
+struct FrameRecord {
+  int32_t frame = 0;
+  vision::ToolState tool = vision::ToolState::kNone;
+  vision::ToolReason reason = vision::ToolReason::kWarmingUp;
+  vision::Point tip;
+  bool target = false;
+  float target_x = -1;
+  float target_y = -1;
+  int32_t target_area = 0;
+  bool contact = false;  // filled by the guidance firmware (issue: guidance)
+};
+
+struct BenchOptions {
+  std::string video;
+  bool preload = false;
+  int repeat = 1;  // passes over the preloaded clip
+};
+
+class Bench {
+ public:
+  // Opens the video and sizes every buffer for its frame size. Errors name the file and the fix.
+  static Status Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out);
+
+  // Decodes the whole clip into one buffer (allocated here, once).
+  Status Preload();
+  // Runs the pipeline over the preloaded frames `repeat` times; records the last pass. Each pass
+  // starts from a fresh window, so every pass gives the same records. Never allocates.
+  void RunPreloaded(int repeat);
+  // Decodes and processes frame by frame; decode time is not in the processing statistics.
+  Status RunStreaming();
+
+  const std::vector<FrameRecord>& records() const { return records_; }
+  const LatencyHistogram& processing() const { return processing_; }
+  const drivers::SourceInfo& source() const { return source_->info(); }
+  int passes() const { return passes_; }
+
+  Status WriteCsv(const std::string& path) const;
+  Status WriteSummary(const std::string& path) const;
+  // What the ring did, for the person at the terminal: changes of state, then the totals.
+  void PrintReport(std::FILE* out) const;
+
+ private:
+  Bench() = default;
+  void Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record);
+
+  Config config_;
+  std::unique_ptr<drivers::VideoFileSource> source_;
+  std::unique_ptr<std::byte[]> arena_memory_;
+  vision::FrameAnalyzer analyzer_;
+  std::vector<uint8_t> preloaded_;  // frames x (w * h * 3 / 2), I420
+  int preloaded_frames_ = 0;
+  std::vector<FrameRecord> records_;
+  LatencyHistogram processing_;
+  int passes_ = 0;
+};
+
+}  // namespace fs::firmware

@@ -1,0 +1,246 @@
+#include "fs/firmware/bench.h"
+
+#include <chrono>
+#include <cstring>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "fs/firmware/frame_view.h"
+
+namespace fs::firmware {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+size_t I420Bytes(int w, int h) { return static_cast<size_t>(w) * h * 3 / 2; }
+
+vision::YuvView PreloadedView(const uint8_t* base, int w, int h) {
+  vision::YuvView v;
+  v.y = {base, w, h, w};
+  v.u = base + static_cast<size_t>(w) * h;
+  v.v = v.u + static_cast<size_t>(w / 2) * (h / 2);
+  v.chroma_stride = w / 2;
+  v.chroma_step = 1;
+  return v;
+}
+
+int64_t ClipTimeUs(int32_t frame, double fps) {
+  return static_cast<int64_t>(static_cast<double>(frame) * 1e6 / fps + 0.5);
+}
+
+const char* ToolWord(vision::ToolState s) {
+  switch (s) {
+    case vision::ToolState::kTracking:
+      return "seen";
+    case vision::ToolState::kHeld:
+      return "held";
+    case vision::ToolState::kNone:
+      break;
+  }
+  return "none";
+}
+
+}  // namespace
+
+Status Bench::Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out) {
+  std::unique_ptr<Bench> bench(new Bench());
+  bench->config_ = config;
+  if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
+                                                vision::kMaxHeight, bench->source_);
+      !s.ok()) {
+    return s;
+  }
+  const drivers::SourceInfo& info = bench->source_->info();
+  const size_t bytes = vision::FrameAnalyzer::BytesNeeded(info.width, info.height, config.vision);
+  bench->arena_memory_ = std::make_unique<std::byte[]>(bytes);
+  vision::Arena arena({bench->arena_memory_.get(), bytes});
+  if (vision::InitError e = bench->analyzer_.Init(info.width, info.height, config.vision, arena);
+      e != vision::InitError::kNone) {
+    return Status::Error("cannot start the vision pipeline for " + info.name + ": " +
+                         vision::Describe(e) + " (check the tool.* and target.* settings)");
+  }
+  bench->records_.reserve(info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 1024);
+  out = std::move(bench);
+  return {};
+}
+
+void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record) {
+  const Clock::time_point start = Clock::now();
+  const vision::FrameAnalysis a = analyzer_.Process(frame, t_us);
+  processing_.Record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start)
+                         .count());
+  record.frame = index;
+  record.tool = a.tool.state;
+  record.reason = a.tool.reason;
+  record.tip = a.tool.tip;
+  record.target = a.target.found;
+  record.target_x = static_cast<float>(a.target.x);
+  record.target_y = static_cast<float>(a.target.y);
+  record.target_area = a.target.found ? a.target.area : 0;
+}
+
+Status Bench::Preload() {
+  const drivers::SourceInfo& info = source_->info();
+  const size_t frame_bytes = I420Bytes(info.width, info.height);
+  // Size from the container's count when it has one; grow (here, not in the loop) if it lied.
+  preloaded_.reserve(frame_bytes * static_cast<size_t>(info.frame_count > 0 ? info.frame_count : 300));
+  drivers::Frame f;
+  int frames = 0;
+  for (;;) {
+    const drivers::ReadResult r = source_->Read(f);
+    if (r == drivers::ReadResult::kEnd) break;
+    if (r != drivers::ReadResult::kFrame) return Status::Error(source_->last_error());
+    const size_t at = preloaded_.size();
+    preloaded_.resize(at + frame_bytes);
+    CopyToI420(f, preloaded_.data() + at);
+    ++frames;
+  }
+  preloaded_frames_ = frames;
+  records_.assign(static_cast<size_t>(frames), FrameRecord{});
+  return {};
+}
+
+void Bench::RunPreloaded(int repeat) {
+  const drivers::SourceInfo& info = source_->info();
+  const size_t frame_bytes = I420Bytes(info.width, info.height);
+  for (int pass = 0; pass < repeat; ++pass) {
+    analyzer_.Reset();
+    for (int32_t i = 0; i < preloaded_frames_; ++i) {
+      const vision::YuvView view =
+          PreloadedView(preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width,
+                        info.height);
+      Step(view, i, ClipTimeUs(i, info.fps), records_[static_cast<size_t>(i)]);
+    }
+    ++passes_;
+  }
+}
+
+Status Bench::RunStreaming() {
+  const drivers::SourceInfo& info = source_->info();
+  drivers::Frame f;
+  records_.clear();
+  for (int32_t i = 0;; ++i) {
+    const drivers::ReadResult r = source_->Read(f);
+    if (r == drivers::ReadResult::kEnd) break;
+    if (r != drivers::ReadResult::kFrame) return Status::Error(source_->last_error());
+    records_.emplace_back();
+    Step(ToYuvView(f), i, ClipTimeUs(i, info.fps), records_.back());
+  }
+  passes_ = 1;
+  return {};
+}
+
+Status Bench::WriteCsv(const std::string& path) const {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (out == nullptr) {
+    return Status::Error("cannot write " + path + ": " + std::strerror(errno) +
+                         " (check the --csv directory exists and is writable)");
+  }
+  std::fputs("frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n",
+             out);
+  for (const FrameRecord& r : records_) {
+    const bool tool = r.tool != vision::ToolState::kNone;
+    const bool held = r.tool == vision::ToolState::kHeld;
+    if (r.target) {
+      std::fprintf(out, "%d,%d,%d,%d,%d,1,%.1f,%.1f,%d,%d,none,none\n", r.frame, tool ? 1 : 0,
+                   tool ? r.tip.x : -1, tool ? r.tip.y : -1, held ? 1 : 0, r.target_x, r.target_y,
+                   r.target_area, r.contact ? 1 : 0);
+    } else {
+      std::fprintf(out, "%d,%d,%d,%d,%d,0,-1,-1,0,%d,none,none\n", r.frame, tool ? 1 : 0,
+                   tool ? r.tip.x : -1, tool ? r.tip.y : -1, held ? 1 : 0, r.contact ? 1 : 0);
+    }
+  }
+  const bool failed = std::ferror(out) != 0;
+  if (std::fclose(out) != 0 || failed) {
+    return Status::Error("cannot write " + path + ": write failed (disk full?)");
+  }
+  return {};
+}
+
+Status Bench::WriteSummary(const std::string& path) const {
+  size_t tool = 0;
+  size_t held = 0;
+  size_t target = 0;
+  for (const FrameRecord& r : records_) {
+    tool += r.tool != vision::ToolState::kNone;
+    held += r.tool == vision::ToolState::kHeld;
+    target += r.target;
+  }
+  const double frames = records_.empty() ? 1.0 : static_cast<double>(records_.size());
+  const vision::ToolParams& p = config_.vision.tool;
+  nlohmann::ordered_json j;
+  j["frames"] = records_.size();
+  j["tool_detect_rate"] = static_cast<double>(tool) / frames;
+  j["tool_held_rate"] = static_cast<double>(held) / frames;
+  j["target_detect_rate"] = static_cast<double>(target) / frames;
+  j["proc_us"] = {{"median", static_cast<double>(processing_.Quantile(0.5)) / 1e3},
+                  {"p99", static_cast<double>(processing_.Quantile(0.99)) / 1e3},
+                  {"max", static_cast<double>(processing_.max()) / 1e3},
+                  {"samples", processing_.count()}};
+  j["passes"] = passes_;
+  j["source"] = {{"name", source().name},
+                 {"width", source().width},
+                 {"height", source().height},
+                 {"fps", source().fps}};
+  j["tool"] = {{"n", p.n}, {"h", p.h}, {"k", p.k},
+               {"hand", p.hand == vision::Hand::kRight ? "right" : "left"}};
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  out.close();
+  if (!out) {
+    return Status::Error("cannot write " + path +
+                         " (check the --summary directory exists and is writable)");
+  }
+  return {};
+}
+
+void Bench::PrintReport(std::FILE* out) const {
+  const drivers::SourceInfo& info = source();
+  const vision::ToolParams& p = config_.vision.tool;
+  std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
+               info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h,
+               p.k, p.hand == vision::Hand::kRight ? "right" : "left");
+  // One line per change of what the ring believes, at clip time.
+  vision::ToolState last_tool = vision::ToolState::kNone;
+  bool last_target = false;
+  size_t tool = 0;
+  size_t target = 0;
+  for (const FrameRecord& r : records_) {
+    const double t = static_cast<double>(r.frame) / info.fps;
+    if (r.tool != last_tool) {
+      if (r.tool == vision::ToolState::kNone) {
+        std::fprintf(out, "  %6.2f s  frame %4d  tool lost (%s)\n", t, r.frame,
+                     vision::Describe(r.reason));
+      } else {
+        std::fprintf(out, "  %6.2f s  frame %4d  tool %s, tip (%d, %d)%s%s\n", t, r.frame,
+                     ToolWord(r.tool), r.tip.x, r.tip.y,
+                     r.tool == vision::ToolState::kHeld ? " - not reliable now: " : "",
+                     r.tool == vision::ToolState::kHeld ? vision::Describe(r.reason) : "");
+      }
+      last_tool = r.tool;
+    }
+    if (r.target != last_target) {
+      if (r.target) {
+        std::fprintf(out, "  %6.2f s  frame %4d  target seen at (%.0f, %.0f), %d px\n", t,
+                     r.frame, r.target_x, r.target_y, r.target_area);
+      } else {
+        std::fprintf(out, "  %6.2f s  frame %4d  target out of view\n", t, r.frame);
+      }
+      last_target = r.target;
+    }
+    tool += r.tool != vision::ToolState::kNone;
+    target += r.target;
+  }
+  const double frames = records_.empty() ? 1.0 : static_cast<double>(records_.size());
+  std::fprintf(out,
+               "summary: tool on %.0f%% of frames, target on %.0f%%; processing per frame "
+               "median %.3f ms, p99 %.3f ms (%d pass%s)\n",
+               100.0 * static_cast<double>(tool) / frames,
+               100.0 * static_cast<double>(target) / frames,
+               static_cast<double>(processing_.Quantile(0.5)) / 1e6,
+               static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_,
+               passes_ == 1 ? "" : "es");
+}
+
+}  // namespace fs::firmware

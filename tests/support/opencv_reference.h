@@ -1,0 +1,35 @@
+// The plain OpenCV implementation of SPEC §2 steps 1-5, written the obvious way (cv::Mat
+// temporaries, absdiff, threshold, erode/dilate, findContours). It is the benchmark's reference
+// and a whole-pipeline oracle for the tests; it is not used by the runtime.
+#pragma once
+
+#include <deque>
+
+#include <opencv2/core.hpp>
+
+namespace fs::testing {
+
+struct OpenCvTool {
+  bool found = false;
+  cv::Point tip{-1, -1};
+  double area = 0;  // contour area of the largest contour
+};
+
+class OpenCvToolDetector {
+ public:
+  OpenCvToolDetector(int n, int h, int k, bool right_hand) : n_(n), h_(h), k_(k), right_(right_hand) {}
+
+  // Steps 1-5 on one grey frame. Reports nothing until the window holds n frames.
+  OpenCvTool Process(const cv::Mat& gray);
+
+  const cv::Mat& last_mask() const { return opened_; }
+
+ private:
+  int n_, h_, k_;
+  bool right_;
+  std::deque<cv::Mat> frames_;
+  cv::Mat sum_;  // CV_32F running sum
+  cv::Mat opened_;
+};
+
+}  // namespace fs::testing

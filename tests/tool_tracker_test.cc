@@ -1,0 +1,188 @@
+// The tool tracker's behaviour on scenes where we know the answer: it finds a tool that stays
+// still while the background moves, and it never makes up a tip when the method cannot work.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include "fs/vision/analyzer.h"
+#include "support/opencv_reference.h"
+#include "support/synthetic.h"
+#include "support/test_images.h"
+
+namespace fs::vision {
+namespace {
+
+constexpr int64_t kFrameUs = 33333;  // 30 fps, on the tests' own clock
+
+struct Tracker {
+  std::vector<std::byte> memory;
+  ToolTracker tracker;
+  explicit Tracker(const ToolParams& params = {}, cv::Size size = {640, 480})
+      : memory(ToolTracker::BytesNeeded(size.width, size.height, params)) {
+    Arena arena(memory);
+    EXPECT_EQ(tracker.Init(size.width, size.height, params, arena), InitError::kNone);
+  }
+};
+
+std::vector<ToolEstimate> Track(const std::vector<cv::Mat>& frames, const ToolParams& params = {}) {
+  Tracker t(params, frames.front().size());
+  std::vector<ToolEstimate> out;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    cv::Mat gray;
+    cv::cvtColor(frames[i], gray, cv::COLOR_BGR2GRAY);
+    out.push_back(t.tracker.Process(testing::View(gray), static_cast<int64_t>(i) * kFrameUs));
+  }
+  return out;
+}
+
+double Distance(Point a, cv::Point b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+TEST(ToolTracker, ReportsNothingWhileTheWindowFills) {
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene({.frames = 12}));
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(est[i].state, ToolState::kNone);
+    EXPECT_EQ(est[i].reason, ToolReason::kWarmingUp);
+  }
+}
+
+TEST(ToolTracker, FindsTheStillToolTipOverAMovingRealBackground) {
+  const testing::SceneSpec spec{.frames = 60};
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec));
+  std::vector<double> errors;
+  for (size_t i = 10; i < est.size(); ++i) {
+    if (est[i].state == ToolState::kTracking) errors.push_back(Distance(est[i].tip, spec.tip));
+  }
+  ASSERT_GE(errors.size(), 45u);
+  // On a real photo, flat patches of the background sometimes join the tool for a frame (the
+  // paper's 23 px mean error); most frames are on the tip.
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 5.0);
+  const auto near = std::count_if(errors.begin(), errors.end(), [](double e) { return e < 12; });
+  EXPECT_GE(near, static_cast<long>(errors.size() * 8 / 10));
+  EXPECT_LT(errors.back(), 60.0);
+}
+
+TEST(ToolTracker, AgreesWithTheOpenCvPipelineOnTheRawTip) {
+  const std::vector<cv::Mat> frames = testing::MakeScene({.frames = 40});
+  Tracker t;
+  testing::OpenCvToolDetector reference(10, 13, 11, /*right_hand=*/true);
+  int compared = 0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    cv::Mat gray;
+    cv::cvtColor(frames[i], gray, cv::COLOR_BGR2GRAY);
+    const ToolEstimate ours = t.tracker.Process(testing::View(gray), i * kFrameUs);
+    const testing::OpenCvTool theirs = reference.Process(gray);
+    if (!theirs.found) continue;
+    // Same mask (checked exactly), same largest blob: the farthest pixel is on the contour.
+    EXPECT_EQ(cv::countNonZero(testing::Unpack(t.tracker.opened()) * 255 != reference.last_mask()),
+              0);
+    EXPECT_EQ(ours.raw_tip, (Point{theirs.tip.x, theirs.tip.y})) << "frame " << i;
+    ++compared;
+  }
+  EXPECT_GE(compared, 30);
+}
+
+TEST(ToolTracker, NeverMakesUpATipWhenTheCameraIsStill) {
+  // Everything is stationary: the largest blob is the whole frame. The gate must say so.
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene({.frames = 40, .stop_after = 0}));
+  for (size_t i = 0; i < est.size(); ++i) {
+    EXPECT_EQ(est[i].state, ToolState::kNone) << "frame " << i;
+  }
+  EXPECT_EQ(est.back().reason, ToolReason::kStillBackground);
+}
+
+TEST(ToolTracker, NeverMakesUpATipOnAPlainSurface) {
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene({.frames = 40, .plain = true}));
+  for (size_t i = 0; i < est.size(); ++i) {
+    EXPECT_EQ(est[i].state, ToolState::kNone) << "frame " << i;
+  }
+}
+
+TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
+  ToolParams params;
+  params.hold_ms = 1000;
+  const testing::SceneSpec spec{.frames = 120, .stop_after = 40};
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
+  ASSERT_EQ(est[39].state, ToolState::kTracking);
+  int last_reliable = -1;
+  Point last_tip;
+  bool saw_hold = false;
+  for (int i = 10; i < 120; ++i) {
+    if (est[i].state == ToolState::kTracking) {
+      last_reliable = i;
+      last_tip = est[i].tip;
+      continue;
+    }
+    const int64_t since_us = (i - last_reliable) * kFrameUs;
+    if (since_us <= 1000 * 1000) {
+      // Within hold_ms of the last reliable frame: held, exactly at the last reliable tip.
+      EXPECT_EQ(est[i].state, ToolState::kHeld) << "frame " << i;
+      EXPECT_EQ(est[i].tip, last_tip) << "frame " << i;
+      saw_hold = true;
+    } else {
+      EXPECT_EQ(est[i].state, ToolState::kNone) << "frame " << i;
+    }
+  }
+  EXPECT_TRUE(saw_hold);
+  EXPECT_LT(last_reliable, 70) << "a still hand must not keep producing reliable tips";
+  EXPECT_EQ(est.back().state, ToolState::kNone);
+  EXPECT_EQ(est.back().reason, ToolReason::kStillBackground);
+}
+
+TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {
+  ToolParams params;
+  params.history = 5;
+  Tracker t(params);
+  const testing::SceneSpec spec{.frames = 80};
+  const std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  int first_jump = -1;
+  int accepted_after_jump = -1;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    cv::Mat gray;
+    cv::cvtColor(frames[i], gray, cv::COLOR_BGR2GRAY);
+    // From frame 40 a large bright patch sits still at the top left (a sticker on the lens):
+    // after it settles into the mean it is the largest blob, far from the tool.
+    if (i >= 40) cv::rectangle(gray, {20, 20}, {220, 200}, 250, cv::FILLED);
+    const ToolEstimate e = t.tracker.Process(testing::View(gray), i * kFrameUs);
+    if (i < 40) continue;
+    const bool far_from_tool = Distance(e.raw_tip, spec.tip) > 100;
+    if (far_from_tool && first_jump < 0) {
+      first_jump = static_cast<int>(i);
+      EXPECT_EQ(e.reason, ToolReason::kTipJump);
+      EXPECT_EQ(e.state, ToolState::kHeld);
+      EXPECT_LT(Distance(e.tip, spec.tip), 12.0);
+    }
+    if (first_jump >= 0 && e.state == ToolState::kTracking && accepted_after_jump < 0) {
+      accepted_after_jump = static_cast<int>(i);
+    }
+  }
+  ASSERT_GE(first_jump, 0) << "the sticker never became the largest blob";
+  // The new place wins the median once it holds history / 2 + 1 of the entries.
+  EXPECT_EQ(accepted_after_jump - first_jump, params.history / 2 + 1);
+}
+
+TEST(ToolTracker, RejectsParametersOutsideTheirRanges) {
+  for (auto bad : {ToolParams{.n = 0}, ToolParams{.h = -1}, ToolParams{.k = 12},
+                   ToolParams{.k = 65}, ToolParams{.min_moving_blocks = 1.5},
+                   ToolParams{.history = 0}, ToolParams{.hold_ms = -1}}) {
+    EXPECT_NE(CheckToolParams(bad), nullptr);
+    std::vector<std::byte> memory(ToolTracker::BytesNeeded(64, 48, ToolParams{}));
+    Arena arena(memory);
+    ToolTracker tracker;
+    EXPECT_EQ(tracker.Init(64, 48, bad, arena), InitError::kBadParameter);
+  }
+  EXPECT_EQ(CheckToolParams(ToolParams{}), nullptr);
+}
+
+TEST(ToolTracker, FailsInitOnATooSmallArenaInsteadOfOverrunning) {
+  std::vector<std::byte> memory(1000);
+  Arena arena(memory);
+  ToolTracker tracker;
+  EXPECT_EQ(tracker.Init(640, 480, ToolParams{}, arena), InitError::kArenaTooSmall);
+}
+
+}  // namespace
+}  // namespace fs::vision
