@@ -152,6 +152,14 @@ void BM_BlockMotion(benchmark::State& state) {
 }
 BENCHMARK(BM_BlockMotion);
 
+void BM_OpenCv_BlockMotion(benchmark::State& state) {
+  const Clip& clip = TheClip();
+  testing::OpenCvToolDetector detector(10, 13, 11, true);
+  for (int f = 0; f < 10; ++f) (void)detector.Process(clip.gray[f]);
+  for (auto _ : state) benchmark::DoNotOptimize(detector.MovingBlocks(40));
+}
+BENCHMARK(BM_OpenCv_BlockMotion);
+
 void BM_Target(benchmark::State& state) {
   const Clip& clip = TheClip();
   Memory mem(TargetFinder::BytesNeeded(kW, kH));
@@ -170,15 +178,16 @@ BENCHMARK(BM_Target);
 // ---- OpenCV, the obvious way ----
 
 void BM_OpenCv_Pipeline(benchmark::State& state) {
+  // The same steps as FrameAnalyzer: tool (steps 1-5), the block test, the colour target.
   const Clip& clip = TheClip();
   testing::OpenCvToolDetector detector(10, 13, 11, true);
+  const TargetParams t;
   int f = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(detector.Process(clip.gray[f]));
-    // The target step the same way: HSV-free, straight inRange on YUV plus moments.
-    const cv::Mat& yuv = clip.yuv[f].yuv;
-    cv::Mat u = yuv(cv::Rect(0, kH, kW / 2, kH / 2)).clone();
-    benchmark::DoNotOptimize(cv::moments(u > 165, true));
+    benchmark::DoNotOptimize(detector.MovingBlocks(40));
+    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(
+        clip.yuv[f].yuv, cv::Scalar(t.y_min, t.u_min, t.v_min), cv::Scalar(t.y_max, t.u_max, t.v_max)));
     f = (f + 1) % kFrames;
   }
 }
@@ -240,17 +249,11 @@ BENCHMARK(BM_OpenCv_ComponentsAndTip);
 
 void BM_OpenCv_Target(benchmark::State& state) {
   const Clip& clip = TheClip();
+  const TargetParams t;
   int f = 0;
   for (auto _ : state) {
-    const testing::I420Frame& fr = clip.yuv[f];
-    const cv::Mat u(kH / 2, kW / 2, CV_8U, const_cast<uint8_t*>(fr.view.u));
-    const cv::Mat v(kH / 2, kW / 2, CV_8U, const_cast<uint8_t*>(fr.view.v));
-    cv::Mat y_small;
-    cv::resize(clip.gray[f], y_small, {kW / 2, kH / 2}, 0, 0, cv::INTER_NEAREST);
-    cv::Mat yuv, pass;
-    cv::merge(std::vector<cv::Mat>{y_small, u, v}, yuv);
-    cv::inRange(yuv, cv::Scalar(25, 0, 165), cv::Scalar(235, 128, 255), pass);
-    benchmark::DoNotOptimize(cv::moments(pass, true));
+    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(
+        clip.yuv[f].yuv, cv::Scalar(t.y_min, t.u_min, t.v_min), cv::Scalar(t.y_max, t.u_max, t.v_max)));
     f = (f + 1) % kFrames;
   }
 }

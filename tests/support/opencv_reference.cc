@@ -26,10 +26,11 @@ OpenCvTool OpenCvToolDetector::Process(const cv::Mat& gray) {
   cv::absdiff(current, mean, diff);
   cv::Mat mask;
   cv::threshold(diff, mask, h_, 255, cv::THRESH_BINARY_INV);  // 255 where |I - M| <= h
-  mask.convertTo(mask, CV_8U);
+  mask.convertTo(stationary_, CV_8U);
+  const cv::Mat& mask8 = stationary_;
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {k_, k_});
   cv::Mat eroded;
-  cv::erode(mask, eroded, kernel);
+  cv::erode(mask8, eroded, kernel);
   cv::dilate(eroded, opened_, kernel);
 
   std::vector<std::vector<cv::Point>> contours;
@@ -56,6 +57,31 @@ OpenCvTool OpenCvToolDetector::Process(const cv::Mat& gray) {
   out.found = true;
   out.area = best_area;
   return out;
+}
+
+int OpenCvToolDetector::MovingBlocks(int block) const {
+  int moving = 0;
+  for (int y = 0; y < stationary_.rows; y += block) {
+    for (int x = 0; x < stationary_.cols; x += block) {
+      const cv::Rect tile = cv::Rect(x, y, block, block) & cv::Rect({}, stationary_.size());
+      const int still = cv::countNonZero(stationary_(tile));
+      if (2 * (tile.area() - still) > tile.area()) ++moving;
+    }
+  }
+  return moving;
+}
+
+cv::Moments OpenCvTargetMoments(const cv::Mat& i420, cv::Scalar low, cv::Scalar high) {
+  const int w = i420.cols;
+  const int h = i420.rows * 2 / 3;
+  const cv::Mat y = i420(cv::Rect(0, 0, w, h));
+  const cv::Mat u(h / 2, w / 2, CV_8U, const_cast<uint8_t*>(i420.ptr(h)));
+  const cv::Mat v(h / 2, w / 2, CV_8U, const_cast<uint8_t*>(i420.ptr(h)) + (w / 2) * (h / 2));
+  cv::Mat y_small, yuv, pass;
+  cv::resize(y, y_small, {w / 2, h / 2}, 0, 0, cv::INTER_NEAREST);
+  cv::merge(std::vector<cv::Mat>{y_small, u, v}, yuv);
+  cv::inRange(yuv, low, high, pass);
+  return cv::moments(pass, true);
 }
 
 }  // namespace fs::testing

@@ -23,13 +23,20 @@ class OpenCvToolDetector {
   OpenCvTool Process(const cv::Mat& gray);
 
   const cv::Mat& last_mask() const { return opened_; }
+  // Seed 000's block test on the last stationary mask (before opening), the OpenCV way.
+  int MovingBlocks(int block) const;
 
  private:
   int n_, h_, k_;
   bool right_;
   std::deque<cv::Mat> frames_;
   cv::Mat sum_;  // CV_32F running sum
+  cv::Mat stationary_;
   cv::Mat opened_;
 };
+
+// The colour target step the OpenCV way on an I420 frame: chroma-grid YUV image, inRange,
+// moments. Returns the moments of the thresholded chroma grid.
+cv::Moments OpenCvTargetMoments(const cv::Mat& i420, cv::Scalar low, cv::Scalar high);
 
 }  // namespace fs::testing

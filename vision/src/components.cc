@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bit>
 
+#include "bits.h"
+
 namespace fs::vision {
 namespace {
 
@@ -51,7 +53,7 @@ void Components::Union(int a, int b) {
   }
 }
 
-Blob Components::Largest(const BitImage& image) {
+FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
   const int words = image.words_per_row;
   int n = 0;
   for (int y = 0; y < height_; ++y) {

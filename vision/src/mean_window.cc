@@ -28,7 +28,7 @@ InitError MeanWindow::Init(int width, int height, int n, Arena& arena) {
   return InitError::kNone;
 }
 
-void MeanWindow::PushRow(int y, const uint8_t* __restrict in) {
+FS_VECTOR_CLONES void MeanWindow::PushRow(int y, const uint8_t* __restrict in) {
   const size_t row = static_cast<size_t>(y) * width_;
   uint8_t* __restrict slot = ring_.data() + static_cast<size_t>(head_) * width_ * height_ + row;
   uint16_t* __restrict sum = sum_.data() + row;
@@ -52,7 +52,7 @@ void MeanWindow::PushRow(int y, const uint8_t* __restrict in) {
   }
 }
 
-void MeanWindow::MaskRow(int y, const uint8_t* __restrict in, int n, int h,
+FS_VECTOR_CLONES void MeanWindow::MaskRow(int y, const uint8_t* __restrict in, int n, int h,
                          uint64_t* out) const {
   const uint16_t* __restrict sum = sum_.data() + static_cast<size_t>(y) * width_;
   // 16-bit lanes: n * 255 <= 32640 fits int16, so |n*I - S| = max - min never overflows.
@@ -97,7 +97,7 @@ namespace {
 // Tiles of a width that is a multiple of 8 start on byte boundaries of the packed rows. Then the
 // count is SWAR: per-byte popcounts of a word (8 lanes), accumulated down the band in 16-bit
 // lanes, and summed per tile at the end of the band. About 13 word operations per 64 pixels.
-int CountMovingBlocksByteAligned(const BitImage& stationary, int block) {
+FS_VECTOR_CLONES int CountMovingBlocksByteAligned(const BitImage& stationary, int block) {
   const int words = stationary.words_per_row;
   const int bytes_per_row = (stationary.width + 7) / 8;
   const int bytes_per_tile = block / 8;

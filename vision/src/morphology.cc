@@ -1,6 +1,8 @@
 #include "fs/vision/morphology.h"
 
+#include <algorithm>
 #include <array>
+#include <utility>
 
 #include "bits.h"
 
@@ -8,14 +10,6 @@ namespace fs::vision {
 namespace {
 
 constexpr uint64_t kOnes = ~uint64_t{0};
-constexpr int kMaxWords = BitImage::WordsPerRow(kMaxWidth);
-// The rows outside the image: all ones for erosion, all zeros for dilation.
-constexpr std::array<uint64_t, kMaxWords> kOnesRow = [] {
-  std::array<uint64_t, kMaxWords> row{};
-  row.fill(kOnes);
-  return row;
-}();
-constexpr std::array<uint64_t, kMaxWords> kZerosRow{};
 
 template <bool kErode>
 inline uint64_t Op(uint64_t a, uint64_t b) {
@@ -31,8 +25,8 @@ inline uint64_t Op(uint64_t a, uint64_t b) {
 size_t Morphology::BytesNeeded(int width, int height) {
   const size_t words = BitImage::WordsPerRow(width);
   const size_t rows = static_cast<size_t>(height);
-  return Arena::Need<uint64_t>(words + 2) + 3 * Arena::Need<uint64_t>(words * rows) +
-         2 * Arena::Need<uint64_t>(words * (rows + kMaxK));
+  return 2 * Arena::Need<uint64_t>(1 + (words + 1) * rows) + 2 * Arena::Need<uint64_t>(words * rows) +
+         3 * Arena::Need<uint64_t>(words * (rows + kMaxK));
 }
 
 InitError Morphology::Init(int width, int height, Arena& arena) {
@@ -43,88 +37,100 @@ InitError Morphology::Init(int width, int height, Arena& arena) {
   height_ = height;
   words_ = BitImage::WordsPerRow(width);
   const size_t plane = static_cast<size_t>(words_) * height;
-  row_ = arena.Take<uint64_t>(words_ + 2);
+  plane_a_ = arena.Take<uint64_t>(1 + static_cast<size_t>(words_ + 1) * height);
+  plane_b_ = arena.Take<uint64_t>(1 + static_cast<size_t>(words_ + 1) * height);
   between_ = arena.Take<uint64_t>(plane);
   opened_ = arena.Take<uint64_t>(plane);
+  padded_ = arena.Take<uint64_t>(static_cast<size_t>(words_) * (height + kMaxK));
   prefix_ = arena.Take<uint64_t>(static_cast<size_t>(words_) * (height + kMaxK));
   suffix_ = arena.Take<uint64_t>(static_cast<size_t>(words_) * (height + kMaxK));
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
 }
 
+// One doubling step over the whole padded plane: out(x) = in(x) op in(x + s), 0 < s < 64.
 template <bool kErode>
-void Morphology::Rows(const BitImage& in, const BitImage& out, int k) {
+inline void ShiftOp(const uint64_t* __restrict in, uint64_t* __restrict out, int count, int s,
+                    uint64_t fill) {
+  for (int i = 0; i + 1 < count; ++i) {
+    out[i] = Op<kErode>(in[i], (in[i] >> s) | (in[i + 1] << (64 - s)));
+  }
+  out[count - 1] = fill;  // the right border past the last row stays outside the image
+}
+
+template <bool kErode>
+FS_VECTOR_CLONES void Morphology::Rows(const BitImage& in, const BitImage& out, int k) {
+  // The rows are laid end to end in one plane with a border word before each row (shared with
+  // the previous row's right side). A window is at most 63 pixels, so no window reaches from one
+  // row into the next, and every pass is one long loop over the plane that vectorises.
   const uint64_t fill = kErode ? kOnes : 0;
   const uint64_t last_mask = LastWordMask(width_);
-  const int r = k / 2;
-  uint64_t* a = row_.data();  // a[0] and a[words_ + 1] are the borders outside the image
+  const int stride = words_ + 1;
+  const int count = 1 + height_ * stride;
+  uint64_t* a = plane_a_.data();
+  uint64_t* b = plane_b_.data();
+  a[0] = fill;
   for (int y = 0; y < height_; ++y) {
+    uint64_t* dst = a + 1 + y * stride;
     const uint64_t* src = in.Row(y);
-    a[0] = fill;
-    for (int w = 0; w < words_; ++w) a[w + 1] = src[w];
-    a[words_] = (a[words_] & last_mask) | (fill & ~last_mask);
-    a[words_ + 1] = fill;
-    // a(x) becomes the AND (or OR) of pixels [x, x + len). Doubling, then one overlapping step.
-    // In place is safe: word j reads only words j and j + 1, and j + 1 is updated later.
-    int len = 1;
-    auto extend = [&](int s) {
-      for (int w = 0; w <= words_; ++w) {
-        a[w] = Op<kErode>(a[w], (a[w] >> s) | (a[w + 1] << (64 - s)));
-      }
-    };
-    while (2 * len <= k) {
-      extend(len);
-      len *= 2;
-    }
-    if (len < k) extend(k - len);
-    // Centre the window: out(x) = a(x - r).
+    for (int w = 0; w < words_; ++w) dst[w] = src[w];
+    dst[words_ - 1] = (dst[words_ - 1] & last_mask) | (fill & ~last_mask);
+    dst[words_] = fill;
+  }
+  // a(x) becomes the op of pixels [x, x + len): doubling, then one overlapping step to reach k.
+  int len = 1;
+  while (2 * len <= k) {
+    ShiftOp<kErode>(a, b, count, len, fill);
+    std::swap(a, b);
+    len *= 2;
+  }
+  if (len < k) {
+    ShiftOp<kErode>(a, b, count, k - len, fill);
+    std::swap(a, b);
+  }
+  // Centre the window: out(x) = a(x - r); the word before each row is its left border.
+  const int r = k / 2;
+  for (int y = 0; y < height_; ++y) {
+    const uint64_t* row = a + 1 + y * stride;
     uint64_t* dst = out.Row(y);
     if (r == 0) {
-      for (int w = 0; w < words_; ++w) dst[w] = a[w + 1];
+      for (int w = 0; w < words_; ++w) dst[w] = row[w];
     } else {
-      for (int w = 0; w < words_; ++w) dst[w] = (a[w + 1] << r) | (a[w] >> (64 - r));
+      for (int w = 0; w < words_; ++w) dst[w] = (row[w] << r) | (row[w - 1] >> (64 - r));
     }
     dst[words_ - 1] &= last_mask;
   }
 }
 
 template <bool kErode>
-void Morphology::Columns(const BitImage& in, const BitImage& out, int k) {
-  // Van Herk / Gil-Werman over the column of rows padded with r border rows above and below:
-  // prefix runs restart every k rows, suffix runs end every k rows, and any k consecutive rows
-  // are one suffix (from the window's first row) op one prefix (to its last row).
-  const uint64_t* fill = kErode ? kOnesRow.data() : kZerosRow.data();
+FS_VECTOR_CLONES void Morphology::Columns(const BitImage& in, const BitImage& out, int k) {
+  // Van Herk / Gil-Werman down the columns of the image padded with r border rows above and
+  // below: prefix runs restart every k rows, suffix runs end every k rows, and any k consecutive
+  // rows are one suffix (from the window's first row) op one prefix (to its last row). Rows are
+  // contiguous, so each run is one flat loop over words (row i's word w is i * words + w).
+  const uint64_t fill = kErode ? kOnes : 0;
+  const int n = words_;
   const int r = k / 2;
   const int padded = height_ + 2 * r;
-  auto padded_row = [&](int i) -> const uint64_t* {
-    const int y = i - r;
-    return (y < 0 || y >= height_) ? fill : in.Row(y);
-  };
-  for (int i = 0; i < padded; ++i) {
-    const uint64_t* src = padded_row(i);
-    uint64_t* p = prefix_.data() + static_cast<size_t>(i) * words_;
-    if (i % k == 0) {
-      for (int w = 0; w < words_; ++w) p[w] = src[w];
-    } else {
-      const uint64_t* prev = p - words_;
-      for (int w = 0; w < words_; ++w) p[w] = Op<kErode>(prev[w], src[w]);
-    }
-  }
-  for (int i = padded - 1; i >= 0; --i) {
-    const uint64_t* src = padded_row(i);
-    uint64_t* s = suffix_.data() + static_cast<size_t>(i) * words_;
-    if (i % k == k - 1 || i == padded - 1) {
-      for (int w = 0; w < words_; ++w) s[w] = src[w];
-    } else {
-      const uint64_t* next = s + words_;
-      for (int w = 0; w < words_; ++w) s[w] = Op<kErode>(next[w], src[w]);
-    }
-  }
+  uint64_t* __restrict x = padded_.data();
+  uint64_t* __restrict p = prefix_.data();
+  uint64_t* __restrict s = suffix_.data();
+  for (int i = 0; i < r * n; ++i) x[i] = fill;
   for (int y = 0; y < height_; ++y) {
-    const uint64_t* s = suffix_.data() + static_cast<size_t>(y) * words_;
-    const uint64_t* p = prefix_.data() + static_cast<size_t>(y + k - 1) * words_;
-    uint64_t* dst = out.Row(y);
-    for (int w = 0; w < words_; ++w) dst[w] = Op<kErode>(s[w], p[w]);
+    const uint64_t* src = in.Row(y);
+    for (int w = 0; w < n; ++w) x[(y + r) * n + w] = src[w];
   }
+  for (int i = (height_ + r) * n; i < padded * n; ++i) x[i] = fill;
+
+  for (int b0 = 0; b0 < padded; b0 += k) {
+    const int b1 = std::min(b0 + k, padded);
+    for (int i = b0 * n; i < (b0 + 1) * n; ++i) p[i] = x[i];
+    for (int i = (b0 + 1) * n; i < b1 * n; ++i) p[i] = Op<kErode>(p[i - n], x[i]);
+    for (int i = (b1 - 1) * n; i < b1 * n; ++i) s[i] = x[i];
+    for (int i = (b1 - 1) * n - 1; i >= b0 * n; --i) s[i] = Op<kErode>(s[i + n], x[i]);
+  }
+  uint64_t* __restrict dst = out.words;  // out rows are contiguous too
+  const uint64_t* __restrict last = p + (k - 1) * n;
+  for (int i = 0; i < height_ * n; ++i) dst[i] = Op<kErode>(s[i], last[i]);
 }
 
 template <bool kErode>

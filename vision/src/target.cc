@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "bits.h"
+
 namespace fs::vision {
 
 size_t TargetFinder::BytesNeeded(int width, int height) {
@@ -37,7 +39,7 @@ inline uint8_t InRange(uint8_t v, uint8_t lo, uint8_t span) {
 
 }  // namespace
 
-TargetEstimate TargetFinder::Process(const YuvView& frame) {
+FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame) {
   const TargetParams& p = params_;
   const uint8_t y_span = static_cast<uint8_t>(p.y_max - p.y_min);
   const uint8_t u_span = static_cast<uint8_t>(p.u_max - p.u_min);
@@ -45,6 +47,7 @@ TargetEstimate TargetFinder::Process(const YuvView& frame) {
   const int step = frame.chroma_step;
   const int cw = chroma_width_;
   const int last_x = width_ - 1;  // locals: byte stores could alias members
+  const int width_even = width_ & ~1;
   Moments m;
   alignas(64) uint8_t luma[kMaxWidth / 2 + 64];
   for (int j = 0; j < chroma_height_; ++j) {
@@ -53,7 +56,8 @@ TargetEstimate TargetFinder::Process(const YuvView& frame) {
     const uint8_t* __restrict v = frame.v + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
     uint8_t* __restrict c = mask_.data() + static_cast<size_t>(j) * cw;
     // The luma of each 2x2 block is its top-left pixel (the last column repeats on odd widths).
-    for (int i = 0; i < cw; ++i) luma[i] = y_row[std::min(2 * i, last_x)];
+    for (int i = 0; i < width_even / 2; ++i) luma[i] = y_row[2 * i];
+    if (width_even != width_) luma[cw - 1] = y_row[last_x];
     if (step == 1) {  // planar I420: the common case gets a loop the compiler can vectorise
       for (int i = 0; i < cw; ++i) {
         c[i] = InRange(luma[i], p.y_min, y_span) & InRange(u[i], p.u_min, u_span) &
@@ -86,7 +90,7 @@ TargetEstimate TargetFinder::Process(const YuvView& frame) {
   return t;
 }
 
-QuadrantSums TargetFinder::Quadrants(Point center) const {
+FS_VECTOR_CLONES QuadrantSums TargetFinder::Quadrants(Point center) const {
   // The dividing chroma column/row: samples whose 2x2 block starts at or after the centre.
   const int ci = std::clamp((center.x + 1) / 2, 0, chroma_width_);
   const int cj = std::clamp((center.y + 1) / 2, 0, chroma_height_);

@@ -5,7 +5,7 @@
 // opening here equals cv::morphologyEx(MORPH_OPEN, getStructuringElement(MORPH_RECT, {k, k})).
 //
 // Cost: the square is separable. Along a row, 64 pixels sit in one word and the k-wide window is
-// built by doubling (log2 k word shifts, at most 5 for k <= 63: 64 pixels per instruction).
+// built by doubling (ceil(log2 k) word shifts, at most 6 for k <= 63, on 64 pixels at a time).
 // Down the columns, van Herk / Gil-Werman prefix and suffix runs give 3 word operations per
 // 64 pixels for any k. Measured flat in k by the benchmarks (fs_vision_bench, BM_Open).
 #pragma once
@@ -44,9 +44,11 @@ class Morphology {
   int width_ = 0;
   int height_ = 0;
   int words_ = 0;
-  std::span<uint64_t> row_;      // one row plus a border word each side
+  std::span<uint64_t> plane_a_;  // the row pass: rows end to end with border words between
+  std::span<uint64_t> plane_b_;
   std::span<uint64_t> between_;  // result of the row pass
-  std::span<uint64_t> prefix_;   // van Herk runs over height + kMaxK rows
+  std::span<uint64_t> padded_;   // the column pass's input with border rows, height + kMaxK rows
+  std::span<uint64_t> prefix_;   // van Herk runs over the same rows
   std::span<uint64_t> suffix_;
   std::span<uint64_t> opened_;   // erosion result inside Open()
 };
