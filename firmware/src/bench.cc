@@ -158,7 +158,8 @@ Status Bench::WriteCsv(const std::string& path) const {
   return {};
 }
 
-Status Bench::WriteSummary(const std::string& path) const {
+Status Bench::WriteSummary(const std::string& path,
+                           const std::optional<TipAccuracy>& accuracy) const {
   size_t tool = 0;
   size_t held = 0;
   size_t target = 0;
@@ -185,6 +186,17 @@ Status Bench::WriteSummary(const std::string& path) const {
                  {"fps", source().fps}};
   j["tool"] = {{"n", p.n}, {"h", p.h}, {"k", p.k},
                {"hand", p.hand == vision::Hand::kRight ? "right" : "left"}};
+  if (accuracy) {
+    j["tip_err_px"] = {{"mean", accuracy->mean_px},
+                       {"median", accuracy->median_px},
+                       {"std", accuracy->std_px},
+                       {"p90", accuracy->p90_px}};
+    j["truth_frames"] = accuracy->frames;
+    j["truth_detect_rate"] =
+        accuracy->frames > 0 ? static_cast<double>(accuracy->detected) / accuracy->frames : 0.0;
+    j["wrong_tip_rate"] =
+        accuracy->frames > 0 ? static_cast<double>(accuracy->wrong) / accuracy->frames : 0.0;
+  }
   std::ofstream out(path);
   out << j.dump(2) << "\n";
   out.close();
@@ -195,7 +207,7 @@ Status Bench::WriteSummary(const std::string& path) const {
   return {};
 }
 
-void Bench::PrintReport(std::FILE* out) const {
+void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accuracy) const {
   const drivers::SourceInfo& info = source();
   const vision::ToolParams& p = config_.vision.tool;
   std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
@@ -241,6 +253,13 @@ void Bench::PrintReport(std::FILE* out) const {
                static_cast<double>(processing_.Quantile(0.5)) / 1e6,
                static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_,
                passes_ == 1 ? "" : "es");
+  if (accuracy) {
+    std::fprintf(out,
+                 "truth: tip reported on %d of %d frames; error mean %.1f px, median %.1f px, "
+                 "std %.1f px; %d tips off by more than %.0f px\n",
+                 accuracy->detected, accuracy->frames, accuracy->mean_px, accuracy->median_px,
+                 accuracy->std_px, accuracy->wrong, TipAccuracy::kWrongTipPx);
+  }
 }
 
 }  // namespace fs::firmware

@@ -1,5 +1,6 @@
 // fingersight: the ring's runtime. Subcommands wire drivers, vision and firmware together.
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -7,6 +8,7 @@
 
 #include "fs/firmware/bench.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/truth.h"
 
 namespace {
 
@@ -37,12 +39,17 @@ struct BenchArgs {
   std::vector<std::string> sets;
   std::string csv;
   std::string summary;
+  std::string truth;
   bool quiet = false;
 };
 
 int RunBench(const BenchArgs& args) {
   Config config;
   if (std::string e = BuildConfig(args.config, args.sets, config); !e.empty()) return Fail(e);
+  std::vector<fs::firmware::TruthRow> truth;
+  if (!args.truth.empty()) {
+    if (auto s = fs::firmware::ReadTruth(args.truth, truth); !s.ok()) return Fail(s.message());
+  }
   std::unique_ptr<fs::firmware::Bench> bench;
   if (auto s = fs::firmware::Bench::Open(args.options, config, bench); !s.ok()) {
     return Fail(s.message());
@@ -56,10 +63,14 @@ int RunBench(const BenchArgs& args) {
   if (!args.csv.empty()) {
     if (auto s = bench->WriteCsv(args.csv); !s.ok()) return Fail(s.message());
   }
-  if (!args.summary.empty()) {
-    if (auto s = bench->WriteSummary(args.summary); !s.ok()) return Fail(s.message());
+  std::optional<fs::firmware::TipAccuracy> accuracy;
+  if (!args.truth.empty()) {
+    accuracy = fs::firmware::CompareTips(bench->records(), truth, config.vision.tool.n - 1);
   }
-  if (!args.quiet) bench->PrintReport(stdout);
+  if (!args.summary.empty()) {
+    if (auto s = bench->WriteSummary(args.summary, accuracy); !s.ok()) return Fail(s.message());
+  }
+  if (!args.quiet) bench->PrintReport(stdout, accuracy);
   return 0;
 }
 
@@ -82,6 +93,8 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--repeat", bench.options.repeat,
                         "with --preload: run the hot loop over the clip N times")
       ->check(CLI::Range(1, 1000000));
+  bench_cmd->add_option("--truth", bench.truth,
+                        "ground-truth CSV (clip generator format): adds tip error to the summary");
   bench_cmd->add_flag("--quiet", bench.quiet, "print nothing but errors");
 
   CLI::App* keys_cmd = app.add_subcommand("keys", "list every config key with its type");

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,18 @@ struct FrameRecord {
   float target_y = -1;
   int32_t target_area = 0;
   bool contact = false;  // filled by the guidance firmware (issue: guidance)
+};
+
+// Tip error against ground truth (computed by truth.h's CompareTips).
+struct TipAccuracy {
+  int frames = 0;         // frames compared (after the mean window filled, with a true tip)
+  int detected = 0;       // of those, frames reporting a tip (seen or held)
+  int wrong = 0;          // reported tips farther than kWrongTipPx from the truth
+  double mean_px = 0;
+  double median_px = 0;
+  double std_px = 0;
+  double p90_px = 0;
+  static constexpr double kWrongTipPx = 50;
 };
 
 struct BenchOptions {
@@ -57,9 +70,11 @@ class Bench {
   int passes() const { return passes_; }
 
   Status WriteCsv(const std::string& path) const;
-  Status WriteSummary(const std::string& path) const;
+  // `accuracy`, when given, adds the tip error against ground truth.
+  Status WriteSummary(const std::string& path,
+                      const std::optional<TipAccuracy>& accuracy = std::nullopt) const;
   // What the ring did, for the person at the terminal: changes of state, then the totals.
-  void PrintReport(std::FILE* out) const;
+  void PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accuracy = std::nullopt) const;
 
  private:
   Bench() = default;
