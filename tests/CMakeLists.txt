@@ -25,3 +25,5 @@ fs_add_test(NAME fs_tool_tracker_test SOURCES tool_tracker_test.cc
 # The heap guard interposes malloc for its whole executable: keep it in a binary of its own.
 fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
             DEPS fs_test_support fs::firmware)
+
+fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)

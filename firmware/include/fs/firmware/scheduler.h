@@ -1,0 +1,109 @@
+// Tactor scheduler: turns cue patterns into line edges on absolute deadlines (SPEC §3, §5).
+//
+// The loop thread Submit()s a pattern with its start time; the tactor thread calls Advance(now)
+// whenever it wakes, which applies every edge that is due. The scheduler never reads a clock:
+// on the board its thread sleeps with clock_nanosleep(TIMER_ABSTIME) until the next deadline,
+// and the bench drives it with clip time, so a replay gives the same edges on any machine.
+//
+// Rules, in order of precedence:
+//   - at most one line is on at any time: a step turns the previous line off before the next on;
+//   - no line stays on longer than max_on_us, whatever a pattern says (cut off and counted);
+//   - an alert pre-empts everything, a corrective sequence pre-empts guidance, a new guidance cue
+//     replaces a running guidance cue; a lower-priority cue arriving during a higher one is
+//     dropped (guidance repeats anyway);
+//   - Stop() drives every line off and forgets everything.
+#pragma once
+
+#include <array>
+#include <initializer_list>
+#include <cstdint>
+#include <limits>
+
+#include "fs/drivers/tactors.h"
+#include "fs/firmware/spsc_queue.h"
+
+namespace fs::firmware {
+
+enum class CuePriority : uint8_t { kGuidance = 0, kCorrective = 1, kAlert = 2 };
+
+// A pattern is a short list of steps: line `line` on for on_us, then every line off for gap_us.
+// line = -1 is a pause (no line on).
+struct Step {
+  int8_t line = -1;
+  uint32_t on_us = 0;
+  uint32_t gap_us = 0;
+};
+
+struct Pattern {
+  static constexpr int kMaxSteps = 12;
+  std::array<Step, kMaxSteps> steps{};
+  uint8_t count = 0;
+  CuePriority priority = CuePriority::kGuidance;
+  uint8_t cue = 0;  // the policy's cue id, for counters and logs
+
+  // `lines` pulsed in order, each on for on_us and followed by gap_us.
+  static Pattern Sequence(std::initializer_list<int> lines, uint32_t on_us, uint32_t gap_us,
+                          CuePriority priority, uint8_t cue);
+  int64_t DurationUs() const;
+};
+
+struct SchedulerCounters {
+  uint64_t submitted = 0;
+  uint64_t queue_full = 0;       // Submit() found the queue full
+  uint64_t started = 0;
+  uint64_t preempted = 0;        // a running pattern cut short by an equal or higher priority
+  uint64_t dropped = 0;          // arrived during a higher-priority pattern
+  uint64_t max_on_cutoffs = 0;   // a line forced off at max_on_us
+  uint64_t write_failures = 0;   // the output refused an edge
+  uint64_t edges = 0;
+};
+
+class Scheduler {
+ public:
+  static constexpr int64_t kIdle = std::numeric_limits<int64_t>::max();
+
+  Scheduler(drivers::TactorOutput& output, int64_t max_on_us)
+      : output_(output), max_on_us_(max_on_us) {}
+
+  // Loop thread. Never blocks; false (and counted) when the queue is full.
+  bool Submit(const Pattern& pattern, int64_t start_us);
+
+  // Tactor thread. Applies every edge due at or before now_us and returns the next deadline
+  // (kIdle when nothing is pending). With stamp_due_time, edges carry their due time (clip-time
+  // replay); without, they carry now_us (the real clock, so the log shows real lateness).
+  int64_t Advance(int64_t now_us, bool stamp_due_time);
+
+  // Tactor thread (or after it has stopped). Every line off, queue and pattern forgotten.
+  void Stop(int64_t now_us);
+
+  bool active() const { return active_; }
+  int line_on() const { return line_on_; }
+  const SchedulerCounters& counters() const { return counters_; }
+
+ private:
+  struct Pending {
+    Pattern pattern;
+    int64_t start_us = 0;
+  };
+  void Start(const Pending& p);
+  // Applies the running pattern's edges due at or before `until`.
+  void RunUntil(int64_t until, int64_t now_us, bool stamp_due_time);
+  void SetLine(int line, bool on, int64_t t_us);
+  int64_t NextDue() const;
+
+  drivers::TactorOutput& output_;
+  const int64_t max_on_us_;
+  SpscQueue<Pending, 16> queue_;
+
+  // Tactor-thread state.
+  bool active_ = false;
+  Pattern pattern_;
+  int step_ = 0;
+  bool in_gap_ = false;      // false: the step's on phase is next or running
+  int64_t next_due_ = kIdle;  // time of the next edge of the running pattern
+  int line_on_ = -1;
+  int64_t line_on_since_ = 0;
+  SchedulerCounters counters_;
+};
+
+}  // namespace fs::firmware

@@ -1,0 +1,123 @@
+#include "fs/firmware/scheduler.h"
+
+#include <algorithm>
+
+namespace fs::firmware {
+
+Pattern Pattern::Sequence(std::initializer_list<int> lines, uint32_t on_us, uint32_t gap_us,
+                          CuePriority priority, uint8_t cue) {
+  Pattern p;
+  p.priority = priority;
+  p.cue = cue;
+  for (int line : lines) {
+    if (p.count == kMaxSteps) break;
+    p.steps[p.count++] = {static_cast<int8_t>(line), on_us, gap_us};
+  }
+  return p;
+}
+
+int64_t Pattern::DurationUs() const {
+  int64_t total = 0;
+  for (int i = 0; i < count; ++i) total += int64_t{steps[i].on_us} + steps[i].gap_us;
+  return total;
+}
+
+bool Scheduler::Submit(const Pattern& pattern, int64_t start_us) {
+  if (!queue_.Push({pattern, start_us})) {
+    ++counters_.queue_full;
+    return false;
+  }
+  ++counters_.submitted;
+  return true;
+}
+
+void Scheduler::SetLine(int line, bool on, int64_t t_us) {
+  bool ok = true;
+  if (on) {
+    if (line_on_ >= 0 && line_on_ != line) ok = output_.Set(line_on_, false, t_us);
+    ok = ok && output_.Set(line, true, t_us);
+    line_on_ = line;
+    line_on_since_ = t_us;
+  } else {
+    ok = output_.Set(line, false, t_us);
+    line_on_ = -1;
+  }
+  counters_.edges += 1;
+  if (!ok) {
+    // A line we cannot drive might be stuck on: everything off, and say so in the counters.
+    ++counters_.write_failures;
+    output_.AllOff(t_us);
+    line_on_ = -1;
+  }
+}
+
+void Scheduler::Start(const Pending& p) {
+  ++counters_.started;
+  pattern_ = p.pattern;
+  active_ = pattern_.count > 0;
+  step_ = 0;
+  in_gap_ = false;
+  next_due_ = p.start_us;
+}
+
+void Scheduler::RunUntil(int64_t until, int64_t now_us, bool stamp_due_time) {
+  while (active_ && next_due_ <= until) {
+    const int64_t t = next_due_;
+    const int64_t stamp = stamp_due_time ? t : now_us;
+    if (step_ == pattern_.count) {  // the last gap has passed
+      active_ = false;
+      break;
+    }
+    const Step& s = pattern_.steps[static_cast<size_t>(step_)];
+    if (!in_gap_) {
+      const int64_t on = std::min<int64_t>(s.on_us, max_on_us_);
+      if (s.line >= 0 && s.line < drivers::kTactorCount && on > 0) SetLine(s.line, true, stamp);
+      in_gap_ = true;
+      next_due_ = t + on;
+    } else {
+      if (line_on_ >= 0) SetLine(line_on_, false, stamp);
+      in_gap_ = false;
+      ++step_;
+      next_due_ = t + s.gap_us;
+    }
+  }
+}
+
+int64_t Scheduler::Advance(int64_t now_us, bool stamp_due_time) {
+  Pending p;
+  while (queue_.Pop(p)) {
+    // The old pattern's edges that fell before the new one began still happen, in order.
+    RunUntil(std::min(p.start_us, now_us), now_us, stamp_due_time);
+    if (active_ && p.pattern.priority < pattern_.priority) {
+      ++counters_.dropped;
+      continue;
+    }
+    if (active_) ++counters_.preempted;
+    if (line_on_ >= 0) SetLine(line_on_, false, stamp_due_time ? p.start_us : now_us);
+    Start(p);
+  }
+  RunUntil(now_us, now_us, stamp_due_time);
+  // Safety net: nothing in a pattern can exceed max_on_us, but a failed off-write could.
+  if (line_on_ >= 0 && now_us - line_on_since_ > max_on_us_) {
+    ++counters_.max_on_cutoffs;
+    SetLine(line_on_, false, stamp_due_time ? line_on_since_ + max_on_us_ : now_us);
+  }
+  return NextDue();
+}
+
+int64_t Scheduler::NextDue() const {
+  int64_t due = active_ ? next_due_ : kIdle;
+  if (line_on_ >= 0) due = std::min(due, line_on_since_ + max_on_us_);
+  return due;
+}
+
+void Scheduler::Stop(int64_t now_us) {
+  Pending discard;
+  while (queue_.Pop(discard)) {
+  }
+  active_ = false;
+  line_on_ = -1;
+  output_.AllOff(now_us);
+}
+
+}  // namespace fs::firmware

@@ -1,0 +1,221 @@
+// The tactor scheduler on a fake clock: exact edge times, priorities, the on-time cap, one line
+// at a time, all off at stop.
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "fs/drivers/tactors.h"
+#include "fs/firmware/scheduler.h"
+
+namespace fs::drivers {
+// Readable failures: {90000us down off}.
+void PrintTo(const Edge& e, std::ostream* os) {
+  *os << "{" << e.t_us << "us " << TactorName(e.line) << (e.on ? " on}" : " off}");
+}
+}  // namespace fs::drivers
+
+namespace fs::firmware {
+namespace {
+
+using drivers::Edge;
+constexpr int kUp = 0, kRight = 1, kDown = 2, kLeft = 3;
+constexpr uint32_t kPulseUs = 90'000;
+constexpr uint32_t kGapUs = 50'000;
+constexpr int64_t kMaxOnUs = 250'000;
+
+struct Rig {
+  std::vector<Edge> storage = std::vector<Edge>(4096);
+  drivers::RecordingTactors tactors{storage};
+  Scheduler scheduler{tactors, kMaxOnUs};
+
+  // What the tactor thread does: wake at every deadline up to `until` (a fake clock).
+  void RunTo(int64_t now, int64_t until) {
+    for (int64_t t = now; t <= until;) {
+      const int64_t next = scheduler.Advance(t, /*stamp_due_time=*/true);
+      if (next == Scheduler::kIdle || next > until) break;
+      t = next;
+    }
+    (void)scheduler.Advance(until, true);
+  }
+  std::vector<Edge> Edges() const { return {tactors.edges().begin(), tactors.edges().end()}; }
+};
+
+Pattern Guidance(int line) {
+  return Pattern::Sequence({line}, kPulseUs, kGapUs, CuePriority::kGuidance, 1);
+}
+
+TEST(Scheduler, PulseEndsAfterNinetyMilliseconds) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kDown), 1'000));
+  rig.RunTo(0, 1'000'000);
+  EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{1'000, kDown, true}, {91'000, kDown, false}}));
+  EXPECT_FALSE(rig.scheduler.active());
+}
+
+TEST(Scheduler, ClockwiseSequenceHasExactEdgeTimes) {
+  Rig rig;
+  const Pattern cw = Pattern::Sequence({kUp, kRight, kDown, kLeft}, kPulseUs, kGapUs,
+                                       CuePriority::kCorrective, 2);
+  ASSERT_TRUE(rig.scheduler.Submit(cw, 0));
+  rig.RunTo(0, 2'000'000);
+  std::vector<Edge> expected;
+  int64_t t = 0;
+  for (int line : {kUp, kRight, kDown, kLeft}) {
+    expected.push_back({t, static_cast<uint8_t>(line), true});
+    expected.push_back({t + kPulseUs, static_cast<uint8_t>(line), false});
+    t += kPulseUs + kGapUs;
+  }
+  EXPECT_EQ(rig.Edges(), expected);
+  EXPECT_EQ(cw.DurationUs(), 4 * (kPulseUs + kGapUs));
+}
+
+TEST(Scheduler, CorrectivePreemptsGuidanceAtItsStartTime) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kRight), 0));
+  rig.RunTo(0, 30'000);
+  const Pattern twice = Pattern::Sequence({kLeft, kLeft}, kPulseUs, kGapUs,
+                                          CuePriority::kCorrective, 3);
+  ASSERT_TRUE(rig.scheduler.Submit(twice, 30'000));
+  rig.RunTo(30'000, 1'000'000);
+  EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{0, kRight, true},
+                                            {30'000, kRight, false},
+                                            {30'000, kLeft, true},
+                                            {120'000, kLeft, false},
+                                            {170'000, kLeft, true},
+                                            {260'000, kLeft, false}}));
+  EXPECT_EQ(rig.scheduler.counters().preempted, 1u);
+}
+
+TEST(Scheduler, GuidanceArrivingDuringACorrectiveIsDropped) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(
+      Pattern::Sequence({kUp, kUp}, kPulseUs, kGapUs, CuePriority::kCorrective, 3), 0));
+  rig.RunTo(0, 10'000);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kDown), 10'000));
+  rig.RunTo(10'000, 1'000'000);
+  for (const Edge& e : rig.Edges()) EXPECT_EQ(e.line, kUp);
+  EXPECT_EQ(rig.scheduler.counters().dropped, 1u);
+}
+
+TEST(Scheduler, AlertPreemptsACorrectiveSequence) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(
+      Pattern::Sequence({kUp, kRight, kDown, kLeft}, kPulseUs, kGapUs, CuePriority::kCorrective, 4),
+      0));
+  rig.RunTo(0, 150'000);  // up done, right on since 140 ms
+  ASSERT_TRUE(rig.scheduler.Submit(
+      Pattern::Sequence({kDown, kUp}, 40'000, 20'000, CuePriority::kAlert, 9), 150'000));
+  rig.RunTo(150'000, 1'000'000);
+  const std::vector<Edge> edges = rig.Edges();
+  ASSERT_GE(edges.size(), 6u);
+  EXPECT_EQ(edges[2], (Edge{140'000, kRight, true}));
+  EXPECT_EQ(edges[3], (Edge{150'000, kRight, false}));
+  EXPECT_EQ(edges[4], (Edge{150'000, kDown, true}));
+  EXPECT_EQ(edges.back(), (Edge{150'000 + 60'000 + 40'000, kUp, false}));
+}
+
+TEST(Scheduler, NewGuidanceReplacesStaleGuidance) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kUp), 0));
+  rig.RunTo(0, 40'000);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kLeft), 40'000));
+  rig.RunTo(40'000, 1'000'000);
+  EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{0, kUp, true},
+                                            {40'000, kUp, false},
+                                            {40'000, kLeft, true},
+                                            {130'000, kLeft, false}}));
+}
+
+TEST(Scheduler, NoPulseOutlastsTheMaximumOnTime) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(
+      Pattern::Sequence({kRight}, 2'000'000, 0, CuePriority::kGuidance, 1), 0));
+  rig.RunTo(0, 5'000'000);
+  EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{0, kRight, true}, {kMaxOnUs, kRight, false}}));
+}
+
+TEST(Scheduler, NeverTwoLinesOnAtOnceUnderRandomCues) {
+  Rig rig;
+  std::mt19937 rng(3);
+  int64_t t = 0;
+  for (int i = 0; i < 400; ++i) {
+    const auto priority = static_cast<CuePriority>(rng() % 3);
+    const int a = static_cast<int>(rng() % 4);
+    const int b = static_cast<int>(rng() % 4);
+    (void)rig.scheduler.Submit(
+        Pattern::Sequence({a, b, a}, 20'000 + rng() % 100'000, rng() % 60'000, priority, 1), t);
+    const int64_t next = t + static_cast<int64_t>(rng() % 200'000);
+    rig.RunTo(t, next);
+    t = next;
+  }
+  rig.RunTo(t, t + 5'000'000);
+  int on = 0;
+  int64_t last_t = 0;
+  std::array<int64_t, 4> on_since{};
+  for (const Edge& e : rig.Edges()) {
+    EXPECT_GE(e.t_us, last_t) << "edges out of time order";
+    last_t = e.t_us;
+    if (e.on) {
+      ++on;
+      on_since[e.line] = e.t_us;
+    } else {
+      --on;
+      EXPECT_LE(e.t_us - on_since[e.line], kMaxOnUs);
+    }
+    EXPECT_LE(on, 1) << "two tactors on at " << e.t_us;
+    EXPECT_GE(on, 0);
+  }
+  EXPECT_EQ(on, 0);
+  EXPECT_EQ(rig.tactors.lines_on(), 0);
+  EXPECT_GT(rig.Edges().size(), 200u);
+}
+
+TEST(Scheduler, StopTurnsEverythingOffAndForgetsPendingCues) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kLeft), 0));
+  rig.RunTo(0, 10'000);
+  ASSERT_EQ(rig.tactors.lines_on(), 1);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kUp), 20'000));
+  rig.scheduler.Stop(15'000);
+  EXPECT_EQ(rig.tactors.lines_on(), 0);
+  EXPECT_EQ(rig.Edges().back(), (Edge{15'000, kLeft, false}));
+  rig.RunTo(15'000, 1'000'000);
+  EXPECT_EQ(rig.tactors.lines_on(), 0);
+  EXPECT_EQ(rig.Edges().size(), 2u);
+}
+
+class FailingOutput final : public drivers::TactorOutput {
+ public:
+  bool Set(int line, bool on, int64_t) override {
+    level[line] = on;
+    return !on;  // every on-write "fails" (but may have gone through: drive it off again)
+  }
+  void AllOff(int64_t) override {
+    ++all_off_calls;
+    level = {};
+  }
+  std::array<bool, 4> level{};
+  int all_off_calls = 0;
+};
+
+TEST(Scheduler, AFailedWriteDrivesAllLinesOffAndIsCounted) {
+  FailingOutput out;
+  Scheduler scheduler(out, kMaxOnUs);
+  ASSERT_TRUE(scheduler.Submit(Guidance(kDown), 0));
+  (void)scheduler.Advance(0, true);
+  EXPECT_EQ(scheduler.counters().write_failures, 1u);
+  EXPECT_EQ(out.all_off_calls, 1);
+  EXPECT_EQ(out.level, (std::array<bool, 4>{}));
+}
+
+TEST(Scheduler, AFullQueueRefusesInsteadOfBlocking) {
+  Rig rig;
+  int accepted = 0;
+  for (int i = 0; i < 100; ++i) accepted += rig.scheduler.Submit(Guidance(kUp), i);
+  EXPECT_EQ(accepted, 16);
+  EXPECT_EQ(rig.scheduler.counters().queue_full, 84u);
+}
+
+}  // namespace
+}  // namespace fs::firmware
