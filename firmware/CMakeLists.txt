@@ -7,6 +7,7 @@ fs_add_library(NAME firmware SOURCES
   src/bench.cc
   src/config.cc
   src/frame_view.cc
+  src/policy.cc
   src/scheduler.cc
   src/truth.cc
   PUBLIC_DEPS fs::vision fs::drivers

@@ -27,3 +27,4 @@ fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
             DEPS fs_test_support fs::firmware)
 
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
+fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)

@@ -1,0 +1,145 @@
+// The guidance policy: from what vision saw to what the wearer feels (SPEC §2 steps 8-11, §3).
+//
+// Per frame it decides at most one cue:
+//   - guidance: one tactor for the dominant axis of e = target - tip (tool mode) or target - aim
+//     point (reach mode), after rotating e by the camera's mounting on the ring. Inside the
+//     on-target radius, nothing. The axis changes only when the other axis is `hysteresis` times
+//     larger, so |ex| ~ |ey| does not flip back and forth. Repeats every repeat_ms while the error
+//     persists (faster in nearer proximity bands when proximity coding is on);
+//   - out-of-view alert: the target (or, in tool mode, the tool) has been missing for lost_ms;
+//   - contact: when the target is big and close to the tip, the quadrant motion classifier runs on
+//     every pair of frames (ContactClassifier) and its verdict triggers the Table I sequence.
+// The policy is pure logic on fixed state: no clock, no allocation, no I/O.
+#pragma once
+
+#include <cstdint>
+
+#include "fs/firmware/scheduler.h"
+#include "fs/vision/analyzer.h"
+
+namespace fs::firmware {
+
+enum class Mode : uint8_t { kTool, kReach };
+
+// Cue ids, as the CSV writes them.
+enum class Cue : uint8_t {
+  kNone,
+  kUp,
+  kRight,
+  kDown,
+  kLeft,
+  kOutOfView,
+  kMiss,
+  kBump,
+  kRollLeft,
+  kRollRight,
+};
+const char* CueName(Cue cue);
+
+enum class Motion : uint8_t { kNone, kMiss, kBump, kRollLeft, kRollRight };
+const char* MotionName(Motion motion);
+
+struct GuidanceParams {
+  Mode mode = Mode::kTool;
+  // Pixel values are for 640x480 and scale with the frame width.
+  int on_target_px = 24;
+  double hysteresis = 1.3;
+  int repeat_ms = 500;
+  int pulse_ms = 90;  // the wearer's duration (profile)
+  int gap_ms = 50;    // between pulses of one sequence
+  int rotation = 0;   // camera mounting on the ring, degrees clockwise: 0, 90, 180, 270
+  bool mirror = false;
+  int aim_dx = 0;     // reach mode: the wearer's calibrated aim offset from the image centre
+  int aim_dy = 0;
+  int lost_ms = 600;          // missing this long before the out-of-view alert
+  int alert_repeat_ms = 1500;
+  bool proximity = false;     // pulse-train rate by target size band
+  int near_area = 12000;      // px: near band from here (repeat_ms / 4)
+  int mid_area = 3000;        // px: mid band from here (repeat_ms / 2)
+};
+
+struct ContactParams {
+  int contact_area = 5000;     // px: target this big ...
+  int contact_radius_px = 110; // ... with its centre this close to the tip: contact imminent
+  double roll_shift = 0.45;    // |change of Lx| since contact that means a roll
+  double miss_shift = 0.45;    // change of Ly (towards the hand) that means a miss
+  double bump_shrink = 0.35;   // area drop from its peak that means a bump
+  int window_frames = 20;      // frames after contact onset the classifier watches
+  int refractory_ms = 1500;    // after a verdict, no new one for this long
+};
+
+// Seed 001 §2.2.2 on consecutive frames. L = ((A1+A4)-(A2+A3), (A3+A4)-(A1+A2)) / sum, with the
+// quadrants around the tip (x right, y down: Lx > 0 target right of the tip, Ly > 0 below it).
+// Decision rule, checked on every frame while contact is on, against the values at onset:
+//   roll  if |Lx - Lx0| >= roll_shift and it exceeds |Ly - Ly0|: right if positive, else left;
+//   miss  if Ly - Ly0 >= miss_shift (the target slid past the tip towards the hand), or the
+//         target left the view while still growing;
+//   bump  if the area fell below (1 - bump_shrink) of its peak while |Lx - Lx0| < roll_shift / 2
+//         (pushed straight ahead: it shrinks in line with the tip).
+// Nothing else is said: an undecided contact that ends without a verdict gives no sequence.
+class ContactClassifier {
+ public:
+  explicit ContactClassifier(const ContactParams& params) : params_(params) {}
+
+  // One frame. `imminent`: the contact test passed this frame. Returns a verdict at most once
+  // per contact. `lost`: the target is not visible this frame.
+  Motion Update(bool imminent, bool lost, const vision::QuadrantSums& q, int area, int64_t t_us);
+
+  bool in_contact() const { return in_contact_; }
+  double lx() const { return lx_; }
+  double ly() const { return ly_; }
+
+ private:
+  ContactParams params_;
+  bool in_contact_ = false;
+  int frames_ = 0;
+  double lx0_ = 0, ly0_ = 0, lx_ = 0, ly_ = 0;
+  int peak_area_ = 0;
+  int last_area_ = 0;
+  bool growing_ = false;
+  int64_t quiet_until_us_ = 0;
+};
+
+struct Decision {
+  Cue cue = Cue::kNone;         // a cue started this frame
+  Pattern pattern;              // what to submit when cue != kNone
+  bool contact = false;         // contact imminent this frame
+  Motion motion = Motion::kNone;
+};
+
+class Policy {
+ public:
+  Policy(const GuidanceParams& guidance, const ContactParams& contact, int width, int height);
+
+  // One frame. `q` is the quadrant sums around the tip (tool mode) or aim point (reach mode),
+  // valid when `have_quadrants`.
+  Decision Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
+                  bool have_quadrants, int64_t t_us);
+
+  // The point the error is measured from this frame (tip or aim point), {-1,-1} if none.
+  vision::Point Reference(const vision::FrameAnalysis& a) const;
+  Cue last_direction() const { return last_direction_; }
+
+ private:
+  Cue Direction(double ex, double ey);
+  Pattern Pulse(Cue direction, int count) const;
+  Pattern Corrective(Motion motion) const;
+  int64_t RepeatUs(int area) const;
+
+  GuidanceParams g_;
+  ContactClassifier classifier_;
+  ContactParams contact_;
+  double scale_ = 1.0;
+  int width_ = 640;
+  int height_ = 480;
+  int axis_ = -1;  // 0 x, 1 y, -1 none yet
+  Cue last_direction_ = Cue::kNone;
+  Cue current_ = Cue::kNone;
+  int64_t last_guidance_us_ = -1'000'000'000;
+  int64_t last_alert_us_ = -1'000'000'000;
+  int64_t seen_us_ = 0;       // last time everything needed was visible
+  bool ever_seen_ = false;
+  int64_t busy_until_us_ = 0; // a corrective sequence is playing
+};
+
+}  // namespace fs::firmware

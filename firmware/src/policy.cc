@@ -1,0 +1,288 @@
+#include "fs/firmware/policy.h"
+
+#include <cmath>
+#include <cstdlib>
+
+namespace fs::firmware {
+namespace {
+
+constexpr int kUp = 0, kRight = 1, kDown = 2, kLeft = 3;
+
+int LineOf(Cue c) {
+  switch (c) {
+    case Cue::kUp:
+      return kUp;
+    case Cue::kRight:
+      return kRight;
+    case Cue::kDown:
+      return kDown;
+    case Cue::kLeft:
+      return kLeft;
+    default:
+      return -1;
+  }
+}
+
+Cue Opposite(Cue c) {
+  switch (c) {
+    case Cue::kUp:
+      return Cue::kDown;
+    case Cue::kDown:
+      return Cue::kUp;
+    case Cue::kLeft:
+      return Cue::kRight;
+    case Cue::kRight:
+      return Cue::kLeft;
+    default:
+      return Cue::kNone;
+  }
+}
+
+}  // namespace
+
+const char* CueName(Cue cue) {
+  switch (cue) {
+    case Cue::kNone:
+      return "none";
+    case Cue::kUp:
+      return "up";
+    case Cue::kRight:
+      return "right";
+    case Cue::kDown:
+      return "down";
+    case Cue::kLeft:
+      return "left";
+    case Cue::kOutOfView:
+      return "out_of_view";
+    case Cue::kMiss:
+      return "miss";
+    case Cue::kBump:
+      return "bump";
+    case Cue::kRollLeft:
+      return "roll_left";
+    case Cue::kRollRight:
+      return "roll_right";
+  }
+  return "none";
+}
+
+const char* MotionName(Motion motion) {
+  switch (motion) {
+    case Motion::kNone:
+      return "none";
+    case Motion::kMiss:
+      return "miss";
+    case Motion::kBump:
+      return "bump";
+    case Motion::kRollLeft:
+      return "roll_left";
+    case Motion::kRollRight:
+      return "roll_right";
+  }
+  return "none";
+}
+
+// ---- contact classifier ----
+
+Motion ContactClassifier::Update(bool imminent, bool lost, const vision::QuadrantSums& q,
+                                 int area, int64_t t_us) {
+  const int64_t total = q.Total();
+  auto location = [&q, total](double& lx, double& ly) {
+    lx = static_cast<double>((q.q1 + q.q4) - (q.q2 + q.q3)) / static_cast<double>(total);
+    ly = static_cast<double>((q.q3 + q.q4) - (q.q1 + q.q2)) / static_cast<double>(total);
+  };
+  if (!in_contact_) {
+    if (imminent && !lost && total > 0 && t_us >= quiet_until_us_) {
+      in_contact_ = true;
+      frames_ = 0;
+      location(lx0_, ly0_);
+      lx_ = lx0_;
+      ly_ = ly0_;
+      peak_area_ = last_area_ = area;
+      growing_ = false;
+    }
+    return Motion::kNone;
+  }
+  ++frames_;
+  Motion verdict = Motion::kNone;
+  if (lost || total == 0) {
+    // Gone from view: if it was growing, the camera passed over it (a miss).
+    verdict = growing_ ? Motion::kMiss : Motion::kNone;
+    in_contact_ = false;
+  } else {
+    location(lx_, ly_);
+    growing_ = area > last_area_;
+    last_area_ = area;
+    if (area > peak_area_) peak_area_ = area;
+    const double dx = lx_ - lx0_;
+    const double dy = ly_ - ly0_;
+    if (std::abs(dx) >= params_.roll_shift && std::abs(dx) > std::abs(dy)) {
+      verdict = dx > 0 ? Motion::kRollRight : Motion::kRollLeft;
+    } else if (dy >= params_.miss_shift) {
+      verdict = Motion::kMiss;
+    } else if (area < (1.0 - params_.bump_shrink) * peak_area_ &&
+               std::abs(dx) < params_.roll_shift / 2) {
+      verdict = Motion::kBump;
+    }
+    if (verdict != Motion::kNone || frames_ >= params_.window_frames) in_contact_ = false;
+  }
+  if (verdict != Motion::kNone) quiet_until_us_ = t_us + int64_t{params_.refractory_ms} * 1000;
+  return verdict;
+}
+
+// ---- policy ----
+
+Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, int width, int height)
+    : g_(guidance), classifier_(contact), contact_(contact), width_(width), height_(height) {
+  scale_ = width / 640.0;
+}
+
+vision::Point Policy::Reference(const vision::FrameAnalysis& a) const {
+  if (g_.mode == Mode::kTool) return a.tool.has_tool() ? a.tool.tip : vision::Point{};
+  return {width_ / 2 + static_cast<int>(std::lround(g_.aim_dx * scale_)),
+          height_ / 2 + static_cast<int>(std::lround(g_.aim_dy * scale_))};
+}
+
+Cue Policy::Direction(double ex, double ey) {
+  // The camera is mounted `rotation` degrees clockwise on the ring: turn e into the ring's frame
+  // (image coordinates, y down, so clockwise by 90 maps right (1, 0) to down (0, 1)).
+  double x = ex, y = ey;
+  switch (g_.rotation) {
+    case 90:
+      x = -ey;
+      y = ex;
+      break;
+    case 180:
+      x = -ex;
+      y = -ey;
+      break;
+    case 270:
+      x = ey;
+      y = -ex;
+      break;
+    default:
+      break;
+  }
+  if (g_.mirror) x = -x;
+  const double ax = std::abs(x), ay = std::abs(y);
+  if (axis_ == 0 && ay > g_.hysteresis * ax) {
+    axis_ = 1;
+  } else if (axis_ == 1 && ax > g_.hysteresis * ay) {
+    axis_ = 0;
+  } else if (axis_ < 0) {
+    axis_ = ax >= ay ? 0 : 1;
+  }
+  if (axis_ == 0) return x > 0 ? Cue::kRight : Cue::kLeft;
+  return y > 0 ? Cue::kDown : Cue::kUp;
+}
+
+Pattern Policy::Pulse(Cue direction, int count) const {
+  const int line = LineOf(direction);
+  const uint32_t on = static_cast<uint32_t>(g_.pulse_ms) * 1000;
+  const uint32_t gap = static_cast<uint32_t>(g_.gap_ms) * 1000;
+  Pattern p = count == 2 ? Pattern::Sequence({line, line}, on, gap, CuePriority::kGuidance, 0)
+                         : Pattern::Sequence({line}, on, gap, CuePriority::kGuidance, 0);
+  p.cue = static_cast<uint8_t>(direction);
+  return p;
+}
+
+Pattern Policy::Corrective(Motion motion) const {
+  const uint32_t on = static_cast<uint32_t>(g_.pulse_ms) * 1000;
+  const uint32_t gap = static_cast<uint32_t>(g_.gap_ms) * 1000;
+  // With no direction suggested yet, "forward" is up (the tool points away from the hand).
+  const Cue last = last_direction_ == Cue::kNone ? Cue::kUp : last_direction_;
+  Pattern p;
+  switch (motion) {
+    case Motion::kMiss: {  // move the hand back: the tactor opposite the last direction, twice
+      const int line = LineOf(Opposite(last));
+      p = Pattern::Sequence({line, line}, on, gap, CuePriority::kCorrective, 0);
+      p.cue = static_cast<uint8_t>(Cue::kMiss);
+      break;
+    }
+    case Motion::kBump: {  // move forward: the last direction, twice
+      const int line = LineOf(last);
+      p = Pattern::Sequence({line, line}, on, gap, CuePriority::kCorrective, 0);
+      p.cue = static_cast<uint8_t>(Cue::kBump);
+      break;
+    }
+    case Motion::kRollRight:  // twist right: clockwise
+      p = Pattern::Sequence({kUp, kRight, kDown, kLeft}, on, gap, CuePriority::kCorrective, 0);
+      p.cue = static_cast<uint8_t>(Cue::kRollRight);
+      break;
+    case Motion::kRollLeft:  // twist left: counter-clockwise
+      p = Pattern::Sequence({kUp, kLeft, kDown, kRight}, on, gap, CuePriority::kCorrective, 0);
+      p.cue = static_cast<uint8_t>(Cue::kRollLeft);
+      break;
+    case Motion::kNone:
+      break;
+  }
+  return p;
+}
+
+int64_t Policy::RepeatUs(int area) const {
+  const int64_t base = int64_t{g_.repeat_ms} * 1000;
+  if (!g_.proximity) return base;
+  const double area_scale = scale_ * scale_;
+  if (area >= g_.near_area * area_scale) return base / 4;
+  if (area >= g_.mid_area * area_scale) return base / 2;
+  return base;
+}
+
+Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
+                        bool have_quadrants, int64_t t_us) {
+  Decision d;
+  if (!ever_seen_ && seen_us_ == 0) seen_us_ = t_us;  // the alert clock starts with the run
+  const vision::Point ref = Reference(a);
+  const bool have_ref = ref.x >= 0;
+  const bool visible = a.target.found && have_ref;
+
+  const double ex = a.target.x - ref.x;
+  const double ey = a.target.y - ref.y;
+  const double area_scale = scale_ * scale_;
+  const bool imminent = visible && have_quadrants &&
+                        a.target.area >= contact_.contact_area * area_scale &&
+                        std::hypot(ex, ey) <= contact_.contact_radius_px * scale_;
+  const Motion motion =
+      classifier_.Update(imminent, !a.target.found, q, a.target.area, t_us);
+  d.contact = classifier_.in_contact() || motion != Motion::kNone;
+  if (motion != Motion::kNone) {
+    d.motion = motion;
+    d.pattern = Corrective(motion);
+    d.cue = static_cast<Cue>(d.pattern.cue);
+    busy_until_us_ = t_us + d.pattern.DurationUs();
+    current_ = Cue::kNone;
+    return d;
+  }
+
+  if (visible) {
+    seen_us_ = t_us;
+    ever_seen_ = true;
+    if (t_us < busy_until_us_ || classifier_.in_contact()) return d;
+    if (std::hypot(ex, ey) <= g_.on_target_px * scale_) {
+      current_ = Cue::kNone;
+      return d;
+    }
+    const Cue dir = Direction(ex, ey);
+    if (dir != current_ || t_us - last_guidance_us_ >= RepeatUs(a.target.area)) {
+      d.cue = dir;
+      d.pattern = Pulse(dir, 1);
+      last_guidance_us_ = t_us;
+      current_ = dir;
+      last_direction_ = dir;
+    }
+    return d;
+  }
+
+  current_ = Cue::kNone;
+  if (t_us - seen_us_ >= int64_t{g_.lost_ms} * 1000 &&
+      t_us - last_alert_us_ >= int64_t{g_.alert_repeat_ms} * 1000) {
+    // The most alarming signal: fast alternation, distinct from any direction or sequence.
+    d.cue = Cue::kOutOfView;
+    d.pattern = Pattern::Sequence({kUp, kDown, kUp, kDown}, 40'000, 30'000, CuePriority::kAlert,
+                                  static_cast<uint8_t>(Cue::kOutOfView));
+    last_alert_us_ = t_us;
+  }
+  return d;
+}
+
+}  // namespace fs::firmware
