@@ -28,3 +28,4 @@ fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
 
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)
+fs_add_test(NAME fs_config_test SOURCES config_test.cc DEPS fs::firmware)

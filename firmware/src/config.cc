@@ -1,6 +1,9 @@
 #include "fs/firmware/config.h"
 
 #include <charconv>
+#include <cstdio>
+#include <initializer_list>
+#include <utility>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -30,9 +33,10 @@ bool ParseNumber(std::string_view text, double& out) {
   return ec == std::errc() && ptr == end && std::isfinite(out);
 }
 
-template <class T>
+// Integer keys (int and uint8_t fields) with an inclusive range; `odd` for kernel sizes.
+template <class Access>
 Binding IntKey(std::string_view key, long long lo, long long hi, std::string_view help,
-               T vision::AnalyzerParams::*group, auto field, bool odd = false) {
+               Access access, bool odd = false) {
   return {{key, "int", help}, [=](Config& c, std::string_view text) -> std::string {
             long long v = 0;
             if (!ParseInt(text, v)) {
@@ -42,78 +46,132 @@ Binding IntKey(std::string_view key, long long lo, long long hi, std::string_vie
               return std::string(key) + ": " + std::string(text) + " is out of range (" +
                      (odd ? "odd, " : "") + std::to_string(lo) + ".." + std::to_string(hi) + ")";
             }
-            (c.vision.*group).*field = static_cast<std::remove_reference_t<
-                decltype((c.vision.*group).*field)>>(v);
+            auto& field = access(c);
+            field = static_cast<std::remove_reference_t<decltype(field)>>(v);
             return {};
           }};
 }
 
-template <class T>
+template <class Access>
 Binding NumberKey(std::string_view key, double lo, double hi, std::string_view help,
-                  T vision::AnalyzerParams::*group, auto field) {
+                  Access access) {
   return {{key, "number", help}, [=](Config& c, std::string_view text) -> std::string {
             double v = 0;
             if (!ParseNumber(text, v)) {
               return std::string(key) + ": '" + std::string(text) + "' is not a number";
             }
             if (v < lo || v > hi) {
-              return std::string(key) + ": " + std::string(text) + " is out of range (" +
-                     std::to_string(lo).substr(0, 4) + ".." + std::to_string(hi).substr(0, 4) +
+              char range[64];
+              std::snprintf(range, sizeof range, "%g..%g", lo, hi);
+              return std::string(key) + ": " + std::string(text) + " is out of range (" + range +
                      ")";
             }
-            (c.vision.*group).*field = v;
+            access(c) = v;
             return {};
           }};
 }
 
+// A key with named values, e.g. "right|left".
+template <class T, class Access>
+Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view help,
+                  Access access, std::initializer_list<std::pair<const char*, T>> choices) {
+  std::vector<std::pair<std::string_view, T>> options(choices.begin(), choices.end());
+  return {{key, type, help}, [=](Config& c, std::string_view text) -> std::string {
+            for (const auto& [name, value] : options) {
+              if (name == text) {
+                access(c) = value;
+                return {};
+              }
+            }
+            return std::string(key) + ": '" + std::string(text) + "' is not one of " +
+                   std::string(type);
+          }};
+}
+
+#define FS_FIELD(expr) [](Config& c) -> auto& { return c.expr; }
+
 const std::vector<Binding>& Bindings() {
-  using vision::AnalyzerParams;
-  using vision::TargetParams;
-  using vision::ToolParams;
-  constexpr auto tool = &AnalyzerParams::tool;
-  constexpr auto target = &AnalyzerParams::target;
+  using vision::Hand;
   static const std::vector<Binding> bindings = {
-      IntKey("tool.n", 1, 128, "frames in the mean window", tool, &ToolParams::n),
-      IntKey("tool.h", 0, 255, "stationary threshold |I - M| <= h", tool, &ToolParams::h),
-      IntKey("tool.k", 1, 63, "opening square size", tool, &ToolParams::k, /*odd=*/true),
-      {{"tool.hand", "right|left", "hand holding the tool (tip = farthest from its corner)"},
-       [](Config& c, std::string_view text) -> std::string {
-         if (text == "right") {
-           c.vision.tool.hand = vision::Hand::kRight;
-         } else if (text == "left") {
-           c.vision.tool.hand = vision::Hand::kLeft;
-         } else {
-           return "tool.hand: '" + std::string(text) + "' is not right or left";
-         }
-         return {};
-       }},
-      IntKey("tool.block", 4, 320, "motion-test tile size (px at 640x480)", tool,
-             &ToolParams::block),
-      NumberKey("tool.min_moving_blocks", 0.0, 1.0, "fraction of tiles that must move", tool,
-                &ToolParams::min_moving_blocks),
+      IntKey("tool.n", 1, 128, "frames in the mean window", FS_FIELD(vision.tool.n)),
+      IntKey("tool.h", 0, 255, "stationary threshold |I - M| <= h", FS_FIELD(vision.tool.h)),
+      IntKey("tool.k", 1, 63, "opening square size", FS_FIELD(vision.tool.k), /*odd=*/true),
+      ChoiceKey<Hand>("tool.hand", "right|left", "hand holding the tool (tip = farthest from its corner)",
+                FS_FIELD(vision.tool.hand), {{"right", Hand::kRight}, {"left", Hand::kLeft}}),
+      IntKey("tool.block", 8, 320, "motion-test tile size (px at 640x480, rounded to 8)",
+             FS_FIELD(vision.tool.block)),
+      NumberKey("tool.min_moving_blocks", 0.0, 1.0, "fraction of tiles that must move",
+                FS_FIELD(vision.tool.min_moving_blocks)),
       NumberKey("tool.max_blob_fraction", 0.01, 1.0, "largest believable blob, share of frame",
-                tool, &ToolParams::max_blob_fraction),
-      IntKey("tool.min_blob_area", 0, 1 << 20, "smallest believable blob (px at 640x480)", tool,
-             &ToolParams::min_blob_area),
+                FS_FIELD(vision.tool.max_blob_fraction)),
+      IntKey("tool.min_blob_area", 0, 1 << 20, "smallest believable blob (px at 640x480)",
+             FS_FIELD(vision.tool.min_blob_area)),
       IntKey("tool.jump_px", 1, 2000, "tip jump rejected beyond this distance from the median",
-             tool, &ToolParams::jump_px),
-      IntKey("tool.history", 1, ToolParams::kMaxHistory, "raw tips in the jump median", tool,
-             &ToolParams::history),
-      IntKey("tool.hold_ms", 0, 60000, "how long an unreliable frame keeps the last tip", tool,
-             &ToolParams::hold_ms),
-      IntKey("target.y_min", 0, 255, "target colour: lowest luma", target, &TargetParams::y_min),
-      IntKey("target.y_max", 0, 255, "target colour: highest luma", target, &TargetParams::y_max),
-      IntKey("target.u_min", 0, 255, "target colour: lowest U (Cb)", target, &TargetParams::u_min),
-      IntKey("target.u_max", 0, 255, "target colour: highest U (Cb)", target,
-             &TargetParams::u_max),
-      IntKey("target.v_min", 0, 255, "target colour: lowest V (Cr)", target, &TargetParams::v_min),
-      IntKey("target.v_max", 0, 255, "target colour: highest V (Cr)", target,
-             &TargetParams::v_max),
-      IntKey("target.min_area", 0, 1 << 20, "smallest target (px at 640x480)", target,
-             &TargetParams::min_area),
+             FS_FIELD(vision.tool.jump_px)),
+      IntKey("tool.history", 1, vision::ToolParams::kMaxHistory, "raw tips in the jump median",
+             FS_FIELD(vision.tool.history)),
+      IntKey("tool.hold_ms", 0, 60000, "how long an unreliable frame keeps the last tip",
+             FS_FIELD(vision.tool.hold_ms)),
+      IntKey("target.y_min", 0, 255, "target colour: lowest luma", FS_FIELD(vision.target.y_min)),
+      IntKey("target.y_max", 0, 255, "target colour: highest luma", FS_FIELD(vision.target.y_max)),
+      IntKey("target.u_min", 0, 255, "target colour: lowest U (Cb)", FS_FIELD(vision.target.u_min)),
+      IntKey("target.u_max", 0, 255, "target colour: highest U (Cb)", FS_FIELD(vision.target.u_max)),
+      IntKey("target.v_min", 0, 255, "target colour: lowest V (Cr)", FS_FIELD(vision.target.v_min)),
+      IntKey("target.v_max", 0, 255, "target colour: highest V (Cr)", FS_FIELD(vision.target.v_max)),
+      IntKey("target.min_area", 0, 1 << 20, "smallest target (px at 640x480)",
+             FS_FIELD(vision.target.min_area)),
+      ChoiceKey<Mode>("guidance.mode", "tool|reach", "guide the tool tip, or the finger's aim point",
+                FS_FIELD(guidance.mode), {{"tool", Mode::kTool}, {"reach", Mode::kReach}}),
+      IntKey("guidance.on_target_px", 0, 640, "no direction cue inside this radius (px at 640x480)",
+             FS_FIELD(guidance.on_target_px)),
+      NumberKey("guidance.hysteresis", 1.0, 10.0, "the other axis must be this much larger to switch",
+                FS_FIELD(guidance.hysteresis)),
+      IntKey("guidance.repeat_ms", 50, 10000, "guidance repeats this often while the error persists",
+             FS_FIELD(guidance.repeat_ms)),
+      IntKey("guidance.pulse_ms", 20, 250, "pulse duration (the wearer's, from the study)",
+             FS_FIELD(guidance.pulse_ms)),
+      IntKey("guidance.gap_ms", 10, 1000, "gap between the pulses of one sequence",
+             FS_FIELD(guidance.gap_ms)),
+      ChoiceKey<int>("guidance.rotation", "0|90|180|270", "camera mounting on the ring, clockwise",
+                FS_FIELD(guidance.rotation),
+                {{"0", 0}, {"90", 90}, {"180", 180}, {"270", 270}}),
+      ChoiceKey<bool>("guidance.mirror", "true|false", "camera image mirrored on the ring",
+                FS_FIELD(guidance.mirror), {{"true", true}, {"false", false}}),
+      IntKey("guidance.aim_dx", -640, 640, "reach mode: aim offset x from the image centre",
+             FS_FIELD(guidance.aim_dx)),
+      IntKey("guidance.aim_dy", -480, 480, "reach mode: aim offset y from the image centre",
+             FS_FIELD(guidance.aim_dy)),
+      IntKey("guidance.lost_ms", 0, 60000, "out-of-view alert after the target is lost this long",
+             FS_FIELD(guidance.lost_ms)),
+      IntKey("guidance.alert_repeat_ms", 200, 60000, "out-of-view alert repeat period",
+             FS_FIELD(guidance.alert_repeat_ms)),
+      ChoiceKey<bool>("guidance.proximity", "true|false", "pulse-train rate by target size band",
+                FS_FIELD(guidance.proximity), {{"true", true}, {"false", false}}),
+      IntKey("guidance.near_area", 1, 1 << 20, "near band from this target area (px at 640x480)",
+             FS_FIELD(guidance.near_area)),
+      IntKey("guidance.mid_area", 1, 1 << 20, "mid band from this target area (px at 640x480)",
+             FS_FIELD(guidance.mid_area)),
+      IntKey("contact.area", 1, 1 << 20, "target area that means contact is near (px at 640x480)",
+             FS_FIELD(contact.contact_area)),
+      IntKey("contact.radius_px", 1, 800, "target centre this close to the tip (px at 640x480)",
+             FS_FIELD(contact.contact_radius_px)),
+      NumberKey("contact.roll_shift", 0.01, 2.0, "change of Lx since contact that means a roll",
+                FS_FIELD(contact.roll_shift)),
+      NumberKey("contact.miss_shift", 0.01, 2.0, "change of Ly since contact that means a miss",
+                FS_FIELD(contact.miss_shift)),
+      NumberKey("contact.bump_shrink", 0.01, 0.99, "area drop from the peak that means a bump",
+                FS_FIELD(contact.bump_shrink)),
+      IntKey("contact.window_frames", 2, 1000, "frames the classifier watches after contact",
+             FS_FIELD(contact.window_frames)),
+      IntKey("contact.refractory_ms", 0, 60000, "no new verdict for this long after one",
+             FS_FIELD(contact.refractory_ms)),
+      IntKey("tactors.max_on_ms", 20, 1000, "hard limit on any line's on-time",
+             FS_FIELD(max_on_ms)),
   };
   return bindings;
 }
+
+#undef FS_FIELD
 
 const Binding* FindBinding(std::string_view key) {
   for (const Binding& b : Bindings()) {
@@ -155,17 +213,17 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
       char buf[64];
       auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, f->get());
       text.assign(buf, ptr);
+    } else if (const auto* b = node.as_boolean()) {
+      text = b->get() ? "true" : "false";
     } else if (const auto* s = node.as_string()) {
       if (binding->info.type == "int" || binding->info.type == "number") {
-        return where + key + ": expected a " + std::string(binding->info.type) +
+        return where + key + ": expected " +
+               (binding->info.type == "int" ? "an integer" : "a number") +
                ", got a string (remove the quotes)";
       }
       text = s->get();
     } else {
       return where + key + ": expected " + std::string(binding->info.type);
-    }
-    if (binding->info.type != "int" && binding->info.type != "number" && node.as_integer()) {
-      return where + key + ": expected " + std::string(binding->info.type) + ", got a number";
     }
     if (std::string e = binding->set(config, text); !e.empty()) return where + e;
   }
@@ -217,6 +275,12 @@ std::string Validate(const Config& config) {
   if (t.y_min > t.y_max) return "target.y_min must not exceed target.y_max";
   if (t.u_min > t.u_max) return "target.u_min must not exceed target.u_max";
   if (t.v_min > t.v_max) return "target.v_min must not exceed target.v_max";
+  if (config.guidance.mid_area > config.guidance.near_area) {
+    return "guidance.mid_area must not exceed guidance.near_area";
+  }
+  if (config.guidance.pulse_ms > config.max_on_ms) {
+    return "guidance.pulse_ms must not exceed tactors.max_on_ms";
+  }
   return {};
 }
 

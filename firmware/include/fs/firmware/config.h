@@ -6,12 +6,16 @@
 #include <string_view>
 #include <vector>
 
+#include "fs/firmware/policy.h"
 #include "fs/vision/analyzer.h"
 
 namespace fs::firmware {
 
 struct Config {
   vision::AnalyzerParams vision;
+  GuidanceParams guidance;
+  ContactParams contact;
+  int max_on_ms = 250;  // no tactor line stays on longer, whatever a pattern says
 };
 
 // Every key the runtime knows, with its type and range, for --help and error messages.
