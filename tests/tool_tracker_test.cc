@@ -65,9 +65,12 @@ TEST(ToolTracker, FindsTheStillToolTipOverAMovingRealBackground) {
   EXPECT_LT(errors.back(), 60.0);
 }
 
-TEST(ToolTracker, AgreesWithTheOpenCvPipelineOnTheRawTip) {
+TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
   const std::vector<cv::Mat> frames = testing::MakeScene({.frames = 40});
-  Tracker t;
+  ToolParams paper;  // largest blob, no joining: exactly seed 001's steps 1-5
+  paper.anchored = false;
+  paper.merge_gap_px = 0;
+  Tracker t(paper);
   testing::OpenCvToolDetector reference(10, 13, 11, /*right_hand=*/true);
   int compared = 0;
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -143,9 +146,10 @@ TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {
   for (size_t i = 0; i < frames.size(); ++i) {
     cv::Mat gray;
     cv::cvtColor(frames[i], gray, cv::COLOR_BGR2GRAY);
-    // From frame 40 a large bright patch sits still at the top left (a sticker on the lens):
-    // after it settles into the mean it is the largest blob, far from the tool.
-    if (i >= 40) cv::rectangle(gray, {20, 20}, {220, 200}, 250, cv::FILLED);
+    // From frame 40 a large bright patch sits still at the bottom left (a sticker on the lens,
+    // touching the bottom edge like a tool would): once it settles into the mean it is the
+    // largest anchored blob, far from the tool.
+    if (i >= 40) cv::rectangle(gray, {20, 300}, {250, 479}, 250, cv::FILLED);
     const ToolEstimate e = t.tracker.Process(testing::View(gray), i * kFrameUs);
     if (i < 40) continue;
     const bool far_from_tool = Distance(e.raw_tip, spec.tip) > 100;

@@ -60,14 +60,34 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
     return Status::Error("cannot start the vision pipeline for " + info.name + ": " +
                          vision::Describe(e) + " (check the tool.* and target.* settings)");
   }
-  bench->records_.reserve(info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 1024);
+  const size_t frames_hint =
+      info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 1024;
+  bench->records_.reserve(frames_hint);
+  // A cue is at most Pattern::kMaxSteps pulses (two edges each); at most one starts per frame.
+  bench->edge_storage_.resize(frames_hint * 2 * Pattern::kMaxSteps + 64);
+  bench->recorder_ = drivers::RecordingTactors(bench->edge_storage_);
+  bench->BeginPass();
   out = std::move(bench);
   return {};
+}
+
+void Bench::BeginPass() {
+  const drivers::SourceInfo& info = source_->info();
+  analyzer_.Reset();
+  policy_.emplace(config_.guidance, config_.contact, info.width, info.height);
+  recorder_.Clear();
+  scheduler_.emplace(recorder_, int64_t{config_.max_on_ms} * 1000);
 }
 
 void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record) {
   const Clock::time_point start = Clock::now();
   const vision::FrameAnalysis a = analyzer_.Process(frame, t_us);
+  vision::QuadrantSums q;
+  const bool have_q = policy_->WantsQuadrants(a);
+  if (have_q) q = analyzer_.target().Quadrants(policy_->Reference(a));
+  const Decision d = policy_->Update(a, q, have_q, t_us);
+  if (d.cue != Cue::kNone) (void)scheduler_->Submit(d.pattern, t_us);
+  (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);
   processing_.Record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start)
                          .count());
   record.frame = index;
@@ -78,6 +98,18 @@ void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, Fram
   record.target_x = static_cast<float>(a.target.x);
   record.target_y = static_cast<float>(a.target.y);
   record.target_area = a.target.found ? a.target.area : 0;
+  record.contact = d.contact;
+  record.motion = d.motion;
+  record.cue = d.cue;
+}
+
+void Bench::EndPass(int64_t t_us) {
+  // Let the last cue finish on clip time, then everything off.
+  for (int64_t next = scheduler_->Advance(t_us, true); next != Scheduler::kIdle;) {
+    t_us = next;
+    next = scheduler_->Advance(t_us, true);
+  }
+  scheduler_->Stop(t_us);
 }
 
 Status Bench::Preload() {
@@ -105,13 +137,14 @@ void Bench::RunPreloaded(int repeat) {
   const drivers::SourceInfo& info = source_->info();
   const size_t frame_bytes = I420Bytes(info.width, info.height);
   for (int pass = 0; pass < repeat; ++pass) {
-    analyzer_.Reset();
+    if (pass > 0 || passes_ > 0) BeginPass();
     for (int32_t i = 0; i < preloaded_frames_; ++i) {
       const vision::YuvView view =
           PreloadedView(preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width,
                         info.height);
       Step(view, i, ClipTimeUs(i, info.fps), records_[static_cast<size_t>(i)]);
     }
+    EndPass(ClipTimeUs(preloaded_frames_, info.fps));
     ++passes_;
   }
 }
@@ -120,13 +153,18 @@ Status Bench::RunStreaming() {
   const drivers::SourceInfo& info = source_->info();
   drivers::Frame f;
   records_.clear();
-  for (int32_t i = 0;; ++i) {
+  int32_t i = 0;
+  for (;; ++i) {
     const drivers::ReadResult r = source_->Read(f);
     if (r == drivers::ReadResult::kEnd) break;
-    if (r != drivers::ReadResult::kFrame) return Status::Error(source_->last_error());
+    if (r != drivers::ReadResult::kFrame) {
+      scheduler_->Stop(ClipTimeUs(i, info.fps));
+      return Status::Error(source_->last_error());
+    }
     records_.emplace_back();
     Step(ToYuvView(f), i, ClipTimeUs(i, info.fps), records_.back());
   }
+  EndPass(ClipTimeUs(i, info.fps));
   passes_ = 1;
   return {};
 }
@@ -142,14 +180,32 @@ Status Bench::WriteCsv(const std::string& path) const {
   for (const FrameRecord& r : records_) {
     const bool tool = r.tool != vision::ToolState::kNone;
     const bool held = r.tool == vision::ToolState::kHeld;
+    std::fprintf(out, "%d,%d,%d,%d,%d,", r.frame, tool ? 1 : 0, tool ? r.tip.x : -1,
+                 tool ? r.tip.y : -1, held ? 1 : 0);
     if (r.target) {
-      std::fprintf(out, "%d,%d,%d,%d,%d,1,%.1f,%.1f,%d,%d,none,none\n", r.frame, tool ? 1 : 0,
-                   tool ? r.tip.x : -1, tool ? r.tip.y : -1, held ? 1 : 0, r.target_x, r.target_y,
-                   r.target_area, r.contact ? 1 : 0);
+      std::fprintf(out, "1,%.1f,%.1f,%d,", r.target_x, r.target_y, r.target_area);
     } else {
-      std::fprintf(out, "%d,%d,%d,%d,%d,0,-1,-1,0,%d,none,none\n", r.frame, tool ? 1 : 0,
-                   tool ? r.tip.x : -1, tool ? r.tip.y : -1, held ? 1 : 0, r.contact ? 1 : 0);
+      std::fputs("0,-1,-1,0,", out);
     }
+    std::fprintf(out, "%d,%s,%s\n", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue));
+  }
+  const bool failed = std::ferror(out) != 0;
+  if (std::fclose(out) != 0 || failed) {
+    return Status::Error("cannot write " + path + ": write failed (disk full?)");
+  }
+  return {};
+}
+
+Status Bench::WriteEdges(const std::string& path) const {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (out == nullptr) {
+    return Status::Error("cannot write " + path + ": " + std::strerror(errno) +
+                         " (check the --edges directory exists and is writable)");
+  }
+  std::fputs("t_us,tactor,state\n", out);
+  for (const drivers::Edge& e : edges()) {
+    std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), drivers::TactorName(e.line),
+                 e.on ? 1 : 0);
   }
   const bool failed = std::ferror(out) != 0;
   if (std::fclose(out) != 0 || failed) {
@@ -179,6 +235,18 @@ Status Bench::WriteSummary(const std::string& path,
                   {"p99", static_cast<double>(processing_.Quantile(0.99)) / 1e3},
                   {"max", static_cast<double>(processing_.max()) / 1e3},
                   {"samples", processing_.count()}};
+  nlohmann::ordered_json cues = nlohmann::ordered_json::object();
+  nlohmann::ordered_json motions = nlohmann::ordered_json::object();
+  for (Motion m : {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight}) {
+    motions[MotionName(m)] = 0;
+  }
+  for (const FrameRecord& r : records_) {
+    if (r.cue != Cue::kNone) cues[CueName(r.cue)] = cues.value(CueName(r.cue), 0) + 1;
+    if (r.motion != Motion::kNone) motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
+  }
+  j["cues"] = cues;
+  j["motions"] = motions;
+  j["edges"] = edges().size();
   j["passes"] = passes_;
   j["source"] = {{"name", source().name},
                  {"width", source().width},
@@ -241,15 +309,21 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
       }
       last_target = r.target;
     }
+    if (r.motion != Motion::kNone) {
+      std::fprintf(out, "  %6.2f s  frame %4d  contact: %s -> %s sequence\n", t, r.frame,
+                   MotionName(r.motion), CueName(r.cue));
+    } else if (r.cue != Cue::kNone) {
+      std::fprintf(out, "  %6.2f s  frame %4d  cue %s\n", t, r.frame, CueName(r.cue));
+    }
     tool += r.tool != vision::ToolState::kNone;
     target += r.target;
   }
   const double frames = records_.empty() ? 1.0 : static_cast<double>(records_.size());
   std::fprintf(out,
-               "summary: tool on %.0f%% of frames, target on %.0f%%; processing per frame "
-               "median %.3f ms, p99 %.3f ms (%d pass%s)\n",
+               "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
+               "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
                100.0 * static_cast<double>(tool) / frames,
-               100.0 * static_cast<double>(target) / frames,
+               100.0 * static_cast<double>(target) / frames, edges().size(),
                static_cast<double>(processing_.Quantile(0.5)) / 1e6,
                static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_,
                passes_ == 1 ? "" : "es");

@@ -40,6 +40,7 @@ struct BenchArgs {
   std::string csv;
   std::string summary;
   std::string truth;
+  std::string edges;
   bool quiet = false;
 };
 
@@ -62,6 +63,9 @@ int RunBench(const BenchArgs& args) {
   }
   if (!args.csv.empty()) {
     if (auto s = bench->WriteCsv(args.csv); !s.ok()) return Fail(s.message());
+  }
+  if (!args.edges.empty()) {
+    if (auto s = bench->WriteEdges(args.edges); !s.ok()) return Fail(s.message());
   }
   std::optional<fs::firmware::TipAccuracy> accuracy;
   if (!args.truth.empty()) {
@@ -93,6 +97,7 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--repeat", bench.options.repeat,
                         "with --preload: run the hot loop over the clip N times")
       ->check(CLI::Range(1, 1000000));
+  bench_cmd->add_option("--edges", bench.edges, "write every tactor edge: t_us,tactor,state");
   bench_cmd->add_option("--truth", bench.truth,
                         "ground-truth CSV (clip generator format): adds tip error to the summary");
   bench_cmd->add_flag("--quiet", bench.quiet, "print nothing but errors");

@@ -176,14 +176,15 @@ Cue Policy::Direction(double ex, double ey) {
   return y > 0 ? Cue::kDown : Cue::kUp;
 }
 
-Pattern Policy::Pulse(Cue direction, int count) const {
-  const int line = LineOf(direction);
-  const uint32_t on = static_cast<uint32_t>(g_.pulse_ms) * 1000;
-  const uint32_t gap = static_cast<uint32_t>(g_.gap_ms) * 1000;
-  Pattern p = count == 2 ? Pattern::Sequence({line, line}, on, gap, CuePriority::kGuidance, 0)
-                         : Pattern::Sequence({line}, on, gap, CuePriority::kGuidance, 0);
-  p.cue = static_cast<uint8_t>(direction);
-  return p;
+Pattern Policy::Pulse(Cue direction) const {
+  return Pattern::Sequence({LineOf(direction)}, static_cast<uint32_t>(g_.pulse_ms) * 1000,
+                           static_cast<uint32_t>(g_.gap_ms) * 1000, CuePriority::kGuidance,
+                           static_cast<uint8_t>(direction));
+}
+
+bool Policy::WantsQuadrants(const vision::FrameAnalysis& a) const {
+  return a.target.found && Reference(a).x >= 0 &&
+         a.target.area >= contact_.contact_area * scale_ * scale_ / 2;
 }
 
 Pattern Policy::Corrective(Motion motion) const {
@@ -265,7 +266,7 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
     const Cue dir = Direction(ex, ey);
     if (dir != current_ || t_us - last_guidance_us_ >= RepeatUs(a.target.area)) {
       d.cue = dir;
-      d.pattern = Pulse(dir, 1);
+      d.pattern = Pulse(dir);
       last_guidance_us_ = t_us;
       current_ = dir;
       last_direction_ = dir;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdlib>
 
 #include "bits.h"
 
@@ -16,6 +17,7 @@ size_t MaxRuns(int width, int height) { return static_cast<size_t>((width + 1) /
 size_t Components::BytesNeeded(int width, int height) {
   const size_t runs = MaxRuns(width, height);
   return Arena::Need<Run>(runs) + 2 * Arena::Need<int32_t>(runs) + Arena::Need<Box>(runs) +
+         Arena::Need<uint8_t>(runs) +
          Arena::Need<int32_t>(static_cast<size_t>(height) + 1);
 }
 
@@ -30,6 +32,7 @@ InitError Components::Init(int width, int height, Arena& arena) {
   parent_ = arena.Take<int32_t>(runs);
   area_ = arena.Take<int32_t>(runs);
   box_ = arena.Take<Box>(runs);
+  anchor_ = arena.Take<uint8_t>(runs);
   row_start_ = arena.Take<int32_t>(static_cast<size_t>(height) + 1);
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
 }
@@ -101,16 +104,23 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
 
   Blob best;
   int components = 0;
+  const int lower_half = height_ / 2;
   for (int i = 0; i < n; ++i) {
     const int root = Find(i);
     parent_[i] = root;  // flat from here on: Render and FarthestFromCorner read parent_ directly
     const Run& run = runs_[i];
     const int length = run.x1 - run.x0 + 1;
+    const uint8_t anchor =
+        static_cast<uint8_t>((run.y == height_ - 1 ? kBottom : 0) |
+                             (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
+                             (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0));
     if (root == i) {
       ++components;
       area_[i] = length;
       box_[i] = {run.x0, run.y, length, 1};
+      anchor_[i] = anchor;
     } else {
+      anchor_[root] |= anchor;
       area_[root] += length;
       Box& b = box_[root];
       const int x0 = std::min<int>(b.x, run.x0);
@@ -125,26 +135,100 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
   return best;
 }
 
-Point Components::FarthestFromCorner(const Blob& blob, Hand hand) const {
+Point Components::FarthestOf(const int* roots, int count, Hand hand, int64_t* distance2) const {
   Point tip;
-  if (blob.root < 0) return tip;
+  int64_t best = -1;
+  if (count > 0) {
+    const int cx = hand == Hand::kRight ? width_ - 1 : 0;
+    const int cy = height_ - 1;
+    int first = roots[0];
+    for (int r = 1; r < count; ++r) first = std::min(first, roots[r]);
+    for (int i = first; i < run_count_; ++i) {
+      const int root = parent_[i];
+      bool member = false;
+      for (int r = 0; r < count; ++r) member |= roots[r] == root;
+      if (!member) continue;
+      const Run& run = runs_[i];
+      // Within a run the farthest pixel is an end; x0 wins a tie (it comes first in raster order).
+      const int dx0 = run.x0 - cx;
+      const int dx1 = run.x1 - cx;
+      const int x = dx0 * dx0 >= dx1 * dx1 ? run.x0 : run.x1;
+      const int64_t dx = x - cx;
+      const int64_t dy = run.y - cy;
+      const int64_t d = dx * dx + dy * dy;
+      if (d > best) {
+        best = d;
+        tip = {x, run.y};
+      }
+    }
+  }
+  if (distance2 != nullptr) *distance2 = best;
+  return tip;
+}
+
+Point Components::FarthestFromCorner(const Blob& blob, Hand hand) const {
+  if (blob.root < 0) return {};
+  return FarthestOf(&blob.root, 1, hand, nullptr);
+}
+
+Blob Components::LargestAnchored(Hand hand) const {
+  const uint8_t wanted = kBottom | (hand == Hand::kRight ? kLowerRight : kLowerLeft);
+  Blob best;
+  for (int i = 0; i < run_count_; ++i) {
+    if (parent_[i] == i && (anchor_[i] & wanted) != 0 && area_[i] > best.area) {
+      best = {area_[i], box_[i], i};
+    }
+  }
+  return best;
+}
+
+Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px,
+                                     int min_area) const {
+  if (tool.root < 0) return {};
+  int roots[kMaxJoined] = {tool.root};
+  int count = 1;
+  int64_t reach = 0;
+  Point tip = FarthestOf(roots, count, hand, &reach);
+  if (gap_px <= 0) return tip;
   const int cx = hand == Hand::kRight ? width_ - 1 : 0;
   const int cy = height_ - 1;
-  int64_t best = -1;
-  for (int i = blob.root; i < run_count_; ++i) {
-    if (parent_[i] != blob.root) continue;
-    const Run& run = runs_[i];
-    // Within a run the farthest pixel is an end; x0 wins a tie (it comes first in raster order).
-    const int dx0 = run.x0 - cx;
-    const int dx1 = run.x1 - cx;
-    const int x = dx0 * dx0 >= dx1 * dx1 ? run.x0 : run.x1;
-    const int64_t dx = x - cx;
-    const int64_t dy = run.y - cy;
-    const int64_t d = dx * dx + dy * dy;
-    if (d > best) {
-      best = d;
-      tip = {x, run.y};
+  while (count < kMaxJoined) {
+    // The nearest qualifying component beyond the gap, by box distance from the tip.
+    int pick = -1;
+    int64_t pick_gap = int64_t{gap_px} * gap_px + 1;
+    for (int i = 0; i < run_count_; ++i) {
+      if (parent_[i] != i || area_[i] < min_area) continue;
+      bool joined = false;
+      for (int r = 0; r < count; ++r) joined |= roots[r] == i;
+      if (joined) continue;
+      const Box& b = box_[i];
+      const int64_t gx = std::max({b.x - tip.x, tip.x - (b.x + b.width - 1), 0});
+      const int64_t gy = std::max({b.y - tip.y, tip.y - (b.y + b.height - 1), 0});
+      const int64_t g2 = gx * gx + gy * gy;
+      // It must reach farther from the hand than the tip does, or it cannot be the tool's end.
+      const int64_t far_x = std::max(std::abs(b.x - cx), std::abs(b.x + b.width - 1 - cx));
+      const int64_t far_y = std::abs(b.y - cy);
+      // And it must lie ahead of the tip along the tool (within ~37 degrees of the line from
+      // the hand corner through the tip): a bowl beyond a cut neck does, stray specks mostly not.
+      const double ax = tip.x - cx, ay = tip.y - cy;
+      const double bx = b.x + b.width / 2.0 - tip.x, by = b.y + b.height / 2.0 - tip.y;
+      const double dot = ax * bx + ay * by;
+      const bool ahead = dot > 0 && dot * dot >= 0.64 * (ax * ax + ay * ay) * (bx * bx + by * by);
+      if (ahead && g2 < pick_gap && far_x * far_x + far_y * far_y > reach) {
+        pick = i;
+        pick_gap = g2;
+      }
     }
+    if (pick < 0) break;
+    roots[count++] = pick;
+    int64_t joined_reach = 0;
+    const Point joined_tip = FarthestOf(roots, count, hand, &joined_reach);
+    if (joined_reach <= reach) {
+      --count;  // its box reached farther but its pixels do not: leave it out
+      break;
+    }
+    reach = joined_reach;
+    tip = joined_tip;
   }
   return tip;
 }

@@ -38,6 +38,8 @@ const char* CheckToolParams(const ToolParams& p) {
   if (p.jump_px < 1) return "tool.jump_px must be >= 1";
   if (p.history < 1 || p.history > ToolParams::kMaxHistory) return "tool.history must be 1..15";
   if (p.hold_ms < 0) return "tool.hold_ms must be >= 0";
+  if (p.merge_gap_px < 0 || p.merge_gap_px > 200) return "tool.merge_gap_px must be 0..200";
+  if (p.merge_min_area < 0) return "tool.merge_min_area must be >= 0";
   return nullptr;
 }
 
@@ -68,6 +70,8 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   jump_px_ = std::max(1, static_cast<int>(std::lround(params.jump_px * scale)));
   min_area_ = static_cast<int>(std::lround(params.min_blob_area * scale * scale));
   max_area_ = static_cast<int>(params.max_blob_fraction * width * height);
+  merge_gap_ = static_cast<int>(std::lround(params.merge_gap_px * scale));
+  merge_min_area_ = static_cast<int>(std::lround(params.merge_min_area * scale * scale));
   Reset();
   return InitError::kNone;
 }
@@ -111,13 +115,15 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     return e;
   }
   morphology_.Open(stationary_, opened_, params_.k);
-  e.blob = components_.Largest(opened_);
-  e.raw_tip = components_.FarthestFromCorner(e.blob, params_.hand);
+  const Blob largest = components_.Largest(opened_);
+  e.largest_area = largest.area;
+  e.blob = params_.anchored ? components_.LargestAnchored(params_.hand) : largest;
+  e.raw_tip = components_.FarthestAcrossGaps(e.blob, params_.hand, merge_gap_, merge_min_area_);
   e.moving_blocks = CountMovingBlocks(stationary_, block_);
 
   if (e.moving_blocks < params_.min_moving_blocks * e.total_blocks) {
     e.reason = ToolReason::kStillBackground;
-  } else if (e.blob.area > max_area_) {
+  } else if (e.largest_area > max_area_) {
     e.reason = ToolReason::kBlobFillsFrame;
   } else if (e.blob.area == 0 || e.blob.area < min_area_) {
     e.reason = ToolReason::kNoBlob;

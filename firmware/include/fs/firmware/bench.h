@@ -1,8 +1,13 @@
 // `fingersight bench`: replay a video file in place of the camera and record what the ring does
-// on every frame. The hot loop (RunPreloaded) is the same per-frame pipeline the board runs,
-// on buffers sized before it starts; it never allocates.
+// on every frame: what vision saw, the cue the policy chose, and every tactor edge the scheduler
+// drove on the recording backend. Without --realtime the scheduler runs on clip time
+// (frame / fps), so a replay gives the same edges on any machine.
+//
+// The hot loop (RunPreloaded) is the board's per-frame pipeline on buffers sized before it
+// starts; it never allocates.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -11,8 +16,11 @@
 #include <vector>
 
 #include "fs/drivers/status.h"
+#include "fs/drivers/tactors.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/policy.h"
+#include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
 #include "fs/vision/analyzer.h"
 
@@ -30,14 +38,16 @@ struct FrameRecord {
   float target_x = -1;
   float target_y = -1;
   int32_t target_area = 0;
-  bool contact = false;  // filled by the guidance firmware (issue: guidance)
+  bool contact = false;
+  Motion motion = Motion::kNone;
+  Cue cue = Cue::kNone;
 };
 
 // Tip error against ground truth (computed by truth.h's CompareTips).
 struct TipAccuracy {
-  int frames = 0;         // frames compared (after the mean window filled, with a true tip)
-  int detected = 0;       // of those, frames reporting a tip (seen or held)
-  int wrong = 0;          // reported tips farther than kWrongTipPx from the truth
+  int frames = 0;    // frames compared (after the mean window filled, with a true tip)
+  int detected = 0;  // of those, frames reporting a tip (seen or held)
+  int wrong = 0;     // reported tips farther than kWrongTipPx from the truth
   double mean_px = 0;
   double median_px = 0;
   double std_px = 0;
@@ -59,31 +69,41 @@ class Bench {
   // Decodes the whole clip into one buffer (allocated here, once).
   Status Preload();
   // Runs the pipeline over the preloaded frames `repeat` times; records the last pass. Each pass
-  // starts from a fresh window, so every pass gives the same records. Never allocates.
+  // starts from a fresh window, policy and scheduler, so every pass gives the same records and
+  // edges. Never allocates.
   void RunPreloaded(int repeat);
   // Decodes and processes frame by frame; decode time is not in the processing statistics.
   Status RunStreaming();
 
   const std::vector<FrameRecord>& records() const { return records_; }
+  std::span<const drivers::Edge> edges() const { return recorder_.edges(); }
   const LatencyHistogram& processing() const { return processing_; }
+  const SchedulerCounters& scheduler_counters() const { return scheduler_->counters(); }
   const drivers::SourceInfo& source() const { return source_->info(); }
   int passes() const { return passes_; }
 
   Status WriteCsv(const std::string& path) const;
+  Status WriteEdges(const std::string& path) const;
   // `accuracy`, when given, adds the tip error against ground truth.
   Status WriteSummary(const std::string& path,
                       const std::optional<TipAccuracy>& accuracy = std::nullopt) const;
-  // What the ring did, for the person at the terminal: changes of state, then the totals.
+  // What the ring did, for the person at the terminal: changes of state, cues, then totals.
   void PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accuracy = std::nullopt) const;
 
  private:
   Bench() = default;
+  void BeginPass();
   void Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record);
+  void EndPass(int64_t t_us);
 
   Config config_;
   std::unique_ptr<drivers::VideoFileSource> source_;
   std::unique_ptr<std::byte[]> arena_memory_;
   vision::FrameAnalyzer analyzer_;
+  std::optional<Policy> policy_;  // re-made in place at every pass (no heap)
+  std::vector<drivers::Edge> edge_storage_;
+  drivers::RecordingTactors recorder_{{}};
+  std::optional<Scheduler> scheduler_;
   std::vector<uint8_t> preloaded_;  // frames x (w * h * 3 / 2), I420
   int preloaded_frames_ = 0;
   std::vector<FrameRecord> records_;

@@ -116,13 +116,16 @@ class Policy {
   Decision Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
                   bool have_quadrants, int64_t t_us);
 
+  // Whether this frame may be near contact, so the loop should compute the quadrant sums
+  // around Reference() (a full pass over the target mask; skipped when the target is small).
+  bool WantsQuadrants(const vision::FrameAnalysis& a) const;
   // The point the error is measured from this frame (tip or aim point), {-1,-1} if none.
   vision::Point Reference(const vision::FrameAnalysis& a) const;
   Cue last_direction() const { return last_direction_; }
 
  private:
   Cue Direction(double ex, double ey);
-  Pattern Pulse(Cue direction, int count) const;
+  Pattern Pulse(Cue direction) const;
   Pattern Corrective(Motion motion) const;
   int64_t RepeatUs(int area) const;
 

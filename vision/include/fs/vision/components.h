@@ -39,6 +39,19 @@ class Components {
   // Writes 1 on the blob's pixels and 0 elsewhere into `out` (drawing and tests).
   void Render(const Blob& blob, const MutableImageView& out) const;
 
+  // The largest component of the last Largest() that is anchored at the hand: it touches the
+  // bottom row, or the hand-side column in the lower half of the frame (a hand-held tool enters
+  // the view from there). area 0 when none is.
+  Blob LargestAnchored(Hand hand) const;
+
+  // Tip of a tool whose thin neck the opening cut (SPEC §2 step 5, extended): starting from
+  // `tool`, components of at least min_area whose box lies within gap_px of the current tip,
+  // whose centre lies ahead of the tip along the line from the hand corner, and that reach
+  // farther from the corner are joined (up to kMaxJoined); the tip is the farthest pixel of the
+  // union. gap_px = 0 gives FarthestFromCorner(tool).
+  static constexpr int kMaxJoined = 4;
+  Point FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, int min_area) const;
+
   int run_count() const { return run_count_; }
   int component_count() const { return component_count_; }
 
@@ -50,6 +63,10 @@ class Components {
   };
   int Find(int i);
   void Union(int a, int b);
+  // Farthest pixel from the hand corner over the components named by roots[0..count).
+  Point FarthestOf(const int* roots, int count, Hand hand, int64_t* distance2) const;
+
+  enum AnchorBits : uint8_t { kBottom = 1, kLowerLeft = 2, kLowerRight = 4 };
 
   int width_ = 0;
   int height_ = 0;
@@ -59,6 +76,7 @@ class Components {
   std::span<int32_t> parent_;
   std::span<int32_t> area_;
   std::span<Box> box_;
+  std::span<uint8_t> anchor_;  // AnchorBits per root
   std::span<int32_t> row_start_;  // height_ + 1 entries: runs of row y are [row_start_[y], [y+1])
 };
 

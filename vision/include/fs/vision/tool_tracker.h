@@ -1,7 +1,14 @@
 // The mean-frame tool detector with its reliability gate (SPEC §2 steps 1-6).
 //
 // One Process() per frame: push the luma into the mean window, mask the stationary pixels, open
-// the mask, take the largest blob and its tip, then decide whether to believe it:
+// the mask, take the tool blob and its tip, then decide whether to believe it.
+//
+// The paper takes the largest blob. Two additions (both can be turned off to get the paper's
+// method exactly): the tool blob must be anchored at the hand (touch the bottom row or the
+// hand-side edge low in the frame: a low-texture patch of desk elsewhere is stationary too, and
+// can be larger), and components just beyond the tip are joined across gaps of up to
+// merge_gap_px (the opening cuts a neck thinner than k; the bowl beyond it is the real tip).
+// Then the gate:
 //   - the background must move: at least min_moving_blocks of the block x block tiles must have
 //     more than half their pixels changed (seed 000). A plain surface or a still hand fails this,
 //     because then everything is "stationary";
@@ -37,6 +44,9 @@ struct ToolParams {
   int jump_px = 60;                 // tip distance from the recent median counted as a jump
   int history = 5;                  // raw tips in the median, 1..kMaxHistory
   int hold_ms = 2000;               // how long a held tip stays valid, >= 0
+  bool anchored = true;             // tool blob must touch the hand side (false: the largest)
+  int merge_gap_px = 24;            // join components beyond the tip across this gap (0: off)
+  int merge_min_area = 60;          // smallest component worth joining (px)
 
   static constexpr int kMaxHistory = 15;
 };
@@ -64,7 +74,8 @@ struct ToolEstimate {
   ToolReason reason = ToolReason::kWarmingUp;
   Point tip;      // reported tip (seen or held); {-1, -1} with kNone
   Point raw_tip;  // this frame's farthest blob pixel, believed or not; {-1, -1} without a blob
-  Blob blob;      // this frame's largest blob
+  Blob blob;      // this frame's tool blob (largest anchored, or largest)
+  int largest_area = 0;  // the largest blob of all, for the fills-the-frame test
   int moving_blocks = 0;
   int total_blocks = 0;
 
@@ -105,6 +116,8 @@ class ToolTracker {
   int min_area_ = 0;
   int max_area_ = 0;
   int jump_px_ = 0;
+  int merge_gap_ = 0;
+  int merge_min_area_ = 0;
 
   MeanWindow window_;
   Morphology morphology_;
