@@ -15,6 +15,11 @@ option(FS_BUILD_TESTS "Build unit tests, differential tests and benchmarks" ON)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(PkgConfig REQUIRED)
 
+if(FS_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
 # Module order is the dependency order: vision and drivers know nothing of each other;
 # firmware wires them; tools sit on top.
 add_subdirectory(vision)
@@ -24,7 +29,5 @@ add_subdirectory(firmware)
 add_subdirectory(tools)
 
 if(FS_BUILD_TESTS)
-  enable_testing()
-  find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()

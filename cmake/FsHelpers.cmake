@@ -30,10 +30,11 @@ function(fs_add_executable)
   target_link_libraries(${A_NAME} PRIVATE ${A_DEPS})
 endfunction()
 
-# fs_add_test(NAME vision_test SOURCES a_test.cc DEPS fs::vision [NO_MAIN] [LABELS slow])
+# fs_add_test(NAME vision_test SOURCES a_test.cc DEPS fs::vision [NO_MAIN] [LABELS slow]
+#             [FIXTURES suite])
 # one GoogleTest executable, registered with ctest test by test.
 function(fs_add_test)
-  cmake_parse_arguments(A "NO_MAIN" "NAME" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(A "NO_MAIN" "NAME" "SOURCES;DEPS;LABELS;FIXTURES" ${ARGN})
   add_executable(${A_NAME} ${A_SOURCES})
   target_compile_options(${A_NAME} PRIVATE ${FS_WARNINGS})
   if(A_NO_MAIN)
@@ -43,5 +44,5 @@ function(fs_add_test)
   endif()
   gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 60
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-                       PROPERTIES LABELS "${A_LABELS}")
+                       PROPERTIES LABELS "${A_LABELS}" FIXTURES_REQUIRED "${A_FIXTURES}")
 endfunction()

@@ -6,6 +6,7 @@ find_package(CLI11 REQUIRED)
 fs_add_library(NAME firmware SOURCES
   src/bench.cc
   src/config.cc
+  src/contact.cc
   src/frame_view.cc
   src/policy.cc
   src/scheduler.cc

@@ -29,3 +29,10 @@ fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_config_test SOURCES config_test.cc DEPS fs::firmware)
+
+# Whole runs on the generator's standard suite (about 45 s to make, once per test run).
+set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
+add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
+set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
+fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::firmware FIXTURES suite)
+target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")

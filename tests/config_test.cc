@@ -28,12 +28,12 @@ TEST(Config, SetChangesTheNamedParameter) {
   EXPECT_EQ(ApplyAssignment(c, "tool.k=17"), "");
   EXPECT_EQ(ApplyAssignment(c, "tool.hand=left"), "");
   EXPECT_EQ(ApplyAssignment(c, "guidance.rotation=90"), "");
-  EXPECT_EQ(ApplyAssignment(c, "contact.roll_shift=0.3"), "");
+  EXPECT_EQ(ApplyAssignment(c, "contact.move_px=40"), "");
   EXPECT_EQ(c.vision.tool.h, 7);
   EXPECT_EQ(c.vision.tool.k, 17);
   EXPECT_EQ(c.vision.tool.hand, vision::Hand::kLeft);
   EXPECT_EQ(c.guidance.rotation, 90);
-  EXPECT_DOUBLE_EQ(c.contact.roll_shift, 0.3);
+  EXPECT_EQ(c.contact.move_px, 40);
   EXPECT_EQ(Validate(c), "");
 }
 

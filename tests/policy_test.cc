@@ -1,4 +1,7 @@
 // The guidance policy and the contact classifier on hand-made inputs with known answers.
+#include <cmath>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "fs/firmware/policy.h"
@@ -31,7 +34,7 @@ Decision Step(Policy& policy, const vision::FrameAnalysis& a, int64_t t) {
 }
 
 TEST(Policy, FiresOnlyTheDominantAxis) {
-  Policy policy({}, {}, 640, 480);
+  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
   const Decision d = Step(policy, Seen(300, 200, 400, 400), 0);  // e = (100, 200)
   EXPECT_EQ(d.cue, Cue::kDown);
   EXPECT_EQ(Lines(d.pattern), (std::vector<int>{kDown}));
@@ -43,18 +46,18 @@ TEST(Policy, EachDirectionMapsToItsTactor) {
   const std::pair<std::pair<double, double>, Cue> cases[] = {
       {{0, -100}, Cue::kUp}, {{100, 0}, Cue::kRight}, {{0, 100}, Cue::kDown}, {{-100, 0}, Cue::kLeft}};
   for (const auto& [e, cue] : cases) {
-    Policy policy({}, {}, 640, 480);
+    Policy policy({}, {}, vision::Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(320, 240, 320 + e.first, 240 + e.second), 0).cue, cue);
   }
 }
 
 TEST(Policy, InsideTheOnTargetRadiusSaysNothing) {
-  Policy policy({}, {}, 640, 480);
+  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
   EXPECT_EQ(Step(policy, Seen(320, 240, 330, 250), 0).cue, Cue::kNone);
 }
 
 TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
-  Policy policy({}, {}, 640, 480);
+  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 290), 0).cue, Cue::kRight);  // (100, 90)
   // (100, 110): y is larger but not 1.3 times larger: stay on x (repeat after the period).
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 310), 600'000).cue, Cue::kRight);
@@ -65,7 +68,7 @@ TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
 TEST(Policy, RepeatsAtThePeriodWhileTheErrorPersists) {
   GuidanceParams g;
   g.repeat_ms = 500;
-  Policy policy(g, {}, 640, 480);
+  Policy policy(g, {}, vision::Hand::kRight, 640, 480);
   int cues = 0;
   for (int f = 0; f < 60; ++f) cues += Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
   EXPECT_EQ(cues, 4);  // t = 0, 0.5, 1.0, 1.5 s within 2 s (frames are 33.3 ms apart)
@@ -76,7 +79,7 @@ TEST(Policy, ProximityBandsRepeatFasterWhenNear) {
   g.proximity = true;
   g.repeat_ms = 800;
   auto count = [&](int area) {
-    Policy policy(g, {}, 640, 480);
+    Policy policy(g, {}, vision::Hand::kRight, 640, 480);
     int cues = 0;
     for (int f = 0; f < 48; ++f) {
       cues += Step(policy, Seen(300, 200, 500, 200, area), f * kFrameUs).cue != Cue::kNone;
@@ -95,12 +98,12 @@ TEST(Policy, MountingRotationTurnsTheErrorIntoTheRingFrame) {
   for (const auto& [rotation, cue] : cases) {
     GuidanceParams g;
     g.rotation = rotation;
-    Policy policy(g, {}, 640, 480);
+    Policy policy(g, {}, vision::Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(300, 240, 420, 240), 0).cue, cue) << rotation;
   }
   GuidanceParams g;
   g.mirror = true;
-  Policy mirrored(g, {}, 640, 480);
+  Policy mirrored(g, {}, vision::Hand::kRight, 640, 480);
   EXPECT_EQ(Step(mirrored, Seen(300, 240, 420, 240), 0).cue, Cue::kLeft);
 }
 
@@ -108,7 +111,7 @@ TEST(Policy, ReachModeGuidesTheAimPointWithTheWearersOffset) {
   GuidanceParams g;
   g.mode = Mode::kReach;
   g.aim_dx = 40;
-  Policy policy(g, {}, 640, 480);
+  Policy policy(g, {}, vision::Hand::kRight, 640, 480);
   vision::FrameAnalysis a = Seen(0, 0, 300, 240);
   a.tool.state = vision::ToolState::kNone;  // no tool needed in reach mode
   EXPECT_EQ(Step(policy, a, 0).cue, Cue::kLeft);  // aim point (360, 240) is right of the target
@@ -119,7 +122,7 @@ TEST(Policy, OutOfViewAlertAfterLostMsAndThenAtItsRepeatPeriod) {
   GuidanceParams g;
   g.lost_ms = 600;
   g.alert_repeat_ms = 1500;
-  Policy policy(g, {}, 640, 480);
+  Policy policy(g, {}, vision::Hand::kRight, 640, 480);
   ASSERT_NE(Step(policy, Seen(300, 200, 500, 200), 0).cue, Cue::kNone);
   vision::FrameAnalysis lost = Seen(300, 200, 0, 0);
   lost.target.found = false;
@@ -141,73 +144,106 @@ TEST(Policy, OutOfViewAlertAfterLostMsAndThenAtItsRepeatPeriod) {
   EXPECT_LT(alerts[1] - alerts[0], 1'500'000 + kFrameUs);
 }
 
-TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
-  const std::pair<Motion, std::vector<int>> cases[] = {
-      {Motion::kMiss, {kDown, kDown}},     // opposite of the last direction (up), twice
-      {Motion::kBump, {kUp, kUp}},         // the last direction, twice
-      {Motion::kRollRight, {kUp, kRight, kDown, kLeft}},
-      {Motion::kRollLeft, {kUp, kLeft, kDown, kRight}}};
-  for (const auto& [motion, lines] : cases) {
-    ContactParams c;
-    Policy policy({}, c, 640, 480);
-    ASSERT_EQ(Step(policy, Seen(320, 300, 320, 150), 0).cue, Cue::kUp);
-    // Contact: a big target on the tip, centred; then it moves as the motion says.
-    vision::FrameAnalysis a = Seen(320, 300, 320, 300, 8000);
-    vision::QuadrantSums centred{100, 100, 100, 100};
-    Decision d = policy.Update(a, centred, true, kFrameUs);
-    ASSERT_TRUE(d.contact);
-    vision::QuadrantSums moved = centred;
-    int area = 8000;
-    switch (motion) {
-      case Motion::kMiss: moved = {20, 20, 180, 180}; area = 9000; break;   // slid below the tip
-      case Motion::kBump: area = 4000; break;                                // shrank in line
-      case Motion::kRollRight: moved = {190, 10, 10, 190}; break;
-      case Motion::kRollLeft: moved = {10, 190, 190, 10}; break;
-      case Motion::kNone: break;
+// A contact: the target sits on the tip for a few frames, then moves `step` px per frame with
+// `area_step` px of area per frame.
+Decision RunContact(Policy& policy, double step_x, double step_y, int area_step,
+                    std::vector<Decision>* all = nullptr) {
+  vision::FrameAnalysis a = Seen(320, 300, 322, 298, 3000);
+  const vision::QuadrantSums centred{100, 100, 100, 100};
+  Decision last;
+  for (int f = 1; f < 30; ++f) {
+    if (f > 3) {
+      a.target.x += step_x;
+      a.target.y += step_y;
+      a.target.area += area_step;
     }
-    a.target.area = area;
-    d = policy.Update(a, moved, true, 2 * kFrameUs);
-    EXPECT_EQ(d.motion, motion) << MotionName(motion);
-    EXPECT_EQ(Lines(d.pattern), lines) << MotionName(motion);
-    EXPECT_EQ(d.pattern.priority, CuePriority::kCorrective);
+    last = policy.Update(a, centred, true, f * kFrameUs);
+    if (all != nullptr) all->push_back(last);
+    if (last.motion != Motion::kNone) return last;
   }
+  return last;
+}
+
+TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
+  // The tool points from the bottom-right corner (639, 479) through the tip (320, 300).
+  const double fx = (320 - 639) / std::hypot(319.0, 179.0), fy = (300 - 479) / std::hypot(319.0, 179.0);
+  struct Case {
+    Motion motion;
+    double dx, dy;
+    int area_step;
+    std::vector<int> lines;
+  };
+  const Case cases[] = {
+      {Motion::kMiss, 0, 12, 40, {kDown, kDown}},  // opposite of the last direction (up), twice
+      {Motion::kBump, 12 * fx, 12 * fy, -150, {kUp, kUp}},  // the last direction, twice
+      {Motion::kRollRight, 12, 0, 0, {kUp, kRight, kDown, kLeft}},  // clockwise
+      {Motion::kRollLeft, -12, 0, 0, {kUp, kLeft, kDown, kRight}},  // counter-clockwise
+  };
+  for (const Case& c : cases) {
+    Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+    ASSERT_EQ(Step(policy, Seen(320, 300, 320, 150), 0).cue, Cue::kUp);
+    std::vector<Decision> all;
+    const Decision d = RunContact(policy, c.dx, c.dy, c.area_step, &all);
+    EXPECT_TRUE(all.front().contact) << MotionName(c.motion);
+    EXPECT_EQ(d.motion, c.motion) << MotionName(c.motion);
+    EXPECT_EQ(Lines(d.pattern), c.lines) << MotionName(c.motion);
+    EXPECT_EQ(d.pattern.priority, CuePriority::kCorrective);
+    EXPECT_EQ(d.cue, static_cast<Cue>(d.pattern.cue));
+  }
+}
+
+TEST(Policy, NoGuidanceDuringContact) {
+  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+  std::vector<Decision> all;
+  (void)RunContact(policy, 1, 0, 0, &all);  // slow drift: no verdict
+  for (const Decision& d : all) EXPECT_EQ(d.cue, Cue::kNone);
+}
+
+TEST(ContactClassifier, SlowDriftWhileApproachingIsNotAnEvent) {
+  ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+  const vision::QuadrantSums q{100, 100, 100, 100};
+  for (int f = 0; f < 40; ++f) {
+    EXPECT_EQ(c.Update(true, true, {320, 300}, q, 300 + 3.0 * f / 5, 280 + 2.0 * f / 5,
+                       3000 + 20 * f, f * kFrameUs),
+              Motion::kNone);
+  }
+  EXPECT_TRUE(c.in_contact());
 }
 
 TEST(ContactClassifier, GivesOneVerdictPerContactAndThenWaitsTheRefractoryTime) {
   ContactParams p;
   p.refractory_ms = 1000;
-  ContactClassifier c(p);
-  const vision::QuadrantSums centred{100, 100, 100, 100};
-  const vision::QuadrantSums right{190, 10, 10, 190};
-  EXPECT_EQ(c.Update(true, false, centred, 8000, 0), Motion::kNone);
-  EXPECT_EQ(c.Update(true, false, right, 8000, kFrameUs), Motion::kRollRight);
+  ContactClassifier c(p, vision::Hand::kRight, 640, 480);
+  const vision::QuadrantSums q{100, 100, 100, 100};
+  Motion first = Motion::kNone;
+  int f = 0;
+  for (; f < 20 && first == Motion::kNone; ++f) {
+    first = c.Update(true, true, {320, 300}, q, 320 + 10.0 * f, 300, 3000, f * kFrameUs);
+  }
+  EXPECT_EQ(first, Motion::kRollRight);
   EXPECT_FALSE(c.in_contact());
   // Within the refractory time a new contact does not start.
-  EXPECT_EQ(c.Update(true, false, centred, 8000, 2 * kFrameUs), Motion::kNone);
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, f * kFrameUs), Motion::kNone);
   EXPECT_FALSE(c.in_contact());
-  EXPECT_EQ(c.Update(true, false, centred, 8000, 1'100'000), Motion::kNone);
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, f * kFrameUs + 1'100'000),
+            Motion::kNone);
   EXPECT_TRUE(c.in_contact());
 }
 
 TEST(ContactClassifier, ATargetThatLeavesWhileGrowingIsAMiss) {
-  ContactClassifier c({});
-  const vision::QuadrantSums centred{100, 100, 100, 100};
-  EXPECT_EQ(c.Update(true, false, centred, 8000, 0), Motion::kNone);
-  EXPECT_EQ(c.Update(true, false, centred, 9000, kFrameUs), Motion::kNone);
-  EXPECT_EQ(c.Update(false, true, {}, 0, 2 * kFrameUs), Motion::kMiss);
+  ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+  const vision::QuadrantSums q{100, 100, 100, 100};
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, 0), Motion::kNone);
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 321, 301, 3400, kFrameUs), Motion::kNone);
+  EXPECT_EQ(c.Update(false, false, {320, 300}, {}, -1, -1, 0, 2 * kFrameUs), Motion::kMiss);
 }
 
-TEST(ContactClassifier, SmallJitterGivesNoVerdict) {
-  ContactParams p;
-  p.window_frames = 10;
-  ContactClassifier c(p);
-  EXPECT_EQ(c.Update(true, false, {100, 100, 100, 100}, 8000, 0), Motion::kNone);
-  for (int f = 1; f <= 10; ++f) {
-    const int64_t j = f % 2 ? 10 : -10;
-    EXPECT_EQ(c.Update(true, false, {100 + j, 100, 100, 100 - j}, 8000 + 50 * (f % 3), f * kFrameUs),
-              Motion::kNone);
-  }
-  EXPECT_FALSE(c.in_contact());  // the window ended without a verdict
+TEST(ContactClassifier, KeepsTheLocationVectorOfTheQuadrants) {
+  ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+  (void)c.Update(true, true, {320, 300}, {30, 10, 10, 50}, 330, 305, 3000, 0);
+  // L = ((A1 + A4) - (A2 + A3), (A3 + A4) - (A1 + A2)) / sum = (60, 20) / 100.
+  EXPECT_DOUBLE_EQ(c.lx(), 0.6);
+  EXPECT_DOUBLE_EQ(c.ly(), 0.2);
 }
 
 }  // namespace

@@ -146,10 +146,10 @@ TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {
   for (size_t i = 0; i < frames.size(); ++i) {
     cv::Mat gray;
     cv::cvtColor(frames[i], gray, cv::COLOR_BGR2GRAY);
-    // From frame 40 a large bright patch sits still at the bottom left (a sticker on the lens,
-    // touching the bottom edge like a tool would): once it settles into the mean it is the
-    // largest anchored blob, far from the tool.
-    if (i >= 40) cv::rectangle(gray, {20, 300}, {250, 479}, 250, cv::FILLED);
+    // From frame 40 a large bright patch sits still at the bottom (a sticker on the lens,
+    // touching the bottom edge on the hand's side like a tool would): once it settles into the
+    // mean it is the largest anchored blob, its far end well away from the tool's tip.
+    if (i >= 40) cv::rectangle(gray, {320, 400}, {500, 479}, 250, cv::FILLED);
     const ToolEstimate e = t.tracker.Process(testing::View(gray), i * kFrameUs);
     if (i < 40) continue;
     const bool far_from_tool = Distance(e.raw_tip, spec.tip) > 100;

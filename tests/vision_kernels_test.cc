@@ -317,6 +317,43 @@ TEST(Components, DiagonalNeighboursJoinButGapsDoNot) {
   EXPECT_EQ(cc.component_count(), 3);
 }
 
+TEST(Components, TheAnchoredBlobIsTheOneAtTheHandsCornerNotTheLargest) {
+  cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
+  cv::rectangle(m, {0, 0}, {200, 60}, 1, cv::FILLED);     // a plain patch of desk, larger
+  cv::line(m, {319, 239}, {200, 130}, 1, 12);              // the tool, from the right corner
+  cv::rectangle(m, {0, 200}, {60, 239}, 1, cv::FILLED);   // bottom-left: the other hand's side
+  Workspace ws(Components::BytesNeeded(320, 240));
+  Components cc;
+  ASSERT_EQ(cc.Init(320, 240, ws.arena), InitError::kNone);
+  const testing::OwnedBits bits = Pack(m);
+  const Blob largest = cc.Largest(bits.image);
+  EXPECT_EQ(largest.box.y, 0);
+  const Blob right = cc.LargestAnchored(Hand::kRight);
+  EXPECT_GT(right.box.x, 150);
+  EXPECT_EQ(right.box.y + right.box.height, 240);
+  const Blob left = cc.LargestAnchored(Hand::kLeft);
+  EXPECT_EQ(left.box, (Box{0, 200, 61, 40}));
+}
+
+TEST(Components, TheTipJoinsABowlAheadAcrossACutNeckButNotASpeckToTheSide) {
+  cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
+  cv::line(m, {319, 239}, {240, 160}, 1, 14);      // handle, up to where the neck was cut
+  cv::circle(m, {215, 135}, 12, 1, cv::FILLED);    // the bowl, ~15 px beyond, in line
+  cv::circle(m, {200, 200}, 8, 1, cv::FILLED);     // a speck to the side, as close
+  Workspace ws(Components::BytesNeeded(320, 240));
+  Components cc;
+  ASSERT_EQ(cc.Init(320, 240, ws.arena), InitError::kNone);
+  const testing::OwnedBits bits = Pack(m);
+  (void)cc.Largest(bits.image);
+  const Blob tool = cc.LargestAnchored(Hand::kRight);
+  const Point cut = cc.FarthestFromCorner(tool, Hand::kRight);
+  const Point joined = cc.FarthestAcrossGaps(tool, Hand::kRight, 24, 50);
+  EXPECT_LT(std::hypot(joined.x - 206.5, joined.y - 126.5), 4.0)
+      << joined.x << "," << joined.y;  // the bowl's far edge, along the tool
+  EXPECT_GT(std::hypot(cut.x - joined.x, cut.y - joined.y), 20.0);
+  EXPECT_EQ(cc.FarthestAcrossGaps(tool, Hand::kRight, 0, 50), cut);
+}
+
 // ---- colour target ----
 
 TEST(TargetFinder, MomentsMatchOpenCvOnTheThresholdedChroma) {

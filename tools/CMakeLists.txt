@@ -1,1 +1,12 @@
+add_subdirectory(clipgen)
 
+# The README's sample clip (the generator's `demo`: waving over a checkerboard with a spoon,
+# then an approach to a red target that rolls off to the left), made at build time.
+set(FS_CLIPS_DIR ${CMAKE_BINARY_DIR}/clips)
+add_custom_command(
+  OUTPUT ${FS_CLIPS_DIR}/sample.avi ${FS_CLIPS_DIR}/sample.csv
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${FS_CLIPS_DIR}
+  COMMAND clipgen_tool --name demo --out ${FS_CLIPS_DIR}/sample.avi --truth ${FS_CLIPS_DIR}/sample.csv
+  DEPENDS clipgen_tool
+  COMMENT "Generating the sample clip")
+add_custom_target(fs_sample_clip ALL DEPENDS ${FS_CLIPS_DIR}/sample.avi)

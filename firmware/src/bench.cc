@@ -29,18 +29,6 @@ int64_t ClipTimeUs(int32_t frame, double fps) {
   return static_cast<int64_t>(static_cast<double>(frame) * 1e6 / fps + 0.5);
 }
 
-const char* ToolWord(vision::ToolState s) {
-  switch (s) {
-    case vision::ToolState::kTracking:
-      return "seen";
-    case vision::ToolState::kHeld:
-      return "held";
-    case vision::ToolState::kNone:
-      break;
-  }
-  return "none";
-}
-
 }  // namespace
 
 Status Bench::Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out) {
@@ -74,7 +62,8 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
 void Bench::BeginPass() {
   const drivers::SourceInfo& info = source_->info();
   analyzer_.Reset();
-  policy_.emplace(config_.guidance, config_.contact, info.width, info.height);
+  policy_.emplace(config_.guidance, config_.contact, config_.vision.tool.hand, info.width,
+                  info.height);
   recorder_.Clear();
   scheduler_.emplace(recorder_, int64_t{config_.max_on_ms} * 1000);
 }
@@ -281,24 +270,24 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
   std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
                info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h,
                p.k, p.hand == vision::Hand::kRight ? "right" : "left");
-  // One line per change of what the ring believes, at clip time.
-  vision::ToolState last_tool = vision::ToolState::kNone;
+  // One line per change of what the ring believes, at clip time. Seen and held both mean the
+  // ring has a tip; the switch between them is in the CSV, not here.
+  bool last_tool = false;
   bool last_target = false;
   size_t tool = 0;
   size_t target = 0;
   for (const FrameRecord& r : records_) {
     const double t = static_cast<double>(r.frame) / info.fps;
-    if (r.tool != last_tool) {
-      if (r.tool == vision::ToolState::kNone) {
+    const bool has_tool = r.tool != vision::ToolState::kNone;
+    if (has_tool != last_tool) {
+      if (has_tool) {
+        std::fprintf(out, "  %6.2f s  frame %4d  tool found, tip (%d, %d)\n", t, r.frame, r.tip.x,
+                     r.tip.y);
+      } else {
         std::fprintf(out, "  %6.2f s  frame %4d  tool lost (%s)\n", t, r.frame,
                      vision::Describe(r.reason));
-      } else {
-        std::fprintf(out, "  %6.2f s  frame %4d  tool %s, tip (%d, %d)%s%s\n", t, r.frame,
-                     ToolWord(r.tool), r.tip.x, r.tip.y,
-                     r.tool == vision::ToolState::kHeld ? " - not reliable now: " : "",
-                     r.tool == vision::ToolState::kHeld ? vision::Describe(r.reason) : "");
       }
-      last_tool = r.tool;
+      last_tool = has_tool;
     }
     if (r.target != last_target) {
       if (r.target) {
@@ -313,7 +302,8 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
       std::fprintf(out, "  %6.2f s  frame %4d  contact: %s -> %s sequence\n", t, r.frame,
                    MotionName(r.motion), CueName(r.cue));
     } else if (r.cue != Cue::kNone) {
-      std::fprintf(out, "  %6.2f s  frame %4d  cue %s\n", t, r.frame, CueName(r.cue));
+      std::fprintf(out, "  %6.2f s  frame %4d  cue %s%s\n", t, r.frame, CueName(r.cue),
+                   r.tool == vision::ToolState::kHeld ? " (tip held)" : "");
     }
     tool += r.tool != vision::ToolState::kNone;
     target += r.target;

@@ -66,74 +66,16 @@ const char* CueName(Cue cue) {
   return "none";
 }
 
-const char* MotionName(Motion motion) {
-  switch (motion) {
-    case Motion::kNone:
-      return "none";
-    case Motion::kMiss:
-      return "miss";
-    case Motion::kBump:
-      return "bump";
-    case Motion::kRollLeft:
-      return "roll_left";
-    case Motion::kRollRight:
-      return "roll_right";
-  }
-  return "none";
-}
-
-// ---- contact classifier ----
-
-Motion ContactClassifier::Update(bool imminent, bool lost, const vision::QuadrantSums& q,
-                                 int area, int64_t t_us) {
-  const int64_t total = q.Total();
-  auto location = [&q, total](double& lx, double& ly) {
-    lx = static_cast<double>((q.q1 + q.q4) - (q.q2 + q.q3)) / static_cast<double>(total);
-    ly = static_cast<double>((q.q3 + q.q4) - (q.q1 + q.q2)) / static_cast<double>(total);
-  };
-  if (!in_contact_) {
-    if (imminent && !lost && total > 0 && t_us >= quiet_until_us_) {
-      in_contact_ = true;
-      frames_ = 0;
-      location(lx0_, ly0_);
-      lx_ = lx0_;
-      ly_ = ly0_;
-      peak_area_ = last_area_ = area;
-      growing_ = false;
-    }
-    return Motion::kNone;
-  }
-  ++frames_;
-  Motion verdict = Motion::kNone;
-  if (lost || total == 0) {
-    // Gone from view: if it was growing, the camera passed over it (a miss).
-    verdict = growing_ ? Motion::kMiss : Motion::kNone;
-    in_contact_ = false;
-  } else {
-    location(lx_, ly_);
-    growing_ = area > last_area_;
-    last_area_ = area;
-    if (area > peak_area_) peak_area_ = area;
-    const double dx = lx_ - lx0_;
-    const double dy = ly_ - ly0_;
-    if (std::abs(dx) >= params_.roll_shift && std::abs(dx) > std::abs(dy)) {
-      verdict = dx > 0 ? Motion::kRollRight : Motion::kRollLeft;
-    } else if (dy >= params_.miss_shift) {
-      verdict = Motion::kMiss;
-    } else if (area < (1.0 - params_.bump_shrink) * peak_area_ &&
-               std::abs(dx) < params_.roll_shift / 2) {
-      verdict = Motion::kBump;
-    }
-    if (verdict != Motion::kNone || frames_ >= params_.window_frames) in_contact_ = false;
-  }
-  if (verdict != Motion::kNone) quiet_until_us_ = t_us + int64_t{params_.refractory_ms} * 1000;
-  return verdict;
-}
-
 // ---- policy ----
 
-Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, int width, int height)
-    : g_(guidance), classifier_(contact), contact_(contact), width_(width), height_(height) {
+Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, vision::Hand hand,
+               int width, int height)
+    : g_(guidance),
+      classifier_(contact, hand, width, height),
+      contact_(contact),
+      hand_(hand),
+      width_(width),
+      height_(height) {
   scale_ = width / 640.0;
 }
 
@@ -243,8 +185,8 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   const bool imminent = visible && have_quadrants &&
                         a.target.area >= contact_.contact_area * area_scale &&
                         std::hypot(ex, ey) <= contact_.contact_radius_px * scale_;
-  const Motion motion =
-      classifier_.Update(imminent, !a.target.found, q, a.target.area, t_us);
+  const Motion motion = classifier_.Update(imminent, visible, ref, q, a.target.x, a.target.y,
+                                          a.target.area, t_us);
   d.contact = classifier_.in_contact() || motion != Motion::kNone;
   if (motion != Motion::kNone) {
     d.motion = motion;

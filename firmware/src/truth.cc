@@ -55,6 +55,7 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
   const int c_ta = column("target_area");
   const int c_phase = column("phase");
   const int c_event = column("event");
+  const int c_motion = column("motion_px");
   out.clear();
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty() || line == "\r") continue;
@@ -69,7 +70,8 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
     auto number_at = [&](int col, double& v) { return col < 0 || ToNumber(cells[col], v); };
     if (!ToNumber(cells[c_frame], frame) || !number_at(c_x, row.tip_x) ||
         !number_at(c_y, row.tip_y) || !number_at(c_tx, row.target_x) ||
-        !number_at(c_ty, row.target_y) || !number_at(c_ta, row.target_area)) {
+        !number_at(c_ty, row.target_y) || !number_at(c_ta, row.target_area) ||
+        !number_at(c_motion, row.motion_px)) {
       return drivers::Status::Error(path + ":" + std::to_string(number) +
                                     ": a number column holds text (fix the row)");
     }

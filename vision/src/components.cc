@@ -110,10 +110,12 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
     parent_[i] = root;  // flat from here on: Render and FarthestFromCorner read parent_ directly
     const Run& run = runs_[i];
     const int length = run.x1 - run.x0 + 1;
-    const uint8_t anchor =
-        static_cast<uint8_t>((run.y == height_ - 1 ? kBottom : 0) |
-                             (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
-                             (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0));
+    const bool bottom = run.y == height_ - 1;
+    const uint8_t anchor = static_cast<uint8_t>(
+        (bottom && run.x0 < width_ / 2 ? kBottomLeftHalf : 0) |
+        (bottom && run.x1 >= width_ / 2 ? kBottomRightHalf : 0) |
+        (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
+        (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0));
     if (root == i) {
       ++components;
       area_[i] = length;
@@ -172,7 +174,8 @@ Point Components::FarthestFromCorner(const Blob& blob, Hand hand) const {
 }
 
 Blob Components::LargestAnchored(Hand hand) const {
-  const uint8_t wanted = kBottom | (hand == Hand::kRight ? kLowerRight : kLowerLeft);
+  const uint8_t wanted = hand == Hand::kRight ? (kBottomRightHalf | kLowerRight)
+                                              : (kBottomLeftHalf | kLowerLeft);
   Blob best;
   for (int i = 0; i < run_count_; ++i) {
     if (parent_[i] == i && (anchor_[i] & wanted) != 0 && area_[i] > best.area) {

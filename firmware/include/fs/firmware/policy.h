@@ -14,6 +14,7 @@
 
 #include <cstdint>
 
+#include "fs/firmware/contact.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/vision/analyzer.h"
 
@@ -36,9 +37,6 @@ enum class Cue : uint8_t {
 };
 const char* CueName(Cue cue);
 
-enum class Motion : uint8_t { kNone, kMiss, kBump, kRollLeft, kRollRight };
-const char* MotionName(Motion motion);
-
 struct GuidanceParams {
   Mode mode = Mode::kTool;
   // Pixel values are for 640x480 and scale with the frame width.
@@ -58,48 +56,6 @@ struct GuidanceParams {
   int mid_area = 3000;        // px: mid band from here (repeat_ms / 2)
 };
 
-struct ContactParams {
-  int contact_area = 5000;     // px: target this big ...
-  int contact_radius_px = 110; // ... with its centre this close to the tip: contact imminent
-  double roll_shift = 0.45;    // |change of Lx| since contact that means a roll
-  double miss_shift = 0.45;    // change of Ly (towards the hand) that means a miss
-  double bump_shrink = 0.35;   // area drop from its peak that means a bump
-  int window_frames = 20;      // frames after contact onset the classifier watches
-  int refractory_ms = 1500;    // after a verdict, no new one for this long
-};
-
-// Seed 001 §2.2.2 on consecutive frames. L = ((A1+A4)-(A2+A3), (A3+A4)-(A1+A2)) / sum, with the
-// quadrants around the tip (x right, y down: Lx > 0 target right of the tip, Ly > 0 below it).
-// Decision rule, checked on every frame while contact is on, against the values at onset:
-//   roll  if |Lx - Lx0| >= roll_shift and it exceeds |Ly - Ly0|: right if positive, else left;
-//   miss  if Ly - Ly0 >= miss_shift (the target slid past the tip towards the hand), or the
-//         target left the view while still growing;
-//   bump  if the area fell below (1 - bump_shrink) of its peak while |Lx - Lx0| < roll_shift / 2
-//         (pushed straight ahead: it shrinks in line with the tip).
-// Nothing else is said: an undecided contact that ends without a verdict gives no sequence.
-class ContactClassifier {
- public:
-  explicit ContactClassifier(const ContactParams& params) : params_(params) {}
-
-  // One frame. `imminent`: the contact test passed this frame. Returns a verdict at most once
-  // per contact. `lost`: the target is not visible this frame.
-  Motion Update(bool imminent, bool lost, const vision::QuadrantSums& q, int area, int64_t t_us);
-
-  bool in_contact() const { return in_contact_; }
-  double lx() const { return lx_; }
-  double ly() const { return ly_; }
-
- private:
-  ContactParams params_;
-  bool in_contact_ = false;
-  int frames_ = 0;
-  double lx0_ = 0, ly0_ = 0, lx_ = 0, ly_ = 0;
-  int peak_area_ = 0;
-  int last_area_ = 0;
-  bool growing_ = false;
-  int64_t quiet_until_us_ = 0;
-};
-
 struct Decision {
   Cue cue = Cue::kNone;         // a cue started this frame
   Pattern pattern;              // what to submit when cue != kNone
@@ -109,7 +65,8 @@ struct Decision {
 
 class Policy {
  public:
-  Policy(const GuidanceParams& guidance, const ContactParams& contact, int width, int height);
+  Policy(const GuidanceParams& guidance, const ContactParams& contact, vision::Hand hand,
+         int width, int height);
 
   // One frame. `q` is the quadrant sums around the tip (tool mode) or aim point (reach mode),
   // valid when `have_quadrants`.
@@ -132,6 +89,7 @@ class Policy {
   GuidanceParams g_;
   ContactClassifier classifier_;
   ContactParams contact_;
+  vision::Hand hand_ = vision::Hand::kRight;
   double scale_ = 1.0;
   int width_ = 640;
   int height_ = 480;

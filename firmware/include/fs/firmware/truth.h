@@ -19,6 +19,7 @@ struct TruthRow {
   double target_area = 0;
   std::string phase;
   std::string event;
+  double motion_px = -1;  // background motion since the previous frame, -1 when not given
 };
 
 // Reads a CSV whose header names at least frame, tip_x and tip_y (extra columns are fine).

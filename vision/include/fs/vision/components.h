@@ -40,8 +40,8 @@ class Components {
   void Render(const Blob& blob, const MutableImageView& out) const;
 
   // The largest component of the last Largest() that is anchored at the hand: it touches the
-  // bottom row, or the hand-side column in the lower half of the frame (a hand-held tool enters
-  // the view from there). area 0 when none is.
+  // hand-side half of the bottom row, or the hand-side column in the lower half of the frame (a
+  // hand-held tool enters the view from the hand's corner). area 0 when none is.
   Blob LargestAnchored(Hand hand) const;
 
   // Tip of a tool whose thin neck the opening cut (SPEC §2 step 5, extended): starting from
@@ -66,7 +66,12 @@ class Components {
   // Farthest pixel from the hand corner over the components named by roots[0..count).
   Point FarthestOf(const int* roots, int count, Hand hand, int64_t* distance2) const;
 
-  enum AnchorBits : uint8_t { kBottom = 1, kLowerLeft = 2, kLowerRight = 4 };
+  enum AnchorBits : uint8_t {
+    kBottomLeftHalf = 1,
+    kBottomRightHalf = 2,
+    kLowerLeft = 4,   // the left column, lower half
+    kLowerRight = 8,  // the right column, lower half
+  };
 
   int width_ = 0;
   int height_ = 0;

@@ -1,0 +1,88 @@
+// Contact and the quadrant motion classification (SPEC §2 steps 9-10, seed 001 §2.2.2).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "fs/vision/image.h"
+#include "fs/vision/components.h"
+#include "fs/vision/target.h"
+
+namespace fs::firmware {
+
+enum class Motion : uint8_t { kNone, kMiss, kBump, kRollLeft, kRollRight };
+const char* MotionName(Motion motion);
+
+struct ContactParams {
+  // Pixel values are for 640x480 and scale with the frame.
+  int contact_area = 1500;      // px: target at least this big ...
+  int contact_radius_px = 110;  // ... with its centre this close to the tip: contact imminent
+  int window_frames = 5;        // frames the motion is summed over (1..kMaxWindow)
+  int move_px = 32;             // target centre displacement over the window that is an event
+  double bump_shrink = 0.15;    // area drop over the window that favours bump in the vote
+  int refractory_ms = 1500;     // after a verdict, no new contact for this long
+
+  static constexpr int kMaxWindow = 16;
+};
+
+// Where the target is around the tip and what it just did.
+//
+// Every frame of a contact the quadrant sums around the tip give the paper's location vector
+//   L = ((A1+A4)-(A2+A3), (A3+A4)-(A1+A2)) / (A1+A2+A3+A4)   (x right, y down),
+// kept for the record (lx(), ly()), and the target's first moments give its centre c and area A.
+// L saturates at +-1 once the target is off the tip, so the motion is read from c: over the last
+// window_frames pairs of frames, dc = c_now - c_then and s = A_now / A_then.
+// The rule (thresholds in ContactParams):
+//   1. |dc| >= move_px is an event (slower drift is the hand still approaching). It is the class
+//      whose direction is nearest to dc, among four prototypes in image coordinates:
+//        miss        (0, +1)  the target slid down past the tip, behind it;
+//        roll_right  (+1, 0)  it rolled off to the right of the tip;
+//        roll_left   (-1, 0)  to the left;
+//        bump        the tool's pointing direction (hand corner to tip): pushed ahead.
+//      Score = cos(dc, prototype), plus 0.3 for bump when s <= 1 - bump_shrink (pushed away, it
+//      shrinks) and plus 0.2 for miss when s >= 1 (passing over it, it grows);
+//   2. the target left the view while moving fast, or while growing: the same vote on the last
+//      window, else miss.
+// Area alone is not a verdict: the tool hides part of a target that slides under it, so a
+// shrinking target may be passing behind the tip, not pushed ahead.
+// Contact starts when the contact test passes and lasts while the target stays visible within
+// twice the contact radius (it may be partly hidden by the tool as it moves). One verdict per
+// contact, then refractory_ms of quiet.
+class ContactClassifier {
+ public:
+  ContactClassifier(const ContactParams& params, vision::Hand hand, int width, int height);
+
+  // One frame. `imminent`: the contact test passed. `visible`: the target was found.
+  // `tip`: the reference point; `q`: quadrant sums around it (valid when visible).
+  Motion Update(bool imminent, bool visible, vision::Point tip, const vision::QuadrantSums& q,
+                double cx, double cy, int area, int64_t t_us);
+  // Radius within which a started contact lasts (px, scaled): twice the contact radius.
+  double hold_radius() const { return hold_radius_; }
+
+  bool in_contact() const { return in_contact_; }
+  // The latest location vector (for drawing and logs).
+  double lx() const { return samples_[Last()].lx; }
+  double ly() const { return samples_[Last()].ly; }
+
+ private:
+  struct Sample {
+    double lx = 0, ly = 0, cx = 0, cy = 0;
+    int area = 0;
+  };
+  size_t Last() const { return (next_ + ContactParams::kMaxWindow - 1) % ContactParams::kMaxWindow; }
+  // The vote of rule 1 on the last window; kNone when the target moved less than move_px.
+  Motion Vote(vision::Point tip) const;
+
+  ContactParams params_;
+  int corner_x_ = 0;
+  int corner_y_ = 0;
+  double move_px_ = 0;
+  double hold_radius_ = 0;
+  bool in_contact_ = false;
+  std::array<Sample, ContactParams::kMaxWindow> samples_{};
+  size_t next_ = 0;
+  int count_ = 0;
+  int64_t quiet_until_us_ = 0;
+};
+
+}  // namespace fs::firmware

@@ -1,0 +1,111 @@
+#include "fs/firmware/contact.h"
+
+#include <cmath>
+
+namespace fs::firmware {
+
+const char* MotionName(Motion motion) {
+  switch (motion) {
+    case Motion::kNone:
+      return "none";
+    case Motion::kMiss:
+      return "miss";
+    case Motion::kBump:
+      return "bump";
+    case Motion::kRollLeft:
+      return "roll_left";
+    case Motion::kRollRight:
+      return "roll_right";
+  }
+  return "none";
+}
+
+ContactClassifier::ContactClassifier(const ContactParams& params, vision::Hand hand, int width,
+                                     int height)
+    : params_(params),
+      corner_x_(hand == vision::Hand::kRight ? width - 1 : 0),
+      corner_y_(height - 1),
+      move_px_(params.move_px * width / 640.0),
+      hold_radius_(2.0 * params.contact_radius_px * width / 640.0) {
+  if (params_.window_frames < 1) params_.window_frames = 1;
+  if (params_.window_frames > ContactParams::kMaxWindow - 1) {
+    params_.window_frames = ContactParams::kMaxWindow - 1;
+  }
+}
+
+Motion ContactClassifier::Vote(vision::Point tip) const {
+  const int span = count_ - 1 < params_.window_frames ? count_ - 1 : params_.window_frames;
+  if (span < 1) return Motion::kNone;
+  const size_t now = Last();
+  const size_t then =
+      (now + ContactParams::kMaxWindow - static_cast<size_t>(span)) % ContactParams::kMaxWindow;
+  const Sample& a = samples_[then];
+  const Sample& b = samples_[now];
+  const double dx = b.cx - a.cx, dy = b.cy - a.cy;
+  const double moved = std::hypot(dx, dy);
+  if (moved < move_px_) return Motion::kNone;
+  const double shrink = a.area > 0 ? static_cast<double>(b.area) / a.area : 1.0;
+  // The tool points from the hand corner through the tip: "ahead" for a bump.
+  double fx = tip.x - corner_x_, fy = tip.y - corner_y_;
+  const double fn = std::hypot(fx, fy);
+  if (fn > 0) {
+    fx /= fn;
+    fy /= fn;
+  } else {
+    fy = -1;
+  }
+  const double ux = dx / moved, uy = dy / moved;
+  const double miss = uy + (shrink >= 1.0 ? 0.2 : 0.0);
+  const double right = ux;
+  const double left = -ux;
+  const double bump = ux * fx + uy * fy + (shrink <= 1.0 - params_.bump_shrink ? 0.3 : 0.0);
+  Motion best = Motion::kMiss;
+  double score = miss;
+  if (right > score) best = Motion::kRollRight, score = right;
+  if (left > score) best = Motion::kRollLeft, score = left;
+  if (bump > score) best = Motion::kBump;
+  return best;
+}
+
+Motion ContactClassifier::Update(bool imminent, bool visible, vision::Point tip,
+                                 const vision::QuadrantSums& q, double cx, double cy, int area,
+                                 int64_t t_us) {
+  if (!in_contact_) {
+    if (!imminent || !visible || t_us < quiet_until_us_) return Motion::kNone;
+    in_contact_ = true;
+    count_ = 0;
+  }
+  Motion verdict = Motion::kNone;
+  if (!visible) {
+    // Gone from view: judge the motion that took it away; if it was too slow to judge but the
+    // target was growing, the camera passed over it.
+    verdict = Vote(tip);
+    if (verdict == Motion::kNone && count_ >= 2) {
+      const Sample& last = samples_[Last()];
+      const Sample& before =
+          samples_[(Last() + ContactParams::kMaxWindow - 1) % ContactParams::kMaxWindow];
+      if (last.area > before.area) verdict = Motion::kMiss;
+    }
+    in_contact_ = false;
+  } else {
+    const int64_t total = q.Total();
+    Sample s;
+    if (total > 0) {
+      s.lx = static_cast<double>((q.q1 + q.q4) - (q.q2 + q.q3)) / static_cast<double>(total);
+      s.ly = static_cast<double>((q.q3 + q.q4) - (q.q1 + q.q2)) / static_cast<double>(total);
+    }
+    s.cx = cx;
+    s.cy = cy;
+    s.area = area;
+    samples_[next_] = s;
+    next_ = (next_ + 1) % ContactParams::kMaxWindow;
+    ++count_;
+    if (count_ > params_.window_frames) verdict = Vote(tip);
+    const bool near = std::hypot(cx - tip.x, cy - tip.y) <= hold_radius_;
+    if (verdict != Motion::kNone || !near) in_contact_ = false;
+  }
+  if (verdict != Motion::kNone) quiet_until_us_ = t_us + int64_t{params_.refractory_ms} * 1000;
+  return verdict;
+}
+
+}  // namespace fs::firmware

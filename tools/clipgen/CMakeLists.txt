@@ -1,0 +1,11 @@
+# fs::clipgen: deterministic synthetic finger-camera clips with per-frame ground truth (see
+# README.md). A bench and test tool on top of OpenCV; nothing in the runtime links it.
+fs_add_library(NAME clipgen SOURCES clipgen.cc PUBLIC_DEPS ${OpenCV_LIBS})
+
+fs_add_executable(NAME clipgen_tool SOURCES main.cc DEPS fs::clipgen)
+set_target_properties(clipgen_tool PROPERTIES OUTPUT_NAME fs_clipgen)
+
+if(FS_BUILD_TESTS)
+  include(GoogleTest)
+  fs_add_test(NAME fs_clipgen_test SOURCES clipgen_test.cc DEPS fs::clipgen)
+endif()

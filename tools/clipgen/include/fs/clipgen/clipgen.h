@@ -1,0 +1,151 @@
+// Deterministic synthetic FingerSight clips with per-frame ground truth.
+//
+// A finger-worn camera looks along the finger at a hand-held tool (spoon, fork) while the hand
+// waves over a desk (seed 001 §2.2.1). The tool is drawn in camera coordinates, so it stays
+// nearly still in the image; the desk (wood, a printed checkerboard, photos or a plain cloth)
+// is a world texture seen through a moving perspective camera, so it sweeps past. Contact clips
+// add a red target on the desk that the tool tip approaches and then misses, bumps or rolls off
+// (seed 001 §2.2.2). Every frame comes with the true tip, the visible target and the background
+// motion, so detectors can be scored without hand labels.
+//
+// Everything is a pure function of the ClipSpec: the same spec (seed included) gives
+// byte-identical frames and truth on the same build, independent of OpenCV's thread count.
+// Nothing here is real-time or allocation-free; it is a bench and test tool.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace fs::clipgen {
+
+enum class ClipType {
+  kChecker,           // waving over a printed checkerboard on a wooden desk
+  kPhoto,             // waving over a desk tiled with real photos (procedural fallback)
+  kPlain,             // waving over a low-texture cloth: the mean-frame detector should fail
+  kSlowing,           // checkerboard; waving for 40 % of the clip, then the hand comes to rest
+  kStatic,            // checkerboard; the camera never moves
+  kContactMiss,       // approach a target, then the tool passes it without contact
+  kContactBump,       // approach, then the target is pushed forward along the tool
+  kContactRollLeft,   // approach, then the target rolls off to the left of the tip
+  kContactRollRight,  // approach, then the target rolls off to the right of the tip
+  kDemo,              // waving with a target in view, approach, roll off to the left
+};
+enum class ToolKind { kSpoon, kThinSpoon, kFork };
+enum class Distance { kNear, kFar };  // the paper's two holding postures (7 cm and 10.5 cm)
+enum class Light { kNormal, kDim, kBright };
+enum class Hand { kRight, kLeft };
+
+// Where photo clips look for pictures (Debian's opencv-doc package).
+inline constexpr std::string_view kDefaultPhotoDir = "/usr/share/doc/opencv-doc/examples/data";
+
+struct ClipSpec {
+  std::string name;
+  ClipType type = ClipType::kChecker;
+  uint32_t seed = 1;
+  int frames = 300;
+  double fps = 30;
+  int width = 640;  // even, 64..4096 (the bench converts to 4:2:0)
+  int height = 480;
+  ToolKind tool = ToolKind::kSpoon;
+  Distance distance = Distance::kNear;
+  Light light = Light::kNormal;
+  Hand hand = Hand::kRight;
+  bool target = false;      // a red target on the desk; contact and demo clips always have one
+  std::string description;  // one line, for listings
+  std::string photo_dir = std::string(kDefaultPhotoDir);
+};
+
+// One row of the truth CSV. Pixel coordinates have x right, y down, origin at the centre of the
+// top-left pixel.
+struct TruthRow {
+  int frame = 0;
+  double tip_x = -1;  // the tool-mask pixel farthest from the hand corner (before any blur)
+  double tip_y = -1;
+  double target_x = -1;  // centroid of the visible target pixels; -1 when none are visible
+  double target_y = -1;
+  double target_area = 0;      // visible target pixels (the tool and finger hide what they cover)
+  std::string phase = "none";  // approach | contact | after for contact and demo clips
+  std::string event = "none";  // miss | bump | roll_left | roll_right on contact frames
+  double motion_px = 0;        // background displacement at the image centre since the last frame
+};
+
+inline constexpr std::string_view kTruthCsvHeader =
+    "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px";
+
+// The CSV line for a row, without the newline: coordinates with one decimal, the area as a
+// whole number of pixels, motion with two decimals.
+std::string FormatTruthRow(const TruthRow& row);
+
+// Returns an empty optional when the spec can be rendered, otherwise one line naming the bad
+// field and the allowed range.
+std::optional<std::string> ValidateSpec(const ClipSpec& spec);
+
+// Renders a clip frame by frame. Construction builds the world texture and the tool sprite
+// (0.1-0.3 s); each Next() renders one frame (a few ms). Not thread-safe; separate instances
+// may run on separate threads. A moved-from generator may only be destroyed or assigned to.
+class ClipGenerator {
+ public:
+  // A spec that fails ValidateSpec() gives a generator whose Next() returns false at once.
+  explicit ClipGenerator(const ClipSpec& spec);
+  ~ClipGenerator();
+  ClipGenerator(ClipGenerator&&) noexcept;
+  ClipGenerator& operator=(ClipGenerator&&) noexcept;
+  ClipGenerator(const ClipGenerator&) = delete;
+  ClipGenerator& operator=(const ClipGenerator&) = delete;
+
+  // Renders the next frame (CV_8UC3, BGR, spec size) and its truth. Returns false, leaving both
+  // untouched, after the last frame.
+  bool Next(cv::Mat& bgr, TruthRow& truth);
+
+  // Masks of the frame last returned by Next() (CV_8U, 255 inside), exact geometry before lens
+  // blur and noise. tool_mask: visible tool pixels (the tip is its farthest pixel).
+  // attached_mask: everything that moves with the camera (tool and finger). target_mask: the
+  // visible target pixels. All zero before the first Next(); empty for an invalid spec.
+  const cv::Mat& tool_mask() const;
+  const cv::Mat& attached_mask() const;
+  const cv::Mat& target_mask() const;
+
+  // True when a photo clip found no readable pictures and drew the procedural desk instead.
+  bool photo_fallback() const;
+  const ClipSpec& spec() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The named clip set the bench and the tests use, with fixed seeds.
+std::vector<ClipSpec> StandardSuite();
+std::optional<ClipSpec> FindInSuite(std::string_view name);
+
+struct WriteReport {
+  int frames = 0;               // frames written
+  bool photo_fallback = false;  // see ClipGenerator::photo_fallback()
+};
+
+// Renders the clip into video_path (AVI, MJPG from OpenCV's built-in encoder, quality 90, one
+// stripe so the bytes do not depend on the thread count) and truth_csv_path. On failure returns
+// false and, when error is not null, sets one line naming the file and the fix. report, when not
+// null, is filled on success.
+bool WriteClip(const ClipSpec& spec, const std::string& video_path,
+               const std::string& truth_csv_path, std::string* error,
+               WriteReport* report = nullptr);
+
+// Names as the CLI and the CSV spell them ("contact_roll_left", "thin_spoon", ...).
+std::string_view ToString(ClipType type);
+std::string_view ToString(ToolKind tool);
+std::string_view ToString(Distance distance);
+std::string_view ToString(Light light);
+std::string_view ToString(Hand hand);
+std::optional<ClipType> ParseClipType(std::string_view text);
+std::optional<ToolKind> ParseToolKind(std::string_view text);
+std::optional<Distance> ParseDistance(std::string_view text);
+std::optional<Light> ParseLight(std::string_view text);
+std::optional<Hand> ParseHand(std::string_view text);
+
+}  // namespace fs::clipgen
