@@ -10,8 +10,12 @@ fs_add_library(NAME firmware SOURCES
   src/frame_view.cc
   src/policy.cc
   src/scheduler.cc
+  src/tactor_thread.cc
   src/truth.cc
   PUBLIC_DEPS fs::vision fs::drivers
   DEPS nlohmann_json::nlohmann_json)
+
+find_package(Threads REQUIRED)
+target_link_libraries(fs_firmware PUBLIC Threads::Threads)
 
 fs_add_executable(NAME fingersight SOURCES src/main.cc DEPS fs::firmware CLI11::CLI11)

@@ -36,3 +36,5 @@ add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
 set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
 fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::firmware FIXTURES suite)
 target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
+fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
+            DEPS fs::firmware fs_test_support)

@@ -1,12 +1,16 @@
 #include "fs/firmware/bench.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
 
+#include "fs/firmware/clock.h"
 #include "fs/firmware/frame_view.h"
+#include "fs/firmware/tactor_thread.h"
 
 namespace fs::firmware {
 namespace {
@@ -66,17 +70,23 @@ void Bench::BeginPass() {
                   info.height);
   recorder_.Clear();
   scheduler_.emplace(recorder_, int64_t{config_.max_on_ms} * 1000);
+  submitted_count_ = 0;
+  overruns_ = 0;
 }
 
-void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record) {
+void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record,
+                 bool drive_scheduler) {
   const Clock::time_point start = Clock::now();
   const vision::FrameAnalysis a = analyzer_.Process(frame, t_us);
   vision::QuadrantSums q;
   const bool have_q = policy_->WantsQuadrants(a);
   if (have_q) q = analyzer_.target().Quadrants(policy_->Reference(a));
   const Decision d = policy_->Update(a, q, have_q, t_us);
-  if (d.cue != Cue::kNone) (void)scheduler_->Submit(d.pattern, t_us);
-  (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);
+  if (d.cue != Cue::kNone && scheduler_->Submit(d.pattern, t_us) &&
+      submitted_count_ < submitted_us_.size()) {
+    submitted_us_[submitted_count_++] = t_us;
+  }
+  if (drive_scheduler) (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);
   processing_.Record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start)
                          .count());
   record.frame = index;
@@ -119,6 +129,7 @@ Status Bench::Preload() {
   }
   preloaded_frames_ = frames;
   records_.assign(static_cast<size_t>(frames), FrameRecord{});
+  submitted_us_.assign(static_cast<size_t>(frames), 0);
   return {};
 }
 
@@ -136,6 +147,84 @@ void Bench::RunPreloaded(int repeat) {
     EndPass(ClipTimeUs(preloaded_frames_, info.fps));
     ++passes_;
   }
+}
+
+void Bench::RunRealtime() {
+  const drivers::SourceInfo& info = source_->info();
+  const size_t frame_bytes = I420Bytes(info.width, info.height);
+  if (passes_ > 0) BeginPass();
+  realtime_ = true;
+  const int64_t origin = MonotonicUs();
+  TactorThread tactors(*scheduler_, origin);
+  tactors.Start();
+  for (int32_t i = 0; i < preloaded_frames_; ++i) {
+    const int64_t due = ClipTimeUs(i, info.fps);
+    SleepUntilUs(origin + due);
+    const vision::YuvView view = PreloadedView(
+        preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
+    Step(view, i, MonotonicUs() - origin, records_[static_cast<size_t>(i)],
+         /*drive_scheduler=*/false);
+    if (MonotonicUs() - origin > ClipTimeUs(i + 1, info.fps)) ++overruns_;
+  }
+  // Let the last cue play out (the longest sequence is well under a second), then all off.
+  SleepUntilUs(MonotonicUs() + 1'000'000);
+  tactors.Stop();
+  ++passes_;
+}
+
+Bench::RealtimeStats Bench::Realtime() const {
+  RealtimeStats st;
+  if (!realtime_) return st;
+  st.valid = true;
+  st.overruns = overruns_;
+  // Pulses: each on edge with the next off edge of its line. Nominal widths are the ones the
+  // policy uses: the wearer's pulse and the alert's 40 ms.
+  const double nominal[] = {static_cast<double>(config_.guidance.pulse_ms), 40.0};
+  std::vector<double> widths, errors, latencies;
+  std::array<int64_t, drivers::kTactorCount> on_at{};
+  std::array<bool, drivers::kTactorCount> on{};
+  const auto log = edges();
+  for (size_t i = 0; i < log.size(); ++i) {
+    const drivers::Edge& e = log[i];
+    if (e.on) {
+      on[e.line] = true;
+      on_at[e.line] = e.t_us;
+    } else if (on[e.line]) {
+      on[e.line] = false;
+      const double w = static_cast<double>(e.t_us - on_at[e.line]) / 1000.0;
+      double err = 1e9;
+      for (double n : nominal) err = std::min(err, std::abs(w - n));
+      // A pulse cut short by a higher-priority cue ends at the same instant the next one starts:
+      // that is the pre-emption rule working, not timing error.
+      const bool preempted = i + 1 < log.size() && log[i + 1].on && log[i + 1].t_us == e.t_us &&
+                             err > 2.0;
+      if (preempted) {
+        ++st.preempted;
+        continue;
+      }
+      widths.push_back(w);
+      errors.push_back(err);
+    }
+  }
+  // Latency: from handing a cue over to the first edge at or after it.
+  size_t e = 0;
+  const auto all = edges();
+  for (size_t c = 0; c < submitted_count_; ++c) {
+    while (e < all.size() && !(all[e].on && all[e].t_us >= submitted_us_[c])) ++e;
+    if (e == all.size()) break;
+    latencies.push_back(static_cast<double>(all[e].t_us - submitted_us_[c]) / 1000.0);
+  }
+  auto quantile = [](std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+  };
+  st.pulses = static_cast<int>(widths.size());
+  st.pulse_median_ms = quantile(widths, 0.5);
+  st.pulse_p99_abs_error_ms = quantile(errors, 0.99);
+  st.latency_median_ms = quantile(latencies, 0.5);
+  st.latency_p99_ms = quantile(latencies, 0.99);
+  return st;
 }
 
 Status Bench::RunStreaming() {
@@ -236,6 +325,14 @@ Status Bench::WriteSummary(const std::string& path,
   j["cues"] = cues;
   j["motions"] = motions;
   j["edges"] = edges().size();
+  if (const RealtimeStats rt = Realtime(); rt.valid) {
+    j["pulse_ms"] = {{"median", rt.pulse_median_ms},
+                     {"p99_abs_error", rt.pulse_p99_abs_error_ms},
+                     {"pulses", rt.pulses}};
+    j["cue_latency_ms"] = {{"median", rt.latency_median_ms}, {"p99", rt.latency_p99_ms}};
+    j["overruns"] = rt.overruns;
+    j["preempted_pulses"] = rt.preempted;
+  }
   j["passes"] = passes_;
   j["source"] = {{"name", source().name},
                  {"width", source().width},
@@ -317,6 +414,13 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
                static_cast<double>(processing_.Quantile(0.5)) / 1e6,
                static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_,
                passes_ == 1 ? "" : "es");
+  if (const RealtimeStats rt = Realtime(); rt.valid) {
+    std::fprintf(out,
+                 "realtime: %d pulses, width median %.2f ms, p99 |error| %.2f ms; cue to first "
+                 "edge median %.2f ms, p99 %.2f ms; %d frame overruns; %d pulses pre-empted\n",
+                 rt.pulses, rt.pulse_median_ms, rt.pulse_p99_abs_error_ms, rt.latency_median_ms,
+                 rt.latency_p99_ms, rt.overruns, rt.preempted);
+  }
   if (accuracy) {
     std::fprintf(out,
                  "truth: tip reported on %d of %d frames; error mean %.1f px, median %.1f px, "

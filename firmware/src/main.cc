@@ -41,6 +41,7 @@ struct BenchArgs {
   std::string summary;
   std::string truth;
   std::string edges;
+  bool realtime = false;
   bool quiet = false;
 };
 
@@ -55,7 +56,10 @@ int RunBench(const BenchArgs& args) {
   if (auto s = fs::firmware::Bench::Open(args.options, config, bench); !s.ok()) {
     return Fail(s.message());
   }
-  if (args.options.preload) {
+  if (args.realtime) {
+    if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
+    bench->RunRealtime();
+  } else if (args.options.preload) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
     bench->RunPreloaded(args.options.repeat);
   } else {
@@ -100,6 +104,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--edges", bench.edges, "write every tactor edge: t_us,tactor,state");
   bench_cmd->add_option("--truth", bench.truth,
                         "ground-truth CSV (clip generator format): adds tip error to the summary");
+  bench_cmd->add_flag("--realtime", bench.realtime,
+                      "pace frames at the clip's fps and run the tactor scheduler on the real "
+                      "clock (edges in real time from the start)");
   bench_cmd->add_flag("--quiet", bench.quiet, "print nothing but errors");
 
   CLI::App* keys_cmd = app.add_subcommand("keys", "list every config key with its type");
@@ -115,6 +122,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (bench_cmd->parsed()) {
+    if (bench.realtime && bench.options.repeat > 1) {
+      return Fail("--repeat does not go with --realtime (a real-time run plays the clip once)");
+    }
     if (bench.options.repeat > 1 && !bench.options.preload) {
       return Fail("--repeat needs --preload (the hot loop repeats over frames in memory)");
     }

@@ -94,7 +94,8 @@ int64_t Scheduler::Advance(int64_t now_us, bool stamp_due_time) {
     }
     if (active_) ++counters_.preempted;
     if (line_on_ >= 0) SetLine(line_on_, false, stamp_due_time ? p.start_us : now_us);
-    Start(p);
+    // On the real clock a cue picked up late starts now, so its pulses keep their full width.
+    Start({p.pattern, stamp_due_time ? p.start_us : std::max(p.start_us, now_us)});
   }
   RunUntil(now_us, now_us, stamp_due_time);
   // Safety net: nothing in a pattern can exceed max_on_us, but a failed off-write could.

@@ -74,6 +74,22 @@ class Bench {
   void RunPreloaded(int repeat);
   // Decodes and processes frame by frame; decode time is not in the processing statistics.
   Status RunStreaming();
+  // After Preload(): frames paced at the clip's fps on CLOCK_MONOTONIC, the scheduler on its own
+  // thread with real deadlines (the recording backend stamps edges with real time from the start
+  // of the run). Not deterministic; measures pulse-width error and cue latency.
+  void RunRealtime();
+
+  struct RealtimeStats {
+    bool valid = false;
+    int pulses = 0;
+    double pulse_median_ms = 0;      // measured width of every pulse
+    double pulse_p99_abs_error_ms = 0;  // |width - nominal| (nominal: the cue's on-time)
+    double latency_median_ms = 0;    // frame processed -> first edge of its cue
+    double latency_p99_ms = 0;
+    int overruns = 0;                // frames that finished after the next frame was due
+    int preempted = 0;               // pulses cut short by a higher-priority cue (not counted)
+  };
+  RealtimeStats Realtime() const;
 
   const std::vector<FrameRecord>& records() const { return records_; }
   std::span<const drivers::Edge> edges() const { return recorder_.edges(); }
@@ -93,7 +109,9 @@ class Bench {
  private:
   Bench() = default;
   void BeginPass();
-  void Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record);
+  // drive_scheduler: apply due edges here (clip time); false when the tactor thread does.
+  void Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record,
+            bool drive_scheduler = true);
   void EndPass(int64_t t_us);
 
   Config config_;
@@ -109,6 +127,10 @@ class Bench {
   std::vector<FrameRecord> records_;
   LatencyHistogram processing_;
   int passes_ = 0;
+  bool realtime_ = false;
+  std::vector<int64_t> submitted_us_;  // realtime: when each cue was handed over (sized at Preload)
+  size_t submitted_count_ = 0;
+  int overruns_ = 0;
 };
 
 }  // namespace fs::firmware
