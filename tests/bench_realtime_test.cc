@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "fs/firmware/bench.h"
@@ -35,7 +36,9 @@ TEST(BenchRealtime, EdgeLogIsCompleteOrderedAndEndsAllOff) {
   ASSERT_GE(edges.size(), 4u);
   int on = 0;
   for (size_t i = 0; i < edges.size(); ++i) {
-    if (i > 0) EXPECT_GE(edges[i].t_us, edges[i - 1].t_us);
+    if (i > 0) {
+      EXPECT_GE(edges[i].t_us, edges[i - 1].t_us);
+    }
     on += edges[i].on ? 1 : -1;
     EXPECT_LE(on, 1) << "two tactors on at " << edges[i].t_us;
     EXPECT_GE(on, 0);
