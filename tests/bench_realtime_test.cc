@@ -2,9 +2,9 @@
 // this asserts only what must hold whatever the timing: a complete, ordered edge log with never
 // two lines on and everything off at the end. (Pulse-width accuracy is measured by the bench
 // itself, not asserted here.)
-#include <filesystem>
-
 #include <gtest/gtest.h>
+
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 

@@ -1,11 +1,11 @@
 // The config model: --set and TOML files with the same keys; every error names the place and
 // the key.
-#include <filesystem>
-#include <fstream>
+#include "fs/firmware/config.h"
 
 #include <gtest/gtest.h>
 
-#include "fs/firmware/config.h"
+#include <filesystem>
+#include <fstream>
 
 namespace fs::firmware {
 namespace {
@@ -44,7 +44,8 @@ TEST(Config, BadSetsSayWhatIsWrong) {
   EXPECT_EQ(ApplyAssignment(c, "tool.n=0"), "tool.n: 0 is out of range (1..128)");
   EXPECT_EQ(ApplyAssignment(c, "tool.h=abc"), "tool.h: 'abc' is not an integer");
   EXPECT_EQ(ApplyAssignment(c, "tool.hand=middle"), "tool.hand: 'middle' is not one of right|left");
-  EXPECT_EQ(ApplyAssignment(c, "tool.h"), "--set 'tool.h': expected key=value, e.g. --set tool.h=13");
+  EXPECT_EQ(ApplyAssignment(c, "tool.h"),
+            "--set 'tool.h': expected key=value, e.g. --set tool.h=13");
   EXPECT_NE(ApplyAssignment(c, "tool.kk=3").find("unknown key 'tool.kk' (known: tool.n"),
             std::string::npos);
   EXPECT_EQ(c.vision.tool.k, 11);  // nothing bad was applied

@@ -1,11 +1,11 @@
 // Zero heap allocations per frame in the hot loop, counted at the malloc boundary of the whole
 // process (support/heap_guard.cc interposes every malloc-family function).
+#include <gtest/gtest.h>
+
 #include <filesystem>
+#include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <opencv2/videoio.hpp>
 
 #include "fs/firmware/bench.h"
 #include "fs/vision/analyzer.h"

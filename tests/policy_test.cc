@@ -1,10 +1,10 @@
 // The guidance policy and the contact classifier on hand-made inputs with known answers.
-#include <cmath>
-#include <vector>
+#include "fs/firmware/policy.h"
 
 #include <gtest/gtest.h>
 
-#include "fs/firmware/policy.h"
+#include <cmath>
+#include <vector>
 
 namespace fs::firmware {
 namespace {
@@ -43,8 +43,10 @@ TEST(Policy, FiresOnlyTheDominantAxis) {
 }
 
 TEST(Policy, EachDirectionMapsToItsTactor) {
-  const std::pair<std::pair<double, double>, Cue> cases[] = {
-      {{0, -100}, Cue::kUp}, {{100, 0}, Cue::kRight}, {{0, 100}, Cue::kDown}, {{-100, 0}, Cue::kLeft}};
+  const std::pair<std::pair<double, double>, Cue> cases[] = {{{0, -100}, Cue::kUp},
+                                                             {{100, 0}, Cue::kRight},
+                                                             {{0, 100}, Cue::kDown},
+                                                             {{-100, 0}, Cue::kLeft}};
   for (const auto& [e, cue] : cases) {
     Policy policy({}, {}, vision::Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(320, 240, 320 + e.first, 240 + e.second), 0).cue, cue);
@@ -70,7 +72,8 @@ TEST(Policy, RepeatsAtThePeriodWhileTheErrorPersists) {
   g.repeat_ms = 500;
   Policy policy(g, {}, vision::Hand::kRight, 640, 480);
   int cues = 0;
-  for (int f = 0; f < 60; ++f) cues += Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
+  for (int f = 0; f < 60; ++f)
+    cues += Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
   EXPECT_EQ(cues, 4);  // t = 0, 0.5, 1.0, 1.5 s within 2 s (frames are 33.3 ms apart)
 }
 
@@ -86,15 +89,15 @@ TEST(Policy, ProximityBandsRepeatFasterWhenNear) {
     }
     return cues;
   };
-  EXPECT_EQ(count(500), 2);     // far: every 800 ms over 1.6 s
-  EXPECT_EQ(count(4000), 4);    // mid: every 400 ms
+  EXPECT_EQ(count(500), 2);   // far: every 800 ms over 1.6 s
+  EXPECT_EQ(count(4000), 4);  // mid: every 400 ms
   // near: every 200 ms; 200 ms is 5.99994 frames, so a cue every 7th frame over 48 frames.
   EXPECT_EQ(count(20000), 7);
 }
 
 TEST(Policy, MountingRotationTurnsTheErrorIntoTheRingFrame) {
-  const std::pair<int, Cue> cases[] = {{0, Cue::kRight}, {90, Cue::kDown}, {180, Cue::kLeft},
-                                       {270, Cue::kUp}};
+  const std::pair<int, Cue> cases[] = {
+      {0, Cue::kRight}, {90, Cue::kDown}, {180, Cue::kLeft}, {270, Cue::kUp}};
   for (const auto& [rotation, cue] : cases) {
     GuidanceParams g;
     g.rotation = rotation;
@@ -113,7 +116,7 @@ TEST(Policy, ReachModeGuidesTheAimPointWithTheWearersOffset) {
   g.aim_dx = 40;
   Policy policy(g, {}, vision::Hand::kRight, 640, 480);
   vision::FrameAnalysis a = Seen(0, 0, 300, 240);
-  a.tool.state = vision::ToolState::kNone;  // no tool needed in reach mode
+  a.tool.state = vision::ToolState::kNone;        // no tool needed in reach mode
   EXPECT_EQ(Step(policy, a, 0).cue, Cue::kLeft);  // aim point (360, 240) is right of the target
   EXPECT_EQ(policy.Reference(a), (vision::Point{360, 240}));
 }
@@ -166,7 +169,8 @@ Decision RunContact(Policy& policy, double step_x, double step_y, int area_step,
 
 TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
   // The tool points from the bottom-right corner (639, 479) through the tip (320, 300).
-  const double fx = (320 - 639) / std::hypot(319.0, 179.0), fy = (300 - 479) / std::hypot(319.0, 179.0);
+  const double fx = (320 - 639) / std::hypot(319.0, 179.0),
+               fy = (300 - 479) / std::hypot(319.0, 179.0);
   struct Case {
     Motion motion;
     double dx, dy;
@@ -175,7 +179,7 @@ TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
   };
   const Case cases[] = {
       {Motion::kMiss, 0, 12, 40, {kDown, kDown}},  // opposite of the last direction (up), twice
-      {Motion::kBump, 12 * fx, 12 * fy, -150, {kUp, kUp}},  // the last direction, twice
+      {Motion::kBump, 12 * fx, 12 * fy, -150, {kUp, kUp}},          // the last direction, twice
       {Motion::kRollRight, 12, 0, 0, {kUp, kRight, kDown, kLeft}},  // clockwise
       {Motion::kRollLeft, -12, 0, 0, {kUp, kLeft, kDown, kRight}},  // counter-clockwise
   };

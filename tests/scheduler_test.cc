@@ -1,12 +1,13 @@
 // The tactor scheduler on a fake clock: exact edge times, priorities, the on-time cap, one line
 // at a time, all off at stop.
-#include <random>
-#include <vector>
+#include "fs/firmware/scheduler.h"
 
 #include <gtest/gtest.h>
 
+#include <random>
+#include <vector>
+
 #include "fs/drivers/tactors.h"
-#include "fs/firmware/scheduler.h"
 
 namespace fs::drivers {
 // Readable failures: {90000us down off}.
@@ -55,8 +56,8 @@ TEST(Scheduler, PulseEndsAfterNinetyMilliseconds) {
 
 TEST(Scheduler, ClockwiseSequenceHasExactEdgeTimes) {
   Rig rig;
-  const Pattern cw = Pattern::Sequence({kUp, kRight, kDown, kLeft}, kPulseUs, kGapUs,
-                                       CuePriority::kCorrective, 2);
+  const Pattern cw =
+      Pattern::Sequence({kUp, kRight, kDown, kLeft}, kPulseUs, kGapUs, CuePriority::kCorrective, 2);
   ASSERT_TRUE(rig.scheduler.Submit(cw, 0));
   rig.RunTo(0, 2'000'000);
   std::vector<Edge> expected;
@@ -74,8 +75,8 @@ TEST(Scheduler, CorrectivePreemptsGuidanceAtItsStartTime) {
   Rig rig;
   ASSERT_TRUE(rig.scheduler.Submit(Guidance(kRight), 0));
   rig.RunTo(0, 30'000);
-  const Pattern twice = Pattern::Sequence({kLeft, kLeft}, kPulseUs, kGapUs,
-                                          CuePriority::kCorrective, 3);
+  const Pattern twice =
+      Pattern::Sequence({kLeft, kLeft}, kPulseUs, kGapUs, CuePriority::kCorrective, 3);
   ASSERT_TRUE(rig.scheduler.Submit(twice, 30'000));
   rig.RunTo(30'000, 1'000'000);
   EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{0, kRight, true},
@@ -121,10 +122,10 @@ TEST(Scheduler, NewGuidanceReplacesStaleGuidance) {
   rig.RunTo(0, 40'000);
   ASSERT_TRUE(rig.scheduler.Submit(Guidance(kLeft), 40'000));
   rig.RunTo(40'000, 1'000'000);
-  EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{0, kUp, true},
-                                            {40'000, kUp, false},
-                                            {40'000, kLeft, true},
-                                            {130'000, kLeft, false}}));
+  EXPECT_EQ(
+      rig.Edges(),
+      (std::vector<Edge>{
+          {0, kUp, true}, {40'000, kUp, false}, {40'000, kLeft, true}, {130'000, kLeft, false}}));
 }
 
 TEST(Scheduler, NoPulseOutlastsTheMaximumOnTime) {

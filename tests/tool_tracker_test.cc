@@ -1,11 +1,11 @@
 // The tool tracker's behaviour on scenes where we know the answer: it finds a tool that stays
 // still while the background moves, and it never makes up a tip when the method cannot work.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
-#include <vector>
-
-#include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "fs/vision/analyzer.h"
 #include "support/opencv_reference.h"

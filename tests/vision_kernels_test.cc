@@ -1,10 +1,10 @@
 // Every vision kernel against OpenCV (or a plain per-pixel oracle where OpenCV has no twin),
 // on random images and on real photos.
-#include <cmath>
-#include <vector>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "fs/vision/components.h"
 #include "fs/vision/mean_window.h"
@@ -25,8 +25,8 @@ using testing::Unpack;
 using testing::View;
 
 // Odd widths cross word boundaries in every way; 1-pixel images hit the borders from both sides.
-const std::vector<cv::Size> kSizes = {{640, 480}, {97, 61}, {64, 64}, {65, 3}, {1, 1},
-                                      {130, 1},   {1, 70},  {200, 150}};
+const std::vector<cv::Size> kSizes = {{640, 480}, {97, 61}, {64, 64}, {65, 3},
+                                      {1, 1},     {130, 1}, {1, 70},  {200, 150}};
 
 struct Workspace {
   std::vector<std::byte> memory;
@@ -56,8 +56,8 @@ TEST(MeanWindow, SumMatchesTheLastNFramesAfterWrapping) {
     }
     for (int y = 0; y < size.height; ++y) {
       for (int x = 0; x < size.width; ++x) {
-        ASSERT_EQ(window.Sum(x, y), expected.at<int>(y, x)) << "frame " << f << " at " << x << ","
-                                                            << y;
+        ASSERT_EQ(window.Sum(x, y), expected.at<int>(y, x))
+            << "frame " << f << " at " << x << "," << y;
       }
     }
     EXPECT_EQ(window.count(), std::min(f + 1, n));
@@ -272,8 +272,8 @@ void ExpectComponentsMatchOpenCv(const cv::Mat& binary) {
     EXPECT_EQ(cc.FarthestFromCorner(blob, Hand::kRight), Point{});
     return;
   }
-  EXPECT_EQ(blob.box, (Box{expected.box.x, expected.box.y, expected.box.width,
-                           expected.box.height}));
+  EXPECT_EQ(blob.box,
+            (Box{expected.box.x, expected.box.y, expected.box.width, expected.box.height}));
   cv::Mat rendered(size, CV_8U);
   cc.Render(blob, {rendered.data, size.width, size.height, static_cast<int>(rendered.step[0])});
   EXPECT_EQ(cv::countNonZero(rendered != expected.pixels), 0) << size;
@@ -319,9 +319,9 @@ TEST(Components, DiagonalNeighboursJoinButGapsDoNot) {
 
 TEST(Components, TheAnchoredBlobIsTheOneAtTheHandsCornerNotTheLargest) {
   cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
-  cv::rectangle(m, {0, 0}, {200, 60}, 1, cv::FILLED);     // a plain patch of desk, larger
-  cv::line(m, {319, 239}, {200, 130}, 1, 12);              // the tool, from the right corner
-  cv::rectangle(m, {0, 200}, {60, 239}, 1, cv::FILLED);   // bottom-left: the other hand's side
+  cv::rectangle(m, {0, 0}, {200, 60}, 1, cv::FILLED);    // a plain patch of desk, larger
+  cv::line(m, {319, 239}, {200, 130}, 1, 12);            // the tool, from the right corner
+  cv::rectangle(m, {0, 200}, {60, 239}, 1, cv::FILLED);  // bottom-left: the other hand's side
   Workspace ws(Components::BytesNeeded(320, 240));
   Components cc;
   ASSERT_EQ(cc.Init(320, 240, ws.arena), InitError::kNone);
@@ -337,9 +337,9 @@ TEST(Components, TheAnchoredBlobIsTheOneAtTheHandsCornerNotTheLargest) {
 
 TEST(Components, TheTipJoinsABowlAheadAcrossACutNeckButNotASpeckToTheSide) {
   cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
-  cv::line(m, {319, 239}, {240, 160}, 1, 14);      // handle, up to where the neck was cut
-  cv::circle(m, {215, 135}, 12, 1, cv::FILLED);    // the bowl, ~15 px beyond, in line
-  cv::circle(m, {200, 200}, 8, 1, cv::FILLED);     // a speck to the side, as close
+  cv::line(m, {319, 239}, {240, 160}, 1, 14);    // handle, up to where the neck was cut
+  cv::circle(m, {215, 135}, 12, 1, cv::FILLED);  // the bowl, ~15 px beyond, in line
+  cv::circle(m, {200, 200}, 8, 1, cv::FILLED);   // a speck to the side, as close
   Workspace ws(Components::BytesNeeded(320, 240));
   Components cc;
   ASSERT_EQ(cc.Init(320, 240, ws.arena), InitError::kNone);

@@ -1,10 +1,10 @@
 // Whole runs of the bench on generated clips with known ground truth (tools/clipgen's suite,
 // made by the fs_generate_suite fixture): tip accuracy against the paper's figures, no made-up
 // tips where the method cannot work, contact events and their Table I sequences.
+#include <gtest/gtest.h>
+
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "fs/firmware/bench.h"
 #include "fs/firmware/truth.h"

@@ -1,10 +1,9 @@
 #include "fs/drivers/video_file_source.h"
 
 #include <filesystem>
-#include <system_error>
-
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <system_error>
 
 namespace fs::drivers {
 
@@ -29,17 +28,20 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
     return Status::Error("cannot open video " + path + ": it is a directory (give a video file)");
   }
   if (std::filesystem::file_size(path, ec) == 0) {
-    return Status::Error("cannot open video " + path + ": the file is empty (re-record or "
+    return Status::Error("cannot open video " + path +
+                         ": the file is empty (re-record or "
                          "regenerate it)");
   }
   auto impl = std::make_unique<Impl>();
   if (!impl->capture.open(path) || !impl->capture.isOpened()) {
-    return Status::Error("cannot open video " + path +
-                         ": not a video OpenCV can decode (use .avi/.mp4/.mkv with a common codec)");
+    return Status::Error(
+        "cannot open video " + path +
+        ": not a video OpenCV can decode (use .avi/.mp4/.mkv with a common codec)");
   }
   // Read the first frame now so a broken file fails here, not halfway through a run.
   if (!impl->capture.read(impl->bgr) || impl->bgr.empty()) {
-    return Status::Error("cannot read video " + path + ": no decodable frame (file truncated or "
+    return Status::Error("cannot read video " + path +
+                         ": no decodable frame (file truncated or "
                          "corrupt; re-record it)");
   }
   const int w = impl->bgr.cols;

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
-
 #include <nlohmann/json.hpp>
 
 #include "fs/firmware/clock.h"
@@ -87,8 +86,8 @@ void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, Fram
     submitted_us_[submitted_count_++] = t_us;
   }
   if (drive_scheduler) (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);
-  processing_.Record(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start)
-                         .count());
+  processing_.Record(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count());
   record.frame = index;
   record.tool = a.tool.state;
   record.reason = a.tool.reason;
@@ -115,7 +114,8 @@ Status Bench::Preload() {
   const drivers::SourceInfo& info = source_->info();
   const size_t frame_bytes = I420Bytes(info.width, info.height);
   // Size from the container's count when it has one; grow (here, not in the loop) if it lied.
-  preloaded_.reserve(frame_bytes * static_cast<size_t>(info.frame_count > 0 ? info.frame_count : 300));
+  preloaded_.reserve(frame_bytes *
+                     static_cast<size_t>(info.frame_count > 0 ? info.frame_count : 300));
   drivers::Frame f;
   int frames = 0;
   for (;;) {
@@ -139,9 +139,8 @@ void Bench::RunPreloaded(int repeat) {
   for (int pass = 0; pass < repeat; ++pass) {
     if (pass > 0 || passes_ > 0) BeginPass();
     for (int32_t i = 0; i < preloaded_frames_; ++i) {
-      const vision::YuvView view =
-          PreloadedView(preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width,
-                        info.height);
+      const vision::YuvView view = PreloadedView(
+          preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
       Step(view, i, ClipTimeUs(i, info.fps), records_[static_cast<size_t>(i)]);
     }
     EndPass(ClipTimeUs(preloaded_frames_, info.fps));
@@ -196,8 +195,8 @@ Bench::RealtimeStats Bench::Realtime() const {
       for (double n : nominal) err = std::min(err, std::abs(w - n));
       // A pulse cut short by a higher-priority cue ends at the same instant the next one starts:
       // that is the pre-emption rule working, not timing error.
-      const bool preempted = i + 1 < log.size() && log[i + 1].on && log[i + 1].t_us == e.t_us &&
-                             err > 2.0;
+      const bool preempted =
+          i + 1 < log.size() && log[i + 1].on && log[i + 1].t_us == e.t_us && err > 2.0;
       if (preempted) {
         ++st.preempted;
         continue;
@@ -217,7 +216,8 @@ Bench::RealtimeStats Bench::Realtime() const {
   auto quantile = [](std::vector<double> v, double q) {
     if (v.empty()) return 0.0;
     std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+    return v[std::min(v.size() - 1,
+                      static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
   };
   st.pulses = static_cast<int>(widths.size());
   st.pulse_median_ms = quantile(widths, 0.5);
@@ -253,8 +253,8 @@ Status Bench::WriteCsv(const std::string& path) const {
     return Status::Error("cannot write " + path + ": " + std::strerror(errno) +
                          " (check the --csv directory exists and is writable)");
   }
-  std::fputs("frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n",
-             out);
+  std::fputs(
+      "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n", out);
   for (const FrameRecord& r : records_) {
     const bool tool = r.tool != vision::ToolState::kNone;
     const bool held = r.tool == vision::ToolState::kHeld;
@@ -320,7 +320,8 @@ Status Bench::WriteSummary(const std::string& path,
   }
   for (const FrameRecord& r : records_) {
     if (r.cue != Cue::kNone) cues[CueName(r.cue)] = cues.value(CueName(r.cue), 0) + 1;
-    if (r.motion != Motion::kNone) motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
+    if (r.motion != Motion::kNone)
+      motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
   }
   j["cues"] = cues;
   j["motions"] = motions;
@@ -338,7 +339,9 @@ Status Bench::WriteSummary(const std::string& path,
                  {"width", source().width},
                  {"height", source().height},
                  {"fps", source().fps}};
-  j["tool"] = {{"n", p.n}, {"h", p.h}, {"k", p.k},
+  j["tool"] = {{"n", p.n},
+               {"h", p.h},
+               {"k", p.k},
                {"hand", p.hand == vision::Hand::kRight ? "right" : "left"}};
   if (accuracy) {
     j["tip_err_px"] = {{"mean", accuracy->mean_px},
@@ -365,8 +368,8 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
   const drivers::SourceInfo& info = source();
   const vision::ToolParams& p = config_.vision.tool;
   std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
-               info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h,
-               p.k, p.hand == vision::Hand::kRight ? "right" : "left");
+               info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h, p.k,
+               p.hand == vision::Hand::kRight ? "right" : "left");
   // One line per change of what the ring believes, at clip time. Seen and held both mean the
   // ring has a tip; the switch between them is in the CSV, not here.
   bool last_tool = false;
@@ -388,8 +391,8 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
     }
     if (r.target != last_target) {
       if (r.target) {
-        std::fprintf(out, "  %6.2f s  frame %4d  target seen at (%.0f, %.0f), %d px\n", t,
-                     r.frame, r.target_x, r.target_y, r.target_area);
+        std::fprintf(out, "  %6.2f s  frame %4d  target seen at (%.0f, %.0f), %d px\n", t, r.frame,
+                     r.target_x, r.target_y, r.target_area);
       } else {
         std::fprintf(out, "  %6.2f s  frame %4d  target out of view\n", t, r.frame);
       }
@@ -406,14 +409,13 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
     target += r.target;
   }
   const double frames = records_.empty() ? 1.0 : static_cast<double>(records_.size());
-  std::fprintf(out,
-               "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
-               "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
-               100.0 * static_cast<double>(tool) / frames,
-               100.0 * static_cast<double>(target) / frames, edges().size(),
-               static_cast<double>(processing_.Quantile(0.5)) / 1e6,
-               static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_,
-               passes_ == 1 ? "" : "es");
+  std::fprintf(
+      out,
+      "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
+      "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
+      100.0 * static_cast<double>(tool) / frames, 100.0 * static_cast<double>(target) / frames,
+      edges().size(), static_cast<double>(processing_.Quantile(0.5)) / 1e6,
+      static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_, passes_ == 1 ? "" : "es");
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     std::fprintf(out,
                  "realtime: %d pulses, width median %.2f ms, p99 |error| %.2f ms; cue to first "

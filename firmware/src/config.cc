@@ -1,14 +1,14 @@
 #include "fs/firmware/config.h"
 
 #include <charconv>
-#include <cstdio>
-#include <initializer_list>
-#include <utility>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <initializer_list>
 #include <limits>
+#include <utility>
 
-#define TOML_EXCEPTIONS 0  // errors as values, like the rest of the runtime
+#define TOML_EXCEPTIONS 0   // errors as values, like the rest of the runtime
 #define TOML_HEADER_ONLY 1  // the shared library is built with exceptions (other ABI)
 #include <toml++/toml.h>
 
@@ -73,8 +73,8 @@ Binding NumberKey(std::string_view key, double lo, double hi, std::string_view h
 
 // A key with named values, e.g. "right|left".
 template <class T, class Access>
-Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view help,
-                  Access access, std::initializer_list<std::pair<const char*, T>> choices) {
+Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view help, Access access,
+                  std::initializer_list<std::pair<const char*, T>> choices) {
   std::vector<std::pair<std::string_view, T>> options(choices.begin(), choices.end());
   return {{key, type, help}, [=](Config& c, std::string_view text) -> std::string {
             for (const auto& [name, value] : options) {
@@ -88,7 +88,8 @@ Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view 
           }};
 }
 
-#define FS_FIELD(expr) [](Config& c) -> auto& { return c.expr; }
+#define FS_FIELD(expr) \
+  [](Config & c) -> auto& { return c.expr; }
 
 const std::vector<Binding>& Bindings() {
   using vision::Hand;
@@ -96,8 +97,9 @@ const std::vector<Binding>& Bindings() {
       IntKey("tool.n", 1, 128, "frames in the mean window", FS_FIELD(vision.tool.n)),
       IntKey("tool.h", 0, 255, "stationary threshold |I - M| <= h", FS_FIELD(vision.tool.h)),
       IntKey("tool.k", 1, 63, "opening square size", FS_FIELD(vision.tool.k), /*odd=*/true),
-      ChoiceKey<Hand>("tool.hand", "right|left", "hand holding the tool (tip = farthest from its corner)",
-                FS_FIELD(vision.tool.hand), {{"right", Hand::kRight}, {"left", Hand::kLeft}}),
+      ChoiceKey<Hand>("tool.hand", "right|left",
+                      "hand holding the tool (tip = farthest from its corner)",
+                      FS_FIELD(vision.tool.hand), {{"right", Hand::kRight}, {"left", Hand::kLeft}}),
       IntKey("tool.block", 8, 320, "motion-test tile size (px at 640x480, rounded to 8)",
              FS_FIELD(vision.tool.block)),
       NumberKey("tool.min_moving_blocks", 0.0, 1.0, "fraction of tiles that must move",
@@ -122,28 +124,31 @@ const std::vector<Binding>& Bindings() {
       IntKey("target.y_min", 0, 255, "target colour: lowest luma", FS_FIELD(vision.target.y_min)),
       IntKey("target.y_max", 0, 255, "target colour: highest luma", FS_FIELD(vision.target.y_max)),
       IntKey("target.u_min", 0, 255, "target colour: lowest U (Cb)", FS_FIELD(vision.target.u_min)),
-      IntKey("target.u_max", 0, 255, "target colour: highest U (Cb)", FS_FIELD(vision.target.u_max)),
+      IntKey("target.u_max", 0, 255, "target colour: highest U (Cb)",
+             FS_FIELD(vision.target.u_max)),
       IntKey("target.v_min", 0, 255, "target colour: lowest V (Cr)", FS_FIELD(vision.target.v_min)),
-      IntKey("target.v_max", 0, 255, "target colour: highest V (Cr)", FS_FIELD(vision.target.v_max)),
+      IntKey("target.v_max", 0, 255, "target colour: highest V (Cr)",
+             FS_FIELD(vision.target.v_max)),
       IntKey("target.min_area", 0, 1 << 20, "smallest target (px at 640x480)",
              FS_FIELD(vision.target.min_area)),
-      ChoiceKey<Mode>("guidance.mode", "tool|reach", "guide the tool tip, or the finger's aim point",
-                FS_FIELD(guidance.mode), {{"tool", Mode::kTool}, {"reach", Mode::kReach}}),
+      ChoiceKey<Mode>("guidance.mode", "tool|reach",
+                      "guide the tool tip, or the finger's aim point", FS_FIELD(guidance.mode),
+                      {{"tool", Mode::kTool}, {"reach", Mode::kReach}}),
       IntKey("guidance.on_target_px", 0, 640, "no direction cue inside this radius (px at 640x480)",
              FS_FIELD(guidance.on_target_px)),
-      NumberKey("guidance.hysteresis", 1.0, 10.0, "the other axis must be this much larger to switch",
-                FS_FIELD(guidance.hysteresis)),
-      IntKey("guidance.repeat_ms", 50, 10000, "guidance repeats this often while the error persists",
-             FS_FIELD(guidance.repeat_ms)),
+      NumberKey("guidance.hysteresis", 1.0, 10.0,
+                "the other axis must be this much larger to switch", FS_FIELD(guidance.hysteresis)),
+      IntKey("guidance.repeat_ms", 50, 10000,
+             "guidance repeats this often while the error persists", FS_FIELD(guidance.repeat_ms)),
       IntKey("guidance.pulse_ms", 20, 250, "pulse duration (the wearer's, from the study)",
              FS_FIELD(guidance.pulse_ms)),
       IntKey("guidance.gap_ms", 10, 1000, "gap between the pulses of one sequence",
              FS_FIELD(guidance.gap_ms)),
       ChoiceKey<int>("guidance.rotation", "0|90|180|270", "camera mounting on the ring, clockwise",
-                FS_FIELD(guidance.rotation),
-                {{"0", 0}, {"90", 90}, {"180", 180}, {"270", 270}}),
+                     FS_FIELD(guidance.rotation),
+                     {{"0", 0}, {"90", 90}, {"180", 180}, {"270", 270}}),
       ChoiceKey<bool>("guidance.mirror", "true|false", "camera image mirrored on the ring",
-                FS_FIELD(guidance.mirror), {{"true", true}, {"false", false}}),
+                      FS_FIELD(guidance.mirror), {{"true", true}, {"false", false}}),
       IntKey("guidance.aim_dx", -640, 640, "reach mode: aim offset x from the image centre",
              FS_FIELD(guidance.aim_dx)),
       IntKey("guidance.aim_dy", -480, 480, "reach mode: aim offset y from the image centre",
@@ -153,7 +158,7 @@ const std::vector<Binding>& Bindings() {
       IntKey("guidance.alert_repeat_ms", 200, 60000, "out-of-view alert repeat period",
              FS_FIELD(guidance.alert_repeat_ms)),
       ChoiceKey<bool>("guidance.proximity", "true|false", "pulse-train rate by target size band",
-                FS_FIELD(guidance.proximity), {{"true", true}, {"false", false}}),
+                      FS_FIELD(guidance.proximity), {{"true", true}, {"false", false}}),
       IntKey("guidance.near_area", 1, 1 << 20, "near band from this target area (px at 640x480)",
              FS_FIELD(guidance.near_area)),
       IntKey("guidance.mid_area", 1, 1 << 20, "mid band from this target area (px at 640x480)",
@@ -201,8 +206,8 @@ std::string UnknownKey(std::string_view key) {
 std::string ApplyTable(Config& config, const toml::table& table, const std::string& prefix,
                        const std::string& path) {
   for (const auto& [name, node] : table) {
-    const std::string key = prefix.empty() ? std::string(name.str())
-                                           : prefix + "." + std::string(name.str());
+    const std::string key =
+        prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
     const std::string where = path + ":" + std::to_string(node.source().begin.line) + ": ";
     if (const toml::table* sub = node.as_table()) {
       if (std::string e = ApplyTable(config, *sub, key, path); !e.empty()) return e;

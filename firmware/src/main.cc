@@ -1,10 +1,9 @@
 // fingersight: the ring's runtime. Subcommands wire drivers, vision and firmware together.
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "fs/firmware/bench.h"
 #include "fs/firmware/config.h"
@@ -98,8 +97,9 @@ int main(int argc, char** argv) {
   bench_cmd->add_option("--summary", bench.summary, "write a JSON summary");
   bench_cmd->add_flag("--preload", bench.options.preload,
                       "decode the whole clip into memory first, then run the hot loop");
-  bench_cmd->add_option("--repeat", bench.options.repeat,
-                        "with --preload: run the hot loop over the clip N times")
+  bench_cmd
+      ->add_option("--repeat", bench.options.repeat,
+                   "with --preload: run the hot loop over the clip N times")
       ->check(CLI::Range(1, 1000000));
   bench_cmd->add_option("--edges", bench.edges, "write every tactor edge: t_us,tactor,state");
   bench_cmd->add_option("--truth", bench.truth,

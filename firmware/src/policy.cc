@@ -185,8 +185,8 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   const bool imminent = visible && have_quadrants &&
                         a.target.area >= contact_.contact_area * area_scale &&
                         std::hypot(ex, ey) <= contact_.contact_radius_px * scale_;
-  const Motion motion = classifier_.Update(imminent, visible, ref, q, a.target.x, a.target.y,
-                                          a.target.area, t_us);
+  const Motion motion =
+      classifier_.Update(imminent, visible, ref, q, a.target.x, a.target.y, a.target.area, t_us);
   d.contact = classifier_.in_contact() || motion != Motion::kNone;
   if (motion != Motion::kNone) {
     d.motion = motion;

@@ -36,7 +36,8 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
   }
   std::string line;
   if (!std::getline(in, line)) {
-    return drivers::Status::Error(path + ":1: empty file (expected a header: frame,tip_x,tip_y,...)");
+    return drivers::Status::Error(path +
+                                  ":1: empty file (expected a header: frame,tip_x,tip_y,...)");
   }
   const std::vector<std::string> header = SplitCsv(line);
   auto column = [&](const char* name) {
@@ -47,7 +48,8 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
   const int c_x = column("tip_x");
   const int c_y = column("tip_y");
   if (c_frame < 0 || c_x < 0 || c_y < 0) {
-    return drivers::Status::Error(path + ":1: header lacks frame, tip_x or tip_y (use the clip "
+    return drivers::Status::Error(path +
+                                  ":1: header lacks frame, tip_x or tip_y (use the clip "
                                   "generator's format)");
   }
   const int c_tx = column("target_x");
@@ -83,8 +85,8 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
   return {};
 }
 
-TipAccuracy CompareTips(const std::vector<FrameRecord>& records,
-                        const std::vector<TruthRow>& truth, int warmup) {
+TipAccuracy CompareTips(const std::vector<FrameRecord>& records, const std::vector<TruthRow>& truth,
+                        int warmup) {
   TipAccuracy acc;
   std::vector<double> errors;
   const size_t n = std::min(records.size(), truth.size());

@@ -4,15 +4,15 @@
 //
 // Input: a real photo (opencv-doc's left01.jpg) panned across the frame like a waving hand, with
 // a light "spoon" fixed in the image and a red target on the desk.
+#include <benchmark/benchmark.h>
+
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <string>
-#include <vector>
-
-#include <benchmark/benchmark.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "fs/vision/analyzer.h"
 #include "support/opencv_reference.h"
@@ -186,8 +186,9 @@ void BM_OpenCv_Pipeline(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(detector.Process(clip.gray[f]));
     benchmark::DoNotOptimize(detector.MovingBlocks(40));
-    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(
-        clip.yuv[f].yuv, cv::Scalar(t.y_min, t.u_min, t.v_min), cv::Scalar(t.y_max, t.u_max, t.v_max)));
+    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(clip.yuv[f].yuv,
+                                                          cv::Scalar(t.y_min, t.u_min, t.v_min),
+                                                          cv::Scalar(t.y_max, t.u_max, t.v_max)));
     f = (f + 1) % kFrames;
   }
 }
@@ -252,8 +253,9 @@ void BM_OpenCv_Target(benchmark::State& state) {
   const TargetParams t;
   int f = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(
-        clip.yuv[f].yuv, cv::Scalar(t.y_min, t.u_min, t.v_min), cv::Scalar(t.y_max, t.u_max, t.v_max)));
+    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(clip.yuv[f].yuv,
+                                                          cv::Scalar(t.y_min, t.u_min, t.v_min),
+                                                          cv::Scalar(t.y_max, t.u_max, t.v_max)));
     f = (f + 1) % kFrames;
   }
 }
@@ -266,8 +268,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       if (r.run_type == Run::RT_Iteration && !r.error_occurred) {
         // Adjusted time is in the run's unit; the multiplier is units per second.
-        times_[r.benchmark_name()] = r.GetAdjustedRealTime() /
-                                     benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e6;
+        times_[r.benchmark_name()] =
+            r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e6;
       }
     }
     ConsoleReporter::ReportRuns(runs);

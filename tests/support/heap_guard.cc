@@ -1,9 +1,10 @@
 #include "heap_guard.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstddef>
-#include <unistd.h>
 
 // glibc's own entry points, which the interposers forward to.
 extern "C" {

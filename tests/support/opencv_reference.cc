@@ -1,8 +1,7 @@
 #include "opencv_reference.h"
 
-#include <vector>
-
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 namespace fs::testing {
 
@@ -48,7 +47,8 @@ OpenCvTool OpenCvToolDetector::Process(const cv::Mat& gray) {
   const cv::Point corner(right_ ? gray.cols - 1 : 0, gray.rows - 1);
   double far = -1;
   for (const cv::Point& p : contours[best]) {
-    const double d = (p.x - corner.x) * double(p.x - corner.x) + (p.y - corner.y) * double(p.y - corner.y);
+    const double d =
+        (p.x - corner.x) * double(p.x - corner.x) + (p.y - corner.y) * double(p.y - corner.y);
     if (d > far) {
       far = d;
       out.tip = p;

@@ -4,7 +4,6 @@
 #pragma once
 
 #include <deque>
-
 #include <opencv2/core.hpp>
 
 namespace fs::testing {
@@ -17,7 +16,8 @@ struct OpenCvTool {
 
 class OpenCvToolDetector {
  public:
-  OpenCvToolDetector(int n, int h, int k, bool right_hand) : n_(n), h_(h), k_(k), right_(right_hand) {}
+  OpenCvToolDetector(int n, int h, int k, bool right_hand)
+      : n_(n), h_(h), k_(k), right_(right_hand) {}
 
   // Steps 1-5 on one grey frame. Reports nothing until the window holds n frames.
   OpenCvTool Process(const cv::Mat& gray);

@@ -1,7 +1,6 @@
 #include "synthetic.h"
 
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "test_images.h"

@@ -3,18 +3,17 @@
 // precise control (stop the hand on frame 40, put a sticker on the lens on frame 60).
 #pragma once
 
-#include <vector>
-
 #include <opencv2/core.hpp>
+#include <vector>
 
 namespace fs::testing {
 
 struct SceneSpec {
   cv::Size size{640, 480};
   int frames = 60;
-  double speed_px = 12;     // background motion per frame while the hand waves
-  int stop_after = -1;      // frame from which the hand is still (-1: never)
-  bool plain = false;       // a low-texture surface instead of the photo
+  double speed_px = 12;  // background motion per frame while the hand waves
+  int stop_after = -1;   // frame from which the hand is still (-1: never)
+  bool plain = false;    // a low-texture surface instead of the photo
   bool tool = true;
   cv::Point tip{372, 238};  // where the drawn tool ends (farthest from the bottom-right corner)
 };

@@ -10,9 +10,10 @@ namespace fs::vision {
 static_assert(std::endian::native == std::endian::little, "bit packing assumes little endian");
 
 // Hot loops are written to auto-vectorise. On x86-64 the baseline is SSE2, so they are also
-// compiled for x86-64-v3 (AVX2, BMI, POPCNT) and the loader picks the clone the CPU runs (as OpenCV dispatches at run
-// time). On aarch64 NEON is the baseline and there is one version.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+// compiled for x86-64-v3 (AVX2, BMI, POPCNT) and the loader picks the clone the CPU runs (as OpenCV
+// dispatches at run time). On aarch64 NEON is the baseline and there is one version.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
 #define FS_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define FS_VECTOR_CLONES

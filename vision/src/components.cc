@@ -17,8 +17,7 @@ size_t MaxRuns(int width, int height) { return static_cast<size_t>((width + 1) /
 size_t Components::BytesNeeded(int width, int height) {
   const size_t runs = MaxRuns(width, height);
   return Arena::Need<Run>(runs) + 2 * Arena::Need<int32_t>(runs) + Arena::Need<Box>(runs) +
-         Arena::Need<uint8_t>(runs) +
-         Arena::Need<int32_t>(static_cast<size_t>(height) + 1);
+         Arena::Need<uint8_t>(runs) + Arena::Need<int32_t>(static_cast<size_t>(height) + 1);
 }
 
 InitError Components::Init(int width, int height, Arena& arena) {
@@ -111,11 +110,11 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
     const Run& run = runs_[i];
     const int length = run.x1 - run.x0 + 1;
     const bool bottom = run.y == height_ - 1;
-    const uint8_t anchor = static_cast<uint8_t>(
-        (bottom && run.x0 < width_ / 2 ? kBottomLeftHalf : 0) |
-        (bottom && run.x1 >= width_ / 2 ? kBottomRightHalf : 0) |
-        (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
-        (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0));
+    const uint8_t anchor =
+        static_cast<uint8_t>((bottom && run.x0 < width_ / 2 ? kBottomLeftHalf : 0) |
+                             (bottom && run.x1 >= width_ / 2 ? kBottomRightHalf : 0) |
+                             (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
+                             (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0));
     if (root == i) {
       ++components;
       area_[i] = length;
@@ -174,8 +173,8 @@ Point Components::FarthestFromCorner(const Blob& blob, Hand hand) const {
 }
 
 Blob Components::LargestAnchored(Hand hand) const {
-  const uint8_t wanted = hand == Hand::kRight ? (kBottomRightHalf | kLowerRight)
-                                              : (kBottomLeftHalf | kLowerLeft);
+  const uint8_t wanted =
+      hand == Hand::kRight ? (kBottomRightHalf | kLowerRight) : (kBottomLeftHalf | kLowerLeft);
   Blob best;
   for (int i = 0; i < run_count_; ++i) {
     if (parent_[i] == i && (anchor_[i] & wanted) != 0 && area_[i] > best.area) {
@@ -185,8 +184,7 @@ Blob Components::LargestAnchored(Hand hand) const {
   return best;
 }
 
-Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px,
-                                     int min_area) const {
+Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, int min_area) const {
   if (tool.root < 0) return {};
   int roots[kMaxJoined] = {tool.root};
   int count = 1;

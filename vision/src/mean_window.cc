@@ -53,7 +53,7 @@ FS_VECTOR_CLONES void MeanWindow::PushRow(int y, const uint8_t* __restrict in) {
 }
 
 FS_VECTOR_CLONES void MeanWindow::MaskRow(int y, const uint8_t* __restrict in, int n, int h,
-                         uint64_t* out) const {
+                                          uint64_t* out) const {
   const uint16_t* __restrict sum = sum_.data() + static_cast<size_t>(y) * width_;
   // 16-bit lanes: n * 255 <= 32640 fits int16, so |n*I - S| = max - min never overflows.
   const int16_t n16 = static_cast<int16_t>(n);

@@ -25,7 +25,8 @@ inline uint64_t Op(uint64_t a, uint64_t b) {
 size_t Morphology::BytesNeeded(int width, int height) {
   const size_t words = BitImage::WordsPerRow(width);
   const size_t rows = static_cast<size_t>(height);
-  return 2 * Arena::Need<uint64_t>(1 + (words + 1) * rows) + 2 * Arena::Need<uint64_t>(words * rows) +
+  return 2 * Arena::Need<uint64_t>(1 + (words + 1) * rows) +
+         2 * Arena::Need<uint64_t>(words * rows) +
          3 * Arena::Need<uint64_t>(words * (rows + kMaxK));
 }
 

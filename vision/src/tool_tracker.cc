@@ -45,9 +45,8 @@ const char* CheckToolParams(const ToolParams& p) {
 
 size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params) {
   const size_t plane = static_cast<size_t>(BitImage::WordsPerRow(width)) * height;
-  return MeanWindow::BytesNeeded(width, height, params.n) +
-         Morphology::BytesNeeded(width, height) + Components::BytesNeeded(width, height) +
-         2 * Arena::Need<uint64_t>(plane);
+  return MeanWindow::BytesNeeded(width, height, params.n) + Morphology::BytesNeeded(width, height) +
+         Components::BytesNeeded(width, height) + 2 * Arena::Need<uint64_t>(plane);
 }
 
 InitError ToolTracker::Init(int width, int height, const ToolParams& params, Arena& arena) {

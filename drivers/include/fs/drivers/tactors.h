@@ -60,7 +60,10 @@ class RecordingTactors final : public TactorOutput {
     return n;
   }
   uint64_t dropped() const { return dropped_; }
-  void Clear() { count_ = 0; dropped_ = 0; }
+  void Clear() {
+    count_ = 0;
+    dropped_ = 0;
+  }
 
  private:
   void Append(const Edge& e) {

@@ -64,7 +64,8 @@ struct BenchOptions {
 class Bench {
  public:
   // Opens the video and sizes every buffer for its frame size. Errors name the file and the fix.
-  static Status Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out);
+  static Status Open(const BenchOptions& options, const Config& config,
+                     std::unique_ptr<Bench>& out);
 
   // Decodes the whole clip into one buffer (allocated here, once).
   Status Preload();
@@ -82,12 +83,12 @@ class Bench {
   struct RealtimeStats {
     bool valid = false;
     int pulses = 0;
-    double pulse_median_ms = 0;      // measured width of every pulse
+    double pulse_median_ms = 0;         // measured width of every pulse
     double pulse_p99_abs_error_ms = 0;  // |width - nominal| (nominal: the cue's on-time)
-    double latency_median_ms = 0;    // frame processed -> first edge of its cue
+    double latency_median_ms = 0;       // frame processed -> first edge of its cue
     double latency_p99_ms = 0;
-    int overruns = 0;                // frames that finished after the next frame was due
-    int preempted = 0;               // pulses cut short by a higher-priority cue (not counted)
+    int overruns = 0;   // frames that finished after the next frame was due
+    int preempted = 0;  // pulses cut short by a higher-priority cue (not counted)
   };
   RealtimeStats Realtime() const;
 

@@ -4,8 +4,8 @@
 #include <array>
 #include <cstdint>
 
-#include "fs/vision/image.h"
 #include "fs/vision/components.h"
+#include "fs/vision/image.h"
 #include "fs/vision/target.h"
 
 namespace fs::firmware {
@@ -69,7 +69,9 @@ class ContactClassifier {
     double lx = 0, ly = 0, cx = 0, cy = 0;
     int area = 0;
   };
-  size_t Last() const { return (next_ + ContactParams::kMaxWindow - 1) % ContactParams::kMaxWindow; }
+  size_t Last() const {
+    return (next_ + ContactParams::kMaxWindow - 1) % ContactParams::kMaxWindow;
+  }
   // The vote of rule 1 on the last window; kNone when the target moved less than move_px.
   Motion Vote(vision::Point tip) const;
 

@@ -47,26 +47,26 @@ struct GuidanceParams {
   int gap_ms = 50;    // between pulses of one sequence
   int rotation = 0;   // camera mounting on the ring, degrees clockwise: 0, 90, 180, 270
   bool mirror = false;
-  int aim_dx = 0;     // reach mode: the wearer's calibrated aim offset from the image centre
+  int aim_dx = 0;  // reach mode: the wearer's calibrated aim offset from the image centre
   int aim_dy = 0;
-  int lost_ms = 600;          // missing this long before the out-of-view alert
+  int lost_ms = 600;  // missing this long before the out-of-view alert
   int alert_repeat_ms = 1500;
-  bool proximity = false;     // pulse-train rate by target size band
-  int near_area = 12000;      // px: near band from here (repeat_ms / 4)
-  int mid_area = 3000;        // px: mid band from here (repeat_ms / 2)
+  bool proximity = false;  // pulse-train rate by target size band
+  int near_area = 12000;   // px: near band from here (repeat_ms / 4)
+  int mid_area = 3000;     // px: mid band from here (repeat_ms / 2)
 };
 
 struct Decision {
-  Cue cue = Cue::kNone;         // a cue started this frame
-  Pattern pattern;              // what to submit when cue != kNone
-  bool contact = false;         // contact imminent this frame
+  Cue cue = Cue::kNone;  // a cue started this frame
+  Pattern pattern;       // what to submit when cue != kNone
+  bool contact = false;  // contact imminent this frame
   Motion motion = Motion::kNone;
 };
 
 class Policy {
  public:
-  Policy(const GuidanceParams& guidance, const ContactParams& contact, vision::Hand hand,
-         int width, int height);
+  Policy(const GuidanceParams& guidance, const ContactParams& contact, vision::Hand hand, int width,
+         int height);
 
   // One frame. `q` is the quadrant sums around the tip (tool mode) or aim point (reach mode),
   // valid when `have_quadrants`.
@@ -98,9 +98,9 @@ class Policy {
   Cue current_ = Cue::kNone;
   int64_t last_guidance_us_ = -1'000'000'000;
   int64_t last_alert_us_ = -1'000'000'000;
-  int64_t seen_us_ = 0;       // last time everything needed was visible
+  int64_t seen_us_ = 0;  // last time everything needed was visible
   bool ever_seen_ = false;
-  int64_t busy_until_us_ = 0; // a corrective sequence is playing
+  int64_t busy_until_us_ = 0;  // a corrective sequence is playing
 };
 
 }  // namespace fs::firmware

@@ -15,8 +15,8 @@
 #pragma once
 
 #include <array>
-#include <initializer_list>
 #include <cstdint>
+#include <initializer_list>
 #include <limits>
 
 #include "fs/drivers/tactors.h"
@@ -49,12 +49,12 @@ struct Pattern {
 
 struct SchedulerCounters {
   uint64_t submitted = 0;
-  uint64_t queue_full = 0;       // Submit() found the queue full
+  uint64_t queue_full = 0;  // Submit() found the queue full
   uint64_t started = 0;
-  uint64_t preempted = 0;        // a running pattern cut short by an equal or higher priority
-  uint64_t dropped = 0;          // arrived during a higher-priority pattern
-  uint64_t max_on_cutoffs = 0;   // a line forced off at max_on_us
-  uint64_t write_failures = 0;   // the output refused an edge
+  uint64_t preempted = 0;       // a running pattern cut short by an equal or higher priority
+  uint64_t dropped = 0;         // arrived during a higher-priority pattern
+  uint64_t max_on_cutoffs = 0;  // a line forced off at max_on_us
+  uint64_t write_failures = 0;  // the output refused an edge
   uint64_t edges = 0;
 };
 
@@ -99,7 +99,7 @@ class Scheduler {
   bool active_ = false;
   Pattern pattern_;
   int step_ = 0;
-  bool in_gap_ = false;      // false: the step's on phase is next or running
+  bool in_gap_ = false;       // false: the step's on phase is next or running
   int64_t next_due_ = kIdle;  // time of the next edge of the running pattern
   int line_on_ = -1;
   int64_t line_on_since_ = 0;

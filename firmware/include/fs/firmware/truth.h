@@ -26,9 +26,8 @@ struct TruthRow {
 // Errors are "FILE:LINE: what (fix)".
 drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
 
-
 // Compares records with truth frame by frame, skipping the first `warmup` frames.
-TipAccuracy CompareTips(const std::vector<FrameRecord>& records,
-                        const std::vector<TruthRow>& truth, int warmup);
+TipAccuracy CompareTips(const std::vector<FrameRecord>& records, const std::vector<TruthRow>& truth,
+                        int warmup);
 
 }  // namespace fs::firmware

@@ -81,7 +81,7 @@ class Components {
   std::span<int32_t> parent_;
   std::span<int32_t> area_;
   std::span<Box> box_;
-  std::span<uint8_t> anchor_;  // AnchorBits per root
+  std::span<uint8_t> anchor_;     // AnchorBits per root
   std::span<int32_t> row_start_;  // height_ + 1 entries: runs of row y are [row_start_[y], [y+1])
 };
 

@@ -30,7 +30,10 @@ class MeanWindow {
   // Push then Mask, row by row while the row is still in cache. Same result as the two calls.
   void PushAndMask(ImageView frame, int h, const BitImage& out);
 
-  void Reset() { count_ = 0; head_ = 0; }
+  void Reset() {
+    count_ = 0;
+    head_ = 0;
+  }
   int count() const { return count_; }
   bool full() const { return count_ == n_; }
   int n() const { return n_; }
@@ -44,10 +47,10 @@ class MeanWindow {
   int width_ = 0;
   int height_ = 0;
   int n_ = 0;
-  int count_ = 0;  // frames in the window, <= n_
-  int head_ = 0;   // ring slot the next frame goes to
-  std::span<uint8_t> ring_;   // n_ frames of width_ x height_, packed rows
-  std::span<uint16_t> sum_;   // width_ x height_
+  int count_ = 0;            // frames in the window, <= n_
+  int head_ = 0;             // ring slot the next frame goes to
+  std::span<uint8_t> ring_;  // n_ frames of width_ x height_, packed rows
+  std::span<uint16_t> sum_;  // width_ x height_
 };
 
 // Number of block x block tiles in which more than half the pixels are NOT stationary

@@ -50,7 +50,7 @@ class Morphology {
   std::span<uint64_t> padded_;   // the column pass's input with border rows, height + kMaxK rows
   std::span<uint64_t> prefix_;   // van Herk runs over the same rows
   std::span<uint64_t> suffix_;
-  std::span<uint64_t> opened_;   // erosion result inside Open()
+  std::span<uint64_t> opened_;  // erosion result inside Open()
 };
 
 }  // namespace fs::vision

@@ -38,7 +38,7 @@ struct TargetEstimate {
   bool found = false;
   double x = -1;  // full-frame pixels
   double y = -1;
-  int area = 0;   // full-frame pixels (4 per chroma sample)
+  int area = 0;  // full-frame pixels (4 per chroma sample)
   Moments moments;
 };
 

@@ -32,9 +32,9 @@
 namespace fs::vision {
 
 struct ToolParams {
-  int n = 10;        // frames in the mean window, 1..MeanWindow::kMaxN
-  int h = 13;        // stationary threshold on |I - M|, 0..255
-  int k = 11;        // opening square, odd, 1..Morphology::kMaxK
+  int n = 10;  // frames in the mean window, 1..MeanWindow::kMaxN
+  int h = 13;  // stationary threshold on |I - M|, 0..255
+  int k = 11;  // opening square, odd, 1..Morphology::kMaxK
   Hand hand = Hand::kRight;
   // Pixel quantities below are for 640x480 and scale with the frame width.
   int block = 40;                   // motion-test tile size
@@ -63,7 +63,7 @@ enum class ToolReason : uint8_t {
   kWarmingUp,        // fewer than n frames in the window
   kStillBackground,  // too few moving tiles: plain surface, or the hand is still
   kBlobFillsFrame,
-  kNoBlob,           // nothing big enough survived the opening
+  kNoBlob,  // nothing big enough survived the opening
   kTipJump,
 };
 
