@@ -73,7 +73,6 @@ Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, vis
     : g_(guidance),
       classifier_(contact, hand, width, height),
       contact_(contact),
-      hand_(hand),
       width_(width),
       height_(height) {
   scale_ = width / 640.0;

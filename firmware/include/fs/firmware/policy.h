@@ -89,7 +89,6 @@ class Policy {
   GuidanceParams g_;
   ContactClassifier classifier_;
   ContactParams contact_;
-  vision::Hand hand_ = vision::Hand::kRight;
   double scale_ = 1.0;
   int width_ = 640;
   int height_ = 480;
