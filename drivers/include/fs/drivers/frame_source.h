@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "fs/drivers/status.h"
 
@@ -39,6 +40,24 @@ struct SourceInfo {
 
 enum class ReadResult : uint8_t { kFrame, kEnd, kTimeout, kError };
 
+// What the config asks of a live camera. Sources pick the nearest mode the device offers and
+// report what they got in info().
+struct CameraOptions {
+  std::string device;  // V4L2: "/dev/video0"; libcamera: camera id or index ("" or "0": first)
+  int width = 640;
+  int height = 480;
+  double fps = 30;
+  int timeout_ms = 1000;  // Read() returns kTimeout after this long without a frame
+  int buffers = 4;        // buffers mapped once at start; the pool frames are lent from
+};
+
+// One camera a backend can see, for `fingersight list-cameras`.
+struct CameraDescription {
+  std::string backend;  // "v4l2" or "libcamera"
+  std::string id;       // what goes in camera.device
+  std::string description;
+};
+
 class FrameSource {
  public:
   virtual ~FrameSource() = default;
@@ -47,6 +66,9 @@ class FrameSource {
   // the next call. On kError, last_error() says what happened.
   virtual ReadResult Read(Frame& frame) = 0;
   virtual const std::string& last_error() const = 0;
+  // Stops and starts the stream again after a timeout or error (live cameras). Frames lent
+  // before are invalid afterwards.
+  virtual Status Restart() { return Status::Error(info().name + " cannot be restarted"); }
 };
 
 }  // namespace fs::drivers
