@@ -8,6 +8,8 @@ fs_add_library(NAME firmware SOURCES
   src/config.cc
   src/contact.cc
   src/frame_view.cc
+  src/loop.cc
+  src/pipeline.cc
   src/policy.cc
   src/scheduler.cc
   src/tactor_thread.cc

@@ -43,10 +43,10 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
     return s;
   }
   const drivers::SourceInfo& info = bench->source_->info();
-  const size_t bytes = vision::FrameAnalyzer::BytesNeeded(info.width, info.height, config.vision);
+  const size_t bytes = Pipeline::BytesNeeded(info.width, info.height, config);
   bench->arena_memory_ = std::make_unique<std::byte[]>(bytes);
   vision::Arena arena({bench->arena_memory_.get(), bytes});
-  if (vision::InitError e = bench->analyzer_.Init(info.width, info.height, config.vision, arena);
+  if (vision::InitError e = bench->pipeline_.Init(info.width, info.height, config, arena);
       e != vision::InitError::kNone) {
     return Status::Error("cannot start the vision pipeline for " + info.name + ": " +
                          vision::Describe(e) + " (check the tool.* and target.* settings)");
@@ -63,10 +63,7 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
 }
 
 void Bench::BeginPass() {
-  const drivers::SourceInfo& info = source_->info();
-  analyzer_.Reset();
-  policy_.emplace(config_.guidance, config_.contact, config_.vision.tool.hand, info.width,
-                  info.height);
+  pipeline_.Reset();
   recorder_.Clear();
   scheduler_.emplace(recorder_, int64_t{config_.max_on_ms} * 1000);
   submitted_count_ = 0;
@@ -76,11 +73,7 @@ void Bench::BeginPass() {
 void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record,
                  bool drive_scheduler) {
   const Clock::time_point start = Clock::now();
-  const vision::FrameAnalysis a = analyzer_.Process(frame, t_us);
-  vision::QuadrantSums q;
-  const bool have_q = policy_->WantsQuadrants(a);
-  if (have_q) q = analyzer_.target().Quadrants(policy_->Reference(a));
-  const Decision d = policy_->Update(a, q, have_q, t_us);
+  const Decision d = pipeline_.Process(frame, index, t_us, record);
   if (d.cue != Cue::kNone && scheduler_->Submit(d.pattern, t_us) &&
       submitted_count_ < submitted_us_.size()) {
     submitted_us_[submitted_count_++] = t_us;
@@ -88,17 +81,6 @@ void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, Fram
   if (drive_scheduler) (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);
   processing_.Record(
       std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count());
-  record.frame = index;
-  record.tool = a.tool.state;
-  record.reason = a.tool.reason;
-  record.tip = a.tool.tip;
-  record.target = a.target.found;
-  record.target_x = static_cast<float>(a.target.x);
-  record.target_y = static_cast<float>(a.target.y);
-  record.target_area = a.target.found ? a.target.area : 0;
-  record.contact = d.contact;
-  record.motion = d.motion;
-  record.cue = d.cue;
 }
 
 void Bench::EndPass(int64_t t_us) {

@@ -112,10 +112,14 @@ int64_t Scheduler::NextDue() const {
   return due;
 }
 
-void Scheduler::Stop(int64_t now_us) {
+void Scheduler::DiscardQueued() {
   Pending discard;
   while (queue_.Pop(discard)) {
   }
+}
+
+void Scheduler::Stop(int64_t now_us) {
+  DiscardQueued();
   active_ = false;
   line_on_ = -1;
   output_.AllOff(now_us);

@@ -12,8 +12,37 @@ void TactorThread::Start() {
 }
 
 void TactorThread::Run() {
+  bool stop_seen = false;
+  bool watchdog_tripped = false;
   while (!stop_.load(std::memory_order_acquire)) {
     const int64_t now = MonotonicUs() - origin_us_;
+    if (silence_.exchange(false, std::memory_order_acq_rel)) {
+      scheduler_.Stop(now);
+      ++counters_.silenced;
+    }
+    if (!stop_seen && guards_.stop_requested != nullptr &&
+        guards_.stop_requested->load(std::memory_order_relaxed)) {
+      scheduler_.Stop(now);
+      stop_seen = true;
+      ++counters_.stop_requests;
+    }
+    if (guards_.heartbeat_us != nullptr && guards_.watchdog_us > 0) {
+      const bool stale =
+          now - guards_.heartbeat_us->load(std::memory_order_relaxed) > guards_.watchdog_us;
+      if (stale && !watchdog_tripped) {
+        scheduler_.Stop(now);
+        ++counters_.watchdog_trips;
+      }
+      watchdog_tripped = stale;
+    }
+    // After a stop request or while the loop is stale, cues are not played (the queue is
+    // drained so it cannot fill up).
+    if (stop_seen || watchdog_tripped) {
+      if (scheduler_.active() || scheduler_.line_on() >= 0) scheduler_.Stop(now);
+      scheduler_.DiscardQueued();
+      SleepUntilUs(origin_us_ + now + poll_us_);
+      continue;
+    }
     const int64_t next = scheduler_.Advance(now, /*stamp_due_time=*/false);
     SleepUntilUs(origin_us_ + std::min(next, now + poll_us_));
   }

@@ -19,6 +19,7 @@
 #include "fs/drivers/tactors.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/pipeline.h"
 #include "fs/firmware/policy.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
@@ -27,21 +28,6 @@
 namespace fs::firmware {
 
 using drivers::Status;
-
-// One row of the per-frame CSV (SPEC §10).
-struct FrameRecord {
-  int32_t frame = 0;
-  vision::ToolState tool = vision::ToolState::kNone;
-  vision::ToolReason reason = vision::ToolReason::kWarmingUp;
-  vision::Point tip;
-  bool target = false;
-  float target_x = -1;
-  float target_y = -1;
-  int32_t target_area = 0;
-  bool contact = false;
-  Motion motion = Motion::kNone;
-  Cue cue = Cue::kNone;
-};
 
 // Tip error against ground truth (computed by truth.h's CompareTips).
 struct TipAccuracy {
@@ -118,8 +104,7 @@ class Bench {
   Config config_;
   std::unique_ptr<drivers::VideoFileSource> source_;
   std::unique_ptr<std::byte[]> arena_memory_;
-  vision::FrameAnalyzer analyzer_;
-  std::optional<Policy> policy_;  // re-made in place at every pass (no heap)
+  Pipeline pipeline_;
   std::vector<drivers::Edge> edge_storage_;
   drivers::RecordingTactors recorder_{{}};
   std::optional<Scheduler> scheduler_;

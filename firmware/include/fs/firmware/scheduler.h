@@ -75,6 +75,8 @@ class Scheduler {
 
   // Tactor thread (or after it has stopped). Every line off, queue and pattern forgotten.
   void Stop(int64_t now_us);
+  // Tactor thread. Drops queued cues without touching the lines (while cues are suppressed).
+  void DiscardQueued();
 
   bool active() const { return active_; }
   int line_on() const { return line_on_; }

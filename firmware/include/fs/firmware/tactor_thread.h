@@ -1,6 +1,14 @@
 // The tactor thread: wakes at each scheduler deadline on CLOCK_MONOTONIC (absolute sleeps, so
 // lateness does not accumulate) and applies the due edges. It also wakes every poll_us to pick
 // up new cues from the loop's queue. Times given to the scheduler are relative to `origin_us`.
+//
+// It is also the ring's last line of defence, because it is the thread that owns the lines:
+//   - Silence() (loop thread): every line off at the next wake-up, queued cues forgotten; the
+//     loop calls it when the camera stalls or fails;
+//   - a stop request (a signal handler's flag): every line off within one poll period, and it
+//     stays off until the thread is stopped;
+//   - the loop watchdog: when the loop's heartbeat is older than watchdog_us (the loop hung or
+//     starved), every line off; cues resume when the heartbeat does.
 #pragma once
 
 #include <atomic>
@@ -11,10 +19,23 @@
 
 namespace fs::firmware {
 
+struct TactorGuards {
+  const std::atomic<bool>* stop_requested = nullptr;   // e.g. set by SIGTERM; may be null
+  const std::atomic<int64_t>* heartbeat_us = nullptr;  // loop time of the last frame; may be null
+  int64_t watchdog_us = 0;                             // 0: no watchdog
+};
+
+struct TactorThreadCounters {
+  uint64_t silenced = 0;        // Silence() requests served
+  uint64_t watchdog_trips = 0;  // the heartbeat went stale
+  uint64_t stop_requests = 0;   // 0 or 1: the stop flag was seen
+};
+
 class TactorThread {
  public:
-  TactorThread(Scheduler& scheduler, int64_t origin_us, int64_t poll_us = 1000)
-      : scheduler_(scheduler), origin_us_(origin_us), poll_us_(poll_us) {}
+  TactorThread(Scheduler& scheduler, int64_t origin_us, int64_t poll_us = 1000,
+               TactorGuards guards = {})
+      : scheduler_(scheduler), origin_us_(origin_us), poll_us_(poll_us), guards_(guards) {}
   ~TactorThread() { Stop(); }
   TactorThread(const TactorThread&) = delete;
   TactorThread& operator=(const TactorThread&) = delete;
@@ -22,13 +43,21 @@ class TactorThread {
   void Start();
   // Joins the thread, then drives every line off. Safe to call twice.
   void Stop();
+  // Any thread: every line off at the next wake-up (within poll_us), pending cues dropped.
+  void Silence() { silence_.store(true, std::memory_order_release); }
+
+  // Read after Stop() (the tactor thread writes them).
+  const TactorThreadCounters& counters() const { return counters_; }
 
  private:
   void Run();
   Scheduler& scheduler_;
   const int64_t origin_us_;
   const int64_t poll_us_;
+  const TactorGuards guards_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> silence_{false};
+  TactorThreadCounters counters_;
   std::thread thread_;
 };
 

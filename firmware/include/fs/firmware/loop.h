@@ -1,0 +1,131 @@
+// The board's fixed-rate loop: camera frame in, vision and policy, cue out to the tactor thread.
+//
+//   camera (driver thread / kernel queue)        loop thread                   tactor thread
+//   newest frame wins, older ones are  ──Read──▶ Pipeline::Process ──Submit──▶ Scheduler
+//   re-queued at once (drop, not queue)          counters, heartbeat   SPSC     (deadlines)
+//
+// The camera sets the rate: Read() blocks until the newest frame (or a stall timeout). Video
+// files stand in for the camera and are paced at their own fps. Nothing is allocated, locked
+// across stages or logged per frame; faults are reported to the observer once per episode.
+//
+// States: kRunning while frames arrive; kStalled when none came for the stall time (every line
+// off at once, the background model reset); kRestarting when none came for restart_us or the
+// camera failed (Restart(), retried with back-off until it works or the loop is stopped).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string_view>
+
+#include "fs/drivers/frame_source.h"
+#include "fs/drivers/status.h"
+#include "fs/drivers/tactors.h"
+#include "fs/firmware/config.h"
+#include "fs/firmware/pipeline.h"
+#include "fs/firmware/scheduler.h"
+#include "fs/firmware/stats.h"
+#include "fs/firmware/tactor_thread.h"
+
+namespace fs::firmware {
+
+using drivers::Status;
+
+enum class LoopState : uint8_t { kStarting, kRunning, kStalled, kRestarting, kStopped };
+const char* LoopStateName(LoopState state);
+
+struct LoopOptions {
+  bool pace_at_fps = false;         // video files: hand frames over at the clip's rate
+  int64_t restart_us = 2'000'000;   // no frame this long (or a camera error): restart it
+  int64_t max_backoff_us = 2'000'000;
+  int64_t watchdog_us = 500'000;    // the tactor thread's guard on the loop heartbeat (0: off)
+  int64_t run_for_us = 0;           // 0: until stopped or the source ends
+};
+
+// Fixed storage, written by the loop thread; read them after Run() returns.
+struct LoopCounters {
+  uint64_t frames = 0;        // processed
+  uint64_t dropped = 0;       // frames the camera delivered that the loop never saw
+  uint64_t late_frames = 0;   // deadline misses: a frame came more than 1.5 periods after the last
+  uint64_t overruns = 0;      // processing took longer than a frame period
+  uint64_t timeouts = 0;      // Read() gave up waiting (each one a stall period)
+  uint64_t stalls = 0;        // episodes with no frames (lines silenced each time)
+  uint64_t errors = 0;        // Read() failed
+  uint64_t restarts = 0;      // successful camera restarts
+  uint64_t restart_failures = 0;
+  uint64_t cues = 0;          // cues handed to the scheduler
+  uint64_t queue_full = 0;    // cues the scheduler's queue refused
+};
+
+// Hooks for the service manager and the terminal, called from the loop thread. Fault() and
+// Recovered() happen once per fault episode (not per frame); Alive() once per processed frame.
+class LoopObserver {
+ public:
+  virtual ~LoopObserver() = default;
+  virtual void Ready() {}
+  virtual void Alive(int64_t /*t_us*/) {}
+  virtual void Fault(std::string_view /*what*/) {}
+  virtual void Recovered() {}
+};
+
+class Loop {
+ public:
+  // Sizes every buffer for the source's frame size. `records`, when not empty, receives frame i's
+  // record at index i until it is full (the run's CSV); it is never grown.
+  static Status Create(const Config& config, drivers::FrameSource& source,
+                       drivers::TactorOutput& tactors, std::span<FrameRecord> records,
+                       std::unique_ptr<Loop>& out);
+
+  // Runs until `stop` is set, the source ends, or run_for_us passes. The tactor thread lives
+  // inside this call: every line is off when it returns, whatever the reason. Returns an error
+  // only for faults it cannot ride out (none today: camera faults are retried).
+  Status Run(const LoopOptions& options, const std::atomic<bool>& stop, LoopObserver* observer);
+
+  LoopState state() const { return state_; }
+  const LoopCounters& counters() const { return counters_; }
+  const TactorThreadCounters& tactor_counters() const { return tactor_counters_; }
+  const SchedulerCounters& scheduler_counters() const { return scheduler_.counters(); }
+  // Per-stage timing in ns: waiting for the camera, vision + policy, frame-to-frame interval.
+  const LatencyHistogram& wait_ns() const { return wait_ns_; }
+  const LatencyHistogram& process_ns() const { return process_ns_; }
+  const LatencyHistogram& interval_ns() const { return interval_ns_; }
+  size_t records_written() const { return records_written_; }
+  int64_t frame_period_us() const { return period_us_; }
+
+ private:
+  Loop(const Config& config, drivers::FrameSource& source, drivers::TactorOutput& tactors,
+       std::span<FrameRecord> records);
+  // One processed frame: vision, policy, cue. Returns the processing time in us.
+  int64_t ProcessFrame(const drivers::Frame& frame, int64_t t_us);
+  // No frame: silence once per episode, restart when it has lasted too long.
+  void HandleNoFrame(drivers::ReadResult result, const LoopOptions& options, int64_t now_us,
+                     TactorThread& tactor_thread, LoopObserver* observer);
+
+  Config config_;
+  drivers::FrameSource& source_;
+  Scheduler scheduler_;
+  std::span<FrameRecord> records_;
+  size_t records_written_ = 0;
+  std::unique_ptr<std::byte[]> arena_memory_;
+  Pipeline pipeline_;
+  int64_t period_us_ = 33'333;
+
+  LoopState state_ = LoopState::kStarting;
+  LoopCounters counters_;
+  TactorThreadCounters tactor_counters_;
+  LatencyHistogram wait_ns_;
+  LatencyHistogram process_ns_;
+  LatencyHistogram interval_ns_;
+  std::atomic<int64_t> heartbeat_us_{0};
+  int64_t origin_us_ = 0;
+  int64_t last_frame_us_ = -1;   // loop time of the last frame
+  uint64_t last_sequence_ = 0;
+  bool have_sequence_ = false;
+  int64_t fault_since_us_ = -1;  // start of the current fault episode
+  int64_t next_restart_us_ = 0;
+  int64_t backoff_us_ = 0;
+  int32_t index_ = 0;
+};
+
+}  // namespace fs::firmware

@@ -1,0 +1,57 @@
+// One frame's decision, shared by the board loop and the bench so both do exactly the same work:
+// vision (tool tip and target), the quadrant sums when contact may be near, then the policy's
+// cue. No clock, no I/O, no allocation after Init().
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "fs/firmware/config.h"
+#include "fs/firmware/policy.h"
+#include "fs/vision/analyzer.h"
+
+namespace fs::firmware {
+
+// What the ring saw and did on one frame: one row of the per-frame CSV (SPEC §10).
+struct FrameRecord {
+  int32_t frame = 0;
+  vision::ToolState tool = vision::ToolState::kNone;
+  vision::ToolReason reason = vision::ToolReason::kWarmingUp;
+  vision::Point tip;
+  bool target = false;
+  float target_x = -1;
+  float target_y = -1;
+  int32_t target_area = 0;
+  bool contact = false;
+  Motion motion = Motion::kNone;
+  Cue cue = Cue::kNone;
+};
+
+class Pipeline {
+ public:
+  // Arena bytes Init() needs for this frame size.
+  static size_t BytesNeeded(int width, int height, const Config& config);
+
+  // Carves every buffer from `arena`; fails for sizes or parameters vision cannot take.
+  vision::InitError Init(int width, int height, const Config& config, vision::Arena& arena);
+
+  // Forgets the past: empty mean window, fresh policy. For a new pass, or after the camera
+  // stalled (the background model no longer matches what the camera sees).
+  void Reset();
+
+  // One frame at loop time t_us. Fills `record`; the returned decision carries the pattern to
+  // submit when decision.cue != Cue::kNone.
+  Decision Process(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record);
+
+  const vision::FrameAnalyzer& analyzer() const { return analyzer_; }
+
+ private:
+  Config config_;
+  int width_ = 0;
+  int height_ = 0;
+  vision::FrameAnalyzer analyzer_;
+  std::optional<Policy> policy_;  // re-made in place by Reset() (no heap)
+};
+
+}  // namespace fs::firmware
