@@ -1,0 +1,30 @@
+// Which GPIO lines drive the four tactors, as plain data: what the board file and the config hand
+// to the libgpiod backend (gpiod_tactors.h). Nothing here needs libgpiod or the hardware, so the
+// config can be checked anywhere.
+#pragma once
+
+#include <array>
+#include <string>
+
+#include "fs/drivers/status.h"
+#include "fs/drivers/tactors.h"
+
+namespace fs::drivers {
+
+struct GpioLinesConfig {
+  // The chip by name ("gpiochip0"), path ("/dev/gpiochip0"), label ("pinctrl-bcm2711") or number
+  // ("0"), as `gpiodetect` shows it.
+  std::string chip = "gpiochip0";
+  // Line offsets on that chip in ring order: 0 up, 1 right, 2 down, 3 left (tactors.h). On a
+  // Raspberry Pi's main chip the offset is the BCM GPIO number (GPIO17 is 17).
+  std::array<int, kTactorCount> offsets{};
+  // true where the motor is on when the pin is low (e.g. a P-channel or PNP driver stage).
+  std::array<bool, kTactorCount> active_low{};
+};
+
+// The checks that need no hardware: a chip is named, every offset is >= 0 and each tactor has a
+// line of its own. Returns a one-line error naming the config key, e.g. "tactors.pins: offset 17
+// is used for both up and down (each tactor needs its own line)". Any thread.
+Status CheckGpioLines(const GpioLinesConfig& config);
+
+}  // namespace fs::drivers

@@ -1,0 +1,62 @@
+// The four tactors on GPIO lines through libgpiod 1.6 (Debian 12; the kernel's v1 GPIO
+// character-device uAPI).
+//
+// Every libgpiod call, and everything that depends on the library's version, lives in ONE file,
+// src/gpiod_tactors.cc; this header does not include <gpiod.h>. libgpiod 2.x has a different API
+// and will need a different .cc behind the same class.
+//
+// Open() requests the lines once, as outputs, consumer "fingersight", starting inactive. A line
+// configured active-low is requested with the kernel's active-low flag, so Set(line, true) means
+// "motor on" whatever the polarity. The v1 uAPI takes request flags per request, not per line:
+// the lines go out in one bulk request per polarity, which is ONE request on a board whose four
+// driver stages are alike and two when polarities are mixed.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "fs/drivers/gpio_lines.h"
+#include "fs/drivers/status.h"
+#include "fs/drivers/tactors.h"
+
+namespace fs::drivers {
+
+class GpiodTactors final : public TactorOutput {
+ public:
+  // Start-up thread. Checks the config (CheckGpioLines), opens the chip by name, path, label or
+  // number, and requests the four lines. On error `out` is empty and the one-line message names
+  // the chip or line and the fix: chip not found, permission denied, not a gpio chip, an offset
+  // beyond the chip's line count, a line busy (and who holds it), or a config error.
+  static Status Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTactors>& out);
+
+  // From a fresh process (`fingersight safe-off`, systemd's ExecStopPost): requests the lines as
+  // outputs at their inactive level and releases them, so the motors end off even after kill -9
+  // (the kernel frees a dead process's lines but leaves them at whatever level it last wrote).
+  // The lines must be free; errors as for Open().
+  static Status SafeOff(const GpioLinesConfig& config);
+
+  // Drives every line off, then releases the lines and closes the chip.
+  ~GpiodTactors() override;
+
+  GpiodTactors(const GpiodTactors&) = delete;
+  GpiodTactors& operator=(const GpiodTactors&) = delete;
+
+  // Tactor thread. One ioctl; never allocates or logs. Returns false when `line` is out of range
+  // or the kernel refused the write; the line then counts as off, so the next write to the same
+  // request drives it off rather than replaying the failed "on".
+  bool Set(int line, bool on, int64_t t_us) override;
+  // Tactor thread, or after it has stopped. Writes every request off, carrying on past a failed
+  // write; safe to call any number of times.
+  void AllOff(int64_t t_us) override;
+
+  // The kernel's name for the chip, e.g. "gpiochip0", for logs.
+  const std::string& chip_name() const;
+
+ private:
+  struct Impl;
+  explicit GpiodTactors(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fs::drivers

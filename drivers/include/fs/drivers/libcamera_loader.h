@@ -1,0 +1,67 @@
+// The host side of the libcamera camera module: finds fs_camera_libcamera.so, loads it with
+// dlopen() and wraps what it opens. fingersight itself never links libcamera (see
+// libcamera_module.h for why).
+//
+// Where the module is looked for, first match wins:
+//   1. $FS_CAMERA_MODULE, a full path to the module (nothing else is tried when it is set);
+//   2. <dir of the running executable>/../lib/fingersight/fs_camera_libcamera.so (installed);
+//   3. <dir of the running executable>/fs_camera_libcamera.so;
+//   4. FS_CAMERA_MODULE_DIR/fs_camera_libcamera.so, the build tree it was built in.
+// A module that loads is kept loaded for the life of the process (libcamera does not expect to
+// be unloaded); one that fails is unloaded again.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/frame_source.h"
+#include "fs/drivers/libcamera_module.h"
+#include "fs/drivers/status.h"
+
+namespace fs::drivers {
+
+struct LibcameraModule {
+  std::string path;  // the file that was loaded
+  CameraModuleFunctions functions;
+};
+
+// Finds and loads the module (or returns the one already loaded from the same path) and checks
+// its ABI. On error, out is left alone and the message names the module path and the fix.
+// Thread-safe.
+Status LoadLibcameraModule(const LibcameraModule*& out);
+
+// A camera opened by the module. Forwards to it; closing it (destroying) closes the camera.
+class LibcameraSource final : public FrameSource {
+ public:
+  LibcameraSource(const LibcameraModule& module, CameraModuleSource* source);
+  ~LibcameraSource() override;
+  LibcameraSource(const LibcameraSource&) = delete;
+  LibcameraSource& operator=(const LibcameraSource&) = delete;
+
+  const SourceInfo& info() const override { return source_->info(); }
+  ReadResult Read(Frame& frame) override { return source_->Read(frame); }
+  const std::string& last_error() const override { return source_->last_error(); }
+  Status Restart() override { return source_->Restart(); }
+
+  // Frames the camera completed that the loop never saw (see CameraModuleSource::dropped()).
+  uint64_t dropped() const { return source_->dropped(); }
+  const std::string& module_path() const { return module_.path; }
+
+ private:
+  const LibcameraModule& module_;
+  CameraModuleSource* source_;
+};
+
+// Loads the module and opens the camera options.device names ("" or "0": the first; a number:
+// that index; otherwise a libcamera camera id). Errors name the module or the camera and the fix.
+// Call from any thread; use the source from one thread at a time.
+Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<LibcameraSource>& out);
+Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<FrameSource>& out);
+
+// Appends the cameras libcamera sees (backend "libcamera") to out. An error means the module did
+// not load or libcamera did not start; no camera is not an error.
+Status ListLibcameraCameras(std::vector<CameraDescription>& out);
+
+}  // namespace fs::drivers

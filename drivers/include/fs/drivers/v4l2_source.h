@@ -1,0 +1,110 @@
+// USB cameras through V4L2 (Linux kernel video capture, mmap streaming). Buffers are requested
+// and mapped once at Open(); Read() dequeues, lends the newest buffer and re-queues the rest,
+// with no allocation, mapping or logging per frame.
+//
+// Formats, in order of preference: NV12 and YU12 are lent zero-copy; YUYV (4:2:2) is converted
+// into one I420 buffer sized at Open(); GREY lends Y zero-copy with chroma pointing at a constant
+// 128 plane (no colour).
+//
+// One thread owns a source: Open, Read, Restart and the destructor must not run concurrently.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/frame_source.h"
+
+namespace fs::drivers {
+
+class V4l2Source final : public FrameSource {
+ public:
+  // The largest frame the runtime is built for (vision's kMaxWidth x kMaxHeight; drivers do not
+  // depend on vision, so the numbers are repeated here).
+  static constexpr int kMaxWidth = 1280;
+  static constexpr int kMaxHeight = 720;
+  static constexpr const char* kDefaultDevice = "/dev/video0";
+  static constexpr const char* kDeviceDir = "/dev";
+  static constexpr int kMinBuffers = 2;
+  static constexpr int kMaxBuffers = 32;
+
+  // Opens options.device ("" means kDefaultDevice), negotiates a format near options.width x
+  // options.height at options.fps, maps options.buffers (clamped to 2..32) buffers and starts
+  // streaming. Errors (one line naming the device and the fix): no such device, permission
+  // denied, busy, not a V4L2 capture device, no mmap streaming, none of NV12/YU12/YUYV/GREY
+  // offered, a size above kMaxWidth x kMaxHeight or odd, too few or too small buffers.
+  static Status Open(const CameraOptions& options, std::unique_ptr<V4l2Source>& out);
+
+  // The capture devices (capture + streaming) among <dir>/video*, sorted by number; id is the
+  // device path. Devices that cannot be opened or queried are left out. Any thread.
+  static std::vector<CameraDescription> List();
+  static std::vector<CameraDescription> List(const std::string& dir);
+
+  V4l2Source(const V4l2Source&) = delete;
+  V4l2Source& operator=(const V4l2Source&) = delete;
+  ~V4l2Source() override;  // STREAMOFF, munmap, close
+
+  // name "v4l2 <path> (<card>)", the negotiated size, and the rate VIDIOC_G_PARM reports (the
+  // requested rate when the driver does not say).
+  const SourceInfo& info() const override { return info_; }
+
+  // Re-queues the frame lent by the previous call, then waits up to options.timeout_ms
+  // (kTimeout, also when a signal interrupts the wait). Takes every buffer the driver has ready,
+  // lends the newest and re-queues the older ones at once (counted in dropped()); buffers the
+  // driver flags as errored or short are re-queued and counted in corrupt(). kError when the
+  // device is gone (ENODEV) or failed (EIO, ...): last_error() then names the device, and the
+  // caller Restart()s. No allocation, mapping or logging on the frame path.
+  ReadResult Read(Frame& frame) override;
+  const std::string& last_error() const override { return error_; }
+
+  // STREAMOFF, re-queue every buffer, STREAMON. When the device had gone away (unplugged), closes
+  // it and opens the path again, remapping buffers; the error says why that failed (device still
+  // missing, a different size than before, ...). Frames lent before are invalid afterwards.
+  Status Restart() override;
+
+  uint64_t frames() const { return frames_; }    // frames lent by Read()
+  uint64_t dropped() const { return dropped_; }  // ready buffers skipped for a newer one
+  uint64_t corrupt() const { return corrupt_; }  // buffers flagged as errored or short
+  uint32_t fourcc() const { return fourcc_; }    // the negotiated V4L2 pixel format
+  int buffer_count() const { return static_cast<int>(buffers_.size()); }
+
+ private:
+  struct Buffer {
+    uint8_t* data = nullptr;
+    size_t length = 0;
+  };
+
+  explicit V4l2Source(const CameraOptions& options);
+  Status Setup();     // open, negotiate, map, queue, STREAMON; fills info_ and the layout
+  void Teardown();    // STREAMOFF if streaming, munmap, close; safe on partial setup
+  Status QueueAll();  // queues every buffer (none may be queued already)
+  ReadResult Fail(const char* what, int err);
+  void Lend(int index, int64_t timestamp_us, uint32_t sequence, Frame& frame);
+  void ConvertYuyv(const uint8_t* src);
+
+  CameraOptions options_;
+  std::string path_;
+  std::string card_;  // for messages: "/dev/video0 (HD Webcam C525)"
+  SourceInfo info_;
+  std::string error_;
+
+  int fd_ = -1;
+  bool streaming_ = false;
+  std::vector<Buffer> buffers_;
+  int lent_ = -1;  // buffer index lent by the last Read(), re-queued by the next
+
+  uint32_t fourcc_ = 0;
+  int width_ = 0;
+  int height_ = 0;
+  int bytes_per_line_ = 0;
+  size_t frame_bytes_ = 0;          // bytes a complete frame occupies in a buffer
+  std::vector<uint8_t> converted_;  // YUYV: the I420 frame; GREY: the constant-128 chroma plane
+
+  uint64_t frames_ = 0;
+  uint64_t dropped_ = 0;
+  uint64_t corrupt_ = 0;
+};
+
+}  // namespace fs::drivers

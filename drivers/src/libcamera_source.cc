@@ -1,0 +1,642 @@
+// fs_camera_libcamera.so: the libcamera camera source, loaded by libcamera_loader.cc.
+//
+// Written once for Debian 12's libcamera 0.0.3 and Raspberry Pi OS's 0.5 to 0.7, using the forms
+// /work/shared/LIBCAMERA-COMPAT.md lists as compiling on all of them.
+//
+// Buffers are allocated, mapped and attached to requests once at open. libcamera completes
+// requests on its own thread; the callback keeps only the newest completed one and re-queues any
+// older one the loop has not taken (a live camera should show the loop the latest frame, not a
+// backlog). Read() takes the newest, re-queues the one it lent last time and returns a Frame that
+// points into the mapped buffer.
+#include <libcamera/camera.h>
+#include <libcamera/camera_manager.h>
+#include <libcamera/control_ids.h>
+#include <libcamera/controls.h>
+#include <libcamera/formats.h>
+#include <libcamera/framebuffer.h>
+#include <libcamera/framebuffer_allocator.h>
+#include <libcamera/property_ids.h>
+#include <libcamera/request.h>
+#include <libcamera/stream.h>
+#include <libcamera/version.h>
+#include <linux/dma-buf.h>
+#include <sys/ioctl.h>
+#include <sys/mman.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/libcamera_module.h"
+
+namespace fs::drivers {
+namespace {
+
+namespace lc = libcamera;
+
+constexpr int kMaxWidth = 1280;
+constexpr int kMaxHeight = 720;
+constexpr int kMinBuffers = 2;  // one lent to the loop, one being filled
+constexpr int kMaxBuffers = 16;
+constexpr const char* kNoCamera =
+    "libcamera sees no camera (connect the camera ribbon and enable it, or use camera.source = "
+    "\"v4l2\"; `fingersight list-cameras` lists what is there)";
+
+std::string Errno(int negative_errno) { return std::strerror(-negative_errno); }
+
+// libcamera logs INFO and WARN lines to stderr as it starts (version, missing IPA modules); the
+// ring's own one-line error is what the user should read. A user who set the variable wins.
+// Must run before the first CameraManager: libcamera reads it once, when it first logs.
+void QuietLibcameraLogs() { setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", /*overwrite=*/0); }
+
+// libcamera allows one CameraManager per process; sources and listings share it, and the last
+// user stops it.
+class ManagerLease {
+ public:
+  static std::unique_ptr<ManagerLease> Take(std::string& error) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (users_ == 0) {
+      QuietLibcameraLogs();
+      auto manager = std::make_unique<lc::CameraManager>();
+      const int ret = manager->start();
+      if (ret < 0) {
+        error = "cannot start libcamera: " + Errno(ret) +
+                " (check that libcamera is installed whole, or use camera.source = \"v4l2\")";
+        return nullptr;
+      }
+      manager_ = manager.release();
+    }
+    ++users_;
+    return std::unique_ptr<ManagerLease>(new ManagerLease());
+  }
+  ~ManagerLease() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (--users_ == 0) {
+      manager_->stop();
+      delete manager_;
+      manager_ = nullptr;
+    }
+  }
+  ManagerLease(const ManagerLease&) = delete;
+  ManagerLease& operator=(const ManagerLease&) = delete;
+
+  lc::CameraManager& manager() const { return *manager_; }
+
+ private:
+  ManagerLease() = default;
+  static inline std::mutex mutex_;
+  static inline int users_ = 0;
+  static inline lc::CameraManager* manager_ = nullptr;
+};
+
+std::string CameraModel(const lc::Camera& camera) {
+  const auto model = camera.properties().get(lc::properties::Model);
+  return model ? std::string(*model) : std::string();
+}
+
+std::string CameraDescriptionText(const lc::Camera& camera) {
+  std::string text = CameraModel(camera);
+  if (text.empty()) text = "unknown sensor";
+  const auto location = camera.properties().get(lc::properties::Location);
+  if (location) {
+    switch (*location) {
+      case lc::properties::CameraLocationFront:
+        text += ", front";
+        break;
+      case lc::properties::CameraLocationBack:
+        text += ", back";
+        break;
+      case lc::properties::CameraLocationExternal:
+        text += ", external";
+        break;
+      default:
+        break;
+    }
+  }
+  return text;
+}
+
+bool AllDigits(const std::string& s) {
+  return !s.empty() && std::all_of(s.begin(), s.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+// Picks the camera options.device names; "" or "0" is the first.
+std::shared_ptr<lc::Camera> PickCamera(lc::CameraManager& manager, const std::string& device,
+                                       std::string& error) {
+  const std::vector<std::shared_ptr<lc::Camera>> cameras = manager.cameras();
+  if (cameras.empty()) {
+    error = kNoCamera;
+    return nullptr;
+  }
+  if (device.empty()) return cameras.front();
+  if (AllDigits(device) && device.size() <= 3) {
+    const size_t index = std::stoul(device);
+    if (index < cameras.size()) return cameras[index];
+  }
+  for (const auto& camera : cameras) {
+    if (camera->id() == device) return camera;
+  }
+  std::string known;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    known += (i == 0 ? "" : ", ") + std::to_string(i) + " = " + cameras[i]->id() + " (" +
+             CameraDescriptionText(*cameras[i]) + ")";
+  }
+  error = "no libcamera camera '" + device + "' (cameras: " + known +
+          "; set camera.device to an index or an id)";
+  return nullptr;
+}
+
+struct Mapping {
+  int fd = -1;
+  size_t length = 0;
+  uint8_t* data = nullptr;
+};
+
+// One buffer and the request that carries it, with the pointers Read() hands out.
+struct Slot {
+  std::unique_ptr<lc::Request> request;
+  lc::FrameBuffer* buffer = nullptr;
+  std::array<const uint8_t*, 3> planes = {};  // y, u (or uv), v
+  std::array<int, 3> sync_fds = {-1, -1, -1};
+  int sync_fd_count = 0;
+};
+
+void SyncBuffer(const Slot& slot, uint64_t flags) {
+  // Best effort: makes CPU reads coherent where the kernel needs it; harmless where not.
+  for (int i = 0; i < slot.sync_fd_count; ++i) {
+    dma_buf_sync sync = {};
+    sync.flags = flags | DMA_BUF_SYNC_READ;
+    ioctl(slot.sync_fds[static_cast<size_t>(i)], DMA_BUF_IOCTL_SYNC, &sync);
+  }
+}
+
+class LibcameraSource final : public CameraModuleSource {
+ public:
+  static LibcameraSource* Open(const CameraOptions& options, std::string& error);
+  ~LibcameraSource() override;
+
+  const SourceInfo& info() const override { return info_; }
+  ReadResult Read(Frame& frame) override;
+  const std::string& last_error() const override { return *error_; }
+  Status Restart() override;
+  uint64_t dropped() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return dropped_;
+  }
+
+ private:
+  LibcameraSource() = default;
+  Status Configure(const CameraOptions& options);
+  Status MapBuffers();
+  Status StartAndQueue();
+  void StopCamera();
+  // Callback (with mutex_ held) or loop thread; a no-op once the loop has begun stopping.
+  void Requeue(lc::Request* request);
+  void OnRequestCompleted(lc::Request* request);
+  void OnDisconnected();
+
+  std::unique_ptr<ManagerLease> lease_;
+  std::shared_ptr<lc::Camera> camera_;
+  bool acquired_ = false;
+  bool started_ = false;
+  std::unique_ptr<lc::CameraConfiguration> config_;
+  lc::Stream* stream_ = nullptr;
+  std::unique_ptr<lc::FrameBufferAllocator> allocator_;
+  std::vector<Mapping> mappings_;
+  std::vector<Slot> slots_;
+  std::unique_ptr<lc::ControlList> controls_;
+  std::chrono::milliseconds timeout_{1000};
+  PixelFormat format_ = PixelFormat::kI420;
+  int y_stride_ = 0;
+  int chroma_stride_ = 0;
+  SourceInfo info_;
+  std::string id_;
+
+  // Read() must not allocate: its messages are made at open and pointed to.
+  const std::string no_error_;
+  std::string disconnected_error_;
+  const std::string* error_ = &no_error_;
+
+  Slot* lent_ = nullptr;  // loop thread only
+
+  mutable std::mutex mutex_;  // guards what the callback and the loop share
+  std::condition_variable completed_;
+  bool running_ = false;  // requests may be re-queued from the callback
+  bool disconnected_ = false;
+  lc::Request* newest_ = nullptr;
+  uint64_t dropped_ = 0;
+};
+
+Status Error(const std::string& message) { return Status::Error(message); }
+
+LibcameraSource* LibcameraSource::Open(const CameraOptions& options, std::string& error) {
+  if (options.width <= 0 || options.height <= 0 || options.width % 2 != 0 ||
+      options.height % 2 != 0 || options.width > kMaxWidth || options.height > kMaxHeight) {
+    error = "camera size " + SizeText(options.width, options.height) +
+            " is not supported by the libcamera source (camera.width and camera.height must be "
+            "even and at most " +
+            SizeText(kMaxWidth, kMaxHeight) + ")";
+    return nullptr;
+  }
+  // On any failure below, the destructor undoes what was done so far.
+  std::unique_ptr<LibcameraSource> source(new LibcameraSource());
+  source->lease_ = ManagerLease::Take(error);
+  if (!source->lease_) return nullptr;
+  source->camera_ = PickCamera(source->lease_->manager(), options.device, error);
+  if (!source->camera_) return nullptr;
+  source->id_ = source->camera_->id();
+
+  const int ret = source->camera_->acquire();
+  if (ret < 0) {
+    error = ret == -EBUSY ? "libcamera camera " + source->id_ +
+                                " is busy: another program holds it (stop it, e.g. rpicam-hello "
+                                "or another fingersight)"
+                          : "cannot acquire libcamera camera " + source->id_ + ": " + Errno(ret) +
+                                " (reconnect the camera and try again)";
+    return nullptr;
+  }
+  source->acquired_ = true;
+  source->camera_->requestCompleted.connect(source.get(), &LibcameraSource::OnRequestCompleted);
+  source->camera_->disconnected.connect(source.get(), &LibcameraSource::OnDisconnected);
+  source->disconnected_error_ = "libcamera camera " + source->id_ +
+                                " disconnected (check the ribbon cable, then restart fingersight)";
+  source->timeout_ = std::chrono::milliseconds(std::max(1, options.timeout_ms));
+
+  Status s = source->Configure(options);
+  if (s.ok()) s = source->MapBuffers();
+  if (s.ok()) s = source->StartAndQueue();
+  if (!s.ok()) {
+    error = s.message();
+    return nullptr;
+  }
+  return source.release();
+}
+
+Status LibcameraSource::Configure(const CameraOptions& options) {
+  const std::string camera = "libcamera camera " + id_;
+  const std::string wanted = SizeText(options.width, options.height);
+  const std::vector<lc::StreamRole> roles{lc::StreamRole::VideoRecording};
+  config_ = camera_->generateConfiguration(roles);
+  if (!config_ || config_->size() != 1) {
+    return Error(camera +
+                 " offers no video stream configuration (update libcamera, or use camera.source "
+                 "= \"v4l2\")");
+  }
+  lc::StreamConfiguration& stream = config_->at(0);
+  lc::CameraConfiguration::Status status = lc::CameraConfiguration::Invalid;
+  for (const lc::PixelFormat& format : {lc::formats::YUV420, lc::formats::NV12}) {
+    stream.pixelFormat = format;
+    stream.size =
+        lc::Size(static_cast<unsigned>(options.width), static_cast<unsigned>(options.height));
+    stream.bufferCount =
+        static_cast<unsigned>(std::clamp(options.buffers, kMinBuffers, kMaxBuffers));
+    status = config_->validate();
+    if (status != lc::CameraConfiguration::Invalid && stream.pixelFormat == format) break;
+  }
+  if (status == lc::CameraConfiguration::Invalid) {
+    return Error(camera + " rejects " + wanted +
+                 " in YUV420 and NV12 (set camera.width and camera.height to a size it offers, "
+                 "e.g. 640x480)");
+  }
+  // Adjusted: validate() may have changed the format, the size or the buffer count; re-read all.
+  if (stream.pixelFormat == lc::formats::YUV420) {
+    format_ = PixelFormat::kI420;
+  } else if (stream.pixelFormat == lc::formats::NV12) {
+    format_ = PixelFormat::kNv12;
+  } else {
+    return Error(camera + " offers " + stream.pixelFormat.toString() + " at " + wanted +
+                 ", neither YUV420 nor NV12 (use camera.source = \"v4l2\")");
+  }
+  const int width = static_cast<int>(stream.size.width);
+  const int height = static_cast<int>(stream.size.height);
+  const std::string got = SizeText(width, height);
+  if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0 || width > kMaxWidth ||
+      height > kMaxHeight) {
+    return Error(camera + " gives " + got + " when asked for " + wanted +
+                 ", not an even size up to " + SizeText(kMaxWidth, kMaxHeight) +
+                 " (set camera.width and camera.height to a mode it offers, e.g. 640x480)");
+  }
+  const int ret = camera_->configure(config_.get());
+  if (ret < 0) {
+    return Error("cannot configure " + camera + " for " + got + " " +
+                 stream.pixelFormat.toString() + ": " + Errno(ret) +
+                 " (try camera.width = 640, camera.height = 480)");
+  }
+  // The stride is only known now: rows may be padded beyond the width.
+  stream_ = stream.stream();
+  y_stride_ = static_cast<int>(stream.stride);
+  chroma_stride_ = format_ == PixelFormat::kI420 ? y_stride_ / 2 : y_stride_;
+  if (y_stride_ < width) {
+    return Error(camera + " reports a stride of " + std::to_string(y_stride_) + " for " + got +
+                 " (update libcamera, or use camera.source = \"v4l2\")");
+  }
+  info_.name = "libcamera " + (CameraModel(*camera_).empty() ? id_ : CameraModel(*camera_));
+  info_.width = width;
+  info_.height = height;
+  info_.fps = options.fps;
+  info_.frame_count = -1;
+
+  controls_ = std::make_unique<lc::ControlList>(lc::controls::controls);
+  if (options.fps > 0 && camera_->controls().count(&lc::controls::FrameDurationLimits) > 0) {
+    // int64_t values: plain int literals would store Integer32, which the pipeline ignores.
+    const int64_t frame_us = static_cast<int64_t>(1e6 / options.fps + 0.5);
+    const std::array<int64_t, 2> limits = {frame_us, frame_us};
+    controls_->set(lc::controls::FrameDurationLimits, lc::Span<const int64_t, 2>(limits));
+  }
+  return {};
+}
+
+Status LibcameraSource::MapBuffers() {
+  const std::string camera = "libcamera camera " + id_;
+  allocator_ = std::make_unique<lc::FrameBufferAllocator>(camera_);
+  const int allocated = allocator_->allocate(stream_);
+  if (allocated <= 0) {
+    return Error("cannot allocate buffers for " + camera + ": " +
+                 (allocated < 0 ? Errno(allocated) : std::string("none allocated")) +
+                 " (close other camera programs, or lower camera.buffers)");
+  }
+  const auto& buffers = allocator_->buffers(stream_);
+
+  // Planes usually share one dmabuf at different offsets: map each fd once, over all its planes.
+  for (const auto& buffer : buffers) {
+    for (const auto& plane : buffer->planes()) {
+      const int fd = plane.fd.get();
+      const size_t end = static_cast<size_t>(plane.offset) + plane.length;
+      auto it = std::find_if(mappings_.begin(), mappings_.end(),
+                             [fd](const Mapping& m) { return m.fd == fd; });
+      if (it == mappings_.end()) {
+        mappings_.push_back({fd, end, nullptr});
+      } else {
+        it->length = std::max(it->length, end);
+      }
+    }
+  }
+  for (Mapping& m : mappings_) {
+    void* data = mmap(nullptr, m.length, PROT_READ, MAP_SHARED, m.fd, 0);
+    if (data == MAP_FAILED) {
+      return Error("cannot map the buffers of " + camera + ": " + std::strerror(errno) +
+                   " (lower camera.buffers, or use camera.source = \"v4l2\")");
+    }
+    m.data = static_cast<uint8_t*>(data);
+  }
+
+  const size_t w = static_cast<size_t>(info_.width);
+  const size_t h = static_cast<size_t>(info_.height);
+  const size_t ys = static_cast<size_t>(y_stride_);
+  const size_t cs = static_cast<size_t>(chroma_stride_);
+  const size_t chroma_row = format_ == PixelFormat::kI420 ? w / 2 : w;
+  // Bytes each plane needs from its start: the last row need not be padded.
+  const std::array<size_t, 3> needed = {(h - 1) * ys + w, (h / 2 - 1) * cs + chroma_row,
+                                        (h / 2 - 1) * cs + chroma_row};
+  slots_.resize(buffers.size());
+  for (size_t i = 0; i < buffers.size(); ++i) {
+    Slot& slot = slots_[i];
+    slot.buffer = buffers[i].get();
+    const auto& planes = slot.buffer->planes();
+    std::array<const Mapping*, 3> mapping = {};
+    for (size_t p = 0; p < planes.size() && p < 3; ++p) {
+      const int fd = planes[p].fd.get();
+      mapping[p] = &*std::find_if(mappings_.begin(), mappings_.end(),
+                                  [fd](const Mapping& m) { return m.fd == fd; });
+      slot.planes[p] = mapping[p]->data + planes[p].offset;
+      if (std::find(slot.sync_fds.begin(), slot.sync_fds.begin() + slot.sync_fd_count, fd) ==
+          slot.sync_fds.begin() + slot.sync_fd_count) {
+        slot.sync_fds[static_cast<size_t>(slot.sync_fd_count++)] = fd;
+      }
+    }
+    // One plane holding the whole frame: the chroma planes follow the luma rows.
+    const size_t chroma_planes = format_ == PixelFormat::kI420 ? 2 : 1;
+    for (size_t p = planes.size(); p <= chroma_planes; ++p) {
+      mapping[p] = mapping[p - 1];
+      slot.planes[p] = slot.planes[p - 1] + (p == 1 ? ys * h : cs * (h / 2));
+    }
+    if (format_ == PixelFormat::kNv12) {
+      slot.planes[2] = slot.planes[1] + 1;
+      mapping[2] = nullptr;
+    }
+    for (size_t p = 0; p < 3; ++p) {
+      if (mapping[p] == nullptr) continue;
+      if (slot.planes[p] + needed[p] > mapping[p]->data + mapping[p]->length) {
+        return Error(camera + " gives buffers too small for " +
+                     SizeText(info_.width, info_.height) + " with stride " +
+                     std::to_string(y_stride_) +
+                     " (update libcamera, or use camera.source = \"v4l2\")");
+      }
+    }
+    slot.request = camera_->createRequest(i);
+    if (!slot.request) {
+      return Error("cannot create requests for " + camera + " (restart fingersight)");
+    }
+    const int ret = slot.request->addBuffer(stream_, slot.buffer);
+    if (ret < 0) {
+      return Error("cannot attach a buffer to a request of " + camera + ": " + Errno(ret) +
+                   " (restart fingersight)");
+    }
+  }
+  return {};
+}
+
+Status LibcameraSource::StartAndQueue() {
+  const int ret = camera_->start(controls_.get());
+  if (ret < 0) {
+    return Error("cannot start libcamera camera " + id_ + ": " + Errno(ret) +
+                 " (check the ribbon cable and that no other program uses the camera)");
+  }
+  started_ = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_ = true;
+    newest_ = nullptr;
+  }
+  for (Slot& slot : slots_) {
+    const int queued = camera_->queueRequest(slot.request.get());
+    if (queued < 0) {
+      return Error("cannot queue requests to libcamera camera " + id_ + ": " + Errno(queued) +
+                   " (restart fingersight)");
+    }
+  }
+  return {};
+}
+
+void LibcameraSource::StopCamera() {
+  {
+    // After this the callback re-queues nothing, so stop() leaves every request idle.
+    std::lock_guard<std::mutex> lock(mutex_);
+    running_ = false;
+  }
+  if (started_) {
+    camera_->stop();  // cancels what is queued; those come back RequestCancelled
+    started_ = false;
+  }
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    newest_ = nullptr;
+  }
+  if (lent_ != nullptr) {
+    SyncBuffer(*lent_, DMA_BUF_SYNC_END);
+    lent_ = nullptr;
+  }
+}
+
+LibcameraSource::~LibcameraSource() {
+  StopCamera();
+  if (camera_) {
+    camera_->requestCompleted.disconnect(this);
+    camera_->disconnected.disconnect(this);
+  }
+  slots_.clear();  // the requests go before the buffers they point to
+  for (const Mapping& m : mappings_) {
+    if (m.data != nullptr) munmap(m.data, m.length);
+  }
+  if (allocator_ && stream_ != nullptr) allocator_->free(stream_);
+  allocator_.reset();
+  config_.reset();
+  if (acquired_) camera_->release();
+  camera_.reset();
+  lease_.reset();  // the last user stops the CameraManager
+}
+
+void LibcameraSource::Requeue(lc::Request* request) {
+  if (!running_) return;
+  request->reuse(lc::Request::ReuseBuffers);
+  camera_->queueRequest(request);
+}
+
+// libcamera's thread: must not block. Keeps the newest frame, sends older ones straight back.
+void LibcameraSource::OnRequestCompleted(lc::Request* request) {
+  if (request->status() == lc::Request::RequestCancelled) return;  // stop() is under way
+  bool good = request->status() == lc::Request::RequestComplete;
+  if (good) {
+    switch (slots_[request->cookie()].buffer->metadata().status) {
+      case lc::FrameMetadata::FrameError:
+      case lc::FrameMetadata::FrameCancelled:
+        good = false;
+        break;
+      default:  // FrameSuccess, and FrameStartup (0.5 and later): a usable image
+        break;
+    }
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!good) {
+    ++dropped_;
+    Requeue(request);
+    return;
+  }
+  lc::Request* older = newest_;
+  newest_ = request;
+  if (older != nullptr) {
+    ++dropped_;
+    Requeue(older);
+  }
+  completed_.notify_one();
+}
+
+void LibcameraSource::OnDisconnected() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  disconnected_ = true;
+  completed_.notify_one();
+}
+
+ReadResult LibcameraSource::Read(Frame& frame) {
+  // The frame lent last time goes back to the camera now; its pointers are no longer valid.
+  if (lent_ != nullptr) {
+    SyncBuffer(*lent_, DMA_BUF_SYNC_END);
+    lc::Request* request = lent_->request.get();
+    lent_ = nullptr;
+    Requeue(request);  // running_ only changes on this thread
+  }
+  lc::Request* request = nullptr;
+  {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (!completed_.wait_for(lock, timeout_,
+                             [this] { return newest_ != nullptr || disconnected_; })) {
+      return ReadResult::kTimeout;
+    }
+    if (newest_ == nullptr) {
+      error_ = &disconnected_error_;
+      return ReadResult::kError;
+    }
+    request = newest_;
+    newest_ = nullptr;
+  }
+  Slot& slot = slots_[request->cookie()];
+  SyncBuffer(slot, DMA_BUF_SYNC_START);
+  const lc::FrameMetadata& metadata = slot.buffer->metadata();
+  frame.y = slot.planes[0];
+  frame.u = slot.planes[1];
+  frame.v = slot.planes[2];
+  frame.y_stride = y_stride_;
+  frame.chroma_stride = chroma_stride_;
+  frame.width = info_.width;
+  frame.height = info_.height;
+  frame.format = format_;
+  frame.timestamp_us = static_cast<int64_t>(metadata.timestamp / 1000);
+  frame.sequence = metadata.sequence;
+  lent_ = &slot;
+  error_ = &no_error_;
+  return ReadResult::kFrame;
+}
+
+Status LibcameraSource::Restart() {
+  StopCamera();
+  for (Slot& slot : slots_) slot.request->reuse(lc::Request::ReuseBuffers);
+  return StartAndQueue();
+}
+
+void CopyError(const std::string& message, char* error, size_t error_size) {
+  if (error != nullptr && error_size > 0) std::snprintf(error, error_size, "%s", message.c_str());
+}
+
+}  // namespace
+}  // namespace fs::drivers
+
+extern "C" {
+
+int fs_camera_module_abi() { return fs::drivers::kCameraModuleAbi; }
+
+uint32_t fs_camera_module_layout() { return fs::drivers::kCameraModuleLayout; }
+
+fs::drivers::CameraModuleSource* fs_camera_module_open(const fs::drivers::CameraOptions* options,
+                                                       char* error, size_t error_size) {
+  if (options == nullptr) {
+    fs::drivers::CopyError("libcamera camera module: no camera options given (a fingersight bug)",
+                           error, error_size);
+    return nullptr;
+  }
+  std::string message;
+  fs::drivers::CameraModuleSource* source = fs::drivers::LibcameraSource::Open(*options, message);
+  if (source == nullptr) fs::drivers::CopyError(message, error, error_size);
+  return source;
+}
+
+void fs_camera_module_close(fs::drivers::CameraModuleSource* source) { delete source; }
+
+int fs_camera_module_list(fs::drivers::CameraDescription* out, int capacity, char* error,
+                          size_t error_size) {
+  std::string message;
+  std::unique_ptr<fs::drivers::ManagerLease> lease = fs::drivers::ManagerLease::Take(message);
+  if (!lease) {
+    fs::drivers::CopyError(message, error, error_size);
+    return -1;
+  }
+  const auto cameras = lease->manager().cameras();
+  for (size_t i = 0; i < cameras.size() && static_cast<int>(i) < capacity && out != nullptr; ++i) {
+    out[i].backend = "libcamera";
+    out[i].id = cameras[i]->id();
+    out[i].description = fs::drivers::CameraDescriptionText(*cameras[i]);
+  }
+  return static_cast<int>(cameras.size());
+}
+
+}  // extern "C"

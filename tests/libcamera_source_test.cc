@@ -1,0 +1,266 @@
+// The libcamera camera module and its loader. The build machine has no camera (and no IPA
+// modules), so these check what can be checked without one: that the built module is found and
+// loads, that libcamera sees nothing and says so in one line, that broken modules are refused
+// with the fix, and that fingersight itself links no libcamera. Tests that need "no camera" skip
+// with a message when a camera is present.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/libcamera_loader.h"
+#include "fs/drivers/libcamera_module.h"
+
+namespace fs::drivers {
+namespace {
+
+constexpr const char* kModulePath = FS_TEST_CAMERA_MODULE;
+constexpr const char* kNoEntryPointsModulePath = FS_TEST_NO_ENTRY_POINTS_MODULE;
+constexpr const char* kOtherAbiModulePath = FS_TEST_OTHER_ABI_MODULE;
+constexpr int kOtherAbi = FS_TEST_OTHER_ABI;
+constexpr const char* kFingersightPath = FS_TEST_FINGERSIGHT;
+constexpr const char* kNoCameraMessage =
+    "libcamera sees no camera (connect the camera ribbon and enable it, or use camera.source = "
+    "\"v4l2\"; `fingersight list-cameras` lists what is there)";
+constexpr int kListCapacity = 8;
+constexpr size_t kErrorSize = 1024;
+
+// Whether the person running the tests chose libcamera's log levels (before the module sets its
+// default on first use).
+const bool kUserSetLogLevels = std::getenv("LIBCAMERA_LOG_LEVELS") != nullptr;
+
+// Sets (or, with nullptr, unsets) an environment variable for one test.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value != nullptr) {
+      setenv(name, value, 1);
+    } else {
+      unsetenv(name);
+    }
+  }
+  ~ScopedEnv() {
+    if (old_) {
+      setenv(name_.c_str(), old_->c_str(), 1);
+    } else {
+      unsetenv(name_.c_str());
+    }
+  }
+
+ private:
+  std::string name_;
+  std::optional<std::string> old_;
+};
+
+const LibcameraModule& BuiltModule() {
+  ScopedEnv env("FS_CAMERA_MODULE", kModulePath);
+  const LibcameraModule* module = nullptr;
+  const Status s = LoadLibcameraModule(module);
+  EXPECT_TRUE(s.ok()) << s.message();
+  if (module == nullptr) std::abort();
+  return *module;
+}
+
+// The cameras the module itself lists (not through the loader's helpers).
+std::vector<CameraDescription> ModuleCameras() {
+  std::vector<CameraDescription> cameras(kListCapacity);
+  char error[kErrorSize] = {};
+  const int n = BuiltModule().functions.list(cameras.data(), kListCapacity, error, sizeof(error));
+  EXPECT_GE(n, 0) << error;
+  cameras.resize(static_cast<size_t>(std::clamp(n, 0, kListCapacity)));
+  return cameras;
+}
+
+std::string Ids(const std::vector<CameraDescription>& cameras) {
+  std::string ids;
+  for (const CameraDescription& c : cameras) ids += c.id + " (" + c.description + ") ";
+  return ids;
+}
+
+// The NEEDED entries of an ELF file's dynamic section, as readelf prints them.
+std::vector<std::string> NeededLibraries(const std::string& path) {
+  std::vector<std::string> needed;
+  const std::string command = "readelf -d '" + path + "' 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) {
+    ADD_FAILURE() << "cannot run readelf (install binutils)";
+    return needed;
+  }
+  char line[512];
+  while (std::fgets(line, sizeof(line), pipe) != nullptr) {
+    const std::string text = line;
+    if (text.find("(NEEDED)") == std::string::npos) continue;
+    const size_t open = text.find('[');
+    const size_t close = text.find(']', open);
+    if (open != std::string::npos && close != std::string::npos) {
+      needed.push_back(text.substr(open + 1, close - open - 1));
+    }
+  }
+  const int status = pclose(pipe);
+  EXPECT_EQ(status, 0) << "readelf -d " << path << " failed (install binutils)";
+  return needed;
+}
+
+bool AnyContains(const std::vector<std::string>& names, const std::string& part) {
+  for (const std::string& name : names) {
+    if (name.find(part) != std::string::npos) return true;
+  }
+  return false;
+}
+
+std::string Join(const std::vector<std::string>& names) {
+  std::string text;
+  for (const std::string& name : names) text += name + " ";
+  return text;
+}
+
+Status OpenWith(const CameraOptions& options, std::unique_ptr<FrameSource>& out) {
+  return OpenLibcameraSource(options, out);
+}
+
+TEST(LibcameraLoader, FindsTheBuiltModuleWithoutBeingToldWhereAndItsAbiMatches) {
+  ScopedEnv env("FS_CAMERA_MODULE", nullptr);
+  const LibcameraModule* module = nullptr;
+  const Status s = LoadLibcameraModule(module);
+  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_NE(module, nullptr);
+  EXPECT_TRUE(std::filesystem::equivalent(module->path, kModulePath))
+      << module->path << " is not " << kModulePath;
+  EXPECT_EQ(module->functions.abi(), kCameraModuleAbi);
+  EXPECT_EQ(module->functions.layout(), kCameraModuleLayout);
+}
+
+TEST(LibcameraLoader, LoadsTheModuleFsCameraModuleNames) {
+  ScopedEnv env("FS_CAMERA_MODULE", kModulePath);
+  const LibcameraModule* module = nullptr;
+  const Status s = LoadLibcameraModule(module);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(module->path, kModulePath);
+  EXPECT_EQ(module->functions.abi(), kCameraModuleAbi);
+}
+
+TEST(LibcameraModule, ListsNoCamerasOnAMachineWithoutOne) {
+  const std::vector<CameraDescription> cameras = ModuleCameras();
+  if (!cameras.empty()) GTEST_SKIP() << "a libcamera camera is present: " << Ids(cameras);
+  EXPECT_TRUE(cameras.empty());
+
+  std::vector<CameraDescription> listed;
+  const Status s = ListLibcameraCameras(listed);
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_TRUE(listed.empty()) << Ids(listed);
+}
+
+TEST(LibcameraSource, OpeningWithoutACameraSaysToConnectTheRibbonWhateverTheDevice) {
+  const std::vector<CameraDescription> cameras = ModuleCameras();
+  if (!cameras.empty()) GTEST_SKIP() << "a libcamera camera is present: " << Ids(cameras);
+  for (const char* device : {"", "0", "1", "/base/soc/i2c0mux/i2c@1/imx219@10"}) {
+    CameraOptions options;
+    options.device = device;
+    std::unique_ptr<FrameSource> source;
+    const Status s = OpenWith(options, source);
+    EXPECT_EQ(s.message(), kNoCameraMessage) << "device '" << device << "'";
+    EXPECT_EQ(source, nullptr);
+  }
+}
+
+TEST(LibcameraSource, OddOrOversizedSizesAreRefusedNamingTheSize) {
+  CameraOptions odd;
+  odd.width = 641;
+  std::unique_ptr<FrameSource> source;
+  EXPECT_EQ(OpenWith(odd, source).message(),
+            "camera size 641x480 is not supported by the libcamera source (camera.width and "
+            "camera.height must be even and at most 1280x720)");
+  CameraOptions big;
+  big.width = 1920;
+  big.height = 1080;
+  EXPECT_EQ(OpenWith(big, source).message(),
+            "camera size 1920x1080 is not supported by the libcamera source (camera.width and "
+            "camera.height must be even and at most 1280x720)");
+  EXPECT_EQ(source, nullptr);
+}
+
+TEST(LibcameraLoader, MissingModuleFileIsNamedWithTheFix) {
+  const std::string path = "/nonexistent/fs_camera_libcamera.so";
+  ScopedEnv env("FS_CAMERA_MODULE", path.c_str());
+  std::unique_ptr<FrameSource> source;
+  EXPECT_EQ(OpenWith(CameraOptions{}, source).message(),
+            "libcamera camera module /nonexistent/fs_camera_libcamera.so (from FS_CAMERA_MODULE) "
+            "does not exist (fix the path or unset FS_CAMERA_MODULE)");
+  EXPECT_EQ(source, nullptr);
+  std::vector<CameraDescription> cameras;
+  EXPECT_EQ(ListLibcameraCameras(cameras).message(),
+            "libcamera camera module /nonexistent/fs_camera_libcamera.so (from FS_CAMERA_MODULE) "
+            "does not exist (fix the path or unset FS_CAMERA_MODULE)");
+}
+
+TEST(LibcameraLoader, FileThatIsNotASharedLibraryIsRefusedWithTheFix) {
+  // Long enough that the dynamic loader reads an ELF header's worth and finds none.
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / "fs_libcamera_test_not_a_module.txt";
+  {
+    std::ofstream text(path);
+    text << "This is a text file, not a shared library, and certainly not a camera module.\n";
+  }
+  ScopedEnv env("FS_CAMERA_MODULE", path.c_str());
+  std::unique_ptr<FrameSource> source;
+  EXPECT_EQ(OpenWith(CameraOptions{}, source).message(),
+            "cannot load libcamera camera module " + path.string() +
+                ": invalid ELF header (point FS_CAMERA_MODULE at a built fs_camera_libcamera.so, "
+                "or rebuild the module against this system's libcamera-dev: `cmake --build "
+                "<build dir> --target fs_camera_libcamera` on the board)");
+  EXPECT_EQ(source, nullptr);
+  std::filesystem::remove(path);
+}
+
+TEST(LibcameraLoader, SharedLibraryWithoutTheEntryPointsIsRefused) {
+  ScopedEnv env("FS_CAMERA_MODULE", kNoEntryPointsModulePath);
+  const LibcameraModule* module = nullptr;
+  EXPECT_EQ(LoadLibcameraModule(module).message(),
+            std::string(kNoEntryPointsModulePath) +
+                " is not a fingersight camera module: it has no fs_camera_module_abi (point "
+                "FS_CAMERA_MODULE at fs_camera_libcamera.so, or unset it)");
+  EXPECT_EQ(module, nullptr);
+}
+
+TEST(LibcameraLoader, ModuleBuiltForAnotherAbiIsRefused) {
+  ScopedEnv env("FS_CAMERA_MODULE", kOtherAbiModulePath);
+  const LibcameraModule* module = nullptr;
+  EXPECT_EQ(LoadLibcameraModule(module).message(),
+            "libcamera camera module " + std::string(kOtherAbiModulePath) + " has ABI " +
+                std::to_string(kOtherAbi) + ", this fingersight needs ABI " +
+                std::to_string(kCameraModuleAbi) +
+                " (rebuild the module from the same source as fingersight)");
+  EXPECT_EQ(module, nullptr);
+}
+
+TEST(LibcameraModule, FingersightLinksNoLibcameraButTheModuleDoes) {
+  const std::vector<std::string> fingersight = NeededLibraries(kFingersightPath);
+  // The parse found the entries: every executable here needs the C library.
+  ASSERT_TRUE(AnyContains(fingersight, "libc.so")) << Join(fingersight);
+  EXPECT_FALSE(AnyContains(fingersight, "libcamera")) << Join(fingersight);
+  // The same check sees libcamera where it is linked.
+  const std::vector<std::string> module = NeededLibraries(kModulePath);
+  EXPECT_TRUE(AnyContains(module, "libcamera")) << Join(module);
+}
+
+TEST(LibcameraModule, StartingLibcameraPrintsNothingToStderr) {
+  if (kUserSetLogLevels) GTEST_SKIP() << "LIBCAMERA_LOG_LEVELS is set; libcamera logs as asked";
+  (void)BuiltModule();
+  testing::internal::CaptureStderr();
+  std::vector<CameraDescription> cameras;
+  const Status s = ListLibcameraCameras(cameras);
+  const std::string printed = testing::internal::GetCapturedStderr();
+  ASSERT_TRUE(s.ok()) << s.message();
+  EXPECT_EQ(printed, "");
+}
+
+}  // namespace
+}  // namespace fs::drivers
