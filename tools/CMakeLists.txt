@@ -1,4 +1,5 @@
 add_subdirectory(clipgen)
+add_subdirectory(study)
 
 # The README's sample clip (the generator's `demo`: waving over a checkerboard with a spoon,
 # then an approach to a red target that rolls off to the left), made at build time.

@@ -1,0 +1,123 @@
+// `fingersight study`: the tactor identification study of seed 001 §2.1 (SPEC §6). A training
+// sequence with the answer shown, then for each pulse duration per_direction signals per
+// direction in a seeded random order; the wearer answers each with an arrow key, no time limit.
+// Per duration: a confusion matrix and the error rate. The wearer's profile keeps the duration
+// with the lowest error rate, as guidance.pulse_ms, so it loads as a runtime config file.
+//
+// Pulses go through the runtime's own Scheduler on a StudyClock (absolute-deadline sleeps on
+// the board, a fake clock in tests), so the wearer feels exactly what guidance would send.
+// Everything runs on the caller's thread; nothing here is on the hot path.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/status.h"
+#include "fs/drivers/tactors.h"
+#include "fs/study/answers.h"
+
+namespace fs::study {
+
+using drivers::Status;
+
+struct StudyOptions {
+  std::vector<int> durations_ms{60, 90, 120};  // one block each, in this order
+  int per_direction = 10;                      // signals per direction in each block
+  uint64_t seed = 1;
+  int gap_ms = 1500;  // pause before each signal
+  bool training = true;
+  int max_on_ms = 250;      // the runtime's tactors.max_on_ms; every duration must fit under it
+  std::string profile_out;  // wearer profile (TOML); empty: not written
+  std::string results_out;  // results (JSON); empty: not written
+};
+
+// Each direction 0..3 exactly per_direction times, shuffled by a Fisher-Yates of our own on
+// std::mt19937_64 (std::shuffle and the std distributions differ between standard libraries), so
+// a seed gives the same order on every machine.
+std::vector<int> MakeTrialOrder(int per_direction, uint64_t seed);
+
+// The seed of duration block `block` (0-based): a SplitMix64 mix of the study seed and the
+// block, so every block has its own order and the first block is not simply the study seed.
+uint64_t BlockSeed(uint64_t study_seed, int block);
+
+struct DurationResult {
+  int duration_ms = 0;
+  uint64_t seed = 0;                              // BlockSeed(study seed, block)
+  std::array<std::array<int, 4>, 4> confusion{};  // [truth][answer]
+  int trials = 0;                                 // answered signals
+  int errors = 0;
+  double error_rate = 0;
+  std::vector<int> order;    // the directions sent, in order
+  std::vector<int> answers;  // the answer to each (as many as trials)
+};
+
+struct StudyResult {
+  uint64_t seed = 0;
+  int per_direction = 0;
+  std::vector<DurationResult> durations;
+  int best_duration_ms = 0;  // 0 until every block is complete
+};
+
+// The duration with the lowest error rate. Ties go to the duration closest to 90 ms (the
+// paper's best, SPEC §3), then to the shorter one (less vibration, same accuracy). 0 if empty.
+int BestDuration(const std::vector<DurationResult>& durations);
+
+// Checks the options against the runtime's own rules (guidance.pulse_ms range, max_on_ms).
+// Returns an error naming the option and the fix.
+Status CheckOptions(const StudyOptions& options);
+
+// A clock the study sleeps on. Sleeps are absolute and return at once when t_us has passed.
+class StudyClock {
+ public:
+  virtual ~StudyClock() = default;
+  virtual int64_t NowUs() = 0;
+  virtual void SleepUntilUs(int64_t t_us) = 0;
+};
+
+// CLOCK_MONOTONIC with absolute sleeps (fs::firmware::MonotonicUs / SleepUntilUs).
+class RealStudyClock final : public StudyClock {
+ public:
+  int64_t NowUs() override;
+  void SleepUntilUs(int64_t t_us) override;
+};
+
+// Tests: time moves only when the study sleeps, to exactly the deadline.
+class FakeStudyClock final : public StudyClock {
+ public:
+  int64_t NowUs() override { return now_us_; }
+  void SleepUntilUs(int64_t t_us) override {
+    if (t_us > now_us_) now_us_ = t_us;
+  }
+
+ private:
+  int64_t now_us_ = 0;
+};
+
+// Runs the study: training (when enabled: each direction once at the longest duration, its name
+// printed first), then every duration block. Prompts go to prompt_out (nullptr: none). All
+// tactors are off when it returns, whatever the path (done, input ended, quit, exception).
+// Errors: bad options; answers ended early ("... after 13 of 120 answers (107 missing)"), with
+// `out` holding the blocks so far (the last one partial) and best_duration_ms = 0.
+Status RunStudy(const StudyOptions& options, drivers::TactorOutput& tactors, AnswerSource& answers,
+                StudyClock& clock, std::FILE* prompt_out, StudyResult& out);
+
+// Per duration: errors, error rate and the confusion matrix; then the best duration.
+void PrintConfusion(std::FILE* out, const StudyResult& result);
+
+// The wearer profile: a runtime config file with [guidance] pulse_ms = best, and comments
+// saying where it came from (seed, per-duration error rates; no date, so a rerun is identical).
+Status WriteProfile(const std::string& path, const StudyResult& result);
+
+// The results as JSON: seed, best duration, per duration the confusion matrix, errors, error
+// rate, the order sent and the answers given.
+Status WriteResults(const std::string& path, const StudyResult& result);
+
+// What `fingersight study` runs: arrow keys when stdin is a terminal, otherwise answers as words
+// from stdin; the real clock; then the confusion matrices to `out` and the profile and results
+// files the options name. Nothing is written when the study did not finish.
+Status RunStudyCommand(const StudyOptions& options, drivers::TactorOutput& tactors, std::FILE* out);
+
+}  // namespace fs::study

@@ -1,0 +1,118 @@
+// What the study leaves behind: the printed confusion matrices, the wearer profile (TOML that
+// loads as a runtime config) and the results (JSON).
+#include <cerrno>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "fs/study/study.h"
+
+namespace fs::study {
+namespace {
+
+constexpr int kDirections = drivers::kTactorCount;
+
+double Percent(const DurationResult& d) { return 100.0 * d.error_rate; }
+
+Status WriteText(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) {
+    return Status::Error("cannot write " + path + ": " + std::strerror(errno) +
+                         " (check that the directory exists and is writable)");
+  }
+  const bool written = std::fputs(text.c_str(), f) >= 0;
+  const int saved_errno = errno;
+  if (std::fclose(f) != 0 || !written) {
+    return Status::Error("cannot write " + path + ": " +
+                         std::strerror(written ? errno : saved_errno) + " (is the disk full?)");
+  }
+  return {};
+}
+
+std::vector<std::string> Names(const std::vector<int>& lines) {
+  std::vector<std::string> names;
+  names.reserve(lines.size());
+  for (int line : lines) names.emplace_back(drivers::TactorName(line));
+  return names;
+}
+
+}  // namespace
+
+void PrintConfusion(std::FILE* out, const StudyResult& result) {
+  for (const DurationResult& d : result.durations) {
+    std::fprintf(out, "%d ms: %d of %d wrong, error rate %.1f %%\n", d.duration_ms, d.errors,
+                 d.trials, Percent(d));
+    std::fprintf(out, "  sent \\ answered");
+    for (int a = 0; a < kDirections; ++a) std::fprintf(out, " %6s", drivers::TactorName(a));
+    std::fprintf(out, "\n");
+    for (int t = 0; t < kDirections; ++t) {
+      std::fprintf(out, "  %-16s", drivers::TactorName(t));
+      for (int a = 0; a < kDirections; ++a) {
+        std::fprintf(out, " %6d", d.confusion[static_cast<size_t>(t)][static_cast<size_t>(a)]);
+      }
+      std::fprintf(out, "\n");
+    }
+  }
+  if (result.best_duration_ms > 0) {
+    std::fprintf(
+        out, "best: %d ms (lowest error rate; ties go to the closest to 90 ms, then the shorter)\n",
+        result.best_duration_ms);
+  } else {
+    std::fprintf(out, "best: none (the study did not finish)\n");
+  }
+  std::fflush(out);
+}
+
+Status WriteProfile(const std::string& path, const StudyResult& result) {
+  if (result.best_duration_ms <= 0) {
+    return Status::Error("no wearer profile to write to " + path +
+                         ": the study did not finish (run it to the end)");
+  }
+  std::string text = "# FingerSight wearer profile, from fingersight study, seed " +
+                     std::to_string(result.seed) + " (" + std::to_string(result.per_direction) +
+                     " signals per direction).\n# Error rate per pulse duration:\n";
+  char line[96];
+  for (const DurationResult& d : result.durations) {
+    std::snprintf(line, sizeof line, "#   %d ms: %d of %d wrong (%.1f %%)\n", d.duration_ms,
+                  d.errors, d.trials, Percent(d));
+    text += line;
+  }
+  text += "# A runtime config file (--config): the lowest-error duration as the pulse length.\n";
+  text += "[guidance]\npulse_ms = " + std::to_string(result.best_duration_ms) + "\n";
+  return WriteText(path, text);
+}
+
+Status WriteResults(const std::string& path, const StudyResult& result) {
+  nlohmann::ordered_json j;
+  j["study"] = "tactor identification (seed 001 section 2.1)";
+  j["seed"] = result.seed;
+  j["per_direction"] = result.per_direction;
+  j["best_duration_ms"] = result.best_duration_ms;
+  j["directions"] = Names({0, 1, 2, 3});
+  j["confusion_layout"] = "confusion[sent][answered], both in directions order";
+  nlohmann::ordered_json durations = nlohmann::ordered_json::array();
+  for (const DurationResult& d : result.durations) {
+    nlohmann::ordered_json e;
+    e["duration_ms"] = d.duration_ms;
+    e["seed"] = d.seed;
+    e["trials"] = d.trials;
+    e["errors"] = d.errors;
+    e["error_rate"] = d.error_rate;
+    // Row by row: converting the nested std::array in one go trips GCC 12's
+    // -Wnull-dereference inside nlohmann's headers.
+    nlohmann::ordered_json confusion = nlohmann::ordered_json::array();
+    for (const std::array<int, kDirections>& row : d.confusion) {
+      nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+      for (int n : row) cells.push_back(n);
+      confusion.push_back(std::move(cells));
+    }
+    e["confusion"] = std::move(confusion);
+    e["order"] = Names(d.order);
+    e["answers"] = Names(d.answers);
+    durations.push_back(std::move(e));
+  }
+  j["durations"] = std::move(durations);
+  return WriteText(path, j.dump(2) + "\n");
+}
+
+}  // namespace fs::study
