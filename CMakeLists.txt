@@ -14,6 +14,7 @@ option(FS_BUILD_TESTS "Build unit tests, differential tests and benchmarks" ON)
 # OpenCV is for video files, drawing and test oracles; the hot path does not use it.
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
 find_package(PkgConfig REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 if(FS_BUILD_TESTS)
   enable_testing()

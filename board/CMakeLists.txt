@@ -1,0 +1,20 @@
+# board/ — what differs per board, as data: the profile, the systemd unit, the udev rule and the
+# firmware config line. Tested here: the unit passes `systemd-analyze verify` (with ExecStart
+# pointed at the built binary, since nothing is installed on the build machine).
+if(FS_BUILD_TESTS)
+  find_program(SYSTEMD_ANALYZE systemd-analyze)
+  if(SYSTEMD_ANALYZE)
+    set(unit ${CMAKE_CURRENT_BINARY_DIR}/verify/fingersight.service)
+    add_test(NAME board_unit_passes_systemd_analyze_verify
+             COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/verify && sed 's#/usr/bin/fingersight#$<TARGET_FILE:fingersight>#g' ${CMAKE_CURRENT_SOURCE_DIR}/rpi4/fingersight.service > ${unit} && ${SYSTEMD_ANALYZE} verify ${unit} && echo unit verified")
+    set_tests_properties(board_unit_passes_systemd_analyze_verify PROPERTIES
+                         FAIL_REGULAR_EXPRESSION "[Uu]nknown|[Ii]gnoring|not executable")
+  endif()
+endif()
+
+# Where the board files go (the unit's ExecStart expects the prefix /usr, as Debian packages
+# use). The profile goes to /etc as the deployer's to edit; a package marks it a conffile.
+install(FILES rpi4.toml DESTINATION /etc/fingersight RENAME fingersight.toml)
+install(FILES rpi4/fingersight.service DESTINATION lib/systemd/system)
+install(FILES rpi4/99-fingersight.rules DESTINATION lib/udev/rules.d)
+install(FILES rpi4.toml rpi4/config.txt DESTINATION share/doc/fingersight/board)

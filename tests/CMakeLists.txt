@@ -29,6 +29,8 @@ fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_config_test SOURCES config_test.cc DEPS fs::firmware)
+target_compile_definitions(fs_config_test PRIVATE
+                           FS_BOARD_PROFILE="${PROJECT_SOURCE_DIR}/board/rpi4.toml")
 
 # Whole runs on the generator's standard suite (about 45 s to make, once per test run).
 set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
@@ -38,3 +40,39 @@ fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::firmware F
 target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
 fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
             DEPS fs::firmware fs_test_support)
+fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
+# Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set never
+# allocates) for its whole executable: keep it in a binary of its own.
+fs_add_test(NAME fs_gpiod_tactors_test SOURCES gpiod_tactors_test.cc support/heap_guard.cc
+            DEPS fs::firmware ${CMAKE_DL_LIBS})
+
+# V4L2 at the kernel boundary: the test interposes open/ioctl/mmap/poll (and malloc, through the
+# heap guard) for its whole executable, so it is a binary of its own.
+fs_add_test(NAME fs_v4l2_source_test SOURCES v4l2_source_test.cc support/heap_guard.cc
+            DEPS fs::drivers ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
+target_include_directories(fs_v4l2_source_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# The libcamera module and its loader (no camera here: loading, errors, no libcamera in
+# fingersight). Two stand-in modules the loader must refuse.
+add_library(fs_test_module_no_entry_points MODULE support/fake_camera_module.cc)
+add_library(fs_test_module_other_abi MODULE support/fake_camera_module.cc)
+target_compile_definitions(fs_test_module_other_abi PRIVATE FS_FAKE_MODULE_ABI=999)
+target_compile_options(fs_test_module_no_entry_points PRIVATE ${FS_WARNINGS})
+target_compile_options(fs_test_module_other_abi PRIVATE ${FS_WARNINGS})
+fs_add_test(NAME fs_libcamera_source_test SOURCES libcamera_source_test.cc DEPS fs::drivers)
+target_compile_definitions(fs_libcamera_source_test PRIVATE
+  FS_TEST_CAMERA_MODULE="$<TARGET_FILE:fs_camera_libcamera>"
+  FS_TEST_NO_ENTRY_POINTS_MODULE="$<TARGET_FILE:fs_test_module_no_entry_points>"
+  FS_TEST_OTHER_ABI_MODULE="$<TARGET_FILE:fs_test_module_other_abi>" FS_TEST_OTHER_ABI=999
+  FS_TEST_FINGERSIGHT="$<TARGET_FILE:fingersight>")
+add_dependencies(fs_libcamera_source_test fingersight fs_test_module_no_entry_points
+                 fs_test_module_other_abi)
+
+# The board loop on a scripted camera (stalls, errors, restarts, stop requests).
+fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
+
+# SIGTERM / SIGINT against the real binary: lines off and the edge log complete.
+fs_add_test(NAME fs_signal_test SOURCES signal_test.cc DEPS fs::firmware nlohmann_json::nlohmann_json)
+target_compile_definitions(fs_signal_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
+                           FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")
+add_dependencies(fs_signal_test fingersight fs_sample_clip)

@@ -4,8 +4,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <string_view>
 
 namespace fs::firmware {
 namespace {
@@ -84,6 +87,96 @@ TEST(Config, CrossFieldChecksCatchInconsistentBands) {
   Config c;
   ASSERT_EQ(ApplyAssignment(c, "guidance.mid_area=50000"), "");
   EXPECT_EQ(Validate(c), "guidance.mid_area must not exceed guidance.near_area");
+}
+
+TEST(Config, TheBoardProfileLoadsAndNamesTheRealPins) {
+  Config c;
+  ASSERT_EQ(LoadConfigFile(c, FS_BOARD_PROFILE), "");
+  EXPECT_EQ(c.board.camera_source, CameraSource::kLibcamera);
+  EXPECT_EQ(c.board.camera.width, 640);
+  EXPECT_EQ(c.board.camera.height, 480);
+  EXPECT_DOUBLE_EQ(c.board.camera.fps, 30.0);
+  EXPECT_EQ(c.board.tactor_backend, TactorBackend::kGpiod);
+  EXPECT_EQ(c.board.gpio.chip, "gpiochip0");
+  EXPECT_EQ(c.board.gpio.offsets, (std::array<int, 4>{17, 27, 22, 23}));
+  EXPECT_EQ(c.board.gpio.active_low, (std::array<bool, 4>{false, false, false, false}));
+  EXPECT_EQ(c.board.watchdog_ms, 500);
+  EXPECT_EQ(c.board.wearer_profile, "");
+}
+
+TEST(Config, BoardKeysTakeTheSameTextAsSet) {
+  Config c;
+  EXPECT_EQ(ApplyAssignment(c, "tactors.pins=5, 6,13,19"), "");
+  EXPECT_EQ(c.board.gpio.offsets, (std::array<int, 4>{5, 6, 13, 19}));
+  EXPECT_EQ(ApplyAssignment(c, "tactors.active_low=true,false,false,true"), "");
+  EXPECT_EQ(c.board.gpio.active_low, (std::array<bool, 4>{true, false, false, true}));
+  EXPECT_EQ(ApplyAssignment(c, "camera.source=v4l2"), "");
+  EXPECT_EQ(ApplyAssignment(c, "camera.device=/dev/video2"), "");
+  EXPECT_EQ(c.board.camera_source, CameraSource::kV4l2);
+  EXPECT_EQ(c.board.camera.device, "/dev/video2");
+  EXPECT_EQ(Validate(c), "");
+}
+
+// The whole table of config errors: what was given, and the one line the user reads. Printed
+// so the closing note and the README can quote it.
+TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
+  struct Case {
+    const char* set;
+    const char* error;
+  };
+  const Case sets[] = {
+      {"tactors.pins=17,27,22",
+       "tactors.pins: expected 4 values (up, right, down, left), got '17,27,22'"},
+      {"tactors.pins=17,27,22,x", "tactors.pins: 'x' is not a line offset"},
+      {"tactors.pins=17,27,22,-3", "tactors.pins: -3 is out of range (0..511)"},
+      {"tactors.active_low=yes,no,no,no", "tactors.active_low: 'yes' is not true or false"},
+      {"tactors.backend=spi", "tactors.backend: 'spi' is not one of gpiod|recording"},
+      {"camera.source=usb", "camera.source: 'usb' is not one of libcamera|v4l2|file"},
+      {"camera.width=4000", "camera.width: 4000 is out of range (64..1280)"},
+      {"camera.fps=0", "camera.fps: 0 is out of range (1..120)"},
+      {"camera.buffers=1", "camera.buffers: 1 is out of range (2..16)"},
+      {"loop.watchdog_ms=-1", "loop.watchdog_ms: -1 is out of range (0..10000)"},
+  };
+  for (const Case& k : sets) {
+    Config c;
+    EXPECT_EQ(ApplyAssignment(c, k.set), k.error);
+    std::printf("  --set %-34s -> %s\n", k.set, k.error);
+  }
+  const Case validate[] = {
+      {"tactors.pins=17,17,22,23",
+       "tactors.pins: offset 17 is used for both up and right (each tactor needs its own line)"},
+      {"camera.width=641", "camera.width and camera.height must be even (4:2:0 frames)"},
+      {"camera.source=file", "camera.source = \"file\" needs camera.device = the video's path"},
+      {"guidance.pulse_ms=200", "guidance.pulse_ms must not exceed tactors.max_on_ms"},
+  };
+  for (const Case& k : validate) {
+    Config c;
+    ASSERT_EQ(ApplyAssignment(c, k.set), "");
+    if (std::string_view(k.set).starts_with("guidance")) c.max_on_ms = 100;
+    EXPECT_EQ(Validate(c), k.error);
+    std::printf("  --set %-34s -> %s\n", k.set, k.error);
+  }
+  const Case files[] = {
+      {"[tactors]\npins = [17, 27, 22]\n",
+       ":2: tactors.pins: expected 4 values (up, right, down, left), got '17,27,22'"},
+      {"[tactors]\npins = 17\n",
+       ":2: tactors.pins: expected 4 values (up, right, down, left), got '17'"},
+      {"[tactors]\npins = [\"a\", 1, 2, 3]\n",
+       ":2: tactors.pins: expected int,int,int,int (an array of integers or booleans)"},
+      {"[tactors]\nchip = 0\n", ":2: tactors.chip: expected a string (put it in quotes)"},
+      {"[camera]\nwidth = [640]\n", ":2: camera.width: expected int, got an array"},
+      {"[camera]\nfps = \"30\"\n",
+       ":2: camera.fps: expected a number, got a string (remove the quotes)"},
+      {"[camera]\nsorce = \"v4l2\"\n",
+       ":2: unknown key 'camera.sorce' (known: camera.source, camera.device, camera.width, "
+       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms)"},
+  };
+  for (const Case& k : files) {
+    Config c;
+    const std::string path = Write(k.set);
+    EXPECT_EQ(LoadConfigFile(c, path), path + k.error);
+    std::printf("  file %-36s -> FILE%s\n", ("'" + std::string(k.set) + "'").c_str(), k.error);
+  }
 }
 
 TEST(Config, EveryKeyIsListedWithAType) {

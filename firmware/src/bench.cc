@@ -4,11 +4,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "fs/firmware/clock.h"
 #include "fs/firmware/frame_view.h"
+#include "fs/firmware/output_files.h"
 #include "fs/firmware/tactor_thread.h"
 
 namespace fs::firmware {
@@ -130,15 +130,17 @@ void Bench::RunPreloaded(int repeat) {
   }
 }
 
-void Bench::RunRealtime() {
+void Bench::RunRealtime(const std::atomic<bool>* stop) {
   const drivers::SourceInfo& info = source_->info();
   const size_t frame_bytes = I420Bytes(info.width, info.height);
   if (passes_ > 0) BeginPass();
   realtime_ = true;
   const int64_t origin = MonotonicUs();
-  TactorThread tactors(*scheduler_, origin);
+  TactorThread tactors(*scheduler_, origin, /*poll_us=*/1000, TactorGuards{stop, nullptr, 0});
   tactors.Start();
-  for (int32_t i = 0; i < preloaded_frames_; ++i) {
+  const auto stopped = [stop] { return stop != nullptr && stop->load(std::memory_order_relaxed); };
+  int32_t i = 0;
+  for (; i < preloaded_frames_ && !stopped(); ++i) {
     const int64_t due = ClipTimeUs(i, info.fps);
     SleepUntilUs(origin + due);
     const vision::YuvView view = PreloadedView(
@@ -147,8 +149,9 @@ void Bench::RunRealtime() {
          /*drive_scheduler=*/false);
     if (MonotonicUs() - origin > ClipTimeUs(i + 1, info.fps)) ++overruns_;
   }
+  records_.resize(static_cast<size_t>(i));  // stopped early: only the frames that ran
   // Let the last cue play out (the longest sequence is well under a second), then all off.
-  SleepUntilUs(MonotonicUs() + 1'000'000);
+  for (int ms = 0; ms < 1000 && !stopped(); ms += 10) SleepUntilUs(MonotonicUs() + 10'000);
   tactors.Stop();
   ++passes_;
 }
@@ -209,12 +212,13 @@ Bench::RealtimeStats Bench::Realtime() const {
   return st;
 }
 
-Status Bench::RunStreaming() {
+Status Bench::RunStreaming(const std::atomic<bool>* stop) {
   const drivers::SourceInfo& info = source_->info();
   drivers::Frame f;
   records_.clear();
   int32_t i = 0;
   for (;; ++i) {
+    if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     const drivers::ReadResult r = source_->Read(f);
     if (r == drivers::ReadResult::kEnd) break;
     if (r != drivers::ReadResult::kFrame) {
@@ -229,56 +233,9 @@ Status Bench::RunStreaming() {
   return {};
 }
 
-namespace {
+Status Bench::WriteCsv(const std::string& path) const { return WriteFrameCsv(path, records_); }
 
-// Opens `path`, lets `write` fill it, and reports open and write failures the same way for
-// every output file. `flag` names the option the path came from, for the fix.
-template <class Write>
-Status WriteFile(const std::string& path, const char* flag, Write write) {
-  std::FILE* out = std::fopen(path.c_str(), "w");
-  if (out == nullptr) {
-    return Status::Error("cannot write " + path + ": " + std::strerror(errno) + " (check the " +
-                         flag + " directory exists and is writable)");
-  }
-  write(out);
-  const bool failed = std::ferror(out) != 0;
-  if (std::fclose(out) != 0 || failed) {
-    return Status::Error("cannot write " + path + ": write failed (disk full?)");
-  }
-  return {};
-}
-
-}  // namespace
-
-Status Bench::WriteCsv(const std::string& path) const {
-  return WriteFile(path, "--csv", [this](std::FILE* out) {
-    std::fputs(
-        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n",
-        out);
-    for (const FrameRecord& r : records_) {
-      const bool tool = r.tool != vision::ToolState::kNone;
-      const bool held = r.tool == vision::ToolState::kHeld;
-      std::fprintf(out, "%d,%d,%d,%d,%d,", r.frame, tool ? 1 : 0, tool ? r.tip.x : -1,
-                   tool ? r.tip.y : -1, held ? 1 : 0);
-      if (r.target) {
-        std::fprintf(out, "1,%.1f,%.1f,%d,", r.target_x, r.target_y, r.target_area);
-      } else {
-        std::fputs("0,-1,-1,0,", out);
-      }
-      std::fprintf(out, "%d,%s,%s\n", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue));
-    }
-  });
-}
-
-Status Bench::WriteEdges(const std::string& path) const {
-  return WriteFile(path, "--edges", [this](std::FILE* out) {
-    std::fputs("t_us,tactor,state\n", out);
-    for (const drivers::Edge& e : edges()) {
-      std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), drivers::TactorName(e.line),
-                   e.on ? 1 : 0);
-    }
-  });
-}
+Status Bench::WriteEdges(const std::string& path) const { return WriteEdgeLog(path, edges()); }
 
 Status Bench::WriteSummary(const std::string& path,
                            const std::optional<TipAccuracy>& accuracy) const {
@@ -342,14 +299,7 @@ Status Bench::WriteSummary(const std::string& path,
     j["wrong_tip_rate"] =
         accuracy->frames > 0 ? static_cast<double>(accuracy->wrong) / accuracy->frames : 0.0;
   }
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  out.close();
-  if (!out) {
-    return Status::Error("cannot write " + path +
-                         " (check the --summary directory exists and is writable)");
-  }
-  return {};
+  return WriteText(path, "--summary", j.dump(2) + "\n");
 }
 
 void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accuracy) const {

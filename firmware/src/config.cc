@@ -1,5 +1,6 @@
 #include "fs/firmware/config.h"
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -86,6 +87,63 @@ Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view 
             return std::string(key) + ": '" + std::string(text) + "' is not one of " +
                    std::string(type);
           }};
+}
+
+Binding StringKey(std::string_view key, std::string_view help,
+                  std::function<std::string&(Config&)> access) {
+  return {{key, "string", help}, [=](Config& c, std::string_view text) -> std::string {
+            if (text.find('\n') != std::string_view::npos) {
+              return std::string(key) + ": must be one line";
+            }
+            access(c) = std::string(text);
+            return {};
+          }};
+}
+
+// Four comma-separated values in ring order (up, right, down, left).
+template <class T, class Parse>
+Binding FourKey(std::string_view key, std::string_view type, std::string_view help,
+                std::function<std::array<T, 4>&(Config&)> access, Parse parse) {
+  return {{key, type, help}, [=](Config& c, std::string_view text) -> std::string {
+            std::array<T, 4> values{};
+            size_t at = 0;
+            for (int i = 0; i < 4; ++i) {
+              const size_t comma = text.find(',', at);
+              const bool last = i == 3;
+              if (last != (comma == std::string_view::npos)) {
+                return std::string(key) + ": expected 4 values (up, right, down, left), got '" +
+                       std::string(text) + "'";
+              }
+              std::string_view item = text.substr(at, last ? std::string_view::npos : comma - at);
+              while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+              while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+              if (std::string e = parse(item, values[static_cast<size_t>(i)]); !e.empty()) {
+                return std::string(key) + ": " + e;
+              }
+              at = comma + 1;
+            }
+            access(c) = values;
+            return {};
+          }};
+}
+
+std::string ParsePin(std::string_view item, int& out) {
+  long long v = 0;
+  if (!ParseInt(item, v)) return "'" + std::string(item) + "' is not a line offset";
+  if (v < 0 || v > 511) return std::string(item) + " is out of range (0..511)";
+  out = static_cast<int>(v);
+  return {};
+}
+
+std::string ParseBool(std::string_view item, bool& out) {
+  if (item == "true") {
+    out = true;
+  } else if (item == "false") {
+    out = false;
+  } else {
+    return "'" + std::string(item) + "' is not true or false";
+  }
+  return {};
 }
 
 #define FS_FIELD(expr) \
@@ -177,6 +235,45 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(contact.refractory_ms)),
       IntKey("tactors.max_on_ms", 20, 1000, "hard limit on any line's on-time",
              FS_FIELD(max_on_ms)),
+      ChoiceKey<TactorBackend>(
+          "tactors.backend", "gpiod|recording",
+          "real GPIO lines, or the recording backend (bench, tests)",
+          FS_FIELD(board.tactor_backend),
+          {{"gpiod", TactorBackend::kGpiod}, {"recording", TactorBackend::kRecording}}),
+      StringKey("tactors.chip", "GPIO chip: name, path, label or number (see gpiodetect)",
+                FS_FIELD(board.gpio.chip)),
+      FourKey<int>("tactors.pins", "int,int,int,int",
+                   "line offsets for up, right, down, left (BCM numbers on a Pi)",
+                   FS_FIELD(board.gpio.offsets), ParsePin),
+      FourKey<bool>("tactors.active_low", "bool,bool,bool,bool",
+                    "per line: the motor is on when the pin is low",
+                    FS_FIELD(board.gpio.active_low), ParseBool),
+      ChoiceKey<CameraSource>("camera.source", "libcamera|v4l2|file",
+                              "Pi camera, USB camera, or a video file standing in for one",
+                              FS_FIELD(board.camera_source),
+                              {{"libcamera", CameraSource::kLibcamera},
+                               {"v4l2", CameraSource::kV4l2},
+                               {"file", CameraSource::kFile}}),
+      StringKey("camera.device",
+                "libcamera: index or id; v4l2: /dev/videoN; file: the video's path",
+                FS_FIELD(board.camera.device)),
+      IntKey("camera.width", 64, 1280, "frame width asked of the camera (even)",
+             FS_FIELD(board.camera.width)),
+      IntKey("camera.height", 48, 720, "frame height asked of the camera (even)",
+             FS_FIELD(board.camera.height)),
+      NumberKey("camera.fps", 1.0, 120.0, "frame rate asked of the camera",
+                FS_FIELD(board.camera.fps)),
+      IntKey("camera.buffers", 2, 16, "frame buffers mapped at start",
+             FS_FIELD(board.camera.buffers)),
+      IntKey("camera.stall_ms", 0, 10000, "no frame this long: tactors off (0: two frame periods)",
+             FS_FIELD(board.stall_ms)),
+      IntKey("camera.restart_ms", 100, 60000, "no frame this long: restart the camera",
+             FS_FIELD(board.restart_ms)),
+      IntKey("loop.watchdog_ms", 0, 10000,
+             "tactors off if the loop shows no sign of life this long (0: off)",
+             FS_FIELD(board.watchdog_ms)),
+      StringKey("wearer.profile", "the wearer's TOML profile (from study/calibrate), loaded after",
+                FS_FIELD(board.wearer_profile)),
   };
   return bindings;
 }
@@ -216,6 +313,9 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
     const Binding* binding = FindBinding(key);
     if (binding == nullptr) return where + UnknownKey(key);
     std::string text;
+    if (binding->info.type == "string" && !node.is_string()) {
+      return where + key + ": expected a string (put it in quotes)";
+    }
     if (const auto* i = node.as_integer()) {
       text = std::to_string(i->get());
     } else if (const auto* f = node.as_floating_point()) {
@@ -225,6 +325,21 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
       text.assign(buf, ptr);
     } else if (const auto* b = node.as_boolean()) {
       text = b->get() ? "true" : "false";
+    } else if (const toml::array* a = node.as_array()) {
+      if (binding->info.type.find(',') == std::string_view::npos) {
+        return where + key + ": expected " + std::string(binding->info.type) + ", got an array";
+      }
+      for (const toml::node& item : *a) {
+        if (!text.empty()) text += ",";
+        if (const auto* int_item = item.as_integer()) {
+          text += std::to_string(int_item->get());
+        } else if (const auto* bool_item = item.as_boolean()) {
+          text += bool_item->get() ? "true" : "false";
+        } else {
+          return where + key + ": expected " + std::string(binding->info.type) +
+                 " (an array of integers or booleans)";
+        }
+      }
     } else if (const auto* s = node.as_string()) {
       if (binding->info.type == "int" || binding->info.type == "number") {
         return where + key + ": expected " +
@@ -290,6 +405,16 @@ std::string Validate(const Config& config) {
   }
   if (config.guidance.pulse_ms > config.max_on_ms) {
     return "guidance.pulse_ms must not exceed tactors.max_on_ms";
+  }
+  const BoardConfig& b = config.board;
+  if (b.camera.width % 2 != 0 || b.camera.height % 2 != 0) {
+    return "camera.width and camera.height must be even (4:2:0 frames)";
+  }
+  if (b.camera_source == CameraSource::kFile && b.camera.device.empty()) {
+    return "camera.source = \"file\" needs camera.device = the video's path";
+  }
+  if (b.tactor_backend == TactorBackend::kGpiod) {
+    if (drivers::Status s = drivers::CheckGpioLines(b.gpio); !s.ok()) return s.message();
   }
   return {};
 }

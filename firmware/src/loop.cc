@@ -10,11 +10,16 @@ namespace fs::firmware {
 
 const char* LoopStateName(LoopState state) {
   switch (state) {
-    case LoopState::kStarting: return "starting";
-    case LoopState::kRunning: return "running";
-    case LoopState::kStalled: return "stalled";
-    case LoopState::kRestarting: return "restarting";
-    case LoopState::kStopped: return "stopped";
+    case LoopState::kStarting:
+      return "starting";
+    case LoopState::kRunning:
+      return "running";
+    case LoopState::kStalled:
+      return "stalled";
+    case LoopState::kRestarting:
+      return "restarting";
+    case LoopState::kStopped:
+      return "stopped";
   }
   return "?";
 }
@@ -40,8 +45,7 @@ Status Loop::Create(const Config& config, drivers::FrameSource& source,
                          std::to_string(info.width) + "x" + std::to_string(info.height) +
                          "): " + vision::Describe(e) + " (check camera.width/height and tool.*)");
   }
-  loop->period_us_ =
-      info.fps > 0 ? static_cast<int64_t>(1e6 / info.fps + 0.5) : int64_t{33'333};
+  loop->period_us_ = info.fps > 0 ? static_cast<int64_t>(1e6 / info.fps + 0.5) : int64_t{33'333};
   out = std::move(loop);
   return {};
 }
@@ -144,8 +148,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
 int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   const int64_t start = MonotonicUs();
   FrameRecord scratch;
-  FrameRecord& record =
-      records_written_ < records_.size() ? records_[records_written_++] : scratch;
+  FrameRecord& record = records_written_ < records_.size() ? records_[records_written_++] : scratch;
   const Decision d = pipeline_.Process(ToYuvView(frame), index_++, t_us, record);
   ++counters_.frames;
   if (d.cue != Cue::kNone) {

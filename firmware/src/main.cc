@@ -7,7 +7,11 @@
 
 #include "fs/firmware/bench.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/output_files.h"
+#include "fs/firmware/run.h"
+#include "fs/firmware/safety.h"
 #include "fs/firmware/truth.h"
+#include "fs/study/study.h"
 
 namespace {
 
@@ -18,16 +22,30 @@ int Fail(const std::string& message) {
   return 1;
 }
 
-// --config first, then every --set in order, then the cross-field checks.
+std::string ApplySets(const std::vector<std::string>& sets, Config& config) {
+  for (const std::string& s : sets) {
+    if (std::string e = fs::firmware::ApplyAssignment(config, s); !e.empty()) {
+      return "--set " + s + ": " + e;
+    }
+  }
+  return {};
+}
+
+// --config first, then the wearer profile it (or a --set) names, then every --set in order (so
+// the command line wins), then the cross-field checks.
 std::string BuildConfig(const std::string& config_path, const std::vector<std::string>& sets,
                         Config& config) {
   if (!config_path.empty()) {
     if (std::string e = fs::firmware::LoadConfigFile(config, config_path); !e.empty()) return e;
   }
-  for (const std::string& s : sets) {
-    if (std::string e = fs::firmware::ApplyAssignment(config, s); !e.empty()) {
-      return "--set " + s + ": " + e;
+  if (std::string e = ApplySets(sets, config); !e.empty()) return e;
+  if (!config.board.wearer_profile.empty()) {
+    const std::string profile = config.board.wearer_profile;
+    if (std::string e = fs::firmware::LoadConfigFile(config, profile); !e.empty()) {
+      return "wearer profile " + e;
     }
+    config.board.wearer_profile = profile;
+    if (std::string e = ApplySets(sets, config); !e.empty()) return e;
   }
   return fs::firmware::Validate(config);
 }
@@ -45,6 +63,7 @@ struct BenchArgs {
 };
 
 int RunBench(const BenchArgs& args) {
+  const std::atomic<bool>& stop = fs::firmware::InstallStopSignals();
   Config config;
   if (std::string e = BuildConfig(args.config, args.sets, config); !e.empty()) return Fail(e);
   std::vector<fs::firmware::TruthRow> truth;
@@ -57,12 +76,12 @@ int RunBench(const BenchArgs& args) {
   }
   if (args.realtime) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
-    bench->RunRealtime();
+    bench->RunRealtime(&stop);
   } else if (args.options.preload) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
     bench->RunPreloaded(args.options.repeat);
   } else {
-    if (auto s = bench->RunStreaming(); !s.ok()) return Fail(s.message());
+    if (auto s = bench->RunStreaming(&stop); !s.ok()) return Fail(s.message());
   }
   if (!args.csv.empty()) {
     if (auto s = bench->WriteCsv(args.csv); !s.ok()) return Fail(s.message());
@@ -78,6 +97,66 @@ int RunBench(const BenchArgs& args) {
     if (auto s = bench->WriteSummary(args.summary, accuracy); !s.ok()) return Fail(s.message());
   }
   if (!args.quiet) bench->PrintReport(stdout, accuracy);
+  return 0;
+}
+
+struct RunArgs {
+  fs::firmware::RunOptions options;
+  std::string config;
+  std::vector<std::string> sets;
+  std::string video;
+  bool quiet = false;
+};
+
+int RunRing(RunArgs& args) {
+  // Signals first: a SIGTERM while the camera starts must still end with the lines off.
+  const std::atomic<bool>& stop = fs::firmware::InstallStopSignals();
+  if (!args.video.empty()) {
+    args.sets.insert(args.sets.begin(), "camera.device=" + args.video);
+    args.sets.insert(args.sets.begin(), "camera.source=file");
+  }
+  Config config;
+  if (std::string e = BuildConfig(args.config, args.sets, config); !e.empty()) return Fail(e);
+  if (args.quiet) args.options.log = nullptr;
+  if (auto s = fs::firmware::RunRing(config, args.options, stop); !s.ok()) return Fail(s.message());
+  return 0;
+}
+
+int SafeOff(const std::string& config_path, const std::vector<std::string>& sets) {
+  Config config;
+  if (std::string e = BuildConfig(config_path, sets, config); !e.empty()) return Fail(e);
+  if (auto s = fs::firmware::SafeOff(config); !s.ok()) return Fail(s.message());
+  return 0;
+}
+
+struct StudyArgs {
+  fs::study::StudyOptions options;
+  std::string config;
+  std::vector<std::string> sets;
+  std::string edges;
+  bool no_training = false;
+};
+
+int RunStudy(StudyArgs& args) {
+  Config config;
+  if (std::string e = BuildConfig(args.config, args.sets, config); !e.empty()) return Fail(e);
+  fs::firmware::Tactors tactors;
+  if (auto s = fs::firmware::OpenTactors(config, 4096, tactors); !s.ok()) return Fail(s.message());
+  // The study's terminal takes SIGINT/SIGTERM while it runs; a crash still finds the lines armed.
+  fs::firmware::EmergencyOffScope armed(*tactors.output);
+  args.options.max_on_ms = config.max_on_ms;
+  args.options.training = !args.no_training;
+  const auto status = fs::study::RunStudyCommand(args.options, *tactors.output, stdout);
+  tactors.output->AllOff(0);
+  if (!args.edges.empty()) {
+    if (tactors.recorder == nullptr) {
+      return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
+    }
+    if (auto s = fs::firmware::WriteEdgeLog(args.edges, tactors.recorder->edges()); !s.ok()) {
+      return Fail(s.message());
+    }
+  }
+  if (!status.ok()) return Fail(status.message());
   return 0;
 }
 
@@ -109,6 +188,53 @@ int main(int argc, char** argv) {
                       "clock (edges in real time from the start)");
   bench_cmd->add_flag("--quiet", bench.quiet, "print nothing but errors");
 
+  RunArgs run;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run", "guide the wearer: camera in, tactors out, until stopped (the service runs this)");
+  run_cmd->add_option("--config", run.config, "board profile, e.g. board/rpi4.toml");
+  run_cmd->add_option("--set", run.sets, "override one key, e.g. --set camera.fps=30");
+  run_cmd->add_option(
+      "--video", run.video,
+      "a video file in place of the camera (camera.source=file), played at its fps");
+  run_cmd->add_option("--edges", run.options.edges,
+                      "with tactors.backend=recording: write every edge (t_us,tactor,state)");
+  run_cmd->add_option("--csv", run.options.csv, "write one row per frame");
+  run_cmd->add_option("--summary", run.options.summary, "write counters and stage timings (JSON)");
+  run_cmd->add_option("--for", run.options.run_for_s, "stop after this many seconds")
+      ->check(CLI::Range(0.0, 1e7));
+  run_cmd->add_flag("--quiet", run.quiet, "print nothing but errors");
+
+  std::string safe_config;
+  std::vector<std::string> safe_sets;
+  CLI::App* safe_cmd = app.add_subcommand(
+      "safe-off", "drive every configured tactor line off (systemd ExecStopPost, after a crash)");
+  safe_cmd->add_option("--config", safe_config, "board profile, e.g. board/rpi4.toml");
+  safe_cmd->add_option("--set", safe_sets, "override one key, e.g. --set tactors.chip=gpiochip0");
+
+  StudyArgs study;
+  CLI::App* study_cmd = app.add_subcommand(
+      "study", "tactor identification study: which pulse length this wearer reads best");
+  study_cmd->add_option("--config", study.config, "board profile (which tactors to drive)");
+  study_cmd->add_option("--set", study.sets,
+                        "override one key, e.g. --set tactors.backend=recording");
+  study_cmd->add_option("--durations", study.options.durations_ms, "pulse lengths to test, ms")
+      ->delimiter(',');
+  study_cmd->add_option("--per-direction", study.options.per_direction, "signals per direction")
+      ->check(CLI::Range(1, 1000));
+  study_cmd->add_option("--seed", study.options.seed,
+                        "order of the signals (same seed, same order)");
+  study_cmd->add_option("--gap-ms", study.options.gap_ms, "pause before each signal")
+      ->check(CLI::Range(0, 60000));
+  study_cmd->add_flag("--no-training", study.no_training, "skip the training sequence");
+  study_cmd->add_option("--profile", study.options.profile_out,
+                        "write the wearer profile (TOML: guidance.pulse_ms)");
+  study_cmd->add_option("--results", study.options.results_out,
+                        "write the results (JSON: matrices, order, answers)");
+  study_cmd->add_option("--edges", study.edges,
+                        "with tactors.backend=recording: write every edge (t_us,tactor,state)");
+
+  CLI::App* list_cmd =
+      app.add_subcommand("list-cameras", "list the cameras libcamera and V4L2 can see");
   CLI::App* keys_cmd = app.add_subcommand("keys", "list every config key with its type");
 
   try {
@@ -117,8 +243,10 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line: what was wrong and where to look.
-    std::fprintf(stderr, "fingersight: %s (see fingersight %s --help)\n", e.what(),
-                 bench_cmd->parsed() ? "bench" : "");
+    std::string sub;
+    for (const CLI::App* c : app.get_subcommands()) sub = c->get_name();
+    std::fprintf(stderr, "fingersight: %s (see fingersight %s%s--help)\n", e.what(), sub.c_str(),
+                 sub.empty() ? "" : " ");
     return 2;
   }
   if (bench_cmd->parsed()) {
@@ -130,6 +258,10 @@ int main(int argc, char** argv) {
     }
     return RunBench(bench);
   }
+  if (run_cmd->parsed()) return RunRing(run);
+  if (study_cmd->parsed()) return RunStudy(study);
+  if (safe_cmd->parsed()) return SafeOff(safe_config, safe_sets);
+  if (list_cmd->parsed()) return fs::firmware::ListCameras(stdout) ? 0 : 1;
   if (keys_cmd->parsed()) {
     for (const auto& k : fs::firmware::Keys()) {
       std::printf("%-26s %-11s %s\n", std::string(k.key).c_str(), std::string(k.type).c_str(),

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -60,11 +61,13 @@ class Bench {
   // edges. Never allocates.
   void RunPreloaded(int repeat);
   // Decodes and processes frame by frame; decode time is not in the processing statistics.
-  Status RunStreaming();
+  // `stop` (a signal's flag), when set, ends the run early, after the current frame.
+  Status RunStreaming(const std::atomic<bool>* stop = nullptr);
   // After Preload(): frames paced at the clip's fps on CLOCK_MONOTONIC, the scheduler on its own
   // thread with real deadlines (the recording backend stamps edges with real time from the start
-  // of the run). Not deterministic; measures pulse-width error and cue latency.
-  void RunRealtime();
+  // of the run). Not deterministic; measures pulse-width error and cue latency. `stop`, when set,
+  // turns every line off within a millisecond and ends the run; the edge log stays complete.
+  void RunRealtime(const std::atomic<bool>* stop = nullptr);
 
   struct RealtimeStats {
     bool valid = false;

@@ -6,22 +6,41 @@
 #include <string_view>
 #include <vector>
 
+#include "fs/drivers/frame_source.h"
+#include "fs/drivers/gpio_lines.h"
 #include "fs/firmware/policy.h"
 #include "fs/vision/analyzer.h"
 
 namespace fs::firmware {
+
+enum class CameraSource : uint8_t { kLibcamera, kV4l2, kFile };
+enum class TactorBackend : uint8_t { kGpiod, kRecording };
+
+// What differs per board and per wearer (board/rpi4.toml, the wearer profile).
+struct BoardConfig {
+  CameraSource camera_source = CameraSource::kLibcamera;
+  drivers::CameraOptions camera;  // camera.device is the file path for camera.source = "file"
+  int stall_ms = 0;               // no frame this long: tactors off (0: two frame periods)
+  int restart_ms = 2000;          // no frame this long: restart the camera
+  TactorBackend tactor_backend = TactorBackend::kGpiod;
+  // BCM GPIO 17, 27, 22, 23: pulled down at reset on the Pi 4, so the motors stay off at boot.
+  drivers::GpioLinesConfig gpio{"gpiochip0", {17, 27, 22, 23}, {}};
+  int watchdog_ms = 500;       // the tactor thread turns every line off if the loop stalls
+  std::string wearer_profile;  // TOML with the wearer's keys (pulse, aim offset), loaded after
+};
 
 struct Config {
   vision::AnalyzerParams vision;
   GuidanceParams guidance;
   ContactParams contact;
   int max_on_ms = 250;  // no tactor line stays on longer, whatever a pattern says
+  BoardConfig board;
 };
 
 // Every key the runtime knows, with its type and range, for --help and error messages.
 struct KeyInfo {
   std::string_view key;
-  std::string_view type;  // "int", "number", "right|left"
+  std::string_view type;  // "int", "number", "string", "right|left", "int,int,int,int"
   std::string_view help;
 };
 const std::vector<KeyInfo>& Keys();

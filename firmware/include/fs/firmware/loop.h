@@ -36,26 +36,26 @@ enum class LoopState : uint8_t { kStarting, kRunning, kStalled, kRestarting, kSt
 const char* LoopStateName(LoopState state);
 
 struct LoopOptions {
-  bool pace_at_fps = false;         // video files: hand frames over at the clip's rate
-  int64_t restart_us = 2'000'000;   // no frame this long (or a camera error): restart it
+  bool pace_at_fps = false;        // video files: hand frames over at the clip's rate
+  int64_t restart_us = 2'000'000;  // no frame this long (or a camera error): restart it
   int64_t max_backoff_us = 2'000'000;
-  int64_t watchdog_us = 500'000;    // the tactor thread's guard on the loop heartbeat (0: off)
-  int64_t run_for_us = 0;           // 0: until stopped or the source ends
+  int64_t watchdog_us = 500'000;  // the tactor thread's guard on the loop heartbeat (0: off)
+  int64_t run_for_us = 0;         // 0: until stopped or the source ends
 };
 
 // Fixed storage, written by the loop thread; read them after Run() returns.
 struct LoopCounters {
-  uint64_t frames = 0;        // processed
-  uint64_t dropped = 0;       // frames the camera delivered that the loop never saw
-  uint64_t late_frames = 0;   // deadline misses: a frame came more than 1.5 periods after the last
-  uint64_t overruns = 0;      // processing took longer than a frame period
-  uint64_t timeouts = 0;      // Read() gave up waiting (each one a stall period)
-  uint64_t stalls = 0;        // episodes with no frames (lines silenced each time)
-  uint64_t errors = 0;        // Read() failed
-  uint64_t restarts = 0;      // successful camera restarts
+  uint64_t frames = 0;       // processed
+  uint64_t dropped = 0;      // frames the camera delivered that the loop never saw
+  uint64_t late_frames = 0;  // deadline misses: a frame came more than 1.5 periods after the last
+  uint64_t overruns = 0;     // processing took longer than a frame period
+  uint64_t timeouts = 0;     // Read() gave up waiting (each one a stall period)
+  uint64_t stalls = 0;       // episodes with no frames (lines silenced each time)
+  uint64_t errors = 0;       // Read() failed
+  uint64_t restarts = 0;     // successful camera restarts
   uint64_t restart_failures = 0;
-  uint64_t cues = 0;          // cues handed to the scheduler
-  uint64_t queue_full = 0;    // cues the scheduler's queue refused
+  uint64_t cues = 0;        // cues handed to the scheduler
+  uint64_t queue_full = 0;  // cues the scheduler's queue refused
 };
 
 // Hooks for the service manager and the terminal, called from the loop thread. Fault() and
@@ -92,6 +92,8 @@ class Loop {
   const LatencyHistogram& interval_ns() const { return interval_ns_; }
   size_t records_written() const { return records_written_; }
   int64_t frame_period_us() const { return period_us_; }
+  // CLOCK_MONOTONIC time the run started; edges and heartbeats are relative to it.
+  int64_t origin_us() const { return origin_us_; }
 
  private:
   Loop(const Config& config, drivers::FrameSource& source, drivers::TactorOutput& tactors,
@@ -119,7 +121,7 @@ class Loop {
   LatencyHistogram interval_ns_;
   std::atomic<int64_t> heartbeat_us_{0};
   int64_t origin_us_ = 0;
-  int64_t last_frame_us_ = -1;   // loop time of the last frame
+  int64_t last_frame_us_ = -1;  // loop time of the last frame
   uint64_t last_sequence_ = 0;
   bool have_sequence_ = false;
   int64_t fault_since_us_ = -1;  // start of the current fault episode

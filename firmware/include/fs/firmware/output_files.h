@@ -1,0 +1,23 @@
+// The files the bench and `run` write, in one place so both write the same columns and report
+// open and write failures the same way. Called after a run, never from the loop.
+#pragma once
+
+#include <span>
+#include <string>
+
+#include "fs/drivers/status.h"
+#include "fs/drivers/tactors.h"
+#include "fs/firmware/pipeline.h"
+
+namespace fs::firmware {
+
+// `t_us,tactor,state`, one row per edge in the order given (SPEC §10).
+drivers::Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges);
+
+// frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue
+drivers::Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records);
+
+// Any text; `flag` names the option the path came from, for the fix in the error.
+drivers::Status WriteText(const std::string& path, const char* flag, const std::string& text);
+
+}  // namespace fs::firmware

@@ -1,0 +1,35 @@
+// The loop's observer on the board: tells systemd (Type=notify) when the ring is ready, pets the
+// service watchdog from the loop, and prints each fault and recovery once, as one line.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <string_view>
+
+#include "fs/firmware/loop.h"
+
+namespace fs::firmware {
+
+class ServiceObserver final : public LoopObserver {
+ public:
+  // `log` gets one line per fault and per recovery (nullptr: silent).
+  explicit ServiceObserver(std::FILE* log);
+
+  void Ready() override;
+  // WATCHDOG=1 at half the unit's WatchdogSec, so a hung loop gets the service restarted.
+  void Alive(int64_t t_us) override;
+  void Fault(std::string_view what) override;
+  void Recovered() override;
+  // STOPPING=1 before the loop winds down.
+  void Stopping();
+
+  uint64_t faults() const { return faults_; }
+
+ private:
+  std::FILE* log_;
+  int64_t watchdog_half_us_ = 0;  // 0: systemd asked for no watchdog
+  int64_t last_pet_us_ = -1;
+  uint64_t faults_ = 0;
+};
+
+}  // namespace fs::firmware

@@ -1,0 +1,65 @@
+#include "fs/firmware/output_files.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+namespace fs::firmware {
+namespace {
+
+using drivers::Status;
+
+// Opens `path`, lets `write` fill it, and reports open and write failures the same way for
+// every output file.
+template <class Write>
+Status WriteFile(const std::string& path, const char* flag, Write write) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (out == nullptr) {
+    return Status::Error("cannot write " + path + ": " + std::strerror(errno) + " (check the " +
+                         flag + " directory exists and is writable)");
+  }
+  write(out);
+  const bool failed = std::ferror(out) != 0;
+  if (std::fclose(out) != 0 || failed) {
+    return Status::Error("cannot write " + path + ": write failed (disk full?)");
+  }
+  return {};
+}
+
+}  // namespace
+
+Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges) {
+  return WriteFile(path, "--edges", [edges](std::FILE* out) {
+    std::fputs("t_us,tactor,state\n", out);
+    for (const drivers::Edge& e : edges) {
+      std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), drivers::TactorName(e.line),
+                   e.on ? 1 : 0);
+    }
+  });
+}
+
+Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records) {
+  return WriteFile(path, "--csv", [records](std::FILE* out) {
+    std::fputs(
+        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n",
+        out);
+    for (const FrameRecord& r : records) {
+      const bool tool = r.tool != vision::ToolState::kNone;
+      const bool held = r.tool == vision::ToolState::kHeld;
+      std::fprintf(out, "%d,%d,%d,%d,%d,", r.frame, tool ? 1 : 0, tool ? r.tip.x : -1,
+                   tool ? r.tip.y : -1, held ? 1 : 0);
+      if (r.target) {
+        std::fprintf(out, "1,%.1f,%.1f,%d,", r.target_x, r.target_y, r.target_area);
+      } else {
+        std::fputs("0,-1,-1,0,", out);
+      }
+      std::fprintf(out, "%d,%s,%s\n", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue));
+    }
+  });
+}
+
+Status WriteText(const std::string& path, const char* flag, const std::string& text) {
+  return WriteFile(path, flag, [&text](std::FILE* out) { std::fputs(text.c_str(), out); });
+}
+
+}  // namespace fs::firmware

@@ -1,0 +1,210 @@
+#include "fs/firmware/run.h"
+
+#include <cmath>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "fs/drivers/gpiod_tactors.h"
+#include "fs/drivers/libcamera_loader.h"
+#include "fs/drivers/v4l2_source.h"
+#include "fs/drivers/video_file_source.h"
+#include "fs/firmware/loop.h"
+#include "fs/firmware/output_files.h"
+#include "fs/firmware/safety.h"
+#include "fs/firmware/service.h"
+#include "fs/vision/image.h"
+
+namespace fs::firmware {
+
+using drivers::Status;
+
+namespace {
+
+// Live cameras: a stall is two frame periods without a frame, unless the config says otherwise.
+int StallMs(const Config& config) {
+  if (config.board.stall_ms > 0) return config.board.stall_ms;
+  return std::max(20, static_cast<int>(std::ceil(2000.0 / config.board.camera.fps)));
+}
+
+nlohmann::ordered_json Quantiles(const LatencyHistogram& h) {
+  return {{"median_ms", static_cast<double>(h.Quantile(0.5)) / 1e6},
+          {"p99_ms", static_cast<double>(h.Quantile(0.99)) / 1e6},
+          {"max_ms", static_cast<double>(h.max()) / 1e6},
+          {"samples", h.count()}};
+}
+
+nlohmann::ordered_json CountersJson(const Loop& loop) {
+  const LoopCounters& c = loop.counters();
+  const SchedulerCounters& s = loop.scheduler_counters();
+  const TactorThreadCounters& t = loop.tactor_counters();
+  return {{"frames", c.frames},
+          {"dropped", c.dropped},
+          {"late_frames", c.late_frames},
+          {"overruns", c.overruns},
+          {"timeouts", c.timeouts},
+          {"stalls", c.stalls},
+          {"errors", c.errors},
+          {"restarts", c.restarts},
+          {"restart_failures", c.restart_failures},
+          {"cues", c.cues},
+          {"queue_full", c.queue_full},
+          {"patterns_started", s.started},
+          {"preempted", s.preempted},
+          {"max_on_cutoffs", s.max_on_cutoffs},
+          {"write_failures", s.write_failures},
+          {"edges", s.edges},
+          {"silenced", t.silenced},
+          {"watchdog_trips", t.watchdog_trips},
+          {"stop_requests", t.stop_requests}};
+}
+
+}  // namespace
+
+Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out) {
+  if (config.board.tactor_backend == TactorBackend::kGpiod) {
+    std::unique_ptr<drivers::GpiodTactors> gpio;
+    if (Status s = drivers::GpiodTactors::Open(config.board.gpio, gpio); !s.ok()) return s;
+    out.name = gpio->chip_name();
+    out.output = std::move(gpio);
+    return {};
+  }
+  out.storage.resize(record_capacity);
+  auto recorder = std::make_unique<drivers::RecordingTactors>(out.storage);
+  out.recorder = recorder.get();
+  out.output = std::move(recorder);
+  out.name = "the recording backend";
+  return {};
+}
+
+Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSource>& out) {
+  drivers::CameraOptions camera = config.board.camera;
+  camera.timeout_ms = StallMs(config);
+  switch (config.board.camera_source) {
+    case CameraSource::kFile: {
+      std::unique_ptr<drivers::VideoFileSource> file;
+      if (Status s = drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth,
+                                                    vision::kMaxHeight, file);
+          !s.ok()) {
+        return s;
+      }
+      out = std::move(file);
+      return {};
+    }
+    case CameraSource::kV4l2: {
+      std::unique_ptr<drivers::V4l2Source> v4l2;
+      if (Status s = drivers::V4l2Source::Open(camera, v4l2); !s.ok()) return s;
+      out = std::move(v4l2);
+      return {};
+    }
+    case CameraSource::kLibcamera:
+      return drivers::OpenLibcameraSource(camera, out);
+  }
+  return Status::Error("camera.source: unknown source");
+}
+
+Status RunRing(const Config& config, const RunOptions& options, const std::atomic<bool>& stop) {
+  // Tactors first, so a camera that fails to open still finds the lines requested and off.
+  // The recording backend has room for about an hour of busy guidance.
+  Tactors t;
+  if (Status s = OpenTactors(config, size_t{1} << 18, t); !s.ok()) return s;
+  drivers::TactorOutput* tactors = t.output.get();
+  drivers::RecordingTactors* recorder = t.recorder;
+  EmergencyOffScope armed(*tactors);
+
+  std::unique_ptr<drivers::FrameSource> source;
+  if (Status s = OpenCameraSource(config, source); !s.ok()) return s;
+  const drivers::SourceInfo& info = source->info();
+  const bool is_file = config.board.camera_source == CameraSource::kFile;
+
+  std::vector<FrameRecord> records;
+  if (!options.csv.empty()) {
+    // Files: every frame. Live: the first 30 minutes at 30 fps.
+    records.resize(info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 54000);
+  }
+  std::unique_ptr<Loop> loop;
+  if (Status s = Loop::Create(config, *source, *tactors, records, loop); !s.ok()) return s;
+
+  LoopOptions lo;
+  lo.pace_at_fps = is_file;
+  lo.restart_us = int64_t{config.board.restart_ms} * 1000;
+  lo.watchdog_us = int64_t{config.board.watchdog_ms} * 1000;
+  lo.run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
+  ServiceObserver observer(options.log);
+  if (options.log != nullptr) {
+    std::fprintf(options.log, "fingersight: guiding with %s, %dx%d at %.1f fps, tactors on %s\n",
+                 info.name.c_str(), info.width, info.height, info.fps, t.name.c_str());
+  }
+  const Status run = loop->Run(lo, stop, &observer);
+  observer.Stopping();
+  tactors->AllOff(0);  // the loop did already; a second time costs nothing
+
+  if (options.log != nullptr) {
+    const LoopCounters& c = loop->counters();
+    std::fprintf(
+        options.log,
+        "fingersight: stopped%s after %llu frames: %llu cues, %llu dropped, %llu late, "
+        "%llu overruns, %llu stalls, %llu restarts; processing median %.2f ms, p99 "
+        "%.2f ms; all tactors off\n",
+        StopSignal() != 0 ? " by signal" : "", static_cast<unsigned long long>(c.frames),
+        static_cast<unsigned long long>(c.cues), static_cast<unsigned long long>(c.dropped),
+        static_cast<unsigned long long>(c.late_frames), static_cast<unsigned long long>(c.overruns),
+        static_cast<unsigned long long>(c.stalls), static_cast<unsigned long long>(c.restarts),
+        static_cast<double>(loop->process_ns().Quantile(0.5)) / 1e6,
+        static_cast<double>(loop->process_ns().Quantile(0.99)) / 1e6);
+  }
+  if (!options.edges.empty()) {
+    if (recorder == nullptr) {
+      return Status::Error("--edges needs tactors.backend = recording (GPIO edges are not logged)");
+    }
+    if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
+  }
+  if (!options.csv.empty()) {
+    const std::span<const FrameRecord> written(records.data(), loop->records_written());
+    if (Status s = WriteFrameCsv(options.csv, written); !s.ok()) return s;
+  }
+  if (!options.summary.empty()) {
+    nlohmann::ordered_json j;
+    j["source"] = {
+        {"name", info.name}, {"width", info.width}, {"height", info.height}, {"fps", info.fps}};
+    j["state"] = LoopStateName(loop->state());
+    j["stop_signal"] = StopSignal();
+    j["counters"] = CountersJson(*loop);
+    j["stages"] = {{"wait", Quantiles(loop->wait_ns())},
+                   {"process", Quantiles(loop->process_ns())},
+                   {"interval", Quantiles(loop->interval_ns())}};
+    if (recorder != nullptr) {
+      j["edges_recorded"] = recorder->edges().size();
+      j["edges_dropped"] = recorder->dropped();
+      j["lines_on_at_exit"] = recorder->lines_on();
+    }
+    if (Status s = WriteText(options.summary, "--summary", j.dump(2) + "\n"); !s.ok()) return s;
+  }
+  return run;
+}
+
+Status SafeOff(const Config& config) {
+  if (config.board.tactor_backend != TactorBackend::kGpiod) return {};
+  return drivers::GpiodTactors::SafeOff(config.board.gpio);
+}
+
+bool ListCameras(std::FILE* out) {
+  int found = 0;
+  std::vector<drivers::CameraDescription> cameras;
+  const Status lc = drivers::ListLibcameraCameras(cameras);
+  for (const drivers::CameraDescription& c : drivers::V4l2Source::List()) cameras.push_back(c);
+  for (const drivers::CameraDescription& c : cameras) {
+    std::fprintf(out, "%-10s %-28s %s\n", c.backend.c_str(), c.id.c_str(), c.description.c_str());
+    ++found;
+  }
+  if (!lc.ok()) std::fprintf(out, "libcamera: %s\n", lc.message().c_str());
+  if (found == 0) {
+    std::fprintf(out,
+                 "no cameras: libcamera sees none and there is no V4L2 capture device in /dev "
+                 "(connect the camera; for a Pi camera check the ribbon and camera_auto_detect=1 "
+                 "in /boot/firmware/config.txt; for USB check `dmesg`)\n");
+  }
+  return found > 0;
+}
+
+}  // namespace fs::firmware

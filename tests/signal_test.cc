@@ -1,0 +1,144 @@
+// SIGTERM and SIGINT during `fingersight run` (a video file in place of the camera, the
+// recording backend in place of GPIO) and during `fingersight bench --realtime`: the process
+// exits cleanly, every line ends off, and the edge log is complete (every on has its off, in
+// time order). Pulses are made long (250 ms every 300 ms) so a line is almost always on when
+// the signal lands.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fs/firmware/clock.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fsys = std::filesystem;
+
+constexpr const char* kLongPulses[] = {"--set", "guidance.pulse_ms=250", "--set",
+                                       "guidance.repeat_ms=300"};
+
+struct Edge {
+  long long t_us;
+  std::string tactor;
+  int state;
+};
+
+std::vector<Edge> ReadEdges(const fsys::path& path, std::string& header) {
+  std::ifstream in(path);
+  std::getline(in, header);
+  std::vector<Edge> edges;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream row(line);
+    Edge e{};
+    std::string t, state;
+    std::getline(row, t, ',');
+    std::getline(row, e.tactor, ',');
+    std::getline(row, state, ',');
+    e.t_us = std::stoll(t);
+    e.state = std::stoi(state);
+    edges.push_back(e);
+  }
+  return edges;
+}
+
+// Starts fingersight with `args`, sends `sig` after `after_us`, returns the exit status.
+int RunAndSignal(std::vector<std::string> args, int sig, int64_t after_us) {
+  args.insert(args.begin(), FS_FINGERSIGHT);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, FS_FINGERSIGHT, nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  fs::firmware::SleepUntilUs(fs::firmware::MonotonicUs() + after_us);
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+// Every on followed by its off on the same line, rows in time order, never two lines on, and
+// every line off at the end.
+void ExpectCompleteAndAllOff(const std::vector<Edge>& edges) {
+  ASSERT_GE(edges.size(), 2u) << "the clip should have given at least one pulse";
+  std::array<std::string, 4> names = {"up", "right", "down", "left"};
+  std::array<int, 4> level{};
+  int on = 0;
+  for (size_t i = 0; i < edges.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GE(edges[i].t_us, edges[i - 1].t_us) << "row " << i;
+    }
+    const auto it = std::find(names.begin(), names.end(), edges[i].tactor);
+    ASSERT_NE(it, names.end()) << edges[i].tactor;
+    int& l = level[static_cast<size_t>(it - names.begin())];
+    EXPECT_NE(l, edges[i].state) << "row " << i << " repeats the line's level";
+    on += edges[i].state == 1 ? 1 : -1;
+    l = edges[i].state;
+    EXPECT_LE(on, 1) << "two lines on at row " << i;
+  }
+  EXPECT_EQ(on, 0) << "a line was left on";
+  EXPECT_EQ(edges.back().state, 0);
+}
+
+class SignalTest : public ::testing::TestWithParam<int> {
+ protected:
+  void SetUp() override {
+    dir_ = fsys::temp_directory_path() / ("fs_signal_test_" + std::to_string(getpid()));
+    fsys::create_directories(dir_);
+  }
+  void TearDown() override { fsys::remove_all(dir_); }
+  fsys::path dir_;
+};
+
+TEST_P(SignalTest, RunEndsWithEveryLineOffAndACompleteEdgeLog) {
+  const fsys::path edges = dir_ / "edges.csv";
+  const fsys::path summary = dir_ / "summary.json";
+  std::vector<std::string> args = {
+      "run",     "--video",      FS_SAMPLE_CLIP, "--set",          "tactors.backend=recording",
+      "--edges", edges.string(), "--summary",    summary.string(), "--quiet"};
+  args.insert(args.end(), std::begin(kLongPulses), std::end(kLongPulses));
+  const int status = RunAndSignal(args, GetParam(), 2'500'000);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+
+  std::string header;
+  const std::vector<Edge> log = ReadEdges(edges, header);
+  EXPECT_EQ(header, "t_us,tactor,state");
+  ExpectCompleteAndAllOff(log);
+
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(summary));
+  EXPECT_EQ(j["stop_signal"], GetParam());
+  EXPECT_EQ(j["lines_on_at_exit"], 0);
+  EXPECT_EQ(j["counters"]["stop_requests"], 1);
+  EXPECT_LT(j["counters"]["frames"].get<int>(), 150) << "the run should have stopped early";
+}
+
+TEST_P(SignalTest, RealtimeBenchEndsWithEveryLineOffAndACompleteEdgeLog) {
+  const fsys::path edges = dir_ / "edges.csv";
+  std::vector<std::string> args = {"bench",   "--video",      FS_SAMPLE_CLIP, "--realtime",
+                                   "--edges", edges.string(), "--quiet"};
+  args.insert(args.end(), std::begin(kLongPulses), std::end(kLongPulses));
+  const int status = RunAndSignal(args, GetParam(), 2'500'000);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::string header;
+  const std::vector<Edge> log = ReadEdges(edges, header);
+  EXPECT_EQ(header, "t_us,tactor,state");
+  ExpectCompleteAndAllOff(log);
+}
+
+INSTANTIATE_TEST_SUITE_P(TermAndInt, SignalTest, ::testing::Values(SIGTERM, SIGINT),
+                         [](const auto& p) { return p.param == SIGTERM ? "Term" : "Int"; });
+
+}  // namespace
