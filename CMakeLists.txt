@@ -10,9 +10,13 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(FsHelpers)
 
 option(FS_BUILD_TESTS "Build unit tests, differential tests and benchmarks" ON)
+# Video files (the bench, `camera.source = file`, the clip generator) need OpenCV videoio and
+# imgcodecs: a host feature. The board build (preset rpi4-release) turns it
+# off; `fingersight bench` then says to run the bench on the host.
+option(FS_WITH_VIDEO_FILES "Video files in place of the camera (OpenCV videoio, imgcodecs)" ON)
 
 # OpenCV is for video files, drawing and test oracles; the hot path does not use it.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio)
+include(FsOpenCV)
 find_package(PkgConfig REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
@@ -20,6 +24,10 @@ if(FS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
 endif()
+
+# Install rules without a component belong to the `fingersight` package (cmake/FsPackaging.cmake);
+# the libcamera module is a package of its own.
+set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME fingersight)
 
 # Module order is the dependency order: vision and drivers know nothing of each other;
 # firmware wires them; tools sit on top.
@@ -32,3 +40,5 @@ add_subdirectory(tools)
 if(FS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+include(FsPackaging)

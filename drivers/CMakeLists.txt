@@ -1,6 +1,12 @@
 # fs::drivers — camera sources and tactor outputs behind small interfaces. Knows nothing of vision.
+# Video files need OpenCV videoio (host only); without it one small file says so.
+if(FS_WITH_VIDEO_FILES)
+  set(FS_VIDEO_FILE_SOURCE src/video_file_source.cc)
+else()
+  set(FS_VIDEO_FILE_SOURCE src/video_file_source_stub.cc)
+endif()
 fs_add_library(NAME drivers SOURCES
-  src/video_file_source.cc
+  ${FS_VIDEO_FILE_SOURCE}
   src/gpio_lines.cc
   src/gpiod_tactors.cc
   src/v4l2_source.cc
@@ -28,4 +34,4 @@ target_link_libraries(fs_drivers PRIVATE ${CMAKE_DL_LIBS})
 add_dependencies(fs_drivers fs_camera_libcamera)  # the build-tree search finds it
 # The loader looks in <bin>/../lib/fingersight first, so the module goes there (not a multiarch
 # libdir: it is fingersight's private plug-in, not a shared library for others).
-install(TARGETS fs_camera_libcamera LIBRARY DESTINATION lib/fingersight)
+install(TARGETS fs_camera_libcamera LIBRARY DESTINATION lib/fingersight COMPONENT libcamera)

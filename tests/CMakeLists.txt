@@ -1,10 +1,20 @@
 include(GoogleTest)
 
+# Tests that need video files (OpenCV videoio: clips made or replayed) build only with
+# FS_WITH_VIDEO_FILES (the host); the board's cross build runs the rest under qemu-user.
+
 # Helpers shared by the tests (OpenCV views, real photos, packed masks).
 add_library(fs_test_support STATIC support/test_images.cc support/synthetic.cc)
 target_include_directories(fs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(fs_test_support PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_test_support PUBLIC fs::vision ${OpenCV_LIBS} GTest::gtest)
+if(FS_WITH_VIDEO_FILES)
+  target_sources(fs_test_support PRIVATE support/real_photos.cc)
+else()  # no imgcodecs: the photos (JPEG) through libjpeg
+  find_package(JPEG REQUIRED)
+  target_sources(fs_test_support PRIVATE support/real_photos_libjpeg.cc)
+  target_link_libraries(fs_test_support PRIVATE JPEG::JPEG)
+endif()
 
 fs_add_test(NAME fs_vision_kernels_test SOURCES vision_kernels_test.cc DEPS fs_test_support)
 
@@ -14,17 +24,21 @@ target_compile_options(fs_opencv_reference PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_opencv_reference PUBLIC ${OpenCV_LIBS})
 
 # Benchmarks: built with the tests, run by `tools/dev bench` (timing is never a unit test).
+if(FS_WITH_VIDEO_FILES)
 find_package(benchmark REQUIRED)
 add_executable(fs_vision_bench bench/vision_bench.cc)
 target_compile_options(fs_vision_bench PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_vision_bench PRIVATE fs_test_support fs_opencv_reference benchmark::benchmark)
+endif()
 
 fs_add_test(NAME fs_tool_tracker_test SOURCES tool_tracker_test.cc
             DEPS fs_test_support fs_opencv_reference)
 
 # The heap guard interposes malloc for its whole executable: keep it in a binary of its own.
+if(FS_WITH_VIDEO_FILES)
 fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
             DEPS fs_test_support fs::firmware)
+endif()
 
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)
@@ -33,6 +47,7 @@ target_compile_definitions(fs_config_test PRIVATE
                            FS_BOARD_PROFILE="${PROJECT_SOURCE_DIR}/board/rpi4.toml")
 
 # Whole runs on the generator's standard suite (about 45 s to make, once per test run).
+if(FS_WITH_VIDEO_FILES)
 set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
 add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
 set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
@@ -40,6 +55,7 @@ fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::firmware F
 target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
 fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
             DEPS fs::firmware fs_test_support)
+endif()
 fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
 # Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set never
 # allocates) for its whole executable: keep it in a binary of its own.
@@ -72,7 +88,23 @@ add_dependencies(fs_libcamera_source_test fingersight fs_test_module_no_entry_po
 fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
 
 # SIGTERM / SIGINT against the real binary: lines off and the edge log complete.
+if(FS_WITH_VIDEO_FILES)
 fs_add_test(NAME fs_signal_test SOURCES signal_test.cc DEPS fs::firmware nlohmann_json::nlohmann_json)
 target_compile_definitions(fs_signal_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
                            FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")
 add_dependencies(fs_signal_test fingersight fs_sample_clip)
+endif()
+
+# The parameter sweep on short generated clips; the aim calibration on clips made in the test.
+if(FS_WITH_VIDEO_FILES)
+fs_add_test(NAME fs_sweep_test SOURCES sweep_test.cc DEPS fs::sweep fs::clipgen)
+fs_add_test(NAME fs_calibrate_test SOURCES calibrate_test.cc DEPS fs::calibrate fs_test_support)
+endif()
+
+# The bench's annotated video and stills on scenes made in the test (tools/annotate).
+fs_add_test(NAME fs_annotate_test SOURCES annotate_test.cc
+            DEPS fs::annotate fs::clipgen fs_test_support)
+# --truth extras: the contact verdicts' confusion matrix, target error, the CSV's err_px column.
+fs_add_test(NAME fs_truth_test SOURCES truth_test.cc
+            DEPS fs::firmware nlohmann_json::nlohmann_json FIXTURES suite)
+target_compile_definitions(fs_truth_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")

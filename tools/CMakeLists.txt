@@ -1,6 +1,11 @@
-add_subdirectory(clipgen)
 add_subdirectory(study)
+add_subdirectory(annotate)
+add_subdirectory(sweep)
+add_subdirectory(calibrate)
 
+# The clip generator (OpenCV videoio/imgcodecs) and the README's sample clip: host only.
+if(FS_WITH_VIDEO_FILES)
+add_subdirectory(clipgen)
 # The README's sample clip (the generator's `demo`: waving over a checkerboard with a spoon,
 # then an approach to a red target that rolls off to the left), made at build time.
 set(FS_CLIPS_DIR ${CMAKE_BINARY_DIR}/clips)
@@ -11,3 +16,4 @@ add_custom_command(
   DEPENDS clipgen_tool
   COMMENT "Generating the sample clip")
 add_custom_target(fs_sample_clip ALL DEPENDS ${FS_CLIPS_DIR}/sample.avi)
+endif()

@@ -1,5 +1,7 @@
 #include "fs/firmware/bench.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -33,6 +35,41 @@ int64_t ClipTimeUs(int32_t frame, double fps) {
 }
 
 }  // namespace
+
+ProgressBar::ProgressBar(std::FILE* out, bool quiet) {
+  if (!quiet && out != nullptr && isatty(fileno(out)) == 1) out_ = out;
+}
+
+void ProgressBar::Update(const char* what, int64_t done, int64_t total) {
+  if (out_ == nullptr) return;
+  const int64_t now =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+  const bool last = total > 0 && done >= total;
+  if (drawn_ && !last && now - last_draw_ns_ < 100'000'000) return;  // at most 10 a second
+  last_draw_ns_ = now;
+  drawn_ = true;
+  if (total <= 0) {
+    std::fprintf(out_, "\r%-9s %lld frames\033[K", what, static_cast<long long>(done));
+  } else {
+    constexpr int kWidth = 30;
+    const int64_t clamped = std::min(done, total);
+    const int filled = static_cast<int>(clamped * kWidth / total);
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kWidth] = '\0';
+    std::fprintf(out_, "\r%-9s [%s] %lld/%lld frames %3d%%\033[K", what, bar,
+                 static_cast<long long>(clamped), static_cast<long long>(total),
+                 static_cast<int>(clamped * 100 / total));
+  }
+  std::fflush(out_);
+}
+
+void ProgressBar::Finish() {
+  if (out_ == nullptr || !drawn_) return;
+  std::fputs("\r\033[K", out_);  // back to the start, erase the line
+  std::fflush(out_);
+  drawn_ = false;
+}
 
 Status Bench::Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out) {
   std::unique_ptr<Bench> bench(new Bench());
@@ -108,6 +145,7 @@ Status Bench::Preload() {
     preloaded_.resize(at + frame_bytes);
     CopyToI420(f, preloaded_.data() + at);
     ++frames;
+    if (progress_ != nullptr) progress_->Update("decode", frames, info.frame_count);
   }
   preloaded_frames_ = frames;
   records_.assign(static_cast<size_t>(frames), FrameRecord{});
@@ -124,6 +162,10 @@ void Bench::RunPreloaded(int repeat) {
       const vision::YuvView view = PreloadedView(
           preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
       Step(view, i, ClipTimeUs(i, info.fps), records_[static_cast<size_t>(i)]);
+      if (progress_ != nullptr) {
+        progress_->Update("run", int64_t{pass} * preloaded_frames_ + i + 1,
+                          int64_t{repeat} * preloaded_frames_);
+      }
     }
     EndPass(ClipTimeUs(preloaded_frames_, info.fps));
     ++passes_;
@@ -148,6 +190,7 @@ void Bench::RunRealtime(const std::atomic<bool>* stop) {
     Step(view, i, MonotonicUs() - origin, records_[static_cast<size_t>(i)],
          /*drive_scheduler=*/false);
     if (MonotonicUs() - origin > ClipTimeUs(i + 1, info.fps)) ++overruns_;
+    if (progress_ != nullptr) progress_->Update("realtime", i + 1, preloaded_frames_);
   }
   records_.resize(static_cast<size_t>(i));  // stopped early: only the frames that ran
   // Let the last cue play out (the longest sequence is well under a second), then all off.
@@ -227,18 +270,20 @@ Status Bench::RunStreaming(const std::atomic<bool>* stop) {
     }
     records_.emplace_back();
     Step(ToYuvView(f), i, ClipTimeUs(i, info.fps), records_.back());
+    if (progress_ != nullptr) progress_->Update("run", i + 1, info.frame_count);
   }
   EndPass(ClipTimeUs(i, info.fps));
   passes_ = 1;
   return {};
 }
 
-Status Bench::WriteCsv(const std::string& path) const { return WriteFrameCsv(path, records_); }
+Status Bench::WriteCsv(const std::string& path, std::span<const double> err_px) const {
+  return WriteFrameCsv(path, records_, err_px);
+}
 
 Status Bench::WriteEdges(const std::string& path) const { return WriteEdgeLog(path, edges()); }
 
-Status Bench::WriteSummary(const std::string& path,
-                           const std::optional<TipAccuracy>& accuracy) const {
+Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth) const {
   size_t tool = 0;
   size_t held = 0;
   size_t target = 0;
@@ -288,21 +333,39 @@ Status Bench::WriteSummary(const std::string& path,
                {"h", p.h},
                {"k", p.k},
                {"hand", p.hand == vision::Hand::kRight ? "right" : "left"}};
-  if (accuracy) {
-    j["tip_err_px"] = {{"mean", accuracy->mean_px},
-                       {"median", accuracy->median_px},
-                       {"std", accuracy->std_px},
-                       {"p90", accuracy->p90_px}};
-    j["truth_frames"] = accuracy->frames;
-    j["truth_detect_rate"] =
-        accuracy->frames > 0 ? static_cast<double>(accuracy->detected) / accuracy->frames : 0.0;
-    j["wrong_tip_rate"] =
-        accuracy->frames > 0 ? static_cast<double>(accuracy->wrong) / accuracy->frames : 0.0;
+  if (truth != nullptr) {
+    const TipAccuracy& tip = truth->tip;
+    j["tip_err_px"] = {
+        {"mean", tip.mean_px}, {"median", tip.median_px}, {"std", tip.std_px}, {"p90", tip.p90_px}};
+    j["truth_frames"] = tip.frames;
+    j["truth_detect_rate"] = tip.frames > 0 ? static_cast<double>(tip.detected) / tip.frames : 0.0;
+    j["wrong_tip_rate"] = tip.frames > 0 ? static_cast<double>(tip.wrong) / tip.frames : 0.0;
+    const TargetAccuracy& ta = truth->target;
+    j["target_err_px"] = {{"mean", ta.mean_px}, {"median", ta.median_px}};
+    j["target_truth_frames"] = ta.frames;
+    j["target_truth_detect_rate"] =
+        ta.frames > 0 ? static_cast<double>(ta.detected) / ta.frames : 0.0;
+    j["target_false_frames"] = ta.false_seen;
+    const MotionConfusion& m = truth->motion;
+    nlohmann::ordered_json columns = nlohmann::ordered_json::array();
+    for (Motion v : MotionConfusion::kVerdicts) columns.push_back(MotionName(v));
+    columns.push_back("none");
+    nlohmann::ordered_json rows = nlohmann::ordered_json::object();
+    for (const MotionConfusion::Row& r : m.rows) {
+      nlohmann::ordered_json row = nlohmann::ordered_json::object();
+      for (size_t c = 0; c < r.counts.size(); ++c) row[columns[c].get<std::string>()] = r.counts[c];
+      rows[r.event] = row;
+    }
+    j["motion_confusion"] = {
+        {"window_frames", m.window_frames}, {"columns", columns}, {"rows", rows}};
+    j["motion_events"] = m.events;
+    j["motion_accuracy"] = m.events > 0 ? nlohmann::ordered_json(m.accuracy()) : nullptr;
+    j["motion_unmatched_verdicts"] = m.unmatched;
   }
   return WriteText(path, "--summary", j.dump(2) + "\n");
 }
 
-void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accuracy) const {
+void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   const drivers::SourceInfo& info = source();
   const vision::ToolParams& p = config_.vision.tool;
   std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
@@ -361,12 +424,36 @@ void Bench::PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accura
                  rt.pulses, rt.pulse_median_ms, rt.pulse_p99_abs_error_ms, rt.latency_median_ms,
                  rt.latency_p99_ms, rt.overruns, rt.preempted);
   }
-  if (accuracy) {
+  if (truth != nullptr) {
+    const TipAccuracy& tip = truth->tip;
     std::fprintf(out,
                  "truth: tip reported on %d of %d frames; error mean %.1f px, median %.1f px, "
                  "std %.1f px; %d tips off by more than %.0f px\n",
-                 accuracy->detected, accuracy->frames, accuracy->mean_px, accuracy->median_px,
-                 accuracy->std_px, accuracy->wrong, TipAccuracy::kWrongTipPx);
+                 tip.detected, tip.frames, tip.mean_px, tip.median_px, tip.std_px, tip.wrong,
+                 TipAccuracy::kWrongTipPx);
+    const TargetAccuracy& ta = truth->target;
+    std::fprintf(out,
+                 "truth: target found on %d of %d frames that show it; centroid error mean "
+                 "%.1f px, median %.1f px; %d frames with a target the truth does not show\n",
+                 ta.detected, ta.frames, ta.mean_px, ta.median_px, ta.false_seen);
+    const MotionConfusion& m = truth->motion;
+    std::string pairs;
+    for (const MotionConfusion::Row& r : m.rows) {
+      for (size_t c = 0; c < r.counts.size(); ++c) {
+        if (r.counts[c] == 0) continue;
+        const char* verdict = c < MotionConfusion::kVerdicts.size()
+                                  ? MotionName(MotionConfusion::kVerdicts[c])
+                                  : "none";
+        pairs += (pairs.empty() ? "" : ", ") + r.event + " -> " + verdict;
+        if (r.counts[c] > 1) pairs += " x" + std::to_string(r.counts[c]);
+      }
+    }
+    std::fprintf(out,
+                 "truth: %d contact event%s, verdict right on %d (%.0f%%) within %d frames%s%s; "
+                 "%d verdict%s outside any event\n",
+                 m.events, m.events == 1 ? "" : "s", m.correct, 100.0 * m.accuracy(),
+                 m.window_frames, pairs.empty() ? "" : ": ", pairs.c_str(), m.unmatched,
+                 m.unmatched == 1 ? "" : "s");
   }
 }
 

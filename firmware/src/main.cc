@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "fs/annotate/annotate.h"
 #include "fs/firmware/bench.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/output_files.h"
@@ -58,6 +59,9 @@ struct BenchArgs {
   std::string summary;
   std::string truth;
   std::string edges;
+  std::string annotate;
+  std::string annotate_png;
+  int annotate_frame = -1;
   bool realtime = false;
   bool quiet = false;
 };
@@ -74,6 +78,8 @@ int RunBench(const BenchArgs& args) {
   if (auto s = fs::firmware::Bench::Open(args.options, config, bench); !s.ok()) {
     return Fail(s.message());
   }
+  fs::firmware::ProgressBar progress(stderr, args.quiet);
+  if (progress.enabled()) bench->set_progress(&progress);
   if (args.realtime) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
     bench->RunRealtime(&stop);
@@ -83,20 +89,54 @@ int RunBench(const BenchArgs& args) {
   } else {
     if (auto s = bench->RunStreaming(&stop); !s.ok()) return Fail(s.message());
   }
+  progress.Finish();
+  std::optional<fs::firmware::TruthComparison> compared;
+  if (!args.truth.empty()) {
+    compared = fs::firmware::CompareWithTruth(bench->records(), truth, config.vision.tool.n - 1);
+  }
   if (!args.csv.empty()) {
-    if (auto s = bench->WriteCsv(args.csv); !s.ok()) return Fail(s.message());
+    const std::span<const double> err_px =
+        compared ? std::span<const double>(compared->err_px) : std::span<const double>();
+    if (auto s = bench->WriteCsv(args.csv, err_px); !s.ok()) return Fail(s.message());
   }
   if (!args.edges.empty()) {
     if (auto s = bench->WriteEdges(args.edges); !s.ok()) return Fail(s.message());
   }
-  std::optional<fs::firmware::TipAccuracy> accuracy;
-  if (!args.truth.empty()) {
-    accuracy = fs::firmware::CompareTips(bench->records(), truth, config.vision.tool.n - 1);
-  }
+  const fs::firmware::TruthComparison* against = compared ? &*compared : nullptr;
   if (!args.summary.empty()) {
-    if (auto s = bench->WriteSummary(args.summary, accuracy); !s.ok()) return Fail(s.message());
+    if (auto s = bench->WriteSummary(args.summary, against); !s.ok()) return Fail(s.message());
   }
-  if (!args.quiet) bench->PrintReport(stdout, accuracy);
+  if (!args.annotate.empty() || !args.annotate_png.empty()) {
+    // A second pass over the clip after the run, off the hot path.
+    fs::annotate::AnnotateOptions a;
+    a.video = args.options.video;
+    a.out = args.annotate;
+    a.png = args.annotate_png;
+    a.png_frame = args.annotate_frame;
+    a.progress = progress.enabled() ? &progress : nullptr;
+    a.stop = &stop;
+    fs::annotate::AnnotateResult done;
+    const auto s = fs::annotate::Annotate(a, config, {bench->records(), bench->edges()}, &done);
+    progress.Finish();
+    if (!s.ok()) return Fail(s.message());
+    if (!done.note.empty()) std::fprintf(stderr, "fingersight: %s\n", done.note.c_str());
+    if (!args.quiet) {
+      if (!done.video.empty()) {
+        std::printf("annotated: %s (%d frames, %s)\n", done.video.c_str(), done.frames,
+                    done.codec.c_str());
+      }
+      if (done.mismatched_frames > 0) {
+        std::printf(
+            "annotated: the masks come from a second pass whose tip differs from the "
+            "run's on %d frames (a real-time run holds tips on the real clock)\n",
+            done.mismatched_frames);
+      }
+      if (!args.annotate_png.empty()) {
+        std::printf("annotated: %s (frame %d)\n", args.annotate_png.c_str(), done.png_frame);
+      }
+    }
+  }
+  if (!args.quiet) bench->PrintReport(stdout, against);
   return 0;
 }
 
@@ -182,7 +222,17 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 1000000));
   bench_cmd->add_option("--edges", bench.edges, "write every tactor edge: t_us,tactor,state");
   bench_cmd->add_option("--truth", bench.truth,
-                        "ground-truth CSV (clip generator format): adds tip error to the summary");
+                        "ground-truth CSV (clip generator format): adds tip and target error and "
+                        "the contact verdicts' confusion matrix to the summary, err_px to the CSV");
+  bench_cmd->add_option("--annotate", bench.annotate,
+                        "write the clip with what the ring saw and did drawn on it (.mp4 or .avi)");
+  bench_cmd->add_option("--annotate-png", bench.annotate_png,
+                        "write one annotated frame as a PNG (see --annotate-frame)");
+  bench_cmd
+      ->add_option("--annotate-frame", bench.annotate_frame,
+                   "the frame --annotate-png shows (default: the first contact verdict, else the "
+                   "first frame with a tip, a target and a cue)")
+      ->check(CLI::NonNegativeNumber);
   bench_cmd->add_flag("--realtime", bench.realtime,
                       "pace frames at the clip's fps and run the tactor scheduler on the real "
                       "clock (edges in real time from the start)");
@@ -252,6 +302,9 @@ int main(int argc, char** argv) {
   if (bench_cmd->parsed()) {
     if (bench.realtime && bench.options.repeat > 1) {
       return Fail("--repeat does not go with --realtime (a real-time run plays the clip once)");
+    }
+    if (bench.annotate_frame >= 0 && bench.annotate_png.empty()) {
+      return Fail("--annotate-frame needs --annotate-png (the still it picks the frame for)");
     }
     if (bench.options.repeat > 1 && !bench.options.preload) {
       return Fail("--repeat needs --preload (the hot loop repeats over frames in memory)");

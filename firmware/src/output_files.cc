@@ -38,12 +38,14 @@ Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edge
   });
 }
 
-Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records) {
-  return WriteFile(path, "--csv", [records](std::FILE* out) {
+Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
+                     std::span<const double> err_px) {
+  return WriteFile(path, "--csv", [records, err_px](std::FILE* out) {
     std::fputs(
-        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n",
-        out);
-    for (const FrameRecord& r : records) {
+        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue", out);
+    std::fputs(err_px.empty() ? "\n" : ",err_px\n", out);
+    for (size_t i = 0; i < records.size(); ++i) {
+      const FrameRecord& r = records[i];
       const bool tool = r.tool != vision::ToolState::kNone;
       const bool held = r.tool == vision::ToolState::kHeld;
       std::fprintf(out, "%d,%d,%d,%d,%d,", r.frame, tool ? 1 : 0, tool ? r.tip.x : -1,
@@ -53,7 +55,16 @@ Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> recor
       } else {
         std::fputs("0,-1,-1,0,", out);
       }
-      std::fprintf(out, "%d,%s,%s\n", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue));
+      std::fprintf(out, "%d,%s,%s", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue));
+      if (!err_px.empty()) {
+        const double e = i < err_px.size() ? err_px[i] : -1.0;
+        if (e >= 0) {
+          std::fprintf(out, ",%.3f", e);
+        } else {
+          std::fputs(",-1", out);
+        }
+      }
+      std::fputc('\n', out);
     }
   });
 }

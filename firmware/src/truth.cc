@@ -20,6 +20,12 @@ std::vector<std::string> SplitCsv(const std::string& line) {
   return cells;
 }
 
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double e : v) sum += e;
+  return sum / static_cast<double>(v.size());
+}
+
 bool ToNumber(const std::string& text, double& out) {
   char* end = nullptr;
   out = std::strtod(text.c_str(), &end);
@@ -85,26 +91,35 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
   return {};
 }
 
+std::vector<double> TipErrors(const std::vector<FrameRecord>& records,
+                              const std::vector<TruthRow>& truth, int warmup) {
+  std::vector<double> errors(records.size(), -1.0);
+  const size_t n = std::min(records.size(), truth.size());
+  for (size_t i = static_cast<size_t>(std::max(warmup, 0)); i < n; ++i) {
+    const TruthRow& t = truth[i];
+    const FrameRecord& r = records[i];
+    if (t.tip_x < 0 || t.tip_y < 0 || r.tool == vision::ToolState::kNone) continue;
+    errors[i] = std::hypot(r.tip.x - t.tip_x, r.tip.y - t.tip_y);
+  }
+  return errors;
+}
+
 TipAccuracy CompareTips(const std::vector<FrameRecord>& records, const std::vector<TruthRow>& truth,
                         int warmup) {
   TipAccuracy acc;
+  const std::vector<double> per_frame = TipErrors(records, truth, warmup);
   std::vector<double> errors;
   const size_t n = std::min(records.size(), truth.size());
-  for (size_t i = static_cast<size_t>(warmup); i < n; ++i) {
-    const TruthRow& t = truth[i];
-    if (t.tip_x < 0 || t.tip_y < 0) continue;
+  for (size_t i = static_cast<size_t>(std::max(warmup, 0)); i < n; ++i) {
+    if (truth[i].tip_x < 0 || truth[i].tip_y < 0) continue;
     ++acc.frames;
-    const FrameRecord& r = records[i];
-    if (r.tool == vision::ToolState::kNone) continue;
+    if (records[i].tool == vision::ToolState::kNone) continue;
     ++acc.detected;
-    const double e = std::hypot(r.tip.x - t.tip_x, r.tip.y - t.tip_y);
-    errors.push_back(e);
-    if (e > TipAccuracy::kWrongTipPx) ++acc.wrong;
+    errors.push_back(per_frame[i]);
+    if (per_frame[i] > TipAccuracy::kWrongTipPx) ++acc.wrong;
   }
   if (errors.empty()) return acc;
-  double sum = 0;
-  for (double e : errors) sum += e;
-  acc.mean_px = sum / static_cast<double>(errors.size());
+  acc.mean_px = Mean(errors);
   double var = 0;
   for (double e : errors) var += (e - acc.mean_px) * (e - acc.mean_px);
   acc.std_px = std::sqrt(var / static_cast<double>(errors.size()));
@@ -112,6 +127,84 @@ TipAccuracy CompareTips(const std::vector<FrameRecord>& records, const std::vect
   acc.median_px = errors[errors.size() / 2];
   acc.p90_px = errors[std::min(errors.size() - 1, errors.size() * 9 / 10)];
   return acc;
+}
+
+TargetAccuracy CompareTargets(const std::vector<FrameRecord>& records,
+                              const std::vector<TruthRow>& truth) {
+  TargetAccuracy acc;
+  std::vector<double> errors;
+  const size_t n = std::min(records.size(), truth.size());
+  for (size_t i = 0; i < n; ++i) {
+    const TruthRow& t = truth[i];
+    const FrameRecord& r = records[i];
+    const bool shown = t.target_area > 0 && t.target_x >= 0 && t.target_y >= 0;
+    if (!shown) {
+      acc.false_seen += r.target;
+      continue;
+    }
+    ++acc.frames;
+    if (!r.target) continue;
+    ++acc.detected;
+    errors.push_back(std::hypot(r.target_x - t.target_x, r.target_y - t.target_y));
+  }
+  if (errors.empty()) return acc;
+  acc.mean_px = Mean(errors);
+  std::sort(errors.begin(), errors.end());
+  acc.median_px = errors[errors.size() / 2];
+  return acc;
+}
+
+MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
+                               const std::vector<TruthRow>& truth, int window_frames) {
+  MotionConfusion m;
+  m.window_frames = window_frames;
+  for (Motion v : MotionConfusion::kVerdicts) m.rows.push_back({MotionName(v), {}});
+  auto row_of = [&m](const std::string& event) -> MotionConfusion::Row& {
+    for (MotionConfusion::Row& r : m.rows) {
+      if (r.event == event) return r;
+    }
+    m.rows.push_back({event, {}});
+    return m.rows.back();
+  };
+  auto column_of = [](Motion motion) {
+    for (size_t c = 0; c < MotionConfusion::kVerdicts.size(); ++c) {
+      if (MotionConfusion::kVerdicts[c] == motion) return c;
+    }
+    return MotionConfusion::kNoneColumn;
+  };
+  std::vector<bool> claimed(records.size(), false);
+  const auto labelled = [&truth](size_t i) {
+    return !truth[i].event.empty() && truth[i].event != "none";
+  };
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (!labelled(i) || (i > 0 && truth[i - 1].event == truth[i].event)) continue;
+    // The first frame of a labelled run: one event.
+    ++m.events;
+    size_t column = MotionConfusion::kNoneColumn;
+    const size_t last = std::min(records.size(), i + static_cast<size_t>(window_frames) + 1);
+    for (size_t f = i; f < last; ++f) {
+      if (records[f].motion == Motion::kNone || claimed[f]) continue;
+      column = column_of(records[f].motion);
+      claimed[f] = true;
+      if (truth[i].event == MotionName(records[f].motion)) ++m.correct;
+      break;
+    }
+    ++row_of(truth[i].event).counts[column];
+  }
+  for (size_t f = 0; f < records.size(); ++f) {
+    m.unmatched += records[f].motion != Motion::kNone && !claimed[f];
+  }
+  return m;
+}
+
+TruthComparison CompareWithTruth(const std::vector<FrameRecord>& records,
+                                 const std::vector<TruthRow>& truth, int warmup) {
+  TruthComparison c;
+  c.tip = CompareTips(records, truth, warmup);
+  c.target = CompareTargets(records, truth);
+  c.motion = CompareMotions(records, truth);
+  c.err_px = TipErrors(records, truth, warmup);
+  return c;
 }
 
 }  // namespace fs::firmware

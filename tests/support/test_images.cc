@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace fs::testing {
@@ -17,20 +16,6 @@ std::vector<std::string> RealPhotoPaths() {
   EXPECT_FALSE(paths.empty()) << "no real photos in " << dir
                               << ": install opencv-doc (tools/dev deps)";
   return paths;
-}
-
-cv::Mat LoadRealGray(const std::string& path, cv::Size size) {
-  cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  EXPECT_FALSE(img.empty()) << "cannot read " << path;
-  if (!img.empty() && size.area() > 0) cv::resize(img, img, size, 0, 0, cv::INTER_AREA);
-  return img;
-}
-
-cv::Mat LoadRealBgr(const std::string& path, cv::Size size) {
-  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  EXPECT_FALSE(img.empty()) << "cannot read " << path;
-  if (!img.empty() && size.area() > 0) cv::resize(img, img, size, 0, 0, cv::INTER_AREA);
-  return img;
 }
 
 cv::Mat RandomGray(cv::RNG& rng, cv::Size size) {

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,22 +25,29 @@
 #include "fs/firmware/policy.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
+#include "fs/firmware/truth.h"
 #include "fs/vision/analyzer.h"
 
 namespace fs::firmware {
 
 using drivers::Status;
 
-// Tip error against ground truth (computed by truth.h's CompareTips).
-struct TipAccuracy {
-  int frames = 0;    // frames compared (after the mean window filled, with a true tip)
-  int detected = 0;  // of those, frames reporting a tip (seen or held)
-  int wrong = 0;     // reported tips farther than kWrongTipPx from the truth
-  double mean_px = 0;
-  double median_px = 0;
-  double std_px = 0;
-  double p90_px = 0;
-  static constexpr double kWrongTipPx = 50;
+// A one-line progress bar for long runs, redrawn in place with '\r' at most 10 times a second.
+// Off unless `out` is a terminal and the run is not quiet, so logs and pipes get no '\r' noise.
+// Update() never allocates (the hot loop calls it). One thread at a time.
+class ProgressBar {
+ public:
+  ProgressBar(std::FILE* out, bool quiet);
+  bool enabled() const { return out_ != nullptr; }
+  // `what`: a short word ("decode", "run", "annotate"); `total` <= 0 when unknown.
+  void Update(const char* what, int64_t done, int64_t total);
+  // Erases the bar, so what is printed next starts on a clean line.
+  void Finish();
+
+ private:
+  std::FILE* out_ = nullptr;
+  int64_t last_draw_ns_ = 0;
+  bool drawn_ = false;
 };
 
 struct BenchOptions {
@@ -87,14 +95,18 @@ class Bench {
   const SchedulerCounters& scheduler_counters() const { return scheduler_->counters(); }
   const drivers::SourceInfo& source() const { return source_->info(); }
   int passes() const { return passes_; }
+  // Frames done, redrawn on `progress` while decoding and running (null: none). The bar must
+  // outlive the runs.
+  void set_progress(ProgressBar* progress) { progress_ = progress; }
 
-  Status WriteCsv(const std::string& path) const;
+  // `err_px`, when not empty (one per record, -1 where not computed), adds an err_px column.
+  Status WriteCsv(const std::string& path, std::span<const double> err_px = {}) const;
   Status WriteEdges(const std::string& path) const;
-  // `accuracy`, when given, adds the tip error against ground truth.
-  Status WriteSummary(const std::string& path,
-                      const std::optional<TipAccuracy>& accuracy = std::nullopt) const;
+  // `truth`, when given, adds the tip and target errors against ground truth and the contact
+  // verdicts' confusion matrix.
+  Status WriteSummary(const std::string& path, const TruthComparison* truth = nullptr) const;
   // What the ring did, for the person at the terminal: changes of state, cues, then totals.
-  void PrintReport(std::FILE* out, const std::optional<TipAccuracy>& accuracy = std::nullopt) const;
+  void PrintReport(std::FILE* out, const TruthComparison* truth = nullptr) const;
 
  private:
   Bench() = default;
@@ -120,6 +132,7 @@ class Bench {
   std::vector<int64_t> submitted_us_;  // realtime: when each cue was handed over (sized at Preload)
   size_t submitted_count_ = 0;
   int overruns_ = 0;
+  ProgressBar* progress_ = nullptr;
 };
 
 }  // namespace fs::firmware

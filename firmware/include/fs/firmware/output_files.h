@@ -15,7 +15,9 @@ namespace fs::firmware {
 drivers::Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges);
 
 // frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue
-drivers::Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records);
+// `err_px`, when not empty (one per record), adds a last column err_px (-1: not computed).
+drivers::Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
+                              std::span<const double> err_px = {});
 
 // Any text; `flag` names the option the path came from, for the fix in the error.
 drivers::Status WriteText(const std::string& path, const char* flag, const std::string& text);

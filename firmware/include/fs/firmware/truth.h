@@ -1,12 +1,15 @@
-// Ground truth for bench clips (the clip generator's CSV): where the tip really was per frame,
-// and how far the ring's answer was from it.
+// Ground truth for bench clips (the clip generator's CSV): where the tip and the target really
+// were per frame and which contact event happened, and how far the ring's answers were from it.
+// Bench-side only (allocates); called after a run, never from the loop.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
 #include "fs/drivers/status.h"
-#include "fs/firmware/bench.h"
+#include "fs/firmware/contact.h"
+#include "fs/firmware/pipeline.h"
 
 namespace fs::firmware {
 
@@ -26,8 +29,72 @@ struct TruthRow {
 // Errors are "FILE:LINE: what (fix)".
 drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
 
-// Compares records with truth frame by frame, skipping the first `warmup` frames.
+// Tip error against ground truth.
+struct TipAccuracy {
+  int frames = 0;    // frames compared (after the mean window filled, with a true tip)
+  int detected = 0;  // of those, frames reporting a tip (seen or held)
+  int wrong = 0;     // reported tips farther than kWrongTipPx from the truth
+  double mean_px = 0;
+  double median_px = 0;
+  double std_px = 0;
+  double p90_px = 0;
+  static constexpr double kWrongTipPx = 50;
+};
+
+// Per-frame tip error in pixels, one entry per record: the distance from the reported tip (seen
+// or held) to the true tip on frames from `warmup` on where both exist, else -1.
+std::vector<double> TipErrors(const std::vector<FrameRecord>& records,
+                              const std::vector<TruthRow>& truth, int warmup);
+
+// Compares records with truth frame by frame, skipping the first `warmup` frames. The errors are
+// exactly TipErrors()' non-negative entries.
 TipAccuracy CompareTips(const std::vector<FrameRecord>& records, const std::vector<TruthRow>& truth,
                         int warmup);
+
+// Target centroid against ground truth, over every frame (the colour test needs no warm-up).
+struct TargetAccuracy {
+  int frames = 0;      // frames whose truth shows a target (target_area > 0)
+  int detected = 0;    // of those, frames where the ring found one
+  int false_seen = 0;  // frames where the ring found a target the truth does not show
+  double mean_px = 0;  // centroid distance over the frames where both have one
+  double median_px = 0;
+};
+TargetAccuracy CompareTargets(const std::vector<FrameRecord>& records,
+                              const std::vector<TruthRow>& truth);
+
+// The contact verdicts against the labelled events. Each run of consecutive truth rows with the
+// same `event` (anything but "none" or empty) is one event, starting at its first frame. Its
+// verdict is the first record with a motion in [start, start + window_frames]; none there
+// counts in the "none" column. Verdicts that fall in no event's window are `unmatched`.
+struct MotionConfusion {
+  static constexpr int kWindowFrames = 15;  // 0.5 s at 30 fps: the corrective cue is still useful
+  // Columns: the ring's verdict.
+  static constexpr std::array<Motion, 4> kVerdicts = {Motion::kMiss, Motion::kBump,
+                                                      Motion::kRollLeft, Motion::kRollRight};
+  static constexpr size_t kNoneColumn = kVerdicts.size();
+  struct Row {
+    std::string event;                               // truth label ("miss", "bump", ...)
+    std::array<int, kVerdicts.size() + 1> counts{};  // per verdict column, then "none"
+  };
+  int window_frames = kWindowFrames;
+  std::vector<Row> rows;  // miss, bump, roll_left, roll_right, then any other label in the truth
+  int events = 0;
+  int correct = 0;  // verdicts named like their event (MotionName == event label)
+  int unmatched = 0;
+  double accuracy() const { return events > 0 ? static_cast<double>(correct) / events : 0.0; }
+};
+MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
+                               const std::vector<TruthRow>& truth,
+                               int window_frames = MotionConfusion::kWindowFrames);
+
+// Everything --truth adds to the summary, the report and the CSV.
+struct TruthComparison {
+  TipAccuracy tip;
+  TargetAccuracy target;
+  MotionConfusion motion;
+  std::vector<double> err_px;  // TipErrors(), one per record
+};
+TruthComparison CompareWithTruth(const std::vector<FrameRecord>& records,
+                                 const std::vector<TruthRow>& truth, int warmup);
 
 }  // namespace fs::firmware

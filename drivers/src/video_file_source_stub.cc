@@ -1,0 +1,22 @@
+// VideoFileSource for builds without video files (FS_WITH_VIDEO_FILES=OFF: the board's cross
+// build, which has no OpenCV videoio). CMake picks this file instead of video_file_source.cc;
+// every caller (`camera.source = file`, `fingersight bench`) gets one clear error from Open().
+#include "fs/drivers/video_file_source.h"
+
+namespace fs::drivers {
+
+struct VideoFileSource::Impl {};
+
+VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+VideoFileSource::~VideoFileSource() = default;
+
+Status VideoFileSource::Open(const std::string& path, int, int,
+                             std::unique_ptr<VideoFileSource>&) {
+  return Status::Error("cannot open video " + path +
+                       ": this build has no video-file support (built for the board); run the "
+                       "bench on the host");
+}
+
+ReadResult VideoFileSource::Read(Frame&) { return ReadResult::kEnd; }
+
+}  // namespace fs::drivers

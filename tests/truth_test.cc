@@ -1,0 +1,279 @@
+// What --truth adds to the bench: the contact verdicts' confusion matrix (one event per labelled
+// run of frames, a verdict window after it), the target error, and the per-frame tip error the
+// CSV carries. Hand-made records pin the rules; the generator's contact clips (the suite fixture)
+// check the whole chain.
+#include "fs/firmware/truth.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "fs/firmware/bench.h"
+
+namespace fs::firmware {
+namespace {
+
+constexpr int kWarmup = 9;  // n - 1 with the default window
+
+size_t Column(Motion m) {
+  for (size_t c = 0; c < MotionConfusion::kVerdicts.size(); ++c) {
+    if (MotionConfusion::kVerdicts[c] == m) return c;
+  }
+  return MotionConfusion::kNoneColumn;
+}
+
+bool HasRow(const MotionConfusion& m, const std::string& event) {
+  for (const MotionConfusion::Row& r : m.rows) {
+    if (r.event == event) return true;
+  }
+  return false;
+}
+
+// The row's counts, zeros when there is no such row.
+std::array<int, MotionConfusion::kNoneColumn + 1> Counts(const MotionConfusion& m,
+                                                         const std::string& event) {
+  for (const MotionConfusion::Row& r : m.rows) {
+    if (r.event == event) return r.counts;
+  }
+  return {};
+}
+
+// `frames` records and truth rows with nothing in them.
+struct Scripted {
+  std::vector<FrameRecord> records;
+  std::vector<TruthRow> truth;
+  explicit Scripted(int frames) : records(static_cast<size_t>(frames)), truth(records.size()) {
+    for (int i = 0; i < frames; ++i) {
+      records[static_cast<size_t>(i)].frame = i;
+      truth[static_cast<size_t>(i)].frame = i;
+      truth[static_cast<size_t>(i)].event = "none";
+    }
+  }
+  void Label(int from, int to, const std::string& event) {
+    for (int i = from; i <= to; ++i) truth[static_cast<size_t>(i)].event = event;
+  }
+  void Verdict(int frame, Motion m) { records[static_cast<size_t>(frame)].motion = m; }
+};
+
+TEST(TruthMotions, EachLabelledRunIsOneEventJudgedByTheFirstVerdictInItsWindow) {
+  Scripted s(120);
+  s.Label(10, 25, "bump");
+  s.Label(60, 75, "miss");
+  s.Verdict(12, Motion::kBump);
+  s.Verdict(14, Motion::kMiss);      // a second verdict in the same window: not the answer
+  s.Verdict(80, Motion::kRollLeft);  // 20 frames after the miss started: too late
+  const MotionConfusion m = CompareMotions(s.records, s.truth);
+  EXPECT_EQ(m.events, 2);
+  EXPECT_EQ(m.correct, 1);
+  EXPECT_DOUBLE_EQ(m.accuracy(), 0.5);
+  EXPECT_EQ(m.unmatched, 2);  // frame 14 and frame 80
+  EXPECT_TRUE(HasRow(m, "bump"));
+  EXPECT_TRUE(HasRow(m, "miss"));
+  EXPECT_EQ(Counts(m, "bump")[Column(Motion::kBump)], 1);
+  EXPECT_EQ(Counts(m, "miss")[MotionConfusion::kNoneColumn], 1);
+  // The four classes are always rows, in order, for sums over many clips.
+  ASSERT_GE(m.rows.size(), 4u);
+  EXPECT_EQ(m.rows[2].event, "roll_left");
+  EXPECT_EQ(m.rows[3].event, "roll_right");
+}
+
+TEST(TruthMotions, TheWindowEndsFifteenFramesAfterTheEventStarted) {
+  Scripted s(200);
+  s.Label(20, 30, "roll_left");
+  s.Verdict(20 + MotionConfusion::kWindowFrames, Motion::kRollLeft);  // the last frame in it
+  s.Label(100, 110, "roll_right");
+  s.Verdict(100 + MotionConfusion::kWindowFrames + 1, Motion::kRollRight);  // one past it
+  s.Verdict(99, Motion::kRollRight);  // and one before it started
+  const MotionConfusion m = CompareMotions(s.records, s.truth);
+  EXPECT_EQ(m.events, 2);
+  EXPECT_EQ(Counts(m, "roll_left")[Column(Motion::kRollLeft)], 1);
+  EXPECT_EQ(Counts(m, "roll_right")[MotionConfusion::kNoneColumn], 1);
+  EXPECT_EQ(m.unmatched, 2);
+}
+
+TEST(TruthMotions, AnUnknownLabelGetsARowOfItsOwn) {
+  Scripted s(40);
+  s.Label(5, 8, "spin");
+  s.Verdict(6, Motion::kMiss);
+  const MotionConfusion m = CompareMotions(s.records, s.truth);
+  EXPECT_TRUE(HasRow(m, "spin"));
+  EXPECT_EQ(Counts(m, "spin")[Column(Motion::kMiss)], 1);
+  EXPECT_EQ(m.correct, 0);
+}
+
+TEST(TruthTargets, CentroidErrorOverFramesWhereBothSeeATarget) {
+  Scripted s(4);
+  for (TruthRow& t : s.truth) {
+    t.target_x = 100;
+    t.target_y = 100;
+    t.target_area = 500;
+  }
+  s.truth[3].target_x = s.truth[3].target_y = -1;  // no target in the truth
+  s.truth[3].target_area = 0;
+  const auto seen = [&s](int i, float x, float y) {
+    s.records[static_cast<size_t>(i)].target = true;
+    s.records[static_cast<size_t>(i)].target_x = x;
+    s.records[static_cast<size_t>(i)].target_y = y;
+  };
+  seen(0, 103, 104);  // 5 px off
+  seen(1, 100, 101);  // 1 px off
+  // frame 2: missed
+  seen(3, 10, 10);  // not in the truth
+  const TargetAccuracy a = CompareTargets(s.records, s.truth);
+  EXPECT_EQ(a.frames, 3);
+  EXPECT_EQ(a.detected, 2);
+  EXPECT_EQ(a.false_seen, 1);
+  EXPECT_DOUBLE_EQ(a.mean_px, 3.0);
+  EXPECT_DOUBLE_EQ(a.median_px, 5.0);  // the upper middle of two
+}
+
+TEST(TruthTips, PerFrameErrorsAreTheOnesCompareTipsAverages) {
+  Scripted s(14);
+  for (size_t i = 0; i < s.truth.size(); ++i) {
+    s.truth[i].tip_x = 300;
+    s.truth[i].tip_y = 200;
+    s.records[i].tool = vision::ToolState::kTracking;
+    s.records[i].tip = {300 + static_cast<int>(i), 200};
+  }
+  s.records[11].tool = vision::ToolState::kNone;
+  const std::vector<double> e = TipErrors(s.records, s.truth, kWarmup);
+  ASSERT_EQ(e.size(), s.records.size());
+  for (int i = 0; i < kWarmup; ++i) EXPECT_EQ(e[static_cast<size_t>(i)], -1) << i;
+  EXPECT_EQ(e[9], 9);
+  EXPECT_EQ(e[11], -1);
+  const TipAccuracy a = CompareTips(s.records, s.truth, kWarmup);
+  EXPECT_EQ(a.detected, 4);  // 9, 10, 12, 13
+  EXPECT_DOUBLE_EQ(a.mean_px, (9 + 10 + 12 + 13) / 4.0);
+}
+
+// ---- the generator's contact clips (fs_generate_suite) ----
+
+struct Replayed {
+  std::unique_ptr<Bench> bench;
+  std::vector<TruthRow> truth;
+  TruthComparison compared;
+};
+
+Replayed Replay(const std::string& clip) {
+  const std::string base = std::string(FS_SUITE_DIR) + "/" + clip;
+  Replayed run;
+  const Status opened = Bench::Open({.video = base + ".avi", .preload = true}, {}, run.bench);
+  EXPECT_TRUE(opened.ok()) << opened.message();
+  if (!opened.ok()) return run;
+  EXPECT_TRUE(run.bench->Preload().ok());
+  run.bench->RunPreloaded(1);
+  EXPECT_TRUE(ReadTruth(base + ".csv", run.truth).ok());
+  run.compared = CompareWithTruth(run.bench->records(), run.truth, kWarmup);
+  return run;
+}
+
+const char* const kContactClasses[] = {"miss", "bump", "roll_left", "roll_right"};
+
+// The comparison of a clip, replayed once per test binary (the bench's frames are not kept).
+const TruthComparison& Compared(const std::string& clip) {
+  static std::map<std::string, TruthComparison> cache;
+  if (auto it = cache.find(clip); it != cache.end()) return it->second;
+  return cache.emplace(clip, Replay(clip).compared).first->second;
+}
+
+TEST(TruthOnContactClips, EveryVerdictIsOnTheDiagonal) {
+  for (const std::string event : kContactClasses) {
+    const MotionConfusion& m = Compared("contact_" + event).motion;
+    EXPECT_EQ(m.events, 1) << event;
+    EXPECT_EQ(m.correct, 1) << event;
+    EXPECT_EQ(m.unmatched, 0) << event;
+    for (const MotionConfusion::Row& r : m.rows) {
+      for (size_t c = 0; c < r.counts.size(); ++c) {
+        const bool diagonal = r.event == event && c < MotionConfusion::kVerdicts.size() &&
+                              MotionName(MotionConfusion::kVerdicts[c]) == event;
+        EXPECT_EQ(r.counts[c], diagonal ? 1 : 0) << event << " row " << r.event << " col " << c;
+      }
+    }
+  }
+}
+
+TEST(TruthOnContactClips, TheTargetCentroidIsWithinAFewPixels) {
+  for (const std::string event : kContactClasses) {
+    const TargetAccuracy& t = Compared("contact_" + event).target;
+    EXPECT_GT(t.frames, 150) << event;  // the miss leaves the view
+    // Misses are slivers at the edge of the view, below the finder's minimum area.
+    EXPECT_GE(t.detected, t.frames * 95 / 100) << event;
+    EXPECT_EQ(t.false_seen, 0) << event;
+    EXPECT_LT(t.mean_px, 4.0) << event;
+    EXPECT_LT(t.median_px, 4.0) << event;
+  }
+}
+
+std::vector<std::vector<std::string>> ReadCsv(const std::string& path) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  return rows;
+}
+
+TEST(TruthOnContactClips, TheCsvErrColumnAveragesToCompareTipsMean) {
+  const Replayed run = Replay("contact_bump");
+  const auto csv = std::filesystem::temp_directory_path() / "fs_truth_test.csv";
+  ASSERT_TRUE(run.bench->WriteCsv(csv.string(), run.compared.err_px).ok());
+  const auto rows = ReadCsv(csv.string());
+  std::filesystem::remove(csv);
+  ASSERT_EQ(rows.size(), run.bench->records().size() + 1);
+  ASSERT_EQ(rows[0].back(), "err_px");
+  double sum = 0;
+  int counted = 0;
+  for (size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), rows[0].size()) << "row " << i;
+    const double e = std::stod(rows[i].back());
+    if (i - 1 < static_cast<size_t>(kWarmup) || rows[i][1] == "0") {
+      EXPECT_EQ(e, -1) << "warm-up or no tip, row " << i;
+    }
+    if (e < 0) continue;
+    sum += e;
+    ++counted;
+  }
+  const TipAccuracy& tip = run.compared.tip;
+  EXPECT_EQ(counted, tip.detected);
+  ASSERT_GT(counted, 100);
+  EXPECT_NEAR(sum / counted, tip.mean_px, 1e-3);
+  // Without truth, the CSV keeps its columns (SPEC §10).
+  const auto plain = std::filesystem::temp_directory_path() / "fs_truth_test_plain.csv";
+  ASSERT_TRUE(run.bench->WriteCsv(plain.string()).ok());
+  EXPECT_EQ(ReadCsv(plain.string())[0].back(), "cue");
+  std::filesystem::remove(plain);
+}
+
+TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
+  const Replayed run = Replay("contact_roll_right");
+  const auto path = std::filesystem::temp_directory_path() / "fs_truth_test.json";
+  ASSERT_TRUE(run.bench->WriteSummary(path.string(), &run.compared).ok());
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::filesystem::remove(path);
+  EXPECT_DOUBLE_EQ(j["tip_err_px"]["mean"].get<double>(), run.compared.tip.mean_px);
+  EXPECT_DOUBLE_EQ(j["target_err_px"]["mean"].get<double>(), run.compared.target.mean_px);
+  EXPECT_DOUBLE_EQ(j["target_err_px"]["median"].get<double>(), run.compared.target.median_px);
+  EXPECT_EQ(j["target_truth_frames"].get<int>(), run.compared.target.frames);
+  EXPECT_GT(j["target_truth_detect_rate"].get<double>(), 0.9);
+  EXPECT_EQ(j["motion_confusion"]["window_frames"].get<int>(), MotionConfusion::kWindowFrames);
+  EXPECT_EQ(j["motion_confusion"]["columns"].size(), 5u);
+  EXPECT_EQ(j["motion_confusion"]["rows"]["roll_right"]["roll_right"].get<int>(), 1);
+  EXPECT_EQ(j["motion_confusion"]["rows"]["roll_right"]["none"].get<int>(), 0);
+  EXPECT_EQ(j["motion_events"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(j["motion_accuracy"].get<double>(), 1.0);
+  EXPECT_EQ(j["motion_unmatched_verdicts"].get<int>(), 0);
+}
+
+}  // namespace
+}  // namespace fs::firmware

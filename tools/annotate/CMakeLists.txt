@@ -1,0 +1,10 @@
+# fs::annotate: the bench's annotated video and stills (see README.md). OpenCV drawing over a
+# second pass of vision; only the `fingersight` program links it. Without video files (the
+# board's cross build) Annotate() says to run the bench on the host.
+if(NOT DEFINED FS_WITH_VIDEO_FILES OR FS_WITH_VIDEO_FILES)
+  set(FS_ANNOTATE_SOURCE annotate.cc)
+else()
+  set(FS_ANNOTATE_SOURCE annotate_stub.cc)
+endif()
+fs_add_library(NAME annotate SOURCES ${FS_ANNOTATE_SOURCE} layout.cc
+  PUBLIC_DEPS fs::firmware fs::drivers ${OpenCV_LIBS})

@@ -1,0 +1,306 @@
+#include "fs/calibrate/calibrate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <utility>
+
+#include "fs/drivers/video_file_source.h"
+#include "fs/firmware/frame_view.h"
+#include "fs/vision/image.h"
+#include "fs/vision/target.h"
+
+#define TOML_EXCEPTIONS 0   // errors as values, like the rest of the runtime (see config.cc)
+#define TOML_HEADER_ONLY 1  // the shared library is built with exceptions (other ABI)
+#include <toml++/toml.h>
+
+namespace fs::calibrate {
+namespace {
+
+constexpr int kReferenceWidth = 640;  // guidance keys are "px at 640x480"
+constexpr int kMaxOffsetPx = 480;     // guidance.aim_dy's range; aim_dx's is 640
+constexpr int kMaxFrames = 100'000;
+// Our line in the profile's leading comments; replaced, not repeated, on every run.
+constexpr std::string_view kMarker = "# fingersight calibrate:";
+
+Status CheckOptions(const CalibrateOptions& o) {
+  if (o.deadband_px < 0 || o.deadband_px > kMaxOffsetPx) {
+    return Status::Error("--deadband-px " + std::to_string(o.deadband_px) +
+                         " is out of range (0.." + std::to_string(kMaxOffsetPx) + " px)");
+  }
+  if (o.max_px < 1 || o.max_px > kMaxOffsetPx) {
+    return Status::Error("--max-px " + std::to_string(o.max_px) + " is out of range (1.." +
+                         std::to_string(kMaxOffsetPx) + " px, the range of guidance.aim_dy)");
+  }
+  if (o.deadband_px > o.max_px) {
+    return Status::Error("--deadband-px " + std::to_string(o.deadband_px) + " is above --max-px " +
+                         std::to_string(o.max_px) +
+                         " (every offset would be zeroed; lower the deadband)");
+  }
+  if (o.min_frames < 1 || o.min_frames > kMaxFrames) {
+    return Status::Error("--min-frames " + std::to_string(o.min_frames) + " is out of range (1.." +
+                         std::to_string(kMaxFrames) + ")");
+  }
+  if (o.frames < 0 || o.frames > kMaxFrames) {
+    return Status::Error("--frames " + std::to_string(o.frames) + " is out of range (0.." +
+                         std::to_string(kMaxFrames) + "; 0 reads to the end of the clip)");
+  }
+  if (o.frames > 0 && o.frames < o.min_frames) {
+    return Status::Error("--frames " + std::to_string(o.frames) + " is below --min-frames " +
+                         std::to_string(o.min_frames) + " (read more frames)");
+  }
+  return {};
+}
+
+Status BuildConfig(const CalibrateOptions& o, firmware::Config& config) {
+  config = o.base;
+  for (const std::string& s : o.sets) {
+    if (std::string e = firmware::ApplyAssignment(config, s); !e.empty()) {
+      return Status::Error("--set " + s + ": " + e);
+    }
+  }
+  if (std::string e = firmware::Validate(config); !e.empty()) return Status::Error(e);
+  return {};
+}
+
+std::string Signed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.1f", v);
+  return buf;
+}
+
+// The comment lines (and blank lines) at the top of a file, without trailing blank lines and
+// without a previous calibrate marker.
+std::string LeadingComments(const std::string& text) {
+  std::string kept;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos && line[first] != '#') break;
+    if (first != std::string::npos && line.compare(first, kMarker.size(), kMarker) == 0) continue;
+    kept += line + "\n";
+  }
+  while (kept.size() >= 2 && kept[kept.size() - 2] == '\n') kept.pop_back();
+  if (kept == "\n") kept.clear();
+  return kept;
+}
+
+Status WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp";
+  {
+    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
+    if (!f) {
+      return Status::Error("cannot write " + temp +
+                           " (check that the directory exists and is writable)");
+    }
+    f << text;
+    f.flush();
+    if (!f) {
+      std::error_code ec;
+      std::filesystem::remove(temp, ec);
+      return Status::Error("cannot write " + temp + " (is the disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    return Status::Error("cannot replace " + path + ": " + ec.message() +
+                         " (check that it is writable)");
+  }
+  return {};
+}
+
+Status WriteProfileWithNote(const std::string& path, int aim_dx, int aim_dy,
+                            const std::string& note) {
+  toml::table root;
+  std::string comments;
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) {
+      return Status::Error("cannot read wearer profile " + path + " (check its permissions)");
+    }
+    std::ostringstream text;
+    text << f.rdbuf();
+    toml::parse_result parsed = toml::parse(text.str(), path);
+    if (!parsed) {
+      const toml::parse_error& err = parsed.error();
+      return Status::Error("cannot update wearer profile " + path + ":" +
+                           std::to_string(err.source().begin.line) + ": " +
+                           std::string(err.description()) +
+                           " (fix the TOML, or delete the file to start a new profile)");
+    }
+    root = std::move(parsed).table();
+    comments = LeadingComments(text.str());
+  } else {
+    comments = "# FingerSight wearer profile (loads as a runtime config file: --config).\n";
+  }
+  if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
+    return Status::Error("cannot update wearer profile " + path +
+                         ": `guidance` is not a table (make it a [guidance] section)");
+  }
+  if (root.get("guidance") == nullptr) root.insert("guidance", toml::table{});
+  toml::table& guidance = *root.get_as<toml::table>("guidance");
+  guidance.insert_or_assign("aim_dx", int64_t{aim_dx});
+  guidance.insert_or_assign("aim_dy", int64_t{aim_dy});
+
+  std::ostringstream body;
+  body << root;
+  std::string text = comments;
+  text += std::string(kMarker) + " guidance.aim_dx, aim_dy (reach mode, px at 640x480)";
+  text += note.empty() ? std::string() : "; " + note;
+  text += "\n" + body.str() + "\n";
+  return WriteFileAtomically(path, text);
+}
+
+}  // namespace
+
+double InterquartileMean(std::vector<double> values) {
+  if (values.empty()) return 0;
+  std::sort(values.begin(), values.end());
+  const size_t drop = values.size() >= 4 ? values.size() / 4 : 0;
+  double sum = 0;
+  for (size_t i = drop; i < values.size() - drop; ++i) sum += values[i];
+  return sum / static_cast<double>(values.size() - 2 * drop);
+}
+
+void FinishAim(int deadband_px, int max_px, CalibrateResult& r) {
+  const double length = std::hypot(r.dx, r.dy);
+  r.zeroed = length < deadband_px;
+  r.clamped = !r.zeroed && length > max_px;
+  if (r.zeroed) {
+    r.aim_dx = 0;
+    r.aim_dy = 0;
+    return;
+  }
+  // Shortened along the same direction; rounding may leave it up to half a pixel longer.
+  const double scale = r.clamped ? max_px / length : 1.0;
+  r.aim_dx = static_cast<int>(std::lround(r.dx * scale));
+  r.aim_dy = static_cast<int>(std::lround(r.dy * scale));
+}
+
+Status WriteAimProfile(const std::string& path, int aim_dx, int aim_dy) {
+  return WriteProfileWithNote(path, aim_dx, aim_dy, {});
+}
+
+Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateResult& result) {
+  result = CalibrateResult{};
+  if (Status s = CheckOptions(options); !s.ok()) return s;
+  if (options.video.empty()) {
+    return Status::Error("no calibration clip (pass --video CLIP)");
+  }
+  firmware::Config config;  // a bad --set fails before the clip is decoded
+  if (Status s = BuildConfig(options, config); !s.ok()) return s;
+  std::unique_ptr<drivers::VideoFileSource> source;
+  if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
+                                                vision::kMaxHeight, source);
+      !s.ok()) {
+    return s;
+  }
+  return RunCalibrate(options, *source, out, result);
+}
+
+Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& source, std::FILE* out,
+                    CalibrateResult& result, const std::atomic<bool>* stop) {
+  result = CalibrateResult{};
+  if (Status s = CheckOptions(options); !s.ok()) return s;
+  firmware::Config config;
+  if (Status s = BuildConfig(options, config); !s.ok()) return s;
+
+  const std::string& name = source.info().name;
+  std::unique_ptr<std::byte[]> memory;
+  vision::TargetFinder finder;
+  std::vector<double> xs;
+  std::vector<double> ys;
+  for (;;) {
+    if (options.frames > 0 && result.frames >= options.frames) break;
+    if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
+    drivers::Frame frame;
+    const drivers::ReadResult r = source.Read(frame);
+    if (r == drivers::ReadResult::kEnd) break;
+    if (r == drivers::ReadResult::kTimeout) {
+      return Status::Error("no frame from " + name + " after " + std::to_string(result.frames) +
+                           " frames (check the camera and its cable)");
+    }
+    if (r == drivers::ReadResult::kError) return Status::Error(source.last_error());
+    if (result.frames == 0) {
+      result.width = frame.width;
+      result.height = frame.height;
+      const size_t bytes = vision::TargetFinder::BytesNeeded(frame.width, frame.height);
+      memory = std::make_unique<std::byte[]>(bytes);
+      vision::Arena arena({memory.get(), bytes});
+      if (vision::InitError e = finder.Init(frame.width, frame.height, config.vision.target, arena);
+          e != vision::InitError::kNone) {
+        return Status::Error("cannot look for the target in " + name + ": " + vision::Describe(e) +
+                             " (check the target.* settings)");
+      }
+      xs.reserve(options.frames > 0 ? static_cast<size_t>(options.frames) : 512);
+      ys.reserve(xs.capacity());
+    } else if (frame.width != result.width || frame.height != result.height) {
+      return Status::Error(name + ": frame " + std::to_string(result.frames) +
+                           " changes size (record the calibration at one size)");
+    }
+    ++result.frames;
+    const vision::TargetEstimate t = finder.Process(firmware::ToYuvView(frame));
+    if (!t.found) continue;
+    // The aim point is the runtime's image centre, (width / 2, height / 2) in whole pixels.
+    xs.push_back(t.x - result.width / 2);
+    ys.push_back(t.y - result.height / 2);
+  }
+  result.used = static_cast<int>(xs.size());
+  if (result.frames == 0) {
+    return Status::Error(name + " gave no frames (record the calibration gesture again)");
+  }
+  if (result.used < options.min_frames) {
+    return Status::Error("the target was found in only " + std::to_string(result.used) + " of " +
+                         std::to_string(result.frames) + " frames of " + name + " (need " +
+                         std::to_string(options.min_frames) +
+                         "): point the ring at the red target straight ahead, keep it in view, "
+                         "and record again (or adjust target.* with --set)");
+  }
+  const double to_reference = static_cast<double>(kReferenceWidth) / result.width;
+  result.dx = InterquartileMean(xs) * to_reference;
+  result.dy = InterquartileMean(ys) * to_reference;
+  FinishAim(options.deadband_px, options.max_px, result);
+
+  char note[160];
+  std::snprintf(note, sizeof note, "target in %d of %d frames, offset (%s, %s)%s%s", result.used,
+                result.frames, Signed(result.dx).c_str(), Signed(result.dy).c_str(),
+                result.zeroed ? ", zeroed (deadband)" : "",
+                result.clamped ? ", clamped (max)" : "");
+  if (out != nullptr) {
+    std::fprintf(out, "calibrate: %s, %dx%d: target in %d of %d frames\n", name.c_str(),
+                 result.width, result.height, result.used, result.frames);
+    std::fprintf(
+        out, "offset: dx = %s, dy = %s px at 640x480 (interquartile mean), length %.1f px\n",
+        Signed(result.dx).c_str(), Signed(result.dy).c_str(), std::hypot(result.dx, result.dy));
+    std::fprintf(out, "aim: aim_dx = %d, aim_dy = %d", result.aim_dx, result.aim_dy);
+    if (result.zeroed) {
+      std::fprintf(out, " (zeroed: shorter than the %d px deadband)", options.deadband_px);
+    }
+    if (result.clamped) std::fprintf(out, " (clamped to %d px)", options.max_px);
+    std::fprintf(out, "\n");
+  }
+  if (!options.profile_out.empty()) {
+    if (Status s = WriteProfileWithNote(options.profile_out, result.aim_dx, result.aim_dy, note);
+        !s.ok()) {
+      return s;
+    }
+    if (out != nullptr) {
+      std::fprintf(out, "profile: %s ([guidance] aim_dx, aim_dy; its other keys kept)\n",
+                   options.profile_out.c_str());
+    }
+  }
+  if (out != nullptr) std::fflush(out);
+  return {};
+}
+
+}  // namespace fs::calibrate

@@ -1,0 +1,85 @@
+// `fingersight calibrate`: the wearer's aim offset (seed 004's pointing calibration, adapted;
+// SPEC §6). The wearer points the ring's finger at a colour target straight ahead; where the
+// target shows up relative to the image centre is how this wearer's pointing differs from the
+// camera's axis. Over the frames in which the target is found, the offset (target centroid -
+// image centre) is averaged with an interquartile mean per axis (the mean of the middle half:
+// a frame where the target is half hidden or a reflection passes the colour test cannot pull
+// it, and it keeps sub-pixel precision), converted to pixels at 640x480 (the unit of the
+// guidance keys; the runtime scales them by width / 640 on both axes), zeroed when shorter than
+// a deadband (the wearer points well enough), and clamped to a maximum length with its
+// direction kept (a bad session must not send the wearer far off). The result is the
+// guidance.aim_dx / aim_dy of reach mode, written into the wearer's profile.
+//
+// Seed 004 applies its minimum and maximum to each frame's offset before averaging; here they
+// apply to the averaged offset (SPEC §6), and the robust mean does the outlier rejection.
+//
+// Everything runs on the caller's thread; nothing here is on the hot path.
+#pragma once
+
+#include <atomic>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/frame_source.h"
+#include "fs/drivers/status.h"
+#include "fs/firmware/config.h"
+
+namespace fs::calibrate {
+
+using drivers::Status;
+
+struct CalibrateOptions {
+  std::string video;              // the clip RunCalibrate(options, out, result) reads
+  std::vector<std::string> sets;  // "key=value" (target.* colour ranges, ...) on top of base
+  int deadband_px = 8;            // offsets shorter than this become 0 (px at 640x480)
+  int max_px = 120;               // longer offsets are shortened to this, direction kept
+  int min_frames = 15;            // frames with the target needed for a result
+  std::string profile_out;        // wearer profile (TOML) to write or update; empty: not written
+  int frames = 0;  // frames to read: 0 reads to the end of the source (a clip); a live camera
+                   // needs a count (90 is 3 s at 30 fps)
+  firmware::Config base;  // what the sets apply to: the defaults, or the caller's --config
+};
+
+struct CalibrateResult {
+  int frames = 0;  // frames read
+  int used = 0;    // of those, frames where the target was found
+  int width = 0;   // frame size of the source
+  int height = 0;
+  double dx = 0;  // raw offset: interquartile mean of target - centre, px at 640x480
+  double dy = 0;
+  int aim_dx = 0;  // what goes into the profile, after the deadband and the clamp
+  int aim_dy = 0;
+  bool zeroed = false;   // |(dx, dy)| < deadband_px
+  bool clamped = false;  // |(dx, dy)| > max_px
+};
+
+// Calibrates from options.video (the bench: a recorded calibration gesture), prints a summary
+// to `out` (nullptr: quiet) and writes the profile when options.profile_out is set.
+// Errors, one line naming the thing and the fix: bad options or --set, a video that cannot be
+// opened or decoded, the target found in fewer than min_frames frames, a profile that cannot be
+// parsed or written.
+Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateResult& result);
+
+// The same on any frame source (a live camera; options.video is ignored). Reads options.frames
+// frames, or to the end of the source when 0; `stop` (a signal's flag), when set, ends the
+// reading early and the frames so far are used. A timeout or a read error is an error.
+Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& source, std::FILE* out,
+                    CalibrateResult& result, const std::atomic<bool>* stop = nullptr);
+
+// The mean of the middle half of `values` (after sorting, the first and last quarter dropped,
+// rounded down; all of them when fewer than 4). 0 for none.
+double InterquartileMean(std::vector<double> values);
+
+// Applies the deadband and the clamp to result.dx / dy and fills aim_dx, aim_dy, zeroed and
+// clamped.
+void FinishAim(int deadband_px, int max_px, CalibrateResult& result);
+
+// Writes [guidance] aim_dx and aim_dy into the TOML profile at `path`. An existing profile keeps
+// every other key and its leading comment block (toml++ does not keep comments elsewhere; the
+// file is rewritten from the parsed table). The result loads with firmware::LoadConfigFile.
+// Errors: a profile that does not parse or whose `guidance` is not a table, a file that cannot
+// be written (the old file stays as it was: the new one is written beside it and renamed).
+Status WriteAimProfile(const std::string& path, int aim_dx, int aim_dy);
+
+}  // namespace fs::calibrate

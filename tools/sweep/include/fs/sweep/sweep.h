@@ -1,0 +1,84 @@
+// `fingersight sweep`: the tool-detection parameter sweep of seed 001 §2.2.1 (Fig. 4, SPEC §6).
+// For every clip and every (h, k) of the grid, the bench replays the clip with tool.h = h and
+// tool.k = k and the tip it reports is compared with the clip's ground truth: mean, standard
+// deviation and median of the tip error S, and N, the frames with a tip.
+//
+// Jobs (one per clip x setting) run on a small pool of threads, each job on a Bench of its own
+// (a Bench holds only per-instance state; its Config is fixed at Open, so every job opens and
+// preloads its clip itself). Results land in a slot per job, so they do not depend on the
+// thread count or on the order jobs finish.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "fs/drivers/status.h"
+#include "fs/firmware/bench.h"
+#include "fs/firmware/config.h"
+#include "fs/firmware/truth.h"
+
+namespace fs::sweep {
+
+using drivers::Status;
+
+struct SweepOptions {
+  // Videos; clip i's truth CSV is truths[i] when given, else the video's path with .csv.
+  std::vector<std::string> clips;
+  std::vector<std::string> truths;  // empty, or one per clip in the same order
+  std::vector<int> h{1, 7, 13};     // tool.h values (rows of the tables)
+  std::vector<int> k{11, 17, 23};   // tool.k values (columns)
+  std::vector<std::string> sets;    // "key=value" applied to every run, before h and k
+  int threads = 0;                  // 0: std::thread::hardware_concurrency()
+  std::string out_dir;  // sweep.csv, sweep.md and sweep.png go here (made if missing); empty: none
+  firmware::Config base;  // what the sets apply to: the defaults, or the caller's --config
+};
+
+// One clip at one setting.
+struct SweepCell {
+  int clip = 0;  // index into SweepResult::clips
+  int h = 0;
+  int k = 0;
+  firmware::TipAccuracy accuracy;  // frames compared, detected (N), mean/std/median S in px
+};
+
+struct SweepResult {
+  std::vector<std::string> clips;       // display names: each video's file name without extension
+  std::vector<std::string> clip_paths;  // as given
+  std::vector<int> h;
+  std::vector<int> k;
+  std::vector<std::string> sets;
+  std::vector<SweepCell> cells;  // clip-major, then h, then k (cells.size() = clips x h x k)
+
+  const SweepCell& At(size_t clip, size_t h_index, size_t k_index) const {
+    return cells[(clip * h.size() + h_index) * k.size() + k_index];
+  }
+};
+
+// Runs the sweep and, when out_dir is set, writes sweep.csv, sweep.md and sweep.png there.
+// `progress` (nullptr: quiet) gets one line per finished job, in the order jobs finish:
+//   "[ 7/45] checker_spoon_near h=13 k=11: 7.2 ± 5.0 px, 240/240 detected".
+// Errors (one line naming the thing and the fix), all found before any job starts except the
+// bench's own (a clip OpenCV cannot decode): no clips, a missing clip or truth file, a truth
+// count that does not match the clips, an empty or repeated h/k list, an h or k the runtime
+// refuses (ApplySetting's message), a bad --set. On an error `out` is unspecified.
+// Call from one thread; it starts and joins its own workers.
+Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& out);
+
+// The files RunSweep writes, for callers that build a SweepResult themselves. Errors name the
+// file and the fix.
+//
+// sweep.csv: clip,h,k,frames,detections,mean_px,std_px,median_px (one row per cell, in order).
+Status WriteSweepCsv(const std::string& path, const SweepResult& result);
+// sweep.md: per clip a table (rows h, columns k, cells "mean ± std (N)"), the best setting, and
+// the paper's figures for comparison.
+Status WriteSweepMarkdown(const std::string& path, const SweepResult& result);
+// sweep.png (1000x600): Fig. 4's layout. One group of bars per (h, k), one colour per clip, bar
+// height mean S with a +-std error bar, N above each bar; a setting with N = 0 has no bar, only
+// an "N=0" label.
+Status WriteSweepPlot(const std::string& path, const SweepResult& result);
+
+// The name a clip goes by in tables and plots: the file name without its extension.
+std::string ClipName(const std::string& path);
+
+}  // namespace fs::sweep

@@ -1,0 +1,226 @@
+#include "fs/sweep/sweep.h"
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <new>
+#include <string>
+#include <system_error>
+#include <thread>
+#include <utility>
+
+#include "fs/firmware/truth.h"
+
+namespace fs::sweep {
+namespace {
+
+using firmware::Config;
+
+std::string Join(const std::vector<int>& values) {
+  std::string s;
+  for (int v : values) s += (s.empty() ? "" : ",") + std::to_string(v);
+  return s;
+}
+
+// An h or k list: not empty, no value twice, every value one the runtime takes.
+Status CheckGrid(const Config& base, const std::vector<int>& values, const char* flag,
+                 const char* key, const char* example) {
+  if (values.empty()) {
+    return Status::Error(std::string(flag) + " is empty (give at least one value, e.g. " + flag +
+                         " " + example + ")");
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (std::find(values.begin(), values.begin() + static_cast<ptrdiff_t>(i), values[i]) !=
+        values.begin() + static_cast<ptrdiff_t>(i)) {
+      return Status::Error(std::string(flag) + " " + Join(values) + " lists " +
+                           std::to_string(values[i]) + " twice (give each value once)");
+    }
+    Config probe = base;
+    if (std::string e = firmware::ApplySetting(probe, key, std::to_string(values[i])); !e.empty()) {
+      return Status::Error(std::string(flag) + " " + std::to_string(values[i]) + ": " + e);
+    }
+  }
+  return {};
+}
+
+bool IsFile(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
+// What a worker needs; read-only once the threads start.
+struct Job {
+  size_t clip = 0;
+  Config config;
+};
+
+struct Outcome {
+  bool ran = false;
+  Status status;
+};
+
+std::string ProgressLine(size_t done, size_t total, const std::string& clip, const SweepCell& c) {
+  const int width = static_cast<int>(std::to_string(total).size());
+  const firmware::TipAccuracy& a = c.accuracy;
+  char head[64];
+  std::snprintf(head, sizeof head, "[%*zu/%zu] ", width, done, total);
+  char tail[160];
+  if (a.detected > 0) {
+    std::snprintf(tail, sizeof tail, " h=%d k=%d: %.1f \u00b1 %.1f px, %d/%d detected", c.h, c.k,
+                  a.mean_px, a.std_px, a.detected, a.frames);
+  } else {
+    std::snprintf(tail, sizeof tail, " h=%d k=%d: no detection, 0/%d detected", c.h, c.k, a.frames);
+  }
+  return head + clip + tail + "\n";
+}
+
+}  // namespace
+
+std::string ClipName(const std::string& path) {
+  return std::filesystem::path(path).stem().string();
+}
+
+Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& out) {
+  out = SweepResult{};
+  if (options.clips.empty()) {
+    return Status::Error("no clips to sweep (pass --clips A.avi [B.avi ...])");
+  }
+  if (!options.truths.empty() && options.truths.size() != options.clips.size()) {
+    return Status::Error("--truth: " + std::to_string(options.truths.size()) +
+                         " truth file(s) for " + std::to_string(options.clips.size()) +
+                         " clips (give one per clip, in the same order, or none to use the "
+                         "CSV next to each clip)");
+  }
+
+  // The config every run starts from: base, then the sets, checked as the runtime would.
+  Config common = options.base;
+  for (const std::string& s : options.sets) {
+    if (std::string e = firmware::ApplyAssignment(common, s); !e.empty()) {
+      return Status::Error("--set " + s + ": " + e);
+    }
+  }
+  if (Status s = CheckGrid(common, options.h, "--h", "tool.h", "1,7,13"); !s.ok()) return s;
+  if (Status s = CheckGrid(common, options.k, "--k", "tool.k", "11,17,23"); !s.ok()) return s;
+
+  // Clips and truths exist and parse before any job starts (a typo should not cost a sweep).
+  std::vector<std::vector<firmware::TruthRow>> truths(options.clips.size());
+  for (size_t i = 0; i < options.clips.size(); ++i) {
+    const std::string& clip = options.clips[i];
+    if (!IsFile(clip)) {
+      return Status::Error("clip " + clip + ": no such file (check the --clips path)");
+    }
+    std::string truth = options.truths.empty() ? std::string() : options.truths[i];
+    if (truth.empty()) {
+      truth = std::filesystem::path(clip).replace_extension(".csv").string();
+      if (!IsFile(truth)) {
+        return Status::Error("no ground truth for " + clip + " (expected " + truth +
+                             " next to it; pass --truth)");
+      }
+    } else if (!IsFile(truth)) {
+      return Status::Error("ground truth " + truth + " for " + clip +
+                           ": no such file (check the --truth path)");
+    }
+    if (Status s = firmware::ReadTruth(truth, truths[i]); !s.ok()) return s;
+    out.clips.push_back(ClipName(clip));
+    out.clip_paths.push_back(clip);
+  }
+  out.h = options.h;
+  out.k = options.k;
+  out.sets = options.sets;
+
+  std::vector<Job> jobs;
+  jobs.reserve(options.clips.size() * options.h.size() * options.k.size());
+  for (size_t c = 0; c < options.clips.size(); ++c) {
+    for (int h : options.h) {
+      for (int k : options.k) {
+        Job job{c, common};
+        // Both were accepted by CheckGrid on the same config.
+        (void)firmware::ApplySetting(job.config, "tool.h", std::to_string(h));
+        (void)firmware::ApplySetting(job.config, "tool.k", std::to_string(k));
+        if (std::string e = firmware::Validate(job.config); !e.empty()) {
+          return Status::Error("h=" + std::to_string(h) + " k=" + std::to_string(k) + ": " + e);
+        }
+        jobs.push_back(std::move(job));
+        out.cells.push_back({static_cast<int>(c), h, k, {}});
+      }
+    }
+  }
+
+  const size_t total = jobs.size();
+  unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
+                                         : std::max(1u, std::thread::hardware_concurrency());
+  threads = static_cast<unsigned>(std::min<size_t>(threads, total));
+
+  std::vector<Outcome> outcomes(total);
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex progress_mutex;
+  size_t done = 0;  // guarded by progress_mutex
+
+  const auto worker = [&] {
+    for (;;) {
+      if (failed.load(std::memory_order_relaxed)) return;
+      const size_t i = next.fetch_add(1, std::memory_order_relaxed);
+      if (i >= total) return;
+      const Job& job = jobs[i];
+      Outcome& outcome = outcomes[i];
+      outcome.ran = true;
+      SweepCell& cell = out.cells[i];
+      try {
+        // Scoped: the preloaded frames go before this worker takes its next job.
+        std::unique_ptr<firmware::Bench> bench;
+        outcome.status = firmware::Bench::Open(
+            {.video = options.clips[job.clip], .preload = true, .repeat = 1}, job.config, bench);
+        if (outcome.status.ok()) outcome.status = bench->Preload();
+        if (outcome.status.ok()) {
+          bench->RunPreloaded(1);
+          cell.accuracy = firmware::CompareTips(bench->records(), truths[job.clip],
+                                                job.config.vision.tool.n - 1);
+        }
+      } catch (const std::bad_alloc&) {
+        // Every worker holds a whole decoded clip.
+        outcome.status = Status::Error("out of memory preloading " + options.clips[job.clip] +
+                                       " (use fewer --threads)");
+      }
+      if (!outcome.status.ok()) {
+        failed.store(true, std::memory_order_relaxed);
+        return;
+      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++done;
+      if (progress != nullptr) {
+        std::fputs(ProgressLine(done, total, out.clips[job.clip], cell).c_str(), progress);
+        std::fflush(progress);
+      }
+    }
+  };
+
+  std::vector<std::thread> pool;
+  pool.reserve(threads);
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();  // the calling thread is one of the workers
+  for (std::thread& t : pool) t.join();
+
+  // The first failed job by index, so the message does not depend on scheduling.
+  for (const Outcome& o : outcomes) {
+    if (o.ran && !o.status.ok()) return o.status;
+  }
+
+  if (!options.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.out_dir, ec);
+    if (ec) {
+      return Status::Error("cannot create " + options.out_dir + ": " + ec.message() +
+                           " (check the --out path)");
+    }
+    const std::filesystem::path dir(options.out_dir);
+    if (Status s = WriteSweepCsv((dir / "sweep.csv").string(), out); !s.ok()) return s;
+    if (Status s = WriteSweepMarkdown((dir / "sweep.md").string(), out); !s.ok()) return s;
+    if (Status s = WriteSweepPlot((dir / "sweep.png").string(), out); !s.ok()) return s;
+  }
+  return {};
+}
+
+}  // namespace fs::sweep
