@@ -2,12 +2,15 @@
 // process (support/heap_guard.cc interposes every malloc-family function).
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
 
 #include "fs/firmware/bench.h"
+#include "fs/firmware/loop.h"
 #include "fs/vision/analyzer.h"
 #include "support/heap_guard.h"
 #include "support/synthetic.h"
@@ -70,6 +73,69 @@ TEST_F(BenchHotLoop, PreloadedRepeatAllocatesNothingWhateverTheRepeatCount) {
     EXPECT_EQ(testing::DisarmHeapGuard(), 0) << "repeat " << repeat;
   }
   EXPECT_EQ(bench->processing().count(), 30u * 11u);
+}
+
+}  // namespace
+}  // namespace fs
+
+namespace fs {
+namespace {
+
+// A camera in memory that arms the heap guard once the loop is in steady state and disarms it
+// 1000 frames later, so the count covers whole frames of the board loop: Read, vision, policy,
+// Submit, and the tactor thread's edges (the guard counts every thread).
+class CountingCamera final : public drivers::FrameSource {
+ public:
+  CountingCamera() {
+    for (cv::Mat bgr : testing::MakeScene({.frames = 30})) {
+      cv::circle(bgr, {150, 120}, 25, {40, 40, 200}, cv::FILLED);  // a target: cues happen
+      frames_.push_back(testing::ToI420(bgr));
+    }
+  }
+  const drivers::SourceInfo& info() const override { return info_; }
+  const std::string& last_error() const override { return error_; }
+  drivers::ReadResult Read(drivers::Frame& f) override {
+    if (n_ == kWarmup) testing::ArmHeapGuard();
+    if (n_ == kWarmup + kCounted) {
+      allocations_ = testing::DisarmHeapGuard();
+      return drivers::ReadResult::kEnd;
+    }
+    const vision::YuvView& v = frames_[n_ % frames_.size()].view;
+    f = {};
+    f.y = v.y.data;
+    f.u = v.u;
+    f.v = v.v;
+    f.y_stride = v.y.stride;
+    f.chroma_stride = v.chroma_stride;
+    f.width = 640;
+    f.height = 480;
+    f.sequence = n_++;
+    return drivers::ReadResult::kFrame;
+  }
+  static constexpr uint64_t kWarmup = 20;
+  static constexpr uint64_t kCounted = 1000;
+  int64_t allocations() const { return allocations_; }
+
+ private:
+  drivers::SourceInfo info_{"memory camera", 640, 480, 30, -1};
+  std::string error_;
+  std::vector<testing::I420Frame> frames_;
+  uint64_t n_ = 0;
+  int64_t allocations_ = -1;
+};
+
+TEST(HotLoop, BoardLoopAllocatesNothingPerFrameWithTactorsRunning) {
+  CountingCamera camera;
+  std::vector<drivers::Edge> storage(1 << 14);
+  drivers::RecordingTactors recorder(storage);
+  std::unique_ptr<firmware::Loop> loop;
+  ASSERT_TRUE(firmware::Loop::Create({}, camera, recorder, {}, loop).ok());
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(loop->Run({}, stop, nullptr).ok());
+  EXPECT_EQ(camera.allocations(), 0) << "allocations in " << CountingCamera::kCounted << " frames";
+  EXPECT_EQ(loop->counters().frames, CountingCamera::kWarmup + CountingCamera::kCounted);
+  EXPECT_GT(loop->counters().cues, 0u);  // the policy and the tactor thread did real work
+  EXPECT_GT(recorder.edges().size(), 0u);
 }
 
 }  // namespace
