@@ -203,12 +203,37 @@ TEST(Policy, NoGuidanceDuringContact) {
   for (const Decision& d : all) EXPECT_EQ(d.cue, Cue::kNone);
 }
 
+// Share of moving background tiles: the hand still (the target moves on its own) or moving.
+constexpr double kStill = 0.02;
+constexpr double kHandMoving = 0.5;
+
+TEST(ContactClassifier, ATargetMovingWithTheWholeViewWasPassedNotRolled) {
+  // The same rightward image motion: a roll when only the target moves, a miss when the whole
+  // view moved with it (the hand carried the tool past), a bump when it went ahead of the tool.
+  const vision::QuadrantSums q{10, 10, 10, 10};
+  const vision::Point tip{320, 300};  // right hand: the tool points up-left from (639, 479)
+  auto verdict = [&](double hand, double vx, double vy) {
+    ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+    Motion m = Motion::kNone;
+    for (int f = 0; f < 8 && m == Motion::kNone; ++f) {
+      m = c.Update(true, true, tip, q, 320 + vx * f, 300 + vy * f, 3000, hand, f * kFrameUs);
+    }
+    return m;
+  };
+  EXPECT_EQ(verdict(kStill, 12, 0), Motion::kRollRight);
+  EXPECT_EQ(verdict(kHandMoving, 12, 0), Motion::kMiss);
+  EXPECT_EQ(verdict(kHandMoving, 0, 12), Motion::kMiss);
+  EXPECT_EQ(verdict(kHandMoving, -10, -7), Motion::kBump);
+  EXPECT_EQ(verdict(kStill, -10, -7), Motion::kBump);
+  EXPECT_EQ(verdict(kStill, -12, 0), Motion::kRollLeft);
+}
+
 TEST(ContactClassifier, SlowDriftWhileApproachingIsNotAnEvent) {
   ContactClassifier c({}, vision::Hand::kRight, 640, 480);
   const vision::QuadrantSums q{100, 100, 100, 100};
   for (int f = 0; f < 40; ++f) {
     EXPECT_EQ(c.Update(true, true, {320, 300}, q, 300 + 3.0 * f / 5, 280 + 2.0 * f / 5,
-                       3000 + 20 * f, f * kFrameUs),
+                       3000 + 20 * f, kStill, f * kFrameUs),
               Motion::kNone);
   }
   EXPECT_TRUE(c.in_contact());
@@ -222,14 +247,15 @@ TEST(ContactClassifier, GivesOneVerdictPerContactAndThenWaitsTheRefractoryTime) 
   Motion first = Motion::kNone;
   int f = 0;
   for (; f < 20 && first == Motion::kNone; ++f) {
-    first = c.Update(true, true, {320, 300}, q, 320 + 10.0 * f, 300, 3000, f * kFrameUs);
+    first = c.Update(true, true, {320, 300}, q, 320 + 10.0 * f, 300, 3000, kStill, f * kFrameUs);
   }
   EXPECT_EQ(first, Motion::kRollRight);
   EXPECT_FALSE(c.in_contact());
   // Within the refractory time a new contact does not start.
-  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, f * kFrameUs), Motion::kNone);
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, kStill, f * kFrameUs),
+            Motion::kNone);
   EXPECT_FALSE(c.in_contact());
-  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, f * kFrameUs + 1'100'000),
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, kStill, f * kFrameUs + 1'100'000),
             Motion::kNone);
   EXPECT_TRUE(c.in_contact());
 }
@@ -237,14 +263,14 @@ TEST(ContactClassifier, GivesOneVerdictPerContactAndThenWaitsTheRefractoryTime) 
 TEST(ContactClassifier, ATargetThatLeavesWhileGrowingIsAMiss) {
   ContactClassifier c({}, vision::Hand::kRight, 640, 480);
   const vision::QuadrantSums q{100, 100, 100, 100};
-  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, 0), Motion::kNone);
-  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 321, 301, 3400, kFrameUs), Motion::kNone);
-  EXPECT_EQ(c.Update(false, false, {320, 300}, {}, -1, -1, 0, 2 * kFrameUs), Motion::kMiss);
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, kStill, 0), Motion::kNone);
+  EXPECT_EQ(c.Update(true, true, {320, 300}, q, 321, 301, 3400, kStill, kFrameUs), Motion::kNone);
+  EXPECT_EQ(c.Update(false, false, {320, 300}, {}, -1, -1, 0, kStill, 2 * kFrameUs), Motion::kMiss);
 }
 
 TEST(ContactClassifier, KeepsTheLocationVectorOfTheQuadrants) {
   ContactClassifier c({}, vision::Hand::kRight, 640, 480);
-  (void)c.Update(true, true, {320, 300}, {30, 10, 10, 50}, 330, 305, 3000, 0);
+  (void)c.Update(true, true, {320, 300}, {30, 10, 10, 50}, 330, 305, 3000, kStill, 0);
   // L = ((A1 + A4) - (A2 + A3), (A3 + A4) - (A1 + A2)) / sum = (60, 20) / 100.
   EXPECT_DOUBLE_EQ(c.lx(), 0.6);
   EXPECT_DOUBLE_EQ(c.ly(), 0.2);

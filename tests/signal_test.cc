@@ -53,16 +53,38 @@ std::vector<Edge> ReadEdges(const fsys::path& path, std::string& header) {
   return edges;
 }
 
-// Starts fingersight with `args`, sends `sig` after `after_us`, returns the exit status.
-int RunAndSignal(std::vector<std::string> args, int sig, int64_t after_us) {
+// Starts fingersight with `args`, waits for the line on stderr that says the real-time part has
+// begun (decoding the clip first can take seconds on a loaded machine), sends `sig` `after_us`
+// later, and returns the exit status.
+int RunAndSignal(std::vector<std::string> args, int sig, const std::string& started,
+                 int64_t after_us) {
   args.insert(args.begin(), FS_FINGERSIGHT);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
+  int err[2];
+  if (pipe(err) != 0) return -1;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, err[1], STDERR_FILENO);
+  posix_spawn_file_actions_addclose(&actions, err[0]);
   pid_t pid = 0;
-  if (posix_spawn(&pid, FS_FINGERSIGHT, nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  const int spawned = posix_spawn(&pid, FS_FINGERSIGHT, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  close(err[1]);
+  if (spawned != 0) return -1;
+  std::string text;
+  char buf[256];
+  while (text.find(started) == std::string::npos) {
+    const ssize_t n = read(err[0], buf, sizeof buf);
+    if (n <= 0) break;  // exited before starting: the status says why
+    text.append(buf, static_cast<size_t>(n));
+  }
   fs::firmware::SleepUntilUs(fs::firmware::MonotonicUs() + after_us);
   kill(pid, sig);
+  while (read(err[0], buf, sizeof buf) > 0) {
+  }
+  close(err[0]);
   int status = 0;
   waitpid(pid, &status, 0);
   return status;
@@ -105,10 +127,10 @@ TEST_P(SignalTest, RunEndsWithEveryLineOffAndACompleteEdgeLog) {
   const fsys::path edges = dir_ / "edges.csv";
   const fsys::path summary = dir_ / "summary.json";
   std::vector<std::string> args = {
-      "run",     "--video",      FS_SAMPLE_CLIP, "--set",          "tactors.backend=recording",
-      "--edges", edges.string(), "--summary",    summary.string(), "--quiet"};
+      "run",     "--video",      FS_SAMPLE_CLIP, "--set",         "tactors.backend=recording",
+      "--edges", edges.string(), "--summary",    summary.string()};
   args.insert(args.end(), std::begin(kLongPulses), std::end(kLongPulses));
-  const int status = RunAndSignal(args, GetParam(), 2'500'000);
+  const int status = RunAndSignal(args, GetParam(), "guiding with", 1'500'000);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 0);
 
@@ -126,10 +148,10 @@ TEST_P(SignalTest, RunEndsWithEveryLineOffAndACompleteEdgeLog) {
 
 TEST_P(SignalTest, RealtimeBenchEndsWithEveryLineOffAndACompleteEdgeLog) {
   const fsys::path edges = dir_ / "edges.csv";
-  std::vector<std::string> args = {"bench",   "--video",      FS_SAMPLE_CLIP, "--realtime",
-                                   "--edges", edges.string(), "--quiet"};
+  std::vector<std::string> args = {"bench",      "--video", FS_SAMPLE_CLIP,
+                                   "--realtime", "--edges", edges.string()};
   args.insert(args.end(), std::begin(kLongPulses), std::end(kLongPulses));
-  const int status = RunAndSignal(args, GetParam(), 2'500'000);
+  const int status = RunAndSignal(args, GetParam(), "in real time", 1'500'000);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 0);
   std::string header;

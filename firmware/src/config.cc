@@ -233,6 +233,9 @@ const std::vector<Binding>& Bindings() {
                 FS_FIELD(contact.bump_shrink)),
       IntKey("contact.refractory_ms", 0, 60000, "no new verdict for this long after one",
              FS_FIELD(contact.refractory_ms)),
+      NumberKey("contact.hand_moving", 0.01, 1.0,
+                "share of moving background tiles at contact that means the hand moved (miss)",
+                FS_FIELD(contact.hand_moving)),
       IntKey("tactors.max_on_ms", 20, 1000, "hard limit on any line's on-time",
              FS_FIELD(max_on_ms)),
       ChoiceKey<TactorBackend>(

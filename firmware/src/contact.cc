@@ -1,5 +1,6 @@
 #include "fs/firmware/contact.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace fs::firmware {
@@ -55,6 +56,17 @@ Motion ContactClassifier::Vote(vision::Point tip) const {
     fy = -1;
   }
   const double ux = dx / moved, uy = dy / moved;
+  double hand = 0;
+  for (int i = 0; i <= span; ++i) {
+    hand = std::max(hand, samples_[(now + ContactParams::kMaxWindow - static_cast<size_t>(i)) %
+                                   ContactParams::kMaxWindow]
+                              .hand_motion);
+  }
+  if (hand >= params_.hand_moving) {
+    // The whole view moved: the hand carried the tool on. A target that went ahead of the tool
+    // was pushed (bump); one that went back with the view was passed (miss).
+    return ux * fx + uy * fy > 0 ? Motion::kBump : Motion::kMiss;
+  }
   const double miss = uy + (shrink >= 1.0 ? 0.2 : 0.0);
   const double right = ux;
   const double left = -ux;
@@ -69,7 +81,7 @@ Motion ContactClassifier::Vote(vision::Point tip) const {
 
 Motion ContactClassifier::Update(bool imminent, bool visible, vision::Point tip,
                                  const vision::QuadrantSums& q, double cx, double cy, int area,
-                                 int64_t t_us) {
+                                 double hand_motion, int64_t t_us) {
   if (!in_contact_) {
     if (!imminent || !visible || t_us < quiet_until_us_) return Motion::kNone;
     in_contact_ = true;
@@ -97,6 +109,7 @@ Motion ContactClassifier::Update(bool imminent, bool visible, vision::Point tip,
     s.cx = cx;
     s.cy = cy;
     s.area = area;
+    s.hand_motion = hand_motion;
     samples_[next_] = s;
     next_ = (next_ + 1) % ContactParams::kMaxWindow;
     ++count_;

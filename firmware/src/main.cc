@@ -76,6 +76,10 @@ int RunBench(const BenchArgs& args) {
   }
   if (args.realtime) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
+    if (!args.quiet) {
+      std::fprintf(stderr, "bench: playing %s in real time (Ctrl-C stops; lines end off)\n",
+                   bench->source().name.c_str());
+    }
     bench->RunRealtime(&stop);
   } else if (args.options.preload) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());

@@ -184,8 +184,11 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   const bool imminent = visible && have_quadrants &&
                         a.target.area >= contact_.contact_area * area_scale &&
                         std::hypot(ex, ey) <= contact_.contact_radius_px * scale_;
-  const Motion motion =
-      classifier_.Update(imminent, visible, ref, q, a.target.x, a.target.y, a.target.area, t_us);
+  const Motion motion = classifier_.Update(
+      imminent, visible, ref, q, a.target.x, a.target.y, a.target.area,
+      a.tool.total_blocks > 0 ? static_cast<double>(a.tool.moving_blocks) / a.tool.total_blocks
+                              : 0.0,
+      t_us);
   d.contact = classifier_.in_contact() || motion != Motion::kNone;
   if (motion != Motion::kNone) {
     d.motion = motion;

@@ -21,6 +21,7 @@ struct ContactParams {
   int move_px = 32;             // target centre displacement over the window that is an event
   double bump_shrink = 0.15;    // area drop over the window that favours bump in the vote
   int refractory_ms = 1500;     // after a verdict, no new contact for this long
+  double hand_moving = 0.20;    // share of moving background tiles that means the hand moved
 
   static constexpr int kMaxWindow = 16;
 };
@@ -33,7 +34,13 @@ struct ContactParams {
 // L saturates at +-1 once the target is off the tip, so the motion is read from c: over the last
 // window_frames pairs of frames, dc = c_now - c_then and s = A_now / A_then.
 // The rule (thresholds in ContactParams):
-//   1. |dc| >= move_px is an event (slower drift is the hand still approaching). It is the class
+//   0. |dc| >= move_px is an event (slower drift is the hand still approaching). If the hand
+//      moved during the window (the block test saw at least hand_moving of the background tiles
+//      move on some frame of it), the target's image motion is the hand's: the tool went past it
+//      (miss), unless it moved ahead of the tool, against the view (bump, pushed on the way).
+//      On generated clips the split is wide: 0.38-0.73 at a miss, at most 0.06 at the others,
+//      where the hand stops at contact and only the target moves;
+//   1. otherwise (the hand still, the target moving on its own) the verdict is the class
 //      whose direction is nearest to dc, among four prototypes in image coordinates:
 //        miss        (0, +1)  the target slid down past the tip, behind it;
 //        roll_right  (+1, 0)  it rolled off to the right of the tip;
@@ -54,8 +61,9 @@ class ContactClassifier {
 
   // One frame. `imminent`: the contact test passed. `visible`: the target was found.
   // `tip`: the reference point; `q`: quadrant sums around it (valid when visible).
+  // `hand_motion`: the share of background tiles that moved this frame (the block test, 0..1).
   Motion Update(bool imminent, bool visible, vision::Point tip, const vision::QuadrantSums& q,
-                double cx, double cy, int area, int64_t t_us);
+                double cx, double cy, int area, double hand_motion, int64_t t_us);
   // Radius within which a started contact lasts (px, scaled): twice the contact radius.
   double hold_radius() const { return hold_radius_; }
 
@@ -68,6 +76,7 @@ class ContactClassifier {
   struct Sample {
     double lx = 0, ly = 0, cx = 0, cy = 0;
     int area = 0;
+    double hand_motion = 0;
   };
   size_t Last() const {
     return (next_ + ContactParams::kMaxWindow - 1) % ContactParams::kMaxWindow;
