@@ -136,7 +136,8 @@ void Bench::RunRealtime(const std::atomic<bool>* stop) {
   if (passes_ > 0) BeginPass();
   realtime_ = true;
   const int64_t origin = MonotonicUs();
-  TactorThread tactors(*scheduler_, origin, /*poll_us=*/1000, TactorGuards{stop, nullptr, 0});
+  TactorThread tactors(*scheduler_, origin, /*poll_us=*/1000,
+                       TactorGuards{stop, nullptr, 0, config_.rt_priority});
   tactors.Start();
   const auto stopped = [stop] { return stop != nullptr && stop->load(std::memory_order_relaxed); };
   int32_t i = 0;
@@ -178,10 +179,10 @@ Bench::RealtimeStats Bench::Realtime() const {
       const double w = static_cast<double>(e.t_us - on_at[e.line]) / 1000.0;
       double err = 1e9;
       for (double n : nominal) err = std::min(err, std::abs(w - n));
-      // A pulse cut short by a higher-priority cue ends at the same instant the next one starts:
-      // that is the pre-emption rule working, not timing error.
-      const bool preempted =
-          i + 1 < log.size() && log[i + 1].on && log[i + 1].t_us == e.t_us && err > 2.0;
+      // A pulse cut short by a new cue ends at the same instant the next one starts (the
+      // scheduler's own steps always leave a gap): that is the pre-emption rule working, not
+      // timing error, however close to the nominal width it was cut.
+      const bool preempted = i + 1 < log.size() && log[i + 1].on && log[i + 1].t_us == e.t_us;
       if (preempted) {
         ++st.preempted;
         continue;

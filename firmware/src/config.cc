@@ -238,6 +238,9 @@ const std::vector<Binding>& Bindings() {
                 FS_FIELD(contact.hand_moving)),
       IntKey("tactors.max_on_ms", 20, 1000, "hard limit on any line's on-time",
              FS_FIELD(max_on_ms)),
+      IntKey("tactors.rt_priority", 0, 99,
+             "SCHED_FIFO priority of the tactor thread when allowed (0: normal scheduling)",
+             FS_FIELD(rt_priority)),
       ChoiceKey<TactorBackend>(
           "tactors.backend", "gpiod|recording",
           "real GPIO lines, or the recording backend (bench, tests)",

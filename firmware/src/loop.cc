@@ -59,9 +59,11 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
 
   origin_us_ = MonotonicUs();
   heartbeat_us_.store(0);
-  TactorThread tactor_thread(scheduler_, origin_us_, /*poll_us=*/1000,
-                             TactorGuards{&stop, &heartbeat_us_, options.watchdog_us});
+  TactorThread tactor_thread(
+      scheduler_, origin_us_, /*poll_us=*/1000,
+      TactorGuards{&stop, &heartbeat_us_, options.watchdog_us, config_.rt_priority});
   tactor_thread.Start();
+  realtime_priority_ = tactor_thread.realtime_priority();
   state_ = LoopState::kStarting;
   last_frame_us_ = 0;
   observer->Ready();

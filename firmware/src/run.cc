@@ -168,6 +168,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     j["source"] = {
         {"name", info.name}, {"width", info.width}, {"height", info.height}, {"fps", info.fps}};
     j["state"] = LoopStateName(loop->state());
+    j["tactor_rt_priority"] = loop->realtime_priority();
     j["stop_signal"] = StopSignal();
     j["counters"] = CountersJson(*loop);
     j["stages"] = {{"wait", Quantiles(loop->wait_ns())},

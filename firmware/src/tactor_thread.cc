@@ -1,5 +1,8 @@
 #include "fs/firmware/tactor_thread.h"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 
 #include "fs/firmware/clock.h"
@@ -9,6 +12,15 @@ namespace fs::firmware {
 void TactorThread::Start() {
   stop_.store(false);
   thread_ = std::thread([this] { Run(); });
+  realtime_priority_ = 0;
+  if (guards_.rt_priority > 0) {
+    // Pulse edges are due to the millisecond; under load a normal thread waits for a time slice.
+    sched_param param{};
+    param.sched_priority = guards_.rt_priority;
+    if (pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &param) == 0) {
+      realtime_priority_ = guards_.rt_priority;
+    }
+  }
 }
 
 void TactorThread::Run() {

@@ -33,7 +33,8 @@ struct Config {
   vision::AnalyzerParams vision;
   GuidanceParams guidance;
   ContactParams contact;
-  int max_on_ms = 250;  // no tactor line stays on longer, whatever a pattern says
+  int max_on_ms = 250;   // no tactor line stays on longer, whatever a pattern says
+  int rt_priority = 50;  // SCHED_FIFO priority of the tactor thread when allowed (0: off)
   BoardConfig board;
 };
 

@@ -91,6 +91,8 @@ class Loop {
   const LatencyHistogram& process_ns() const { return process_ns_; }
   const LatencyHistogram& interval_ns() const { return interval_ns_; }
   size_t records_written() const { return records_written_; }
+  // The tactor thread's SCHED_FIFO priority in the last Run() (0: normal scheduling).
+  int realtime_priority() const { return realtime_priority_; }
   int64_t frame_period_us() const { return period_us_; }
   // CLOCK_MONOTONIC time the run started; edges and heartbeats are relative to it.
   int64_t origin_us() const { return origin_us_; }
@@ -114,6 +116,7 @@ class Loop {
   int64_t period_us_ = 33'333;
 
   LoopState state_ = LoopState::kStarting;
+  int realtime_priority_ = 0;
   LoopCounters counters_;
   TactorThreadCounters tactor_counters_;
   LatencyHistogram wait_ns_;

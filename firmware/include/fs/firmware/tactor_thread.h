@@ -23,6 +23,10 @@ struct TactorGuards {
   const std::atomic<bool>* stop_requested = nullptr;   // e.g. set by SIGTERM; may be null
   const std::atomic<int64_t>* heartbeat_us = nullptr;  // loop time of the last frame; may be null
   int64_t watchdog_us = 0;                             // 0: no watchdog
+  // SCHED_FIFO priority for the thread (1..99; 0: the normal scheduler). Needs CAP_SYS_NICE or
+  // an RLIMIT_RTPRIO at least this high (the unit sets LimitRTPRIO); without, the thread runs
+  // at normal priority and realtime_priority() says 0.
+  int rt_priority = 0;
 };
 
 struct TactorThreadCounters {
@@ -48,6 +52,8 @@ class TactorThread {
 
   // Read after Stop() (the tactor thread writes them).
   const TactorThreadCounters& counters() const { return counters_; }
+  // The SCHED_FIFO priority the thread got at Start() (0: normal scheduling).
+  int realtime_priority() const { return realtime_priority_; }
 
  private:
   void Run();
@@ -58,6 +64,7 @@ class TactorThread {
   std::atomic<bool> stop_{false};
   std::atomic<bool> silence_{false};
   TactorThreadCounters counters_;
+  int realtime_priority_ = 0;
   std::thread thread_;
 };
 
