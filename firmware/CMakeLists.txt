@@ -27,6 +27,6 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(fs_firmware PRIVATE PkgConfig::SYSTEMD)
 
 # `fingersight` also carries the people-facing tools whose code lives in tools/ (study, ...).
-fs_add_executable(NAME fingersight SOURCES src/main.cc DEPS fs::firmware fs::study CLI11::CLI11)
-target_link_libraries(fingersight PRIVATE fs::annotate)  # bench --annotate
+fs_add_executable(NAME fingersight SOURCES src/main.cc
+                  DEPS fs::firmware fs::study fs::sweep fs::calibrate fs::annotate CLI11::CLI11)
 install(TARGETS fingersight RUNTIME DESTINATION bin)

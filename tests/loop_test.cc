@@ -242,7 +242,8 @@ TEST(Loop, AStopRequestEndsTheRunWithEveryLineOff) {
   ASSERT_TRUE(loop->Run({}, stop, nullptr).ok());
   stopper.join();
   EXPECT_LT(loop->counters().frames, 100000u);
-  EXPECT_EQ(loop->tactor_counters().stop_requests, 1u);
+  // 0 when the loop saw the flag and stopped the tactor thread before its next poll did.
+  EXPECT_LE(loop->tactor_counters().stop_requests, 1u);
   EXPECT_EQ(recorder.lines_on(), 0);
   EXPECT_EQ(LinesOnAtEnd(recorder.edges()), 0);
 }

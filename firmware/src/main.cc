@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fs/annotate/annotate.h"
+#include "fs/calibrate/calibrate.h"
 #include "fs/firmware/bench.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/output_files.h"
@@ -13,6 +14,7 @@
 #include "fs/firmware/safety.h"
 #include "fs/firmware/truth.h"
 #include "fs/study/study.h"
+#include "fs/sweep/sweep.h"
 
 namespace {
 
@@ -204,6 +206,49 @@ int RunStudy(StudyArgs& args) {
   return 0;
 }
 
+struct SweepArgs {
+  fs::sweep::SweepOptions options;
+  std::string config;
+};
+
+int RunSweep(SweepArgs& args) {
+  if (std::string e = BuildConfig(args.config, {}, args.options.base); !e.empty()) return Fail(e);
+  fs::sweep::SweepResult result;
+  if (auto s = fs::sweep::RunSweep(args.options, stdout, result); !s.ok()) return Fail(s.message());
+  if (!args.options.out_dir.empty()) {
+    std::printf("sweep: wrote %s/sweep.csv, sweep.md and sweep.png\n",
+                args.options.out_dir.c_str());
+  }
+  return 0;
+}
+
+struct CalibrateArgs {
+  fs::calibrate::CalibrateOptions options;
+  std::string config;
+};
+
+int RunCalibrate(CalibrateArgs& args) {
+  const std::atomic<bool>& stop = fs::firmware::InstallStopSignals();
+  if (std::string e = BuildConfig(args.config, {}, args.options.base); !e.empty()) return Fail(e);
+  fs::calibrate::CalibrateResult result;
+  if (!args.options.video.empty()) {
+    if (auto s = fs::calibrate::RunCalibrate(args.options, stdout, result); !s.ok()) {
+      return Fail(s.message());
+    }
+    return 0;
+  }
+  // No clip: the configured camera, for `frames` frames (the wearer points straight ahead).
+  if (args.options.frames <= 0) args.options.frames = 90;
+  Config config = args.options.base;
+  if (std::string e = ApplySets(args.options.sets, config); !e.empty()) return Fail(e);
+  std::unique_ptr<fs::drivers::FrameSource> source;
+  if (auto s = fs::firmware::OpenCameraSource(config, source); !s.ok()) return Fail(s.message());
+  if (auto s = fs::calibrate::RunCalibrate(args.options, *source, stdout, result, &stop); !s.ok()) {
+    return Fail(s.message());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -287,6 +332,44 @@ int main(int argc, char** argv) {
   study_cmd->add_option("--edges", study.edges,
                         "with tactors.backend=recording: write every edge (t_us,tactor,state)");
 
+  SweepArgs sweep;
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "the paper's h x k sweep over clips with ground truth: tables and a plot");
+  sweep_cmd->add_option("--clips", sweep.options.clips, "videos (truth: the same path with .csv)")
+      ->required();
+  sweep_cmd->add_option("--truth", sweep.options.truths, "truth CSVs, one per clip, in order");
+  sweep_cmd->add_option("--h", sweep.options.h, "tool.h values")->delimiter(',');
+  sweep_cmd->add_option("--k", sweep.options.k, "tool.k values")->delimiter(',');
+  sweep_cmd->add_option("--config", sweep.config, "TOML config every run starts from");
+  sweep_cmd->add_option("--set", sweep.options.sets, "override one key for every run");
+  sweep_cmd->add_option("--threads", sweep.options.threads, "parallel runs (0: one per core)")
+      ->check(CLI::Range(0, 64));
+  sweep_cmd->add_option("--out", sweep.options.out_dir,
+                        "write sweep.csv, sweep.md, sweep.png here");
+
+  CalibrateArgs calibrate;
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate", "aim calibration: the wearer points at a target straight ahead");
+  calibrate_cmd->add_option("--video", calibrate.options.video,
+                            "a clip of the pointing (default: the configured camera)");
+  calibrate_cmd->add_option("--config", calibrate.config, "board profile / TOML config");
+  calibrate_cmd->add_option("--set", calibrate.options.sets, "override one key, e.g. target.v_min");
+  calibrate_cmd
+      ->add_option("--deadband-px", calibrate.options.deadband_px,
+                   "offsets shorter than this become 0 (px at 640x480)")
+      ->check(CLI::Range(0, 640));
+  calibrate_cmd->add_option("--max-px", calibrate.options.max_px, "longest offset kept")
+      ->check(CLI::Range(1, 800));
+  calibrate_cmd
+      ->add_option("--min-frames", calibrate.options.min_frames, "frames with the target needed")
+      ->check(CLI::Range(1, 100000));
+  calibrate_cmd
+      ->add_option("--frames", calibrate.options.frames,
+                   "frames to read (a clip: 0 = all; a camera: default 90)")
+      ->check(CLI::Range(0, 100000));
+  calibrate_cmd->add_option("--profile", calibrate.options.profile_out,
+                            "wearer profile to write or update (guidance.aim_dx, aim_dy)");
+
   CLI::App* list_cmd =
       app.add_subcommand("list-cameras", "list the cameras libcamera and V4L2 can see");
   CLI::App* keys_cmd = app.add_subcommand("keys", "list every config key with its type");
@@ -317,6 +400,8 @@ int main(int argc, char** argv) {
   }
   if (run_cmd->parsed()) return RunRing(run);
   if (study_cmd->parsed()) return RunStudy(study);
+  if (sweep_cmd->parsed()) return RunSweep(sweep);
+  if (calibrate_cmd->parsed()) return RunCalibrate(calibrate);
   if (safe_cmd->parsed()) return SafeOff(safe_config, safe_sets);
   if (list_cmd->parsed()) return fs::firmware::ListCameras(stdout) ? 0 : 1;
   if (keys_cmd->parsed()) {

@@ -130,7 +130,7 @@ mv "$root/lib/modules" "$root/usr/lib/modules" && rmdir "$root/lib" && ln -s usr
 # Kernel modules: vivid, configfs and what they need (from .modinfo "depends="), then ours.
 moddir=$x/lib/modules/$release/kernel
 declare -A path_of=() seen=()
-while read -r f; do n=$(basename "$f" .ko); path_of[${n//-/_}]=$f; done < <(find "$moddir" -name '*.ko')
+while read -r f; do n=${f##*/}; n=${n%.ko}; path_of[${n//-/_}]=$f; done < <(find "$moddir" -name '*.ko')
 for m in irq_sim gpio-sim vimc; do path_of[${m//-/_}]=$kmod/$m.ko; done
 order=()
 add_module() {  # depth first: dependencies before the module
@@ -171,12 +171,14 @@ tr -d '\r' < "$log" | grep -v '^RESULT ' | sed -n '/board-test: kernel/,/BOARD-T
 
 echo
 printf '%-32s %-6s %s\n' CHECK RESULT DETAIL
-tr -d '\r' < "$log" | sed -n 's/^RESULT \(PASS\|FAIL\) \([^:]*\): \(.*\)$/\2|\1|\3/p' |
+tr -d '\r' < "$log" | sed -n 's/^RESULT \(PASS\|FAIL\|SKIP\) \([^:]*\): \(.*\)$/\2|\1|\3/p' |
   while IFS='|' read -r name st detail; do printf '%-32s %-6s %s\n' "$name" "$st" "$detail"; done
 pass=$(tr -d '\r' < "$log" | grep -c '^RESULT PASS' || true)
 fail=$(tr -d '\r' < "$log" | grep -c '^RESULT FAIL' || true)
+skip=$(tr -d '\r' < "$log" | grep -c '^RESULT SKIP' || true)
 ended=$(tr -d '\r' < "$log" | grep -c '^BOARD-TEST-END' || true)
-printf 'board-test: %d passed, %d failed; boot and test %.1f s, total %.1f s\n' "$pass" "$fail" \
+printf 'board-test: %d passed, %d failed, %d skipped; boot and test %.1f s, total %.1f s\n' \
+  "$pass" "$fail" "$skip" \
   "$(awk "BEGIN{print $t_end - $t_boot}")" \
   "$(awk "BEGIN{print $t_end - $t_start}")"
 if [ "$ended" = 0 ]; then
