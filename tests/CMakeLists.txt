@@ -101,6 +101,7 @@ fs_add_test(NAME fs_sweep_test SOURCES sweep_test.cc DEPS fs::sweep fs::clipgen)
 fs_add_test(NAME fs_calibrate_test SOURCES calibrate_test.cc DEPS fs::calibrate fs_test_support)
 endif()
 
+if(FS_WITH_VIDEO_FILES)
 # The bench's annotated video and stills on scenes made in the test (tools/annotate).
 fs_add_test(NAME fs_annotate_test SOURCES annotate_test.cc
             DEPS fs::annotate fs::clipgen fs_test_support)
@@ -108,3 +109,4 @@ fs_add_test(NAME fs_annotate_test SOURCES annotate_test.cc
 fs_add_test(NAME fs_truth_test SOURCES truth_test.cc
             DEPS fs::firmware nlohmann_json::nlohmann_json FIXTURES suite)
 target_compile_definitions(fs_truth_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
+endif()
