@@ -168,6 +168,24 @@ TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {
   EXPECT_EQ(accepted_after_jump - first_jump, params.history / 2 + 1);
 }
 
+TEST(ToolTracker, AStillRegionRunningOutOfTheTopOfTheViewIsNotATool) {
+  // A "tool" whose far end is on the top row: the tracker must not report its end as a tip
+  // (a low-texture patch of desk sliding past looks like this), while the same tool ending
+  // inside the view is tracked.
+  const std::vector<ToolEstimate> cut = Track(testing::MakeScene({.frames = 40, .tip = {372, 0}}));
+  for (size_t i = 10; i < cut.size(); ++i) {
+    EXPECT_NE(cut[i].state, ToolState::kTracking) << "frame " << i;
+    if (cut[i].reason != ToolReason::kStillBackground) {
+      EXPECT_EQ(cut[i].reason, ToolReason::kTipOnBorder) << "frame " << i;
+    }
+  }
+  const std::vector<ToolEstimate> inside =
+      Track(testing::MakeScene({.frames = 40, .tip = {372, 40}}));
+  int tracked = 0;
+  for (size_t i = 10; i < inside.size(); ++i) tracked += inside[i].state == ToolState::kTracking;
+  EXPECT_GE(tracked, 20);
+}
+
 TEST(ToolTracker, RejectsParametersOutsideTheirRanges) {
   for (auto bad : {ToolParams{.n = 0}, ToolParams{.h = -1}, ToolParams{.k = 12},
                    ToolParams{.k = 65}, ToolParams{.min_moving_blocks = 1.5},

@@ -19,6 +19,8 @@ const char* Describe(ToolReason reason) {
       return "no_blob";
     case ToolReason::kTipJump:
       return "tip_jump";
+    case ToolReason::kTipOnBorder:
+      return "tip_on_border";
   }
   return "unknown";
 }
@@ -99,6 +101,15 @@ bool ToolTracker::IsJump(Point raw) const {
   return dx * dx + dy * dy > static_cast<int64_t>(jump_px_) * jump_px_;
 }
 
+bool ToolTracker::OnFarBorder(Point tip) const {
+  // Within half the opening of the edge: the opening cannot keep a region's pixels closer to the
+  // border than that, so a region cut by the border ends there.
+  const int margin = params_.k / 2;
+  const bool far_side =
+      params_.hand == Hand::kRight ? tip.x <= margin : tip.x >= width_ - 1 - margin;
+  return tip.y <= margin || far_side;
+}
+
 void ToolTracker::Remember(Point raw) {
   history_[history_next_] = raw;
   history_next_ = (history_next_ + 1) % params_.history;
@@ -126,6 +137,8 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.reason = ToolReason::kBlobFillsFrame;
   } else if (e.blob.area == 0 || e.blob.area < min_area_) {
     e.reason = ToolReason::kNoBlob;
+  } else if (OnFarBorder(e.raw_tip)) {
+    e.reason = ToolReason::kTipOnBorder;
   } else {
     // A believable blob: it enters the history whether or not it is a jump, so that a tip that
     // stays at its new place wins the median after history/2 frames.

@@ -13,6 +13,9 @@
 //     more than half their pixels changed (seed 000). A plain surface or a still hand fails this,
 //     because then everything is "stationary";
 //   - the blob must not fill the frame (max_blob_fraction), and must reach min_blob_area;
+//   - the tip must lie inside the view: a "tip" on the top row or on the column away from the
+//     hand belongs to a low-texture patch of background that runs out of the frame (a wooden
+//     desk top looks stationary while it slides), not to a tool whose end the camera sees;
 //   - the tip must agree with the median of the last `history` raw tips within jump_px: a
 //     momentary jump is rejected (the paper's "clustering over recent tips"), a real change of
 //     grip is accepted once it persists for half the history.
@@ -65,6 +68,7 @@ enum class ToolReason : uint8_t {
   kBlobFillsFrame,
   kNoBlob,  // nothing big enough survived the opening
   kTipJump,
+  kTipOnBorder,  // the "tip" is on the far edge of the view: a background region running out
 };
 
 const char* Describe(ToolReason reason);
@@ -106,6 +110,7 @@ class ToolTracker {
 
  private:
   bool IsJump(Point raw) const;
+  bool OnFarBorder(Point tip) const;
   void Remember(Point raw);
 
   ToolParams params_;
