@@ -177,12 +177,12 @@ pass=$(tr -d '\r' < "$log" | grep -c '^RESULT PASS' || true)
 fail=$(tr -d '\r' < "$log" | grep -c '^RESULT FAIL' || true)
 skip=$(tr -d '\r' < "$log" | grep -c '^RESULT SKIP' || true)
 ended=$(tr -d '\r' < "$log" | grep -c '^BOARD-TEST-END' || true)
-printf 'board-test: %d passed, %d failed, %d skipped; boot and test %.1f s, total %.1f s\n' \
-  "$pass" "$fail" "$skip" \
-  "$(awk "BEGIN{print $t_end - $t_boot}")" \
+printf 'board-test: boot and test %.1f s, total %.1f s\n' "$(awk "BEGIN{print $t_end - $t_boot}")" \
   "$(awk "BEGIN{print $t_end - $t_start}")"
 if [ "$ended" = 0 ]; then
   echo "board-test: the guest did not finish (qemu exit $qemu_rc); see $log" >&2
-  exit 1
+  fail=$((fail + 1))
 fi
+# The closing line alone, as test runners print it.
+echo "board-test: $pass passed, $fail failed, $skip skipped"
 [ "$fail" = 0 ] && [ "$pass" -gt 0 ]
