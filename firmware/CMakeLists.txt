@@ -17,6 +17,7 @@ fs_add_library(NAME firmware SOURCES
   src/service.cc
   src/tactor_thread.cc
   src/truth.cc
+  src/wearer_profile.cc
   PUBLIC_DEPS fs::vision fs::drivers
   DEPS nlohmann_json::nlohmann_json)
 

@@ -350,9 +350,34 @@ TEST_F(StudyFiles, ProfileLoadsBackAsARuntimeConfig) {
   EXPECT_EQ(firmware::LoadConfigFile(config, path_.string()), "");
   EXPECT_EQ(config.guidance.pulse_ms, 90);
   const std::string text = ReadAll(path_);
-  EXPECT_NE(text.find("from fingersight study, seed 1 "), std::string::npos) << text;
+  EXPECT_NE(text.find("# fingersight study: guidance.pulse_ms, seed 1 "), std::string::npos)
+      << text;
   EXPECT_NE(text.find("60 ms: 11 of 40 wrong (27.5 %)"), std::string::npos) << text;
   EXPECT_NE(text.find("[guidance]\npulse_ms = 90\n"), std::string::npos) << text;
+}
+
+TEST_F(StudyFiles, TheStudyKeepsTheAimOffsetACalibrationWrote) {
+  // Calibrate first, study second (or twice): the aim offset and other keys survive, the
+  // study's own comment lines are replaced, not repeated.
+  path_ = TempPath("both.toml");
+  {
+    std::ofstream f(path_);
+    f << "# fingersight calibrate: guidance.aim_dx, aim_dy\n[guidance]\naim_dx = 12\naim_dy = -7\n"
+         "[tool]\nhand = \"left\"\n";
+  }
+  ASSERT_TRUE(WriteProfile(path_.string(), rig_.result).ok());
+  ASSERT_TRUE(WriteProfile(path_.string(), rig_.result).ok());
+  firmware::Config config;
+  EXPECT_EQ(firmware::LoadConfigFile(config, path_.string()), "");
+  EXPECT_EQ(config.guidance.pulse_ms, 90);
+  EXPECT_EQ(config.guidance.aim_dx, 12);
+  EXPECT_EQ(config.guidance.aim_dy, -7);
+  EXPECT_EQ(config.vision.tool.hand, vision::Hand::kLeft);
+  const std::string text = ReadAll(path_);
+  EXPECT_NE(text.find("# fingersight calibrate:"), std::string::npos) << text;
+  EXPECT_EQ(text.find("guidance.pulse_ms, seed 1"), text.rfind("guidance.pulse_ms, seed 1"))
+      << "the study's lines appear once\n"
+      << text;
 }
 
 TEST_F(StudyFiles, NoProfileFromAnUnfinishedStudy) {

@@ -13,12 +13,9 @@
 
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/frame_view.h"
+#include "fs/firmware/wearer_profile.h"
 #include "fs/vision/image.h"
 #include "fs/vision/target.h"
-
-#define TOML_EXCEPTIONS 0   // errors as values, like the rest of the runtime (see config.cc)
-#define TOML_HEADER_ONLY 1  // the shared library is built with exceptions (other ABI)
-#include <toml++/toml.h>
 
 namespace fs::calibrate {
 namespace {
@@ -75,90 +72,12 @@ std::string Signed(double v) {
   return buf;
 }
 
-// The comment lines (and blank lines) at the top of a file, without trailing blank lines and
-// without a previous calibrate marker.
-std::string LeadingComments(const std::string& text) {
-  std::string kept;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    const size_t first = line.find_first_not_of(" \t\r");
-    if (first != std::string::npos && line[first] != '#') break;
-    if (first != std::string::npos && line.compare(first, kMarker.size(), kMarker) == 0) continue;
-    kept += line + "\n";
-  }
-  while (kept.size() >= 2 && kept[kept.size() - 2] == '\n') kept.pop_back();
-  if (kept == "\n") kept.clear();
-  return kept;
-}
-
-Status WriteFileAtomically(const std::string& path, const std::string& text) {
-  const std::string temp = path + ".tmp";
-  {
-    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      return Status::Error("cannot write " + temp +
-                           " (check that the directory exists and is writable)");
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(temp, ec);
-      return Status::Error("cannot write " + temp + " (is the disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    return Status::Error("cannot replace " + path + ": " + ec.message() +
-                         " (check that it is writable)");
-  }
-  return {};
-}
-
 Status WriteProfileWithNote(const std::string& path, int aim_dx, int aim_dy,
                             const std::string& note) {
-  toml::table root;
-  std::string comments;
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) {
-      return Status::Error("cannot read wearer profile " + path + " (check its permissions)");
-    }
-    std::ostringstream text;
-    text << f.rdbuf();
-    toml::parse_result parsed = toml::parse(text.str(), path);
-    if (!parsed) {
-      const toml::parse_error& err = parsed.error();
-      return Status::Error("cannot update wearer profile " + path + ":" +
-                           std::to_string(err.source().begin.line) + ": " +
-                           std::string(err.description()) +
-                           " (fix the TOML, or delete the file to start a new profile)");
-    }
-    root = std::move(parsed).table();
-    comments = LeadingComments(text.str());
-  } else {
-    comments = "# FingerSight wearer profile (loads as a runtime config file: --config).\n";
-  }
-  if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
-    return Status::Error("cannot update wearer profile " + path +
-                         ": `guidance` is not a table (make it a [guidance] section)");
-  }
-  if (root.get("guidance") == nullptr) root.insert("guidance", toml::table{});
-  toml::table& guidance = *root.get_as<toml::table>("guidance");
-  guidance.insert_or_assign("aim_dx", int64_t{aim_dx});
-  guidance.insert_or_assign("aim_dy", int64_t{aim_dy});
-
-  std::ostringstream body;
-  body << root;
-  std::string text = comments;
-  text += std::string(kMarker) + " guidance.aim_dx, aim_dy (reach mode, px at 640x480)";
-  text += note.empty() ? std::string() : "; " + note;
-  text += "\n" + body.str() + "\n";
-  return WriteFileAtomically(path, text);
+  const std::pair<std::string_view, int64_t> values[] = {{"aim_dx", aim_dx}, {"aim_dy", aim_dy}};
+  std::string line = std::string(kMarker) + " guidance.aim_dx, aim_dy (reach mode, px at 640x480)";
+  line += note.empty() ? std::string() : "; " + note;
+  return firmware::UpdateWearerProfile(path, values, kMarker, line + "\n");
 }
 
 }  // namespace

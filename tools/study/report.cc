@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "fs/firmware/wearer_profile.h"
 #include "fs/study/study.h"
 
 namespace fs::study {
@@ -68,18 +69,19 @@ Status WriteProfile(const std::string& path, const StudyResult& result) {
     return Status::Error("no wearer profile to write to " + path +
                          ": the study did not finish (run it to the end)");
   }
-  std::string text = "# FingerSight wearer profile, from fingersight study, seed " +
+  // Only guidance.pulse_ms is the study's: an aim offset from `fingersight calibrate` stays.
+  constexpr std::string_view kMarker = "# fingersight study:";
+  std::string text = std::string(kMarker) + " guidance.pulse_ms, seed " +
                      std::to_string(result.seed) + " (" + std::to_string(result.per_direction) +
-                     " signals per direction).\n# Error rate per pulse duration:\n";
-  char line[96];
+                     " signals per direction); error rate per pulse duration:\n";
+  char line[128];
   for (const DurationResult& d : result.durations) {
-    std::snprintf(line, sizeof line, "#   %d ms: %d of %d wrong (%.1f %%)\n", d.duration_ms,
-                  d.errors, d.trials, Percent(d));
+    std::snprintf(line, sizeof line, "%s   %d ms: %d of %d wrong (%.1f %%)\n",
+                  std::string(kMarker).c_str(), d.duration_ms, d.errors, d.trials, Percent(d));
     text += line;
   }
-  text += "# A runtime config file (--config): the lowest-error duration as the pulse length.\n";
-  text += "[guidance]\npulse_ms = " + std::to_string(result.best_duration_ms) + "\n";
-  return WriteText(path, text);
+  const std::pair<std::string_view, int64_t> values[] = {{"pulse_ms", result.best_duration_ms}};
+  return firmware::UpdateWearerProfile(path, values, kMarker, text);
 }
 
 Status WriteResults(const std::string& path, const StudyResult& result) {

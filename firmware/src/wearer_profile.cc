@@ -1,0 +1,99 @@
+#include "fs/firmware/wearer_profile.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#define TOML_EXCEPTIONS 0   // errors as values, like the rest of the runtime (see config.cc)
+#define TOML_HEADER_ONLY 1  // the shared library is built with exceptions (other ABI)
+#include <toml++/toml.h>
+
+namespace fs::firmware {
+namespace {
+
+using drivers::Status;
+
+// The comment lines (and blank lines) at the top of a file, without trailing blank lines and
+// without the lines of `marker`'s writer.
+std::string LeadingComments(const std::string& text, std::string_view marker) {
+  std::string kept;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first != std::string::npos && line[first] != '#') break;
+    if (first != std::string::npos && line.compare(first, marker.size(), marker) == 0) continue;
+    kept += line + "\n";
+  }
+  while (kept.size() >= 2 && kept[kept.size() - 2] == '\n') kept.pop_back();
+  if (kept == "\n") kept.clear();
+  return kept;
+}
+
+Status WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string temp = path + ".tmp";
+  {
+    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
+    if (!f) {
+      return Status::Error("cannot write " + temp +
+                           " (check that the directory exists and is writable)");
+    }
+    f << text;
+    f.flush();
+    if (!f) {
+      std::error_code ec;
+      std::filesystem::remove(temp, ec);
+      return Status::Error("cannot write " + temp + " (is the disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    return Status::Error("cannot replace " + path + ": " + ec.message() +
+                         " (check that it is writable)");
+  }
+  return {};
+}
+
+}  // namespace
+
+Status UpdateWearerProfile(const std::string& path,
+                           std::span<const std::pair<std::string_view, int64_t>> values,
+                           std::string_view marker, const std::string& comment_lines) {
+  toml::table root;
+  std::string comments;
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec)) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return Status::Error("cannot read wearer profile " + path + " (check its permissions)");
+    std::ostringstream text;
+    text << f.rdbuf();
+    toml::parse_result parsed = toml::parse(text.str(), path);
+    if (!parsed) {
+      const toml::parse_error& err = parsed.error();
+      return Status::Error("cannot update wearer profile " + path + ":" +
+                           std::to_string(err.source().begin.line) + ": " +
+                           std::string(err.description()) +
+                           " (fix the TOML, or delete the file to start a new profile)");
+    }
+    root = std::move(parsed).table();
+    comments = LeadingComments(text.str(), marker);
+  } else {
+    comments = "# FingerSight wearer profile (loads as a runtime config file: --config).\n";
+  }
+  if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
+    return Status::Error("cannot update wearer profile " + path +
+                         ": `guidance` is not a table (make it a [guidance] section)");
+  }
+  if (root.get("guidance") == nullptr) root.insert("guidance", toml::table{});
+  toml::table& guidance = *root.get_as<toml::table>("guidance");
+  for (const auto& [key, value] : values) guidance.insert_or_assign(key, value);
+
+  std::ostringstream body;
+  body << root;
+  return WriteFileAtomically(path, comments + comment_lines + body.str() + "\n");
+}
+
+}  // namespace fs::firmware
