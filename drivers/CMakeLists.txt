@@ -20,7 +20,7 @@ target_link_libraries(fs_drivers PRIVATE PkgConfig::GPIOD)
 # Debian and Raspberry Pi OS; on the board, rebuild just this target against its libcamera-dev).
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 set(FS_CAMERA_MODULE_DIR ${CMAKE_BINARY_DIR}/lib/fingersight)
-add_library(fs_camera_libcamera MODULE src/libcamera_source.cc)
+add_library(fs_camera_libcamera MODULE src/libcamera_source.cc src/rgb_to_i420.cc)
 set_target_properties(fs_camera_libcamera PROPERTIES
   PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${FS_CAMERA_MODULE_DIR})
 target_include_directories(fs_camera_libcamera PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)

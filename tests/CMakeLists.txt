@@ -84,6 +84,12 @@ target_compile_definitions(fs_libcamera_source_test PRIVATE
 add_dependencies(fs_libcamera_source_test fingersight fs_test_module_no_entry_points
                  fs_test_module_other_abi)
 
+# The libcamera module's RGB888/BGR888 to I420 conversion, without libcamera, against OpenCV.
+fs_add_test(NAME fs_rgb_to_i420_test
+            SOURCES rgb_to_i420_test.cc ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.cc
+            DEPS fs_test_support)
+target_include_directories(fs_rgb_to_i420_test PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
+
 # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
 fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
 

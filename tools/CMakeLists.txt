@@ -2,6 +2,7 @@ add_subdirectory(study)
 add_subdirectory(annotate)
 add_subdirectory(sweep)
 add_subdirectory(calibrate)
+add_subdirectory(perf)
 
 # The clip generator (OpenCV videoio/imgcodecs) and the README's sample clip: host only.
 if(FS_WITH_VIDEO_FILES)

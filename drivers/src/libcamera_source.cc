@@ -8,6 +8,10 @@
 // older one the loop has not taken (a live camera should show the loop the latest frame, not a
 // backlog). Read() takes the newest, re-queues the one it lent last time and returns a Frame that
 // points into the mapped buffer.
+//
+// Cameras that offer no 4:2:0 (Debian 0.0.3's vimc gives only RGB888 / BGR888) are taken in
+// packed RGB: Read() converts each frame into one I420 buffer allocated at configure time
+// (rgb_to_i420.h), re-queues the camera's buffer at once and lends the I420 one.
 #include <libcamera/camera.h>
 #include <libcamera/camera_manager.h>
 #include <libcamera/control_ids.h>
@@ -37,6 +41,7 @@
 #include <vector>
 
 #include "fs/drivers/libcamera_module.h"
+#include "rgb_to_i420.h"
 
 namespace fs::drivers {
 namespace {
@@ -217,9 +222,14 @@ class LibcameraSource final : public CameraModuleSource {
   std::vector<Slot> slots_;
   std::unique_ptr<lc::ControlList> controls_;
   std::chrono::milliseconds timeout_{1000};
+  // What Read() hands out, and the camera's bytes per row (first plane; chroma for 4:2:0).
   PixelFormat format_ = PixelFormat::kI420;
   int y_stride_ = 0;
   int chroma_stride_ = 0;
+  // Packed RGB from the camera: converted into converted_ (I420, sized once in Configure()).
+  bool convert_ = false;
+  RgbOrder rgb_order_ = RgbOrder::kBgr;
+  std::vector<uint8_t> converted_;
   SourceInfo info_;
   std::string id_;
 
@@ -295,7 +305,9 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
   }
   lc::StreamConfiguration& stream = config_->at(0);
   lc::CameraConfiguration::Status status = lc::CameraConfiguration::Invalid;
-  for (const lc::PixelFormat& format : {lc::formats::YUV420, lc::formats::NV12}) {
+  // 4:2:0 as it comes (the Pi camera); packed RGB, converted, only when there is none.
+  for (const lc::PixelFormat& format :
+       {lc::formats::YUV420, lc::formats::NV12, lc::formats::RGB888, lc::formats::BGR888}) {
     stream.pixelFormat = format;
     stream.size =
         lc::Size(static_cast<unsigned>(options.width), static_cast<unsigned>(options.height));
@@ -306,17 +318,24 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
   }
   if (status == lc::CameraConfiguration::Invalid) {
     return Error(camera + " rejects " + wanted +
-                 " in YUV420 and NV12 (set camera.width and camera.height to a size it offers, "
-                 "e.g. 640x480)");
+                 " in YUV420, NV12, RGB888 and BGR888 (set camera.width and camera.height to a "
+                 "size it offers, e.g. 640x480)");
   }
   // Adjusted: validate() may have changed the format, the size or the buffer count; re-read all.
+  convert_ = false;
   if (stream.pixelFormat == lc::formats::YUV420) {
     format_ = PixelFormat::kI420;
   } else if (stream.pixelFormat == lc::formats::NV12) {
     format_ = PixelFormat::kNv12;
+  } else if (stream.pixelFormat == lc::formats::RGB888 ||
+             stream.pixelFormat == lc::formats::BGR888) {
+    // DRM names: RGB888 is B, G, R in memory, BGR888 is R, G, B.
+    format_ = PixelFormat::kI420;
+    convert_ = true;
+    rgb_order_ = stream.pixelFormat == lc::formats::RGB888 ? RgbOrder::kBgr : RgbOrder::kRgb;
   } else {
     return Error(camera + " offers " + stream.pixelFormat.toString() + " at " + wanted +
-                 ", neither YUV420 nor NV12 (use camera.source = \"v4l2\")");
+                 ", none of YUV420, NV12, RGB888 and BGR888 (use camera.source = \"v4l2\")");
   }
   const int width = static_cast<int>(stream.size.width);
   const int height = static_cast<int>(stream.size.height);
@@ -337,11 +356,16 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
   stream_ = stream.stream();
   y_stride_ = static_cast<int>(stream.stride);
   chroma_stride_ = format_ == PixelFormat::kI420 ? y_stride_ / 2 : y_stride_;
-  if (y_stride_ < width) {
+  if (y_stride_ < (convert_ ? 3 * width : width)) {
     return Error(camera + " reports a stride of " + std::to_string(y_stride_) + " for " + got +
                  " (update libcamera, or use camera.source = \"v4l2\")");
   }
   info_.name = "libcamera " + (CameraModel(*camera_).empty() ? id_ : CameraModel(*camera_));
+  if (convert_) {
+    info_.name += " (" + stream.pixelFormat.toString() + " converted to I420)";
+    // The one buffer Read() converts into, for the life of the source.
+    converted_.assign(static_cast<size_t>(width) * static_cast<size_t>(height) * 3 / 2, 0);
+  }
   info_.width = width;
   info_.height = height;
   info_.fps = options.fps;
@@ -396,9 +420,12 @@ Status LibcameraSource::MapBuffers() {
   const size_t ys = static_cast<size_t>(y_stride_);
   const size_t cs = static_cast<size_t>(chroma_stride_);
   const size_t chroma_row = format_ == PixelFormat::kI420 ? w / 2 : w;
-  // Bytes each plane needs from its start: the last row need not be padded.
-  const std::array<size_t, 3> needed = {(h - 1) * ys + w, (h / 2 - 1) * cs + chroma_row,
-                                        (h / 2 - 1) * cs + chroma_row};
+  // Bytes each plane needs from its start: the last row need not be padded. Packed RGB is one
+  // plane of 3 bytes a pixel.
+  const std::array<size_t, 3> needed =
+      convert_ ? std::array<size_t, 3>{(h - 1) * ys + 3 * w, 0, 0}
+               : std::array<size_t, 3>{(h - 1) * ys + w, (h / 2 - 1) * cs + chroma_row,
+                                       (h / 2 - 1) * cs + chroma_row};
   slots_.resize(buffers.size());
   for (size_t i = 0; i < buffers.size(); ++i) {
     Slot& slot = slots_[i];
@@ -416,7 +443,7 @@ Status LibcameraSource::MapBuffers() {
       }
     }
     // One plane holding the whole frame: the chroma planes follow the luma rows.
-    const size_t chroma_planes = format_ == PixelFormat::kI420 ? 2 : 1;
+    const size_t chroma_planes = convert_ ? 0 : (format_ == PixelFormat::kI420 ? 2 : 1);
     for (size_t p = planes.size(); p <= chroma_planes; ++p) {
       mapping[p] = mapping[p - 1];
       slot.planes[p] = slot.planes[p - 1] + (p == 1 ? ys * h : cs * (h / 2));
@@ -573,6 +600,29 @@ ReadResult LibcameraSource::Read(Frame& frame) {
   Slot& slot = slots_[request->cookie()];
   SyncBuffer(slot, DMA_BUF_SYNC_START);
   const lc::FrameMetadata& metadata = slot.buffer->metadata();
+  frame.timestamp_us = static_cast<int64_t>(metadata.timestamp / 1000);
+  frame.sequence = metadata.sequence;
+  error_ = &no_error_;
+  if (convert_) {
+    // Into the I420 buffer; the camera's buffer goes straight back.
+    const int w = info_.width;
+    const int h = info_.height;
+    uint8_t* y = converted_.data();
+    uint8_t* u = y + static_cast<size_t>(w) * h;
+    uint8_t* v = u + static_cast<size_t>(w / 2) * (h / 2);
+    RgbToI420(slot.planes[0], y_stride_, w, h, rgb_order_, y, w, u, v, w / 2);
+    SyncBuffer(slot, DMA_BUF_SYNC_END);
+    Requeue(request);
+    frame.y = y;
+    frame.u = u;
+    frame.v = v;
+    frame.y_stride = w;
+    frame.chroma_stride = w / 2;
+    frame.width = w;
+    frame.height = h;
+    frame.format = PixelFormat::kI420;
+    return ReadResult::kFrame;
+  }
   frame.y = slot.planes[0];
   frame.u = slot.planes[1];
   frame.v = slot.planes[2];
@@ -581,10 +631,7 @@ ReadResult LibcameraSource::Read(Frame& frame) {
   frame.width = info_.width;
   frame.height = info_.height;
   frame.format = format_;
-  frame.timestamp_us = static_cast<int64_t>(metadata.timestamp / 1000);
-  frame.sequence = metadata.sequence;
   lent_ = &slot;
-  error_ = &no_error_;
   return ReadResult::kFrame;
 }
 
