@@ -110,3 +110,11 @@ fs_add_test(NAME fs_truth_test SOURCES truth_test.cc
             DEPS fs::firmware nlohmann_json::nlohmann_json FIXTURES suite)
 target_compile_definitions(fs_truth_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
 endif()
+
+# The bad-input table against the real binary (host only: it writes clips with OpenCV).
+if(FS_WITH_VIDEO_FILES)
+  fs_add_test(NAME fs_bad_input_test SOURCES bad_input_test.cc DEPS ${OpenCV_LIBS})
+  target_compile_definitions(fs_bad_input_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
+                             FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")
+  add_dependencies(fs_bad_input_test fingersight fs_sample_clip)
+endif()

@@ -1,8 +1,10 @@
 #include "fs/drivers/video_file_source.h"
 
 #include <filesystem>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
+#include <opencv2/videoio/registry.hpp>
 #include <system_error>
 
 namespace fs::drivers {
@@ -33,7 +35,16 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
                          "regenerate it)");
   }
   auto impl = std::make_unique<Impl>();
-  if (!impl->capture.open(path) || !impl->capture.isOpened()) {
+  // FFmpeg is what OpenCV picks first for files anyway; naming it keeps a bad file from falling
+  // through to GStreamer and the image-sequence reader, which print pages of warnings before
+  // our one line. OpenCV's own log is silenced while it tries.
+  const cv::utils::logging::LogLevel level =
+      cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  const int api = cv::videoio_registry::hasBackend(cv::CAP_FFMPEG) ? int{cv::CAP_FFMPEG}
+                                                                    : int{cv::CAP_ANY};
+  const bool opened = impl->capture.open(path, api) && impl->capture.isOpened();
+  cv::utils::logging::setLogLevel(level);
+  if (!opened) {
     return Status::Error(
         "cannot open video " + path +
         ": not a video OpenCV can decode (use .avi/.mp4/.mkv with a common codec)");

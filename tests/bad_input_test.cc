@@ -1,0 +1,179 @@
+// The bad-input table: every input a user can get wrong, given to the real `fingersight` binary.
+// Each must give a non-zero exit (not a crash), exactly one line on stderr that starts with
+// "fingersight: " and names the thing, and nothing else. The table is printed, so the closing
+// note and the README can quote it.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+// GCC 12 at -O3 reports the std::string copies of the big table below as a potential null
+// dereference inside libstdc++ (a false positive of -Wnull-dereference).
+#pragma GCC diagnostic ignored "-Wnull-dereference"
+
+namespace {
+
+namespace fsys = std::filesystem;
+
+struct Outcome {
+  int status = 0;
+  std::string err;
+};
+
+Outcome RunFingersight(std::vector<std::string> args) {
+  args.insert(args.begin(), FS_FINGERSIGHT);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  int err[2];
+  EXPECT_EQ(pipe(err), 0);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, err[1], STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addclose(&actions, err[0]);
+  pid_t pid = 0;
+  EXPECT_EQ(posix_spawn(&pid, FS_FINGERSIGHT, &actions, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  close(err[1]);
+  Outcome out;
+  char buf[512];
+  for (ssize_t n; (n = read(err[0], buf, sizeof buf)) > 0;)
+    out.err.append(buf, static_cast<size_t>(n));
+  close(err[0]);
+  waitpid(pid, &out.status, 0);
+  return out;
+}
+
+class BadInput : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fsys::temp_directory_path() / ("fs_bad_input_" + std::to_string(getpid()));
+    fsys::create_directories(dir_);
+    Write("empty.avi", "");
+    Write("text.avi", "this is not a video\n");
+    // The first 2000 bytes of a real clip: a header and no whole frame.
+    std::ifstream sample(FS_SAMPLE_CLIP, std::ios::binary);
+    std::string head(2000, '\0');
+    sample.read(head.data(), 2000);
+    Write("truncated.avi", head);
+    {
+      cv::VideoWriter w((dir_ / "huge.avi").string(), cv::CAP_OPENCV_MJPEG,
+                        cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, {1920, 1080});
+      w.write(cv::Mat(1080, 1920, CV_8UC3, cv::Scalar(90, 120, 150)));
+    }
+    Write("unknown_key.toml", "[tool]\nhh = 13\n");
+    Write("wrong_type.toml", "[tool]\nh = \"high\"\n");
+    Write("negative_h.toml", "[tool]\nh = -1\n");
+    Write("even_k.toml", "[tool]\nk = 12\n");
+    Write("huge_k.toml", "[tool]\nk = 65\n");
+    Write("zero_n.toml", "[tool]\nn = 0\n");
+    Write("duplicate_pins.toml", "[tactors]\npins = [17, 17, 22, 23]\n");
+    Write("syntax.toml", "[tool\nh = 1\n");
+    Write("bad_header.csv", "a,b,c\n1,2,3\n");
+    Write("bad_row.csv",
+          "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n"
+          "0,abc,1,1,1,1,approach,none,0\n");
+  }
+  static void TearDownTestSuite() { fsys::remove_all(dir_); }
+  static void Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name, std::ios::binary) << text;
+  }
+  static std::string P(const std::string& name) { return (dir_ / name).string(); }
+  static fsys::path dir_;
+};
+fsys::path BadInput::dir_;
+
+TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
+  struct Case {
+    std::string what;
+    std::vector<std::string> args;
+    std::string must_contain;
+  };
+  const std::string clip = FS_SAMPLE_CLIP;
+  const std::vector<Case> cases = {
+      {"missing video", {"bench", "--video", P("nope.avi")}, "no such file"},
+      {"empty video", {"bench", "--video", P("empty.avi")}, "empty.avi"},
+      {"non-video file", {"bench", "--video", P("text.avi")}, "text.avi"},
+      {"truncated video", {"bench", "--video", P("truncated.avi")}, "truncated.avi"},
+      {"directory as video", {"bench", "--video", dir_.string()}, dir_.string()},
+      {"huge resolution", {"bench", "--video", P("huge.avi")}, "1920x1080"},
+      {"run: missing video",
+       {"run", "--video", P("nope.avi"), "--set", "tactors.backend=recording"},
+       "no such file"},
+      {"unknown config key",
+       {"bench", "--video", clip, "--config", P("unknown_key.toml")},
+       "unknown key 'tool.hh'"},
+      {"wrong type",
+       {"bench", "--video", clip, "--config", P("wrong_type.toml")},
+       "tool.h: expected an integer"},
+      {"h < 0",
+       {"bench", "--video", clip, "--config", P("negative_h.toml")},
+       "tool.h: -1 is out of range"},
+      {"even k",
+       {"bench", "--video", clip, "--config", P("even_k.toml")},
+       "tool.k: 12 is out of range (odd"},
+      {"oversized k",
+       {"bench", "--video", clip, "--config", P("huge_k.toml")},
+       "tool.k: 65 is out of range"},
+      {"N = 0",
+       {"bench", "--video", clip, "--config", P("zero_n.toml")},
+       "tool.n: 0 is out of range"},
+      {"duplicate pins",
+       {"bench", "--video", clip, "--config", P("duplicate_pins.toml")},
+       "offset 17 is used for both up and right"},
+      {"TOML syntax", {"bench", "--video", clip, "--config", P("syntax.toml")}, "syntax.toml:"},
+      {"missing config", {"bench", "--video", clip, "--config", P("nope.toml")}, "nope.toml"},
+      {"--set without =", {"bench", "--video", clip, "--set", "tool.h"}, "expected key=value"},
+      {"--set not a number",
+       {"bench", "--video", clip, "--set", "tool.h=abc"},
+       "'abc' is not an integer"},
+      {"--set unknown key",
+       {"bench", "--video", clip, "--set", "tool.x=1"},
+       "unknown key 'tool.x'"},
+      {"--set empty key", {"bench", "--video", clip, "--set", "=3"}, "expected key=value"},
+      {"missing truth", {"bench", "--video", clip, "--truth", P("nope.csv")}, "nope.csv"},
+      {"truth: wrong header",
+       {"bench", "--video", clip, "--truth", P("bad_header.csv")},
+       "bad_header.csv"},
+      {"truth: bad row", {"bench", "--video", clip, "--truth", P("bad_row.csv")}, "bad_row.csv:2"},
+      {"unwritable CSV",
+       {"bench", "--video", clip, "--csv", "/nonexistent/dir/out.csv"},
+       "cannot write /nonexistent/dir/out.csv"},
+      {"--repeat without --preload",
+       {"bench", "--video", clip, "--repeat", "3"},
+       "--repeat needs --preload"},
+      {"no subcommand", {}, "fingersight"},
+      {"unknown option", {"bench", "--video", clip, "--frobnicate"}, "--frobnicate"},
+  };
+  int crashes = 0;
+  for (const Case& c : cases) {
+    const Outcome o = RunFingersight(c.args);
+    std::string line = o.err;
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    std::printf("  %-28s exit %d: %s\n", c.what.c_str(),
+                WIFEXITED(o.status) ? WEXITSTATUS(o.status) : -1, line.c_str());
+    if (!WIFEXITED(o.status)) {
+      ++crashes;
+      ADD_FAILURE() << c.what << ": killed by signal " << WTERMSIG(o.status);
+      continue;
+    }
+    EXPECT_NE(WEXITSTATUS(o.status), 0) << c.what;
+    if (c.what == "no subcommand") continue;  // CLI11's own two-line usage message
+    EXPECT_EQ(line.find('\n'), std::string::npos) << c.what << ": more than one line:\n" << o.err;
+    EXPECT_EQ(line.rfind("fingersight: ", 0), 0u) << c.what << ": " << line;
+    EXPECT_NE(line.find(c.must_contain), std::string::npos) << c.what << ": " << line;
+  }
+  std::printf("  %zu bad inputs, %d crashes\n", cases.size(), crashes);
+}
+
+}  // namespace
