@@ -13,6 +13,13 @@ option(FS_BUILD_TESTS "Build unit tests, differential tests and benchmarks" ON)
 # Video files (the bench, `camera.source = file`, the clip generator) need OpenCV videoio and
 # imgcodecs: a host feature. The board build (preset rpi4-release) turns it
 # off; `fingersight bench` then says to run the bench on the host.
+# Sanitizers for the whole tree (presets host-asan, host-tsan): "address,undefined" or "thread".
+set(FS_SANITIZE "" CACHE STRING "sanitizers to build with, e.g. address,undefined or thread")
+if(FS_SANITIZE)
+  add_compile_options(-fsanitize=${FS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${FS_SANITIZE})
+endif()
+
 option(FS_WITH_VIDEO_FILES "Video files in place of the camera (OpenCV videoio, imgcodecs)" ON)
 
 # OpenCV is for video files, drawing and test oracles; the hot path does not use it.

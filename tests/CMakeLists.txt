@@ -34,8 +34,16 @@ endif()
 fs_add_test(NAME fs_tool_tracker_test SOURCES tool_tracker_test.cc
             DEPS fs_test_support fs_opencv_reference)
 
+# Tests that interpose malloc, open or ioctl in their own executable cannot run under a
+# sanitizer, whose runtime intercepts the same functions; the plain build runs them.
+if(FS_SANITIZE)
+  set(FS_CAN_INTERPOSE OFF)
+else()
+  set(FS_CAN_INTERPOSE ON)
+endif()
+
 # The heap guard interposes malloc for its whole executable: keep it in a binary of its own.
-if(FS_WITH_VIDEO_FILES)
+if(FS_WITH_VIDEO_FILES AND FS_CAN_INTERPOSE)
 fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
             DEPS fs_test_support fs::firmware)
 endif()
@@ -59,14 +67,18 @@ endif()
 fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
 # Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set never
 # allocates) for its whole executable: keep it in a binary of its own.
+if(FS_CAN_INTERPOSE)
 fs_add_test(NAME fs_gpiod_tactors_test SOURCES gpiod_tactors_test.cc support/heap_guard.cc
             DEPS fs::firmware ${CMAKE_DL_LIBS})
+endif()
 
 # V4L2 at the kernel boundary: the test interposes open/ioctl/mmap/poll (and malloc, through the
 # heap guard) for its whole executable, so it is a binary of its own.
+if(FS_CAN_INTERPOSE)
 fs_add_test(NAME fs_v4l2_source_test SOURCES v4l2_source_test.cc support/heap_guard.cc
             DEPS fs::drivers ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
 target_include_directories(fs_v4l2_source_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
 
 # The libcamera module and its loader (no camera here: loading, errors, no libcamera in
 # fingersight). Two stand-in modules the loader must refuse.

@@ -13,7 +13,7 @@ static_assert(std::endian::native == std::endian::little, "bit packing assumes l
 // compiled for x86-64-v3 (AVX2, BMI, POPCNT) and the loader picks the clone the CPU runs (as OpenCV
 // dispatches at run time). On aarch64 NEON is the baseline and there is one version.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 #define FS_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define FS_VECTOR_CLONES
