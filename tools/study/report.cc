@@ -1,10 +1,9 @@
 // What the study leaves behind: the printed confusion matrices, the wearer profile (TOML that
 // loads as a runtime config) and the results (JSON).
-#include <cerrno>
-#include <cstring>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "fs/firmware/output_files.h"
 #include "fs/firmware/wearer_profile.h"
 #include "fs/study/study.h"
 
@@ -14,21 +13,6 @@ namespace {
 constexpr int kDirections = drivers::kTactorCount;
 
 double Percent(const DurationResult& d) { return 100.0 * d.error_rate; }
-
-Status WriteText(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) {
-    return Status::Error("cannot write " + path + ": " + std::strerror(errno) +
-                         " (check that the directory exists and is writable)");
-  }
-  const bool written = std::fputs(text.c_str(), f) >= 0;
-  const int saved_errno = errno;
-  if (std::fclose(f) != 0 || !written) {
-    return Status::Error("cannot write " + path + ": " +
-                         std::strerror(written ? errno : saved_errno) + " (is the disk full?)");
-  }
-  return {};
-}
 
 std::vector<std::string> Names(const std::vector<int>& lines) {
   std::vector<std::string> names;
@@ -114,7 +98,7 @@ Status WriteResults(const std::string& path, const StudyResult& result) {
     durations.push_back(std::move(e));
   }
   j["durations"] = std::move(durations);
-  return WriteText(path, j.dump(2) + "\n");
+  return firmware::WriteText(path, "--results", j.dump(2) + "\n");
 }
 
 }  // namespace fs::study

@@ -1,13 +1,12 @@
 // What the sweep leaves behind: the CSV, the Markdown tables and the Fig. 4-style plot.
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "fs/firmware/output_files.h"
 #include "fs/sweep/sweep.h"
 #include "png.h"
 
@@ -20,21 +19,6 @@ constexpr double kPaperFarMeanPx = 68.4;   // 10.5 cm
 constexpr int kPaperSamples = 50;
 // "Best" in the tables: the lowest mean among settings that find the tip this often.
 constexpr double kBestMinDetectRate = 0.9;
-
-Status WriteText(const std::string& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) {
-    return Status::Error("cannot write " + path + ": " + std::strerror(errno) +
-                         " (check that the directory exists and is writable)");
-  }
-  const bool written = std::fputs(text.c_str(), f) >= 0;
-  const int saved_errno = errno;
-  if (std::fclose(f) != 0 || !written) {
-    return Status::Error("cannot write " + path + ": " +
-                         std::strerror(written ? errno : saved_errno) + " (is the disk full?)");
-  }
-  return {};
-}
 
 std::string Format(const char* format, double a, double b = 0) {
   char buf[256];
@@ -157,7 +141,7 @@ Status WriteSweepCsv(const std::string& path, const SweepResult& r) {
                   a.mean_px, a.std_px, a.median_px);
     text += line;
   }
-  return WriteText(path, text);
+  return firmware::WriteText(path, "--out", text);
 }
 
 Status WriteSweepMarkdown(const std::string& path, const SweepResult& r) {
@@ -218,7 +202,7 @@ Status WriteSweepMarkdown(const std::string& path, const SweepResult& r) {
                    100 * kBestMinDetectRate);
     }
   }
-  return WriteText(path, md);
+  return firmware::WriteText(path, "--out", md);
 }
 
 Status WriteSweepPlot(const std::string& path, const SweepResult& r) {
