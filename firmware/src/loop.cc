@@ -85,7 +85,8 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
         state_ = LoopState::kStalled;  // until the first frame arrives
         last_frame_us_ = now;          // the restart clock starts again
       } else {
-        if (counters_.restart_failures++ == 0 || backoff_us_ == 0) observer->Fault(s.message());
+        ++counters_.restart_failures;
+        if (backoff_us_ == 0) observer->Fault(s.message());  // once per fault episode
         backoff_us_ = std::clamp(backoff_us_ * 2, int64_t{100'000}, options.max_backoff_us);
         next_restart_us_ = now + backoff_us_;
       }
