@@ -11,6 +11,7 @@ fs_add_library(NAME firmware SOURCES
   src/output_files.cc
   src/pipeline.cc
   src/policy.cc
+  src/pulse_stats.cc
   src/run.cc
   src/safety.cc
   src/scheduler.cc

@@ -49,6 +49,7 @@ fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
 endif()
 
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
+fs_add_test(NAME fs_pulse_stats_test SOURCES pulse_stats_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)
 fs_add_test(NAME fs_config_test SOURCES config_test.cc DEPS fs::firmware)
 target_compile_definitions(fs_config_test PRIVATE
@@ -104,6 +105,17 @@ target_include_directories(fs_rgb_to_i420_test PRIVATE ${PROJECT_SOURCE_DIR}/dri
 
 # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
 fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
+
+# Faults injected through the driver interfaces into the real loop; the report prints how fast
+# the lines went off (real clock: a figure, run by `tools/dev faults`, never a test).
+add_library(fs_fault_rig STATIC support/fault_rig.cc)
+target_include_directories(fs_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(fs_fault_rig PRIVATE ${FS_WARNINGS})
+target_link_libraries(fs_fault_rig PUBLIC fs::firmware fs_test_support)
+fs_add_test(NAME fs_fault_test SOURCES fault_test.cc DEPS fs_fault_rig)
+add_executable(fs_fault_report bench/fault_report.cc)
+target_compile_options(fs_fault_report PRIVATE ${FS_WARNINGS})
+target_link_libraries(fs_fault_report PRIVATE fs_fault_rig)
 
 # SIGTERM / SIGINT against the real binary: lines off and the edge log complete.
 if(FS_WITH_VIDEO_FILES)

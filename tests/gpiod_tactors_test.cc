@@ -676,9 +676,9 @@ TEST_F(GpiodTactorsTest, AllOffLeavesEveryLineInactiveAndIsSafeToCallTwice) {
   auto tactors = OpenOrDie(DownActiveLow());
   ASSERT_TRUE(tactors->Set(kDown, true, 0));
   ASSERT_EQ(Level(kDownPin), 0);
-  tactors->AllOff(0);
+  EXPECT_TRUE(tactors->AllOff(0));
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
-  tactors->AllOff(0);
+  EXPECT_TRUE(tactors->AllOff(0));
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
   EXPECT_EQ(K().writes.size(), 1u + 2u * 2u);  // Set, then both requests twice
   EXPECT_EQ(K().ActiveLines(), 0);
@@ -749,22 +749,29 @@ TEST_F(GpiodTactorsTest, AFailedOnIsNotReplayedByTheNextWriteToTheSameRequest) {
   EXPECT_EQ(Levels(), (std::vector<int>{0, 1, 0, 0}));
 }
 
-TEST_F(GpiodTactorsTest, SchedulerCountsAFailedKernelWriteAndDrivesEverythingOff) {
+TEST_F(GpiodTactorsTest, SchedulerRetriesTheAllOffAfterAFailedKernelWriteUntilItGoesThrough) {
   auto tactors = OpenOrDie(DownActiveLow());
   firmware::Scheduler scheduler(*tactors, kMaxOnUs);
   ASSERT_TRUE(scheduler.Submit(
       firmware::Pattern::Sequence({kRight}, kPulseUs, kGapUs, firmware::CuePriority::kGuidance, 1),
       0));
   K().fail_writes = true;
-  RunTo(scheduler, 0, 0);
-  EXPECT_EQ(scheduler.counters().write_failures, 1u);
+  (void)scheduler.Advance(0, true);
   EXPECT_EQ(K().write_attempts, 1 + 2);  // the edge, then AllOff tried both requests
+  EXPECT_EQ(scheduler.counters().write_failures, 2u);
+  EXPECT_EQ(scheduler.counters().output_faults, 1u);
+  EXPECT_FALSE(scheduler.output_ok());
+  K().fail_writes = false;
+  (void)scheduler.Advance(1'000, true);  // the next wake tries again, and the kernel takes it
+  EXPECT_EQ(K().write_attempts, 1 + 2 + 2);
+  EXPECT_TRUE(scheduler.output_ok());
+  EXPECT_EQ(K().ActiveLines(), 0);
 }
 
 TEST_F(GpiodTactorsTest, AllOffTriesEveryRequestEvenWhenAWriteFails) {
   auto tactors = OpenOrDie(DownActiveLow());
   K().fail_writes = true;
-  tactors->AllOff(0);
+  EXPECT_FALSE(tactors->AllOff(0)) << "a failed write must be reported, so the caller retries";
   EXPECT_EQ(K().write_attempts, 2);
   K().fail_writes = false;  // the destructor's AllOff then succeeds
 }

@@ -104,7 +104,7 @@ class CountingObserver final : public LoopObserver {
   void Ready() override { ++ready; }
   void Alive(int64_t) override { ++alive; }
   void Fault(std::string_view what) override { faults.emplace_back(what); }
-  void Recovered() override { ++recovered; }
+  void Recovered(std::string_view) override { ++recovered; }
   int ready = 0;
   int alive = 0;
   int recovered = 0;

@@ -192,11 +192,34 @@ class FailingOutput final : public drivers::TactorOutput {
     level[line] = on;
     return !on;  // every on-write "fails" (but may have gone through: drive it off again)
   }
-  void AllOff(int64_t) override {
+  bool AllOff(int64_t) override {
     ++all_off_calls;
     level = {};
+    return true;
   }
   std::array<bool, 4> level{};
+  int all_off_calls = 0;
+};
+
+// A GPIO chip that stops answering: while `down`, every write is refused and the lines keep
+// the level they had (the worst case: a line stuck on).
+class DeadOutput final : public drivers::TactorOutput {
+ public:
+  bool Set(int line, bool on, int64_t t_us) override {
+    if (down) return false;
+    if (level[line] != on) edges.push_back({t_us, static_cast<uint8_t>(line), on});
+    level[line] = on;
+    return true;
+  }
+  bool AllOff(int64_t t_us) override {
+    ++all_off_calls;
+    if (down) return false;
+    for (int line = 0; line < 4; ++line) (void)Set(line, false, t_us);
+    return true;
+  }
+  bool down = false;
+  std::array<bool, 4> level{};
+  std::vector<Edge> edges;
   int all_off_calls = 0;
 };
 
@@ -208,6 +231,49 @@ TEST(Scheduler, AFailedWriteDrivesAllLinesOffAndIsCounted) {
   EXPECT_EQ(scheduler.counters().write_failures, 1u);
   EXPECT_EQ(out.all_off_calls, 1);
   EXPECT_EQ(out.level, (std::array<bool, 4>{}));
+}
+
+TEST(Scheduler, AnOutputThatStopsAnsweringIsRetriedEveryAdvanceAndNothingPlaysUntilItDoes) {
+  DeadOutput out;
+  Scheduler scheduler(out, kMaxOnUs);
+  ASSERT_TRUE(scheduler.Submit(Guidance(kDown), 0));
+  (void)scheduler.Advance(0, true);
+  ASSERT_TRUE(out.level[kDown]);
+
+  out.down = true;  // mid-pulse: the off edge at 90 ms is refused, the line stays on
+  (void)scheduler.Advance(90'000, true);
+  EXPECT_FALSE(scheduler.output_ok());
+  EXPECT_EQ(scheduler.counters().output_faults, 1u);
+  for (int64_t t = 91'000; t <= 95'000; t += 1'000) {
+    ASSERT_TRUE(scheduler.Submit(Guidance(kUp), t));
+    EXPECT_EQ(scheduler.Advance(t, true), Scheduler::kIdle) << "nothing to play while down";
+  }
+  EXPECT_EQ(out.all_off_calls, 1 + 5) << "the all-off after the refused edge, then one per wake";
+  EXPECT_EQ(scheduler.counters().dropped, 5u);
+  EXPECT_EQ(scheduler.counters().started, 1u);
+
+  out.down = false;  // the chip answers: the first wake drives every line off
+  (void)scheduler.Advance(96'000, true);
+  EXPECT_TRUE(scheduler.output_ok());
+  EXPECT_EQ(out.level, (std::array<bool, 4>{}));
+  EXPECT_EQ(out.edges.back(), (Edge{96'000, kDown, false}));
+  // and cues play again
+  ASSERT_TRUE(scheduler.Submit(Guidance(kLeft), 100'000));
+  (void)scheduler.Advance(100'000, true);
+  EXPECT_TRUE(out.level[kLeft]);
+  EXPECT_EQ(scheduler.counters().output_faults, 1u) << "one episode";
+}
+
+TEST(Scheduler, AStopWhileTheOutputIsDownKeepsRetrying) {
+  DeadOutput out;
+  Scheduler scheduler(out, kMaxOnUs);
+  out.down = true;
+  scheduler.Stop(0);
+  EXPECT_FALSE(scheduler.output_ok());
+  out.down = false;
+  (void)scheduler.Advance(1'000, true);
+  EXPECT_TRUE(scheduler.output_ok());
+  EXPECT_EQ(out.all_off_calls, 2);
 }
 
 TEST(Scheduler, AFullQueueRefusesInsteadOfBlocking) {

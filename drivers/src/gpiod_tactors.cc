@@ -248,12 +248,14 @@ bool GpiodTactors::Set(int line, bool on, int64_t /*t_us*/) {
   return false;
 }
 
-void GpiodTactors::AllOff(int64_t /*t_us*/) {
+bool GpiodTactors::AllOff(int64_t /*t_us*/) {
+  bool all = true;
   for (int i = 0; i < impl_->request_count; ++i) {
     Request& r = impl_->requests[static_cast<size_t>(i)];
     r.values.fill(0);
-    (void)Write(r);  // carry on: the other request may still be writable
+    all = Write(r) && all;  // carry on: the other request may still be writable
   }
+  return all;
 }
 
 }  // namespace fs::drivers

@@ -15,6 +15,8 @@ struct VideoFileSource::Impl {
   cv::Mat i420;  // (h * 3 / 2) x w, allocated once by the first conversion
   uint64_t next = 0;
   double fps = 30;
+  int api = cv::CAP_ANY;
+  std::string path;
 };
 
 VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -42,6 +44,8 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
       cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   const int api = cv::videoio_registry::hasBackend(cv::CAP_FFMPEG) ? int{cv::CAP_FFMPEG}
                                                                     : int{cv::CAP_ANY};
+  impl->api = api;
+  impl->path = path;
   const bool opened = impl->capture.open(path, api) && impl->capture.isOpened();
   cv::utils::logging::setLogLevel(level);
   if (!opened) {
@@ -107,6 +111,17 @@ ReadResult VideoFileSource::Read(Frame& frame) {
   frame.timestamp_us = static_cast<int64_t>(static_cast<double>(s.next) * 1e6 / s.fps + 0.5);
   ++s.next;
   return ReadResult::kFrame;
+}
+
+Status VideoFileSource::Restart() {
+  // Reopening works for every container; seeking to frame 0 does not in all of them.
+  Impl& s = *impl_;
+  s.next = 0;
+  if (!s.capture.open(s.path, s.api) || !s.capture.read(s.bgr) || s.bgr.empty()) {
+    s.bgr.release();
+    return Status::Error("cannot reopen video " + s.path + " to play it again (was it moved?)");
+  }
+  return {};
 }
 
 }  // namespace fs::drivers

@@ -18,5 +18,6 @@ Status VideoFileSource::Open(const std::string& path, int, int,
 }
 
 ReadResult VideoFileSource::Read(Frame&) { return ReadResult::kEnd; }
+Status VideoFileSource::Restart() { return Status::Error("no video-file support in this build"); }
 
 }  // namespace fs::drivers

@@ -11,6 +11,7 @@
 #include "fs/firmware/clock.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/output_files.h"
+#include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/tactor_thread.h"
 
 namespace fs::firmware {
@@ -205,35 +206,10 @@ Bench::RealtimeStats Bench::Realtime() const {
   if (!realtime_) return st;
   st.valid = true;
   st.overruns = overruns_;
-  // Pulses: each on edge with the next off edge of its line. Nominal widths are the ones the
-  // policy uses: the wearer's pulse and the alert's 40 ms.
+  // Nominal widths are the ones the policy uses: the wearer's pulse and the alert's 40 ms.
   const double nominal[] = {static_cast<double>(config_.guidance.pulse_ms), 40.0};
-  std::vector<double> widths, errors, latencies;
-  std::array<int64_t, drivers::kTactorCount> on_at{};
-  std::array<bool, drivers::kTactorCount> on{};
-  const auto log = edges();
-  for (size_t i = 0; i < log.size(); ++i) {
-    const drivers::Edge& e = log[i];
-    if (e.on) {
-      on[e.line] = true;
-      on_at[e.line] = e.t_us;
-    } else if (on[e.line]) {
-      on[e.line] = false;
-      const double w = static_cast<double>(e.t_us - on_at[e.line]) / 1000.0;
-      double err = 1e9;
-      for (double n : nominal) err = std::min(err, std::abs(w - n));
-      // A pulse cut short by a new cue ends at the same instant the next one starts (the
-      // scheduler's own steps always leave a gap): that is the pre-emption rule working, not
-      // timing error, however close to the nominal width it was cut.
-      const bool preempted = i + 1 < log.size() && log[i + 1].on && log[i + 1].t_us == e.t_us;
-      if (preempted) {
-        ++st.preempted;
-        continue;
-      }
-      widths.push_back(w);
-      errors.push_back(err);
-    }
-  }
+  const PulseStats pulses = MeasurePulses(edges(), nominal);
+  std::vector<double> latencies;
   // Latency: from handing a cue over to the first edge at or after it.
   size_t e = 0;
   const auto all = edges();
@@ -248,9 +224,10 @@ Bench::RealtimeStats Bench::Realtime() const {
     return v[std::min(v.size() - 1,
                       static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
   };
-  st.pulses = static_cast<int>(widths.size());
-  st.pulse_median_ms = quantile(widths, 0.5);
-  st.pulse_p99_abs_error_ms = quantile(errors, 0.99);
+  st.pulses = pulses.pulses;
+  st.preempted = pulses.preempted;
+  st.pulse_median_ms = pulses.median_ms;
+  st.pulse_p99_abs_error_ms = pulses.p99_abs_error_ms;
   st.latency_median_ms = quantile(latencies, 0.5);
   st.latency_p99_ms = quantile(latencies, 0.99);
   return st;

@@ -8,6 +8,32 @@
 
 namespace fs::firmware {
 
+namespace {
+
+// A refused tactor write episode ends after this long without another (two guidance repeats).
+constexpr int64_t kTactorQuietUs = 1'000'000;
+
+// Why the pipeline must not read `f` with buffers sized for width x height (nullptr: it may).
+// Drivers check their own buffers; this guards the interface whatever the backend.
+const char* FrameDefect(const drivers::Frame& f, int width, int height) {
+  if (f.width != width || f.height != height) return "a frame of another size";
+  if (f.format != drivers::PixelFormat::kI420 && f.format != drivers::PixelFormat::kNv12) {
+    return "a frame in an unknown pixel format";
+  }
+  if (f.y == nullptr || f.u == nullptr ||
+      (f.format == drivers::PixelFormat::kI420 && f.v == nullptr)) {
+    return "a frame with a missing plane";
+  }
+  const int chroma_bytes = f.format == drivers::PixelFormat::kNv12 ? 2 * ((width + 1) / 2)
+                                                                   : (width + 1) / 2;
+  if (f.y_stride < width || f.chroma_stride < chroma_bytes) {
+    return "a frame whose rows are shorter than its width";
+  }
+  return nullptr;
+}
+
+}  // namespace
+
 const char* LoopStateName(LoopState state) {
   switch (state) {
     case LoopState::kStarting:
@@ -66,6 +92,8 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
   realtime_priority_ = tactor_thread.realtime_priority();
   state_ = LoopState::kStarting;
   last_frame_us_ = 0;
+  tactor_failures_seen_ = 0;
+  tactor_fault_last_us_ = -1;
   observer->Ready();
 
   Status result;
@@ -100,20 +128,29 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     now = arrived - origin_us_;
     heartbeat_us_.store(now, std::memory_order_relaxed);
 
-    if (r == drivers::ReadResult::kEnd) break;
-    if (r == drivers::ReadResult::kFrame &&
-        (frame.width != info.width || frame.height != info.height)) {
-      // The pipeline's buffers are sized for one frame size; a camera that changed mode is
-      // treated as failed and restarted.
-      HandleNoFrame(drivers::ReadResult::kError, options, now, tactor_thread, observer);
+    WatchTactors(tactor_thread, now, observer);
+
+    if (r == drivers::ReadResult::kEnd) {
+      if (!options.rewind_at_end || !is_file || !source_.Restart().ok()) break;
+      ++counters_.rewinds;
+      pipeline_.Reset();  // a scene cut: the mean window must not mix the end and the start
+      have_sequence_ = false;
       continue;
     }
-    if (r != drivers::ReadResult::kFrame) {
+    if (r == drivers::ReadResult::kFrame) {
+      // The pipeline's buffers are sized for one frame geometry; a camera that changed mode or
+      // hands over a broken frame is treated as failed and restarted.
+      if (const char* defect = FrameDefect(frame, info.width, info.height)) {
+        ++counters_.bad_frames;
+        HandleNoFrame(drivers::ReadResult::kError, defect, options, now, tactor_thread, observer);
+        continue;
+      }
+    } else {
       if (is_file && r == drivers::ReadResult::kError) {
         result = Status::Error(source_.last_error());
         break;
       }
-      HandleNoFrame(r, options, now, tactor_thread, observer);
+      HandleNoFrame(r, {}, options, now, tactor_thread, observer);
       continue;
     }
 
@@ -121,7 +158,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     if (fault_since_us_ >= 0) {
       fault_since_us_ = -1;
       backoff_us_ = 0;
-      observer->Recovered();
+      observer->Recovered("camera back, guiding again");
     }
     state_ = LoopState::kRunning;
     if (have_sequence_ && frame.sequence > last_sequence_ + 1) {
@@ -136,10 +173,10 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     }
     last_frame_us_ = now;
 
-    const int64_t busy_us = ProcessFrame(frame, now);
-    process_ns_.Record(busy_us * 1000);
-    if (busy_us > period_us_) ++counters_.overruns;
+    const int64_t process_us = ProcessFrame(frame, now);
+    process_ns_.Record(process_us * 1000);
     observer->Alive(now);
+    if (MonotonicUs() - arrived > period_us_) ++counters_.overruns;
   }
 
   tactor_thread.Stop();  // joins, then every line off
@@ -164,8 +201,9 @@ int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   return MonotonicUs() - start;
 }
 
-void Loop::HandleNoFrame(drivers::ReadResult result, const LoopOptions& options, int64_t now_us,
-                         TactorThread& tactor_thread, LoopObserver* observer) {
+void Loop::HandleNoFrame(drivers::ReadResult result, std::string_view defect,
+                         const LoopOptions& options, int64_t now_us, TactorThread& tactor_thread,
+                         LoopObserver* observer) {
   if (result == drivers::ReadResult::kTimeout) {
     ++counters_.timeouts;
   } else {
@@ -178,8 +216,13 @@ void Loop::HandleNoFrame(drivers::ReadResult result, const LoopOptions& options,
     tactor_thread.Silence();
     pipeline_.Reset();
     state_ = LoopState::kStalled;
-    if (result == drivers::ReadResult::kTimeout) {
-      observer->Fault("no frame from " + source_.info().name + " for " +
+    const drivers::SourceInfo& info = source_.info();
+    if (!defect.empty()) {
+      observer->Fault(info.name + " handed over " + std::string(defect) + " (" +
+                      std::to_string(info.width) + "x" + std::to_string(info.height) +
+                      " expected): tactors off, restarting it");
+    } else if (result == drivers::ReadResult::kTimeout) {
+      observer->Fault("no frame from " + info.name + " for " +
                       std::to_string((now_us - last_frame_us_) / 1000) +
                       " ms: tactors off until it comes back");
     } else {
@@ -190,6 +233,24 @@ void Loop::HandleNoFrame(drivers::ReadResult result, const LoopOptions& options,
   if (result != drivers::ReadResult::kTimeout || now_us - last_frame_us_ >= options.restart_us) {
     state_ = LoopState::kRestarting;
     next_restart_us_ = now_us + backoff_us_;
+  }
+}
+
+void Loop::WatchTactors(const TactorThread& tactor_thread, int64_t now_us,
+                        LoopObserver* observer) {
+  const uint64_t failures = tactor_thread.write_failures();
+  if (failures != tactor_failures_seen_ || !tactor_thread.output_ok()) {
+    tactor_failures_seen_ = failures;
+    if (tactor_fault_last_us_ < 0) {
+      ++counters_.tactor_faults;
+      observer->Fault(
+          "a tactor write failed: every line driven off, cues paused until the GPIO lines "
+          "answer again (check the wiring and tactors.chip)");
+    }
+    tactor_fault_last_us_ = now_us;
+  } else if (tactor_fault_last_us_ >= 0 && now_us - tactor_fault_last_us_ >= kTactorQuietUs) {
+    tactor_fault_last_us_ = -1;
+    observer->Recovered("tactor writes work again, guiding");
   }
 }
 

@@ -301,6 +301,8 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--summary", run.options.summary, "write counters and stage timings (JSON)");
   run_cmd->add_option("--for", run.options.run_for_s, "stop after this many seconds")
       ->check(CLI::Range(0.0, 1e7));
+  run_cmd->add_flag("--loop", run.options.loop_video,
+                    "with --video: play the clip again each time it ends (soaks; stop with --for)");
   run_cmd->add_flag("--quiet", run.quiet, "print nothing but errors");
 
   std::string safe_config;

@@ -11,6 +11,7 @@
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/loop.h"
 #include "fs/firmware/output_files.h"
+#include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/safety.h"
 #include "fs/firmware/service.h"
 #include "fs/vision/image.h"
@@ -45,14 +46,18 @@ nlohmann::ordered_json CountersJson(const Loop& loop) {
           {"timeouts", c.timeouts},
           {"stalls", c.stalls},
           {"errors", c.errors},
+          {"bad_frames", c.bad_frames},
           {"restarts", c.restarts},
           {"restart_failures", c.restart_failures},
           {"cues", c.cues},
           {"queue_full", c.queue_full},
+          {"tactor_faults", c.tactor_faults},
+          {"rewinds", c.rewinds},
           {"patterns_started", s.started},
           {"preempted", s.preempted},
           {"max_on_cutoffs", s.max_on_cutoffs},
           {"write_failures", s.write_failures},
+          {"output_faults", s.output_faults},
           {"edges", s.edges},
           {"silenced", t.silenced},
           {"watchdog_trips", t.watchdog_trips},
@@ -104,6 +109,9 @@ Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSour
 }
 
 Status RunRing(const Config& config, const RunOptions& options, const std::atomic<bool>& stop) {
+  if (options.loop_video && config.board.camera_source != CameraSource::kFile) {
+    return Status::Error("--loop plays a video file again: give --video (or camera.source = file)");
+  }
   // Tactors first, so a camera that fails to open still finds the lines requested and off.
   // The recording backend has room for about an hour of busy guidance.
   Tactors t;
@@ -130,6 +138,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   lo.restart_us = int64_t{config.board.restart_ms} * 1000;
   lo.watchdog_us = int64_t{config.board.watchdog_ms} * 1000;
   lo.run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
+  lo.rewind_at_end = options.loop_video;
   ServiceObserver observer(options.log);
   if (options.log != nullptr) {
     std::fprintf(options.log, "fingersight: guiding with %s, %dx%d at %.1f fps, tactors on %s\n",
@@ -175,6 +184,14 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
                    {"process", Quantiles(loop->process_ns())},
                    {"interval", Quantiles(loop->interval_ns())}};
     if (recorder != nullptr) {
+      const double nominal[] = {static_cast<double>(config.guidance.pulse_ms), 40.0};
+      const PulseStats p = MeasurePulses(recorder->edges(), nominal);
+      j["pulses"] = {{"count", p.pulses},
+                     {"preempted", p.preempted},
+                     {"median_ms", p.median_ms},
+                     {"abs_error_p50_ms", p.p50_abs_error_ms},
+                     {"abs_error_p99_ms", p.p99_abs_error_ms},
+                     {"abs_error_max_ms", p.max_abs_error_ms}};
       j["edges_recorded"] = recorder->edges().size();
       j["edges_dropped"] = recorder->dropped();
       j["lines_on_at_exit"] = recorder->lines_on();

@@ -43,12 +43,18 @@ void Scheduler::SetLine(int line, bool on, int64_t t_us) {
     line_on_ = -1;
   }
   counters_.edges += 1;
-  if (!ok) {
-    // A line we cannot drive might be stuck on: everything off, and say so in the counters.
-    ++counters_.write_failures;
-    output_.AllOff(t_us);
-    line_on_ = -1;
-  }
+  if (!ok) OutputFailed(t_us);
+}
+
+void Scheduler::OutputFailed(int64_t t_us) {
+  // A line we could not drive might be stuck on: everything off now, and if the output refuses
+  // that too, again at every Advance() until it takes it. Nothing plays in between.
+  ++counters_.write_failures;
+  if (output_ok_) ++counters_.output_faults;
+  active_ = false;
+  line_on_ = -1;
+  output_ok_ = output_.AllOff(t_us);
+  if (!output_ok_) ++counters_.write_failures;
 }
 
 void Scheduler::Start(const Pending& p) {
@@ -85,6 +91,14 @@ void Scheduler::RunUntil(int64_t until, int64_t now_us, bool stamp_due_time) {
 
 int64_t Scheduler::Advance(int64_t now_us, bool stamp_due_time) {
   Pending p;
+  if (!output_ok_) {
+    output_ok_ = output_.AllOff(now_us);
+    if (!output_ok_) {
+      ++counters_.write_failures;
+      while (queue_.Pop(p)) ++counters_.dropped;
+      return kIdle;  // the caller's poll brings the next retry
+    }
+  }
   while (queue_.Pop(p)) {
     // The old pattern's edges that fell before the new one began still happen, in order.
     RunUntil(std::min(p.start_us, now_us), now_us, stamp_due_time);
@@ -122,7 +136,12 @@ void Scheduler::Stop(int64_t now_us) {
   DiscardQueued();
   active_ = false;
   line_on_ = -1;
-  output_.AllOff(now_us);
+  const bool ok = output_.AllOff(now_us);
+  if (!ok) {
+    ++counters_.write_failures;
+    if (output_ok_) ++counters_.output_faults;
+  }
+  output_ok_ = ok;
 }
 
 }  // namespace fs::firmware

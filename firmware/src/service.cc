@@ -32,8 +32,10 @@ void ServiceObserver::Fault(std::string_view what) {
   sd_notifyf(0, "STATUS=fault: %s", line.c_str());
 }
 
-void ServiceObserver::Recovered() {
-  if (log_ != nullptr) std::fprintf(log_, "fingersight: camera back, guiding again\n");
+void ServiceObserver::Recovered(std::string_view what) {
+  if (log_ != nullptr) {
+    std::fprintf(log_, "fingersight: %.*s\n", static_cast<int>(what.size()), what.data());
+  }
   sd_notify(0, "STATUS=guiding");
 }
 

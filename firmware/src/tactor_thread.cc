@@ -50,14 +50,23 @@ void TactorThread::Run() {
     // After a stop request or while the loop is stale, cues are not played (the queue is
     // drained so it cannot fill up).
     if (stop_seen || watchdog_tripped) {
-      if (scheduler_.active() || scheduler_.line_on() >= 0) scheduler_.Stop(now);
+      if (scheduler_.active() || scheduler_.line_on() >= 0 || !scheduler_.output_ok()) {
+        scheduler_.Stop(now);
+      }
       scheduler_.DiscardQueued();
+      Publish();
       SleepUntilUs(origin_us_ + now + poll_us_);
       continue;
     }
     const int64_t next = scheduler_.Advance(now, /*stamp_due_time=*/false);
+    Publish();
     SleepUntilUs(origin_us_ + std::min(next, now + poll_us_));
   }
+}
+
+void TactorThread::Publish() {
+  output_ok_.store(scheduler_.output_ok(), std::memory_order_relaxed);
+  write_failures_.store(scheduler_.counters().write_failures, std::memory_order_relaxed);
 }
 
 void TactorThread::Stop() {
@@ -65,6 +74,13 @@ void TactorThread::Stop() {
     stop_.store(true, std::memory_order_release);
     thread_.join();
     scheduler_.Stop(MonotonicUs() - origin_us_);
+    // An output that refuses the all-off gets a few more tries before the caller moves on (the
+    // service's ExecStopPost safe-off is the next line of defence).
+    for (int i = 0; i < 20 && !scheduler_.output_ok(); ++i) {
+      SleepUntilUs(MonotonicUs() + 1000);
+      scheduler_.Stop(MonotonicUs() - origin_us_);
+    }
+    Publish();
   }
 }
 

@@ -48,7 +48,7 @@ class GpiodTactors final : public TactorOutput {
   bool Set(int line, bool on, int64_t t_us) override;
   // Tactor thread, or after it has stopped. Writes every request off, carrying on past a failed
   // write; safe to call any number of times.
-  void AllOff(int64_t t_us) override;
+  bool AllOff(int64_t t_us) override;
 
   // The kernel's name for the chip, e.g. "gpiochip0", for logs.
   const std::string& chip_name() const;

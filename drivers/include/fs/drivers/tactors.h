@@ -25,7 +25,8 @@ class TactorOutput {
   // the recording backend; hardware ignores it). Returns false when the write failed.
   virtual bool Set(int line, bool on, int64_t t_us) = 0;
   // Drives every line off. Must work whatever state the backend is in; safe to call twice.
-  virtual void AllOff(int64_t t_us) = 0;
+  // Returns false when a write failed: a line may still be on, and the caller should retry.
+  virtual bool AllOff(int64_t t_us) = 0;
 };
 
 struct Edge {
@@ -48,8 +49,9 @@ class RecordingTactors final : public TactorOutput {
     Append({t_us, static_cast<uint8_t>(line), on});
     return true;
   }
-  void AllOff(int64_t t_us) override {
+  bool AllOff(int64_t t_us) override {
     for (int line = 0; line < kTactorCount; ++line) (void)Set(line, false, t_us);
+    return true;
   }
 
   std::span<const Edge> edges() const { return storage_.first(count_); }

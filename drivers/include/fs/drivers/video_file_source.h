@@ -21,6 +21,8 @@ class VideoFileSource final : public FrameSource {
   const SourceInfo& info() const override { return info_; }
   ReadResult Read(Frame& frame) override;
   const std::string& last_error() const override { return error_; }
+  // Back to the first frame (a long bench run plays the clip again): frame numbers start over.
+  Status Restart() override;
 
  private:
   struct Impl;

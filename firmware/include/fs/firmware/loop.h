@@ -11,6 +11,9 @@
 // States: kRunning while frames arrive; kStalled when none came for the stall time (every line
 // off at once, the background model reset); kRestarting when none came for restart_us or the
 // camera failed (Restart(), retried with back-off until it works or the loop is stopped).
+// A frame the pipeline cannot read safely (another size, a missing plane, rows shorter than the
+// width, an unknown format) counts as a camera failure. Tactor writes that fail are handled by
+// the tactor thread (every line off, retried); the loop reports them as their own episode.
 #pragma once
 
 #include <atomic>
@@ -41,6 +44,7 @@ struct LoopOptions {
   int64_t max_backoff_us = 2'000'000;
   int64_t watchdog_us = 500'000;  // the tactor thread's guard on the loop heartbeat (0: off)
   int64_t run_for_us = 0;         // 0: until stopped or the source ends
+  bool rewind_at_end = false;     // files: play the clip again from the start (soaks)
 };
 
 // Fixed storage, written by the loop thread; read them after Run() returns.
@@ -48,25 +52,29 @@ struct LoopCounters {
   uint64_t frames = 0;       // processed
   uint64_t dropped = 0;      // frames the camera delivered that the loop never saw
   uint64_t late_frames = 0;  // deadline misses: a frame came more than 1.5 periods after the last
-  uint64_t overruns = 0;     // processing took longer than a frame period
+  uint64_t overruns = 0;     // the loop's work for a frame took longer than a frame period
   uint64_t timeouts = 0;     // Read() gave up waiting (each one a stall period)
   uint64_t stalls = 0;       // episodes with no frames (lines silenced each time)
-  uint64_t errors = 0;       // Read() failed
+  uint64_t errors = 0;       // Read() failed, or handed over a frame counted in bad_frames
+  uint64_t bad_frames = 0;   // frames that could not be read safely (size, planes, strides)
   uint64_t restarts = 0;     // successful camera restarts
   uint64_t restart_failures = 0;
   uint64_t cues = 0;        // cues handed to the scheduler
   uint64_t queue_full = 0;  // cues the scheduler's queue refused
+  uint64_t tactor_faults = 0;  // episodes of tactor writes refused (the tactor thread's output)
+  uint64_t rewinds = 0;        // rewind_at_end: times the clip started over
 };
 
 // Hooks for the service manager and the terminal, called from the loop thread. Fault() and
 // Recovered() happen once per fault episode (not per frame); Alive() once per processed frame.
+// `what` is one line for the wearer's helper: what went wrong, or what came back.
 class LoopObserver {
  public:
   virtual ~LoopObserver() = default;
   virtual void Ready() {}
   virtual void Alive(int64_t /*t_us*/) {}
   virtual void Fault(std::string_view /*what*/) {}
-  virtual void Recovered() {}
+  virtual void Recovered(std::string_view /*what*/) {}
 };
 
 class Loop {
@@ -102,9 +110,13 @@ class Loop {
        std::span<FrameRecord> records);
   // One processed frame: vision, policy, cue. Returns the processing time in us.
   int64_t ProcessFrame(const drivers::Frame& frame, int64_t t_us);
-  // No frame: silence once per episode, restart when it has lasted too long.
-  void HandleNoFrame(drivers::ReadResult result, const LoopOptions& options, int64_t now_us,
-                     TactorThread& tactor_thread, LoopObserver* observer);
+  // No frame: silence once per episode, restart when it has lasted too long. `defect`, when not
+  // empty, says why a delivered frame was refused (the episode's report).
+  void HandleNoFrame(drivers::ReadResult result, std::string_view defect,
+                     const LoopOptions& options, int64_t now_us, TactorThread& tactor_thread,
+                     LoopObserver* observer);
+  // Once per frame: reports a tactor-write episode when it starts and when it has passed.
+  void WatchTactors(const TactorThread& tactor_thread, int64_t now_us, LoopObserver* observer);
 
   Config config_;
   drivers::FrameSource& source_;
@@ -131,6 +143,8 @@ class Loop {
   int64_t next_restart_us_ = 0;
   int64_t backoff_us_ = 0;
   int32_t index_ = 0;
+  uint64_t tactor_failures_seen_ = 0;
+  int64_t tactor_fault_last_us_ = -1;  // loop time a refused write was last seen (-1: healthy)
 };
 
 }  // namespace fs::firmware

@@ -21,6 +21,7 @@ struct RunOptions {
   std::string csv;       // per-frame records (the bench's columns)
   std::string summary;   // JSON: counters, stage timings
   double run_for_s = 0;  // 0: until stopped
+  bool loop_video = false;  // camera.source = file: start the clip again when it ends
   std::FILE* log = stderr;  // one line per fault and recovery, and the final report
 };
 

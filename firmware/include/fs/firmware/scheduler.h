@@ -11,7 +11,10 @@
 //   - an alert pre-empts everything, a corrective sequence pre-empts guidance, a new guidance cue
 //     replaces a running guidance cue; a lower-priority cue arriving during a higher one is
 //     dropped (guidance repeats anyway);
-//   - Stop() drives every line off and forgets everything.
+//   - Stop() drives every line off and forgets everything;
+//   - a write the output refuses may have left a line stuck on: the scheduler drives every line
+//     off, abandons the pattern, and until the output accepts an all-off again (retried at every
+//     Advance) plays nothing and drops what arrives.
 #pragma once
 
 #include <array>
@@ -52,9 +55,10 @@ struct SchedulerCounters {
   uint64_t queue_full = 0;  // Submit() found the queue full
   uint64_t started = 0;
   uint64_t preempted = 0;       // a running pattern cut short by an equal or higher priority
-  uint64_t dropped = 0;         // arrived during a higher-priority pattern
+  uint64_t dropped = 0;         // arrived during a higher-priority pattern or a failing output
   uint64_t max_on_cutoffs = 0;  // a line forced off at max_on_us
-  uint64_t write_failures = 0;  // the output refused an edge
+  uint64_t write_failures = 0;  // the output refused an edge or an all-off
+  uint64_t output_faults = 0;   // episodes in which the output refused writes
   uint64_t edges = 0;
 };
 
@@ -79,6 +83,8 @@ class Scheduler {
   void DiscardQueued();
 
   bool active() const { return active_; }
+  // False from a refused write until the output accepts an all-off again.
+  bool output_ok() const { return output_ok_; }
   int line_on() const { return line_on_; }
   const SchedulerCounters& counters() const { return counters_; }
 
@@ -91,6 +97,8 @@ class Scheduler {
   // Applies the running pattern's edges due at or before `until`.
   void RunUntil(int64_t until, int64_t now_us, bool stamp_due_time);
   void SetLine(int line, bool on, int64_t t_us);
+  // A refused write: everything off (or the retry armed), the pattern abandoned.
+  void OutputFailed(int64_t t_us);
   int64_t NextDue() const;
 
   drivers::TactorOutput& output_;
@@ -105,6 +113,7 @@ class Scheduler {
   int64_t next_due_ = kIdle;  // time of the next edge of the running pattern
   int line_on_ = -1;
   int64_t line_on_since_ = 0;
+  bool output_ok_ = true;
   SchedulerCounters counters_;
 };
 

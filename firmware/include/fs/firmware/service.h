@@ -19,7 +19,7 @@ class ServiceObserver final : public LoopObserver {
   // WATCHDOG=1 at half the unit's WatchdogSec, so a hung loop gets the service restarted.
   void Alive(int64_t t_us) override;
   void Fault(std::string_view what) override;
-  void Recovered() override;
+  void Recovered(std::string_view what) override;
   // STOPPING=1 before the loop winds down.
   void Stopping();
 

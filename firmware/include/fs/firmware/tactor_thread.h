@@ -8,7 +8,9 @@
 //   - a stop request (a signal handler's flag): every line off within one poll period, and it
 //     stays off until the thread is stopped;
 //   - the loop watchdog: when the loop's heartbeat is older than watchdog_us (the loop hung or
-//     starved), every line off; cues resume when the heartbeat does.
+//     starved), every line off; cues resume when the heartbeat does;
+//   - an output that refuses writes: the scheduler retries the all-off at every wake-up (each
+//     poll_us), and the thread publishes output_ok() for the loop to report.
 #pragma once
 
 #include <atomic>
@@ -50,6 +52,11 @@ class TactorThread {
   // Any thread: every line off at the next wake-up (within poll_us), pending cues dropped.
   void Silence() { silence_.store(true, std::memory_order_release); }
 
+  // Any thread, while it runs: whether the output takes writes (false from a refused write
+  // until an all-off goes through), and how many writes it has refused so far.
+  bool output_ok() const { return output_ok_.load(std::memory_order_relaxed); }
+  uint64_t write_failures() const { return write_failures_.load(std::memory_order_relaxed); }
+
   // Read after Stop() (the tactor thread writes them).
   const TactorThreadCounters& counters() const { return counters_; }
   // The SCHED_FIFO priority the thread got at Start() (0: normal scheduling).
@@ -57,12 +64,15 @@ class TactorThread {
 
  private:
   void Run();
+  void Publish();
   Scheduler& scheduler_;
   const int64_t origin_us_;
   const int64_t poll_us_;
   const TactorGuards guards_;
   std::atomic<bool> stop_{false};
   std::atomic<bool> silence_{false};
+  std::atomic<bool> output_ok_{true};
+  std::atomic<uint64_t> write_failures_{0};
   TactorThreadCounters counters_;
   int realtime_priority_ = 0;
   std::thread thread_;

@@ -1,0 +1,23 @@
+// Pulse widths measured from an edge log on the real clock (bench --realtime, run's summary):
+// how far each pulse the wearer felt was from the width the policy asked for.
+#pragma once
+
+#include <span>
+
+#include "fs/drivers/tactors.h"
+
+namespace fs::firmware {
+
+struct PulseStats {
+  int pulses = 0;     // on edges paired with the next off edge of their line
+  int preempted = 0;  // pulses cut short by a new cue (the pre-emption rule; not counted)
+  double median_ms = 0;
+  double p50_abs_error_ms = 0;  // |width - nominal|, nominal: the closest of `nominal_ms`
+  double p99_abs_error_ms = 0;
+  double max_abs_error_ms = 0;
+};
+
+// `edges` in time order. Not for the hot path: it sorts copies.
+PulseStats MeasurePulses(std::span<const drivers::Edge> edges, std::span<const double> nominal_ms);
+
+}  // namespace fs::firmware

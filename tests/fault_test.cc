@@ -1,0 +1,163 @@
+// Faults injected through the driver interfaces into the real loop (tests/support/fault_rig.h):
+// a camera that stalls, unplugs or hands over broken frames, a GPIO chip that refuses writes,
+// a loop that overruns or hangs. Each fault is injected while a tactor line is on. What must
+// hold, whatever the timing: no line turns on while the fault lasts, every line ends off, the
+// loop reports the episode once and says when it is over, the counters say what happened, and
+// guidance comes back. How fast the lines go off is a figure, printed by fs_fault_report.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "support/fault_rig.h"
+
+namespace fs::testing {
+namespace {
+
+bool Contains(const std::string& text, const char* part) {
+  return text.find(part) != std::string::npos;
+}
+
+// What every fault must leave behind.
+void ExpectSafeAndBack(const FaultResult& r) {
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  EXPECT_TRUE(r.line_on_at_onset) << "the rig injects the fault while a line is on";
+  EXPECT_GE(r.onset_us, 0) << "the fault never reached the loop";
+  EXPECT_GE(r.all_off_us, 0) << "the lines never went off after the fault";
+  EXPECT_LE(r.max_lines_on, 1) << "never two lines at once";
+  EXPECT_EQ(r.lines_on_at_end, 0);
+  EXPECT_GE(r.first_on_after_us, 0) << "guidance did not come back after the fault";
+}
+
+// Camera faults: the lines go off at once and stay off until the camera is back.
+void ExpectSilentThroughout(const FaultResult& r) {
+  EXPECT_EQ(r.on_edges_in_fault, 0) << "a line turned on while the fault lasted";
+  EXPECT_LE(r.longest_on_us, 250'000) << "the scheduler's on-time cap";
+  ASSERT_EQ(r.recoveries.size(), 1u);
+  EXPECT_EQ(r.recoveries[0], "camera back, guiding again");
+  EXPECT_GE(r.tactor.silenced, 1u);
+}
+
+TEST(Faults, AShortCameraStallSilencesTheRingWithoutARestart) {
+  const FaultResult r = RunFault(Fault::kStall);
+  ExpectSafeAndBack(r);
+  ExpectSilentThroughout(r);
+  EXPECT_EQ(r.loop.stalls, 1u);
+  EXPECT_GE(r.loop.timeouts, 1u);
+  EXPECT_EQ(r.loop.restarts, 0u);
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_TRUE(Contains(r.faults[0], "no frame from rig camera")) << r.faults[0];
+}
+
+TEST(Faults, ALongStallRestartsTheCamera) {
+  const FaultResult r = RunFault(Fault::kLongStall);
+  ExpectSafeAndBack(r);
+  ExpectSilentThroughout(r);
+  EXPECT_EQ(r.loop.stalls, 1u);
+  EXPECT_GE(r.loop.restarts, 1u);
+  ASSERT_EQ(r.faults.size(), 1u);
+}
+
+TEST(Faults, AnUnpluggedCameraIsRestartedWithBackoffUntilItIsBack) {
+  const FaultResult r = RunFault(Fault::kDisconnect);
+  ExpectSafeAndBack(r);
+  ExpectSilentThroughout(r);
+  EXPECT_EQ(r.loop.errors, 1u);
+  EXPECT_EQ(r.loop.restart_failures, 3u);
+  EXPECT_EQ(r.loop.restarts, 1u);
+  EXPECT_EQ(r.faults, (std::vector<std::string>{"rig camera was unplugged",
+                                                "rig camera is still gone"}));
+}
+
+struct BrokenFrames {
+  const char* name;
+  Fault fault;
+  const char* report;
+};
+
+void PrintTo(const BrokenFrames& b, std::ostream* os) { *os << b.name; }
+
+class BrokenFrameFaults : public ::testing::TestWithParam<BrokenFrames> {};
+
+TEST_P(BrokenFrameFaults, AreRefusedReportedOnceAndTheCameraRestarted) {
+  const FaultResult r = RunFault(GetParam().fault);
+  ExpectSafeAndBack(r);
+  ExpectSilentThroughout(r);
+  EXPECT_GE(r.loop.bad_frames, 1u);
+  EXPECT_EQ(r.loop.errors, r.loop.bad_frames) << "each refused frame is a camera failure";
+  EXPECT_GE(r.loop.restarts, 1u);
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_TRUE(Contains(r.faults[0], GetParam().report)) << r.faults[0];
+  EXPECT_TRUE(Contains(r.faults[0], "rig camera handed over")) << r.faults[0];
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Faults, BrokenFrameFaults,
+    ::testing::Values(
+        BrokenFrames{"HalfSize", Fault::kShortFrames, "a frame of another size"},
+        BrokenFrames{"ShortRows", Fault::kShortRows, "rows are shorter than its width"},
+        BrokenFrames{"UnknownFormat", Fault::kWrongFormat, "unknown pixel format"},
+        BrokenFrames{"MissingPlane", Fault::kMissingPlane, "missing plane"}),
+    [](const ::testing::TestParamInfo<BrokenFrames>& p) { return std::string(p.param.name); });
+
+TEST(Faults, FramesOfNoiseAreProcessedWithoutHarm) {
+  // Nothing in a frame of noise can be refused: the ring must simply not misbehave on it.
+  const FaultResult r = RunFault(Fault::kNoisePixels);
+  ExpectSafeAndBack(r);
+  EXPECT_EQ(r.loop.bad_frames, 0u);
+  EXPECT_EQ(r.loop.errors, 0u);
+  EXPECT_LE(r.longest_on_us, 250'000);
+  EXPECT_GE(r.loop.frames, 60u);
+}
+
+TEST(Faults, AFewRefusedGpioWritesDriveEveryLineOffAndAreReportedOnce) {
+  const FaultResult r = RunFault(Fault::kGpioGlitch);
+  ExpectSafeAndBack(r);
+  EXPECT_EQ(r.scheduler.output_faults, 1u);
+  EXPECT_EQ(r.scheduler.write_failures, 3u);
+  EXPECT_EQ(r.loop.tactor_faults, 1u);
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_TRUE(Contains(r.faults[0], "a tactor write failed")) << r.faults[0];
+  ASSERT_EQ(r.recoveries.size(), 1u);
+  EXPECT_EQ(r.recoveries[0], "tactor writes work again, guiding");
+}
+
+TEST(Faults, AGpioChipThatStopsAnsweringIsDrivenOffAsSoonAsItAnswers) {
+  const FaultResult r = RunFault(Fault::kGpioDown);
+  ExpectSafeAndBack(r);
+  // Nothing can turn a line off while the chip refuses every write: the line that was on stays
+  // on until the chip answers, and then the all-off retried at every wake-up goes through.
+  EXPECT_GE(r.all_off_us, r.fault_end_us);
+  EXPECT_EQ(r.on_edges_in_fault, 0);
+  EXPECT_EQ(r.scheduler.output_faults, 1u);
+  EXPECT_GE(r.scheduler.write_failures, 10u) << "retried at every wake-up";
+  EXPECT_EQ(r.loop.tactor_faults, 1u);
+  ASSERT_EQ(r.faults.size(), 1u);
+  EXPECT_TRUE(Contains(r.faults[0], "a tactor write failed")) << r.faults[0];
+  ASSERT_EQ(r.recoveries.size(), 1u);
+}
+
+TEST(Faults, AnOverrunStormIsCountedAndPulsesKeepTheirShape) {
+  const FaultResult r = RunFault(Fault::kOverrunStorm);
+  ExpectSafeAndBack(r);
+  EXPECT_GE(r.loop.overruns, 10u);
+  EXPECT_GE(r.loop.dropped, 10u) << "the camera's newest frame wins while the loop is slow";
+  EXPECT_GE(r.loop.late_frames, 10u);
+  EXPECT_LE(r.longest_on_us, 250'000);
+  EXPECT_TRUE(r.faults.empty()) << "a slow loop is counted, not a fault: guidance goes on";
+  int pulses_in_storm = 0;
+  for (const drivers::Edge& e : r.edges) {
+    pulses_in_storm += e.on && e.t_us >= r.onset_us && e.t_us < r.fault_end_us;
+  }
+  EXPECT_GE(pulses_in_storm, 1) << "the ring keeps guiding through the storm";
+}
+
+TEST(Faults, AHungLoopTripsTheWatchdogAndNoLineTurnsOnUntilItRuns) {
+  const FaultResult r = RunFault(Fault::kLoopHang);
+  ExpectSafeAndBack(r);
+  EXPECT_EQ(r.tactor.watchdog_trips, 1u);
+  EXPECT_EQ(r.on_edges_in_fault, 0);
+  EXPECT_LE(r.longest_on_us, 250'000);
+}
+
+}  // namespace
+}  // namespace fs::testing

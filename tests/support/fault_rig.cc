@@ -1,0 +1,402 @@
+#include "support/fault_rig.h"
+
+#include <array>
+#include <atomic>
+#include <bit>
+#include <cstdint>
+#include <memory>
+#include <opencv2/imgproc.hpp>
+#include <thread>
+
+#include "fs/firmware/clock.h"
+#include "support/synthetic.h"
+
+namespace fs::testing {
+
+using drivers::ReadResult;
+using firmware::MonotonicUs;
+using firmware::SleepUntilUs;
+
+const char* FaultName(Fault fault) {
+  switch (fault) {
+    case Fault::kStall:
+      return "camera stall 0.5 s";
+    case Fault::kLongStall:
+      return "camera stall 1.6 s (restart)";
+    case Fault::kDisconnect:
+      return "camera unplugged, back after 3 failed restarts";
+    case Fault::kShortFrames:
+      return "frames of half the size";
+    case Fault::kShortRows:
+      return "frames with rows shorter than the width";
+    case Fault::kWrongFormat:
+      return "frames in an unknown pixel format";
+    case Fault::kMissingPlane:
+      return "frames without a chroma plane";
+    case Fault::kNoisePixels:
+      return "frames of noise";
+    case Fault::kGpioGlitch:
+      return "3 GPIO writes refused";
+    case Fault::kGpioDown:
+      return "GPIO chip refuses writes for 0.5 s";
+    case Fault::kOverrunStorm:
+      return "overrun storm: loop work 2 frame periods for 1 s";
+    case Fault::kLoopHang:
+      return "loop thread hangs 1 s";
+  }
+  return "?";
+}
+
+std::span<const Fault> AllFaults() {
+  static constexpr std::array kAll = {
+      Fault::kStall,       Fault::kLongStall,   Fault::kDisconnect,   Fault::kShortFrames,
+      Fault::kShortRows,   Fault::kWrongFormat, Fault::kMissingPlane, Fault::kNoisePixels,
+      Fault::kGpioGlitch,  Fault::kGpioDown,    Fault::kOverrunStorm, Fault::kLoopHang};
+  return kAll;
+}
+
+namespace {
+
+constexpr int64_t kFaultUs = 500'000;
+constexpr int kWidth = 640;
+constexpr int kHeight = 480;
+
+// The window in which a fault is active, armed by the trigger thread and read by the device
+// threads. `kind` is stored last (release), so a reader that sees it sees the window.
+struct FaultWindow {
+  std::atomic<int> kind{-1};
+  std::atomic<int64_t> from_us{0};
+  std::atomic<int64_t> to_us{0};
+  std::atomic<int64_t> onset_us{-1};  // absolute CLOCK_MONOTONIC; first write wins
+  std::atomic<int64_t> end_us{-1};
+
+  bool Is(Fault f) const { return kind.load(std::memory_order_acquire) == static_cast<int>(f); }
+  bool Active(Fault f, int64_t t_us) const {
+    return Is(f) && t_us >= from_us.load() && t_us < to_us.load();
+  }
+  void MarkOnset(int64_t t_us) {
+    int64_t none = -1;
+    onset_us.compare_exchange_strong(none, t_us);
+  }
+};
+
+// A camera on a real-time schedule: frame k is captured at t0 + k * period. Read() hands over
+// the newest frame not yet delivered (V4L2 with newest-wins does the same) or waits for the next
+// one, up to the timeout.
+class LiveCamera final : public drivers::FrameSource {
+ public:
+  LiveCamera(double fps, int64_t timeout_us, FaultWindow& window)
+      : period_us_(static_cast<int64_t>(1e6 / fps + 0.5)), timeout_us_(timeout_us), w_(window) {
+    info_ = {"rig camera", kWidth, kHeight, fps, -1};
+    for (cv::Mat bgr : MakeScene({.frames = 30})) {
+      cv::circle(bgr, {150, 120}, 25, {40, 40, 200}, cv::FILLED);  // a red target
+      cv::Mat i420;
+      cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
+      frames_.push_back(i420);
+    }
+    noise_.create(kHeight * 3 / 2, kWidth, CV_8UC1);
+    cv::randu(noise_, 0, 256);
+  }
+
+  const drivers::SourceInfo& info() const override { return info_; }
+  const std::string& last_error() const override { return error_; }
+  // The last good frame handed over before the fault's onset.
+  int64_t last_frame_us() const { return last_frame_us_; }
+
+  ReadResult Read(drivers::Frame& f) override {
+    const int64_t now = MonotonicUs();
+    if (t0_us_ < 0) t0_us_ = now;
+    if (w_.Is(Fault::kDisconnect) && !restored_) {
+      w_.MarkOnset(now);
+      gone_ = true;
+      error_ = "rig camera was unplugged";
+      return ReadResult::kError;
+    }
+    const int64_t deadline = now + timeout_us_;
+    int64_t k = 0;
+    int64_t due = 0;
+    for (;;) {
+      k = std::max(last_k_ + 1, (MonotonicUs() - t0_us_) / period_us_);
+      due = t0_us_ + k * period_us_;
+      if (Stalled(due)) {
+        // Nothing is captured in the window: the next frame is the first one after it. The
+        // fault's onset is when the first missing frame was due.
+        w_.MarkOnset(due);
+        k = (w_.to_us.load() - t0_us_ + period_us_ - 1) / period_us_;
+        due = t0_us_ + k * period_us_;
+      }
+      if (due > deadline) {
+        SleepUntilUs(deadline);
+        return ReadResult::kTimeout;
+      }
+      SleepUntilUs(due);
+      if (!Stalled(due)) break;  // else the stall began while we waited for this frame
+    }
+    last_k_ = k;
+
+    const cv::Mat& m = frames_[static_cast<size_t>(k) % frames_.size()];
+    f = {};
+    f.y = m.data;
+    f.u = m.data + kWidth * kHeight;
+    f.v = f.u + (kWidth / 2) * (kHeight / 2);
+    f.y_stride = kWidth;
+    f.chroma_stride = kWidth / 2;
+    f.width = kWidth;
+    f.height = kHeight;
+    f.format = drivers::PixelFormat::kI420;
+    f.timestamp_us = due;
+    f.sequence = static_cast<uint64_t>(k);
+    if (!Corrupt(f, due) && w_.onset_us.load() < 0) last_frame_us_ = MonotonicUs();
+    return ReadResult::kFrame;
+  }
+
+  drivers::Status Restart() override {
+    if (!gone_) return {};
+    if (++restart_calls_ <= 3) return drivers::Status::Error("rig camera is still gone");
+    gone_ = false;
+    restored_ = true;
+    w_.end_us.store(MonotonicUs());
+    return {};
+  }
+
+ private:
+  bool Stalled(int64_t captured_us) const {
+    return w_.Active(Fault::kStall, captured_us) || w_.Active(Fault::kLongStall, captured_us);
+  }
+  // Applies the armed frame fault to `f`; true when it did.
+  bool Corrupt(drivers::Frame& f, int64_t captured_us) {
+    const int kind = w_.kind.load(std::memory_order_acquire);
+    if (kind < 0) return false;
+    const Fault fault = static_cast<Fault>(kind);
+    if (!w_.Active(fault, captured_us)) return false;
+    switch (fault) {
+      case Fault::kShortFrames:
+        f.width /= 2;
+        f.height /= 2;
+        f.y_stride /= 2;
+        f.chroma_stride /= 2;
+        break;
+      case Fault::kShortRows:
+        f.y_stride = f.width / 2;
+        break;
+      case Fault::kWrongFormat:
+        f.format = static_cast<drivers::PixelFormat>(7);
+        break;
+      case Fault::kMissingPlane:
+        f.u = nullptr;
+        f.v = nullptr;
+        break;
+      case Fault::kNoisePixels:
+        f.y = noise_.data;
+        f.u = noise_.data + kWidth * kHeight;
+        f.v = f.u + (kWidth / 2) * (kHeight / 2);
+        break;
+      default:
+        return false;
+    }
+    w_.MarkOnset(MonotonicUs());
+    return true;
+  }
+
+  const int64_t period_us_;
+  const int64_t timeout_us_;
+  FaultWindow& w_;
+  drivers::SourceInfo info_;
+  std::string error_;
+  std::vector<cv::Mat> frames_;
+  cv::Mat noise_;
+  int64_t t0_us_ = -1;
+  int64_t last_k_ = -1;
+  int64_t last_frame_us_ = -1;
+  bool gone_ = false;
+  bool restored_ = false;
+  int restart_calls_ = 0;
+};
+
+// A GPIO backend in front of the real one (here the recording backend, so every physical edge
+// is logged): refuses writes while the fault says so, and then passes nothing through, so a
+// line that was on stays on (the worst case of a chip that stops answering).
+class FaultyTactors final : public drivers::TactorOutput {
+ public:
+  FaultyTactors(drivers::TactorOutput& inner, FaultWindow& window) : inner_(inner), w_(window) {}
+
+  bool Set(int line, bool on, int64_t t_us) override {
+    if (Refuse()) return false;
+    if (line >= 0 && line < drivers::kTactorCount) {
+      const unsigned bit = 1u << line;
+      mask_.store(on ? (mask_.load() | bit) : (mask_.load() & ~bit));
+    }
+    return inner_.Set(line, on, t_us);
+  }
+  bool AllOff(int64_t t_us) override {
+    if (Refuse()) return false;
+    mask_.store(0);
+    return inner_.AllOff(t_us);
+  }
+  // Any thread.
+  int lines_on() const { return std::popcount(mask_.load()); }
+  void RefuseNext(int n) { refuse_next_.store(n); }
+
+ private:
+  bool Refuse() {
+    const int64_t now = MonotonicUs();
+    if (w_.Active(Fault::kGpioDown, now)) {
+      w_.MarkOnset(now);
+      return true;
+    }
+    for (int n = refuse_next_.load(); n > 0;) {
+      if (refuse_next_.compare_exchange_weak(n, n - 1)) {
+        w_.MarkOnset(now);
+        if (n == 1) w_.end_us.store(now);
+        return true;
+      }
+    }
+    return false;
+  }
+  drivers::TactorOutput& inner_;
+  FaultWindow& w_;
+  std::atomic<unsigned> mask_{0};
+  std::atomic<int> refuse_next_{0};
+};
+
+// The loop's observer; its Alive() runs on the loop thread once per frame, which is where an
+// overrun storm or a hang is injected (the loop's own work growing, not the camera's).
+class RigObserver final : public firmware::LoopObserver {
+ public:
+  RigObserver(FaultWindow& window, int64_t period_us) : w_(window), period_us_(period_us) {}
+  void Fault(std::string_view what) override { faults.emplace_back(what); }
+  void Recovered(std::string_view what) override { recoveries.emplace_back(what); }
+  void Alive(int64_t) override {
+    const int64_t now = MonotonicUs();
+    if (w_.Active(Fault::kOverrunStorm, now)) {
+      w_.MarkOnset(now);
+      SleepUntilUs(now + 2 * period_us_);
+    } else if (w_.Is(Fault::kLoopHang) && !hung_) {
+      hung_ = true;
+      w_.MarkOnset(now);
+      SleepUntilUs(now + 1'000'000);
+      w_.end_us.store(MonotonicUs());
+    }
+  }
+  std::vector<std::string> faults;
+  std::vector<std::string> recoveries;
+
+ private:
+  FaultWindow& w_;
+  const int64_t period_us_;
+  bool hung_ = false;
+};
+
+// How long the fault lasts once armed (disconnects and glitches end when the device says so).
+int64_t DurationUs(Fault fault) {
+  switch (fault) {
+    case Fault::kLongStall:
+      return 1'600'000;
+    case Fault::kOverrunStorm:
+      return 1'000'000;
+    default:
+      return kFaultUs;
+  }
+}
+
+void Measure(FaultResult& r) {
+  std::array<int64_t, drivers::kTactorCount> on_since{-1, -1, -1, -1};
+  unsigned mask = 0;
+  bool met = false;
+  const auto close_onset = [&](int64_t t) {
+    if (met || r.onset_us < 0 || t < r.onset_us) return;
+    met = true;
+    r.line_on_at_onset = mask != 0;
+    if (mask == 0) r.all_off_us = r.onset_us;
+  };
+  for (const drivers::Edge& e : r.edges) {
+    close_onset(e.t_us);
+    const unsigned bit = 1u << e.line;
+    if (e.on) {
+      mask |= bit;
+      on_since[e.line] = e.t_us;
+      r.max_lines_on = std::max(r.max_lines_on, std::popcount(mask));
+      if (r.all_off_us >= 0 && e.t_us > r.all_off_us &&
+          (r.fault_end_us < 0 || e.t_us < r.fault_end_us)) {
+        ++r.on_edges_in_fault;
+      }
+      if (r.fault_end_us >= 0 && e.t_us >= r.fault_end_us && r.first_on_after_us < 0) {
+        r.first_on_after_us = e.t_us;
+      }
+    } else {
+      mask &= ~bit;
+      if (on_since[e.line] >= 0) {
+        r.longest_on_us = std::max(r.longest_on_us, e.t_us - on_since[e.line]);
+      }
+      on_since[e.line] = -1;
+      if (met && mask == 0 && r.all_off_us < 0) r.all_off_us = e.t_us;
+    }
+  }
+  close_onset(INT64_MAX);
+  r.lines_on_at_end = std::popcount(mask);
+}
+
+}  // namespace
+
+FaultResult RunFault(Fault fault, const RigOptions& options) {
+  FaultResult r;
+  r.fault = fault;
+  FaultWindow window;
+  firmware::Config config;
+  const int64_t period_us = static_cast<int64_t>(1e6 / options.fps + 0.5);
+  LiveCamera camera(options.fps, /*timeout_us=*/2 * period_us, window);
+  std::vector<drivers::Edge> storage(1 << 14);
+  drivers::RecordingTactors recorder(storage);
+  FaultyTactors tactors(recorder, window);
+  RigObserver observer(window, period_us);
+
+  std::unique_ptr<firmware::Loop> loop;
+  r.status = firmware::Loop::Create(config, camera, tactors, {}, loop);
+  if (!r.status.ok()) return r;
+
+  std::atomic<bool> stop{false};
+  std::thread trigger([&] {
+    const int64_t start = MonotonicUs();
+    int64_t now = start;
+    while (!(now - start >= options.warmup_us &&
+             (tactors.lines_on() > 0 || now - start > options.warmup_us + 3'000'000))) {
+      SleepUntilUs(now + 200);
+      now = MonotonicUs();
+    }
+    const int64_t to = now + DurationUs(fault);
+    window.from_us.store(now);
+    window.to_us.store(to);
+    // Most faults end with their window; these three say when they end.
+    if (fault != Fault::kDisconnect && fault != Fault::kGpioGlitch && fault != Fault::kLoopHang) {
+      window.end_us.store(to);
+    }
+    if (fault == Fault::kGpioGlitch) tactors.RefuseNext(3);
+    window.kind.store(static_cast<int>(fault), std::memory_order_release);
+    // Run on until the device has been healthy for after_us (10 s at most).
+    const int64_t give_up = now + 10'000'000;
+    while (MonotonicUs() < give_up &&
+           (window.end_us.load() < 0 || MonotonicUs() < window.end_us.load() + options.after_us)) {
+      SleepUntilUs(MonotonicUs() + 10'000);
+    }
+    stop.store(true);
+  });
+  r.status = loop->Run({.restart_us = 1'000'000, .max_backoff_us = 2'000'000}, stop, &observer);
+  trigger.join();
+
+  const int64_t origin = loop->origin_us();
+  const auto rel = [origin](int64_t t) { return t < 0 ? int64_t{-1} : t - origin; };
+  r.onset_us = rel(window.onset_us.load());
+  r.fault_end_us = rel(window.end_us.load());
+  r.last_frame_us = rel(camera.last_frame_us());
+  r.frame_period_us = loop->frame_period_us();
+  r.loop = loop->counters();
+  r.scheduler = loop->scheduler_counters();
+  r.tactor = loop->tactor_counters();
+  r.faults = observer.faults;
+  r.recoveries = observer.recoveries;
+  r.edges.assign(recorder.edges().begin(), recorder.edges().end());
+  Measure(r);
+  return r;
+}
+
+}  // namespace fs::testing
