@@ -38,6 +38,16 @@ TEST(PulseStats, APulseCutShortByTheNextCueIsPreemptedNotAnError) {
   EXPECT_DOUBLE_EQ(st.max_abs_error_ms, 0.0);
 }
 
+TEST(PulseStats, APulseTheEndOfTheRunTurnedOffIsSetApart) {
+  const std::vector<Edge> edges = {
+      {0, 1, true}, {90'000, 1, false}, {500'000, 2, true}, {530'000, 2, false}};
+  const double nominal[] = {90.0};
+  const PulseStats st = MeasurePulses(edges, nominal, /*stop_us=*/529'000);
+  EXPECT_EQ(st.pulses, 1);
+  EXPECT_EQ(st.cut_at_stop, 1);
+  EXPECT_DOUBLE_EQ(st.max_abs_error_ms, 0.0);
+}
+
 TEST(PulseStats, AnOnWithoutItsOffIsNotAPulse) {
   const std::vector<Edge> edges = {{0, 1, true}, {5'000, 2, false}};
   const double nominal[] = {90.0};

@@ -179,6 +179,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     if (MonotonicUs() - arrived > period_us_) ++counters_.overruns;
   }
 
+  stopped_us_ = MonotonicUs() - origin_us_;
   tactor_thread.Stop();  // joins, then every line off
   tactor_counters_ = tactor_thread.counters();
   state_ = LoopState::kStopped;

@@ -18,8 +18,8 @@ double Quantile(std::vector<double> v, double q) {
 
 }  // namespace
 
-PulseStats MeasurePulses(std::span<const drivers::Edge> edges,
-                         std::span<const double> nominal_ms) {
+PulseStats MeasurePulses(std::span<const drivers::Edge> edges, std::span<const double> nominal_ms,
+                         int64_t stop_us) {
   PulseStats st;
   std::vector<double> widths, errors;
   std::array<int64_t, drivers::kTactorCount> on_at{};
@@ -39,6 +39,10 @@ PulseStats MeasurePulses(std::span<const drivers::Edge> edges,
     // timing error, however close to the nominal width it was cut.
     if (i + 1 < edges.size() && edges[i + 1].on && edges[i + 1].t_us == e.t_us) {
       ++st.preempted;
+      continue;
+    }
+    if (e.t_us >= stop_us) {
+      ++st.cut_at_stop;
       continue;
     }
     const double w = static_cast<double>(e.t_us - on_at[e.line]) / 1000.0;

@@ -185,9 +185,10 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
                    {"interval", Quantiles(loop->interval_ns())}};
     if (recorder != nullptr) {
       const double nominal[] = {static_cast<double>(config.guidance.pulse_ms), 40.0};
-      const PulseStats p = MeasurePulses(recorder->edges(), nominal);
+      const PulseStats p = MeasurePulses(recorder->edges(), nominal, loop->stopped_us());
       j["pulses"] = {{"count", p.pulses},
                      {"preempted", p.preempted},
+                     {"cut_at_stop", p.cut_at_stop},
                      {"median_ms", p.median_ms},
                      {"abs_error_p50_ms", p.p50_abs_error_ms},
                      {"abs_error_p99_ms", p.p99_abs_error_ms},

@@ -104,6 +104,8 @@ class Loop {
   int64_t frame_period_us() const { return period_us_; }
   // CLOCK_MONOTONIC time the run started; edges and heartbeats are relative to it.
   int64_t origin_us() const { return origin_us_; }
+  // Loop time the last Run() stopped guiding (before the tactor thread turned everything off).
+  int64_t stopped_us() const { return stopped_us_; }
 
  private:
   Loop(const Config& config, drivers::FrameSource& source, drivers::TactorOutput& tactors,
@@ -136,6 +138,7 @@ class Loop {
   LatencyHistogram interval_ns_;
   std::atomic<int64_t> heartbeat_us_{0};
   int64_t origin_us_ = 0;
+  int64_t stopped_us_ = 0;
   int64_t last_frame_us_ = -1;  // loop time of the last frame
   uint64_t last_sequence_ = 0;
   bool have_sequence_ = false;
