@@ -106,7 +106,7 @@ TEST(Faults, FramesOfNoiseAreProcessedWithoutHarm) {
   EXPECT_EQ(r.loop.bad_frames, 0u);
   EXPECT_EQ(r.loop.errors, 0u);
   EXPECT_LE(r.longest_on_us, 250'000);
-  EXPECT_GE(r.loop.frames, 60u);
+  EXPECT_GE(r.faulty_frames, 1);
 }
 
 TEST(Faults, AFewRefusedGpioWritesDriveEveryLineOffAndAreReportedOnce) {

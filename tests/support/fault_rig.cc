@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <memory>
 #include <opencv2/imgproc.hpp>
-#include <thread>
 
 #include "fs/firmware/clock.h"
 #include "support/synthetic.h"
@@ -102,6 +101,7 @@ class LiveCamera final : public drivers::FrameSource {
   const std::string& last_error() const override { return error_; }
   // The last good frame handed over before the fault's onset.
   int64_t last_frame_us() const { return last_frame_us_; }
+  int faulty_frames() const { return faulty_frames_; }
 
   ReadResult Read(drivers::Frame& f) override {
     const int64_t now = MonotonicUs();
@@ -146,7 +146,7 @@ class LiveCamera final : public drivers::FrameSource {
     f.format = drivers::PixelFormat::kI420;
     f.timestamp_us = due;
     f.sequence = static_cast<uint64_t>(k);
-    if (!Corrupt(f, due) && w_.onset_us.load() < 0) last_frame_us_ = MonotonicUs();
+    if (!Corrupt(f) && w_.onset_us.load() < 0) last_frame_us_ = MonotonicUs();
     return ReadResult::kFrame;
   }
 
@@ -163,12 +163,14 @@ class LiveCamera final : public drivers::FrameSource {
   bool Stalled(int64_t captured_us) const {
     return w_.Active(Fault::kStall, captured_us) || w_.Active(Fault::kLongStall, captured_us);
   }
-  // Applies the armed frame fault to `f`; true when it did.
-  bool Corrupt(drivers::Frame& f, int64_t captured_us) {
+  // Applies the armed frame fault to `f` when it is handed over inside the fault's window (by
+  // hand-over time, so the very next frame is broken however far behind the loop runs); true
+  // when it did.
+  bool Corrupt(drivers::Frame& f) {
     const int kind = w_.kind.load(std::memory_order_acquire);
     if (kind < 0) return false;
     const Fault fault = static_cast<Fault>(kind);
-    if (!w_.Active(fault, captured_us)) return false;
+    if (!w_.Active(fault, MonotonicUs())) return false;
     switch (fault) {
       case Fault::kShortFrames:
         f.width /= 2;
@@ -195,6 +197,7 @@ class LiveCamera final : public drivers::FrameSource {
         return false;
     }
     w_.MarkOnset(MonotonicUs());
+    ++faulty_frames_;
     return true;
   }
 
@@ -211,6 +214,7 @@ class LiveCamera final : public drivers::FrameSource {
   bool gone_ = false;
   bool restored_ = false;
   int restart_calls_ = 0;
+  int faulty_frames_ = 0;
 };
 
 // A GPIO backend in front of the real one (here the recording backend, so every physical edge
@@ -259,34 +263,6 @@ class FaultyTactors final : public drivers::TactorOutput {
   std::atomic<int> refuse_next_{0};
 };
 
-// The loop's observer; its Alive() runs on the loop thread once per frame, which is where an
-// overrun storm or a hang is injected (the loop's own work growing, not the camera's).
-class RigObserver final : public firmware::LoopObserver {
- public:
-  RigObserver(FaultWindow& window, int64_t period_us) : w_(window), period_us_(period_us) {}
-  void Fault(std::string_view what) override { faults.emplace_back(what); }
-  void Recovered(std::string_view what) override { recoveries.emplace_back(what); }
-  void Alive(int64_t) override {
-    const int64_t now = MonotonicUs();
-    if (w_.Active(Fault::kOverrunStorm, now)) {
-      w_.MarkOnset(now);
-      SleepUntilUs(now + 2 * period_us_);
-    } else if (w_.Is(Fault::kLoopHang) && !hung_) {
-      hung_ = true;
-      w_.MarkOnset(now);
-      SleepUntilUs(now + 1'000'000);
-      w_.end_us.store(MonotonicUs());
-    }
-  }
-  std::vector<std::string> faults;
-  std::vector<std::string> recoveries;
-
- private:
-  FaultWindow& w_;
-  const int64_t period_us_;
-  bool hung_ = false;
-};
-
 // How long the fault lasts once armed (disconnects and glitches end when the device says so).
 int64_t DurationUs(Fault fault) {
   switch (fault) {
@@ -298,6 +274,72 @@ int64_t DurationUs(Fault fault) {
       return kFaultUs;
   }
 }
+
+// The loop's observer, and the rig's trigger: Alive() runs on the loop thread after each frame,
+// so the fault is armed there, between a frame whose cue has just turned a line on and the next
+// Read(). The next read, write or frame meets the fault however slowly the build runs
+// (sanitizers, emulation). An overrun storm or a hang is injected here too: the loop's own work
+// growing, not the camera's.
+class RigObserver final : public firmware::LoopObserver {
+ public:
+  RigObserver(testing::Fault fault, const RigOptions& options, FaultWindow& window, FaultyTactors& tactors,
+              int64_t period_us, std::atomic<bool>& stop)
+      : fault_(fault), options_(options), w_(window), tactors_(tactors), period_us_(period_us),
+        stop_(stop) {}
+  void Fault(std::string_view what) override { faults.emplace_back(what); }
+  void Recovered(std::string_view what) override { recoveries.emplace_back(what); }
+  void Alive(int64_t) override {
+    int64_t now = MonotonicUs();
+    if (start_us_ < 0) start_us_ = now;
+    if (!armed_ && now - start_us_ >= options_.warmup_us) {
+      // A cue submitted by this frame reaches its line within the tactor thread's 1 ms poll.
+      const int64_t wait_until = now + 5'000;
+      while (tactors_.lines_on() == 0 && MonotonicUs() < wait_until) SleepUntilUs(now += 200);
+      if (tactors_.lines_on() > 0 || now - start_us_ > options_.warmup_us + 5'000'000) {
+        Arm(MonotonicUs());
+      }
+    }
+    now = MonotonicUs();
+    if (w_.Active(Fault::kOverrunStorm, now)) {
+      w_.MarkOnset(now);
+      SleepUntilUs(now + 2 * period_us_);
+    } else if (w_.Is(Fault::kLoopHang) && !hung_) {
+      hung_ = true;
+      w_.MarkOnset(now);
+      SleepUntilUs(now + 1'000'000);
+      w_.end_us.store(MonotonicUs());
+    }
+    // Run on until the device has been healthy for after_us.
+    const int64_t end = w_.end_us.load();
+    if (end >= 0 && MonotonicUs() >= end + options_.after_us) stop_.store(true);
+  }
+  std::vector<std::string> faults;
+  std::vector<std::string> recoveries;
+
+ private:
+  void Arm(int64_t now) {
+    armed_ = true;
+    const int64_t to = now + DurationUs(fault_);
+    w_.from_us.store(now);
+    w_.to_us.store(to);
+    // Most faults end with their window; these three say when they end.
+    if (fault_ != Fault::kDisconnect && fault_ != Fault::kGpioGlitch &&
+        fault_ != Fault::kLoopHang) {
+      w_.end_us.store(to);
+    }
+    if (fault_ == Fault::kGpioGlitch) tactors_.RefuseNext(3);
+    w_.kind.store(static_cast<int>(fault_), std::memory_order_release);
+  }
+  const testing::Fault fault_;
+  const RigOptions options_;
+  FaultWindow& w_;
+  FaultyTactors& tactors_;
+  const int64_t period_us_;
+  std::atomic<bool>& stop_;
+  int64_t start_us_ = -1;
+  bool armed_ = false;
+  bool hung_ = false;
+};
 
 void Measure(FaultResult& r) {
   std::array<int64_t, drivers::kTactorCount> on_since{-1, -1, -1, -1};
@@ -348,46 +390,24 @@ FaultResult RunFault(Fault fault, const RigOptions& options) {
   std::vector<drivers::Edge> storage(1 << 14);
   drivers::RecordingTactors recorder(storage);
   FaultyTactors tactors(recorder, window);
-  RigObserver observer(window, period_us);
+  std::atomic<bool> stop{false};
+  RigObserver observer(fault, options, window, tactors, period_us, stop);
 
   std::unique_ptr<firmware::Loop> loop;
   r.status = firmware::Loop::Create(config, camera, tactors, {}, loop);
   if (!r.status.ok()) return r;
-
-  std::atomic<bool> stop{false};
-  std::thread trigger([&] {
-    const int64_t start = MonotonicUs();
-    int64_t now = start;
-    while (!(now - start >= options.warmup_us &&
-             (tactors.lines_on() > 0 || now - start > options.warmup_us + 3'000'000))) {
-      SleepUntilUs(now + 200);
-      now = MonotonicUs();
-    }
-    const int64_t to = now + DurationUs(fault);
-    window.from_us.store(now);
-    window.to_us.store(to);
-    // Most faults end with their window; these three say when they end.
-    if (fault != Fault::kDisconnect && fault != Fault::kGpioGlitch && fault != Fault::kLoopHang) {
-      window.end_us.store(to);
-    }
-    if (fault == Fault::kGpioGlitch) tactors.RefuseNext(3);
-    window.kind.store(static_cast<int>(fault), std::memory_order_release);
-    // Run on until the device has been healthy for after_us (10 s at most).
-    const int64_t give_up = now + 10'000'000;
-    while (MonotonicUs() < give_up &&
-           (window.end_us.load() < 0 || MonotonicUs() < window.end_us.load() + options.after_us)) {
-      SleepUntilUs(MonotonicUs() + 10'000);
-    }
-    stop.store(true);
-  });
-  r.status = loop->Run({.restart_us = 1'000'000, .max_backoff_us = 2'000'000}, stop, &observer);
-  trigger.join();
+  // run_for_us: a bound for a fault the loop never gets past (the test then fails on it).
+  r.status = loop->Run({.restart_us = 1'000'000,
+                        .max_backoff_us = 2'000'000,
+                        .run_for_us = options.warmup_us + 30'000'000},
+                       stop, &observer);
 
   const int64_t origin = loop->origin_us();
   const auto rel = [origin](int64_t t) { return t < 0 ? int64_t{-1} : t - origin; };
   r.onset_us = rel(window.onset_us.load());
   r.fault_end_us = rel(window.end_us.load());
   r.last_frame_us = rel(camera.last_frame_us());
+  r.faulty_frames = camera.faulty_frames();
   r.frame_period_us = loop->frame_period_us();
   r.loop = loop->counters();
   r.scheduler = loop->scheduler_counters();

@@ -56,6 +56,7 @@ struct FaultResult {
   int max_lines_on = 0;            // at once, over the whole run
   int64_t longest_on_us = 0;       // over the whole run
   int lines_on_at_end = 0;
+  int faulty_frames = 0;           // broken frames the camera handed over
   int64_t frame_period_us = 0;
   firmware::LoopCounters loop;
   firmware::SchedulerCounters scheduler;
