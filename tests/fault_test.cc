@@ -85,6 +85,9 @@ TEST_P(BrokenFrameFaults, AreRefusedReportedOnceAndTheCameraRestarted) {
   EXPECT_GE(r.loop.bad_frames, 1u);
   EXPECT_EQ(r.loop.errors, r.loop.bad_frames) << "each refused frame is a camera failure";
   EXPECT_GE(r.loop.restarts, 1u);
+  // 0.5 s of broken frames at 30 fps: restarts back off from 100 ms (at 0, 0.1, 0.3, 0.7 s)
+  // rather than one per frame.
+  EXPECT_LE(r.loop.restarts, 5u);
   ASSERT_EQ(r.faults.size(), 1u);
   EXPECT_TRUE(Contains(r.faults[0], GetParam().report)) << r.faults[0];
   EXPECT_TRUE(Contains(r.faults[0], "rig camera handed over")) << r.faults[0];

@@ -13,6 +13,11 @@ namespace {
 // A refused tactor write episode ends after this long without another (two guidance repeats).
 constexpr int64_t kTactorQuietUs = 1'000'000;
 
+// Camera restarts back off from 100 ms, doubling up to max_us (which may be shorter).
+int64_t NextBackoff(int64_t backoff_us, int64_t max_us) {
+  return std::min(std::max(backoff_us * 2, int64_t{100'000}), max_us);
+}
+
 // Why the pipeline must not read `f` with buffers sized for width x height (nullptr: it may).
 // Drivers check their own buffers; this guards the interface whatever the backend.
 const char* FrameDefect(const drivers::Frame& f, int width, int height) {
@@ -110,12 +115,13 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
       }
       if (Status s = source_.Restart(); s.ok()) {
         ++counters_.restarts;
+        restarted_in_episode_ = true;
         state_ = LoopState::kStalled;  // until the first frame arrives
         last_frame_us_ = now;          // the restart clock starts again
       } else {
         ++counters_.restart_failures;
         if (backoff_us_ == 0) observer->Fault(s.message());  // once per fault episode
-        backoff_us_ = std::clamp(backoff_us_ * 2, int64_t{100'000}, options.max_backoff_us);
+        backoff_us_ = NextBackoff(backoff_us_, options.max_backoff_us);
         next_restart_us_ = now + backoff_us_;
       }
       continue;
@@ -158,6 +164,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     if (fault_since_us_ >= 0) {
       fault_since_us_ = -1;
       backoff_us_ = 0;
+      restarted_in_episode_ = false;
       observer->Recovered("camera back, guiding again");
     }
     state_ = LoopState::kRunning;
@@ -233,6 +240,9 @@ void Loop::HandleNoFrame(drivers::ReadResult result, std::string_view defect,
   }
   if (result != drivers::ReadResult::kTimeout || now_us - last_frame_us_ >= options.restart_us) {
     state_ = LoopState::kRestarting;
+    // A camera that fails again after a restart that worked (broken frames, say) is backed off
+    // like one that cannot be restarted, so it is not restarted at its frame rate.
+    if (restarted_in_episode_) backoff_us_ = NextBackoff(backoff_us_, options.max_backoff_us);
     next_restart_us_ = now_us + backoff_us_;
   }
 }

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "fs/firmware/pulse_stats.h"
 #include "support/fault_rig.h"
 
 namespace {
@@ -37,12 +38,14 @@ int main(int argc, char** argv) {
               "while a line was on. Times in ms, min / median / max.\n\n",
               fps, 1000.0 / fps, repeats);
   std::printf("| fault | survived | line on at onset | onset to all off | fault end to all off "
-              "| fault end to guidance | reported |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+              "| fault end to guidance | pulses in the fault, max width error | reported |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
   int total = 0;
   int survived = 0;
   for (Fault fault : fs::testing::AllFaults()) {
     std::vector<double> to_off, end_to_off, back;
+    int pulses_in_fault = 0;
+    double max_error_ms = 0;
     int ok = 0;
     int line_on = 0;
     std::string reported;
@@ -63,11 +66,26 @@ int main(int argc, char** argv) {
         back.push_back(Ms(r.first_on_after_us - r.fault_end_us));
       }
       if (reported.empty() && !r.faults.empty()) reported = r.faults[0];
+      // Pulses that started and ended inside the fault (the storm's must keep their width).
+      std::vector<fs::drivers::Edge> inside;
+      for (const fs::drivers::Edge& e : r.edges) {
+        if (r.onset_us >= 0 && e.t_us > r.onset_us && r.fault_end_us >= 0 && e.t_us < r.fault_end_us) {
+          inside.push_back(e);
+        }
+      }
+      const double nominal[] = {90.0, 40.0};
+      const fs::firmware::PulseStats p = fs::firmware::MeasurePulses(inside, nominal);
+      pulses_in_fault += p.pulses;
+      max_error_ms = std::max(max_error_ms, p.max_abs_error_ms);
     }
     survived += ok;
-    std::printf("| %s | %d/%d | %d/%d | %s | %s | %s | %s |\n", fs::testing::FaultName(fault), ok,
-                repeats, line_on, repeats, Range(to_off).c_str(), Range(end_to_off).c_str(),
-                Range(back).c_str(), reported.empty() ? "(counted only)" : reported.c_str());
+    char pulses[64] = "none";
+    if (pulses_in_fault > 0) {
+      std::snprintf(pulses, sizeof pulses, "%d, %.2f ms", pulses_in_fault, max_error_ms);
+    }
+    std::printf("| %s | %d/%d | %d/%d | %s | %s | %s | %s | %s |\n", fs::testing::FaultName(fault),
+                ok, repeats, line_on, repeats, Range(to_off).c_str(), Range(end_to_off).c_str(),
+                Range(back).c_str(), pulses, reported.empty() ? "(counted only)" : reported.c_str());
     std::fflush(stdout);
   }
   std::printf("\n%d faults injected, %d survived.\n", total, survived);

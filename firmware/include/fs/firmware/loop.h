@@ -145,6 +145,7 @@ class Loop {
   int64_t fault_since_us_ = -1;  // start of the current fault episode
   int64_t next_restart_us_ = 0;
   int64_t backoff_us_ = 0;
+  bool restarted_in_episode_ = false;  // a restart worked, yet the fault went on
   int32_t index_ = 0;
   uint64_t tactor_failures_seen_ = 0;
   int64_t tactor_fault_last_us_ = -1;  // loop time a refused write was last seen (-1: healthy)
