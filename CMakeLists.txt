@@ -21,6 +21,7 @@ if(FS_SANITIZE)
 endif()
 
 option(FS_WITH_VIDEO_FILES "Video files in place of the camera (OpenCV videoio, imgcodecs)" ON)
+option(FS_FUZZ "libFuzzer targets in tests/fuzz (clang; preset host-fuzz, tools/dev fuzz)" OFF)
 
 # OpenCV is for video files, drawing and test oracles; the hot path does not use it.
 include(FsOpenCV)
@@ -46,6 +47,9 @@ add_subdirectory(tools)
 
 if(FS_BUILD_TESTS)
   add_subdirectory(tests)
+endif()
+if(FS_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(FsPackaging)

@@ -4,8 +4,8 @@
 set(FS_WARNINGS -Wall -Wextra -Werror -Wshadow -Wnon-virtual-dtor -Wold-style-cast
     -Wcast-align -Wunused -Woverloaded-virtual -Wnull-dereference -Wimplicit-fallthrough
     # GCC 12 at -O3 reports std::string concatenation inside libstdc++ as overlapping memcpy
-    # (GCC bug 105329, a false positive).
-    -Wno-restrict)
+    # (GCC bug 105329, a false positive). Clang (the fuzz build) has no such warning.
+    $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 # fs_add_library(NAME vision SOURCES a.cc b.cc DEPS fs::other PUBLIC_DEPS ...)
 # builds fs_<NAME>, alias fs::<NAME>, public headers in <folder>/include.

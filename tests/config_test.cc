@@ -83,6 +83,39 @@ TEST_F(ConfigFile, ErrorsNameTheFileAndLine) {
             std::string::npos);
 }
 
+// toml++ 3.3 reaches undefined behaviour on some non-ASCII characters where it looks for
+// whitespace (tests/fuzz found it): text outside comments must be ASCII, comments may hold any.
+TEST_F(ConfigFile, NonAsciiTextIsRefusedOutsideComments) {
+  Config c;
+  EXPECT_EQ(LoadConfigFile(c, Write("\xEF\xBB\xBF# R\xC3\xA9glages \xE2\x80\x94 '\"\n"
+                                    "[tool]\nh = 7  # 7 \xC2\xB0\n")),
+            "");
+  EXPECT_EQ(c.vision.tool.h, 7);
+  struct Case {
+    const char* text;
+    int line;
+  };
+  const Case cases[] = {
+      {"[tool]\xD2\x8E\n", 1},                               // after a table header
+      {"[tool]\nh\xC3\xA9 = 7\n", 2},                        // in a key
+      {"[tool]\n\"h\xC3\xA9\" = 7\n", 2},                    // in a quoted key
+      {"[tool]\nh = 7\xC3\xA9\n", 2},                        // after a value
+      {"[camera]\ndevice = \"\"\"\\\n\xC2\xA7\"\"\"\n", 3},  // after a line-ending backslash
+      {"[camera]\ndevice = '#\xC3\xA9'\n", 2},               // a string is no comment
+  };
+  for (const Case& k : cases) {
+    const std::string path = Write(k.text);
+    EXPECT_EQ(LoadConfigFile(c, path),
+              path + ":" + std::to_string(k.line) +
+                  ": non-ASCII character outside a comment (keys and values are ASCII; remove it)")
+        << k.text;
+  }
+  EXPECT_EQ(LoadConfigText(c, "[tool]\nk = 9\n", "text"), "");
+  EXPECT_EQ(c.vision.tool.k, 9);
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  EXPECT_EQ(LoadConfigFile(c, dir), "cannot read config file " + dir + " (is it a directory?)");
+}
+
 TEST(Config, CrossFieldChecksCatchInconsistentBands) {
   Config c;
   ASSERT_EQ(ApplyAssignment(c, "guidance.mid_area=50000"), "");

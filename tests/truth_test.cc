@@ -153,6 +153,28 @@ TEST(TruthTips, PerFrameErrorsAreTheOnesCompareTipsAverages) {
   EXPECT_DOUBLE_EQ(a.mean_px, (9 + 10 + 12 + 13) / 4.0);
 }
 
+TEST(TruthCsv, ReadsTheGeneratorsRowsAndRefusesFrameNumbersOutsideInt) {
+  const std::string header =
+      "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n";
+  std::vector<TruthRow> rows;
+  ASSERT_TRUE(ReadTruthText(header + "0,468.0,349.0,256.7,153.0,736,approach,none,0.00\n"
+                                     "2147483647,-1,-1,-1,-1,0,lost,none,1.5\n",
+                            "gt.csv", rows)
+                  .ok());
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].frame, 0);
+  EXPECT_DOUBLE_EQ(rows[0].tip_x, 468.0);
+  EXPECT_EQ(rows[0].phase, "approach");
+  EXPECT_EQ(rows[1].frame, 2147483647);
+  // 2^31 and 1e10 do not fit an int (the conversion was undefined: tests/fuzz found it);
+  // negatives and fractions are no frame numbers either.
+  for (const std::string frame : {"2147483648", "1e10", "-1", "2.5"}) {
+    const Status s = ReadTruthText(header + frame + ",1,1,1,1,1,approach,none,0\n", "gt.csv", rows);
+    EXPECT_EQ(s.message(),
+              "gt.csv:2: frame '" + frame + "' is not a whole number 0..2147483647 (fix the row)");
+  }
+}
+
 // ---- the generator's contact clips (fs_generate_suite) ----
 
 struct Replayed {

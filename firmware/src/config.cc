@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <functional>
 #include <initializer_list>
 #include <limits>
@@ -361,6 +362,65 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
   return {};
 }
 
+// toml++ 3.3 (Debian 12) reaches __builtin_unreachable() when it asks whether some non-ASCII
+// characters are whitespace: in a key, a table header, after a value, after a line-ending
+// backslash (U+00A1..U+0499, U+2C5E..U+2FFF, U+3001..U+3057, U+FB26..U+FEFE; toml++ issues 190
+// and 295, found by tests/fuzz). No key or value of ours needs them, so text outside comments
+// must be ASCII. Returns "" or the error for the first such line.
+std::string NonAsciiOutsideComments(std::string_view text, const std::string& path) {
+  const auto triple = [](char quote) -> std::string_view {
+    return quote == '"' ? "\"\"\"" : "'''";
+  };
+  if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a UTF-8 byte order mark
+  int line = 1;
+  char quote = 0;      // the open string's quote character, or 0
+  bool multi = false;  // it is a """ or ''' string
+  bool comment = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      comment = false;
+      if (!multi) quote = 0;
+    } else if (comment) {
+      continue;
+    } else if (static_cast<unsigned char>(c) >= 0x80) {
+      return path + ":" + std::to_string(line) +
+             ": non-ASCII character outside a comment (keys and values are ASCII; remove it)";
+    } else if (quote == 0) {
+      if (c == '#') {
+        comment = true;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+        multi = text.substr(i, 3) == triple(c);
+        if (multi) i += 2;
+      }
+    } else if (c == '\\' && quote == '"') {
+      if (i + 1 < text.size() && text[i + 1] == '\n') ++line;
+      ++i;  // an escaped character does not end the string
+    } else if (c == quote && (!multi || text.substr(i, 3) == triple(c))) {
+      if (multi) i += 2;
+      quote = 0;
+      multi = false;
+    }
+  }
+  return {};
+}
+
+// A parse of a file or a text, named `path` in errors, applied to `config`.
+std::string ApplyParsed(Config& config, const toml::parse_result& parsed, const std::string& path) {
+  if (!parsed) {
+    const toml::parse_error& err = parsed.error();
+    if (!err.source().begin) {
+      return path + ": " + std::string(err.description()) + " (check the --config path)";
+    }
+    return path + ":" + std::to_string(err.source().begin.line) + ": " +
+           std::string(err.description()) + " (fix the TOML syntax)";
+  }
+  if (std::string e = ApplyTable(config, parsed.table(), "", path); !e.empty()) return e;
+  return Validate(config);
+}
+
 }  // namespace
 
 const std::vector<KeyInfo>& Keys() {
@@ -387,17 +447,20 @@ std::string ApplyAssignment(Config& config, std::string_view assignment) {
 }
 
 std::string LoadConfigFile(Config& config, const std::string& path) {
-  toml::parse_result parsed = toml::parse_file(path);
-  if (!parsed) {
-    const toml::parse_error& err = parsed.error();
-    if (!err.source().begin) {
-      return path + ": " + std::string(err.description()) + " (check the --config path)";
-    }
-    return path + ":" + std::to_string(err.source().begin.line) + ": " +
-           std::string(err.description()) + " (fix the TOML syntax)";
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "cannot open config file " + path + " (check the --config path)";
+  std::string text;
+  char chunk[4096];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<size_t>(in.gcount()));
   }
-  if (std::string e = ApplyTable(config, parsed.table(), "", path); !e.empty()) return e;
-  return Validate(config);
+  if (in.bad()) return "cannot read config file " + path + " (is it a directory?)";
+  return LoadConfigText(config, text, path);
+}
+
+std::string LoadConfigText(Config& config, std::string_view text, const std::string& origin) {
+  if (std::string e = NonAsciiOutsideComments(text, origin); !e.empty()) return e;
+  return ApplyParsed(config, toml::parse(text, origin), origin);
 }
 
 std::string Validate(const Config& config) {

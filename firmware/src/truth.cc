@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace fs::firmware {
@@ -32,14 +33,9 @@ bool ToNumber(const std::string& text, double& out) {
   return !text.empty() && end == text.c_str() + text.size() && std::isfinite(out);
 }
 
-}  // namespace
-
-drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
-  std::ifstream in(path);
-  if (!in) {
-    return drivers::Status::Error("cannot open ground truth " + path +
-                                  ": no such file (check the --truth path)");
-  }
+// The CSV from `in`, named `path` in errors.
+drivers::Status ReadTruthFrom(std::istream& in, const std::string& path,
+                              std::vector<TruthRow>& out) {
   std::string line;
   if (!std::getline(in, line)) {
     return drivers::Status::Error(path +
@@ -83,12 +79,35 @@ drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
       return drivers::Status::Error(path + ":" + std::to_string(number) +
                                     ": a number column holds text (fix the row)");
     }
+    // A frame number outside int would make the conversion undefined (found by tests/fuzz).
+    if (!(frame >= 0 && frame <= std::numeric_limits<int>::max() && frame == std::floor(frame))) {
+      return drivers::Status::Error(path + ":" + std::to_string(number) + ": frame '" +
+                                    cells[c_frame] +
+                                    "' is not a whole number 0..2147483647 (fix the row)");
+    }
     row.frame = static_cast<int>(frame);
     if (c_phase >= 0) row.phase = cells[c_phase];
     if (c_event >= 0) row.event = cells[c_event];
     out.push_back(row);
   }
   return {};
+}
+
+}  // namespace
+
+drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
+  std::ifstream in(path);
+  if (!in) {
+    return drivers::Status::Error("cannot open ground truth " + path +
+                                  ": no such file (check the --truth path)");
+  }
+  return ReadTruthFrom(in, path, out);
+}
+
+drivers::Status ReadTruthText(const std::string& text, const std::string& origin,
+                              std::vector<TruthRow>& out) {
+  std::istringstream in(text);
+  return ReadTruthFrom(in, origin, out);
 }
 
 std::vector<double> TipErrors(const std::vector<FrameRecord>& records,

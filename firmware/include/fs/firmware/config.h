@@ -57,6 +57,9 @@ std::string ApplyAssignment(Config& config, std::string_view assignment);
 // errors of the form "FILE:LINE: ...". Returns "" on success.
 std::string LoadConfigFile(Config& config, const std::string& path);
 
+// The same for TOML text already in memory; `origin` stands for the file name in errors.
+std::string LoadConfigText(Config& config, std::string_view text, const std::string& origin);
+
 // Cross-field checks after everything is applied. Returns "" or a one-line error.
 std::string Validate(const Config& config);
 

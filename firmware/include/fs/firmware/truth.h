@@ -29,6 +29,10 @@ struct TruthRow {
 // Errors are "FILE:LINE: what (fix)".
 drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
 
+// The same for CSV text already in memory; `origin` stands for the file name in errors.
+drivers::Status ReadTruthText(const std::string& text, const std::string& origin,
+                              std::vector<TruthRow>& out);
+
 // Tip error against ground truth.
 struct TipAccuracy {
   int frames = 0;    // frames compared (after the mean window filled, with a true tip)
