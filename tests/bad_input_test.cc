@@ -79,7 +79,12 @@ class BadInput : public ::testing::Test {
     Write("zero_n.toml", "[tool]\nn = 0\n");
     Write("duplicate_pins.toml", "[tactors]\npins = [17, 17, 22, 23]\n");
     Write("syntax.toml", "[tool\nh = 1\n");
+    Write("non_ascii_key.toml", "[tool]\nh\xD2\x8E = 13\n");  // U+048E: toml++ 3.3's UB
+    fsys::create_directories(dir_ / "directory.toml");
     Write("bad_header.csv", "a,b,c\n1,2,3\n");
+    Write("huge_frame.csv",
+          "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n"
+          "21474836480,1,1,1,1,1,approach,none,0\n");
     Write("bad_row.csv",
           "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n"
           "0,abc,1,1,1,1,approach,none,0\n");
@@ -133,6 +138,12 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
        "offset 17 is used for both up and right"},
       {"TOML syntax", {"bench", "--video", clip, "--config", P("syntax.toml")}, "syntax.toml:"},
       {"missing config", {"bench", "--video", clip, "--config", P("nope.toml")}, "nope.toml"},
+      {"directory as config",
+       {"bench", "--video", clip, "--config", P("directory.toml")},
+       "directory.toml"},
+      {"non-ASCII in a key",
+       {"bench", "--video", clip, "--config", P("non_ascii_key.toml")},
+       "non_ascii_key.toml:2: non-ASCII"},
       {"--set without =", {"bench", "--video", clip, "--set", "tool.h"}, "expected key=value"},
       {"--set not a number",
        {"bench", "--video", clip, "--set", "tool.h=abc"},
@@ -146,12 +157,18 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
        {"bench", "--video", clip, "--truth", P("bad_header.csv")},
        "bad_header.csv"},
       {"truth: bad row", {"bench", "--video", clip, "--truth", P("bad_row.csv")}, "bad_row.csv:2"},
+      {"truth: frame beyond int",
+       {"bench", "--video", clip, "--truth", P("huge_frame.csv")},
+       "huge_frame.csv:2: frame"},
       {"unwritable CSV",
        {"bench", "--video", clip, "--csv", "/nonexistent/dir/out.csv"},
        "cannot write /nonexistent/dir/out.csv"},
       {"--repeat without --preload",
        {"bench", "--video", clip, "--repeat", "3"},
        "--repeat needs --preload"},
+      {"run --loop without a video",
+       {"run", "--loop", "--set", "tactors.backend=recording"},
+       "--loop plays a video file again"},
       {"no subcommand", {}, "fingersight"},
       {"unknown option", {"bench", "--video", clip, "--frobnicate"}, "--frobnicate"},
   };
