@@ -54,7 +54,8 @@ std::string ApplySetting(Config& config, std::string_view key, std::string_view 
 std::string ApplyAssignment(Config& config, std::string_view assignment);
 
 // Reads a TOML file ([tool] h = 13 ...). Unknown keys, wrong types and out-of-range values are
-// errors of the form "FILE:LINE: ...". Returns "" on success.
+// errors of the form "FILE:LINE: ..."; cross-field errors (Validate) name the keys instead.
+// Returns "" on success.
 std::string LoadConfigFile(Config& config, const std::string& path);
 
 // The same for TOML text already in memory; `origin` stands for the file name in errors.
