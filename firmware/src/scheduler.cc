@@ -51,10 +51,19 @@ void Scheduler::OutputFailed(int64_t t_us) {
   // that too, again at every Advance() until it takes it. Nothing plays in between.
   ++counters_.write_failures;
   if (output_ok_) ++counters_.output_faults;
+  output_ok_ = false;
   active_ = false;
   line_on_ = -1;
-  output_ok_ = output_.AllOff(t_us);
-  if (!output_ok_) ++counters_.write_failures;
+  DriveAllOff(t_us);
+}
+
+void Scheduler::DriveAllOff(int64_t t_us) {
+  const bool ok = output_.AllOff(t_us);
+  if (!ok) {
+    ++counters_.write_failures;
+    if (output_ok_) ++counters_.output_faults;
+  }
+  output_ok_ = ok;
 }
 
 void Scheduler::Start(const Pending& p) {
@@ -92,9 +101,8 @@ void Scheduler::RunUntil(int64_t until, int64_t now_us, bool stamp_due_time) {
 int64_t Scheduler::Advance(int64_t now_us, bool stamp_due_time) {
   Pending p;
   if (!output_ok_) {
-    output_ok_ = output_.AllOff(now_us);
+    DriveAllOff(now_us);
     if (!output_ok_) {
-      ++counters_.write_failures;
       while (queue_.Pop(p)) ++counters_.dropped;
       return kIdle;  // the caller's poll brings the next retry
     }
@@ -136,12 +144,7 @@ void Scheduler::Stop(int64_t now_us) {
   DiscardQueued();
   active_ = false;
   line_on_ = -1;
-  const bool ok = output_.AllOff(now_us);
-  if (!ok) {
-    ++counters_.write_failures;
-    if (output_ok_) ++counters_.output_faults;
-  }
-  output_ok_ = ok;
+  DriveAllOff(now_us);
 }
 
 }  // namespace fs::firmware

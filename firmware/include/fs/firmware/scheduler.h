@@ -99,6 +99,9 @@ class Scheduler {
   void SetLine(int line, bool on, int64_t t_us);
   // A refused write: everything off (or the retry armed), the pattern abandoned.
   void OutputFailed(int64_t t_us);
+  // Every line off. A refusal is counted (a new episode if the output was fine) and leaves
+  // output_ok_ false, so the next Advance() tries again.
+  void DriveAllOff(int64_t t_us);
   int64_t NextDue() const;
 
   drivers::TactorOutput& output_;
