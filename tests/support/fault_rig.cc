@@ -99,8 +99,6 @@ class LiveCamera final : public drivers::FrameSource {
 
   const drivers::SourceInfo& info() const override { return info_; }
   const std::string& last_error() const override { return error_; }
-  // The last good frame handed over before the fault's onset.
-  int64_t last_frame_us() const { return last_frame_us_; }
   int faulty_frames() const { return faulty_frames_; }
 
   ReadResult Read(drivers::Frame& f) override {
@@ -146,7 +144,7 @@ class LiveCamera final : public drivers::FrameSource {
     f.format = drivers::PixelFormat::kI420;
     f.timestamp_us = due;
     f.sequence = static_cast<uint64_t>(k);
-    if (!Corrupt(f) && w_.onset_us.load() < 0) last_frame_us_ = MonotonicUs();
+    Corrupt(f);
     return ReadResult::kFrame;
   }
 
@@ -164,13 +162,12 @@ class LiveCamera final : public drivers::FrameSource {
     return w_.Active(Fault::kStall, captured_us) || w_.Active(Fault::kLongStall, captured_us);
   }
   // Applies the armed frame fault to `f` when it is handed over inside the fault's window (by
-  // hand-over time, so the very next frame is broken however far behind the loop runs); true
-  // when it did.
-  bool Corrupt(drivers::Frame& f) {
+  // hand-over time, so the very next frame is broken however far behind the loop runs).
+  void Corrupt(drivers::Frame& f) {
     const int kind = w_.kind.load(std::memory_order_acquire);
-    if (kind < 0) return false;
+    if (kind < 0) return;
     const Fault fault = static_cast<Fault>(kind);
-    if (!w_.Active(fault, MonotonicUs())) return false;
+    if (!w_.Active(fault, MonotonicUs())) return;
     switch (fault) {
       case Fault::kShortFrames:
         f.width /= 2;
@@ -194,11 +191,10 @@ class LiveCamera final : public drivers::FrameSource {
         f.v = f.u + (kWidth / 2) * (kHeight / 2);
         break;
       default:
-        return false;
+        return;
     }
     w_.MarkOnset(MonotonicUs());
     ++faulty_frames_;
-    return true;
   }
 
   const int64_t period_us_;
@@ -210,7 +206,6 @@ class LiveCamera final : public drivers::FrameSource {
   cv::Mat noise_;
   int64_t t0_us_ = -1;
   int64_t last_k_ = -1;
-  int64_t last_frame_us_ = -1;
   bool gone_ = false;
   bool restored_ = false;
   int restart_calls_ = 0;
@@ -406,9 +401,7 @@ FaultResult RunFault(Fault fault, const RigOptions& options) {
   const auto rel = [origin](int64_t t) { return t < 0 ? int64_t{-1} : t - origin; };
   r.onset_us = rel(window.onset_us.load());
   r.fault_end_us = rel(window.end_us.load());
-  r.last_frame_us = rel(camera.last_frame_us());
   r.faulty_frames = camera.faulty_frames();
-  r.frame_period_us = loop->frame_period_us();
   r.loop = loop->counters();
   r.scheduler = loop->scheduler_counters();
   r.tactor = loop->tactor_counters();

@@ -48,7 +48,6 @@ struct FaultResult {
   // The fault reached the loop: the first bad read or frame, refused write, slow or hung frame;
   // for a stall, the time the first missing frame was due.
   int64_t onset_us = -1;
-  int64_t last_frame_us = -1;     // the last frame delivered before the onset
   int64_t all_off_us = -1;        // first time at or after the onset every line was off
   int64_t fault_end_us = -1;      // the device is healthy again
   int64_t first_on_after_us = -1;  // the first line on after the fault ended: guidance is back
@@ -57,7 +56,6 @@ struct FaultResult {
   int64_t longest_on_us = 0;       // over the whole run
   int lines_on_at_end = 0;
   int faulty_frames = 0;           // broken frames the camera handed over
-  int64_t frame_period_us = 0;
   firmware::LoopCounters loop;
   firmware::SchedulerCounters scheduler;
   firmware::TactorThreadCounters tactor;
