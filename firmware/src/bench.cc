@@ -206,9 +206,7 @@ Bench::RealtimeStats Bench::Realtime() const {
   if (!realtime_) return st;
   st.valid = true;
   st.overruns = overruns_;
-  // Nominal widths are the ones the policy uses: the wearer's pulse and the alert's 40 ms.
-  const double nominal[] = {static_cast<double>(config_.guidance.pulse_ms), 40.0};
-  const PulseStats pulses = MeasurePulses(edges(), nominal);
+  const PulseStats pulses = MeasurePulses(edges(), NominalPulseWidthsMs(config_));
   std::vector<double> latencies;
   // Latency: from handing a cue over to the first edge at or after it.
   size_t e = 0;
@@ -218,18 +216,12 @@ Bench::RealtimeStats Bench::Realtime() const {
     if (e == all.size()) break;
     latencies.push_back(static_cast<double>(all[e].t_us - submitted_us_[c]) / 1000.0);
   }
-  auto quantile = [](std::vector<double> v, double q) {
-    if (v.empty()) return 0.0;
-    std::sort(v.begin(), v.end());
-    return v[std::min(v.size() - 1,
-                      static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
-  };
   st.pulses = pulses.pulses;
   st.preempted = pulses.preempted;
   st.pulse_median_ms = pulses.median_ms;
   st.pulse_p99_abs_error_ms = pulses.p99_abs_error_ms;
-  st.latency_median_ms = quantile(latencies, 0.5);
-  st.latency_p99_ms = quantile(latencies, 0.99);
+  st.latency_median_ms = SampleQuantile(latencies, 0.5);
+  st.latency_p99_ms = SampleQuantile(latencies, 0.99);
   return st;
 }
 

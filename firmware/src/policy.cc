@@ -223,7 +223,8 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
       t_us - last_alert_us_ >= int64_t{g_.alert_repeat_ms} * 1000) {
     // The most alarming signal: fast alternation, distinct from any direction or sequence.
     d.cue = Cue::kOutOfView;
-    d.pattern = Pattern::Sequence({kUp, kDown, kUp, kDown}, 40'000, 30'000, CuePriority::kAlert,
+    d.pattern = Pattern::Sequence({kUp, kDown, kUp, kDown}, kAlertPulseUs, kAlertGapUs,
+                                  CuePriority::kAlert,
                                   static_cast<uint8_t>(Cue::kOutOfView));
     last_alert_us_ = t_us;
   }

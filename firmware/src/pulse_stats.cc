@@ -6,17 +6,19 @@
 #include <cstdint>
 #include <vector>
 
+#include "fs/firmware/policy.h"
+
 namespace fs::firmware {
 
-namespace {
+std::array<double, 2> NominalPulseWidthsMs(const Config& config) {
+  return {static_cast<double>(config.guidance.pulse_ms), kAlertPulseUs / 1000.0};
+}
 
-double Quantile(std::vector<double> v, double q) {
+double SampleQuantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
 }
-
-}  // namespace
 
 PulseStats MeasurePulses(std::span<const drivers::Edge> edges, std::span<const double> nominal_ms,
                          int64_t stop_us) {
@@ -52,9 +54,9 @@ PulseStats MeasurePulses(std::span<const drivers::Edge> edges, std::span<const d
     errors.push_back(err);
   }
   st.pulses = static_cast<int>(widths.size());
-  st.median_ms = Quantile(widths, 0.5);
-  st.p50_abs_error_ms = Quantile(errors, 0.5);
-  st.p99_abs_error_ms = Quantile(errors, 0.99);
+  st.median_ms = SampleQuantile(widths, 0.5);
+  st.p50_abs_error_ms = SampleQuantile(errors, 0.5);
+  st.p99_abs_error_ms = SampleQuantile(errors, 0.99);
   st.max_abs_error_ms = errors.empty() ? 0.0 : *std::max_element(errors.begin(), errors.end());
   return st;
 }

@@ -184,8 +184,8 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
                    {"process", Quantiles(loop->process_ns())},
                    {"interval", Quantiles(loop->interval_ns())}};
     if (recorder != nullptr) {
-      const double nominal[] = {static_cast<double>(config.guidance.pulse_ms), 40.0};
-      const PulseStats p = MeasurePulses(recorder->edges(), nominal, loop->stopped_us());
+      const PulseStats p =
+          MeasurePulses(recorder->edges(), NominalPulseWidthsMs(config), loop->stopped_us());
       j["pulses"] = {{"count", p.pulses},
                      {"preempted", p.preempted},
                      {"cut_at_stop", p.cut_at_stop},

@@ -73,8 +73,8 @@ int main(int argc, char** argv) {
           inside.push_back(e);
         }
       }
-      const double nominal[] = {90.0, 40.0};
-      const fs::firmware::PulseStats p = fs::firmware::MeasurePulses(inside, nominal);
+      const fs::firmware::PulseStats p = fs::firmware::MeasurePulses(
+          inside, fs::firmware::NominalPulseWidthsMs(fs::firmware::Config{}));
       pulses_in_fault += p.pulses;
       max_error_ms = std::max(max_error_ms, p.max_abs_error_ms);
     }

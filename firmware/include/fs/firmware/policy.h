@@ -37,6 +37,10 @@ enum class Cue : uint8_t {
 };
 const char* CueName(Cue cue);
 
+// The out-of-view alert's pulses (fast alternation, shorter than any guidance pulse).
+inline constexpr uint32_t kAlertPulseUs = 40'000;
+inline constexpr uint32_t kAlertGapUs = 30'000;
+
 struct GuidanceParams {
   Mode mode = Mode::kTool;
   // Pixel values are for 640x480 and scale with the frame width.

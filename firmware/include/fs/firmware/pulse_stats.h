@@ -2,10 +2,13 @@
 // how far each pulse the wearer felt was from the width the policy asked for.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "fs/drivers/tactors.h"
+#include "fs/firmware/config.h"
 
 namespace fs::firmware {
 
@@ -18,6 +21,12 @@ struct PulseStats {
   double p99_abs_error_ms = 0;
   double max_abs_error_ms = 0;
 };
+
+// The widths the policy asks for, in ms: the wearer's guidance pulse and the alert's.
+std::array<double, 2> NominalPulseWidthsMs(const Config& config);
+
+// The q-quantile (0..1) of `v` by nearest rank; 0 when empty.
+double SampleQuantile(std::vector<double> v, double q);
 
 // `edges` in time order; a pulse still on at `stop_us` (when the run was stopped) is set apart.
 // Not for the hot path: it sorts copies.
