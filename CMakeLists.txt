@@ -31,14 +31,17 @@ find_package(nlohmann_json REQUIRED)
 if(FS_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
+  include(GoogleTest)
 endif()
 
 # Install rules without a component belong to the `fingersight` package (cmake/FsPackaging.cmake);
 # the libcamera module is a package of its own.
 set(CMAKE_INSTALL_DEFAULT_COMPONENT_NAME fingersight)
 
-# Module order is the dependency order: vision and drivers know nothing of each other;
-# firmware wires them; tools sit on top.
+# Module order is the dependency order: base at the bottom; vision and drivers know nothing of
+# each other; firmware wires them; tools sit on top, the fingersight program last. Each module's
+# README says what it may use, and fs_add_library enforces it (cmake/FsHelpers.cmake).
+add_subdirectory(base)
 add_subdirectory(vision)
 add_subdirectory(drivers)
 add_subdirectory(board)
@@ -52,4 +55,5 @@ if(FS_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+fs_write_module_table()
 include(FsPackaging)

@@ -22,8 +22,10 @@ install(FILES ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_source.cc
         DESTINATION share/fingersight/libcamera-module/src COMPONENT fingersight)
 install(FILES ${PROJECT_SOURCE_DIR}/drivers/include/fs/drivers/libcamera_module.h
               ${PROJECT_SOURCE_DIR}/drivers/include/fs/drivers/frame_source.h
-              ${PROJECT_SOURCE_DIR}/drivers/include/fs/drivers/status.h
         DESTINATION share/fingersight/libcamera-module/include/fs/drivers COMPONENT fingersight)
+install(FILES ${PROJECT_SOURCE_DIR}/base/include/fs/base/status.h
+              ${PROJECT_SOURCE_DIR}/base/include/fs/base/frame_size.h
+        DESTINATION share/fingersight/libcamera-module/include/fs/base COMPONENT fingersight)
 
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   set(FS_DEB_ARCH arm64)

@@ -10,6 +10,7 @@ fs_add_library(NAME drivers SOURCES
   src/gpio_lines.cc
   src/gpiod_tactors.cc
   src/v4l2_source.cc
+  PUBLIC_DEPS fs::base
   DEPS ${OpenCV_LIBS})
 # libgpiod 1.6 (Debian 12, v1 uAPI) for src/gpiod_tactors.cc; 2.x needs a different .cc.
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
@@ -23,7 +24,8 @@ set(FS_CAMERA_MODULE_DIR ${CMAKE_BINARY_DIR}/lib/fingersight)
 add_library(fs_camera_libcamera MODULE src/libcamera_source.cc src/rgb_to_i420.cc)
 set_target_properties(fs_camera_libcamera PROPERTIES
   PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${FS_CAMERA_MODULE_DIR})
-target_include_directories(fs_camera_libcamera PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(fs_camera_libcamera PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+                           ${PROJECT_SOURCE_DIR}/base/include)
 target_compile_options(fs_camera_libcamera PRIVATE ${FS_WARNINGS})
 target_link_options(fs_camera_libcamera PRIVATE -Wl,--no-undefined)
 target_link_libraries(fs_camera_libcamera PRIVATE PkgConfig::LIBCAMERA)  # SYSTEM includes

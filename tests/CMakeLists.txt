@@ -45,7 +45,7 @@ endif()
 # The heap guard interposes malloc for its whole executable: keep it in a binary of its own.
 if(FS_WITH_VIDEO_FILES AND FS_CAN_INTERPOSE)
 fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
-            DEPS fs_test_support fs::firmware)
+            DEPS fs_test_support fs::bench)
 endif()
 
 fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
@@ -60,10 +60,10 @@ if(FS_WITH_VIDEO_FILES)
 set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
 add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
 set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
-fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::firmware FIXTURES suite)
+fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::bench FIXTURES suite)
 target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
 fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
-            DEPS fs::firmware fs_test_support)
+            DEPS fs::bench fs_test_support)
 endif()
 fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
 # Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set never
@@ -137,7 +137,7 @@ fs_add_test(NAME fs_annotate_test SOURCES annotate_test.cc
             DEPS fs::annotate fs::clipgen fs_test_support)
 # --truth extras: the contact verdicts' confusion matrix, target error, the CSV's err_px column.
 fs_add_test(NAME fs_truth_test SOURCES truth_test.cc
-            DEPS fs::firmware nlohmann_json::nlohmann_json FIXTURES suite)
+            DEPS fs::bench nlohmann_json::nlohmann_json FIXTURES suite)
 target_compile_definitions(fs_truth_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
 endif()
 

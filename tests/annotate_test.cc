@@ -14,13 +14,13 @@
 #include <vector>
 
 #include "fs/clipgen/clipgen.h"
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 #include "support/synthetic.h"
 
 namespace fs::annotate {
 namespace {
 
-using firmware::Bench;
+using bench::Bench;
 using firmware::FrameRecord;
 using vision::ToolState;
 
@@ -56,7 +56,7 @@ struct BenchRun {
 
 BenchRun RunBench(const std::string& clip) {
   BenchRun run;
-  const drivers::Status opened =
+  const Status opened =
       Bench::Open({.video = clip, .preload = true}, run.config, run.bench);
   EXPECT_TRUE(opened.ok()) << opened.message();
   if (!opened.ok()) return run;

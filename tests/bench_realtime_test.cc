@@ -8,10 +8,10 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 #include "support/synthetic.h"
 
-namespace fs::firmware {
+namespace fs::bench {
 namespace {
 
 TEST(BenchRealtime, EdgeLogIsCompleteOrderedAndEndsAllOff) {
@@ -50,4 +50,4 @@ TEST(BenchRealtime, EdgeLogIsCompleteOrderedAndEndsAllOff) {
 }
 
 }  // namespace
-}  // namespace fs::firmware
+}  // namespace fs::bench

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 #include "fs/firmware/loop.h"
 #include "fs/vision/analyzer.h"
 #include "support/heap_guard.h"
@@ -63,8 +63,8 @@ class BenchHotLoop : public ::testing::Test {
 };
 
 TEST_F(BenchHotLoop, PreloadedRepeatAllocatesNothingWhateverTheRepeatCount) {
-  std::unique_ptr<firmware::Bench> bench;
-  ASSERT_TRUE(firmware::Bench::Open({.video = path_.string(), .preload = true}, {}, bench).ok());
+  std::unique_ptr<bench::Bench> bench;
+  ASSERT_TRUE(bench::Bench::Open({.video = path_.string(), .preload = true}, {}, bench).ok());
   ASSERT_TRUE(bench->Preload().ok());
   ASSERT_EQ(bench->records().size(), 30u);
   for (int repeat : {1, 10}) {

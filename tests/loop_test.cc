@@ -75,10 +75,10 @@ class ScriptedCamera final : public drivers::FrameSource {
     }
     return ReadResult::kEnd;
   }
-  drivers::Status Restart() override {
+  Status Restart() override {
     ++restart_calls_;
     if (restart_calls_ <= restart_failures_) {
-      return drivers::Status::Error("scripted camera is still gone");
+      return Status::Unavailable("scripted camera is still gone");
     }
     return {};
   }
@@ -140,7 +140,7 @@ struct LoopRun {
   std::unique_ptr<Loop> loop;
   std::atomic<bool> stop{false};
   CountingObserver observer;
-  drivers::Status status;
+  Status status;
 };
 
 TEST(Loop, ProcessesEveryFrameAndEndsWithEveryLineOff) {
@@ -264,7 +264,7 @@ TEST(Loop, ACameraThatChangesSizeIsTreatedAsFailed) {
       f.chroma_stride = 160;
       return ReadResult::kFrame;
     }
-    drivers::Status Restart() override { return {}; }
+    Status Restart() override { return {}; }
 
    private:
     drivers::SourceInfo info_{"shrinking camera", 640, 480, 30, -1};

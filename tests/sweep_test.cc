@@ -132,7 +132,7 @@ TEST_F(SweepTest, ThresholdOneFindsNothingAndThirteenElevenFindsTheTip) {
   ASSERT_EQ(r.cells.size(), 8u);
   for (size_t clip = 0; clip < r.clips.size(); ++clip) {
     for (size_t ki = 0; ki < r.k.size(); ++ki) {
-      const firmware::TipAccuracy& a = r.At(clip, 0, ki).accuracy;
+      const bench::TipAccuracy& a = r.At(clip, 0, ki).accuracy;
       EXPECT_EQ(r.At(clip, 0, ki).h, 1);
       EXPECT_GT(a.frames, 0) << r.clips[clip];
       EXPECT_EQ(a.detected, 0) << r.clips[clip] << " k=" << r.k[ki];
@@ -151,8 +151,8 @@ TEST_F(SweepTest, OneThreadAndTwoThreadsGiveIdenticalResults) {
   ASSERT_TRUE(RunSweep(Grid(1), nullptr, one).ok());
   ASSERT_EQ(one.cells.size(), two.cells.size());
   for (size_t i = 0; i < one.cells.size(); ++i) {
-    const firmware::TipAccuracy& a = one.cells[i].accuracy;
-    const firmware::TipAccuracy& b = two.cells[i].accuracy;
+    const bench::TipAccuracy& a = one.cells[i].accuracy;
+    const bench::TipAccuracy& b = two.cells[i].accuracy;
     EXPECT_EQ(one.cells[i].h, two.cells[i].h);
     EXPECT_EQ(one.cells[i].k, two.cells[i].k);
     EXPECT_EQ(a.frames, b.frames) << i;

@@ -2,7 +2,7 @@
 // run of frames, a verdict window after it), the target error, and the per-frame tip error the
 // CSV carries. Hand-made records pin the rules; the generator's contact clips (the suite fixture)
 // check the whole chain.
-#include "fs/firmware/truth.h"
+#include "fs/bench/truth.h"
 
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 
-namespace fs::firmware {
+namespace fs::bench {
 namespace {
 
 constexpr int kWarmup = 9;  // n - 1 with the default window
@@ -298,4 +298,4 @@ TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
 }
 
 }  // namespace
-}  // namespace fs::firmware
+}  // namespace fs::bench

@@ -502,7 +502,6 @@ using drivers::CameraOptions;
 using drivers::Frame;
 using drivers::PixelFormat;
 using drivers::ReadResult;
-using drivers::Status;
 using Source = drivers::V4l2Source;
 
 constexpr const char* kFakePath = "/dev/video-fake0";

@@ -6,11 +6,14 @@
 #include <string>
 #include <vector>
 
-#include "fs/firmware/bench.h"
-#include "fs/firmware/truth.h"
+#include "fs/bench/bench.h"
+#include "fs/bench/truth.h"
 
-namespace fs::firmware {
+namespace fs::bench {
 namespace {
+
+using firmware::Cue;
+using firmware::CueName;
 
 constexpr double kPaperNearMeanPx = 23.4;  // seed 001, h = 13, k = 11, 7 cm
 constexpr double kPaperFarMeanPx = 68.4;   // 10.5 cm
@@ -136,4 +139,4 @@ TEST(WholeRun, AReplayGivesTheSameEdgesEveryTime) {
 }
 
 }  // namespace
-}  // namespace fs::firmware
+}  // namespace fs::bench

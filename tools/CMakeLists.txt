@@ -1,8 +1,11 @@
+# In dependency order: the bench first, the tools on it, the program over all of them.
+add_subdirectory(bench)
 add_subdirectory(study)
 add_subdirectory(annotate)
 add_subdirectory(sweep)
 add_subdirectory(calibrate)
 add_subdirectory(perf)
+add_subdirectory(fingersight)
 
 # The clip generator (OpenCV videoio/imgcodecs) and the README's sample clip: host only.
 if(FS_WITH_VIDEO_FILES)

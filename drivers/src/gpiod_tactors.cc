@@ -180,7 +180,7 @@ Status GpiodTactors::Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTa
   auto impl = std::make_unique<Impl>();
   errno = 0;
   impl->chip = gpiod_chip_open_lookup(config.chip.c_str());
-  if (impl->chip == nullptr) return Status::Error(OpenChipError(config.chip, errno));
+  if (impl->chip == nullptr) return Status::FromErrno(errno, OpenChipError(config.chip, errno));
   impl->chip_name = gpiod_chip_name(impl->chip);
 
   const unsigned chip_lines = gpiod_chip_num_lines(impl->chip);
@@ -188,14 +188,14 @@ Status GpiodTactors::Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTa
   for (int i = 0; i < kTactorCount; ++i) {
     const int offset = config.offsets[static_cast<size_t>(i)];
     if (static_cast<unsigned>(offset) >= chip_lines) {
-      return Status::Error(LineName(offset, i) + " is out of range: " + impl->chip_name + " has " +
+      return Status::OutOfRange(LineName(offset, i) + " is out of range: " + impl->chip_name + " has " +
                            std::to_string(chip_lines) + " lines, offsets 0-" +
                            std::to_string(chip_lines - 1) +
                            " (check tactors.pins and tactors.chip)");
     }
     lines[static_cast<size_t>(i)] = gpiod_chip_get_line(impl->chip, static_cast<unsigned>(offset));
     if (lines[static_cast<size_t>(i)] == nullptr) {
-      return Status::Error("cannot read " + LineName(offset, i) + " on " + impl->chip_name + ": " +
+      return Status::FromErrno(errno, "cannot read " + LineName(offset, i) + " on " + impl->chip_name + ": " +
                            std::generic_category().message(errno));
     }
   }
@@ -219,7 +219,7 @@ Status GpiodTactors::Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTa
     // active-low line, so the lines never start on, not even for the time of a second write.
     if (gpiod_line_request_bulk(&r.bulk, &request_config, r.values.data()) != 0) {
       const int err = errno;
-      return Status::Error(RequestError(r, config, impl->chip_name, err));
+      return Status::FromErrno(err, RequestError(r, config, impl->chip_name, err));
     }
     r.requested = true;
     ++impl->request_count;

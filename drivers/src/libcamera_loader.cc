@@ -46,7 +46,7 @@ Status FindModule(std::string& path, bool& from_env) {
     from_env = true;
     path = env;
     if (!std::filesystem::exists(path, ec)) {
-      return Status::Error("libcamera camera module " + path +
+      return Status::NotFound("libcamera camera module " + path +
                            " (from FS_CAMERA_MODULE) does not exist (fix the path or unset "
                            "FS_CAMERA_MODULE)");
     }
@@ -62,7 +62,7 @@ Status FindModule(std::string& path, bool& from_env) {
     }
     looked += (looked.empty() ? "" : ", ") + candidate;
   }
-  return Status::Error(std::string("libcamera camera module ") + kCameraModuleFileName +
+  return Status::NotFound(std::string("libcamera camera module ") + kCameraModuleFileName +
                        " not found (looked in " + looked +
                        "; install the fingersight libcamera module or build it on the board)");
 }
@@ -94,7 +94,7 @@ Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& f
                       : "reinstall the fingersight libcamera module, or ") +
             fix;
     }
-    return Status::Error("cannot load libcamera camera module " + path + ": " + why + " (" + fix +
+    return Status::FailedPrecondition("cannot load libcamera camera module " + path + ": " + why + " (" + fix +
                          ")");
   }
   CameraModuleFunctions f;
@@ -104,14 +104,14 @@ Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& f
   } else if (f.abi() != kCameraModuleAbi) {
     const int abi = f.abi();
     dlclose(handle);
-    return Status::Error("libcamera camera module " + path + " has ABI " + std::to_string(abi) +
+    return Status::FailedPrecondition("libcamera camera module " + path + " has ABI " + std::to_string(abi) +
                          ", this fingersight needs ABI " + std::to_string(kCameraModuleAbi) +
                          " (rebuild the module from the same source as fingersight)");
   } else if (!Resolve(handle, "fs_camera_module_layout", f.layout)) {
     missing = "fs_camera_module_layout";
   } else if (f.layout() != kCameraModuleLayout) {
     dlclose(handle);
-    return Status::Error("libcamera camera module " + path +
+    return Status::FailedPrecondition("libcamera camera module " + path +
                          " was built with other type layouts than this fingersight (rebuild the "
                          "module from the same source as fingersight)");
   } else if (!Resolve(handle, "fs_camera_module_open", f.open)) {
@@ -123,7 +123,7 @@ Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& f
   }
   if (missing != nullptr) {
     dlclose(handle);
-    return Status::Error(path + " is not a fingersight camera module: it has no " + missing +
+    return Status::FailedPrecondition(path + " is not a fingersight camera module: it has no " + missing +
                          " (point FS_CAMERA_MODULE at fs_camera_libcamera.so, or unset it)");
   }
   functions = f;  // the handle stays open for the life of the process
@@ -166,7 +166,7 @@ Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<Libcame
   char error[kErrorSize] = {};
   CameraModuleSource* source = module->functions.open(&options, error, sizeof(error));
   if (source == nullptr) {
-    return Status::Error(error[0] != '\0' ? error
+    return Status::Unavailable(error[0] != '\0' ? error
                                           : "libcamera camera did not open (no reason given)");
   }
   out = std::make_unique<LibcameraSource>(*module, source);
@@ -187,7 +187,7 @@ Status ListLibcameraCameras(std::vector<CameraDescription>& out) {
   char error[kErrorSize] = {};
   const int n = module->functions.list(cameras.data(), kMaxListedCameras, error, sizeof(error));
   if (n < 0) {
-    return Status::Error(error[0] != '\0' ? error
+    return Status::Unavailable(error[0] != '\0' ? error
                                           : "libcamera did not list cameras (no reason given)");
   }
   cameras.resize(static_cast<size_t>(std::min(n, kMaxListedCameras)));

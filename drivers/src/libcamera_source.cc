@@ -248,7 +248,7 @@ class LibcameraSource final : public CameraModuleSource {
   uint64_t dropped_ = 0;
 };
 
-Status Error(const std::string& message) { return Status::Error(message); }
+Status Error(const std::string& message) { return Status::Unavailable(message); }
 
 LibcameraSource* LibcameraSource::Open(const CameraOptions& options, std::string& error) {
   if (options.width <= 0 || options.height <= 0 || options.width % 2 != 0 ||

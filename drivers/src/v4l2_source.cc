@@ -91,25 +91,25 @@ Status V4l2Source::Setup() {
   if (fd_ < 0) {
     const int err = errno;
     if (err == ENOENT || err == ENXIO || err == ENODEV) {
-      return Status::Error("no camera at " + dev +
+      return Status::NotFound("no camera at " + dev +
                            " (plug in a USB camera or set camera.device; `fingersight "
                            "list-cameras` lists what is there)");
     }
     if (err == EACCES || err == EPERM) {
-      return Status::Error("cannot open " + dev +
+      return Status::PermissionDenied("cannot open " + dev +
                            ": permission denied (add the user to group video)");
     }
     if (err == EBUSY) {
-      return Status::Error("cannot open " + dev +
+      return Status::Unavailable("cannot open " + dev +
                            ": device busy (another program is using the camera; close it)");
     }
-    return Status::Error("cannot open " + dev + ": " + std::strerror(err) +
+    return Status::FromErrno(err, "cannot open " + dev + ": " + std::strerror(err) +
                          " (check the camera and its cable)");
   }
 
   v4l2_capability cap{};
   if (Xioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) {
-    return Status::Error(dev + " is not a V4L2 device (" + std::strerror(errno) +
+    return Status::InvalidArgument(dev + " is not a V4L2 device (" + std::strerror(errno) +
                          "; set camera.device to a camera, `fingersight list-cameras` lists them)");
   }
   card_ = FromKernel(cap.card, sizeof(cap.card));
@@ -118,16 +118,16 @@ Status V4l2Source::Setup() {
       (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
   if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0) {
     if ((caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE) != 0) {
-      return Status::Error(who +
+      return Status::Unimplemented(who +
                            " is a multi-planar capture device, which the v4l2 backend does not "
                            "take (use the libcamera backend)");
     }
-    return Status::Error(who +
+    return Status::InvalidArgument(who +
                          " is not a video capture device (set camera.device to a capture node; "
                          "`fingersight list-cameras` lists them)");
   }
   if ((caps & V4L2_CAP_STREAMING) == 0) {
-    return Status::Error(who +
+    return Status::Unimplemented(who +
                          " cannot stream (no streaming I/O; set camera.device to another camera)");
   }
 
@@ -155,7 +155,7 @@ Status V4l2Source::Setup() {
     fmt.fmt.pix.field = V4L2_FIELD_NONE;
     if (Xioctl(fd_, VIDIOC_S_FMT, &fmt) < 0) {
       if (errno == EBUSY) {
-        return Status::Error("cannot set a format on " + who +
+        return Status::Unavailable("cannot set a format on " + who +
                              ": device busy (another program is using the camera; close it)");
       }
       continue;
@@ -169,7 +169,7 @@ Status V4l2Source::Setup() {
     std::string has;
     for (const uint32_t f : offered) has += (has.empty() ? "" : " ") + FourccName(f);
     if (has.empty()) has = "nothing listed";
-    return Status::Error(dev + " offers none of " + kPreferredNames + " (it has: " + has +
+    return Status::InvalidArgument(dev + " offers none of " + kPreferredNames + " (it has: " + has +
                          "; use a camera with uncompressed YUV output)");
   }
 
@@ -177,11 +177,11 @@ Status V4l2Source::Setup() {
   width_ = static_cast<int>(fmt.fmt.pix.width);
   height_ = static_cast<int>(fmt.fmt.pix.height);
   if (width_ > kMaxWidth || height_ > kMaxHeight) {
-    return Status::Error(dev + ": frame size " + Size(width_, height_) + " is above the " +
+    return Status::OutOfRange(dev + ": frame size " + Size(width_, height_) + " is above the " +
                          Size(kMaxWidth, kMaxHeight) + " maximum (set camera.width/height)");
   }
   if (width_ <= 0 || height_ <= 0 || width_ % 2 != 0 || height_ % 2 != 0) {
-    return Status::Error(dev + ": frame size " + Size(width_, height_) +
+    return Status::InvalidArgument(dev + ": frame size " + Size(width_, height_) +
                          " is not even; 4:2:0 needs an even width and height (set "
                          "camera.width/height)");
   }
@@ -189,7 +189,7 @@ Status V4l2Source::Setup() {
   bytes_per_line_ =
       fmt.fmt.pix.bytesperline == 0 ? min_line : static_cast<int>(fmt.fmt.pix.bytesperline);
   if (bytes_per_line_ < min_line) {
-    return Status::Error(who + ": the driver reports " + std::to_string(bytes_per_line_) +
+    return Status::Internal(who + ": the driver reports " + std::to_string(bytes_per_line_) +
                          " bytes per line for " + std::to_string(width_) +
                          " pixels (driver bug; try another camera.width/height)");
   }
@@ -242,18 +242,18 @@ Status V4l2Source::Setup() {
   if (Xioctl(fd_, VIDIOC_REQBUFS, &req) < 0) {
     const int err = errno;
     if (err == EINVAL) {
-      return Status::Error(
+      return Status::Unimplemented(
           who + " does not support mmap streaming (set camera.device to another camera)");
     }
     if (err == EBUSY) {
-      return Status::Error("cannot get buffers from " + who +
+      return Status::Unavailable("cannot get buffers from " + who +
                            ": device busy (another program is using the camera; close it)");
     }
-    return Status::Error(who + ": cannot get buffers: " + std::strerror(err) +
+    return Status::ResourceExhausted(who + ": cannot get buffers: " + std::strerror(err) +
                          " (lower camera.buffers or camera.width/height)");
   }
   if (req.count < static_cast<uint32_t>(kMinBuffers)) {
-    return Status::Error(who + ": the driver gave " + std::to_string(req.count) +
+    return Status::ResourceExhausted(who + ": the driver gave " + std::to_string(req.count) +
                          " buffers, at least 2 are needed (free memory or lower "
                          "camera.width/height)");
   }
@@ -261,18 +261,18 @@ Status V4l2Source::Setup() {
   for (uint32_t i = 0; i < req.count; ++i) {
     v4l2_buffer b = MmapBuffer(i);
     if (Xioctl(fd_, VIDIOC_QUERYBUF, &b) < 0) {
-      return Status::Error(who + ": cannot query buffer " + std::to_string(i) + ": " +
+      return Status::FromErrno(errno, who + ": cannot query buffer " + std::to_string(i) + ": " +
                            std::strerror(errno) + " (replug the camera)");
     }
     if (b.length < frame_bytes_) {
-      return Status::Error(who + ": the driver's buffers hold " + std::to_string(b.length) +
+      return Status::Internal(who + ": the driver's buffers hold " + std::to_string(b.length) +
                            " bytes, a " + Size(width_, height_) + " " + FourccName(fourcc_) +
                            " frame needs " + std::to_string(frame_bytes_) +
                            " (driver bug; try another camera.width/height)");
     }
     void* data = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
     if (data == MAP_FAILED) {
-      return Status::Error(who + ": cannot map buffer " + std::to_string(i) + ": " +
+      return Status::ResourceExhausted(who + ": cannot map buffer " + std::to_string(i) + ": " +
                            std::strerror(errno) + " (lower camera.buffers)");
     }
     buffers_[i] = {static_cast<uint8_t*>(data), b.length};
@@ -282,10 +282,10 @@ Status V4l2Source::Setup() {
   if (Xioctl(fd_, VIDIOC_STREAMON, &type) < 0) {
     const int err = errno;
     if (err == ENOSPC) {
-      return Status::Error(who + ": not enough USB bandwidth for " + Size(width_, height_) +
+      return Status::ResourceExhausted(who + ": not enough USB bandwidth for " + Size(width_, height_) +
                            " (lower camera.width/height or camera.fps, or use another USB port)");
     }
-    return Status::Error(who + ": cannot start streaming: " + std::strerror(err) +
+    return Status::FromErrno(err, who + ": cannot start streaming: " + std::strerror(err) +
                          " (replug the camera)");
   }
   streaming_ = true;
@@ -317,7 +317,7 @@ Status V4l2Source::QueueAll() {
   for (size_t i = 0; i < buffers_.size(); ++i) {
     v4l2_buffer b = MmapBuffer(static_cast<uint32_t>(i));
     if (Xioctl(fd_, VIDIOC_QBUF, &b) < 0) {
-      return Status::Error(path_ + " (" + card_ + "): cannot queue buffer " + std::to_string(i) +
+      return Status::FromErrno(errno, path_ + " (" + card_ + "): cannot queue buffer " + std::to_string(i) +
                            ": " + std::strerror(errno) + " (replug the camera)");
     }
   }
@@ -494,7 +494,7 @@ Status V4l2Source::Restart() {
   Teardown();
   Status status = Setup();
   if (status.ok() && (width_ != width || height_ != height)) {
-    status = Status::Error(info_.name + " came back at " + Size(width_, height_) + ", not the " +
+    status = Status::InvalidArgument(info_.name + " came back at " + Size(width_, height_) + ", not the " +
                            Size(width, height) +
                            " the run started with (set camera.width/height to a size it offers)");
   }

@@ -26,13 +26,13 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
                              std::unique_ptr<VideoFileSource>& out) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    return Status::Error("cannot open video " + path + ": no such file (check the --video path)");
+    return Status::NotFound("cannot open video " + path + ": no such file (check the --video path)");
   }
   if (std::filesystem::is_directory(path, ec)) {
-    return Status::Error("cannot open video " + path + ": it is a directory (give a video file)");
+    return Status::InvalidArgument("cannot open video " + path + ": it is a directory (give a video file)");
   }
   if (std::filesystem::file_size(path, ec) == 0) {
-    return Status::Error("cannot open video " + path +
+    return Status::InvalidArgument("cannot open video " + path +
                          ": the file is empty (re-record or "
                          "regenerate it)");
   }
@@ -49,25 +49,25 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
   const bool opened = impl->capture.open(path, api) && impl->capture.isOpened();
   cv::utils::logging::setLogLevel(level);
   if (!opened) {
-    return Status::Error(
+    return Status::InvalidArgument(
         "cannot open video " + path +
         ": not a video OpenCV can decode (use .avi/.mp4/.mkv with a common codec)");
   }
   // Read the first frame now so a broken file fails here, not halfway through a run.
   if (!impl->capture.read(impl->bgr) || impl->bgr.empty()) {
-    return Status::Error("cannot read video " + path +
+    return Status::DataLoss("cannot read video " + path +
                          ": no decodable frame (file truncated or "
                          "corrupt; re-record it)");
   }
   const int w = impl->bgr.cols;
   const int h = impl->bgr.rows;
   if (w > max_width || h > max_height) {
-    return Status::Error("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
+    return Status::OutOfRange("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
                          ", above the " + std::to_string(max_width) + "x" +
                          std::to_string(max_height) + " the runtime is built for (scale it down)");
   }
   if (w % 2 != 0 || h % 2 != 0) {
-    return Status::Error("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
+    return Status::InvalidArgument("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
                          ": 4:2:0 frames need an even width and height (crop one pixel)");
   }
   double fps = impl->capture.get(cv::CAP_PROP_FPS);
@@ -119,7 +119,7 @@ Status VideoFileSource::Restart() {
   s.next = 0;
   if (!s.capture.open(s.path, s.api) || !s.capture.read(s.bgr) || s.bgr.empty()) {
     s.bgr.release();
-    return Status::Error("cannot reopen video " + s.path + " to play it again (was it moved?)");
+    return Status::NotFound("cannot reopen video " + s.path + " to play it again (was it moved?)");
   }
   return {};
 }

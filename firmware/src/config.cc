@@ -483,7 +483,7 @@ std::string Validate(const Config& config) {
     return "camera.source = \"file\" needs camera.device = the video's path";
   }
   if (b.tactor_backend == TactorBackend::kGpiod) {
-    if (drivers::Status s = drivers::CheckGpioLines(b.gpio); !s.ok()) return s.message();
+    if (Status s = drivers::CheckGpioLines(b.gpio); !s.ok()) return s.message();
   }
   return {};
 }

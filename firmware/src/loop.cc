@@ -72,7 +72,7 @@ Status Loop::Create(const Config& config, drivers::FrameSource& source,
   vision::Arena arena({loop->arena_memory_.get(), bytes});
   if (vision::InitError e = loop->pipeline_.Init(info.width, info.height, config, arena);
       e != vision::InitError::kNone) {
-    return Status::Error("cannot start the vision pipeline for " + info.name + " (" +
+    return Status::InvalidArgument("cannot start the vision pipeline for " + info.name + " (" +
                          std::to_string(info.width) + "x" + std::to_string(info.height) +
                          "): " + vision::Describe(e) + " (check camera.width/height and tool.*)");
   }
@@ -153,7 +153,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
       }
     } else {
       if (is_file && r == drivers::ReadResult::kError) {
-        result = Status::Error(source_.last_error());
+        result = Status::Unavailable(source_.last_error());
         break;
       }
       HandleNoFrame(r, {}, options, now, tactor_thread, observer);

@@ -7,7 +7,6 @@
 namespace fs::firmware {
 namespace {
 
-using drivers::Status;
 
 // Opens `path`, lets `write` fill it, and reports open and write failures the same way for
 // every output file.
@@ -15,13 +14,13 @@ template <class Write>
 Status WriteFile(const std::string& path, const char* flag, Write write) {
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (out == nullptr) {
-    return Status::Error("cannot write " + path + ": " + std::strerror(errno) + " (check the " +
+    return Status::FromErrno(errno, "cannot write " + path + ": " + std::strerror(errno) + " (check the " +
                          flag + " directory exists and is writable)");
   }
   write(out);
   const bool failed = std::ferror(out) != 0;
   if (std::fclose(out) != 0 || failed) {
-    return Status::Error("cannot write " + path + ": write failed (disk full?)");
+    return Status::DataLoss("cannot write " + path + ": write failed (disk full?)");
   }
   return {};
 }

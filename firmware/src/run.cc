@@ -18,7 +18,6 @@
 
 namespace fs::firmware {
 
-using drivers::Status;
 
 namespace {
 
@@ -105,12 +104,12 @@ Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSour
     case CameraSource::kLibcamera:
       return drivers::OpenLibcameraSource(camera, out);
   }
-  return Status::Error("camera.source: unknown source");
+  return Status::InvalidArgument("camera.source: unknown source");
 }
 
 Status RunRing(const Config& config, const RunOptions& options, const std::atomic<bool>& stop) {
   if (options.loop_video && config.board.camera_source != CameraSource::kFile) {
-    return Status::Error("--loop plays a video file again: give --video (or camera.source = file)");
+    return Status::FailedPrecondition("--loop plays a video file again: give --video (or camera.source = file)");
   }
   // Tactors first, so a camera that fails to open still finds the lines requested and off.
   // The recording backend has room for about an hour of busy guidance.
@@ -164,7 +163,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   }
   if (!options.edges.empty()) {
     if (recorder == nullptr) {
-      return Status::Error("--edges needs tactors.backend = recording (GPIO edges are not logged)");
+      return Status::FailedPrecondition("--edges needs tactors.backend = recording (GPIO edges are not logged)");
     }
     if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
   }

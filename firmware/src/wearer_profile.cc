@@ -12,7 +12,6 @@
 namespace fs::firmware {
 namespace {
 
-using drivers::Status;
 
 // The comment lines (and blank lines) at the top of a file, without trailing blank lines and
 // without the lines of `marker`'s writer.
@@ -36,7 +35,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& text) {
   {
     std::ofstream f(temp, std::ios::binary | std::ios::trunc);
     if (!f) {
-      return Status::Error("cannot write " + temp +
+      return Status::FromErrno(errno, "cannot write " + temp +
                            " (check that the directory exists and is writable)");
     }
     f << text;
@@ -44,14 +43,14 @@ Status WriteFileAtomically(const std::string& path, const std::string& text) {
     if (!f) {
       std::error_code ec;
       std::filesystem::remove(temp, ec);
-      return Status::Error("cannot write " + temp + " (is the disk full?)");
+      return Status::DataLoss("cannot write " + temp + " (is the disk full?)");
     }
   }
   std::error_code ec;
   std::filesystem::rename(temp, path, ec);
   if (ec) {
     std::filesystem::remove(temp, ec);
-    return Status::Error("cannot replace " + path + ": " + ec.message() +
+    return Status::FromErrno(ec.value(), "cannot replace " + path + ": " + ec.message() +
                          " (check that it is writable)");
   }
   return {};
@@ -67,13 +66,13 @@ Status UpdateWearerProfile(const std::string& path,
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
     std::ifstream f(path, std::ios::binary);
-    if (!f) return Status::Error("cannot read wearer profile " + path + " (check its permissions)");
+    if (!f) return Status::PermissionDenied("cannot read wearer profile " + path + " (check its permissions)");
     std::ostringstream text;
     text << f.rdbuf();
     toml::parse_result parsed = toml::parse(text.str(), path);
     if (!parsed) {
       const toml::parse_error& err = parsed.error();
-      return Status::Error("cannot update wearer profile " + path + ":" +
+      return Status::InvalidArgument("cannot update wearer profile " + path + ":" +
                            std::to_string(err.source().begin.line) + ": " +
                            std::string(err.description()) +
                            " (fix the TOML, or delete the file to start a new profile)");
@@ -84,7 +83,7 @@ Status UpdateWearerProfile(const std::string& path,
     comments = "# FingerSight wearer profile (loads as a runtime config file: --config).\n";
   }
   if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
-    return Status::Error("cannot update wearer profile " + path +
+    return Status::InvalidArgument("cannot update wearer profile " + path +
                          ": `guidance` is not a table (make it a [guidance] section)");
   }
   if (root.get("guidance") == nullptr) root.insert("guidance", toml::table{});

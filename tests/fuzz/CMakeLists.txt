@@ -19,7 +19,7 @@ function(fs_add_fuzzer name)
   add_executable(fs_${name}_fuzz ${name}_fuzz.cc)
   target_compile_options(fs_${name}_fuzz PRIVATE ${FS_WARNINGS})
   target_link_options(fs_${name}_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(fs_${name}_fuzz PRIVATE fs::firmware)
+  target_link_libraries(fs_${name}_fuzz PRIVATE fs::bench)
 endfunction()
 
 fs_add_fuzzer(config_file)

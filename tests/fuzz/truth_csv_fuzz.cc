@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "fs/firmware/truth.h"
+#include "fs/bench/truth.h"
 
 namespace {
 
@@ -35,18 +35,18 @@ std::vector<fs::firmware::FrameRecord> Records(size_t count) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  std::vector<fs::firmware::TruthRow> rows;
-  if (!fs::firmware::ReadTruthText(text, "fuzz.csv", rows).ok()) return 0;
+  std::vector<fs::bench::TruthRow> rows;
+  if (!fs::bench::ReadTruthText(text, "fuzz.csv", rows).ok()) return 0;
   // The reader takes finite numbers only: whatever it returns is safe to compare with.
-  for (const fs::firmware::TruthRow& r : rows) {
+  for (const fs::bench::TruthRow& r : rows) {
     if (!std::isfinite(r.tip_x) || !std::isfinite(r.tip_y) || !std::isfinite(r.target_x) ||
         !std::isfinite(r.target_y) || !std::isfinite(r.target_area) ||
         !std::isfinite(r.motion_px)) {
       std::abort();
     }
   }
-  const fs::firmware::TruthComparison c =
-      fs::firmware::CompareWithTruth(Records(rows.size()), rows, /*warmup=*/1);
+  const fs::bench::TruthComparison c =
+      fs::bench::CompareWithTruth(Records(rows.size()), rows, /*warmup=*/1);
   if (c.err_px.size() != rows.size() || c.tip.detected > c.tip.frames ||
       c.motion.correct > c.motion.events) {
     std::abort();

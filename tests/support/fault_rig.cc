@@ -148,9 +148,9 @@ class LiveCamera final : public drivers::FrameSource {
     return ReadResult::kFrame;
   }
 
-  drivers::Status Restart() override {
+  Status Restart() override {
     if (!gone_) return {};
-    if (++restart_calls_ <= 3) return drivers::Status::Error("rig camera is still gone");
+    if (++restart_calls_ <= 3) return Status::Unavailable("rig camera is still gone");
     gone_ = false;
     restored_ = true;
     w_.end_us.store(MonotonicUs());

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/loop.h"
 
@@ -62,7 +62,7 @@ struct FaultResult {
   std::vector<std::string> faults;      // what the loop reported, once per episode
   std::vector<std::string> recoveries;
   std::vector<drivers::Edge> edges;     // every physical edge
-  drivers::Status status;
+  Status status;
 };
 
 FaultResult RunFault(Fault fault, const RigOptions& options = {});

@@ -7,4 +7,4 @@ else()
   set(FS_ANNOTATE_SOURCE annotate_stub.cc)
 endif()
 fs_add_library(NAME annotate SOURCES ${FS_ANNOTATE_SOURCE} layout.cc
-  PUBLIC_DEPS fs::firmware fs::drivers ${OpenCV_LIBS})
+  PUBLIC_DEPS fs::bench fs::firmware fs::drivers ${OpenCV_LIBS})

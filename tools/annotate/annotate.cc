@@ -14,6 +14,7 @@
 #include <optional>
 #include <vector>
 
+#include "fs/bench/clip_time.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/policy.h"
@@ -22,6 +23,7 @@
 namespace fs::annotate {
 namespace {
 
+using bench::ClipTimeUs;
 using firmware::Cue;
 using firmware::FrameRecord;
 using firmware::Motion;
@@ -37,10 +39,6 @@ constexpr double kMotionShowS = 1.2;  // the verdict label, from the verdict fra
 const cv::Scalar kBlack{0, 0, 0};
 const cv::Scalar kWhite{255, 255, 255};
 const cv::Scalar kGrey{150, 150, 150};
-
-int64_t ClipTimeUs(int frame, double fps) {  // as the bench computes it
-  return static_cast<int64_t>(static_cast<double>(frame) * 1e6 / fps + 0.5);
-}
 
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -210,12 +208,12 @@ Status OpenWriter(const std::string& path, double fps, cv::Size size, Writer& w)
   };
   if (ext == ".avi") {
     if (try_open(path, cv::CAP_OPENCV_MJPEG, "MJPG")) return {};
-    return Status::Error("cannot write " + path +
+    return Status::Unavailable("cannot write " + path +
                          ": OpenCV's MJPG writer would not open it (check the --annotate "
                          "directory is writable)");
   }
   if (ext != ".mp4") {
-    return Status::Error("cannot write " + path + ": unknown video type '" + ext +
+    return Status::InvalidArgument("cannot write " + path + ": unknown video type '" + ext +
                          "' (use --annotate OUT.mp4 or OUT.avi)");
   }
   // H.264 plays in browsers and players everywhere; MPEG-4 part 2 is the fallback encoder that
@@ -227,7 +225,7 @@ Status OpenWriter(const std::string& path, double fps, cv::Size size, Writer& w)
              avi + " (MJPG) instead (install OpenCV with FFmpeg for .mp4)";
     return {};
   }
-  return Status::Error("cannot write " + path +
+  return Status::Unavailable("cannot write " + path +
                        ": no MP4 encoder in this OpenCV and the MJPG fallback " + avi +
                        " would not open either (check the --annotate directory is writable)");
 }
@@ -476,12 +474,12 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
        {std::pair{options.out, "--annotate"}, std::pair{options.png, "--annotate-png"}}) {
     if (path.empty()) continue;
     if (const std::string dir = MissingDirectory(path); !dir.empty()) {
-      return Status::Error("cannot write " + path + ": no directory " + dir +
+      return Status::NotFound("cannot write " + path + ": no directory " + dir +
                            " (create it or fix " + flag + ")");
     }
   }
   if (!options.png.empty() && Extension(options.png) != ".png") {
-    return Status::Error("cannot write " + options.png + ": not a .png path (use --annotate-png " +
+    return Status::InvalidArgument("cannot write " + options.png + ": not a .png path (use --annotate-png " +
                          "OUT.png)");
   }
   std::unique_ptr<drivers::VideoFileSource> source;
@@ -501,7 +499,7 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
   vision::FrameAnalyzer analyzer;
   if (vision::InitError e = analyzer.Init(info.width, info.height, config.vision, arena);
       e != vision::InitError::kNone) {
-    return Status::Error("cannot annotate " + options.video + ": " + vision::Describe(e) +
+    return Status::InvalidArgument("cannot annotate " + options.video + ": " + vision::Describe(e) +
                          " (check the tool.* and target.* settings)");
   }
   // Only for Reference(): the point the quadrants are taken around (tip or aim point).
@@ -512,7 +510,7 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
                                       : (options.png_frame >= 0 ? options.png_frame
                                                                 : InterestingFrame(run.records));
   if (!options.png.empty() && info.frame_count > 0 && res.png_frame >= info.frame_count) {
-    return Status::Error("--annotate-frame " + std::to_string(res.png_frame) + ": " +
+    return Status::OutOfRange("--annotate-frame " + std::to_string(res.png_frame) + ": " +
                          options.video + " has " + std::to_string(info.frame_count) +
                          " frames (pick 0.." + std::to_string(info.frame_count - 1) + ")");
   }
@@ -543,14 +541,14 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
   for (;; ++i) {
     if (options.stop != nullptr && options.stop->load(std::memory_order_relaxed)) {
       if (writer.video.isOpened()) writer.video.release();
-      return Status::Error("annotation stopped at frame " + std::to_string(i) +
+      return Status::Cancelled("annotation stopped at frame " + std::to_string(i) +
                            (options.out.empty()
                                 ? std::string()
                                 : "; " + writer.path + " holds the frames before it"));
     }
     const drivers::ReadResult r = source->Read(f);
     if (r == drivers::ReadResult::kEnd) break;
-    if (r != drivers::ReadResult::kFrame) return Status::Error(source->last_error());
+    if (r != drivers::ReadResult::kFrame) return Status::Unavailable(source->last_error());
     firmware::CopyToI420(f, i420.data);
     vision::YuvView view;
     view.y = {i420.data, info.width, info.height, info.width};
@@ -612,7 +610,7 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
         ok = false;
       }
       if (!ok) {
-        return Status::Error("cannot write " + options.png +
+        return Status::DataLoss("cannot write " + options.png +
                              ": PNG encoding failed (check the --annotate-png directory is "
                              "writable)");
       }
@@ -624,14 +622,14 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
   res.frames = i;
   if (writer.video.isOpened()) writer.video.release();
   if (!options.png.empty() && !png_written) {
-    return Status::Error("--annotate-frame " + std::to_string(res.png_frame) + ": " +
+    return Status::OutOfRange("--annotate-frame " + std::to_string(res.png_frame) + ": " +
                          options.video + " has " + std::to_string(i) + " frames (pick 0.." +
                          std::to_string(i - 1) + ")");
   }
   if (!options.out.empty()) {
     std::error_code ec;
     if (std::filesystem::file_size(writer.path, ec) == 0 || ec) {
-      return Status::Error("cannot write " + writer.path + ": the " + writer.codec +
+      return Status::DataLoss("cannot write " + writer.path + ": the " + writer.codec +
                            " encoder wrote nothing (try --annotate OUT.avi)");
     }
   }

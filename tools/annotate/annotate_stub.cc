@@ -6,7 +6,7 @@ namespace fs::annotate {
 
 Status Annotate(const AnnotateOptions& options, const firmware::Config&, const RunLog&,
                 AnnotateResult*) {
-  return Status::Error("cannot annotate " + options.video +
+  return Status::Unimplemented("cannot annotate " + options.video +
                        ": this build has no video-file support (built for the board); run the "
                        "bench on the host");
 }

@@ -28,28 +28,28 @@ constexpr std::string_view kMarker = "# fingersight calibrate:";
 
 Status CheckOptions(const CalibrateOptions& o) {
   if (o.deadband_px < 0 || o.deadband_px > kMaxOffsetPx) {
-    return Status::Error("--deadband-px " + std::to_string(o.deadband_px) +
+    return Status::OutOfRange("--deadband-px " + std::to_string(o.deadband_px) +
                          " is out of range (0.." + std::to_string(kMaxOffsetPx) + " px)");
   }
   if (o.max_px < 1 || o.max_px > kMaxOffsetPx) {
-    return Status::Error("--max-px " + std::to_string(o.max_px) + " is out of range (1.." +
+    return Status::OutOfRange("--max-px " + std::to_string(o.max_px) + " is out of range (1.." +
                          std::to_string(kMaxOffsetPx) + " px, the range of guidance.aim_dy)");
   }
   if (o.deadband_px > o.max_px) {
-    return Status::Error("--deadband-px " + std::to_string(o.deadband_px) + " is above --max-px " +
+    return Status::OutOfRange("--deadband-px " + std::to_string(o.deadband_px) + " is above --max-px " +
                          std::to_string(o.max_px) +
                          " (every offset would be zeroed; lower the deadband)");
   }
   if (o.min_frames < 1 || o.min_frames > kMaxFrames) {
-    return Status::Error("--min-frames " + std::to_string(o.min_frames) + " is out of range (1.." +
+    return Status::OutOfRange("--min-frames " + std::to_string(o.min_frames) + " is out of range (1.." +
                          std::to_string(kMaxFrames) + ")");
   }
   if (o.frames < 0 || o.frames > kMaxFrames) {
-    return Status::Error("--frames " + std::to_string(o.frames) + " is out of range (0.." +
+    return Status::OutOfRange("--frames " + std::to_string(o.frames) + " is out of range (0.." +
                          std::to_string(kMaxFrames) + "; 0 reads to the end of the clip)");
   }
   if (o.frames > 0 && o.frames < o.min_frames) {
-    return Status::Error("--frames " + std::to_string(o.frames) + " is below --min-frames " +
+    return Status::InvalidArgument("--frames " + std::to_string(o.frames) + " is below --min-frames " +
                          std::to_string(o.min_frames) + " (read more frames)");
   }
   return {};
@@ -59,10 +59,10 @@ Status BuildConfig(const CalibrateOptions& o, firmware::Config& config) {
   config = o.base;
   for (const std::string& s : o.sets) {
     if (std::string e = firmware::ApplyAssignment(config, s); !e.empty()) {
-      return Status::Error("--set " + s + ": " + e);
+      return Status::InvalidArgument("--set " + s + ": " + e);
     }
   }
-  if (std::string e = firmware::Validate(config); !e.empty()) return Status::Error(e);
+  if (std::string e = firmware::Validate(config); !e.empty()) return Status::InvalidArgument(e);
   return {};
 }
 
@@ -114,7 +114,7 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
   result = CalibrateResult{};
   if (Status s = CheckOptions(options); !s.ok()) return s;
   if (options.video.empty()) {
-    return Status::Error("no calibration clip (pass --video CLIP)");
+    return Status::InvalidArgument("no calibration clip (pass --video CLIP)");
   }
   firmware::Config config;  // a bad --set fails before the clip is decoded
   if (Status s = BuildConfig(options, config); !s.ok()) return s;
@@ -146,10 +146,10 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
     const drivers::ReadResult r = source.Read(frame);
     if (r == drivers::ReadResult::kEnd) break;
     if (r == drivers::ReadResult::kTimeout) {
-      return Status::Error("no frame from " + name + " after " + std::to_string(result.frames) +
+      return Status::Unavailable("no frame from " + name + " after " + std::to_string(result.frames) +
                            " frames (check the camera and its cable)");
     }
-    if (r == drivers::ReadResult::kError) return Status::Error(source.last_error());
+    if (r == drivers::ReadResult::kError) return Status::Unavailable(source.last_error());
     if (result.frames == 0) {
       result.width = frame.width;
       result.height = frame.height;
@@ -158,13 +158,13 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
       vision::Arena arena({memory.get(), bytes});
       if (vision::InitError e = finder.Init(frame.width, frame.height, config.vision.target, arena);
           e != vision::InitError::kNone) {
-        return Status::Error("cannot look for the target in " + name + ": " + vision::Describe(e) +
+        return Status::InvalidArgument("cannot look for the target in " + name + ": " + vision::Describe(e) +
                              " (check the target.* settings)");
       }
       xs.reserve(options.frames > 0 ? static_cast<size_t>(options.frames) : 512);
       ys.reserve(xs.capacity());
     } else if (frame.width != result.width || frame.height != result.height) {
-      return Status::Error(name + ": frame " + std::to_string(result.frames) +
+      return Status::InvalidArgument(name + ": frame " + std::to_string(result.frames) +
                            " changes size (record the calibration at one size)");
     }
     ++result.frames;
@@ -176,10 +176,10 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
   }
   result.used = static_cast<int>(xs.size());
   if (result.frames == 0) {
-    return Status::Error(name + " gave no frames (record the calibration gesture again)");
+    return Status::FailedPrecondition(name + " gave no frames (record the calibration gesture again)");
   }
   if (result.used < options.min_frames) {
-    return Status::Error("the target was found in only " + std::to_string(result.used) + " of " +
+    return Status::FailedPrecondition("the target was found in only " + std::to_string(result.used) + " of " +
                          std::to_string(result.frames) + " frames of " + name + " (need " +
                          std::to_string(options.min_frames) +
                          "): point the ring at the red target straight ahead, keep it in view, "

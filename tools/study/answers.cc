@@ -75,20 +75,20 @@ std::optional<int> ScriptedAnswers::Next() {
   return std::nullopt;
 }
 
-drivers::Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& out) {
-  if (g_open) return drivers::Status::Error("the terminal is already taken by another study");
+Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& out) {
+  if (g_open) return Status::Unavailable("the terminal is already taken by another study");
   if (!isatty(fd)) {
-    return drivers::Status::Error(
+    return Status::FailedPrecondition(
         "answers: input is not a terminal (pipe the answers as words: up right down left, or "
         "u r d l)");
   }
   termios saved{};
   if (tcgetattr(fd, &saved) != 0) {
-    return drivers::Status::Error(std::string("cannot read the terminal settings: ") +
+    return Status::FromErrno(errno, std::string("cannot read the terminal settings: ") +
                                   std::strerror(errno));
   }
   if (pipe2(g_wake, O_CLOEXEC | O_NONBLOCK) != 0) {
-    return drivers::Status::Error(std::string("cannot create a pipe: ") + std::strerror(errno));
+    return Status::FromErrno(errno, std::string("cannot create a pipe: ") + std::strerror(errno));
   }
   // From here the destructor undoes whatever was done.
   std::unique_ptr<TerminalAnswers> t(new TerminalAnswers(fd));
@@ -107,7 +107,7 @@ drivers::Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& 
   raw.c_cc[VMIN] = 1;
   raw.c_cc[VTIME] = 0;
   if (tcsetattr(fd, TCSANOW, &raw) != 0) {
-    return drivers::Status::Error(std::string("cannot put the terminal in raw mode: ") +
+    return Status::FromErrno(errno, std::string("cannot put the terminal in raw mode: ") +
                                   std::strerror(errno));
   }
   out = std::move(t);

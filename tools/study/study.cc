@@ -64,7 +64,7 @@ Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms,
   const Pattern pattern = Pattern::Sequence({line}, static_cast<uint32_t>(duration_ms) * 1000, 0,
                                             CuePriority::kGuidance, 0);
   if (!scheduler.Submit(pattern, clock.NowUs() + gap_us)) {
-    return Status::Error(
+    return Status::Internal(
         "tactor scheduler queue full (a bug: the study sends one pulse at a time)");
   }
   // stamp_due_time = false: edges carry the clock's time, so a late wake-up shows in the log.
@@ -73,7 +73,7 @@ Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms,
     clock.SleepUntilUs(due);
   }
   if (scheduler.counters().write_failures > 0) {
-    return Status::Error("a tactor line refused an edge (check the wiring and the GPIO driver)");
+    return Status::Unavailable("a tactor line refused an edge (check the wiring and the GPIO driver)");
   }
   return {};
 }
@@ -134,7 +134,7 @@ int BestDuration(const std::vector<DurationResult>& durations) {
 
 Status CheckOptions(const StudyOptions& options) {
   if (options.durations_ms.empty()) {
-    return Status::Error("study durations: none given (give at least one, e.g. 60,90,120)");
+    return Status::InvalidArgument("study durations: none given (give at least one, e.g. 60,90,120)");
   }
   // The profile must load as a config file: check each duration with the runtime's own rules.
   for (int ms : options.durations_ms) {
@@ -143,16 +143,16 @@ Status CheckOptions(const StudyOptions& options) {
     std::string e = firmware::ApplySetting(config, "guidance.pulse_ms", std::to_string(ms));
     if (e.empty()) e = firmware::Validate(config);
     if (!e.empty()) {
-      return Status::Error("study duration " + std::to_string(ms) + " ms: " + e +
+      return Status::OutOfRange("study duration " + std::to_string(ms) + " ms: " + e +
                            " (tactors.max_on_ms is " + std::to_string(options.max_on_ms) + ")");
     }
   }
   if (options.per_direction < 1 || options.per_direction > kMaxPerDirection) {
-    return Status::Error("study signals per direction: " + std::to_string(options.per_direction) +
+    return Status::OutOfRange("study signals per direction: " + std::to_string(options.per_direction) +
                          " is out of range (1.." + std::to_string(kMaxPerDirection) + ")");
   }
   if (options.gap_ms < 0 || options.gap_ms > kMaxGapMs) {
-    return Status::Error("study gap: " + std::to_string(options.gap_ms) +
+    return Status::OutOfRange("study gap: " + std::to_string(options.gap_ms) +
                          " ms is out of range (0.." + std::to_string(kMaxGapMs) + ")");
   }
   return {};
@@ -206,7 +206,7 @@ Status RunStudy(const StudyOptions& options, drivers::TactorOutput& tactors, Ans
         const std::string reason = answer
                                        ? "answer " + std::to_string(*answer) + " is not a direction"
                                        : answers.StopReason();
-        return Status::Error("study stopped after " + std::to_string(answered) + " of " +
+        return Status::Cancelled("study stopped after " + std::to_string(answered) + " of " +
                              std::to_string(total) + " answers (" +
                              std::to_string(total - answered) + " missing): " + reason +
                              "; all tactors are off");

@@ -9,5 +9,5 @@ else()
 endif()
 find_package(Threads REQUIRED)
 fs_add_library(NAME sweep SOURCES report.cc sweep.cc ${FS_SWEEP_PNG_SOURCE}
-  PUBLIC_DEPS fs::firmware fs::drivers
+  PUBLIC_DEPS fs::bench fs::firmware fs::drivers
   DEPS ${OpenCV_LIBS} Threads::Threads)

@@ -5,17 +5,17 @@
 
 namespace fs::sweep {
 
-drivers::Status WritePng(const std::string& path, const cv::Mat& bgr) {
+Status WritePng(const std::string& path, const cv::Mat& bgr) {
   const std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, 6};
   bool ok = false;
   try {
     ok = cv::imwrite(path, bgr, params);
   } catch (const cv::Exception& e) {
-    return drivers::Status::Error("cannot write " + path + ": " + e.what() +
+    return Status::Unavailable("cannot write " + path + ": " + e.what() +
                                   " (check the --out path)");
   }
   if (!ok) {
-    return drivers::Status::Error("cannot write " + path +
+    return Status::Unavailable("cannot write " + path +
                                   " (check that the directory exists and is writable)");
   }
   return {};

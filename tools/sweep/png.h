@@ -5,11 +5,11 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 
 namespace fs::sweep {
 
 // Errors name the file and the fix.
-drivers::Status WritePng(const std::string& path, const cv::Mat& bgr);
+Status WritePng(const std::string& path, const cv::Mat& bgr);
 
 }  // namespace fs::sweep

@@ -4,8 +4,8 @@
 
 namespace fs::sweep {
 
-drivers::Status WritePng(const std::string& path, const cv::Mat&) {
-  return drivers::Status::Error("cannot write " + path +
+Status WritePng(const std::string& path, const cv::Mat&) {
+  return Status::Unimplemented("cannot write " + path +
                                 ": this build has no image-file support (built for the board); "
                                 "run the sweep on the host");
 }

@@ -33,7 +33,7 @@ const SweepCell* Best(const SweepResult& r, size_t clip) {
   for (size_t hi = 0; hi < r.h.size(); ++hi) {
     for (size_t ki = 0; ki < r.k.size(); ++ki) {
       const SweepCell& c = r.At(clip, hi, ki);
-      const firmware::TipAccuracy& a = c.accuracy;
+      const bench::TipAccuracy& a = c.accuracy;
       if (a.frames == 0 || a.detected < kBestMinDetectRate * a.frames) continue;
       if (best == nullptr || a.mean_px < best->accuracy.mean_px) best = &c;
     }
@@ -135,7 +135,7 @@ Status WriteSweepCsv(const std::string& path, const SweepResult& r) {
   std::string text = "clip,h,k,frames,detections,mean_px,std_px,median_px\n";
   char line[256];
   for (const SweepCell& c : r.cells) {
-    const firmware::TipAccuracy& a = c.accuracy;
+    const bench::TipAccuracy& a = c.accuracy;
     std::snprintf(line, sizeof line, "%s,%d,%d,%d,%d,%.2f,%.2f,%.2f\n",
                   r.clips[static_cast<size_t>(c.clip)].c_str(), c.h, c.k, a.frames, a.detected,
                   a.mean_px, a.std_px, a.median_px);
@@ -177,7 +177,7 @@ Status WriteSweepMarkdown(const std::string& path, const SweepResult& r) {
     for (size_t hi = 0; hi < r.h.size(); ++hi) {
       md += "| " + std::to_string(r.h[hi]) + " |";
       for (size_t ki = 0; ki < r.k.size(); ++ki) {
-        const firmware::TipAccuracy& a = r.At(clip, hi, ki).accuracy;
+        const bench::TipAccuracy& a = r.At(clip, hi, ki).accuracy;
         if (a.detected == 0) {
           md += " — (0) |";
         } else {
@@ -260,7 +260,7 @@ Status WriteSweepPlot(const std::string& path, const SweepResult& r) {
       CentredText(img, "h=" + std::to_string(r.h[hi]), centre, bottom + 20, 0.45);
       CentredText(img, "k=" + std::to_string(r.k[ki]), centre, bottom + 38, 0.45);
       for (size_t c = 0; c < clips; ++c) {
-        const firmware::TipAccuracy& a = r.At(c, hi, ki).accuracy;
+        const bench::TipAccuracy& a = r.At(c, hi, ki).accuracy;
         const int x0 = static_cast<int>(std::lround(gx + static_cast<double>(c) * bar_width));
         const int x1 = static_cast<int>(std::lround(gx + static_cast<double>(c + 1) * bar_width));
         const int mid = (x0 + x1) / 2;

@@ -11,7 +11,7 @@
 #include <thread>
 #include <utility>
 
-#include "fs/firmware/truth.h"
+#include "fs/bench/truth.h"
 
 namespace fs::sweep {
 namespace {
@@ -28,18 +28,18 @@ std::string Join(const std::vector<int>& values) {
 Status CheckGrid(const Config& base, const std::vector<int>& values, const char* flag,
                  const char* key, const char* example) {
   if (values.empty()) {
-    return Status::Error(std::string(flag) + " is empty (give at least one value, e.g. " + flag +
+    return Status::InvalidArgument(std::string(flag) + " is empty (give at least one value, e.g. " + flag +
                          " " + example + ")");
   }
   for (size_t i = 0; i < values.size(); ++i) {
     if (std::find(values.begin(), values.begin() + static_cast<ptrdiff_t>(i), values[i]) !=
         values.begin() + static_cast<ptrdiff_t>(i)) {
-      return Status::Error(std::string(flag) + " " + Join(values) + " lists " +
+      return Status::InvalidArgument(std::string(flag) + " " + Join(values) + " lists " +
                            std::to_string(values[i]) + " twice (give each value once)");
     }
     Config probe = base;
     if (std::string e = firmware::ApplySetting(probe, key, std::to_string(values[i])); !e.empty()) {
-      return Status::Error(std::string(flag) + " " + std::to_string(values[i]) + ": " + e);
+      return Status::InvalidArgument(std::string(flag) + " " + std::to_string(values[i]) + ": " + e);
     }
   }
   return {};
@@ -63,7 +63,7 @@ struct Outcome {
 
 std::string ProgressLine(size_t done, size_t total, const std::string& clip, const SweepCell& c) {
   const int width = static_cast<int>(std::to_string(total).size());
-  const firmware::TipAccuracy& a = c.accuracy;
+  const bench::TipAccuracy& a = c.accuracy;
   char head[64];
   std::snprintf(head, sizeof head, "[%*zu/%zu] ", width, done, total);
   char tail[160];
@@ -85,10 +85,10 @@ std::string ClipName(const std::string& path) {
 Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& out) {
   out = SweepResult{};
   if (options.clips.empty()) {
-    return Status::Error("no clips to sweep (pass --clips A.avi [B.avi ...])");
+    return Status::InvalidArgument("no clips to sweep (pass --clips A.avi [B.avi ...])");
   }
   if (!options.truths.empty() && options.truths.size() != options.clips.size()) {
-    return Status::Error("--truth: " + std::to_string(options.truths.size()) +
+    return Status::InvalidArgument("--truth: " + std::to_string(options.truths.size()) +
                          " truth file(s) for " + std::to_string(options.clips.size()) +
                          " clips (give one per clip, in the same order, or none to use the "
                          "CSV next to each clip)");
@@ -98,31 +98,31 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
   Config common = options.base;
   for (const std::string& s : options.sets) {
     if (std::string e = firmware::ApplyAssignment(common, s); !e.empty()) {
-      return Status::Error("--set " + s + ": " + e);
+      return Status::InvalidArgument("--set " + s + ": " + e);
     }
   }
   if (Status s = CheckGrid(common, options.h, "--h", "tool.h", "1,7,13"); !s.ok()) return s;
   if (Status s = CheckGrid(common, options.k, "--k", "tool.k", "11,17,23"); !s.ok()) return s;
 
   // Clips and truths exist and parse before any job starts (a typo should not cost a sweep).
-  std::vector<std::vector<firmware::TruthRow>> truths(options.clips.size());
+  std::vector<std::vector<bench::TruthRow>> truths(options.clips.size());
   for (size_t i = 0; i < options.clips.size(); ++i) {
     const std::string& clip = options.clips[i];
     if (!IsFile(clip)) {
-      return Status::Error("clip " + clip + ": no such file (check the --clips path)");
+      return Status::NotFound("clip " + clip + ": no such file (check the --clips path)");
     }
     std::string truth = options.truths.empty() ? std::string() : options.truths[i];
     if (truth.empty()) {
       truth = std::filesystem::path(clip).replace_extension(".csv").string();
       if (!IsFile(truth)) {
-        return Status::Error("no ground truth for " + clip + " (expected " + truth +
+        return Status::NotFound("no ground truth for " + clip + " (expected " + truth +
                              " next to it; pass --truth)");
       }
     } else if (!IsFile(truth)) {
-      return Status::Error("ground truth " + truth + " for " + clip +
+      return Status::NotFound("ground truth " + truth + " for " + clip +
                            ": no such file (check the --truth path)");
     }
-    if (Status s = firmware::ReadTruth(truth, truths[i]); !s.ok()) return s;
+    if (Status s = bench::ReadTruth(truth, truths[i]); !s.ok()) return s;
     out.clips.push_back(ClipName(clip));
     out.clip_paths.push_back(clip);
   }
@@ -140,7 +140,7 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
         (void)firmware::ApplySetting(job.config, "tool.h", std::to_string(h));
         (void)firmware::ApplySetting(job.config, "tool.k", std::to_string(k));
         if (std::string e = firmware::Validate(job.config); !e.empty()) {
-          return Status::Error("h=" + std::to_string(h) + " k=" + std::to_string(k) + ": " + e);
+          return Status::InvalidArgument("h=" + std::to_string(h) + " k=" + std::to_string(k) + ": " + e);
         }
         jobs.push_back(std::move(job));
         out.cells.push_back({static_cast<int>(c), h, k, {}});
@@ -170,18 +170,18 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
       SweepCell& cell = out.cells[i];
       try {
         // Scoped: the preloaded frames go before this worker takes its next job.
-        std::unique_ptr<firmware::Bench> bench;
-        outcome.status = firmware::Bench::Open(
+        std::unique_ptr<bench::Bench> bench;
+        outcome.status = bench::Bench::Open(
             {.video = options.clips[job.clip], .preload = true, .repeat = 1}, job.config, bench);
         if (outcome.status.ok()) outcome.status = bench->Preload();
         if (outcome.status.ok()) {
           bench->RunPreloaded(1);
-          cell.accuracy = firmware::CompareTips(bench->records(), truths[job.clip],
+          cell.accuracy = bench::CompareTips(bench->records(), truths[job.clip],
                                                 job.config.vision.tool.n - 1);
         }
       } catch (const std::bad_alloc&) {
         // Every worker holds a whole decoded clip.
-        outcome.status = Status::Error("out of memory preloading " + options.clips[job.clip] +
+        outcome.status = Status::ResourceExhausted("out of memory preloading " + options.clips[job.clip] +
                                        " (use fewer --threads)");
       }
       if (!outcome.status.ok()) {
@@ -212,7 +212,7 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
     std::error_code ec;
     std::filesystem::create_directories(options.out_dir, ec);
     if (ec) {
-      return Status::Error("cannot create " + options.out_dir + ": " + ec.message() +
+      return Status::FromErrno(ec.value(), "cannot create " + options.out_dir + ": " + ec.message() +
                            " (check the --out path)");
     }
     const std::filesystem::path dir(options.out_dir);

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 
 namespace fs::drivers {
 
@@ -68,7 +68,7 @@ class FrameSource {
   virtual const std::string& last_error() const = 0;
   // Stops and starts the stream again after a timeout or error (live cameras). Frames lent
   // before are invalid afterwards.
-  virtual Status Restart() { return Status::Error(info().name + " cannot be restarted"); }
+  virtual Status Restart() { return Status::Unimplemented(info().name + " cannot be restarted"); }
 };
 
 }  // namespace fs::drivers

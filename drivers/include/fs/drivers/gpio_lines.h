@@ -6,7 +6,7 @@
 #include <array>
 #include <string>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 
 namespace fs::drivers {

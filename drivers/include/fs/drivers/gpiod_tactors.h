@@ -17,7 +17,7 @@
 #include <string>
 
 #include "fs/drivers/gpio_lines.h"
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 
 namespace fs::drivers {

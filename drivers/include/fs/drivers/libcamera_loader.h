@@ -18,7 +18,7 @@
 
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/libcamera_module.h"
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 
 namespace fs::drivers {
 

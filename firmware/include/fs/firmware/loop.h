@@ -23,7 +23,7 @@
 #include <string_view>
 
 #include "fs/drivers/frame_source.h"
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/pipeline.h"
@@ -33,7 +33,6 @@
 
 namespace fs::firmware {
 
-using drivers::Status;
 
 enum class LoopState : uint8_t { kStarting, kRunning, kStalled, kRestarting, kStopped };
 const char* LoopStateName(LoopState state);

@@ -5,21 +5,21 @@
 #include <span>
 #include <string>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/pipeline.h"
 
 namespace fs::firmware {
 
 // `t_us,tactor,state`, one row per edge in the order given (SPEC §10).
-drivers::Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges);
+Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges);
 
 // frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue
 // `err_px`, when not empty (one per record), adds a last column err_px (-1: not computed).
-drivers::Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
+Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
                               std::span<const double> err_px = {});
 
 // Any text; `flag` names the option the path came from, for the fix in the error.
-drivers::Status WriteText(const std::string& path, const char* flag, const std::string& text);
+Status WriteText(const std::string& path, const char* flag, const std::string& text);
 
 }  // namespace fs::firmware

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "fs/drivers/frame_source.h"
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
 
@@ -27,7 +27,7 @@ struct RunOptions {
 
 // Returns the first error that stopped the ring from starting or running. Every tactor line is
 // off when it returns, on every path.
-drivers::Status RunRing(const Config& config, const RunOptions& options,
+Status RunRing(const Config& config, const RunOptions& options,
                         const std::atomic<bool>& stop);
 
 // The tactor backend tactors.backend names: GPIO lines, or the recording backend with fixed
@@ -38,14 +38,14 @@ struct Tactors {
   drivers::RecordingTactors* recorder = nullptr;  // set for the recording backend
   std::string name;                               // "gpiochip0" or "the recording backend"
 };
-drivers::Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out);
+Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out);
 
 // Opens the source camera.source names (for `run` and tests). Live cameras get a Read() timeout
 // of the stall time, so a stall is noticed within it.
-drivers::Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSource>& out);
+Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSource>& out);
 
 // `fingersight safe-off`: every configured line driven off from this process.
-drivers::Status SafeOff(const Config& config);
+Status SafeOff(const Config& config);
 
 // `fingersight list-cameras`: one line per camera libcamera and V4L2 see, or a line saying there
 // is none and what to check. Returns false when there is none.

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <utility>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 
 namespace fs::firmware {
 
@@ -19,7 +19,7 @@ namespace fs::firmware {
 // `marker` (e.g. "# fingersight study:"): the old ones are dropped and `comment_lines` (each
 // already starting with the marker) appended. Written to a temporary file and renamed, so a
 // failure leaves the old profile whole. Errors name the file and the fix.
-drivers::Status UpdateWearerProfile(const std::string& path,
+Status UpdateWearerProfile(const std::string& path,
                                     std::span<const std::pair<std::string_view, int64_t>> values,
                                     std::string_view marker, const std::string& comment_lines);
 

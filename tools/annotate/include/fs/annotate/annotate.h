@@ -14,15 +14,14 @@
 #include <span>
 #include <string>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/pipeline.h"
 
 namespace fs::annotate {
 
-using drivers::Status;
 
 // What the run did. Edge times are clip time (or, after --realtime, time since the run began,
 // which is clip time give or take the pacing error).
@@ -41,7 +40,7 @@ struct AnnotateOptions {
   int png_frame = -1;    // which one; -1: InterestingFrame() of the run
   // Sees every frame in order, before and after drawing (tests, previews). May be empty.
   std::function<void(int frame, const cv::Mat& plain, const cv::Mat& annotated)> on_frame = {};
-  firmware::ProgressBar* progress = nullptr;
+  bench::ProgressBar* progress = nullptr;
   // When set (a signal's flag), ends the pass after the current frame with an error saying so.
   const std::atomic<bool>* stop = nullptr;
 };

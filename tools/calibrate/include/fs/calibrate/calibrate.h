@@ -22,12 +22,11 @@
 #include <vector>
 
 #include "fs/drivers/frame_source.h"
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/firmware/config.h"
 
 namespace fs::calibrate {
 
-using drivers::Status;
 
 struct CalibrateOptions {
   std::string video;              // the clip RunCalibrate(options, out, result) reads

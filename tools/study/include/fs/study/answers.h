@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 
 namespace fs::study {
 
@@ -51,7 +51,7 @@ class ScriptedAnswers final : public AnswerSource {
 class TerminalAnswers final : public AnswerSource {
  public:
   // Fails when fd is not a terminal (pipe the answers as words instead) or one is already open.
-  static drivers::Status Open(int fd, std::unique_ptr<TerminalAnswers>& out);
+  static Status Open(int fd, std::unique_ptr<TerminalAnswers>& out);
   ~TerminalAnswers() override;
   TerminalAnswers(const TerminalAnswers&) = delete;
   TerminalAnswers& operator=(const TerminalAnswers&) = delete;

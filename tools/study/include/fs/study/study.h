@@ -15,13 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/study/answers.h"
 
 namespace fs::study {
 
-using drivers::Status;
 
 struct StudyOptions {
   std::vector<int> durations_ms{60, 90, 120};  // one block each, in this order

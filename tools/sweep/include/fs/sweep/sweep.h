@@ -13,14 +13,13 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/status.h"
-#include "fs/firmware/bench.h"
+#include "fs/base/status.h"
+#include "fs/bench/bench.h"
 #include "fs/firmware/config.h"
-#include "fs/firmware/truth.h"
+#include "fs/bench/truth.h"
 
 namespace fs::sweep {
 
-using drivers::Status;
 
 struct SweepOptions {
   // Videos; clip i's truth CSV is truths[i] when given, else the video's path with .csv.
@@ -39,7 +38,7 @@ struct SweepCell {
   int clip = 0;  // index into SweepResult::clips
   int h = 0;
   int k = 0;
-  firmware::TipAccuracy accuracy;  // frames compared, detected (N), mean/std/median S in px
+  bench::TipAccuracy accuracy;  // frames compared, detected (N), mean/std/median S in px
 };
 
 struct SweepResult {

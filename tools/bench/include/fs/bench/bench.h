@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/config.h"
@@ -25,30 +25,19 @@
 #include "fs/firmware/policy.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
-#include "fs/firmware/truth.h"
+#include "fs/bench/progress_bar.h"
+#include "fs/bench/truth.h"
 #include "fs/vision/analyzer.h"
 
-namespace fs::firmware {
+namespace fs::bench {
 
-using drivers::Status;
+using firmware::Config;
+using firmware::FrameRecord;
+using firmware::LatencyHistogram;
+using firmware::Pipeline;
+using firmware::Scheduler;
+using firmware::SchedulerCounters;
 
-// A one-line progress bar for long runs, redrawn in place with '\r' at most 10 times a second.
-// Off unless `out` is a terminal and the run is not quiet, so logs and pipes get no '\r' noise.
-// Update() never allocates (the hot loop calls it). One thread at a time.
-class ProgressBar {
- public:
-  ProgressBar(std::FILE* out, bool quiet);
-  bool enabled() const { return out_ != nullptr; }
-  // `what`: a short word ("decode", "run", "annotate"); `total` <= 0 when unknown.
-  void Update(const char* what, int64_t done, int64_t total);
-  // Erases the bar, so what is printed next starts on a clean line.
-  void Finish();
-
- private:
-  std::FILE* out_ = nullptr;
-  int64_t last_draw_ns_ = 0;
-  bool drawn_ = false;
-};
 
 struct BenchOptions {
   std::string video;
@@ -135,4 +124,4 @@ class Bench {
   ProgressBar* progress_ = nullptr;
 };
 
-}  // namespace fs::firmware
+}  // namespace fs::bench

@@ -7,12 +7,12 @@
 
 #include "fs/annotate/annotate.h"
 #include "fs/calibrate/calibrate.h"
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/output_files.h"
 #include "fs/firmware/run.h"
 #include "fs/firmware/safety.h"
-#include "fs/firmware/truth.h"
+#include "fs/bench/truth.h"
 #include "fs/study/study.h"
 #include "fs/sweep/sweep.h"
 
@@ -54,7 +54,7 @@ std::string BuildConfig(const std::string& config_path, const std::vector<std::s
 }
 
 struct BenchArgs {
-  fs::firmware::BenchOptions options;
+  fs::bench::BenchOptions options;
   std::string config;
   std::vector<std::string> sets;
   std::string csv;
@@ -72,15 +72,15 @@ int RunBench(const BenchArgs& args) {
   const std::atomic<bool>& stop = fs::firmware::InstallStopSignals();
   Config config;
   if (std::string e = BuildConfig(args.config, args.sets, config); !e.empty()) return Fail(e);
-  std::vector<fs::firmware::TruthRow> truth;
+  std::vector<fs::bench::TruthRow> truth;
   if (!args.truth.empty()) {
-    if (auto s = fs::firmware::ReadTruth(args.truth, truth); !s.ok()) return Fail(s.message());
+    if (auto s = fs::bench::ReadTruth(args.truth, truth); !s.ok()) return Fail(s.message());
   }
-  std::unique_ptr<fs::firmware::Bench> bench;
-  if (auto s = fs::firmware::Bench::Open(args.options, config, bench); !s.ok()) {
+  std::unique_ptr<fs::bench::Bench> bench;
+  if (auto s = fs::bench::Bench::Open(args.options, config, bench); !s.ok()) {
     return Fail(s.message());
   }
-  fs::firmware::ProgressBar progress(stderr, args.quiet);
+  fs::bench::ProgressBar progress(stderr, args.quiet);
   if (progress.enabled()) bench->set_progress(&progress);
   if (args.realtime) {
     if (auto s = bench->Preload(); !s.ok()) return Fail(s.message());
@@ -96,9 +96,9 @@ int RunBench(const BenchArgs& args) {
     if (auto s = bench->RunStreaming(&stop); !s.ok()) return Fail(s.message());
   }
   progress.Finish();
-  std::optional<fs::firmware::TruthComparison> compared;
+  std::optional<fs::bench::TruthComparison> compared;
   if (!args.truth.empty()) {
-    compared = fs::firmware::CompareWithTruth(bench->records(), truth, config.vision.tool.n - 1);
+    compared = fs::bench::CompareWithTruth(bench->records(), truth, config.vision.tool.n - 1);
   }
   if (!args.csv.empty()) {
     const std::span<const double> err_px =
@@ -108,7 +108,7 @@ int RunBench(const BenchArgs& args) {
   if (!args.edges.empty()) {
     if (auto s = bench->WriteEdges(args.edges); !s.ok()) return Fail(s.message());
   }
-  const fs::firmware::TruthComparison* against = compared ? &*compared : nullptr;
+  const fs::bench::TruthComparison* against = compared ? &*compared : nullptr;
   if (!args.summary.empty()) {
     if (auto s = bench->WriteSummary(args.summary, against); !s.ok()) return Fail(s.message());
   }

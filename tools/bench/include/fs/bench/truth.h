@@ -7,11 +7,14 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/status.h"
+#include "fs/base/status.h"
 #include "fs/firmware/contact.h"
 #include "fs/firmware/pipeline.h"
 
-namespace fs::firmware {
+namespace fs::bench {
+
+using firmware::FrameRecord;
+using firmware::Motion;
 
 struct TruthRow {
   int frame = 0;
@@ -27,10 +30,10 @@ struct TruthRow {
 
 // Reads a CSV whose header names at least frame, tip_x and tip_y (extra columns are fine).
 // Errors are "FILE:LINE: what (fix)".
-drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
+Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
 
 // The same for CSV text already in memory; `origin` stands for the file name in errors.
-drivers::Status ReadTruthText(const std::string& text, const std::string& origin,
+Status ReadTruthText(const std::string& text, const std::string& origin,
                               std::vector<TruthRow>& out);
 
 // Tip error against ground truth.
@@ -101,4 +104,4 @@ struct TruthComparison {
 TruthComparison CompareWithTruth(const std::vector<FrameRecord>& records,
                                  const std::vector<TruthRow>& truth, int warmup);
 
-}  // namespace fs::firmware
+}  // namespace fs::bench

@@ -1,4 +1,4 @@
-#include "fs/firmware/truth.h"
+#include "fs/bench/truth.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include <limits>
 #include <sstream>
 
-namespace fs::firmware {
+namespace fs::bench {
 namespace {
 
 std::vector<std::string> SplitCsv(const std::string& line) {
@@ -34,11 +34,11 @@ bool ToNumber(const std::string& text, double& out) {
 }
 
 // The CSV from `in`, named `path` in errors.
-drivers::Status ReadTruthFrom(std::istream& in, const std::string& path,
+Status ReadTruthFrom(std::istream& in, const std::string& path,
                               std::vector<TruthRow>& out) {
   std::string line;
   if (!std::getline(in, line)) {
-    return drivers::Status::Error(path +
+    return Status::InvalidArgument(path +
                                   ":1: empty file (expected a header: frame,tip_x,tip_y,...)");
   }
   const std::vector<std::string> header = SplitCsv(line);
@@ -50,7 +50,7 @@ drivers::Status ReadTruthFrom(std::istream& in, const std::string& path,
   const int c_x = column("tip_x");
   const int c_y = column("tip_y");
   if (c_frame < 0 || c_x < 0 || c_y < 0) {
-    return drivers::Status::Error(path +
+    return Status::InvalidArgument(path +
                                   ":1: header lacks frame, tip_x or tip_y (use the clip "
                                   "generator's format)");
   }
@@ -65,7 +65,7 @@ drivers::Status ReadTruthFrom(std::istream& in, const std::string& path,
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> cells = SplitCsv(line);
     if (cells.size() != header.size()) {
-      return drivers::Status::Error(path + ":" + std::to_string(number) + ": " +
+      return Status::InvalidArgument(path + ":" + std::to_string(number) + ": " +
                                     std::to_string(cells.size()) + " cells, header has " +
                                     std::to_string(header.size()) + " (fix the row)");
     }
@@ -76,12 +76,12 @@ drivers::Status ReadTruthFrom(std::istream& in, const std::string& path,
         !number_at(c_y, row.tip_y) || !number_at(c_tx, row.target_x) ||
         !number_at(c_ty, row.target_y) || !number_at(c_ta, row.target_area) ||
         !number_at(c_motion, row.motion_px)) {
-      return drivers::Status::Error(path + ":" + std::to_string(number) +
+      return Status::InvalidArgument(path + ":" + std::to_string(number) +
                                     ": a number column holds text (fix the row)");
     }
     // A frame number outside int would make the conversion undefined (found by tests/fuzz).
     if (!(frame >= 0 && frame <= std::numeric_limits<int>::max() && frame == std::floor(frame))) {
-      return drivers::Status::Error(path + ":" + std::to_string(number) + ": frame '" +
+      return Status::InvalidArgument(path + ":" + std::to_string(number) + ": frame '" +
                                     cells[c_frame] +
                                     "' is not a whole number 0..2147483647 (fix the row)");
     }
@@ -95,16 +95,16 @@ drivers::Status ReadTruthFrom(std::istream& in, const std::string& path,
 
 }  // namespace
 
-drivers::Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
+Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
   std::ifstream in(path);
   if (!in) {
-    return drivers::Status::Error("cannot open ground truth " + path +
+    return Status::NotFound("cannot open ground truth " + path +
                                   ": no such file (check the --truth path)");
   }
   return ReadTruthFrom(in, path, out);
 }
 
-drivers::Status ReadTruthText(const std::string& text, const std::string& origin,
+Status ReadTruthText(const std::string& text, const std::string& origin,
                               std::vector<TruthRow>& out) {
   std::istringstream in(text);
   return ReadTruthFrom(in, origin, out);
@@ -226,4 +226,4 @@ TruthComparison CompareWithTruth(const std::vector<FrameRecord>& records,
   return c;
 }
 
-}  // namespace fs::firmware
+}  // namespace fs::bench

@@ -1,4 +1,4 @@
-#include "fs/firmware/bench.h"
+#include "fs/bench/bench.h"
 
 #include <unistd.h>
 
@@ -8,16 +8,36 @@
 #include <cstring>
 #include <nlohmann/json.hpp>
 
+#include "fs/bench/clip_time.h"
 #include "fs/firmware/clock.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/output_files.h"
 #include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/tactor_thread.h"
 
-namespace fs::firmware {
+namespace fs::bench {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+using firmware::CopyToI420;
+using firmware::Cue;
+using firmware::CueName;
+using firmware::Decision;
+using firmware::MonotonicUs;
+using firmware::Motion;
+using firmware::MotionName;
+using firmware::Pattern;
+using firmware::TactorThread;
+using firmware::TactorGuards;
+using firmware::SleepUntilUs;
+using firmware::PulseStats;
+using firmware::SampleQuantile;
+using firmware::ToYuvView;
+using firmware::WriteEdgeLog;
+using firmware::WriteFrameCsv;
+using firmware::WriteText;
+using firmware::MeasurePulses;
+using firmware::NominalPulseWidthsMs;
 
 size_t I420Bytes(int w, int h) { return static_cast<size_t>(w) * h * 3 / 2; }
 
@@ -31,46 +51,7 @@ vision::YuvView PreloadedView(const uint8_t* base, int w, int h) {
   return v;
 }
 
-int64_t ClipTimeUs(int32_t frame, double fps) {
-  return static_cast<int64_t>(static_cast<double>(frame) * 1e6 / fps + 0.5);
-}
-
 }  // namespace
-
-ProgressBar::ProgressBar(std::FILE* out, bool quiet) {
-  if (!quiet && out != nullptr && isatty(fileno(out)) == 1) out_ = out;
-}
-
-void ProgressBar::Update(const char* what, int64_t done, int64_t total) {
-  if (out_ == nullptr) return;
-  const int64_t now =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
-  const bool last = total > 0 && done >= total;
-  if (drawn_ && !last && now - last_draw_ns_ < 100'000'000) return;  // at most 10 a second
-  last_draw_ns_ = now;
-  drawn_ = true;
-  if (total <= 0) {
-    std::fprintf(out_, "\r%-9s %lld frames\033[K", what, static_cast<long long>(done));
-  } else {
-    constexpr int kWidth = 30;
-    const int64_t clamped = std::min(done, total);
-    const int filled = static_cast<int>(clamped * kWidth / total);
-    char bar[kWidth + 1];
-    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
-    bar[kWidth] = '\0';
-    std::fprintf(out_, "\r%-9s [%s] %lld/%lld frames %3d%%\033[K", what, bar,
-                 static_cast<long long>(clamped), static_cast<long long>(total),
-                 static_cast<int>(clamped * 100 / total));
-  }
-  std::fflush(out_);
-}
-
-void ProgressBar::Finish() {
-  if (out_ == nullptr || !drawn_) return;
-  std::fputs("\r\033[K", out_);  // back to the start, erase the line
-  std::fflush(out_);
-  drawn_ = false;
-}
 
 Status Bench::Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out) {
   std::unique_ptr<Bench> bench(new Bench());
@@ -86,7 +67,7 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
   vision::Arena arena({bench->arena_memory_.get(), bytes});
   if (vision::InitError e = bench->pipeline_.Init(info.width, info.height, config, arena);
       e != vision::InitError::kNone) {
-    return Status::Error("cannot start the vision pipeline for " + info.name + ": " +
+    return Status::InvalidArgument("cannot start the vision pipeline for " + info.name + ": " +
                          vision::Describe(e) + " (check the tool.* and target.* settings)");
   }
   const size_t frames_hint =
@@ -141,7 +122,7 @@ Status Bench::Preload() {
   for (;;) {
     const drivers::ReadResult r = source_->Read(f);
     if (r == drivers::ReadResult::kEnd) break;
-    if (r != drivers::ReadResult::kFrame) return Status::Error(source_->last_error());
+    if (r != drivers::ReadResult::kFrame) return Status::Unavailable(source_->last_error());
     const size_t at = preloaded_.size();
     preloaded_.resize(at + frame_bytes);
     CopyToI420(f, preloaded_.data() + at);
@@ -236,7 +217,7 @@ Status Bench::RunStreaming(const std::atomic<bool>* stop) {
     if (r == drivers::ReadResult::kEnd) break;
     if (r != drivers::ReadResult::kFrame) {
       scheduler_->Stop(ClipTimeUs(i, info.fps));
-      return Status::Error(source_->last_error());
+      return Status::Unavailable(source_->last_error());
     }
     records_.emplace_back();
     Step(ToYuvView(f), i, ClipTimeUs(i, info.fps), records_.back());
@@ -427,4 +408,4 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   }
 }
 
-}  // namespace fs::firmware
+}  // namespace fs::bench
