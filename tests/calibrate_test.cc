@@ -206,7 +206,7 @@ TEST(Calibrate, TheProfileKeepsTheStudysKeysAndLoadsAsARuntimeConfig) {
   ASSERT_TRUE(RunCalibrate(o, nullptr, r).ok());  // a second run replaces, does not add
 
   firmware::Config config;
-  ASSERT_EQ(firmware::LoadConfigFile(config, profile), "");
+  ASSERT_TRUE(firmware::LoadConfigFile(config, profile).ok());
   EXPECT_EQ(config.guidance.pulse_ms, 90);
   EXPECT_EQ(config.guidance.aim_dx, r.aim_dx);
   EXPECT_EQ(config.guidance.aim_dy, r.aim_dy);
@@ -227,7 +227,7 @@ TEST(Calibrate, ANewProfileIsCreatedAndABrokenOneIsLeftAlone) {
   stdfs::remove(profile);
   ASSERT_TRUE(WriteAimProfile(profile, -12, 7).ok());
   firmware::Config config;
-  ASSERT_EQ(firmware::LoadConfigFile(config, profile), "");
+  ASSERT_TRUE(firmware::LoadConfigFile(config, profile).ok());
   EXPECT_EQ(config.guidance.aim_dx, -12);
   EXPECT_EQ(config.guidance.aim_dy, 7);
 
@@ -300,8 +300,8 @@ TEST(Calibrate, BadOptionsNameTheFlagAndTheFix) {
             "deadband)");
   o = Options("/nonexistent/clip.avi");
   EXPECT_NE(RunCalibrate(o, nullptr, r).message().find("no such file"), std::string::npos);
-  o.sets = {"target.v_min=300"};
-  EXPECT_EQ(RunCalibrate(o, nullptr, r).message().rfind("--set target.v_min=300: ", 0), 0u);
+  // A bad --set is firmware::LoadConfig's to refuse, before calibrate runs (config_test and the
+  // bad-input table).
 }
 
 }  // namespace

@@ -13,6 +13,18 @@
 namespace fs::firmware {
 namespace {
 
+#define EXPECT_OK(expr)                          \
+  do {                                           \
+    const Status status_ = (expr);               \
+    EXPECT_TRUE(status_.ok()) << status_.message(); \
+  } while (0)
+
+// The code, and the one line the person reads.
+void ExpectError(const Status& s, StatusCode code, const std::string& message) {
+  EXPECT_EQ(StatusCodeName(s.code()), std::string(StatusCodeName(code))) << s.message();
+  EXPECT_EQ(s.message(), message);
+}
+
 class ConfigFile : public ::testing::Test {
  protected:
   std::string Write(const std::string& text) {
@@ -27,38 +39,41 @@ class ConfigFile : public ::testing::Test {
 
 TEST(Config, SetChangesTheNamedParameter) {
   Config c;
-  EXPECT_EQ(ApplyAssignment(c, "tool.h=7"), "");
-  EXPECT_EQ(ApplyAssignment(c, "tool.k=17"), "");
-  EXPECT_EQ(ApplyAssignment(c, "tool.hand=left"), "");
-  EXPECT_EQ(ApplyAssignment(c, "guidance.rotation=90"), "");
-  EXPECT_EQ(ApplyAssignment(c, "contact.move_px=40"), "");
+  EXPECT_OK(ApplyAssignment(c, "tool.h=7"));
+  EXPECT_OK(ApplyAssignment(c, "tool.k=17"));
+  EXPECT_OK(ApplyAssignment(c, "tool.hand=left"));
+  EXPECT_OK(ApplyAssignment(c, "guidance.rotation=90"));
+  EXPECT_OK(ApplyAssignment(c, "contact.move_px=40"));
   EXPECT_EQ(c.vision.tool.h, 7);
   EXPECT_EQ(c.vision.tool.k, 17);
   EXPECT_EQ(c.vision.tool.hand, vision::Hand::kLeft);
   EXPECT_EQ(c.guidance.rotation, 90);
   EXPECT_EQ(c.contact.move_px, 40);
-  EXPECT_EQ(Validate(c), "");
+  EXPECT_OK(Validate(c));
 }
 
 TEST(Config, BadSetsSayWhatIsWrong) {
   Config c;
-  EXPECT_EQ(ApplyAssignment(c, "tool.k=12"), "tool.k: 12 is out of range (odd, 1..63)");
-  EXPECT_EQ(ApplyAssignment(c, "tool.h=-1"), "tool.h: -1 is out of range (0..255)");
-  EXPECT_EQ(ApplyAssignment(c, "tool.n=0"), "tool.n: 0 is out of range (1..128)");
-  EXPECT_EQ(ApplyAssignment(c, "tool.h=abc"), "tool.h: 'abc' is not an integer");
-  EXPECT_EQ(ApplyAssignment(c, "tool.hand=middle"), "tool.hand: 'middle' is not one of right|left");
-  EXPECT_EQ(ApplyAssignment(c, "tool.h"),
-            "--set 'tool.h': expected key=value, e.g. --set tool.h=13");
-  EXPECT_NE(ApplyAssignment(c, "tool.kk=3").find("unknown key 'tool.kk' (known: tool.n"),
-            std::string::npos);
+  ExpectError(ApplyAssignment(c, "tool.k=12"), StatusCode::kOutOfRange,
+              "tool.k: 12 is out of range (odd, 1..63)");
+  EXPECT_EQ(ApplyAssignment(c, "tool.h=-1").code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(ApplyAssignment(c, "tool.n=0").code(), StatusCode::kOutOfRange);
+  ExpectError(ApplyAssignment(c, "tool.h=abc"), StatusCode::kInvalidArgument,
+              "tool.h: 'abc' is not an integer");
+  ExpectError(ApplyAssignment(c, "tool.hand=middle"), StatusCode::kInvalidArgument,
+              "tool.hand: 'middle' is not one of right|left");
+  ExpectError(ApplyAssignment(c, "tool.h"), StatusCode::kInvalidArgument,
+              "'tool.h': expected key=value, e.g. tool.h=13");
+  const Status unknown = ApplyAssignment(c, "tool.kk=3");
+  EXPECT_EQ(unknown.code(), StatusCode::kNotFound);
+  EXPECT_NE(unknown.message().find("unknown key 'tool.kk' (known: tool.n"), std::string::npos);
   EXPECT_EQ(c.vision.tool.k, 11);  // nothing bad was applied
 }
 
 TEST_F(ConfigFile, LoadsTablesWithTheSameKeysAsSet) {
   Config c;
-  EXPECT_EQ(LoadConfigFile(c, Write("[tool]\nh = 7\nk = 23\nhand = \"left\"\n"
-                                    "[guidance]\nmirror = true\nhysteresis = 1.5\n")),
-            "");
+  EXPECT_OK(LoadConfigFile(c, Write("[tool]\nh = 7\nk = 23\nhand = \"left\"\n"
+                                    "[guidance]\nmirror = true\nhysteresis = 1.5\n")));
   EXPECT_EQ(c.vision.tool.h, 7);
   EXPECT_EQ(c.vision.tool.k, 23);
   EXPECT_EQ(c.vision.tool.hand, vision::Hand::kLeft);
@@ -69,27 +84,31 @@ TEST_F(ConfigFile, LoadsTablesWithTheSameKeysAsSet) {
 TEST_F(ConfigFile, ErrorsNameTheFileAndLine) {
   Config c;
   std::string path = Write("[tool]\nh = 7\nkk = 3\n");
-  EXPECT_EQ(LoadConfigFile(c, path).rfind(path + ":3: unknown key 'tool.kk'", 0), 0u);
+  EXPECT_EQ(LoadConfigFile(c, path).code(), StatusCode::kNotFound);
+  EXPECT_EQ(LoadConfigFile(c, path).message().rfind(path + ":3: unknown key 'tool.kk'", 0), 0u);
   path = Write("[tool]\nh = \"high\"\n");
-  EXPECT_EQ(LoadConfigFile(c, path),
-            path + ":2: tool.h: expected an integer, got a string (remove the quotes)");
+  ExpectError(LoadConfigFile(c, path), StatusCode::kInvalidArgument,
+              path + ":2: tool.h: expected an integer, got a string (remove the quotes)");
   path = Write("[tool]\n\nk = 8\n");
-  EXPECT_EQ(LoadConfigFile(c, path), path + ":3: tool.k: 8 is out of range (odd, 1..63)");
+  ExpectError(LoadConfigFile(c, path), StatusCode::kOutOfRange,
+              path + ":3: tool.k: 8 is out of range (odd, 1..63)");
   path = Write("[tool]\nh = 2.5\n");
-  EXPECT_EQ(LoadConfigFile(c, path), path + ":2: tool.h: expected an integer, got a number");
+  ExpectError(LoadConfigFile(c, path), StatusCode::kInvalidArgument,
+              path + ":2: tool.h: expected an integer, got a number");
   path = Write("[tool\nh = 1\n");
-  EXPECT_EQ(LoadConfigFile(c, path).rfind(path + ":1: ", 0), 0u);
-  EXPECT_NE(LoadConfigFile(c, "/nonexistent/fs.toml").find("/nonexistent/fs.toml"),
-            std::string::npos);
+  EXPECT_EQ(LoadConfigFile(c, path).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(LoadConfigFile(c, path).message().rfind(path + ":1: ", 0), 0u);
+  const Status missing = LoadConfigFile(c, "/nonexistent/fs.toml");
+  EXPECT_EQ(missing.code(), StatusCode::kNotFound);
+  EXPECT_EQ(missing.message(), "cannot open config file /nonexistent/fs.toml (check the path)");
 }
 
 // toml++ 3.3 reaches undefined behaviour on some non-ASCII characters where it looks for
 // whitespace (tests/fuzz found it): text outside comments must be ASCII, comments may hold any.
 TEST_F(ConfigFile, NonAsciiTextIsRefusedOutsideComments) {
   Config c;
-  EXPECT_EQ(LoadConfigFile(c, Write("\xEF\xBB\xBF# R\xC3\xA9glages \xE2\x80\x94 '\"\n"
-                                    "[tool]\nh = 7  # 7 \xC2\xB0\n")),
-            "");
+  EXPECT_OK(LoadConfigFile(c, Write("\xEF\xBB\xBF# R\xC3\xA9glages \xE2\x80\x94 '\"\n"
+                                    "[tool]\nh = 7  # 7 \xC2\xB0\n")));
   EXPECT_EQ(c.vision.tool.h, 7);
   struct Case {
     const char* text;
@@ -105,26 +124,28 @@ TEST_F(ConfigFile, NonAsciiTextIsRefusedOutsideComments) {
   };
   for (const Case& k : cases) {
     const std::string path = Write(k.text);
-    EXPECT_EQ(LoadConfigFile(c, path),
-              path + ":" + std::to_string(k.line) +
-                  ": non-ASCII character outside a comment (keys and values are ASCII; remove it)")
-        << k.text;
+    ExpectError(LoadConfigFile(c, path), StatusCode::kInvalidArgument,
+                path + ":" + std::to_string(k.line) +
+                    ": non-ASCII character outside a comment (keys and values are ASCII; "
+                    "remove it)");
   }
-  EXPECT_EQ(LoadConfigText(c, "[tool]\nk = 9\n", "text"), "");
+  EXPECT_OK(LoadConfigText(c, "[tool]\nk = 9\n", "text"));
   EXPECT_EQ(c.vision.tool.k, 9);
   const std::string dir = std::filesystem::temp_directory_path().string();
-  EXPECT_EQ(LoadConfigFile(c, dir), "cannot read config file " + dir + " (is it a directory?)");
+  ExpectError(LoadConfigFile(c, dir), StatusCode::kInvalidArgument,
+              "cannot read config file " + dir + " (is it a directory?)");
 }
 
 TEST(Config, CrossFieldChecksCatchInconsistentBands) {
   Config c;
-  ASSERT_EQ(ApplyAssignment(c, "guidance.mid_area=50000"), "");
-  EXPECT_EQ(Validate(c), "guidance.mid_area must not exceed guidance.near_area");
+  ASSERT_TRUE(ApplyAssignment(c, "guidance.mid_area=50000").ok());
+  ExpectError(Validate(c), StatusCode::kInvalidArgument,
+              "guidance.mid_area must not exceed guidance.near_area");
 }
 
 TEST(Config, TheBoardProfileLoadsAndNamesTheRealPins) {
   Config c;
-  ASSERT_EQ(LoadConfigFile(c, FS_BOARD_PROFILE), "");
+  ASSERT_TRUE(LoadConfigFile(c, FS_BOARD_PROFILE).ok());
   EXPECT_EQ(c.board.camera_source, CameraSource::kLibcamera);
   EXPECT_EQ(c.board.camera.width, 640);
   EXPECT_EQ(c.board.camera.height, 480);
@@ -139,15 +160,15 @@ TEST(Config, TheBoardProfileLoadsAndNamesTheRealPins) {
 
 TEST(Config, BoardKeysTakeTheSameTextAsSet) {
   Config c;
-  EXPECT_EQ(ApplyAssignment(c, "tactors.pins=5, 6,13,19"), "");
+  EXPECT_OK(ApplyAssignment(c, "tactors.pins=5, 6,13,19"));
   EXPECT_EQ(c.board.gpio.offsets, (std::array<int, 4>{5, 6, 13, 19}));
-  EXPECT_EQ(ApplyAssignment(c, "tactors.active_low=true,false,false,true"), "");
+  EXPECT_OK(ApplyAssignment(c, "tactors.active_low=true,false,false,true"));
   EXPECT_EQ(c.board.gpio.active_low, (std::array<bool, 4>{true, false, false, true}));
-  EXPECT_EQ(ApplyAssignment(c, "camera.source=v4l2"), "");
-  EXPECT_EQ(ApplyAssignment(c, "camera.device=/dev/video2"), "");
+  EXPECT_OK(ApplyAssignment(c, "camera.source=v4l2"));
+  EXPECT_OK(ApplyAssignment(c, "camera.device=/dev/video2"));
   EXPECT_EQ(c.board.camera_source, CameraSource::kV4l2);
   EXPECT_EQ(c.board.camera.device, "/dev/video2");
-  EXPECT_EQ(Validate(c), "");
+  EXPECT_OK(Validate(c));
 }
 
 // The whole table of config errors: what was given, and the one line the user reads. Printed
@@ -156,23 +177,25 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
   struct Case {
     const char* set;
     const char* error;
+    StatusCode code = StatusCode::kInvalidArgument;
   };
+  constexpr StatusCode kRange = StatusCode::kOutOfRange;
   const Case sets[] = {
       {"tactors.pins=17,27,22",
        "tactors.pins: expected 4 values (up, right, down, left), got '17,27,22'"},
       {"tactors.pins=17,27,22,x", "tactors.pins: 'x' is not a line offset"},
-      {"tactors.pins=17,27,22,-3", "tactors.pins: -3 is out of range (0..511)"},
+      {"tactors.pins=17,27,22,-3", "tactors.pins: -3 is out of range (0..511)", kRange},
       {"tactors.active_low=yes,no,no,no", "tactors.active_low: 'yes' is not true or false"},
       {"tactors.backend=spi", "tactors.backend: 'spi' is not one of gpiod|recording"},
       {"camera.source=usb", "camera.source: 'usb' is not one of libcamera|v4l2|file"},
-      {"camera.width=4000", "camera.width: 4000 is out of range (64..1280)"},
-      {"camera.fps=0", "camera.fps: 0 is out of range (1..120)"},
-      {"camera.buffers=1", "camera.buffers: 1 is out of range (2..16)"},
-      {"loop.watchdog_ms=-1", "loop.watchdog_ms: -1 is out of range (0..10000)"},
+      {"camera.width=4000", "camera.width: 4000 is out of range (64..1280)", kRange},
+      {"camera.fps=0", "camera.fps: 0 is out of range (1..120)", kRange},
+      {"camera.buffers=1", "camera.buffers: 1 is out of range (2..16)", kRange},
+      {"loop.watchdog_ms=-1", "loop.watchdog_ms: -1 is out of range (0..10000)", kRange},
   };
   for (const Case& k : sets) {
     Config c;
-    EXPECT_EQ(ApplyAssignment(c, k.set), k.error);
+    ExpectError(ApplyAssignment(c, k.set), k.code, k.error);
     std::printf("  --set %-34s -> %s\n", k.set, k.error);
   }
   const Case validate[] = {
@@ -184,9 +207,9 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
   };
   for (const Case& k : validate) {
     Config c;
-    ASSERT_EQ(ApplyAssignment(c, k.set), "");
+    ASSERT_TRUE(ApplyAssignment(c, k.set).ok());
     if (std::string_view(k.set).starts_with("guidance")) c.max_on_ms = 100;
-    EXPECT_EQ(Validate(c), k.error);
+    ExpectError(Validate(c), k.code, k.error);
     std::printf("  --set %-34s -> %s\n", k.set, k.error);
   }
   const Case files[] = {
@@ -202,14 +225,55 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
        ":2: camera.fps: expected a number, got a string (remove the quotes)"},
       {"[camera]\nsorce = \"v4l2\"\n",
        ":2: unknown key 'camera.sorce' (known: camera.source, camera.device, camera.width, "
-       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms)"},
+       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms)",
+       StatusCode::kNotFound},
   };
   for (const Case& k : files) {
     Config c;
     const std::string path = Write(k.set);
-    EXPECT_EQ(LoadConfigFile(c, path), path + k.error);
+    ExpectError(LoadConfigFile(c, path), k.code, path + k.error);
     std::printf("  file %-36s -> FILE%s\n", ("'" + std::string(k.set) + "'").c_str(), k.error);
   }
+}
+
+// One path for every program: file, then the wearer profile it names, then the settings (which
+// win over both), then the cross-field checks.
+TEST_F(ConfigFile, LoadConfigLayersFileProfileAndSettingsInThatOrder) {
+  const std::string profile = (std::filesystem::temp_directory_path() /
+                               ("fs_config_test_profile_" + std::to_string(::getpid()) + ".toml"))
+                                  .string();
+  std::ofstream(profile) << "[guidance]\npulse_ms = 120\naim_dx = 12\n[tool]\nh = 9\n";
+  const std::string file = Write("[tool]\nh = 7\nk = 23\n[wearer]\nprofile = \"" + profile +
+                                 "\"\n");
+  const Result<Config> c = LoadConfig({.file = file, .settings = {"guidance.aim_dx=30"}});
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->vision.tool.k, 23);         // the file
+  EXPECT_EQ(c->vision.tool.h, 9);          // the profile over the file
+  EXPECT_EQ(c->guidance.pulse_ms, 120);    // the profile
+  EXPECT_EQ(c->guidance.aim_dx, 30);       // the setting over the profile
+  EXPECT_EQ(c->board.wearer_profile, profile);
+
+  // A setting may name the profile too, and the profile's errors say whose they are.
+  std::ofstream(profile) << "[guidance]\npulse_ms = 5\n";
+  const Result<Config> bad = LoadConfig({.file = "", .settings = {"wearer.profile=" + profile}});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), StatusCode::kOutOfRange);
+  EXPECT_EQ(bad.status().message().rfind("wearer profile " + profile + ":2: guidance.pulse_ms", 0),
+            0u);
+  std::filesystem::remove(profile);
+}
+
+TEST(Config, LoadConfigNamesTheSettingAsTheCallerCallsIt) {
+  const Result<Config> c =
+      LoadConfig({.file = "", .settings = {"tool.h=7", "tool.nonsense=1"}, .settings_origin = "--set"});
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(c.status().message().rfind("--set tool.nonsense=1: unknown key 'tool.nonsense'", 0),
+            0u);
+  const Result<Config> cross = LoadConfig({.file = "", .settings = {"guidance.mid_area=50000"}});
+  ASSERT_FALSE(cross.ok());
+  EXPECT_EQ(cross.status().code(), StatusCode::kInvalidArgument);  // Validate ran
+  EXPECT_TRUE(LoadConfig({}).ok());                                 // the defaults are valid
 }
 
 TEST(Config, EveryKeyIsListedWithAType) {

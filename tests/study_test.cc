@@ -347,7 +347,7 @@ TEST_F(StudyFiles, ProfileLoadsBackAsARuntimeConfig) {
   path_ = TempPath("profile.toml");
   ASSERT_TRUE(WriteProfile(path_.string(), rig_.result).ok());
   firmware::Config config;
-  EXPECT_EQ(firmware::LoadConfigFile(config, path_.string()), "");
+  EXPECT_TRUE(firmware::LoadConfigFile(config, path_.string()).ok());
   EXPECT_EQ(config.guidance.pulse_ms, 90);
   const std::string text = ReadAll(path_);
   EXPECT_NE(text.find("# fingersight study: guidance.pulse_ms, seed 1 "), std::string::npos)
@@ -368,7 +368,7 @@ TEST_F(StudyFiles, TheStudyKeepsTheAimOffsetACalibrationWrote) {
   ASSERT_TRUE(WriteProfile(path_.string(), rig_.result).ok());
   ASSERT_TRUE(WriteProfile(path_.string(), rig_.result).ok());
   firmware::Config config;
-  EXPECT_EQ(firmware::LoadConfigFile(config, path_.string()), "");
+  EXPECT_TRUE(firmware::LoadConfigFile(config, path_.string()).ok());
   EXPECT_EQ(config.guidance.pulse_ms, 90);
   EXPECT_EQ(config.guidance.aim_dx, 12);
   EXPECT_EQ(config.guidance.aim_dy, -7);

@@ -239,10 +239,8 @@ TEST_F(SweepTest, BadInputsAreRefusedBeforeAnyRunWithTheFix) {
   o.truths = {"a.csv"};
   EXPECT_NE(RunSweep(o, nullptr, r).message().find("1 truth file(s) for 2 clips"),
             std::string::npos);
-
-  o = grid();
-  o.sets = {"tool.nonsense=1"};
-  EXPECT_EQ(RunSweep(o, nullptr, r).message().rfind("--set tool.nonsense=1: unknown key", 0), 0u);
+  // A bad --set is firmware::LoadConfig's to refuse, before the sweep runs (config_test and the
+  // bad-input table).
 }
 
 }  // namespace

@@ -187,16 +187,24 @@ TEST(ToolTracker, AStillRegionRunningOutOfTheTopOfTheViewIsNotATool) {
 }
 
 TEST(ToolTracker, RejectsParametersOutsideTheirRanges) {
-  for (auto bad : {ToolParams{.n = 0}, ToolParams{.h = -1}, ToolParams{.k = 12},
-                   ToolParams{.k = 65}, ToolParams{.min_moving_blocks = 1.5},
-                   ToolParams{.history = 0}, ToolParams{.hold_ms = -1}}) {
-    EXPECT_NE(CheckToolParams(bad), nullptr);
+  const std::pair<ToolParams, ToolField> cases[] = {
+      {ToolParams{.n = 0}, ToolField::kN},
+      {ToolParams{.h = -1}, ToolField::kH},
+      {ToolParams{.k = 12}, ToolField::kK},
+      {ToolParams{.k = 65}, ToolField::kK},
+      {ToolParams{.block = ToolParams::kMinBlock - 1}, ToolField::kBlock},
+      {ToolParams{.min_moving_blocks = 1.5}, ToolField::kMinMovingBlocks},
+      {ToolParams{.history = 0}, ToolField::kHistory},
+      {ToolParams{.hold_ms = -1}, ToolField::kHoldMs}};
+  for (const auto& [bad, field] : cases) {
+    EXPECT_EQ(CheckToolParams(bad), field) << FieldName(field);
     std::vector<std::byte> memory(ToolTracker::BytesNeeded(64, 48, ToolParams{}));
     Arena arena(memory);
     ToolTracker tracker;
     EXPECT_EQ(tracker.Init(64, 48, bad, arena), InitError::kBadParameter);
   }
-  EXPECT_EQ(CheckToolParams(ToolParams{}), nullptr);
+  EXPECT_EQ(CheckToolParams(ToolParams{}), ToolField::kNone);
+  EXPECT_STREQ(FieldName(ToolField::kMergeGapPx), "merge_gap_px");
 }
 
 TEST(ToolTracker, FailsInitOnATooSmallArenaInsteadOfOverrunning) {

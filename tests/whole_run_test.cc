@@ -28,7 +28,7 @@ struct Replayed {
 Replayed Replay(const std::string& clip, const std::vector<std::string>& sets = {}) {
   const std::string base = std::string(FS_SUITE_DIR) + "/" + clip;
   Config config;
-  for (const std::string& s : sets) EXPECT_EQ(ApplyAssignment(config, s), "") << s;
+  for (const std::string& s : sets) EXPECT_TRUE(firmware::ApplyAssignment(config, s).ok()) << s;
   Replayed run;
   std::unique_ptr<Bench> bench;
   const Status opened = Bench::Open({.video = base + ".avi", .preload = true}, config, bench);

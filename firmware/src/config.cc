@@ -2,6 +2,7 @@
 
 #include <array>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -20,7 +21,7 @@ namespace {
 // A key binds a name to a field through a setter that checks the range.
 struct Binding {
   KeyInfo info;
-  std::function<std::string(Config&, std::string_view)> set;
+  std::function<Status(Config&, std::string_view)> set;
 };
 
 bool ParseInt(std::string_view text, long long& out) {
@@ -39,14 +40,16 @@ bool ParseNumber(std::string_view text, double& out) {
 template <class Access>
 Binding IntKey(std::string_view key, long long lo, long long hi, std::string_view help,
                Access access, bool odd = false) {
-  return {{key, "int", help}, [=](Config& c, std::string_view text) -> std::string {
+  return {{key, "int", help}, [=](Config& c, std::string_view text) -> Status {
             long long v = 0;
             if (!ParseInt(text, v)) {
-              return std::string(key) + ": '" + std::string(text) + "' is not an integer";
+              return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
+                                             "' is not an integer");
             }
             if (v < lo || v > hi || (odd && v % 2 == 0)) {
-              return std::string(key) + ": " + std::string(text) + " is out of range (" +
-                     (odd ? "odd, " : "") + std::to_string(lo) + ".." + std::to_string(hi) + ")";
+              return Status::OutOfRange(std::string(key) + ": " + std::string(text) +
+                                        " is out of range (" + (odd ? "odd, " : "") +
+                                        std::to_string(lo) + ".." + std::to_string(hi) + ")");
             }
             auto& field = access(c);
             field = static_cast<std::remove_reference_t<decltype(field)>>(v);
@@ -57,16 +60,17 @@ Binding IntKey(std::string_view key, long long lo, long long hi, std::string_vie
 template <class Access>
 Binding NumberKey(std::string_view key, double lo, double hi, std::string_view help,
                   Access access) {
-  return {{key, "number", help}, [=](Config& c, std::string_view text) -> std::string {
+  return {{key, "number", help}, [=](Config& c, std::string_view text) -> Status {
             double v = 0;
             if (!ParseNumber(text, v)) {
-              return std::string(key) + ": '" + std::string(text) + "' is not a number";
+              return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
+                                             "' is not a number");
             }
             if (v < lo || v > hi) {
               char range[64];
               std::snprintf(range, sizeof range, "%g..%g", lo, hi);
-              return std::string(key) + ": " + std::string(text) + " is out of range (" + range +
-                     ")";
+              return Status::OutOfRange(std::string(key) + ": " + std::string(text) +
+                                        " is out of range (" + range + ")");
             }
             access(c) = v;
             return {};
@@ -78,23 +82,23 @@ template <class T, class Access>
 Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view help, Access access,
                   std::initializer_list<std::pair<const char*, T>> choices) {
   std::vector<std::pair<std::string_view, T>> options(choices.begin(), choices.end());
-  return {{key, type, help}, [=](Config& c, std::string_view text) -> std::string {
+  return {{key, type, help}, [=](Config& c, std::string_view text) -> Status {
             for (const auto& [name, value] : options) {
               if (name == text) {
                 access(c) = value;
                 return {};
               }
             }
-            return std::string(key) + ": '" + std::string(text) + "' is not one of " +
-                   std::string(type);
+            return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
+                                           "' is not one of " + std::string(type));
           }};
 }
 
 Binding StringKey(std::string_view key, std::string_view help,
                   std::function<std::string&(Config&)> access) {
-  return {{key, "string", help}, [=](Config& c, std::string_view text) -> std::string {
+  return {{key, "string", help}, [=](Config& c, std::string_view text) -> Status {
             if (text.find('\n') != std::string_view::npos) {
-              return std::string(key) + ": must be one line";
+              return Status::InvalidArgument(std::string(key) + ": must be one line");
             }
             access(c) = std::string(text);
             return {};
@@ -105,21 +109,22 @@ Binding StringKey(std::string_view key, std::string_view help,
 template <class T, class Parse>
 Binding FourKey(std::string_view key, std::string_view type, std::string_view help,
                 std::function<std::array<T, 4>&(Config&)> access, Parse parse) {
-  return {{key, type, help}, [=](Config& c, std::string_view text) -> std::string {
+  return {{key, type, help}, [=](Config& c, std::string_view text) -> Status {
             std::array<T, 4> values{};
             size_t at = 0;
             for (int i = 0; i < 4; ++i) {
               const size_t comma = text.find(',', at);
               const bool last = i == 3;
               if (last != (comma == std::string_view::npos)) {
-                return std::string(key) + ": expected 4 values (up, right, down, left), got '" +
-                       std::string(text) + "'";
+                return Status::InvalidArgument(std::string(key) +
+                                               ": expected 4 values (up, right, down, left), got '" +
+                                               std::string(text) + "'");
               }
               std::string_view item = text.substr(at, last ? std::string_view::npos : comma - at);
               while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
               while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
-              if (std::string e = parse(item, values[static_cast<size_t>(i)]); !e.empty()) {
-                return std::string(key) + ": " + e;
+              if (Status e = parse(item, values[static_cast<size_t>(i)]); !e.ok()) {
+                return e.WithPrefix(std::string(key) + ": ");
               }
               at = comma + 1;
             }
@@ -128,21 +133,23 @@ Binding FourKey(std::string_view key, std::string_view type, std::string_view he
           }};
 }
 
-std::string ParsePin(std::string_view item, int& out) {
+Status ParsePin(std::string_view item, int& out) {
   long long v = 0;
-  if (!ParseInt(item, v)) return "'" + std::string(item) + "' is not a line offset";
-  if (v < 0 || v > 511) return std::string(item) + " is out of range (0..511)";
+  if (!ParseInt(item, v)) {
+    return Status::InvalidArgument("'" + std::string(item) + "' is not a line offset");
+  }
+  if (v < 0 || v > 511) return Status::OutOfRange(std::string(item) + " is out of range (0..511)");
   out = static_cast<int>(v);
   return {};
 }
 
-std::string ParseBool(std::string_view item, bool& out) {
+Status ParseBool(std::string_view item, bool& out) {
   if (item == "true") {
     out = true;
   } else if (item == "false") {
     out = false;
   } else {
-    return "'" + std::string(item) + "' is not true or false";
+    return Status::InvalidArgument("'" + std::string(item) + "' is not true or false");
   }
   return {};
 }
@@ -153,13 +160,16 @@ std::string ParseBool(std::string_view item, bool& out) {
 const std::vector<Binding>& Bindings() {
   using vision::Hand;
   static const std::vector<Binding> bindings = {
-      IntKey("tool.n", 1, 128, "frames in the mean window", FS_FIELD(vision.tool.n)),
+      IntKey("tool.n", 1, vision::MeanWindow::kMaxN, "frames in the mean window",
+             FS_FIELD(vision.tool.n)),
       IntKey("tool.h", 0, 255, "stationary threshold |I - M| <= h", FS_FIELD(vision.tool.h)),
-      IntKey("tool.k", 1, 63, "opening square size", FS_FIELD(vision.tool.k), /*odd=*/true),
+      IntKey("tool.k", 1, vision::Morphology::kMaxK, "opening square size",
+             FS_FIELD(vision.tool.k), /*odd=*/true),
       ChoiceKey<Hand>("tool.hand", "right|left",
                       "hand holding the tool (tip = farthest from its corner)",
                       FS_FIELD(vision.tool.hand), {{"right", Hand::kRight}, {"left", Hand::kLeft}}),
-      IntKey("tool.block", 8, 320, "motion-test tile size (px at 640x480, rounded to 8)",
+      IntKey("tool.block", vision::ToolParams::kMinBlock, vision::ToolParams::kMaxBlock,
+             "motion-test tile size (px at 640x480, rounded to 8)",
              FS_FIELD(vision.tool.block)),
       NumberKey("tool.min_moving_blocks", 0.0, 1.0, "fraction of tiles that must move",
                 FS_FIELD(vision.tool.min_moving_blocks)),
@@ -176,7 +186,8 @@ const std::vector<Binding>& Bindings() {
       ChoiceKey<bool>("tool.anchored", "true|false",
                       "tool blob must touch the hand side of the frame (false: largest blob)",
                       FS_FIELD(vision.tool.anchored), {{"true", true}, {"false", false}}),
-      IntKey("tool.merge_gap_px", 0, 200, "join blobs beyond the tip across this gap (0: off)",
+      IntKey("tool.merge_gap_px", 0, vision::ToolParams::kMaxMergeGapPx,
+             "join blobs beyond the tip across this gap (0: off)",
              FS_FIELD(vision.tool.merge_gap_px)),
       IntKey("tool.merge_min_area", 0, 1 << 20, "smallest blob worth joining (px at 640x480)",
              FS_FIELD(vision.tool.merge_min_area)),
@@ -294,7 +305,7 @@ const Binding* FindBinding(std::string_view key) {
   return nullptr;
 }
 
-std::string UnknownKey(std::string_view key) {
+Status UnknownKey(std::string_view key) {
   std::string known;
   for (const Binding& b : Bindings()) {
     if (b.info.key.substr(0, b.info.key.find('.')) == key.substr(0, key.find('.'))) {
@@ -302,31 +313,32 @@ std::string UnknownKey(std::string_view key) {
       known += b.info.key;
     }
   }
-  return "unknown key '" + std::string(key) + "'" +
-         (known.empty() ? std::string(" (see fingersight keys)") : " (known: " + known + ")");
+  return Status::NotFound("unknown key '" + std::string(key) + "'" +
+                          (known.empty() ? std::string(" (see fingersight keys)")
+                                         : " (known: " + known + ")"));
 }
 
 // Flattens a TOML table into dotted keys and applies each scalar.
-std::string ApplyTable(Config& config, const toml::table& table, const std::string& prefix,
-                       const std::string& path) {
+Status ApplyTable(Config& config, const toml::table& table, const std::string& prefix,
+                  const std::string& path) {
   for (const auto& [name, node] : table) {
     const std::string key =
         prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
     const std::string where = path + ":" + std::to_string(node.source().begin.line) + ": ";
     if (const toml::table* sub = node.as_table()) {
-      if (std::string e = ApplyTable(config, *sub, key, path); !e.empty()) return e;
+      FS_TRY(ApplyTable(config, *sub, key, path));
       continue;
     }
     const Binding* binding = FindBinding(key);
-    if (binding == nullptr) return where + UnknownKey(key);
+    if (binding == nullptr) return UnknownKey(key).WithPrefix(where);
     std::string text;
     if (binding->info.type == "string" && !node.is_string()) {
-      return where + key + ": expected a string (put it in quotes)";
+      return Status::InvalidArgument(where + key + ": expected a string (put it in quotes)");
     }
     if (const auto* i = node.as_integer()) {
       text = std::to_string(i->get());
     } else if (const auto* f = node.as_floating_point()) {
-      if (binding->info.type == "int") return where + key + ": expected an integer, got a number";
+      if (binding->info.type == "int") return Status::InvalidArgument(where + key + ": expected an integer, got a number");
       char buf[64];
       auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, f->get());
       text.assign(buf, ptr);
@@ -334,7 +346,7 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
       text = b->get() ? "true" : "false";
     } else if (const toml::array* a = node.as_array()) {
       if (binding->info.type.find(',') == std::string_view::npos) {
-        return where + key + ": expected " + std::string(binding->info.type) + ", got an array";
+        return Status::InvalidArgument(where + key + ": expected " + std::string(binding->info.type) + ", got an array");
       }
       for (const toml::node& item : *a) {
         if (!text.empty()) text += ",";
@@ -343,21 +355,21 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
         } else if (const auto* bool_item = item.as_boolean()) {
           text += bool_item->get() ? "true" : "false";
         } else {
-          return where + key + ": expected " + std::string(binding->info.type) +
-                 " (an array of integers or booleans)";
+          return Status::InvalidArgument(where + key + ": expected " + std::string(binding->info.type) +
+                 " (an array of integers or booleans)");
         }
       }
     } else if (const auto* s = node.as_string()) {
       if (binding->info.type == "int" || binding->info.type == "number") {
-        return where + key + ": expected " +
+        return Status::InvalidArgument(where + key + ": expected " +
                (binding->info.type == "int" ? "an integer" : "a number") +
-               ", got a string (remove the quotes)";
+               ", got a string (remove the quotes)");
       }
       text = s->get();
     } else {
-      return where + key + ": expected " + std::string(binding->info.type);
+      return Status::InvalidArgument(where + key + ": expected " + std::string(binding->info.type));
     }
-    if (std::string e = binding->set(config, text); !e.empty()) return where + e;
+    FS_TRY(binding->set(config, text).WithPrefix(where));
   }
   return {};
 }
@@ -366,8 +378,8 @@ std::string ApplyTable(Config& config, const toml::table& table, const std::stri
 // characters are whitespace: in a key, a table header, after a value, after a line-ending
 // backslash (U+00A1..U+0499, U+2C5E..U+2FFF, U+3001..U+3057, U+FB26..U+FEFE; toml++ issues 190
 // and 295, found by tests/fuzz). No key or value of ours needs them, so text outside comments
-// must be ASCII. Returns "" or the error for the first such line.
-std::string NonAsciiOutsideComments(std::string_view text, const std::string& path) {
+// must be ASCII. Returns the error for the first such line.
+Status NonAsciiOutsideComments(std::string_view text, const std::string& path) {
   const auto triple = [](char quote) -> std::string_view {
     return quote == '"' ? "\"\"\"" : "'''";
   };
@@ -385,8 +397,9 @@ std::string NonAsciiOutsideComments(std::string_view text, const std::string& pa
     } else if (comment) {
       continue;
     } else if (static_cast<unsigned char>(c) >= 0x80) {
-      return path + ":" + std::to_string(line) +
-             ": non-ASCII character outside a comment (keys and values are ASCII; remove it)";
+      return Status::InvalidArgument(
+          path + ":" + std::to_string(line) +
+          ": non-ASCII character outside a comment (keys and values are ASCII; remove it)");
     } else if (quote == 0) {
       if (c == '#') {
         comment = true;
@@ -408,16 +421,17 @@ std::string NonAsciiOutsideComments(std::string_view text, const std::string& pa
 }
 
 // A parse of a file or a text, named `path` in errors, applied to `config`.
-std::string ApplyParsed(Config& config, const toml::parse_result& parsed, const std::string& path) {
+Status ApplyParsed(Config& config, const toml::parse_result& parsed, const std::string& path) {
   if (!parsed) {
     const toml::parse_error& err = parsed.error();
     if (!err.source().begin) {
-      return path + ": " + std::string(err.description()) + " (check the --config path)";
+      return Status::InvalidArgument(path + ": " + std::string(err.description()) +
+                                     " (check the path)");
     }
-    return path + ":" + std::to_string(err.source().begin.line) + ": " +
-           std::string(err.description()) + " (fix the TOML syntax)";
+    return Status::InvalidArgument(path + ":" + std::to_string(err.source().begin.line) + ": " +
+                                   std::string(err.description()) + " (fix the TOML syntax)");
   }
-  if (std::string e = ApplyTable(config, parsed.table(), "", path); !e.empty()) return e;
+  FS_TRY(ApplyTable(config, parsed.table(), "", path));
   return Validate(config);
 }
 
@@ -432,60 +446,97 @@ const std::vector<KeyInfo>& Keys() {
   return keys;
 }
 
-std::string ApplySetting(Config& config, std::string_view key, std::string_view value) {
+Status ApplySetting(Config& config, std::string_view key, std::string_view value) {
   const Binding* binding = FindBinding(key);
   if (binding == nullptr) return UnknownKey(key);
   return binding->set(config, value);
 }
 
-std::string ApplyAssignment(Config& config, std::string_view assignment) {
+Status ApplyAssignment(Config& config, std::string_view assignment) {
   const size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    return "--set '" + std::string(assignment) + "': expected key=value, e.g. --set tool.h=13";
+    return Status::InvalidArgument("'" + std::string(assignment) +
+                                   "': expected key=value, e.g. tool.h=13");
   }
   return ApplySetting(config, assignment.substr(0, eq), assignment.substr(eq + 1));
 }
 
-std::string LoadConfigFile(Config& config, const std::string& path) {
+Status LoadConfigFile(Config& config, const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return "cannot open config file " + path + " (check the --config path)";
+  if (!in) {
+    return Status::FromErrno(errno, "cannot open config file " + path + " (check the path)");
+  }
   std::string text;
   char chunk[4096];
   while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
     text.append(chunk, static_cast<size_t>(in.gcount()));
   }
-  if (in.bad()) return "cannot read config file " + path + " (is it a directory?)";
+  if (in.bad()) {
+    return Status::InvalidArgument("cannot read config file " + path + " (is it a directory?)");
+  }
   return LoadConfigText(config, text, path);
 }
 
-std::string LoadConfigText(Config& config, std::string_view text, const std::string& origin) {
-  if (std::string e = NonAsciiOutsideComments(text, origin); !e.empty()) return e;
+Status LoadConfigText(Config& config, std::string_view text, const std::string& origin) {
+  FS_TRY(NonAsciiOutsideComments(text, origin));
   return ApplyParsed(config, toml::parse(text, origin), origin);
 }
 
-std::string Validate(const Config& config) {
-  if (const char* e = vision::CheckToolParams(config.vision.tool)) return e;
+Status Validate(const Config& config) {
+  // The key table's ranges lie inside what vision can run with, so this only catches a range
+  // that drifted apart from vision's limits: a bug, named by the field.
+  if (const vision::ToolField f = vision::CheckToolParams(config.vision.tool);
+      f != vision::ToolField::kNone) {
+    return Status::Internal(std::string("tool.") + vision::FieldName(f) +
+                            ": the key table let through a value vision cannot run with (a bug)");
+  }
   const vision::TargetParams& t = config.vision.target;
-  if (t.y_min > t.y_max) return "target.y_min must not exceed target.y_max";
-  if (t.u_min > t.u_max) return "target.u_min must not exceed target.u_max";
-  if (t.v_min > t.v_max) return "target.v_min must not exceed target.v_max";
+  if (t.y_min > t.y_max) return Status::InvalidArgument("target.y_min must not exceed target.y_max");
+  if (t.u_min > t.u_max) return Status::InvalidArgument("target.u_min must not exceed target.u_max");
+  if (t.v_min > t.v_max) return Status::InvalidArgument("target.v_min must not exceed target.v_max");
   if (config.guidance.mid_area > config.guidance.near_area) {
-    return "guidance.mid_area must not exceed guidance.near_area";
+    return Status::InvalidArgument("guidance.mid_area must not exceed guidance.near_area");
   }
   if (config.guidance.pulse_ms > config.max_on_ms) {
-    return "guidance.pulse_ms must not exceed tactors.max_on_ms";
+    return Status::InvalidArgument("guidance.pulse_ms must not exceed tactors.max_on_ms");
   }
   const BoardConfig& b = config.board;
   if (b.camera.width % 2 != 0 || b.camera.height % 2 != 0) {
-    return "camera.width and camera.height must be even (4:2:0 frames)";
+    return Status::InvalidArgument("camera.width and camera.height must be even (4:2:0 frames)");
   }
   if (b.camera_source == CameraSource::kFile && b.camera.device.empty()) {
-    return "camera.source = \"file\" needs camera.device = the video's path";
+    return Status::InvalidArgument("camera.source = \"file\" needs camera.device = the video's path");
   }
   if (b.tactor_backend == TactorBackend::kGpiod) {
-    if (Status s = drivers::CheckGpioLines(b.gpio); !s.ok()) return s.message();
+    FS_TRY(drivers::CheckGpioLines(b.gpio));
   }
   return {};
+}
+
+namespace {
+
+Status ApplySettings(const ConfigSources& sources, Config& config) {
+  for (const std::string& s : sources.settings) {
+    FS_TRY(ApplyAssignment(config, s).WithPrefix(sources.settings_origin + " " + s + ": "));
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<Config> LoadConfig(const ConfigSources& sources) {
+  Config config;
+  if (!sources.file.empty()) FS_TRY(LoadConfigFile(config, sources.file));
+  FS_TRY(ApplySettings(sources, config));
+  if (!config.board.wearer_profile.empty()) {
+    // The profile may not move itself: its path stays the one that named it.
+    const std::string profile = config.board.wearer_profile;
+    FS_TRY(LoadConfigFile(config, profile).WithPrefix("wearer profile "));
+    config.board.wearer_profile = profile;
+    FS_TRY(ApplySettings(sources, config));
+  }
+  FS_TRY(Validate(config));
+  return config;
 }
 
 }  // namespace fs::firmware

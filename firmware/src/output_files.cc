@@ -11,11 +11,12 @@ namespace {
 // Opens `path`, lets `write` fill it, and reports open and write failures the same way for
 // every output file.
 template <class Write>
-Status WriteFile(const std::string& path, const char* flag, Write write) {
+Status WriteFile(const std::string& path, Write write) {
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (out == nullptr) {
-    return Status::FromErrno(errno, "cannot write " + path + ": " + std::strerror(errno) + " (check the " +
-                         flag + " directory exists and is writable)");
+    const int err = errno;
+    return Status::FromErrno(err, "cannot write " + path + ": " + std::strerror(err) +
+                                      " (check that its directory exists and is writable)");
   }
   write(out);
   const bool failed = std::ferror(out) != 0;
@@ -28,7 +29,7 @@ Status WriteFile(const std::string& path, const char* flag, Write write) {
 }  // namespace
 
 Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges) {
-  return WriteFile(path, "--edges", [edges](std::FILE* out) {
+  return WriteFile(path, [edges](std::FILE* out) {
     std::fputs("t_us,tactor,state\n", out);
     for (const drivers::Edge& e : edges) {
       std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), drivers::TactorName(e.line),
@@ -39,7 +40,7 @@ Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edge
 
 Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
                      std::span<const double> err_px) {
-  return WriteFile(path, "--csv", [records, err_px](std::FILE* out) {
+  return WriteFile(path, [records, err_px](std::FILE* out) {
     std::fputs(
         "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue", out);
     std::fputs(err_px.empty() ? "\n" : ",err_px\n", out);
@@ -68,8 +69,8 @@ Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> recor
   });
 }
 
-Status WriteText(const std::string& path, const char* flag, const std::string& text) {
-  return WriteFile(path, flag, [&text](std::FILE* out) { std::fputs(text.c_str(), out); });
+Status WriteText(const std::string& path, const std::string& text) {
+  return WriteFile(path, [&text](std::FILE* out) { std::fputs(text.c_str(), out); });
 }
 
 }  // namespace fs::firmware

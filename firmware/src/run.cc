@@ -109,7 +109,8 @@ Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSour
 
 Status RunRing(const Config& config, const RunOptions& options, const std::atomic<bool>& stop) {
   if (options.loop_video && config.board.camera_source != CameraSource::kFile) {
-    return Status::FailedPrecondition("--loop plays a video file again: give --video (or camera.source = file)");
+    return Status::FailedPrecondition(
+        "playing the video again needs camera.source = file (a live camera has no end)");
   }
   // Tactors first, so a camera that fails to open still finds the lines requested and off.
   // The recording backend has room for about an hour of busy guidance.
@@ -163,7 +164,8 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   }
   if (!options.edges.empty()) {
     if (recorder == nullptr) {
-      return Status::FailedPrecondition("--edges needs tactors.backend = recording (GPIO edges are not logged)");
+      return Status::FailedPrecondition(
+          "an edge log needs tactors.backend = recording (GPIO edges are not logged)");
     }
     if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
   }
@@ -196,7 +198,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
       j["edges_dropped"] = recorder->dropped();
       j["lines_on_at_exit"] = recorder->lines_on();
     }
-    if (Status s = WriteText(options.summary, "--summary", j.dump(2) + "\n"); !s.ok()) return s;
+    if (Status s = WriteText(options.summary, j.dump(2) + "\n"); !s.ok()) return s;
   }
   return run;
 }

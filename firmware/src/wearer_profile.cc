@@ -80,7 +80,7 @@ Status UpdateWearerProfile(const std::string& path,
     root = std::move(parsed).table();
     comments = LeadingComments(text.str(), marker);
   } else {
-    comments = "# FingerSight wearer profile (loads as a runtime config file: --config).\n";
+    comments = "# FingerSight wearer profile (load it with wearer.profile = this file).\n";
   }
   if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
     return Status::InvalidArgument("cannot update wearer profile " + path +

@@ -11,8 +11,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   fs::firmware::Config config;
-  const std::string error = fs::firmware::LoadConfigText(config, text, "fuzz.toml");
+  const fs::Status error = fs::firmware::LoadConfigText(config, text, "fuzz.toml");
   // A file that loads leaves a config the runtime accepts.
-  if (error.empty() && !fs::firmware::Validate(config).empty()) std::abort();
+  if (error.ok() && !fs::firmware::Validate(config).ok()) std::abort();
+  if (!error.ok() && error.message().empty()) std::abort();  // a refusal always says why
   return 0;
 }

@@ -15,9 +15,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const size_t end = rest.find('\n');
     const std::string_view line = rest.substr(0, end);
     rest = end == std::string_view::npos ? std::string_view() : rest.substr(end + 1);
-    const std::string error = fs::firmware::ApplyAssignment(config, line);
+    const fs::Status error = fs::firmware::ApplyAssignment(config, line);
     // A refused assignment says why; an accepted one named a known key.
-    if (!error.empty()) continue;
+    if (!error.ok()) {
+      if (error.message().empty()) std::abort();  // a refusal always says why
+      continue;
+    }
     const std::string_view key = line.substr(0, line.find('='));
     bool known = false;
     for (const fs::firmware::KeyInfo& k : fs::firmware::Keys()) known = known || k.key == key;

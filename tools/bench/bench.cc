@@ -313,7 +313,7 @@ Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth
     j["motion_accuracy"] = m.events > 0 ? nlohmann::ordered_json(m.accuracy()) : nullptr;
     j["motion_unmatched_verdicts"] = m.unmatched;
   }
-  return WriteText(path, "--summary", j.dump(2) + "\n");
+  return WriteText(path, j.dump(2) + "\n");
 }
 
 void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {

@@ -55,17 +55,6 @@ Status CheckOptions(const CalibrateOptions& o) {
   return {};
 }
 
-Status BuildConfig(const CalibrateOptions& o, firmware::Config& config) {
-  config = o.base;
-  for (const std::string& s : o.sets) {
-    if (std::string e = firmware::ApplyAssignment(config, s); !e.empty()) {
-      return Status::InvalidArgument("--set " + s + ": " + e);
-    }
-  }
-  if (std::string e = firmware::Validate(config); !e.empty()) return Status::InvalidArgument(e);
-  return {};
-}
-
 std::string Signed(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%+.1f", v);
@@ -116,8 +105,6 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
   if (options.video.empty()) {
     return Status::InvalidArgument("no calibration clip (pass --video CLIP)");
   }
-  firmware::Config config;  // a bad --set fails before the clip is decoded
-  if (Status s = BuildConfig(options, config); !s.ok()) return s;
   std::unique_ptr<drivers::VideoFileSource> source;
   if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
                                                 vision::kMaxHeight, source);
@@ -131,8 +118,7 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
                     CalibrateResult& result, const std::atomic<bool>* stop) {
   result = CalibrateResult{};
   if (Status s = CheckOptions(options); !s.ok()) return s;
-  firmware::Config config;
-  if (Status s = BuildConfig(options, config); !s.ok()) return s;
+  const firmware::Config& config = options.config;
 
   const std::string& name = source.info().name;
   std::unique_ptr<std::byte[]> memory;

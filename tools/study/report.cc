@@ -98,7 +98,7 @@ Status WriteResults(const std::string& path, const StudyResult& result) {
     durations.push_back(std::move(e));
   }
   j["durations"] = std::move(durations);
-  return firmware::WriteText(path, "--results", j.dump(2) + "\n");
+  return firmware::WriteText(path, j.dump(2) + "\n");
 }
 
 }  // namespace fs::study

@@ -140,11 +140,12 @@ Status CheckOptions(const StudyOptions& options) {
   for (int ms : options.durations_ms) {
     firmware::Config config;
     config.max_on_ms = options.max_on_ms;
-    std::string e = firmware::ApplySetting(config, "guidance.pulse_ms", std::to_string(ms));
-    if (e.empty()) e = firmware::Validate(config);
-    if (!e.empty()) {
-      return Status::OutOfRange("study duration " + std::to_string(ms) + " ms: " + e +
-                           " (tactors.max_on_ms is " + std::to_string(options.max_on_ms) + ")");
+    Status s = firmware::ApplySetting(config, "guidance.pulse_ms", std::to_string(ms));
+    if (s.ok()) s = firmware::Validate(config);
+    if (!s.ok()) {
+      return Status::OutOfRange("study duration " + std::to_string(ms) + " ms: " + s.message() +
+                                " (tactors.max_on_ms is " + std::to_string(options.max_on_ms) +
+                                ")");
     }
   }
   if (options.per_direction < 1 || options.per_direction > kMaxPerDirection) {

@@ -141,7 +141,7 @@ Status WriteSweepCsv(const std::string& path, const SweepResult& r) {
                   a.mean_px, a.std_px, a.median_px);
     text += line;
   }
-  return firmware::WriteText(path, "--out", text);
+  return firmware::WriteText(path, text);
 }
 
 Status WriteSweepMarkdown(const std::string& path, const SweepResult& r) {
@@ -202,7 +202,7 @@ Status WriteSweepMarkdown(const std::string& path, const SweepResult& r) {
                    100 * kBestMinDetectRate);
     }
   }
-  return firmware::WriteText(path, "--out", md);
+  return firmware::WriteText(path, md);
 }
 
 Status WriteSweepPlot(const std::string& path, const SweepResult& r) {

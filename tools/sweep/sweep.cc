@@ -38,9 +38,8 @@ Status CheckGrid(const Config& base, const std::vector<int>& values, const char*
                            std::to_string(values[i]) + " twice (give each value once)");
     }
     Config probe = base;
-    if (std::string e = firmware::ApplySetting(probe, key, std::to_string(values[i])); !e.empty()) {
-      return Status::InvalidArgument(std::string(flag) + " " + std::to_string(values[i]) + ": " + e);
-    }
+    FS_TRY(firmware::ApplySetting(probe, key, std::to_string(values[i]))
+               .WithPrefix(std::string(flag) + " " + std::to_string(values[i]) + ": "));
   }
   return {};
 }
@@ -94,13 +93,8 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
                          "CSV next to each clip)");
   }
 
-  // The config every run starts from: base, then the sets, checked as the runtime would.
-  Config common = options.base;
-  for (const std::string& s : options.sets) {
-    if (std::string e = firmware::ApplyAssignment(common, s); !e.empty()) {
-      return Status::InvalidArgument("--set " + s + ": " + e);
-    }
-  }
+  // The config every run starts from (built by firmware::LoadConfig); each job sets h and k.
+  const Config& common = options.config;
   if (Status s = CheckGrid(common, options.h, "--h", "tool.h", "1,7,13"); !s.ok()) return s;
   if (Status s = CheckGrid(common, options.k, "--k", "tool.k", "11,17,23"); !s.ok()) return s;
 
@@ -139,9 +133,8 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
         // Both were accepted by CheckGrid on the same config.
         (void)firmware::ApplySetting(job.config, "tool.h", std::to_string(h));
         (void)firmware::ApplySetting(job.config, "tool.k", std::to_string(k));
-        if (std::string e = firmware::Validate(job.config); !e.empty()) {
-          return Status::InvalidArgument("h=" + std::to_string(h) + " k=" + std::to_string(k) + ": " + e);
-        }
+        FS_TRY(firmware::Validate(job.config)
+                   .WithPrefix("h=" + std::to_string(h) + " k=" + std::to_string(k) + ": "));
         jobs.push_back(std::move(job));
         out.cells.push_back({static_cast<int>(c), h, k, {}});
       }

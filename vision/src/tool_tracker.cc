@@ -25,24 +25,45 @@ const char* Describe(ToolReason reason) {
   return "unknown";
 }
 
-const char* CheckToolParams(const ToolParams& p) {
-  if (p.n < 1 || p.n > MeanWindow::kMaxN) return "tool.n must be 1..128";
-  if (p.h < 0 || p.h > 255) return "tool.h must be 0..255";
-  if (!Morphology::ValidK(p.k)) return "tool.k must be odd, 1..63";
-  if (p.block < 4 || p.block > 320) return "tool.block must be 4..320";
+ToolField CheckToolParams(const ToolParams& p) {
+  if (p.n < 1 || p.n > MeanWindow::kMaxN) return ToolField::kN;
+  if (p.h < 0 || p.h > 255) return ToolField::kH;
+  if (!Morphology::ValidK(p.k)) return ToolField::kK;
+  if (p.block < ToolParams::kMinBlock || p.block > ToolParams::kMaxBlock) return ToolField::kBlock;
   if (!(p.min_moving_blocks >= 0.0 && p.min_moving_blocks <= 1.0)) {
-    return "tool.min_moving_blocks must be 0..1";
+    return ToolField::kMinMovingBlocks;
   }
   if (!(p.max_blob_fraction > 0.0 && p.max_blob_fraction <= 1.0)) {
-    return "tool.max_blob_fraction must be in (0, 1]";
+    return ToolField::kMaxBlobFraction;
   }
-  if (p.min_blob_area < 0) return "tool.min_blob_area must be >= 0";
-  if (p.jump_px < 1) return "tool.jump_px must be >= 1";
-  if (p.history < 1 || p.history > ToolParams::kMaxHistory) return "tool.history must be 1..15";
-  if (p.hold_ms < 0) return "tool.hold_ms must be >= 0";
-  if (p.merge_gap_px < 0 || p.merge_gap_px > 200) return "tool.merge_gap_px must be 0..200";
-  if (p.merge_min_area < 0) return "tool.merge_min_area must be >= 0";
-  return nullptr;
+  if (p.min_blob_area < 0) return ToolField::kMinBlobArea;
+  if (p.jump_px < 1) return ToolField::kJumpPx;
+  if (p.history < 1 || p.history > ToolParams::kMaxHistory) return ToolField::kHistory;
+  if (p.hold_ms < 0) return ToolField::kHoldMs;
+  if (p.merge_gap_px < 0 || p.merge_gap_px > ToolParams::kMaxMergeGapPx) {
+    return ToolField::kMergeGapPx;
+  }
+  if (p.merge_min_area < 0) return ToolField::kMergeMinArea;
+  return ToolField::kNone;
+}
+
+const char* FieldName(ToolField field) {
+  switch (field) {
+    case ToolField::kNone: return "";
+    case ToolField::kN: return "n";
+    case ToolField::kH: return "h";
+    case ToolField::kK: return "k";
+    case ToolField::kBlock: return "block";
+    case ToolField::kMinMovingBlocks: return "min_moving_blocks";
+    case ToolField::kMaxBlobFraction: return "max_blob_fraction";
+    case ToolField::kMinBlobArea: return "min_blob_area";
+    case ToolField::kJumpPx: return "jump_px";
+    case ToolField::kHistory: return "history";
+    case ToolField::kHoldMs: return "hold_ms";
+    case ToolField::kMergeGapPx: return "merge_gap_px";
+    case ToolField::kMergeMinArea: return "merge_min_area";
+  }
+  return "?";
 }
 
 size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params) {
@@ -52,7 +73,7 @@ size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params)
 }
 
 InitError ToolTracker::Init(int width, int height, const ToolParams& params, Arena& arena) {
-  if (CheckToolParams(params) != nullptr) return InitError::kBadParameter;
+  if (CheckToolParams(params) != ToolField::kNone) return InitError::kBadParameter;
   params_ = params;
   width_ = width;
   height_ = height;

@@ -6,6 +6,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fs/base/status.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/gpio_lines.h"
 #include "fs/firmware/policy.h"
@@ -46,22 +47,37 @@ struct KeyInfo {
 };
 const std::vector<KeyInfo>& Keys();
 
-// Sets one key from text ("13", "0.3", "left"). Returns "" or a one-line error naming the key
-// and the fix, e.g. "tool.k: 12 is out of range (odd, 1..63)".
-std::string ApplySetting(Config& config, std::string_view key, std::string_view value);
+// Every function below returns an ok Status or one whose one-line message names the key (or
+// FILE:LINE) and the fix: kInvalidArgument for text that does not parse or a rule between keys,
+// kOutOfRange for a value outside its key's range, kNotFound for an unknown key or a missing
+// file. Start-up only; any thread.
 
-// "key=value" as given to --set.
-std::string ApplyAssignment(Config& config, std::string_view assignment);
+// Sets one key from text ("13", "0.3", "left"), e.g. "tool.k: 12 is out of range (odd, 1..63)".
+Status ApplySetting(Config& config, std::string_view key, std::string_view value);
+
+// "key=value".
+Status ApplyAssignment(Config& config, std::string_view assignment);
 
 // Reads a TOML file ([tool] h = 13 ...). Unknown keys, wrong types and out-of-range values are
 // errors of the form "FILE:LINE: ..."; cross-field errors (Validate) name the keys instead.
-// Returns "" on success.
-std::string LoadConfigFile(Config& config, const std::string& path);
+Status LoadConfigFile(Config& config, const std::string& path);
 
 // The same for TOML text already in memory; `origin` stands for the file name in errors.
-std::string LoadConfigText(Config& config, std::string_view text, const std::string& origin);
+Status LoadConfigText(Config& config, std::string_view text, const std::string& origin);
 
-// Cross-field checks after everything is applied. Returns "" or a one-line error.
-std::string Validate(const Config& config);
+// Cross-field checks after everything is applied.
+Status Validate(const Config& config);
+
+// Where a configuration comes from. LoadConfig layers them the same way for every program:
+// the defaults, then `file`, then the wearer profile that the file or a setting names, then every
+// setting in order (so settings win over both files), then Validate.
+struct ConfigSources {
+  std::string file;                   // a TOML config file; empty: the defaults
+  std::vector<std::string> settings;  // "key=value", in order
+  // How errors name a setting, e.g. "--set" gives "--set tool.h=300: tool.h: ..." (a program's
+  // flag name is the program's business, so it is passed in).
+  std::string settings_origin = "setting";
+};
+Result<Config> LoadConfig(const ConfigSources& sources);
 
 }  // namespace fs::firmware

@@ -19,7 +19,7 @@ Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edge
 Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
                               std::span<const double> err_px = {});
 
-// Any text; `flag` names the option the path came from, for the fix in the error.
-Status WriteText(const std::string& path, const char* flag, const std::string& text);
+// Any text.
+Status WriteText(const std::string& path, const std::string& text);
 
 }  // namespace fs::firmware

@@ -40,7 +40,7 @@ struct ToolParams {
   int k = 11;  // opening square, odd, 1..Morphology::kMaxK
   Hand hand = Hand::kRight;
   // Pixel quantities below are for 640x480 and scale with the frame width.
-  int block = 40;                   // motion-test tile size
+  int block = 40;                   // motion-test tile size, kMinBlock..kMaxBlock
   double min_moving_blocks = 0.30;  // fraction of tiles that must move, 0..1
   double max_blob_fraction = 0.40;  // blob area / frame area above which it is not a tool, 0..1
   int min_blob_area = 400;          // pixels (scaled with the frame area)
@@ -48,11 +48,36 @@ struct ToolParams {
   int history = 5;                  // raw tips in the median, 1..kMaxHistory
   int hold_ms = 2000;               // how long a held tip stays valid, >= 0
   bool anchored = true;             // tool blob must touch the hand side (false: the largest)
-  int merge_gap_px = 24;            // join components beyond the tip across this gap (0: off)
+  int merge_gap_px = 24;            // join components beyond the tip across this gap, 0 (off)..kMaxMergeGapPx
   int merge_min_area = 60;          // smallest component worth joining (px)
 
+  // The limits the kernels are built for. The config's key table takes its ranges for these
+  // fields from here; the other fields' ranges are the key table's alone.
   static constexpr int kMaxHistory = 15;
+  static constexpr int kMinBlock = 8;  // tiles are whole multiples of 8 px
+  static constexpr int kMaxBlock = 320;
+  static constexpr int kMaxMergeGapPx = 200;
 };
+
+// The ToolParams field CheckToolParams found outside what the kernels can run with.
+enum class ToolField : uint8_t {
+  kNone,
+  kN,
+  kH,
+  kK,
+  kBlock,
+  kMinMovingBlocks,
+  kMaxBlobFraction,
+  kMinBlobArea,
+  kJumpPx,
+  kHistory,
+  kHoldMs,
+  kMergeGapPx,
+  kMergeMinArea,
+};
+
+// The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
+const char* FieldName(ToolField field);
 
 enum class ToolState : uint8_t {
   kNone,      // no tool to report
@@ -86,9 +111,9 @@ struct ToolEstimate {
   bool has_tool() const { return state != ToolState::kNone; }
 };
 
-// Checks every range documented on ToolParams; returns nullptr when all are valid, else the name
-// of the first bad field ("tool.k must be odd, 1..63" style text for error lines).
-const char* CheckToolParams(const ToolParams& params);
+// Checks every range documented on ToolParams; returns kNone when all are valid, else the first
+// bad field. Vision names fields, not config keys: the caller knows which key set it.
+ToolField CheckToolParams(const ToolParams& params);
 
 class ToolTracker {
  public:

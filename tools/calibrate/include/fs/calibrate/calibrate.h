@@ -30,14 +30,14 @@ namespace fs::calibrate {
 
 struct CalibrateOptions {
   std::string video;              // the clip RunCalibrate(options, out, result) reads
-  std::vector<std::string> sets;  // "key=value" (target.* colour ranges, ...) on top of base
   int deadband_px = 8;            // offsets shorter than this become 0 (px at 640x480)
   int max_px = 120;               // longer offsets are shortened to this, direction kept
   int min_frames = 15;            // frames with the target needed for a result
   std::string profile_out;        // wearer profile (TOML) to write or update; empty: not written
   int frames = 0;  // frames to read: 0 reads to the end of the source (a clip); a live camera
                    // needs a count (90 is 3 s at 30 fps)
-  firmware::Config base;  // what the sets apply to: the defaults, or the caller's --config
+  // The runtime's configuration, built by firmware::LoadConfig (target.* colour ranges, ...).
+  firmware::Config config;
 };
 
 struct CalibrateResult {

@@ -27,10 +27,12 @@ struct SweepOptions {
   std::vector<std::string> truths;  // empty, or one per clip in the same order
   std::vector<int> h{1, 7, 13};     // tool.h values (rows of the tables)
   std::vector<int> k{11, 17, 23};   // tool.k values (columns)
-  std::vector<std::string> sets;    // "key=value" applied to every run, before h and k
+  // The settings `config` was built with ("key=value"), for the report; not applied here.
+  std::vector<std::string> sets;
   int threads = 0;                  // 0: std::thread::hardware_concurrency()
   std::string out_dir;  // sweep.csv, sweep.md and sweep.png go here (made if missing); empty: none
-  firmware::Config base;  // what the sets apply to: the defaults, or the caller's --config
+  // What every run starts from, built by firmware::LoadConfig; each run sets tool.h and tool.k.
+  firmware::Config config;
 };
 
 // One clip at one setting.

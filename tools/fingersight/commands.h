@@ -1,0 +1,45 @@
+// The fingersight program's subcommands. Each Add*() declares one subcommand's flags on `app`
+// and returns what runs it once the command line is parsed; the flags' values live in the
+// returned closure. Every run returns the process's exit code and prints errors as one line.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fs/base/status.h"
+#include "fs/firmware/config.h"
+
+namespace fs::fingersight {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+Command AddBench(CLI::App& app);
+Command AddRun(CLI::App& app);
+Command AddSafeOff(CLI::App& app);
+Command AddStudy(CLI::App& app);
+Command AddSweep(CLI::App& app);
+Command AddCalibrate(CLI::App& app);
+Command AddListCameras(CLI::App& app);
+Command AddKeys(CLI::App& app);
+
+// "fingersight: <message>" on stderr; returns the exit code 1.
+int Fail(const std::string& message);
+int Fail(const Status& status);
+
+// The flags every subcommand that reads a configuration shares.
+struct ConfigFlags {
+  std::string file;
+  std::vector<std::string> sets;
+};
+// --config FILE and --set KEY=VALUE (repeatable) on `command`.
+void AddConfigFlags(CLI::App& command, ConfigFlags& flags, const char* config_help,
+                    const char* set_help);
+// The configuration those flags name, through firmware::LoadConfig (errors name "--set").
+Result<firmware::Config> LoadConfig(const ConfigFlags& flags);
+
+}  // namespace fs::fingersight

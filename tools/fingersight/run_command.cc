@@ -1,0 +1,64 @@
+// fingersight run: the ring itself (what the service runs).
+#include <atomic>
+#include <memory>
+
+#include "commands.h"
+#include "fs/firmware/run.h"
+#include "fs/firmware/safety.h"
+
+namespace fs::fingersight {
+namespace {
+
+struct RunArgs {
+  firmware::RunOptions options;
+  ConfigFlags config;
+  std::string video;
+  bool quiet = false;
+};
+
+int RunRing(RunArgs& args) {
+  // Signals first: a SIGTERM while the camera starts must still end with the lines off.
+  const std::atomic<bool>& stop = firmware::InstallStopSignals();
+  if (!args.video.empty()) {
+    // --video is a camera.source = file camera; a --set after it still wins.
+    args.config.sets.insert(args.config.sets.begin(), "camera.device=" + args.video);
+    args.config.sets.insert(args.config.sets.begin(), "camera.source=file");
+  }
+  Result<firmware::Config> config = LoadConfig(args.config);
+  if (!config.ok()) return Fail(config.status());
+  // The flags' own preconditions, before the camera and the lines are opened.
+  if (args.options.loop_video && config->board.camera_source != firmware::CameraSource::kFile) {
+    return Fail("--loop plays a video file again: give --video (or camera.source = file)");
+  }
+  if (!args.options.edges.empty() &&
+      config->board.tactor_backend != firmware::TactorBackend::kRecording) {
+    return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
+  }
+  if (args.quiet) args.options.log = nullptr;
+  if (Status s = firmware::RunRing(*config, args.options, stop); !s.ok()) return Fail(s);
+  return 0;
+}
+
+}  // namespace
+
+Command AddRun(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "run", "guide the wearer: camera in, tactors out, until stopped (the service runs this)");
+  AddConfigFlags(*cmd, args->config, "board profile, e.g. board/rpi4.toml",
+                 "override one key, e.g. --set camera.fps=30");
+  cmd->add_option("--video", args->video,
+                  "a video file in place of the camera (camera.source=file), played at its fps");
+  cmd->add_option("--edges", args->options.edges,
+                  "with tactors.backend=recording: write every edge (t_us,tactor,state)");
+  cmd->add_option("--csv", args->options.csv, "write one row per frame");
+  cmd->add_option("--summary", args->options.summary, "write counters and stage timings (JSON)");
+  cmd->add_option("--for", args->options.run_for_s, "stop after this many seconds")
+      ->check(CLI::Range(0.0, 1e7));
+  cmd->add_flag("--loop", args->options.loop_video,
+                "with --video: play the clip again each time it ends (soaks; stop with --for)");
+  cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
+  return {cmd, [args] { return RunRing(*args); }};
+}
+
+}  // namespace fs::fingersight

@@ -1,0 +1,69 @@
+// fingersight study: the tactor identification study (which pulse length this wearer reads best).
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "fs/firmware/output_files.h"
+#include "fs/firmware/run.h"
+#include "fs/firmware/safety.h"
+#include "fs/study/study.h"
+
+namespace fs::fingersight {
+namespace {
+
+struct StudyArgs {
+  study::StudyOptions options;
+  ConfigFlags config;
+  std::string edges;
+  bool no_training = false;
+};
+
+int RunStudy(StudyArgs& args) {
+  Result<firmware::Config> config = LoadConfig(args.config);
+  if (!config.ok()) return Fail(config.status());
+  if (!args.edges.empty() && config->board.tactor_backend != firmware::TactorBackend::kRecording) {
+    return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
+  }
+  firmware::Tactors tactors;
+  if (Status s = firmware::OpenTactors(*config, 4096, tactors); !s.ok()) return Fail(s);
+  // The study's terminal takes SIGINT/SIGTERM while it runs; a crash still finds the lines armed.
+  firmware::EmergencyOffScope armed(*tactors.output);
+  args.options.max_on_ms = config->max_on_ms;
+  args.options.training = !args.no_training;
+  const Status status = study::RunStudyCommand(args.options, *tactors.output, stdout);
+  tactors.output->AllOff(0);
+  if (!args.edges.empty()) {
+    if (Status s = firmware::WriteEdgeLog(args.edges, tactors.recorder->edges()); !s.ok()) {
+      return Fail(s);
+    }
+  }
+  if (!status.ok()) return Fail(status);
+  return 0;
+}
+
+}  // namespace
+
+Command AddStudy(CLI::App& app) {
+  auto args = std::make_shared<StudyArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "study", "tactor identification study: which pulse length this wearer reads best");
+  AddConfigFlags(*cmd, args->config, "board profile (which tactors to drive)",
+                 "override one key, e.g. --set tactors.backend=recording");
+  cmd->add_option("--durations", args->options.durations_ms, "pulse lengths to test, ms")
+      ->delimiter(',');
+  cmd->add_option("--per-direction", args->options.per_direction, "signals per direction")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", args->options.seed, "order of the signals (same seed, same order)");
+  cmd->add_option("--gap-ms", args->options.gap_ms, "pause before each signal")
+      ->check(CLI::Range(0, 60000));
+  cmd->add_flag("--no-training", args->no_training, "skip the training sequence");
+  cmd->add_option("--profile", args->options.profile_out,
+                  "write the wearer profile (TOML: guidance.pulse_ms)");
+  cmd->add_option("--results", args->options.results_out,
+                  "write the results (JSON: matrices, order, answers)");
+  cmd->add_option("--edges", args->edges,
+                  "with tactors.backend=recording: write every edge (t_us,tactor,state)");
+  return {cmd, [args] { return RunStudy(*args); }};
+}
+
+}  // namespace fs::fingersight

@@ -1,0 +1,49 @@
+// fingersight sweep: the paper's h x k sweep over clips with ground truth.
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "fs/sweep/sweep.h"
+
+namespace fs::fingersight {
+namespace {
+
+struct SweepArgs {
+  sweep::SweepOptions options;
+  ConfigFlags config;
+};
+
+int RunSweep(SweepArgs& args) {
+  Result<firmware::Config> config = LoadConfig(args.config);
+  if (!config.ok()) return Fail(config.status());
+  args.options.config = *config;
+  args.options.sets = args.config.sets;  // for the report
+  sweep::SweepResult result;
+  if (Status s = sweep::RunSweep(args.options, stdout, result); !s.ok()) return Fail(s);
+  if (!args.options.out_dir.empty()) {
+    std::printf("sweep: wrote %s/sweep.csv, sweep.md and sweep.png\n",
+                args.options.out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command AddSweep(CLI::App& app) {
+  auto args = std::make_shared<SweepArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "sweep", "the paper's h x k sweep over clips with ground truth: tables and a plot");
+  cmd->add_option("--clips", args->options.clips, "videos (truth: the same path with .csv)")
+      ->required();
+  cmd->add_option("--truth", args->options.truths, "truth CSVs, one per clip, in order");
+  cmd->add_option("--h", args->options.h, "tool.h values")->delimiter(',');
+  cmd->add_option("--k", args->options.k, "tool.k values")->delimiter(',');
+  AddConfigFlags(*cmd, args->config, "TOML config every run starts from",
+                 "override one key for every run");
+  cmd->add_option("--threads", args->options.threads, "parallel runs (0: one per core)")
+      ->check(CLI::Range(0, 64));
+  cmd->add_option("--out", args->options.out_dir, "write sweep.csv, sweep.md, sweep.png here");
+  return {cmd, [args] { return RunSweep(*args); }};
+}
+
+}  // namespace fs::fingersight
