@@ -25,3 +25,7 @@ target_link_libraries(fs_firmware PUBLIC Threads::Threads)
 # sd_notify (READY, WATCHDOG) for the systemd unit; a no-op when not started by systemd.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(fs_firmware PRIVATE PkgConfig::SYSTEMD)
+
+if(FS_BUILD_TESTS)
+  fs_add_test(NAME fs_ring_geometry_test SOURCES tests/ring_geometry_test.cc DEPS fs::firmware)
+endif()

@@ -1,4 +1,4 @@
-// Aim calibration (seed 004, SPEC §6) on clips made here: a real photo with a red disc at a known
+// Aim calibration (seed 004, design §6) on clips made here: a real photo with a red disc at a known
 // offset from the image centre, the whole view trembling a little from frame to frame. The
 // offset comes back within 2 px, scaled to 640x480; short offsets are zeroed, long ones clamped
 // along their direction; too few target frames is an error; the profile keeps the study's keys

@@ -46,7 +46,7 @@ TEST(Config, SetChangesTheNamedParameter) {
   EXPECT_OK(ApplyAssignment(c, "contact.move_px=40"));
   EXPECT_EQ(c.vision.tool.h, 7);
   EXPECT_EQ(c.vision.tool.k, 17);
-  EXPECT_EQ(c.vision.tool.hand, vision::Hand::kLeft);
+  EXPECT_EQ(c.vision.tool.hand, Hand::kLeft);
   EXPECT_EQ(c.guidance.rotation, 90);
   EXPECT_EQ(c.contact.move_px, 40);
   EXPECT_OK(Validate(c));
@@ -76,7 +76,7 @@ TEST_F(ConfigFile, LoadsTablesWithTheSameKeysAsSet) {
                                     "[guidance]\nmirror = true\nhysteresis = 1.5\n")));
   EXPECT_EQ(c.vision.tool.h, 7);
   EXPECT_EQ(c.vision.tool.k, 23);
-  EXPECT_EQ(c.vision.tool.hand, vision::Hand::kLeft);
+  EXPECT_EQ(c.vision.tool.hand, Hand::kLeft);
   EXPECT_TRUE(c.guidance.mirror);
   EXPECT_DOUBLE_EQ(c.guidance.hysteresis, 1.5);
 }

@@ -10,7 +10,8 @@ namespace fs::firmware {
 namespace {
 
 constexpr int64_t kFrameUs = 33'333;
-constexpr int kUp = 0, kRight = 1, kDown = 2, kLeft = 3;
+constexpr int kUp = LineOf(Tactor::kUp), kRight = LineOf(Tactor::kRight),
+              kDown = LineOf(Tactor::kDown), kLeft = LineOf(Tactor::kLeft);
 
 vision::FrameAnalysis Seen(int tip_x, int tip_y, double target_x, double target_y, int area = 800) {
   vision::FrameAnalysis a;
@@ -34,7 +35,7 @@ Decision Step(Policy& policy, const vision::FrameAnalysis& a, int64_t t) {
 }
 
 TEST(Policy, FiresOnlyTheDominantAxis) {
-  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+  Policy policy({}, {}, Hand::kRight, 640, 480);
   const Decision d = Step(policy, Seen(300, 200, 400, 400), 0);  // e = (100, 200)
   EXPECT_EQ(d.cue, Cue::kDown);
   EXPECT_EQ(Lines(d.pattern), (std::vector<int>{kDown}));
@@ -48,18 +49,18 @@ TEST(Policy, EachDirectionMapsToItsTactor) {
                                                              {{0, 100}, Cue::kDown},
                                                              {{-100, 0}, Cue::kLeft}};
   for (const auto& [e, cue] : cases) {
-    Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+    Policy policy({}, {}, Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(320, 240, 320 + e.first, 240 + e.second), 0).cue, cue);
   }
 }
 
 TEST(Policy, InsideTheOnTargetRadiusSaysNothing) {
-  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+  Policy policy({}, {}, Hand::kRight, 640, 480);
   EXPECT_EQ(Step(policy, Seen(320, 240, 330, 250), 0).cue, Cue::kNone);
 }
 
 TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
-  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+  Policy policy({}, {}, Hand::kRight, 640, 480);
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 290), 0).cue, Cue::kRight);  // (100, 90)
   // (100, 110): y is larger but not 1.3 times larger: stay on x (repeat after the period).
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 310), 600'000).cue, Cue::kRight);
@@ -70,7 +71,7 @@ TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
 TEST(Policy, RepeatsAtThePeriodWhileTheErrorPersists) {
   GuidanceParams g;
   g.repeat_ms = 500;
-  Policy policy(g, {}, vision::Hand::kRight, 640, 480);
+  Policy policy(g, {}, Hand::kRight, 640, 480);
   int cues = 0;
   for (int f = 0; f < 60; ++f)
     cues += Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
@@ -82,7 +83,7 @@ TEST(Policy, ProximityBandsRepeatFasterWhenNear) {
   g.proximity = true;
   g.repeat_ms = 800;
   auto count = [&](int area) {
-    Policy policy(g, {}, vision::Hand::kRight, 640, 480);
+    Policy policy(g, {}, Hand::kRight, 640, 480);
     int cues = 0;
     for (int f = 0; f < 48; ++f) {
       cues += Step(policy, Seen(300, 200, 500, 200, area), f * kFrameUs).cue != Cue::kNone;
@@ -101,12 +102,12 @@ TEST(Policy, MountingRotationTurnsTheErrorIntoTheRingFrame) {
   for (const auto& [rotation, cue] : cases) {
     GuidanceParams g;
     g.rotation = rotation;
-    Policy policy(g, {}, vision::Hand::kRight, 640, 480);
+    Policy policy(g, {}, Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(300, 240, 420, 240), 0).cue, cue) << rotation;
   }
   GuidanceParams g;
   g.mirror = true;
-  Policy mirrored(g, {}, vision::Hand::kRight, 640, 480);
+  Policy mirrored(g, {}, Hand::kRight, 640, 480);
   EXPECT_EQ(Step(mirrored, Seen(300, 240, 420, 240), 0).cue, Cue::kLeft);
 }
 
@@ -114,7 +115,7 @@ TEST(Policy, ReachModeGuidesTheAimPointWithTheWearersOffset) {
   GuidanceParams g;
   g.mode = Mode::kReach;
   g.aim_dx = 40;
-  Policy policy(g, {}, vision::Hand::kRight, 640, 480);
+  Policy policy(g, {}, Hand::kRight, 640, 480);
   vision::FrameAnalysis a = Seen(0, 0, 300, 240);
   a.tool.state = vision::ToolState::kNone;        // no tool needed in reach mode
   EXPECT_EQ(Step(policy, a, 0).cue, Cue::kLeft);  // aim point (360, 240) is right of the target
@@ -125,7 +126,7 @@ TEST(Policy, OutOfViewAlertAfterLostMsAndThenAtItsRepeatPeriod) {
   GuidanceParams g;
   g.lost_ms = 600;
   g.alert_repeat_ms = 1500;
-  Policy policy(g, {}, vision::Hand::kRight, 640, 480);
+  Policy policy(g, {}, Hand::kRight, 640, 480);
   ASSERT_NE(Step(policy, Seen(300, 200, 500, 200), 0).cue, Cue::kNone);
   vision::FrameAnalysis lost = Seen(300, 200, 0, 0);
   lost.target.found = false;
@@ -184,7 +185,7 @@ TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
       {Motion::kRollLeft, -12, 0, 0, {kUp, kLeft, kDown, kRight}},  // counter-clockwise
   };
   for (const Case& c : cases) {
-    Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+    Policy policy({}, {}, Hand::kRight, 640, 480);
     ASSERT_EQ(Step(policy, Seen(320, 300, 320, 150), 0).cue, Cue::kUp);
     std::vector<Decision> all;
     const Decision d = RunContact(policy, c.dx, c.dy, c.area_step, &all);
@@ -197,7 +198,7 @@ TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
 }
 
 TEST(Policy, NoGuidanceDuringContact) {
-  Policy policy({}, {}, vision::Hand::kRight, 640, 480);
+  Policy policy({}, {}, Hand::kRight, 640, 480);
   std::vector<Decision> all;
   (void)RunContact(policy, 1, 0, 0, &all);  // slow drift: no verdict
   for (const Decision& d : all) EXPECT_EQ(d.cue, Cue::kNone);
@@ -213,7 +214,7 @@ TEST(ContactClassifier, ATargetMovingWithTheWholeViewWasPassedNotRolled) {
   const vision::QuadrantSums q{10, 10, 10, 10};
   const vision::Point tip{320, 300};  // right hand: the tool points up-left from (639, 479)
   auto verdict = [&](double hand, double vx, double vy) {
-    ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+    ContactClassifier c({}, Hand::kRight, 640, 480);
     Motion m = Motion::kNone;
     for (int f = 0; f < 8 && m == Motion::kNone; ++f) {
       m = c.Update(true, true, tip, q, 320 + vx * f, 300 + vy * f, 3000, hand, f * kFrameUs);
@@ -229,7 +230,7 @@ TEST(ContactClassifier, ATargetMovingWithTheWholeViewWasPassedNotRolled) {
 }
 
 TEST(ContactClassifier, SlowDriftWhileApproachingIsNotAnEvent) {
-  ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+  ContactClassifier c({}, Hand::kRight, 640, 480);
   const vision::QuadrantSums q{100, 100, 100, 100};
   for (int f = 0; f < 40; ++f) {
     EXPECT_EQ(c.Update(true, true, {320, 300}, q, 300 + 3.0 * f / 5, 280 + 2.0 * f / 5,
@@ -242,7 +243,7 @@ TEST(ContactClassifier, SlowDriftWhileApproachingIsNotAnEvent) {
 TEST(ContactClassifier, GivesOneVerdictPerContactAndThenWaitsTheRefractoryTime) {
   ContactParams p;
   p.refractory_ms = 1000;
-  ContactClassifier c(p, vision::Hand::kRight, 640, 480);
+  ContactClassifier c(p, Hand::kRight, 640, 480);
   const vision::QuadrantSums q{100, 100, 100, 100};
   Motion first = Motion::kNone;
   int f = 0;
@@ -261,7 +262,7 @@ TEST(ContactClassifier, GivesOneVerdictPerContactAndThenWaitsTheRefractoryTime) 
 }
 
 TEST(ContactClassifier, ATargetThatLeavesWhileGrowingIsAMiss) {
-  ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+  ContactClassifier c({}, Hand::kRight, 640, 480);
   const vision::QuadrantSums q{100, 100, 100, 100};
   EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, kStill, 0), Motion::kNone);
   EXPECT_EQ(c.Update(true, true, {320, 300}, q, 321, 301, 3400, kStill, kFrameUs), Motion::kNone);
@@ -269,7 +270,7 @@ TEST(ContactClassifier, ATargetThatLeavesWhileGrowingIsAMiss) {
 }
 
 TEST(ContactClassifier, KeepsTheLocationVectorOfTheQuadrants) {
-  ContactClassifier c({}, vision::Hand::kRight, 640, 480);
+  ContactClassifier c({}, Hand::kRight, 640, 480);
   (void)c.Update(true, true, {320, 300}, {30, 10, 10, 50}, 330, 305, 3000, kStill, 0);
   // L = ((A1 + A4) - (A2 + A3), (A3 + A4) - (A1 + A2)) / sum = (60, 20) / 100.
   EXPECT_DOUBLE_EQ(c.lx(), 0.6);

@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "fs/base/ring.h"
 #include "fs/drivers/tactors.h"
 
 namespace fs::drivers {
@@ -20,7 +21,8 @@ namespace fs::firmware {
 namespace {
 
 using drivers::Edge;
-constexpr int kUp = 0, kRight = 1, kDown = 2, kLeft = 3;
+constexpr int kUp = LineOf(Tactor::kUp), kRight = LineOf(Tactor::kRight),
+              kDown = LineOf(Tactor::kDown), kLeft = LineOf(Tactor::kLeft);
 constexpr uint32_t kPulseUs = 90'000;
 constexpr uint32_t kGapUs = 50'000;
 constexpr int64_t kMaxOnUs = 250'000;

@@ -30,7 +30,8 @@ namespace {
 
 using drivers::Edge;
 using Matrix = std::array<std::array<int, 4>, 4>;
-constexpr int kUp = 0, kRight = 1, kDown = 2, kLeft = 3;
+constexpr int kUp = LineOf(Tactor::kUp), kRight = LineOf(Tactor::kRight),
+              kDown = LineOf(Tactor::kDown), kLeft = LineOf(Tactor::kLeft);
 constexpr int kPerBlock = 40;  // 10 signals per direction
 constexpr int kBlocks = 3;     // 60, 90, 120 ms
 
@@ -372,7 +373,7 @@ TEST_F(StudyFiles, TheStudyKeepsTheAimOffsetACalibrationWrote) {
   EXPECT_EQ(config.guidance.pulse_ms, 90);
   EXPECT_EQ(config.guidance.aim_dx, 12);
   EXPECT_EQ(config.guidance.aim_dy, -7);
-  EXPECT_EQ(config.vision.tool.hand, vision::Hand::kLeft);
+  EXPECT_EQ(config.vision.tool.hand, Hand::kLeft);
   const std::string text = ReadAll(path_);
   EXPECT_NE(text.find("# fingersight calibrate:"), std::string::npos) << text;
   EXPECT_EQ(text.find("guidance.pulse_ms, seed 1"), text.rfind("guidance.pulse_ms, seed 1"))

@@ -269,7 +269,7 @@ TEST(TruthOnContactClips, TheCsvErrColumnAveragesToCompareTipsMean) {
   EXPECT_EQ(counted, tip.detected);
   ASSERT_GT(counted, 100);
   EXPECT_NEAR(sum / counted, tip.mean_px, 1e-3);
-  // Without truth, the CSV keeps its columns (SPEC §10).
+  // Without truth, the CSV keeps its columns (design §10).
   const auto plain = std::filesystem::temp_directory_path() / "fs_truth_test_plain.csv";
   ASSERT_TRUE(run.bench->WriteCsv(plain.string()).ok());
   EXPECT_EQ(ReadCsv(plain.string())[0].back(), "cue");

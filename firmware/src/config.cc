@@ -158,7 +158,6 @@ Status ParseBool(std::string_view item, bool& out) {
   [](Config & c) -> auto& { return c.expr; }
 
 const std::vector<Binding>& Bindings() {
-  using vision::Hand;
   static const std::vector<Binding> bindings = {
       IntKey("tool.n", 1, vision::MeanWindow::kMaxN, "frames in the mean window",
              FS_FIELD(vision.tool.n)),

@@ -1,5 +1,7 @@
 #include "fs/firmware/contact.h"
 
+#include "fs/base/frame_size.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -21,13 +23,13 @@ const char* MotionName(Motion motion) {
   return "none";
 }
 
-ContactClassifier::ContactClassifier(const ContactParams& params, vision::Hand hand, int width,
+ContactClassifier::ContactClassifier(const ContactParams& params, Hand hand, int width,
                                      int height)
     : params_(params),
-      corner_x_(hand == vision::Hand::kRight ? width - 1 : 0),
+      corner_x_(hand == Hand::kRight ? width - 1 : 0),
       corner_y_(height - 1),
-      move_px_(params.move_px * width / 640.0),
-      hold_radius_(2.0 * params.contact_radius_px * width / 640.0) {
+      move_px_(params.move_px * ReferenceScale(width)),
+      hold_radius_(2.0 * params.contact_radius_px * ReferenceScale(width)) {
   if (params_.window_frames < 1) params_.window_frames = 1;
   if (params_.window_frames > ContactParams::kMaxWindow - 1) {
     params_.window_frames = ContactParams::kMaxWindow - 1;

@@ -3,25 +3,13 @@
 #include <cmath>
 #include <cstdlib>
 
+#include "fs/firmware/ring_geometry.h"
+
 namespace fs::firmware {
 namespace {
 
-constexpr int kUp = 0, kRight = 1, kDown = 2, kLeft = 3;
-
-int LineOf(Cue c) {
-  switch (c) {
-    case Cue::kUp:
-      return kUp;
-    case Cue::kRight:
-      return kRight;
-    case Cue::kDown:
-      return kDown;
-    case Cue::kLeft:
-      return kLeft;
-    default:
-      return -1;
-  }
-}
+constexpr int kUp = LineOf(Tactor::kUp), kRight = LineOf(Tactor::kRight),
+              kDown = LineOf(Tactor::kDown), kLeft = LineOf(Tactor::kLeft);
 
 Cue Opposite(Cue c) {
   switch (c) {
@@ -39,6 +27,26 @@ Cue Opposite(Cue c) {
 }
 
 }  // namespace
+
+int LineOf(Cue cue) {
+  switch (cue) {
+    case Cue::kUp: return kUp;
+    case Cue::kRight: return kRight;
+    case Cue::kDown: return kDown;
+    case Cue::kLeft: return kLeft;
+    default: return -1;
+  }
+}
+
+Cue CueOf(Tactor tactor) {
+  switch (tactor) {
+    case Tactor::kUp: return Cue::kUp;
+    case Tactor::kRight: return Cue::kRight;
+    case Tactor::kDown: return Cue::kDown;
+    case Tactor::kLeft: return Cue::kLeft;
+  }
+  return Cue::kNone;
+}
 
 const char* CueName(Cue cue) {
   switch (cue) {
@@ -68,14 +76,14 @@ const char* CueName(Cue cue) {
 
 // ---- policy ----
 
-Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, vision::Hand hand,
+Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, Hand hand,
                int width, int height)
     : g_(guidance),
       classifier_(contact, hand, width, height),
       contact_(contact),
       width_(width),
       height_(height) {
-  scale_ = width / 640.0;
+  scale_ = ReferenceScale(width);
 }
 
 vision::Point Policy::Reference(const vision::FrameAnalysis& a) const {
@@ -85,26 +93,9 @@ vision::Point Policy::Reference(const vision::FrameAnalysis& a) const {
 }
 
 Cue Policy::Direction(double ex, double ey) {
-  // The camera is mounted `rotation` degrees clockwise on the ring: turn e into the ring's frame
-  // (image coordinates, y down, so clockwise by 90 maps right (1, 0) to down (0, 1)).
-  double x = ex, y = ey;
-  switch (g_.rotation) {
-    case 90:
-      x = -ey;
-      y = ex;
-      break;
-    case 180:
-      x = -ex;
-      y = -ey;
-      break;
-    case 270:
-      x = ey;
-      y = -ex;
-      break;
-    default:
-      break;
-  }
-  if (g_.mirror) x = -x;
+  // The camera's mounting on the ring: turn e into the ring's frame (ring_geometry.h).
+  const Vec2 ring = ImageToRing({ex, ey}, {g_.rotation, g_.mirror});
+  const double x = ring.x, y = ring.y;
   const double ax = std::abs(x), ay = std::abs(y);
   if (axis_ == 0 && ay > g_.hysteresis * ax) {
     axis_ = 1;

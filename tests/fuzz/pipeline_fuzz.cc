@@ -93,7 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   tool.h = data[7];
   tool.k = 1 + 2 * (data[8] % 32);
   tool.n = 1 + data[9] % 128;
-  tool.hand = (flags & 2) ? fs::vision::Hand::kLeft : fs::vision::Hand::kRight;
+  tool.hand = (flags & 2) ? fs::Hand::kLeft : fs::Hand::kRight;
   tool.anchored = !(flags & 4);
   tool.block = 8 + data[12] * 312 / 255;
   tool.merge_gap_px = data[13] * 200 / 255;

@@ -1,4 +1,4 @@
-// The plain OpenCV implementation of SPEC §2 steps 1-5, written the obvious way (cv::Mat
+// The plain OpenCV implementation of design §2 steps 1-5, written the obvious way (cv::Mat
 // temporaries, absdiff, threshold, erode/dilate, findContours). It is the benchmark's reference
 // and a whole-pipeline oracle for the tests; it is not used by the runtime.
 #pragma once

@@ -14,10 +14,12 @@
 #include <optional>
 #include <vector>
 
+#include "fs/base/frame_size.h"
 #include "fs/bench/clip_time.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/policy.h"
+#include "fs/firmware/ring_geometry.h"
 #include "fs/vision/analyzer.h"
 
 namespace fs::annotate {
@@ -25,6 +27,7 @@ namespace {
 
 using bench::ClipTimeUs;
 using firmware::Cue;
+using firmware::LineOf;
 using firmware::FrameRecord;
 using firmware::Motion;
 using vision::ToolReason;
@@ -61,43 +64,17 @@ bool IsDirection(Cue c) {
   return c == Cue::kUp || c == Cue::kRight || c == Cue::kDown || c == Cue::kLeft;
 }
 
-// Unit vector of a tactor in the ring's frame (x right, y down): up, right, down, left.
-cv::Point2d RingVector(int line) {
-  static constexpr std::array<std::array<double, 2>, drivers::kTactorCount> kVectors = {
-      {{0, -1}, {1, 0}, {0, 1}, {-1, 0}}};
-  const auto& v = kVectors[static_cast<size_t>(line)];
-  return {v[0], v[1]};
-}
-
-int LineOfCue(Cue c) {
-  switch (c) {
-    case Cue::kUp:
-      return 0;
-    case Cue::kRight:
-      return 1;
-    case Cue::kDown:
-      return 2;
-    case Cue::kLeft:
-      return 3;
-    default:
-      return -1;
-  }
-}
-
-// The image direction a ring-frame cue stands for: the policy's rotation and mirror, undone.
+// The image direction a ring-frame cue stands for: the policy's mounting, undone.
 cv::Point2d ImageVector(Cue c, const firmware::GuidanceParams& g) {
-  cv::Point2d r = RingVector(LineOfCue(c));
-  if (g.mirror) r.x = -r.x;
-  switch (g.rotation) {
-    case 90:
-      return {r.y, -r.x};
-    case 180:
-      return {-r.x, -r.y};
-    case 270:
-      return {-r.y, r.x};
-    default:
-      return r;
-  }
+  const firmware::Vec2 v = firmware::RingToImage(firmware::TactorVector(static_cast<Tactor>(LineOf(c))),
+                                                 {g.rotation, g.mirror});
+  return {v.x, v.y};
+}
+
+// A tactor's direction on the ring diagram.
+cv::Point2d RingVector(Cue c) {
+  const firmware::Vec2 v = firmware::TactorVector(static_cast<Tactor>(LineOf(c)));
+  return {v.x, v.y};
 }
 
 const char* Maneuver(Motion m) {
@@ -248,7 +225,7 @@ class Painter {
  public:
   Painter(cv::Size size, const firmware::Config& config)
       : size_(size),
-        scale_(size.width / 640.0),
+        scale_(ReferenceScale(size.width)),
         layout_(HudLayout(size, config.vision.tool.hand)),
         guidance_(config.guidance),
         hand_(config.vision.tool.hand),
@@ -366,7 +343,7 @@ class Painter {
     int baseline = 0;
     const int w = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, ts, 1, &baseline).width;
     const int gap = Px(5);
-    const int x = hand_ == vision::Hand::kRight ? static_cast<int>(c.x - radius) - gap - w
+    const int x = hand_ == Hand::kRight ? static_cast<int>(c.x - radius) - gap - w
                                                 : static_cast<int>(c.x + radius) + gap;
     Text(img, label, {x, static_cast<int>(c.y) + Px(5)}, ts, kTargetColour);
   }
@@ -443,7 +420,7 @@ class Painter {
     }
     if (IsDirection(x.active_cue)) {
       const cv::Point2d tip =
-          centre + RingVector(LineOfCue(x.active_cue)) * (p.width * 0.32 - radius - 2);
+          centre + RingVector(x.active_cue) * (p.width * 0.32 - radius - 2);
       Arrow(img, centre, tip, kCueColour, Px(2));
     }
     const std::string label =
@@ -459,7 +436,7 @@ class Painter {
   double scale_;
   Layout layout_;
   firmware::GuidanceParams guidance_;
-  vision::Hand hand_;
+  Hand hand_;
   cv::Mat blob_mask_;
 };
 

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "fs/annotate/annotate.h"
+#include "fs/base/frame_size.h"
 
 namespace fs::annotate {
 
@@ -11,8 +12,8 @@ using firmware::FrameRecord;
 using firmware::Motion;
 using vision::ToolState;
 
-Layout HudLayout(cv::Size frame, vision::Hand hand) {
-  const double s = frame.width / 640.0;
+Layout HudLayout(cv::Size frame, Hand hand) {
+  const double s = ReferenceScale(frame.width);
   const auto px = [s](double v) { return static_cast<int>(std::lround(v * s)); };
   Layout l;
   l.top_bar = {0, 0, frame.width, px(22)};
@@ -20,7 +21,7 @@ Layout HudLayout(cv::Size frame, vision::Hand hand) {
   const int h = px(100);
   const int margin = px(6);
   const int y = frame.height - h - margin;
-  if (hand == vision::Hand::kRight) {
+  if (hand == Hand::kRight) {
     l.tactor_panel = {margin, y, w, h};
     l.quadrant_panel = {2 * margin + w, y, w, h};
   } else {

@@ -283,7 +283,7 @@ Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth
   j["tool"] = {{"n", p.n},
                {"h", p.h},
                {"k", p.k},
-               {"hand", p.hand == vision::Hand::kRight ? "right" : "left"}};
+               {"hand", p.hand == Hand::kRight ? "right" : "left"}};
   if (truth != nullptr) {
     const TipAccuracy& tip = truth->tip;
     j["tip_err_px"] = {
@@ -321,7 +321,7 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   const vision::ToolParams& p = config_.vision.tool;
   std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
                info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h, p.k,
-               p.hand == vision::Hand::kRight ? "right" : "left");
+               p.hand == Hand::kRight ? "right" : "left");
   // One line per change of what the ring believes, at clip time. Seen and held both mean the
   // ring has a tip; the switch between them is in the CSV, not here.
   bool last_tool = false;

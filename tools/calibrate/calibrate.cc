@@ -11,6 +11,7 @@
 #include <system_error>
 #include <utility>
 
+#include "fs/base/frame_size.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/wearer_profile.h"
@@ -20,7 +21,6 @@
 namespace fs::calibrate {
 namespace {
 
-constexpr int kReferenceWidth = 640;  // guidance keys are "px at 640x480"
 constexpr int kMaxOffsetPx = 480;     // guidance.aim_dy's range; aim_dx's is 640
 constexpr int kMaxFrames = 100'000;
 // Our line in the profile's leading comments; replaced, not repeated, on every run.
@@ -171,7 +171,8 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
                          "): point the ring at the red target straight ahead, keep it in view, "
                          "and record again (or adjust target.* with --set)");
   }
-  const double to_reference = static_cast<double>(kReferenceWidth) / result.width;
+  // The guidance keys are px at 640x480.
+  const double to_reference = static_cast<double>(kReferenceWidthPx) / result.width;
   result.dx = InterquartileMean(xs) * to_reference;
   result.dy = InterquartileMean(ys) * to_reference;
   FinishAim(options.deadband_px, options.max_px, result);

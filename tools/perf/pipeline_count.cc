@@ -193,7 +193,7 @@ int Run(int frames, const std::string& photo) {
   const vision::BitImage stationary{stage_memory.arena.Take<uint64_t>(plane).data(), kW, kH, words};
   const vision::BitImage opened{stage_memory.arena.Take<uint64_t>(plane).data(), kW, kH, words};
   if (stage_memory.arena.failed()) return 1;
-  const vision::Hand hand = params.tool.hand;
+  const Hand hand = params.tool.hand;
   const int merge_gap = params.tool.merge_gap_px;  // 640 wide: no scaling
   const int merge_min_area = params.tool.merge_min_area;
 

@@ -26,7 +26,7 @@ using firmware::Scheduler;
 constexpr int kDirections = drivers::kTactorCount;
 constexpr int kMaxPerDirection = 100;
 constexpr int kMaxGapMs = 60'000;
-constexpr int kPreferredMs = 90;  // the paper's minimum-error duration (SPEC §3)
+constexpr int kPreferredMs = 90;  // the paper's minimum-error duration (design §3)
 
 // SplitMix64's output function (Steele, Lea, Flood 2014): a fixed, portable 64-bit mix.
 uint64_t Mix(uint64_t z) {

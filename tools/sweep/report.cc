@@ -13,7 +13,7 @@
 namespace fs::sweep {
 namespace {
 
-// Seed 001 §3.2 / Fig. 4 (SPEC §8).
+// Seed 001 §3.2 / Fig. 4 (design §8).
 constexpr double kPaperNearMeanPx = 23.4;  // h = 13, k = 11, tool tip 7 cm from the camera
 constexpr double kPaperFarMeanPx = 68.4;   // 10.5 cm
 constexpr int kPaperSamples = 50;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "bits.h"
+#include "fs/base/frame_size.h"
 
 namespace fs::vision {
 
@@ -24,7 +25,8 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   chroma_width_ = (width + 1) / 2;
   chroma_height_ = (height + 1) / 2;
   // min_area is given for 640x480 and scales with the frame's pixel count.
-  const double scale = static_cast<double>(width) * height / (640.0 * 480.0);
+  const double scale = static_cast<double>(width) * height /
+                       (static_cast<double>(kReferenceWidthPx) * kReferenceHeightPx);
   min_samples_ = std::max(1, static_cast<int>(params.min_area * scale / 4.0 + 0.5));
   mask_ = arena.Take<uint8_t>(static_cast<size_t>(chroma_width_) * chroma_height_);
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fs/base/frame_size.h"
+
 namespace fs::vision {
 
 const char* Describe(ToolReason reason) {
@@ -86,7 +88,7 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   opened_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
   if (arena.failed()) return InitError::kArenaTooSmall;
 
-  const double scale = width / 640.0;
+  const double scale = ReferenceScale(width);
   // Tiles that are a multiple of 8 wide start on byte boundaries: the fast count applies.
   block_ = std::max(8, static_cast<int>(std::lround(params.block * scale / 8.0)) * 8);
   jump_px_ = std::max(1, static_cast<int>(std::lround(params.jump_px * scale)));

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 
 namespace fs {
@@ -17,7 +18,7 @@ inline constexpr int LineOf(Tactor t) { return static_cast<int>(t); }
 // "up", "right", "down", "left"; "?" outside 0..3.
 inline constexpr const char* TactorName(int line) {
   constexpr std::array<const char*, kTactorCount> kNames = {"up", "right", "down", "left"};
-  return line >= 0 && line < kTactorCount ? kNames[static_cast<size_t>(line)] : "?";
+  return line >= 0 && line < kTactorCount ? kNames[static_cast<std::size_t>(line)] : "?";
 }
 
 // The hand that holds the tool: its corner of the view is where the tool comes from

@@ -1,4 +1,4 @@
-// Contact and the quadrant motion classification (SPEC §2 steps 9-10, seed 001 §2.2.2).
+// Contact and the quadrant motion classification (design §2 steps 9-10, seed 001 §2.2.2).
 #pragma once
 
 #include <array>
@@ -57,7 +57,7 @@ struct ContactParams {
 // contact, then refractory_ms of quiet.
 class ContactClassifier {
  public:
-  ContactClassifier(const ContactParams& params, vision::Hand hand, int width, int height);
+  ContactClassifier(const ContactParams& params, Hand hand, int width, int height);
 
   // One frame. `imminent`: the contact test passed. `visible`: the target was found.
   // `tip`: the reference point; `q`: quadrant sums around it (valid when visible).

@@ -11,7 +11,7 @@
 
 namespace fs::firmware {
 
-// `t_us,tactor,state`, one row per edge in the order given (SPEC §10).
+// `t_us,tactor,state`, one row per edge in the order given (design §10).
 Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges);
 
 // frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue

@@ -13,7 +13,7 @@
 
 namespace fs::firmware {
 
-// What the ring saw and did on one frame: one row of the per-frame CSV (SPEC §10).
+// What the ring saw and did on one frame: one row of the per-frame CSV (design §10).
 struct FrameRecord {
   int32_t frame = 0;
   vision::ToolState tool = vision::ToolState::kNone;

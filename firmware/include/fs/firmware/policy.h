@@ -1,4 +1,4 @@
-// The guidance policy: from what vision saw to what the wearer feels (SPEC §2 steps 8-11, §3).
+// The guidance policy: from what vision saw to what the wearer feels (design §2 steps 8-11, §3).
 //
 // Per frame it decides at most one cue:
 //   - guidance: one tactor for the dominant axis of e = target - tip (tool mode) or target - aim
@@ -14,6 +14,8 @@
 
 #include <cstdint>
 
+#include "fs/base/frame_size.h"
+#include "fs/base/ring.h"
 #include "fs/firmware/contact.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/vision/analyzer.h"
@@ -36,6 +38,11 @@ enum class Cue : uint8_t {
   kRollRight,
 };
 const char* CueName(Cue cue);
+
+// The tactor line a direction cue drives (fs::Tactor's value); -1 for every other cue.
+int LineOf(Cue cue);
+// The direction cue of a tactor.
+Cue CueOf(Tactor tactor);
 
 // The out-of-view alert's pulses (fast alternation, shorter than any guidance pulse).
 inline constexpr uint32_t kAlertPulseUs = 40'000;
@@ -69,7 +76,7 @@ struct Decision {
 
 class Policy {
  public:
-  Policy(const GuidanceParams& guidance, const ContactParams& contact, vision::Hand hand, int width,
+  Policy(const GuidanceParams& guidance, const ContactParams& contact, Hand hand, int width,
          int height);
 
   // One frame. `q` is the quadrant sums around the tip (tool mode) or aim point (reach mode),
@@ -83,9 +90,12 @@ class Policy {
   // The point the error is measured from this frame (tip or aim point), {-1,-1} if none.
   vision::Point Reference(const vision::FrameAnalysis& a) const;
   Cue last_direction() const { return last_direction_; }
+  // The direction cue for an image error e (target - reference), one axis at a time: e turned
+  // into the ring's frame by the camera's mounting (ring_geometry.h), the dominant axis kept
+  // until the other is guidance.hysteresis times larger. Update() calls it; it keeps that axis.
+  Cue Direction(double ex, double ey);
 
  private:
-  Cue Direction(double ex, double ey);
   Pattern Pulse(Cue direction) const;
   Pattern Corrective(Motion motion) const;
   int64_t RepeatUs(int area) const;
@@ -94,7 +104,7 @@ class Policy {
   ContactClassifier classifier_;
   ContactParams contact_;
   double scale_ = 1.0;
-  int width_ = 640;
+  int width_ = kReferenceWidthPx;
   int height_ = 480;
   int axis_ = -1;  // 0 x, 1 y, -1 none yet
   Cue last_direction_ = Cue::kNone;

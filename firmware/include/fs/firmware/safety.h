@@ -1,4 +1,4 @@
-// Safe off on every exit path (SPEC §5). The normal paths are plain C++: the tactor thread drives
+// Safe off on every exit path (design §5). The normal paths are plain C++: the tactor thread drives
 // every line off when it stops, and the GPIO backend does again when it is destroyed. This file
 // covers the others:
 //   - SIGINT / SIGTERM / SIGHUP set the stop flag; the tactor thread sees it within 1 ms and

@@ -1,4 +1,4 @@
-// Tactor scheduler: turns cue patterns into line edges on absolute deadlines (SPEC §3, §5).
+// Tactor scheduler: turns cue patterns into line edges on absolute deadlines (design §3, §5).
 //
 // The loop thread Submit()s a pattern with its start time; the tactor thread calls Advance(now)
 // whenever it wakes, which applies every edge that is due. The scheduler never reads a clock:

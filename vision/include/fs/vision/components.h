@@ -1,4 +1,4 @@
-// Connected components of a packed binary image, 8-connectivity, by runs (SPEC §2 steps 4-5).
+// Connected components of a packed binary image, 8-connectivity, by runs (design §2 steps 4-5).
 //
 // A row's foreground is a handful of runs after the opening, so labelling works on runs, not
 // pixels: runs are found 64 pixels at a time, joined to overlapping runs of the row above with
@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <span>
 
+#include "fs/base/ring.h"
 #include "fs/vision/image.h"
 #include "fs/vision/status.h"
 
@@ -21,7 +22,7 @@ struct Blob {
   int root = -1;  // run index that names the component (for Tip and Render)
 };
 
-enum class Hand : uint8_t { kRight, kLeft };
+// The wearer's hand, fs::Hand (base/ring.h): its corner is where the tool comes from.
 
 class Components {
  public:
@@ -44,7 +45,7 @@ class Components {
   // hand-held tool enters the view from the hand's corner). area 0 when none is.
   Blob LargestAnchored(Hand hand) const;
 
-  // Tip of a tool whose thin neck the opening cut (SPEC §2 step 5, extended): starting from
+  // Tip of a tool whose thin neck the opening cut (design §2 step 5, extended): starting from
   // `tool`, components of at least min_area whose box lies within gap_px of the current tip,
   // whose centre lies ahead of the tip along the line from the hand corner, and that reach
   // farther from the corner are joined (up to kMaxJoined); the tip is the farthest pixel of the

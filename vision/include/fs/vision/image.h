@@ -6,11 +6,14 @@
 #include <cstdint>
 #include <span>
 
+#include "fs/base/frame_size.h"
+
 namespace fs::vision {
 
-// The largest frame the runtime is sized for; buffers are carved for the configured size.
-inline constexpr int kMaxWidth = 1280;
-inline constexpr int kMaxHeight = 720;
+// The largest frame the runtime is sized for (base/frame_size.h); buffers are carved for the
+// configured size.
+inline constexpr int kMaxWidth = kMaxFrameWidth;
+inline constexpr int kMaxHeight = kMaxFrameHeight;
 
 // 8-bit single-channel image (luma, or a mask with 0/1 bytes).
 struct ImageView {

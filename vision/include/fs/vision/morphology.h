@@ -1,4 +1,4 @@
-// Binary erosion, dilation and opening with a k x k square on packed bit images (SPEC §2 step 3).
+// Binary erosion, dilation and opening with a k x k square on packed bit images (design §2 step 3).
 //
 // Border rule (the same as OpenCV's default for erode/dilate): pixels outside the image never
 // constrain the result. Erosion treats them as foreground (1), dilation as background (0), so an

@@ -1,5 +1,5 @@
 // Colour target: threshold in YUV straight from the camera, centroid from first moments
-// (SPEC §2 step 7; seed 001 eq. 2, seed 003's moment centroid).
+// (design §2 step 7; seed 001 eq. 2, seed 003's moment centroid).
 //
 // The test runs on the 4:2:0 chroma grid (one sample per 2x2 luma pixels, luma taken at the
 // top-left of each 2x2), so it costs a quarter of the frame. Results are in full-frame pixels:

@@ -1,4 +1,4 @@
-// The mean-frame tool detector with its reliability gate (SPEC §2 steps 1-6).
+// The mean-frame tool detector with its reliability gate (design §2 steps 1-6).
 //
 // One Process() per frame: push the luma into the mean window, mask the stationary pixels, open
 // the mask, take the tool blob and its tip, then decide whether to believe it.

@@ -75,7 +75,7 @@ struct Layout {
   cv::Rect tactor_panel;    // the four tactors, lit while on; the active cue (every frame)
   cv::Rect quadrant_panel;  // the quadrant sums as shares, laid out as the quadrants (contact)
 };
-Layout HudLayout(cv::Size frame, vision::Hand hand = vision::Hand::kRight);
+Layout HudLayout(cv::Size frame, Hand hand = Hand::kRight);
 // Centre and radius of tactor `line` (0 up, 1 right, 2 down, 3 left) in the tactor panel.
 cv::Point TactorCentre(const Layout& layout, int line);
 int TactorRadius(const Layout& layout);

@@ -1,5 +1,5 @@
 // `fingersight calibrate`: the wearer's aim offset (seed 004's pointing calibration, adapted;
-// SPEC §6). The wearer points the ring's finger at a colour target straight ahead; where the
+// design §6). The wearer points the ring's finger at a colour target straight ahead; where the
 // target shows up relative to the image centre is how this wearer's pointing differs from the
 // camera's axis. Over the frames in which the target is found, the offset (target centroid -
 // image centre) is averaged with an interquartile mean per axis (the mean of the middle half:
@@ -11,7 +11,7 @@
 // guidance.aim_dx / aim_dy of reach mode, written into the wearer's profile.
 //
 // Seed 004 applies its minimum and maximum to each frame's offset before averaging; here they
-// apply to the averaged offset (SPEC §6), and the robust mean does the outlier rejection.
+// apply to the averaged offset (design §6), and the robust mean does the outlier rejection.
 //
 // Everything runs on the caller's thread; nothing here is on the hot path.
 #pragma once

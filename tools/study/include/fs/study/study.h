@@ -1,4 +1,4 @@
-// `fingersight study`: the tactor identification study of seed 001 §2.1 (SPEC §6). A training
+// `fingersight study`: the tactor identification study of seed 001 §2.1 (design §6). A training
 // sequence with the answer shown, then for each pulse duration per_direction signals per
 // direction in a seeded random order; the wearer answers each with an arrow key, no time limit.
 // Per duration: a confusion matrix and the error rate. The wearer's profile keeps the duration
@@ -61,7 +61,7 @@ struct StudyResult {
 };
 
 // The duration with the lowest error rate. Ties go to the duration closest to 90 ms (the
-// paper's best, SPEC §3), then to the shorter one (less vibration, same accuracy). 0 if empty.
+// paper's best, design §3), then to the shorter one (less vibration, same accuracy). 0 if empty.
 int BestDuration(const std::vector<DurationResult>& durations);
 
 // Checks the options against the runtime's own rules (guidance.pulse_ms range, max_on_ms).

@@ -1,4 +1,4 @@
-// `fingersight sweep`: the tool-detection parameter sweep of seed 001 §2.2.1 (Fig. 4, SPEC §6).
+// `fingersight sweep`: the tool-detection parameter sweep of seed 001 §2.2.1 (Fig. 4, design §6).
 // For every clip and every (h, k) of the grid, the bench replays the clip with tool.h = h and
 // tool.k = k and the tip it reports is compared with the clip's ground truth: mean, standard
 // deviation and median of the tip error S, and N, the frames with a tip.
