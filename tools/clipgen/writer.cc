@@ -1,0 +1,67 @@
+// WriteClip: a clip's frames into an AVI (OpenCV's built-in MJPG encoder) and its truth CSV.
+#include <cstdio>
+#include <exception>
+#include <fstream>
+#include <opencv2/videoio.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "fs/clipgen/clipgen.h"
+
+namespace fs::clipgen {
+
+std::string FormatTruthRow(const TruthRow& row) {
+  char numbers[128];
+  std::snprintf(numbers, sizeof(numbers), "%d,%.1f,%.1f,%.1f,%.1f,%.0f,", row.frame, row.tip_x,
+                row.tip_y, row.target_x, row.target_y, row.target_area);
+  char motion[32];
+  std::snprintf(motion, sizeof(motion), "%.2f", row.motion_px);
+  return std::string(numbers) + row.phase + "," + row.event + "," + motion;
+}
+
+bool WriteClip(const ClipSpec& spec, const std::string& video_path,
+               const std::string& truth_csv_path, std::string* error, WriteReport* report) {
+  auto fail = [error](std::string message) {
+    if (error) *error = std::move(message);
+    return false;
+  };
+  if (auto bad = ValidateSpec(spec)) return fail("bad clip spec: " + *bad);
+  try {
+    cv::VideoWriter writer;
+    // One stripe: the built-in encoder's bytes then do not depend on the thread count.
+    const std::vector<int> params = {cv::VIDEOWRITER_PROP_QUALITY, 90,
+                                     cv::VIDEOWRITER_PROP_NSTRIPES, 1};
+    if (!writer.open(video_path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                     spec.fps, cv::Size(spec.width, spec.height), params)) {
+      return fail("cannot open " + video_path +
+                  " for writing (check that the folder exists and is writable)");
+    }
+    std::ofstream csv(truth_csv_path, std::ios::binary | std::ios::trunc);
+    if (!csv) {
+      return fail("cannot open " + truth_csv_path +
+                  " for writing (check that the folder exists and is writable)");
+    }
+    csv << kTruthCsvHeader << '\n';
+    ClipGenerator generator(spec);
+    cv::Mat frame;
+    TruthRow row;
+    int frames = 0;
+    while (generator.Next(frame, row)) {
+      writer.write(frame);
+      csv << FormatTruthRow(row) << '\n';
+      ++frames;
+    }
+    writer.release();
+    csv.close();
+    if (!csv) return fail("writing " + truth_csv_path + " failed (is the disk full?)");
+    if (report) *report = {frames, generator.photo_fallback()};
+  } catch (const cv::Exception& e) {
+    return fail("OpenCV failed writing " + video_path + ": " + e.err);
+  } catch (const std::exception& e) {
+    return fail("writing " + video_path + " failed: " + e.what());
+  }
+  return true;
+}
+
+}  // namespace fs::clipgen
