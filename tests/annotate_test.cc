@@ -291,12 +291,12 @@ TEST(Annotate, ErrorsNameTheFileAndTheFix) {
 }
 
 TEST(Annotate, AtContactTheQuadrantsAndTheVerdictAreDrawn) {
-  std::optional<clipgen::ClipSpec> spec = clipgen::FindInSuite("contact_roll_left");
-  ASSERT_TRUE(spec.has_value());
+  const Result<clipgen::ClipSpec> spec = clipgen::FindInSuite("contact_roll_left");
+  ASSERT_TRUE(spec.ok()) << spec.status().message();
   const std::string clip = TempPath("contact.avi").string();
   const std::string truth = TempPath("contact.csv").string();
-  std::string error;
-  ASSERT_TRUE(clipgen::WriteClip(*spec, clip, truth, &error)) << error;
+  const Result<clipgen::WriteReport> written = clipgen::WriteClip(spec.value(), clip, truth);
+  ASSERT_TRUE(written.ok()) << written.status().message();
   const BenchRun run = RunBench(clip);
   int verdict = -1;
   for (const FrameRecord& r : run.bench->records()) {

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/status.h"
 #include "fs/clipgen/clipgen.h"
 
 namespace fs::sweep {
@@ -52,15 +53,14 @@ class SweepTest : public ::testing::Test {
     if (clips_ != nullptr) return *clips_;
     clips_ = new std::vector<std::string>();
     for (const char* name : {"checker_spoon_near", "photo_spoon_near"}) {
-      std::optional<clipgen::ClipSpec> spec = clipgen::FindInSuite(name);
-      EXPECT_TRUE(spec.has_value()) << name;
-      if (!spec) continue;
+      Result<clipgen::ClipSpec> spec = clipgen::FindInSuite(name);
+      EXPECT_TRUE(spec.ok()) << spec.status().message();
+      if (!spec.ok()) continue;
       spec->frames = kClipFrames;
       const std::string video = (Dir() / (std::string(name) + ".avi")).string();
-      std::string error;
-      EXPECT_TRUE(
-          clipgen::WriteClip(*spec, video, (Dir() / (std::string(name) + ".csv")).string(), &error))
-          << error;
+      const Result<clipgen::WriteReport> written =
+          clipgen::WriteClip(*spec, video, (Dir() / (std::string(name) + ".csv")).string());
+      EXPECT_TRUE(written.ok()) << written.status().message();
       clips_->push_back(video);
     }
     return *clips_;

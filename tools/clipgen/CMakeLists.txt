@@ -3,7 +3,7 @@
 fs_add_library(NAME clipgen
   SOURCES camera.cc desk_texture.cc desk_view.cc generator.cc held_tool.cc script.cc sensor.cc
           spec.cc suite.cc target.cc tool.cc writer.cc
-  PUBLIC_DEPS ${OpenCV_LIBS})
+  PUBLIC_DEPS fs::base ${OpenCV_LIBS})
 
 fs_add_executable(NAME clipgen_tool SOURCES main.cc DEPS fs::clipgen)
 set_target_properties(clipgen_tool PROPERTIES OUTPUT_NAME fs_clipgen)

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/status.h"
+
 namespace fs::clipgen {
 namespace {
 
@@ -223,7 +225,7 @@ TEST(ClipGenerator, NonContactClipsHaveNoPhaseOrEvent) {
 TEST(ClipGenerator, InvalidSpecRendersNothing) {
   ClipSpec spec = Spec(ClipType::kChecker, 1, 10);
   spec.width = 641;
-  ASSERT_TRUE(ValidateSpec(spec).has_value());
+  ASSERT_EQ(ValidateSpec(spec).code(), StatusCode::kInvalidArgument);
   ClipGenerator generator(spec);
   cv::Mat frame;
   TruthRow row;
@@ -239,10 +241,9 @@ TEST(WriteClip, RoundTripsThroughVideoCapture) {
   spec.height = 240;
   const std::string video = (dir / "clip.avi").string();
   const std::string csv = (dir / "clip.csv").string();
-  std::string error;
-  WriteReport report;
-  ASSERT_TRUE(WriteClip(spec, video, csv, &error, &report)) << error;
-  EXPECT_EQ(report.frames, 24);
+  const Result<WriteReport> report = WriteClip(spec, video, csv);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_EQ(report->frames, 24);
 
   cv::VideoCapture capture(video);
   ASSERT_TRUE(capture.isOpened());
@@ -265,17 +266,29 @@ TEST(WriteClip, RoundTripsThroughVideoCapture) {
 
   // The same spec writes the same bytes (the built-in encoder, one stripe).
   const std::string again = (dir / "again.avi").string();
-  ASSERT_TRUE(WriteClip(spec, again, (dir / "again.csv").string(), &error)) << error;
+  const Result<WriteReport> again_report = WriteClip(spec, again, (dir / "again.csv").string());
+  ASSERT_TRUE(again_report.ok()) << again_report.status().message();
   EXPECT_EQ(ReadFile(video), ReadFile(again));
   EXPECT_EQ(ReadFile(csv), ReadFile(dir / "again.csv"));
   std::filesystem::remove_all(dir);
 }
 
 TEST(WriteClip, ReportsAnUnwritablePath) {
-  std::string error;
-  EXPECT_FALSE(WriteClip(Spec(ClipType::kChecker, 1, 2), "/nonexistent-dir/x.avi",
-                         "/nonexistent-dir/x.csv", &error));
+  const Result<WriteReport> written =
+      WriteClip(Spec(ClipType::kChecker, 1, 2), "/nonexistent-dir/x.avi", "/nonexistent-dir/x.csv");
+  EXPECT_EQ(written.status().code(), StatusCode::kUnavailable);
+  const std::string& error = written.status().message();
   EXPECT_NE(error.find("/nonexistent-dir/x.avi"), std::string::npos) << error;
+  EXPECT_NE(error.find("check that the folder exists and is writable"), std::string::npos) << error;
+}
+
+TEST(WriteClip, RefusesAnInvalidSpecBeforeOpeningAnyFile) {
+  ClipSpec spec = Spec(ClipType::kContactBump, 1, 10);  // contact clips need 20 frames
+  const Result<WriteReport> written =
+      WriteClip(spec, "/nonexistent-dir/x.avi", "/nonexistent-dir/x.csv");
+  EXPECT_EQ(written.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(written.status().message(),
+            "bad clip spec: frames must be 20..100000 for a contact_bump clip (got 10)");
 }
 
 TEST(TruthCsv, RowsUseTheDocumentedColumnsAndPrecision) {
@@ -318,14 +331,17 @@ TEST(StandardSuite, HasTheNamedClipsWithValidSpecs) {
   for (const ClipSpec& s : suite) {
     names.insert(s.name);
     seeds.insert(s.seed);
-    EXPECT_FALSE(ValidateSpec(s).has_value()) << s.name;
+    EXPECT_TRUE(ValidateSpec(s).ok()) << s.name << ": " << ValidateSpec(s).message();
     EXPECT_FALSE(s.description.empty()) << s.name;
-    ASSERT_TRUE(FindInSuite(s.name).has_value());
+    ASSERT_TRUE(FindInSuite(s.name).ok()) << s.name;
     EXPECT_EQ(FindInSuite(s.name)->seed, s.seed);
   }
   EXPECT_EQ(names, expected);
   EXPECT_EQ(seeds.size(), suite.size());
-  EXPECT_FALSE(FindInSuite("no_such_clip").has_value());
+  const Result<ClipSpec> missing = FindInSuite("no_such_clip");
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(missing.status().message().find("fs_clipgen --list shows the names"), std::string::npos)
+      << missing.status().message();
   EXPECT_EQ(FindInSuite("contact_bump")->frames, 240);
   EXPECT_EQ(FindInSuite("checker_spoon_left_hand")->hand, Hand::kLeft);
 }

@@ -50,7 +50,7 @@ struct Moments {
 
 struct ClipGenerator::Impl {
   explicit Impl(const ClipSpec& s) : spec(s), camera(s.width, s.height) {
-    valid = !ValidateSpec(spec).has_value();
+    valid = ValidateSpec(spec).ok();
     if (!valid) return;
     const cv::Size size(spec.width, spec.height);
     const double scale = spec.width / internal::kRefWidth;

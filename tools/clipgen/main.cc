@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "fs/base/status.h"
 #include "fs/clipgen/clipgen.h"
 
 namespace {
@@ -66,12 +67,19 @@ struct Args {
   }
 };
 
-// Parses argv; on the first bad argument sets error to one line naming it and the fix.
+// Parses argv; the first bad argument is a kInvalidArgument naming it and the fix.
 class Parser {
  public:
   explicit Parser(std::vector<std::string_view> argv) : argv_(std::move(argv)) {}
 
-  std::optional<Args> Parse() {
+  fs::Result<Args> Parse() {
+    std::optional<Args> args = ParseAll();
+    if (!args) return fs::Status::InvalidArgument(error_);
+    return std::move(*args);
+  }
+
+ private:
+  std::optional<Args> ParseAll() {
     Args a;
     for (i_ = 0; i_ < argv_.size() && error_.empty(); ++i_) ParseOne(a);
     if (!error_.empty()) return std::nullopt;
@@ -91,15 +99,12 @@ class Parser {
     if (a.type && !a.seed) {
       return Fail("--type needs --seed S (any number 0..4294967295) so the clip is reproducible");
     }
-    if (a.name && !cg::FindInSuite(*a.name)) {
+    if (a.name && !cg::FindInSuite(*a.name).ok()) {
       return Fail("--name '" + *a.name + "' is not a suite clip (fs_clipgen --list shows them)");
     }
     return a;
   }
 
-  const std::string& error() const { return error_; }
-
- private:
   std::nullopt_t Fail(std::string message) {
     if (error_.empty()) error_ = std::move(message);
     return std::nullopt;
@@ -230,7 +235,7 @@ class Parser {
 cg::ClipSpec SpecFrom(const Args& a) {
   cg::ClipSpec spec;
   if (a.name) {
-    spec = *cg::FindInSuite(*a.name);
+    spec = cg::FindInSuite(*a.name).value();  // Parse() checked the name
   } else {
     spec.type = *a.type;
     spec.name = std::filesystem::path(*a.out).stem().string();
@@ -251,12 +256,12 @@ cg::ClipSpec SpecFrom(const Args& a) {
 
 // Returns the exit status.
 int Write(const cg::ClipSpec& spec, const std::string& video, const std::string& truth) {
-  std::string error;
-  cg::WriteReport report;
-  if (!cg::WriteClip(spec, video, truth, &error, &report)) {
-    std::fprintf(stderr, "fs_clipgen: %s\n", error.c_str());
+  const fs::Result<cg::WriteReport> written = cg::WriteClip(spec, video, truth);
+  if (!written.ok()) {
+    std::fprintf(stderr, "fs_clipgen: %s\n", written.status().message().c_str());
     return kExitFailed;
   }
+  const cg::WriteReport& report = written.value();
   if (report.photo_fallback) {
     std::fprintf(stderr,
                  "fs_clipgen: note: no readable pictures in %s; %s uses the procedural desk\n",
@@ -294,8 +299,8 @@ int Run(const Args& a) {
     return 0;
   }
   const cg::ClipSpec spec = SpecFrom(a);
-  if (const std::optional<std::string> bad = cg::ValidateSpec(spec)) {
-    std::fprintf(stderr, "fs_clipgen: %s\n", bad->c_str());
+  if (const fs::Status bad = cg::ValidateSpec(spec); !bad.ok()) {
+    std::fprintf(stderr, "fs_clipgen: %s\n", bad.message().c_str());
     return kExitUsage;
   }
   const std::string truth =
@@ -307,14 +312,14 @@ int Run(const Args& a) {
 
 int main(int argc, char** argv) {
   Parser parser(std::vector<std::string_view>(argv + 1, argv + argc));
-  const std::optional<Args> args = parser.Parse();
-  if (!args) {
-    std::fprintf(stderr, "fs_clipgen: %s\n", parser.error().c_str());
+  const fs::Result<Args> args = parser.Parse();
+  if (!args.ok()) {
+    std::fprintf(stderr, "fs_clipgen: %s\n", args.status().message().c_str());
     return kExitUsage;
   }
   // The library reports its own errors; this only keeps, say, std::bad_alloc from aborting.
   try {
-    return Run(*args);
+    return Run(args.value());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fs_clipgen: %s\n", e.what());
     return kExitFailed;

@@ -50,19 +50,21 @@ std::optional<E> ValueOf(const std::array<std::pair<E, std::string_view>, N>& ta
 
 }  // namespace
 
-std::optional<std::string> ValidateSpec(const ClipSpec& spec) {
+Status ValidateSpec(const ClipSpec& spec) {
   const int min_frames = internal::IsContact(spec.type) ? internal::kMinContactFrames : 1;
   if (spec.frames < min_frames || spec.frames > 100000) {
-    return "frames must be " + std::to_string(min_frames) + "..100000 for a " +
-           std::string(ToString(spec.type)) + " clip (got " + std::to_string(spec.frames) + ")";
+    return Status::InvalidArgument("frames must be " + std::to_string(min_frames) +
+                                   "..100000 for a " + std::string(ToString(spec.type)) +
+                                   " clip (got " + std::to_string(spec.frames) + ")");
   }
-  if (!(spec.fps >= 1 && spec.fps <= 240)) return "fps must be 1..240";
+  if (!(spec.fps >= 1 && spec.fps <= 240)) return Status::InvalidArgument("fps must be 1..240");
   if (spec.width < 64 || spec.width > 4096 || spec.height < 64 || spec.height > 4096 ||
       spec.width % 2 || spec.height % 2) {
-    return "size must be even, 64..4096 on each side (got " + std::to_string(spec.width) + "x" +
-           std::to_string(spec.height) + ")";
+    return Status::InvalidArgument("size must be even, 64..4096 on each side (got " +
+                                   std::to_string(spec.width) + "x" + std::to_string(spec.height) +
+                                   ")");
   }
-  return std::nullopt;
+  return Status::Ok();
 }
 
 std::string_view ToString(ClipType type) { return NameOf(kClipTypeNames, type); }

@@ -61,11 +61,12 @@ std::vector<ClipSpec> StandardSuite() {
   return suite;
 }
 
-std::optional<ClipSpec> FindInSuite(std::string_view name) {
+Result<ClipSpec> FindInSuite(std::string_view name) {
   for (ClipSpec& s : StandardSuite()) {
     if (s.name == name) return std::move(s);
   }
-  return std::nullopt;
+  return Status::NotFound("no suite clip is named '" + std::string(name) +
+                          "' (fs_clipgen --list shows the names)");
 }
 
 }  // namespace fs::clipgen

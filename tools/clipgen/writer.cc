@@ -4,12 +4,47 @@
 #include <fstream>
 #include <opencv2/videoio.hpp>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "fs/clipgen/clipgen.h"
 
 namespace fs::clipgen {
+namespace {
+
+// Opens the writers, then renders every frame into them.
+Result<WriteReport> Write(const ClipSpec& spec, const std::string& video_path,
+                          const std::string& truth_csv_path) {
+  cv::VideoWriter writer;
+  // One stripe: the built-in encoder's bytes then do not depend on the thread count.
+  const std::vector<int> params = {cv::VIDEOWRITER_PROP_QUALITY, 90, cv::VIDEOWRITER_PROP_NSTRIPES,
+                                   1};
+  if (!writer.open(video_path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                   spec.fps, cv::Size(spec.width, spec.height), params)) {
+    return Status::Unavailable("cannot open " + video_path +
+                               " for writing (check that the folder exists and is writable)");
+  }
+  std::ofstream csv(truth_csv_path, std::ios::binary | std::ios::trunc);
+  if (!csv) {
+    return Status::Unavailable("cannot open " + truth_csv_path +
+                               " for writing (check that the folder exists and is writable)");
+  }
+  csv << kTruthCsvHeader << '\n';
+  ClipGenerator generator(spec);
+  cv::Mat frame;
+  TruthRow row;
+  int frames = 0;
+  while (generator.Next(frame, row)) {
+    writer.write(frame);
+    csv << FormatTruthRow(row) << '\n';
+    ++frames;
+  }
+  writer.release();
+  csv.close();
+  if (!csv) return Status::DataLoss("writing " + truth_csv_path + " failed (is the disk full?)");
+  return WriteReport{frames, generator.photo_fallback()};
+}
+
+}  // namespace
 
 std::string FormatTruthRow(const TruthRow& row) {
   char numbers[128];
@@ -20,48 +55,16 @@ std::string FormatTruthRow(const TruthRow& row) {
   return std::string(numbers) + row.phase + "," + row.event + "," + motion;
 }
 
-bool WriteClip(const ClipSpec& spec, const std::string& video_path,
-               const std::string& truth_csv_path, std::string* error, WriteReport* report) {
-  auto fail = [error](std::string message) {
-    if (error) *error = std::move(message);
-    return false;
-  };
-  if (auto bad = ValidateSpec(spec)) return fail("bad clip spec: " + *bad);
+Result<WriteReport> WriteClip(const ClipSpec& spec, const std::string& video_path,
+                              const std::string& truth_csv_path) {
+  if (Status bad = ValidateSpec(spec); !bad.ok()) return bad.WithPrefix("bad clip spec: ");
   try {
-    cv::VideoWriter writer;
-    // One stripe: the built-in encoder's bytes then do not depend on the thread count.
-    const std::vector<int> params = {cv::VIDEOWRITER_PROP_QUALITY, 90,
-                                     cv::VIDEOWRITER_PROP_NSTRIPES, 1};
-    if (!writer.open(video_path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
-                     spec.fps, cv::Size(spec.width, spec.height), params)) {
-      return fail("cannot open " + video_path +
-                  " for writing (check that the folder exists and is writable)");
-    }
-    std::ofstream csv(truth_csv_path, std::ios::binary | std::ios::trunc);
-    if (!csv) {
-      return fail("cannot open " + truth_csv_path +
-                  " for writing (check that the folder exists and is writable)");
-    }
-    csv << kTruthCsvHeader << '\n';
-    ClipGenerator generator(spec);
-    cv::Mat frame;
-    TruthRow row;
-    int frames = 0;
-    while (generator.Next(frame, row)) {
-      writer.write(frame);
-      csv << FormatTruthRow(row) << '\n';
-      ++frames;
-    }
-    writer.release();
-    csv.close();
-    if (!csv) return fail("writing " + truth_csv_path + " failed (is the disk full?)");
-    if (report) *report = {frames, generator.photo_fallback()};
+    return Write(spec, video_path, truth_csv_path);
   } catch (const cv::Exception& e) {
-    return fail("OpenCV failed writing " + video_path + ": " + e.err);
+    return Status::DataLoss("OpenCV failed writing " + video_path + ": " + e.err);
   } catch (const std::exception& e) {
-    return fail("writing " + video_path + " failed: " + e.what());
+    return Status::DataLoss("writing " + video_path + " failed: " + e.what());
   }
-  return true;
 }
 
 }  // namespace fs::clipgen

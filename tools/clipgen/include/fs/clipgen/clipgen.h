@@ -21,6 +21,8 @@
 #include <string_view>
 #include <vector>
 
+#include "fs/base/status.h"
+
 namespace fs::clipgen {
 
 enum class ClipType {
@@ -81,9 +83,9 @@ inline constexpr std::string_view kTruthCsvHeader =
 // whole number of pixels, motion with two decimals.
 std::string FormatTruthRow(const TruthRow& row);
 
-// Returns an empty optional when the spec can be rendered, otherwise one line naming the bad
+// Ok when the spec can be rendered, otherwise kInvalidArgument with one line naming the bad
 // field and the allowed range.
-std::optional<std::string> ValidateSpec(const ClipSpec& spec);
+Status ValidateSpec(const ClipSpec& spec);
 
 // Renders a clip frame by frame. Construction builds the world texture and the tool sprite
 // (0.1-0.3 s); each Next() renders one frame (a few ms). Not thread-safe; separate instances
@@ -121,7 +123,8 @@ class ClipGenerator {
 
 // The named clip set the bench and the tests use, with fixed seeds.
 std::vector<ClipSpec> StandardSuite();
-std::optional<ClipSpec> FindInSuite(std::string_view name);
+// The suite clip called `name`; kNotFound for a name the suite does not have.
+Result<ClipSpec> FindInSuite(std::string_view name);
 
 struct WriteReport {
   int frames = 0;               // frames written
@@ -129,12 +132,12 @@ struct WriteReport {
 };
 
 // Renders the clip into video_path (AVI, MJPG from OpenCV's built-in encoder, quality 90, one
-// stripe so the bytes do not depend on the thread count) and truth_csv_path. On failure returns
-// false and, when error is not null, sets one line naming the file and the fix. report, when not
-// null, is filled on success.
-bool WriteClip(const ClipSpec& spec, const std::string& video_path,
-               const std::string& truth_csv_path, std::string* error,
-               WriteReport* report = nullptr);
+// stripe so the bytes do not depend on the thread count) and truth_csv_path. Errors name the
+// file and the fix: kInvalidArgument for a spec that fails ValidateSpec() ("bad clip spec:
+// ..."), kUnavailable when a file cannot be opened for writing, kDataLoss when writing fails
+// part-way (the files are then incomplete).
+Result<WriteReport> WriteClip(const ClipSpec& spec, const std::string& video_path,
+                              const std::string& truth_csv_path);
 
 // Names as the CLI and the CSV spell them ("contact_roll_left", "thin_spoon", ...).
 std::string_view ToString(ClipType type);
