@@ -175,6 +175,31 @@ TEST(TruthCsv, ReadsTheGeneratorsRowsAndRefusesFrameNumbersOutsideInt) {
   }
 }
 
+TEST(TruthCsv, FormattedRowsReadBackAsWritten) {
+  TruthRow contact;
+  contact.frame = 12;
+  contact.tip_x = 410;
+  contact.tip_y = 356;
+  contact.target_x = 380.3;
+  contact.target_y = 301.7;
+  contact.target_area = 2214;
+  contact.phase = "contact";
+  contact.event = "roll_left";
+  contact.motion_px = 3.46;
+  const std::vector<TruthRow> written = {contact, TruthRow{}};
+  std::string text = std::string(kTruthCsvHeader) + "\n";
+  for (const TruthRow& r : written) text += FormatTruthRow(r) + "\n";
+  std::vector<TruthRow> read;
+  const Status s = ReadTruthText(text, "gt.csv", read);
+  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_EQ(read.size(), written.size());
+  for (size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(FormatTruthRow(read[i]), FormatTruthRow(written[i])) << "row " << i;
+    EXPECT_EQ(read[i].phase, written[i].phase);
+    EXPECT_DOUBLE_EQ(read[i].motion_px, written[i].motion_px);
+  }
+}
+
 // ---- the generator's contact clips (fs_generate_suite) ----
 
 struct Replayed {

@@ -1,13 +1,14 @@
-// Ground truth for bench clips (the clip generator's CSV): where the tip and the target really
-// were per frame and which contact event happened, and how far the ring's answers were from it.
-// Bench-side only (allocates); called after a run, never from the loop.
+// Ground truth for bench clips against the ring's answers: how far the reported tip and target
+// were from where they really were, and the contact verdicts against the labelled events. The
+// rows and their CSV (TruthRow, ReadTruth) are in truth_file.h. Bench-side only (allocates);
+// called after a run, never from the loop.
 #pragma once
 
 #include <array>
 #include <string>
 #include <vector>
 
-#include "fs/base/status.h"
+#include "fs/bench/truth_file.h"
 #include "fs/firmware/contact.h"
 #include "fs/firmware/pipeline.h"
 
@@ -15,26 +16,6 @@ namespace fs::bench {
 
 using firmware::FrameRecord;
 using firmware::Motion;
-
-struct TruthRow {
-  int frame = 0;
-  double tip_x = -1;
-  double tip_y = -1;
-  double target_x = -1;
-  double target_y = -1;
-  double target_area = 0;
-  std::string phase;
-  std::string event;
-  double motion_px = -1;  // background motion since the previous frame, -1 when not given
-};
-
-// Reads a CSV whose header names at least frame, tip_x and tip_y (extra columns are fine).
-// Errors are "FILE:LINE: what (fix)".
-Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
-
-// The same for CSV text already in memory; `origin` stands for the file name in errors.
-Status ReadTruthText(const std::string& text, const std::string& origin,
-                              std::vector<TruthRow>& out);
 
 // Tip error against ground truth.
 struct TipAccuracy {

@@ -1,0 +1,116 @@
+#include "fs/bench/truth_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace fs::bench {
+namespace {
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) {
+    if (!cell.empty() && cell.back() == '\r') cell.pop_back();
+    cells.push_back(cell);
+  }
+  return cells;
+}
+
+bool ToNumber(const std::string& text, double& out) {
+  char* end = nullptr;
+  out = std::strtod(text.c_str(), &end);
+  return !text.empty() && end == text.c_str() + text.size() && std::isfinite(out);
+}
+
+// The CSV from `in`, named `path` in errors.
+Status ReadTruthFrom(std::istream& in, const std::string& path, std::vector<TruthRow>& out) {
+  std::string line;
+  if (!std::getline(in, line)) {
+    return Status::InvalidArgument(path +
+                                   ":1: empty file (expected a header: frame,tip_x,tip_y,...)");
+  }
+  const std::vector<std::string> header = SplitCsv(line);
+  auto column = [&](const char* name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  };
+  const int c_frame = column("frame");
+  const int c_x = column("tip_x");
+  const int c_y = column("tip_y");
+  if (c_frame < 0 || c_x < 0 || c_y < 0) {
+    return Status::InvalidArgument(path +
+                                   ":1: header lacks frame, tip_x or tip_y (use the clip "
+                                   "generator's format)");
+  }
+  const int c_tx = column("target_x");
+  const int c_ty = column("target_y");
+  const int c_ta = column("target_area");
+  const int c_phase = column("phase");
+  const int c_event = column("event");
+  const int c_motion = column("motion_px");
+  out.clear();
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> cells = SplitCsv(line);
+    if (cells.size() != header.size()) {
+      return Status::InvalidArgument(path + ":" + std::to_string(number) + ": " +
+                                     std::to_string(cells.size()) + " cells, header has " +
+                                     std::to_string(header.size()) + " (fix the row)");
+    }
+    TruthRow row;
+    double frame = 0;
+    auto number_at = [&](int col, double& v) { return col < 0 || ToNumber(cells[col], v); };
+    if (!ToNumber(cells[c_frame], frame) || !number_at(c_x, row.tip_x) ||
+        !number_at(c_y, row.tip_y) || !number_at(c_tx, row.target_x) ||
+        !number_at(c_ty, row.target_y) || !number_at(c_ta, row.target_area) ||
+        !number_at(c_motion, row.motion_px)) {
+      return Status::InvalidArgument(path + ":" + std::to_string(number) +
+                                     ": a number column holds text (fix the row)");
+    }
+    // A frame number outside int would make the conversion undefined (found by tests/fuzz).
+    if (!(frame >= 0 && frame <= std::numeric_limits<int>::max() && frame == std::floor(frame))) {
+      return Status::InvalidArgument(path + ":" + std::to_string(number) + ": frame '" +
+                                     cells[c_frame] +
+                                     "' is not a whole number 0..2147483647 (fix the row)");
+    }
+    row.frame = static_cast<int>(frame);
+    if (c_phase >= 0) row.phase = cells[c_phase];
+    if (c_event >= 0) row.event = cells[c_event];
+    out.push_back(row);
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string FormatTruthRow(const TruthRow& row) {
+  char numbers[128];
+  std::snprintf(numbers, sizeof(numbers), "%d,%.1f,%.1f,%.1f,%.1f,%.0f,", row.frame, row.tip_x,
+                row.tip_y, row.target_x, row.target_y, row.target_area);
+  char motion[32];
+  std::snprintf(motion, sizeof(motion), "%.2f", row.motion_px);
+  return std::string(numbers) + row.phase + "," + row.event + "," + motion;
+}
+
+Status ReadTruth(const std::string& path, std::vector<TruthRow>& out) {
+  std::ifstream in(path);
+  if (!in) {
+    return Status::NotFound("cannot open ground truth " + path +
+                            ": no such file (check the --truth path)");
+  }
+  return ReadTruthFrom(in, path, out);
+}
+
+Status ReadTruthText(const std::string& text, const std::string& origin,
+                     std::vector<TruthRow>& out) {
+  std::istringstream in(text);
+  return ReadTruthFrom(in, origin, out);
+}
+
+}  // namespace fs::bench
