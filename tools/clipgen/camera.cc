@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "fs/base/frame_size.h"
+
 namespace fs::clipgen::internal {
 namespace {
 
@@ -59,7 +61,7 @@ Pose Camera::Aim(Pose p, const cv::Vec3d& world, cv::Point2d image) const {
 WavingPath::WavingPath(cv::RNG& rng, const Camera& camera, cv::Point2d look_at,
                        cv::Point2d image_centre) {
   // Distance along the optical axis to the desk at the image centre.
-  const double axis_depth = kFocalPerWidth * kRefWidth / kCentreScale;
+  const double axis_depth = kFocalPerWidth * kReferenceWidthPx / kCentreScale;
   base_.pitch = kBasePitch + Uniform(rng, -3, 3) * kDeg;
   base_.heading = Uniform(rng, -10, 10) * kDeg;
   base_.height = axis_depth * std::cos(base_.pitch);
@@ -68,7 +70,7 @@ WavingPath::WavingPath(cv::RNG& rng, const Camera& camera, cv::Point2d look_at,
   x_ = MakeWaves(rng, 1, {1.0, 0.5, 0.25}, 0.30, 0.55);
   y_ = MakeWaves(rng, 1, {0.8, 0.45, 0.2}, 0.28, 0.50);
   // Scale translation so its RMS image speed at the centre is kWaveSpeed.
-  const double world_speed = kWaveSpeed * axis_depth / (kFocalPerWidth * kRefWidth);
+  const double world_speed = kWaveSpeed * axis_depth / (kFocalPerWidth * kReferenceWidthPx);
   const double gain = world_speed / std::sqrt(MeanSquareRate(x_) + MeanSquareRate(y_));
   for (Wave& w : x_) w.amp *= gain;
   for (Wave& w : y_) w.amp *= gain;

@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/frame_size.h"
 #include "fs/base/status.h"
+#include "fs/bench/truth_file.h"
 
 namespace fs::clipgen {
 namespace {
@@ -24,7 +26,7 @@ constexpr int kContactClip = 90;  // the contact timeline shrinks to fit, withou
 
 struct Rendered {
   cv::Mat bgr;
-  TruthRow truth;
+  bench::TruthRow truth;
   cv::Mat tool_mask;
   cv::Mat attached_mask;
   cv::Mat target_mask;
@@ -171,10 +173,10 @@ TEST(ClipGenerator, ContactClipsCarryTheirPhasesEventsAndTargetMotion) {
     ClipSpec spec = Spec(c.type, 6, kContactClip);
     spec.width = 320;
     spec.height = 240;
-    const double k = spec.width / 640.0;
+    const double k = ReferenceScale(spec.width);
     const std::vector<Rendered> clip = Render(spec);
     // Phases run approach -> contact -> after; the event names exactly the contact frames.
-    std::vector<const TruthRow*> contact;
+    std::vector<const bench::TruthRow*> contact;
     std::string last_phase = "approach";
     for (const Rendered& r : clip) {
       const std::string& phase = r.truth.phase;
@@ -192,12 +194,12 @@ TEST(ClipGenerator, ContactClipsCarryTheirPhasesEventsAndTargetMotion) {
     EXPECT_EQ(last_phase, "after");
 
     // At contact the target sits just beyond the tip.
-    const TruthRow& first = *contact.front();
+    const bench::TruthRow& first = *contact.front();
     ASSERT_GT(first.target_area, 0);
     EXPECT_LT(std::hypot(first.target_x - first.tip_x, first.target_y - first.tip_y), 60 * k);
 
-    const TruthRow& last = *contact.back();
-    const TruthRow& end = clip.back().truth;
+    const bench::TruthRow& last = *contact.back();
+    const bench::TruthRow& end = clip.back().truth;
     if (c.type == ClipType::kContactMiss) {
       EXPECT_EQ(end.target_area, 0) << "the target slid out of view behind the tool";
     } else if (c.type == ClipType::kContactBump) {
@@ -228,7 +230,7 @@ TEST(ClipGenerator, InvalidSpecRendersNothing) {
   ASSERT_EQ(ValidateSpec(spec).code(), StatusCode::kInvalidArgument);
   ClipGenerator generator(spec);
   cv::Mat frame;
-  TruthRow row;
+  bench::TruthRow row;
   EXPECT_FALSE(generator.Next(frame, row));
 }
 
@@ -259,7 +261,7 @@ TEST(WriteClip, RoundTripsThroughVideoCapture) {
   std::ifstream in(csv);
   std::string line;
   ASSERT_TRUE(std::getline(in, line));
-  EXPECT_EQ(line, kTruthCsvHeader);
+  EXPECT_EQ(line, bench::kTruthCsvHeader);
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 24);
@@ -292,9 +294,9 @@ TEST(WriteClip, RefusesAnInvalidSpecBeforeOpeningAnyFile) {
 }
 
 TEST(TruthCsv, RowsUseTheDocumentedColumnsAndPrecision) {
-  EXPECT_EQ(kTruthCsvHeader,
+  EXPECT_EQ(bench::kTruthCsvHeader,
             "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px");
-  TruthRow row;
+  bench::TruthRow row;
   row.frame = 12;
   row.tip_x = 410;
   row.tip_y = 356;
@@ -305,7 +307,11 @@ TEST(TruthCsv, RowsUseTheDocumentedColumnsAndPrecision) {
   row.event = "roll_left";
   row.motion_px = 3.456;
   EXPECT_EQ(FormatTruthRow(row), "12,410.0,356.0,380.3,301.7,2214,contact,roll_left,3.46");
-  EXPECT_EQ(FormatTruthRow(TruthRow{}), "0,-1.0,-1.0,-1.0,-1.0,0,none,none,0.00");
+  // What the generator writes for frame 0 of a clip without tool or target.
+  EXPECT_EQ(FormatTruthRow(bench::TruthRow{.phase = "none", .event = "none", .motion_px = 0}),
+            "0,-1.0,-1.0,-1.0,-1.0,0,none,none,0.00");
+  // A row with nothing known: the reader's values for columns a file does not have.
+  EXPECT_EQ(FormatTruthRow(bench::TruthRow{}), "0,-1.0,-1.0,-1.0,-1.0,0,,,-1.00");
 }
 
 TEST(StandardSuite, HasTheNamedClipsWithValidSpecs) {

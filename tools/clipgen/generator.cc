@@ -10,6 +10,7 @@
 
 #include "camera.h"
 #include "desk.h"
+#include "fs/base/frame_size.h"
 #include "fs/clipgen/clipgen.h"
 #include "held_tool.h"
 #include "internal.h"
@@ -53,7 +54,8 @@ struct ClipGenerator::Impl {
     valid = ValidateSpec(spec).ok();
     if (!valid) return;
     const cv::Size size(spec.width, spec.height);
-    const double scale = spec.width / internal::kRefWidth;
+    // Geometry is designed at the 640x480 reference frame and scales with the width.
+    const double scale = ReferenceScale(spec.width);
     desk_view.emplace(spec, camera);
     held.emplace(spec, scale);
 
@@ -161,7 +163,7 @@ struct ClipGenerator::Impl {
     return now == before ? 0 : Norm(internal::Apply(before * now.inv(), centre) - centre);
   }
 
-  bool Next(cv::Mat& bgr, TruthRow& truth) {
+  bool Next(cv::Mat& bgr, bench::TruthRow& truth) {
     if (!valid || frame >= spec.frames) return false;
     const double t = frame / spec.fps;
 
@@ -178,7 +180,7 @@ struct ClipGenerator::Impl {
     const Moments target = VisibleTarget();
     sensor->Capture(t, scene, bgr);
 
-    truth = TruthRow{};
+    truth = bench::TruthRow{};
     truth.frame = frame;
     const cv::Point2d tip = held->Tip(tool_mask);
     truth.tip_x = tip.x;
@@ -244,7 +246,7 @@ ClipGenerator::~ClipGenerator() = default;
 ClipGenerator::ClipGenerator(ClipGenerator&&) noexcept = default;
 ClipGenerator& ClipGenerator::operator=(ClipGenerator&&) noexcept = default;
 
-bool ClipGenerator::Next(cv::Mat& bgr, TruthRow& truth) { return impl_->Next(bgr, truth); }
+bool ClipGenerator::Next(cv::Mat& bgr, bench::TruthRow& truth) { return impl_->Next(bgr, truth); }
 const cv::Mat& ClipGenerator::tool_mask() const { return impl_->tool_mask; }
 const cv::Mat& ClipGenerator::attached_mask() const { return impl_->attached_mask; }
 const cv::Mat& ClipGenerator::target_mask() const { return impl_->target_mask; }

@@ -16,8 +16,6 @@ namespace fs::clipgen::internal {
 inline constexpr double kPi = std::numbers::pi;
 inline constexpr double kDeg = kPi / 180;
 
-// Geometry is designed at 640x480 and scales with the frame width.
-inline constexpr double kRefWidth = 640;
 // Focal length for a 60-degree horizontal field of view, as a fraction of the width.
 inline constexpr double kFocalPerWidth = 0.866;
 

@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "fs/base/ring.h"
 #include "fs/base/status.h"
 #include "fs/clipgen/clipgen.h"
 
@@ -56,7 +57,7 @@ struct Args {
   std::optional<cg::ToolKind> tool;
   std::optional<cg::Distance> distance;
   std::optional<cg::Light> light;
-  std::optional<cg::Hand> hand;
+  std::optional<fs::Hand> hand;
   bool target = false;
   bool list = false;
   bool help = false;

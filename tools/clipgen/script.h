@@ -6,6 +6,7 @@
 #include <string_view>
 
 #include "camera.h"
+#include "fs/base/frame_size.h"
 
 namespace fs::clipgen::internal {
 
@@ -16,10 +17,10 @@ class Script {
  public:
   struct Setup {
     const ClipSpec* spec = nullptr;
-    Camera camera{640, 480};
+    Camera camera{kReferenceWidthPx, kReferenceHeightPx};
     cv::Point2d tip;       // nominal tool tip (no wobble)
     cv::Point2d tool_dir;  // unit, from the hand corner toward the tip
-    double scale = 1;      // frame width / 640
+    double scale = 1;      // ReferenceScale(frame width)
   };
 
   // The path draws from camera_rng, the target from rng; look_at is the desk point the base

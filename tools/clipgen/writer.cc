@@ -1,11 +1,11 @@
 // WriteClip: a clip's frames into an AVI (OpenCV's built-in MJPG encoder) and its truth CSV.
-#include <cstdio>
 #include <exception>
 #include <fstream>
 #include <opencv2/videoio.hpp>
 #include <string>
 #include <vector>
 
+#include "fs/bench/truth_file.h"
 #include "fs/clipgen/clipgen.h"
 
 namespace fs::clipgen {
@@ -28,14 +28,14 @@ Result<WriteReport> Write(const ClipSpec& spec, const std::string& video_path,
     return Status::Unavailable("cannot open " + truth_csv_path +
                                " for writing (check that the folder exists and is writable)");
   }
-  csv << kTruthCsvHeader << '\n';
+  csv << bench::kTruthCsvHeader << '\n';
   ClipGenerator generator(spec);
   cv::Mat frame;
-  TruthRow row;
+  bench::TruthRow row;
   int frames = 0;
   while (generator.Next(frame, row)) {
     writer.write(frame);
-    csv << FormatTruthRow(row) << '\n';
+    csv << bench::FormatTruthRow(row) << '\n';
     ++frames;
   }
   writer.release();
@@ -45,15 +45,6 @@ Result<WriteReport> Write(const ClipSpec& spec, const std::string& video_path,
 }
 
 }  // namespace
-
-std::string FormatTruthRow(const TruthRow& row) {
-  char numbers[128];
-  std::snprintf(numbers, sizeof(numbers), "%d,%.1f,%.1f,%.1f,%.1f,%.0f,", row.frame, row.tip_x,
-                row.tip_y, row.target_x, row.target_y, row.target_area);
-  char motion[32];
-  std::snprintf(motion, sizeof(motion), "%.2f", row.motion_px);
-  return std::string(numbers) + row.phase + "," + row.event + "," + motion;
-}
 
 Result<WriteReport> WriteClip(const ClipSpec& spec, const std::string& video_path,
                               const std::string& truth_csv_path) {

@@ -21,7 +21,9 @@
 #include <string_view>
 #include <vector>
 
+#include "fs/base/ring.h"
 #include "fs/base/status.h"
+#include "fs/bench/truth_file.h"
 
 namespace fs::clipgen {
 
@@ -40,7 +42,7 @@ enum class ClipType {
 enum class ToolKind { kSpoon, kThinSpoon, kFork };
 enum class Distance { kNear, kFar };  // the paper's two holding postures (7 cm and 10.5 cm)
 enum class Light { kNormal, kDim, kBright };
-enum class Hand { kRight, kLeft };
+// The wearer's hand is fs::Hand (fs/base/ring.h): the tool enters from its corner.
 
 // Where photo clips look for pictures (Debian's opencv-doc package).
 inline constexpr std::string_view kDefaultPhotoDir = "/usr/share/doc/opencv-doc/examples/data";
@@ -62,27 +64,6 @@ struct ClipSpec {
   std::string photo_dir = std::string(kDefaultPhotoDir);
 };
 
-// One row of the truth CSV. Pixel coordinates have x right, y down, origin at the centre of the
-// top-left pixel.
-struct TruthRow {
-  int frame = 0;
-  double tip_x = -1;  // the tool-mask pixel farthest from the hand corner (before any blur)
-  double tip_y = -1;
-  double target_x = -1;  // centroid of the visible target pixels; -1 when none are visible
-  double target_y = -1;
-  double target_area = 0;      // visible target pixels (the tool and finger hide what they cover)
-  std::string phase = "none";  // approach | contact | after for contact and demo clips
-  std::string event = "none";  // miss | bump | roll_left | roll_right on contact frames
-  double motion_px = 0;        // background displacement at the image centre since the last frame
-};
-
-inline constexpr std::string_view kTruthCsvHeader =
-    "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px";
-
-// The CSV line for a row, without the newline: coordinates with one decimal, the area as a
-// whole number of pixels, motion with two decimals.
-std::string FormatTruthRow(const TruthRow& row);
-
 // Ok when the spec can be rendered, otherwise kInvalidArgument with one line naming the bad
 // field and the allowed range.
 Status ValidateSpec(const ClipSpec& spec);
@@ -100,9 +81,10 @@ class ClipGenerator {
   ClipGenerator(const ClipGenerator&) = delete;
   ClipGenerator& operator=(const ClipGenerator&) = delete;
 
-  // Renders the next frame (CV_8UC3, BGR, spec size) and its truth. Returns false, leaving both
-  // untouched, after the last frame.
-  bool Next(cv::Mat& bgr, TruthRow& truth);
+  // Renders the next frame (CV_8UC3, BGR, spec size) and its truth (the row the truth CSV
+  // holds; phase, event and motion_px always set). Returns false, leaving both untouched, after
+  // the last frame.
+  bool Next(cv::Mat& bgr, bench::TruthRow& truth);
 
   // Masks of the frame last returned by Next() (CV_8U, 255 inside), exact geometry before lens
   // blur and noise. tool_mask: visible tool pixels (the tip is its farthest pixel).
@@ -132,10 +114,10 @@ struct WriteReport {
 };
 
 // Renders the clip into video_path (AVI, MJPG from OpenCV's built-in encoder, quality 90, one
-// stripe so the bytes do not depend on the thread count) and truth_csv_path. Errors name the
-// file and the fix: kInvalidArgument for a spec that fails ValidateSpec() ("bad clip spec:
-// ..."), kUnavailable when a file cannot be opened for writing, kDataLoss when writing fails
-// part-way (the files are then incomplete).
+// stripe so the bytes do not depend on the thread count) and truth_csv_path (the truth CSV of
+// fs/bench/truth_file.h). Errors name the file and the fix: kInvalidArgument for a spec that
+// fails ValidateSpec() ("bad clip spec: ..."), kUnavailable when a file cannot be opened for
+// writing, kDataLoss when writing fails part-way (the files are then incomplete).
 Result<WriteReport> WriteClip(const ClipSpec& spec, const std::string& video_path,
                               const std::string& truth_csv_path);
 
