@@ -13,6 +13,10 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/frame_size.h"
+#include "fs/base/status.h"
+#include "fs/bench/truth_file.h"
+
 namespace fs::clipgen {
 namespace {
 
@@ -22,7 +26,7 @@ constexpr int kContactClip = 90;  // the contact timeline shrinks to fit, withou
 
 struct Rendered {
   cv::Mat bgr;
-  TruthRow truth;
+  bench::TruthRow truth;
   cv::Mat tool_mask;
   cv::Mat attached_mask;
   cv::Mat target_mask;
@@ -169,10 +173,10 @@ TEST(ClipGenerator, ContactClipsCarryTheirPhasesEventsAndTargetMotion) {
     ClipSpec spec = Spec(c.type, 6, kContactClip);
     spec.width = 320;
     spec.height = 240;
-    const double k = spec.width / 640.0;
+    const double k = ReferenceScale(spec.width);
     const std::vector<Rendered> clip = Render(spec);
     // Phases run approach -> contact -> after; the event names exactly the contact frames.
-    std::vector<const TruthRow*> contact;
+    std::vector<const bench::TruthRow*> contact;
     std::string last_phase = "approach";
     for (const Rendered& r : clip) {
       const std::string& phase = r.truth.phase;
@@ -190,12 +194,12 @@ TEST(ClipGenerator, ContactClipsCarryTheirPhasesEventsAndTargetMotion) {
     EXPECT_EQ(last_phase, "after");
 
     // At contact the target sits just beyond the tip.
-    const TruthRow& first = *contact.front();
+    const bench::TruthRow& first = *contact.front();
     ASSERT_GT(first.target_area, 0);
     EXPECT_LT(std::hypot(first.target_x - first.tip_x, first.target_y - first.tip_y), 60 * k);
 
-    const TruthRow& last = *contact.back();
-    const TruthRow& end = clip.back().truth;
+    const bench::TruthRow& last = *contact.back();
+    const bench::TruthRow& end = clip.back().truth;
     if (c.type == ClipType::kContactMiss) {
       EXPECT_EQ(end.target_area, 0) << "the target slid out of view behind the tool";
     } else if (c.type == ClipType::kContactBump) {
@@ -223,10 +227,10 @@ TEST(ClipGenerator, NonContactClipsHaveNoPhaseOrEvent) {
 TEST(ClipGenerator, InvalidSpecRendersNothing) {
   ClipSpec spec = Spec(ClipType::kChecker, 1, 10);
   spec.width = 641;
-  ASSERT_TRUE(ValidateSpec(spec).has_value());
+  ASSERT_EQ(ValidateSpec(spec).code(), StatusCode::kInvalidArgument);
   ClipGenerator generator(spec);
   cv::Mat frame;
-  TruthRow row;
+  bench::TruthRow row;
   EXPECT_FALSE(generator.Next(frame, row));
 }
 
@@ -239,10 +243,9 @@ TEST(WriteClip, RoundTripsThroughVideoCapture) {
   spec.height = 240;
   const std::string video = (dir / "clip.avi").string();
   const std::string csv = (dir / "clip.csv").string();
-  std::string error;
-  WriteReport report;
-  ASSERT_TRUE(WriteClip(spec, video, csv, &error, &report)) << error;
-  EXPECT_EQ(report.frames, 24);
+  const Result<WriteReport> report = WriteClip(spec, video, csv);
+  ASSERT_TRUE(report.ok()) << report.status().message();
+  EXPECT_EQ(report->frames, 24);
 
   cv::VideoCapture capture(video);
   ASSERT_TRUE(capture.isOpened());
@@ -258,30 +261,42 @@ TEST(WriteClip, RoundTripsThroughVideoCapture) {
   std::ifstream in(csv);
   std::string line;
   ASSERT_TRUE(std::getline(in, line));
-  EXPECT_EQ(line, kTruthCsvHeader);
+  EXPECT_EQ(line, bench::kTruthCsvHeader);
   int rows = 0;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 24);
 
   // The same spec writes the same bytes (the built-in encoder, one stripe).
   const std::string again = (dir / "again.avi").string();
-  ASSERT_TRUE(WriteClip(spec, again, (dir / "again.csv").string(), &error)) << error;
+  const Result<WriteReport> again_report = WriteClip(spec, again, (dir / "again.csv").string());
+  ASSERT_TRUE(again_report.ok()) << again_report.status().message();
   EXPECT_EQ(ReadFile(video), ReadFile(again));
   EXPECT_EQ(ReadFile(csv), ReadFile(dir / "again.csv"));
   std::filesystem::remove_all(dir);
 }
 
 TEST(WriteClip, ReportsAnUnwritablePath) {
-  std::string error;
-  EXPECT_FALSE(WriteClip(Spec(ClipType::kChecker, 1, 2), "/nonexistent-dir/x.avi",
-                         "/nonexistent-dir/x.csv", &error));
+  const Result<WriteReport> written =
+      WriteClip(Spec(ClipType::kChecker, 1, 2), "/nonexistent-dir/x.avi", "/nonexistent-dir/x.csv");
+  EXPECT_EQ(written.status().code(), StatusCode::kUnavailable);
+  const std::string& error = written.status().message();
   EXPECT_NE(error.find("/nonexistent-dir/x.avi"), std::string::npos) << error;
+  EXPECT_NE(error.find("check that the folder exists and is writable"), std::string::npos) << error;
+}
+
+TEST(WriteClip, RefusesAnInvalidSpecBeforeOpeningAnyFile) {
+  ClipSpec spec = Spec(ClipType::kContactBump, 1, 10);  // contact clips need 20 frames
+  const Result<WriteReport> written =
+      WriteClip(spec, "/nonexistent-dir/x.avi", "/nonexistent-dir/x.csv");
+  EXPECT_EQ(written.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(written.status().message(),
+            "bad clip spec: frames must be 20..100000 for a contact_bump clip (got 10)");
 }
 
 TEST(TruthCsv, RowsUseTheDocumentedColumnsAndPrecision) {
-  EXPECT_EQ(kTruthCsvHeader,
+  EXPECT_EQ(bench::kTruthCsvHeader,
             "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px");
-  TruthRow row;
+  bench::TruthRow row;
   row.frame = 12;
   row.tip_x = 410;
   row.tip_y = 356;
@@ -292,7 +307,11 @@ TEST(TruthCsv, RowsUseTheDocumentedColumnsAndPrecision) {
   row.event = "roll_left";
   row.motion_px = 3.456;
   EXPECT_EQ(FormatTruthRow(row), "12,410.0,356.0,380.3,301.7,2214,contact,roll_left,3.46");
-  EXPECT_EQ(FormatTruthRow(TruthRow{}), "0,-1.0,-1.0,-1.0,-1.0,0,none,none,0.00");
+  // What the generator writes for frame 0 of a clip without tool or target.
+  EXPECT_EQ(FormatTruthRow(bench::TruthRow{.phase = "none", .event = "none", .motion_px = 0}),
+            "0,-1.0,-1.0,-1.0,-1.0,0,none,none,0.00");
+  // A row with nothing known: the reader's values for columns a file does not have.
+  EXPECT_EQ(FormatTruthRow(bench::TruthRow{}), "0,-1.0,-1.0,-1.0,-1.0,0,,,-1.00");
 }
 
 TEST(StandardSuite, HasTheNamedClipsWithValidSpecs) {
@@ -318,14 +337,17 @@ TEST(StandardSuite, HasTheNamedClipsWithValidSpecs) {
   for (const ClipSpec& s : suite) {
     names.insert(s.name);
     seeds.insert(s.seed);
-    EXPECT_FALSE(ValidateSpec(s).has_value()) << s.name;
+    EXPECT_TRUE(ValidateSpec(s).ok()) << s.name << ": " << ValidateSpec(s).message();
     EXPECT_FALSE(s.description.empty()) << s.name;
-    ASSERT_TRUE(FindInSuite(s.name).has_value());
+    ASSERT_TRUE(FindInSuite(s.name).ok()) << s.name;
     EXPECT_EQ(FindInSuite(s.name)->seed, s.seed);
   }
   EXPECT_EQ(names, expected);
   EXPECT_EQ(seeds.size(), suite.size());
-  EXPECT_FALSE(FindInSuite("no_such_clip").has_value());
+  const Result<ClipSpec> missing = FindInSuite("no_such_clip");
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(missing.status().message().find("fs_clipgen --list shows the names"), std::string::npos)
+      << missing.status().message();
   EXPECT_EQ(FindInSuite("contact_bump")->frames, 240);
   EXPECT_EQ(FindInSuite("checker_spoon_left_hand")->hand, Hand::kLeft);
 }
