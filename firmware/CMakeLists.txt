@@ -29,3 +29,9 @@ target_link_libraries(fs_firmware PRIVATE PkgConfig::SYSTEMD)
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_ring_geometry_test SOURCES tests/ring_geometry_test.cc DEPS fs::firmware)
 endif()
+if(FS_BUILD_TESTS)
+  fs_add_test(NAME fs_firmware_units_test
+              SOURCES tests/spsc_queue_test.cc tests/latency_histogram_test.cc
+                      tests/tactor_thread_test.cc
+              DEPS fs::firmware)
+endif()

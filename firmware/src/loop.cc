@@ -67,15 +67,7 @@ Status Loop::Create(const Config& config, drivers::FrameSource& source,
                     std::unique_ptr<Loop>& out) {
   const drivers::SourceInfo& info = source.info();
   std::unique_ptr<Loop> loop(new Loop(config, source, tactors, records));
-  const size_t bytes = Pipeline::BytesNeeded(info.width, info.height, config);
-  loop->arena_memory_ = std::make_unique<std::byte[]>(bytes);
-  vision::Arena arena({loop->arena_memory_.get(), bytes});
-  if (vision::InitError e = loop->pipeline_.Init(info.width, info.height, config, arena);
-      e != vision::InitError::kNone) {
-    return Status::InvalidArgument("cannot start the vision pipeline for " + info.name + " (" +
-                         std::to_string(info.width) + "x" + std::to_string(info.height) +
-                         "): " + vision::Describe(e) + " (check camera.width/height and tool.*)");
-  }
+  FS_TRY(loop->pipeline_.Start(info.width, info.height, config, info.name));
   loop->period_us_ = info.fps > 0 ? static_cast<int64_t>(1e6 / info.fps + 0.5) : int64_t{33'333};
   out = std::move(loop);
   return {};

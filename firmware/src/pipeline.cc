@@ -6,6 +6,20 @@ size_t Pipeline::BytesNeeded(int width, int height, const Config& config) {
   return vision::FrameAnalyzer::BytesNeeded(width, height, config.vision);
 }
 
+Status Pipeline::Start(int width, int height, const Config& config, const std::string& source) {
+  const size_t bytes = BytesNeeded(width, height, config);
+  arena_memory_ = std::make_unique<std::byte[]>(bytes);
+  vision::Arena arena({arena_memory_.get(), bytes});
+  if (const vision::InitError e = Init(width, height, config, arena);
+      e != vision::InitError::kNone) {
+    return Status::InvalidArgument("cannot start the vision pipeline for " + source + " (" +
+                                   std::to_string(width) + "x" + std::to_string(height) +
+                                   "): " + vision::Describe(e) +
+                                   " (check camera.width/height, tool.* and target.*)");
+  }
+  return {};
+}
+
 vision::InitError Pipeline::Init(int width, int height, const Config& config,
                                  vision::Arena& arena) {
   config_ = config;

@@ -62,14 +62,7 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
     return s;
   }
   const drivers::SourceInfo& info = bench->source_->info();
-  const size_t bytes = Pipeline::BytesNeeded(info.width, info.height, config);
-  bench->arena_memory_ = std::make_unique<std::byte[]>(bytes);
-  vision::Arena arena({bench->arena_memory_.get(), bytes});
-  if (vision::InitError e = bench->pipeline_.Init(info.width, info.height, config, arena);
-      e != vision::InitError::kNone) {
-    return Status::InvalidArgument("cannot start the vision pipeline for " + info.name + ": " +
-                         vision::Describe(e) + " (check the tool.* and target.* settings)");
-  }
+  FS_TRY(bench->pipeline_.Start(info.width, info.height, config, info.name));
   const size_t frames_hint =
       info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 1024;
   bench->records_.reserve(frames_hint);

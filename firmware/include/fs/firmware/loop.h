@@ -124,7 +124,6 @@ class Loop {
   Scheduler scheduler_;
   std::span<FrameRecord> records_;
   size_t records_written_ = 0;
-  std::unique_ptr<std::byte[]> arena_memory_;
   Pipeline pipeline_;
   int64_t period_us_ = 33'333;
 

@@ -5,8 +5,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
+#include <string>
 
+#include "fs/base/status.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/policy.h"
 #include "fs/vision/analyzer.h"
@@ -36,6 +39,11 @@ class Pipeline {
   // Carves every buffer from `arena`; fails for sizes or parameters vision cannot take.
   vision::InitError Init(int width, int height, const Config& config, vision::Arena& arena);
 
+  // The start-up the board loop and the bench share: allocates the arena (once, here; the
+  // pipeline owns it) and Init()s from it. Errors are kInvalidArgument and name `source`, its
+  // size and the settings to check. Start-up only.
+  Status Start(int width, int height, const Config& config, const std::string& source);
+
   // Forgets the past: empty mean window, fresh policy. For a new pass, or after the camera
   // stalled (the background model no longer matches what the camera sees).
   void Reset();
@@ -47,6 +55,7 @@ class Pipeline {
   const vision::FrameAnalyzer& analyzer() const { return analyzer_; }
 
  private:
+  std::unique_ptr<std::byte[]> arena_memory_;  // Start()'s arena; empty after a bare Init()
   Config config_;
   int width_ = 0;
   int height_ = 0;

@@ -9,7 +9,8 @@
 namespace fs::firmware {
 
 // Log-linear histogram of durations in nanoseconds: 64 sub-buckets per power of two, so any
-// percentile is exact to within 1/64 (1.6 %) from 64 ns to 2^40 ns.
+// percentile is exact to within 1/64 (1.6 %) from 64 ns to 2^46 ns (70 s). Longer durations share
+// the last bucket, whose quantile is the largest duration recorded (never an underestimate).
 class LatencyHistogram {
  public:
   void Record(int64_t ns) {
@@ -30,6 +31,7 @@ class LatencyHistogram {
     for (size_t b = 0; b < counts_.size(); ++b) {
       seen += counts_[b];
       if (seen >= rank) {
+        if (b == counts_.size() - 1) return max_;  // the overflow bucket has no upper edge
         const int64_t upper = UpperEdge(b);
         return upper < max_ ? upper : max_;
       }

@@ -107,7 +107,6 @@ class Bench {
 
   Config config_;
   std::unique_ptr<drivers::VideoFileSource> source_;
-  std::unique_ptr<std::byte[]> arena_memory_;
   Pipeline pipeline_;
   std::vector<drivers::Edge> edge_storage_;
   drivers::RecordingTactors recorder_{{}};

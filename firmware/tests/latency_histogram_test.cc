@@ -1,0 +1,79 @@
+// The loop's fixed-storage timing histogram against sorting the same samples (the oracle).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "fs/firmware/stats.h"
+
+namespace fs::firmware {
+namespace {
+
+// The quantile as the histogram defines its rank: the ceil-free rank q * (n - 1) + 1, 1-based.
+int64_t SortedQuantile(std::vector<int64_t> v, double q) {
+  std::sort(v.begin(), v.end());
+  const auto rank = static_cast<size_t>(q * static_cast<double>(v.size() - 1));
+  return v[rank];
+}
+
+TEST(LatencyHistogram, EmptyReportsZero) {
+  const LatencyHistogram h;
+  EXPECT_EQ(h.count(), 0u);
+  EXPECT_EQ(h.Quantile(0.5), 0);
+  EXPECT_EQ(h.max(), 0);
+}
+
+TEST(LatencyHistogram, SmallDurationsAreExact) {
+  LatencyHistogram h;
+  for (int64_t ns : {5, 1, 63, 7, 7}) h.Record(ns);
+  EXPECT_EQ(h.count(), 5u);
+  EXPECT_EQ(h.Quantile(0.0), 1);
+  EXPECT_EQ(h.Quantile(0.5), 7);
+  EXPECT_EQ(h.Quantile(1.0), 63);
+  EXPECT_EQ(h.max(), 63);
+}
+
+TEST(LatencyHistogram, QuantilesAreWithinOneSixtyFourthOfTheSortedSamples) {
+  std::mt19937_64 rng(7);
+  std::lognormal_distribution<double> dist(12.0, 1.5);  // ~160 us median, long tail
+  std::vector<int64_t> samples;
+  LatencyHistogram h;
+  for (int i = 0; i < 20'000; ++i) {
+    const auto ns = static_cast<int64_t>(dist(rng));
+    samples.push_back(ns);
+    h.Record(ns);
+  }
+  for (double q : {0.0, 0.1, 0.5, 0.9, 0.99, 0.999, 1.0}) {
+    const int64_t want = SortedQuantile(samples, q);
+    const int64_t got = h.Quantile(q);
+    // The bucket's upper edge: never below the sample, at most 1/64 above it.
+    EXPECT_GE(got, want) << "q " << q;
+    EXPECT_LE(static_cast<double>(got), static_cast<double>(want) * (1.0 + 1.0 / 64) + 1)
+        << "q " << q;
+  }
+  EXPECT_EQ(h.max(), *std::max_element(samples.begin(), samples.end()));
+  EXPECT_EQ(h.Quantile(1.0), h.max());
+}
+
+TEST(LatencyHistogram, NegativeAndHugeDurationsStayInRange) {
+  LatencyHistogram h;
+  h.Record(-5);                // a clock that stepped back counts as 0
+  h.Record(int64_t{1} << 50);  // beyond the last octave: the last bucket, max kept exactly
+  EXPECT_EQ(h.count(), 2u);
+  EXPECT_EQ(h.Quantile(0.0), 0);
+  EXPECT_EQ(h.Quantile(1.0), int64_t{1} << 50);
+}
+
+TEST(LatencyHistogram, ResetForgetsEverything) {
+  LatencyHistogram h;
+  h.Record(1000);
+  h.Reset();
+  EXPECT_EQ(h.count(), 0u);
+  EXPECT_EQ(h.max(), 0);
+  EXPECT_EQ(h.Quantile(0.5), 0);
+}
+
+}  // namespace
+}  // namespace fs::firmware
