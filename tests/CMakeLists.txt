@@ -16,7 +16,6 @@ else()  # no imgcodecs: the photos (JPEG) through libjpeg
   target_link_libraries(fs_test_support PRIVATE JPEG::JPEG)
 endif()
 
-fs_add_test(NAME fs_vision_kernels_test SOURCES vision_kernels_test.cc DEPS fs_test_support)
 
 add_library(fs_opencv_reference STATIC support/opencv_reference.cc)
 target_include_directories(fs_opencv_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -31,8 +30,6 @@ target_compile_options(fs_vision_bench PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_vision_bench PRIVATE fs_test_support fs_opencv_reference benchmark::benchmark)
 endif()
 
-fs_add_test(NAME fs_tool_tracker_test SOURCES tool_tracker_test.cc
-            DEPS fs_test_support fs_opencv_reference)
 
 # Tests that interpose malloc, open or ioctl in their own executable cannot run under a
 # sanitizer, whose runtime intercepts the same functions; the plain build runs them.

@@ -7,3 +7,11 @@ fs_add_library(NAME vision SOURCES
   src/target.cc
   src/tool_tracker.cc
   PUBLIC_DEPS fs::base)
+
+# Kernels against OpenCV on real and random images, and the tracker's behaviour; the support
+# libraries (OpenCV views, real photos, the plain OpenCV reference) are in tests/.
+if(FS_BUILD_TESTS)
+  fs_add_test(NAME fs_vision_kernels_test SOURCES tests/vision_kernels_test.cc DEPS fs_test_support)
+  fs_add_test(NAME fs_tool_tracker_test SOURCES tests/tool_tracker_test.cc
+              DEPS fs_test_support fs_opencv_reference)
+endif()

@@ -81,25 +81,12 @@ std::string ClipName(const std::string& path) {
   return std::filesystem::path(path).stem().string();
 }
 
-Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& out) {
-  out = SweepResult{};
-  if (options.clips.empty()) {
-    return Status::InvalidArgument("no clips to sweep (pass --clips A.avi [B.avi ...])");
-  }
-  if (!options.truths.empty() && options.truths.size() != options.clips.size()) {
-    return Status::InvalidArgument("--truth: " + std::to_string(options.truths.size()) +
-                         " truth file(s) for " + std::to_string(options.clips.size()) +
-                         " clips (give one per clip, in the same order, or none to use the "
-                         "CSV next to each clip)");
-  }
+namespace {
 
-  // The config every run starts from (built by firmware::LoadConfig); each job sets h and k.
-  const Config& common = options.config;
-  if (Status s = CheckGrid(common, options.h, "--h", "tool.h", "1,7,13"); !s.ok()) return s;
-  if (Status s = CheckGrid(common, options.k, "--k", "tool.k", "11,17,23"); !s.ok()) return s;
-
-  // Clips and truths exist and parse before any job starts (a typo should not cost a sweep).
-  std::vector<std::vector<bench::TruthRow>> truths(options.clips.size());
+// Clips and truths exist and parse before any job starts (a typo should not cost a sweep).
+Status ReadTruths(const SweepOptions& options, std::vector<std::vector<bench::TruthRow>>& truths,
+                  SweepResult& out) {
+  truths.assign(options.clips.size(), {});
   for (size_t i = 0; i < options.clips.size(); ++i) {
     const std::string& clip = options.clips[i];
     if (!IsFile(clip)) {
@@ -110,26 +97,26 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
       truth = std::filesystem::path(clip).replace_extension(".csv").string();
       if (!IsFile(truth)) {
         return Status::NotFound("no ground truth for " + clip + " (expected " + truth +
-                             " next to it; pass --truth)");
+                                " next to it; pass --truth)");
       }
     } else if (!IsFile(truth)) {
       return Status::NotFound("ground truth " + truth + " for " + clip +
-                           ": no such file (check the --truth path)");
+                              ": no such file (check the --truth path)");
     }
-    if (Status s = bench::ReadTruth(truth, truths[i]); !s.ok()) return s;
+    FS_TRY(bench::ReadTruth(truth, truths[i]));
     out.clips.push_back(ClipName(clip));
     out.clip_paths.push_back(clip);
   }
-  out.h = options.h;
-  out.k = options.k;
-  out.sets = options.sets;
+  return {};
+}
 
-  std::vector<Job> jobs;
+// One job per clip x h x k, each config checked as the runtime would; out.cells in job order.
+Status MakeJobs(const SweepOptions& options, std::vector<Job>& jobs, SweepResult& out) {
   jobs.reserve(options.clips.size() * options.h.size() * options.k.size());
   for (size_t c = 0; c < options.clips.size(); ++c) {
     for (int h : options.h) {
       for (int k : options.k) {
-        Job job{c, common};
+        Job job{c, options.config};
         // Both were accepted by CheckGrid on the same config.
         (void)firmware::ApplySetting(job.config, "tool.h", std::to_string(h));
         (void)firmware::ApplySetting(job.config, "tool.k", std::to_string(k));
@@ -140,7 +127,33 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
       }
     }
   }
+  return {};
+}
 
+// One job: the clip preloaded and replayed, its tips compared with the truth.
+Status RunJob(const SweepOptions& options, const Job& job,
+              const std::vector<bench::TruthRow>& truth, SweepCell& cell) {
+  try {
+    // Scoped: the preloaded frames go before this worker takes its next job.
+    std::unique_ptr<bench::Bench> bench;
+    FS_TRY(bench::Bench::Open({.video = options.clips[job.clip], .preload = true, .repeat = 1},
+                              job.config, bench));
+    FS_TRY(bench->Preload());
+    bench->RunPreloaded(1);
+    cell.accuracy = bench::CompareTips(bench->records(), truth, job.config.vision.tool.n - 1);
+    return {};
+  } catch (const std::bad_alloc&) {
+    // Every worker holds a whole decoded clip.
+    return Status::ResourceExhausted("out of memory preloading " + options.clips[job.clip] +
+                                     " (use fewer --threads)");
+  }
+}
+
+// The jobs on `threads` workers (the calling thread is one); the first failure stops the rest.
+// Returns the first failed job by index, so the message does not depend on scheduling.
+Status RunJobs(const SweepOptions& options, const std::vector<Job>& jobs,
+               const std::vector<std::vector<bench::TruthRow>>& truths, std::FILE* progress,
+               SweepResult& out) {
   const size_t total = jobs.size();
   unsigned threads = options.threads > 0 ? static_cast<unsigned>(options.threads)
                                          : std::max(1u, std::thread::hardware_concurrency());
@@ -161,22 +174,7 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
       Outcome& outcome = outcomes[i];
       outcome.ran = true;
       SweepCell& cell = out.cells[i];
-      try {
-        // Scoped: the preloaded frames go before this worker takes its next job.
-        std::unique_ptr<bench::Bench> bench;
-        outcome.status = bench::Bench::Open(
-            {.video = options.clips[job.clip], .preload = true, .repeat = 1}, job.config, bench);
-        if (outcome.status.ok()) outcome.status = bench->Preload();
-        if (outcome.status.ok()) {
-          bench->RunPreloaded(1);
-          cell.accuracy = bench::CompareTips(bench->records(), truths[job.clip],
-                                                job.config.vision.tool.n - 1);
-        }
-      } catch (const std::bad_alloc&) {
-        // Every worker holds a whole decoded clip.
-        outcome.status = Status::ResourceExhausted("out of memory preloading " + options.clips[job.clip] +
-                                       " (use fewer --threads)");
-      }
+      outcome.status = RunJob(options, job, truths[job.clip], cell);
       if (!outcome.status.ok()) {
         failed.store(true, std::memory_order_relaxed);
         return;
@@ -193,26 +191,53 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
   std::vector<std::thread> pool;
   pool.reserve(threads);
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();  // the calling thread is one of the workers
+  worker();
   for (std::thread& t : pool) t.join();
 
-  // The first failed job by index, so the message does not depend on scheduling.
   for (const Outcome& o : outcomes) {
     if (o.ran && !o.status.ok()) return o.status;
   }
+  return {};
+}
 
-  if (!options.out_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(options.out_dir, ec);
-    if (ec) {
-      return Status::FromErrno(ec.value(), "cannot create " + options.out_dir + ": " + ec.message() +
-                           " (check the --out path)");
-    }
-    const std::filesystem::path dir(options.out_dir);
-    if (Status s = WriteSweepCsv((dir / "sweep.csv").string(), out); !s.ok()) return s;
-    if (Status s = WriteSweepMarkdown((dir / "sweep.md").string(), out); !s.ok()) return s;
-    if (Status s = WriteSweepPlot((dir / "sweep.png").string(), out); !s.ok()) return s;
+Status WriteReports(const std::string& out_dir, const SweepResult& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) {
+    return Status::FromErrno(ec.value(), "cannot create " + out_dir + ": " + ec.message() +
+                                             " (check the --out path)");
   }
+  const std::filesystem::path dir(out_dir);
+  FS_TRY(WriteSweepCsv((dir / "sweep.csv").string(), out));
+  FS_TRY(WriteSweepMarkdown((dir / "sweep.md").string(), out));
+  return WriteSweepPlot((dir / "sweep.png").string(), out);
+}
+
+}  // namespace
+
+Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& out) {
+  out = SweepResult{};
+  if (options.clips.empty()) {
+    return Status::InvalidArgument("no clips to sweep (pass --clips A.avi [B.avi ...])");
+  }
+  if (!options.truths.empty() && options.truths.size() != options.clips.size()) {
+    return Status::InvalidArgument("--truth: " + std::to_string(options.truths.size()) +
+                                   " truth file(s) for " + std::to_string(options.clips.size()) +
+                                   " clips (give one per clip, in the same order, or none to use "
+                                   "the CSV next to each clip)");
+  }
+  // Every run starts from options.config (built by firmware::LoadConfig) and sets h and k.
+  FS_TRY(CheckGrid(options.config, options.h, "--h", "tool.h", "1,7,13"));
+  FS_TRY(CheckGrid(options.config, options.k, "--k", "tool.k", "11,17,23"));
+  std::vector<std::vector<bench::TruthRow>> truths;
+  FS_TRY(ReadTruths(options, truths, out));
+  out.h = options.h;
+  out.k = options.k;
+  out.sets = options.sets;
+  std::vector<Job> jobs;
+  FS_TRY(MakeJobs(options, jobs, out));
+  FS_TRY(RunJobs(options, jobs, truths, progress, out));
+  if (!options.out_dir.empty()) FS_TRY(WriteReports(options.out_dir, out));
   return {};
 }
 
