@@ -227,10 +227,10 @@ TEST(Annotate, TheTactorThatTheEdgeLogHasOnIsLit) {
   int lit = 0;
   AnnotateOptions options{.video = clip};
   options.on_frame = [&](int i, const cv::Mat&, const cv::Mat& annotated) {
-    for (int line = 0; line < drivers::kTactorCount; ++line) {
+    for (int line = 0; line < kTactorCount; ++line) {
       const bool want = on_during(line, clip_us(i), clip_us(i + 1));
       const bool drawn = annotated.at<cv::Vec3b>(TactorCentre(hud, line)) == Bgr(kTactorOn);
-      EXPECT_EQ(drawn, want) << "frame " << i << " tactor " << drivers::TactorName(line);
+      EXPECT_EQ(drawn, want) << "frame " << i << " tactor " << TactorName(line);
       lit += drawn;
     }
   };

@@ -59,7 +59,7 @@ std::vector<int> BlockOrder(const StudyOptions& o, int block) {
 
 std::string Words(const std::vector<int>& answers) {
   std::string s;
-  for (int a : answers) s += std::string(drivers::TactorName(a)) + "\n";
+  for (int a : answers) s += std::string(TactorName(a)) + "\n";
   return s;
 }
 
@@ -402,7 +402,7 @@ TEST_F(StudyFiles, ResultsHoldMatricesOrderAndAnswers) {
   EXPECT_EQ(d90["confusion"].get<Matrix>(), rig_.result.durations[1].confusion);
   EXPECT_EQ(d90["seed"].get<uint64_t>(), BlockSeed(1, 1));
   std::vector<std::string> names;
-  for (int line : BlockOrder(NoTraining(), 1)) names.emplace_back(drivers::TactorName(line));
+  for (int line : BlockOrder(NoTraining(), 1)) names.emplace_back(TactorName(line));
   EXPECT_EQ(d90["order"].get<std::vector<std::string>>(), names);
   EXPECT_EQ(d90["answers"].size(), 40u);
 }

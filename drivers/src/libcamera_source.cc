@@ -40,6 +40,7 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/frame_size.h"
 #include "fs/drivers/libcamera_module.h"
 #include "rgb_to_i420.h"
 
@@ -48,8 +49,6 @@ namespace {
 
 namespace lc = libcamera;
 
-constexpr int kMaxWidth = 1280;
-constexpr int kMaxHeight = 720;
 constexpr int kMinBuffers = 2;  // one lent to the loop, one being filled
 constexpr int kMaxBuffers = 16;
 constexpr const char* kNoCamera =
@@ -252,11 +251,11 @@ Status Error(const std::string& message) { return Status::Unavailable(message); 
 
 LibcameraSource* LibcameraSource::Open(const CameraOptions& options, std::string& error) {
   if (options.width <= 0 || options.height <= 0 || options.width % 2 != 0 ||
-      options.height % 2 != 0 || options.width > kMaxWidth || options.height > kMaxHeight) {
+      options.height % 2 != 0 || options.width > kMaxFrameWidth || options.height > kMaxFrameHeight) {
     error = "camera size " + SizeText(options.width, options.height) +
             " is not supported by the libcamera source (camera.width and camera.height must be "
             "even and at most " +
-            SizeText(kMaxWidth, kMaxHeight) + ")";
+            SizeText(kMaxFrameWidth, kMaxFrameHeight) + ")";
     return nullptr;
   }
   // On any failure below, the destructor undoes what was done so far.
@@ -340,10 +339,10 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
   const int width = static_cast<int>(stream.size.width);
   const int height = static_cast<int>(stream.size.height);
   const std::string got = SizeText(width, height);
-  if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0 || width > kMaxWidth ||
-      height > kMaxHeight) {
+  if (width <= 0 || height <= 0 || width % 2 != 0 || height % 2 != 0 || width > kMaxFrameWidth ||
+      height > kMaxFrameHeight) {
     return Error(camera + " gives " + got + " when asked for " + wanted +
-                 ", not an even size up to " + SizeText(kMaxWidth, kMaxHeight) +
+                 ", not an even size up to " + SizeText(kMaxFrameWidth, kMaxFrameHeight) +
                  " (set camera.width and camera.height to a mode it offers, e.g. 640x480)");
   }
   const int ret = camera_->configure(config_.get());

@@ -18,6 +18,8 @@
 #include <system_error>
 #include <utility>
 
+#include "fs/base/frame_size.h"
+
 namespace fs::drivers {
 namespace {
 
@@ -176,9 +178,9 @@ Status V4l2Source::Setup() {
   fourcc_ = fmt.fmt.pix.pixelformat;
   width_ = static_cast<int>(fmt.fmt.pix.width);
   height_ = static_cast<int>(fmt.fmt.pix.height);
-  if (width_ > kMaxWidth || height_ > kMaxHeight) {
+  if (width_ > kMaxFrameWidth || height_ > kMaxFrameHeight) {
     return Status::OutOfRange(dev + ": frame size " + Size(width_, height_) + " is above the " +
-                         Size(kMaxWidth, kMaxHeight) + " maximum (set camera.width/height)");
+                         Size(kMaxFrameWidth, kMaxFrameHeight) + " maximum (set camera.width/height)");
   }
   if (width_ <= 0 || height_ <= 0 || width_ % 2 != 0 || height_ % 2 != 0) {
     return Status::InvalidArgument(dev + ": frame size " + Size(width_, height_) +

@@ -31,7 +31,7 @@ Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edge
   return WriteFile(path, "--edges", [edges](std::FILE* out) {
     std::fputs("t_us,tactor,state\n", out);
     for (const drivers::Edge& e : edges) {
-      std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), drivers::TactorName(e.line),
+      std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), TactorName(e.line),
                    e.on ? 1 : 0);
     }
   });

@@ -24,11 +24,11 @@ PulseStats MeasurePulses(std::span<const drivers::Edge> edges, std::span<const d
                          int64_t stop_us) {
   PulseStats st;
   std::vector<double> widths, errors;
-  std::array<int64_t, drivers::kTactorCount> on_at{};
-  std::array<bool, drivers::kTactorCount> on{};
+  std::array<int64_t, kTactorCount> on_at{};
+  std::array<bool, kTactorCount> on{};
   for (size_t i = 0; i < edges.size(); ++i) {
     const drivers::Edge& e = edges[i];
-    if (e.line >= drivers::kTactorCount) continue;
+    if (e.line >= kTactorCount) continue;
     if (e.on) {
       on[e.line] = true;
       on_at[e.line] = e.t_us;

@@ -86,7 +86,7 @@ void Scheduler::RunUntil(int64_t until, int64_t now_us, bool stamp_due_time) {
     const Step& s = pattern_.steps[static_cast<size_t>(step_)];
     if (!in_gap_) {
       const int64_t on = std::min<int64_t>(s.on_us, max_on_us_);
-      if (s.line >= 0 && s.line < drivers::kTactorCount && on > 0) SetLine(s.line, true, stamp);
+      if (s.line >= 0 && s.line < kTactorCount && on > 0) SetLine(s.line, true, stamp);
       in_gap_ = true;
       next_due_ = t + on;
     } else {

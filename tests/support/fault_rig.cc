@@ -221,7 +221,7 @@ class FaultyTactors final : public drivers::TactorOutput {
 
   bool Set(int line, bool on, int64_t t_us) override {
     if (Refuse()) return false;
-    if (line >= 0 && line < drivers::kTactorCount) {
+    if (line >= 0 && line < kTactorCount) {
       const unsigned bit = 1u << line;
       mask_.store(on ? (mask_.load() | bit) : (mask_.load() & ~bit));
     }
@@ -337,7 +337,7 @@ class RigObserver final : public firmware::LoopObserver {
 };
 
 void Measure(FaultResult& r) {
-  std::array<int64_t, drivers::kTactorCount> on_since{-1, -1, -1, -1};
+  std::array<int64_t, kTactorCount> on_since{-1, -1, -1, -1};
   unsigned mask = 0;
   bool met = false;
   const auto close_onset = [&](int64_t t) {

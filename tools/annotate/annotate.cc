@@ -63,7 +63,7 @@ bool IsDirection(Cue c) {
 
 // Unit vector of a tactor in the ring's frame (x right, y down): up, right, down, left.
 cv::Point2d RingVector(int line) {
-  static constexpr std::array<std::array<double, 2>, drivers::kTactorCount> kVectors = {
+  static constexpr std::array<std::array<double, 2>, kTactorCount> kVectors = {
       {{0, -1}, {1, 0}, {0, 1}, {-1, 0}}};
   const auto& v = kVectors[static_cast<size_t>(line)];
   return {v[0], v[1]};
@@ -156,10 +156,10 @@ void Arrow(cv::Mat& img, cv::Point2d from, cv::Point2d to, const cv::Scalar& c, 
 class TactorTimeline {
  public:
   explicit TactorTimeline(std::span<const drivers::Edge> edges) {
-    std::array<int64_t, drivers::kTactorCount> on_at{};
-    std::array<bool, drivers::kTactorCount> on{};
+    std::array<int64_t, kTactorCount> on_at{};
+    std::array<bool, kTactorCount> on{};
     for (const drivers::Edge& e : edges) {
-      if (e.line >= drivers::kTactorCount) continue;
+      if (e.line >= kTactorCount) continue;
       if (e.on && !on[e.line]) {
         on[e.line] = true;
         on_at[e.line] = e.t_us;
@@ -181,7 +181,7 @@ class TactorTimeline {
   }
 
  private:
-  std::array<std::vector<std::pair<int64_t, int64_t>>, drivers::kTactorCount> intervals_;
+  std::array<std::vector<std::pair<int64_t, int64_t>>, kTactorCount> intervals_;
 };
 
 // The video writer for `path`, with the codec chain for its extension.
@@ -236,7 +236,7 @@ struct FrameExtras {
   const vision::ToolTracker* tracker = nullptr;
   const vision::TargetFinder* target = nullptr;
   std::optional<vision::Point> reference;  // quadrant centre when contact is imminent
-  std::array<bool, drivers::kTactorCount> tactors{};
+  std::array<bool, kTactorCount> tactors{};
   Cue active_cue = Cue::kNone;
   Motion recent_motion = Motion::kNone;
   int frame = 0;
@@ -432,7 +432,7 @@ class Painter {
     Darken(img, p, 0.35);
     const cv::Point2d centre(p.x + p.width / 2.0, p.y + p.width / 2.0);
     const int radius = TactorRadius(layout_);
-    for (int line = 0; line < drivers::kTactorCount; ++line) {
+    for (int line = 0; line < kTactorCount; ++line) {
       const cv::Point at = TactorCentre(layout_, line);
       if (x.tactors[static_cast<size_t>(line)]) {
         cv::circle(img, at, radius, kTactorOn, cv::FILLED, cv::LINE_8);
@@ -570,7 +570,7 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
     x.target = &analyzer.target();
     x.frame = i;
     x.fps = info.fps;
-    for (int line = 0; line < drivers::kTactorCount; ++line) {
+    for (int line = 0; line < kTactorCount; ++line) {
       x.tactors[static_cast<size_t>(line)] =
           tactors.OnDuring(line, t_us, ClipTimeUs(i + 1, info.fps));
     }

@@ -10,14 +10,14 @@
 namespace fs::study {
 namespace {
 
-constexpr int kDirections = drivers::kTactorCount;
+constexpr int kDirections = kTactorCount;
 
 double Percent(const DurationResult& d) { return 100.0 * d.error_rate; }
 
 std::vector<std::string> Names(const std::vector<int>& lines) {
   std::vector<std::string> names;
   names.reserve(lines.size());
-  for (int line : lines) names.emplace_back(drivers::TactorName(line));
+  for (int line : lines) names.emplace_back(TactorName(line));
   return names;
 }
 
@@ -28,10 +28,10 @@ void PrintConfusion(std::FILE* out, const StudyResult& result) {
     std::fprintf(out, "%d ms: %d of %d wrong, error rate %.1f %%\n", d.duration_ms, d.errors,
                  d.trials, Percent(d));
     std::fprintf(out, "  sent \\ answered");
-    for (int a = 0; a < kDirections; ++a) std::fprintf(out, " %6s", drivers::TactorName(a));
+    for (int a = 0; a < kDirections; ++a) std::fprintf(out, " %6s", TactorName(a));
     std::fprintf(out, "\n");
     for (int t = 0; t < kDirections; ++t) {
-      std::fprintf(out, "  %-16s", drivers::TactorName(t));
+      std::fprintf(out, "  %-16s", TactorName(t));
       for (int a = 0; a < kDirections; ++a) {
         std::fprintf(out, " %6d", d.confusion[static_cast<size_t>(t)][static_cast<size_t>(a)]);
       }

@@ -23,7 +23,7 @@ using firmware::CuePriority;
 using firmware::Pattern;
 using firmware::Scheduler;
 
-constexpr int kDirections = drivers::kTactorCount;
+constexpr int kDirections = kTactorCount;
 constexpr int kMaxPerDirection = 100;
 constexpr int kMaxGapMs = 60'000;
 constexpr int kPreferredMs = 90;  // the paper's minimum-error duration (SPEC §3)
@@ -178,7 +178,7 @@ Status RunStudy(const StudyOptions& options, drivers::TactorOutput& tactors, Ans
     for (int ms : options.durations_ms) longest = std::max(longest, ms);
     Print(prompt_out, "training: each direction once, at %d ms\n", longest);
     for (int line = 0; line < kDirections; ++line) {
-      Print(prompt_out, "training: %s\n", drivers::TactorName(line));
+      Print(prompt_out, "training: %s\n", TactorName(line));
       if (Status s = Pulse(scheduler, clock, line, longest, gap_us); !s.ok()) return s;
     }
   }
@@ -217,7 +217,7 @@ Status RunStudy(const StudyOptions& options, drivers::TactorOutput& tactors, Ans
       ++r.trials;
       r.errors += *answer != truth;
       r.error_rate = static_cast<double>(r.errors) / r.trials;
-      Print(prompt_out, "%s\n", drivers::TactorName(*answer));
+      Print(prompt_out, "%s\n", TactorName(*answer));
     }
   }
   out.best_duration_ms = BestDuration(out.durations);

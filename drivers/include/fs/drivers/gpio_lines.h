@@ -6,8 +6,8 @@
 #include <array>
 #include <string>
 
+#include "fs/base/ring.h"
 #include "fs/base/status.h"
-#include "fs/drivers/tactors.h"
 
 namespace fs::drivers {
 
@@ -15,7 +15,7 @@ struct GpioLinesConfig {
   // The chip by name ("gpiochip0"), path ("/dev/gpiochip0"), label ("pinctrl-bcm2711") or number
   // ("0"), as `gpiodetect` shows it.
   std::string chip = "gpiochip0";
-  // Line offsets on that chip in ring order: 0 up, 1 right, 2 down, 3 left (tactors.h). On a
+  // Line offsets on that chip in ring order, LineOf(Tactor::kUp) .. kLeft (fs/base/ring.h). On a
   // Raspberry Pi's main chip the offset is the BCM GPIO number (GPIO17 is 17).
   std::array<int, kTactorCount> offsets{};
   // true where the motor is on when the pin is low (e.g. a P-channel or PNP driver stage).

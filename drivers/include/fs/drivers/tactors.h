@@ -1,22 +1,16 @@
-// The four vibration motors behind one small interface. Lines are numbered in ring order:
-// 0 up, 1 right, 2 down, 3 left (finger-centric). Backends: libgpiod (drivers issue) and the
-// recording backend the bench and the tests use.
+// The four vibration motors behind one small interface. Lines are numbered in ring order,
+// fs::LineOf(fs::Tactor::kUp) .. kLeft: 0 up, 1 right, 2 down, 3 left (finger-centric; the ring's
+// vocabulary, kTactorCount and TactorName, is in fs/base/ring.h). Backends: libgpiod
+// (gpiod_tactors.h) and the recording backend the bench and the tests use.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <span>
 
+#include "fs/base/ring.h"
+
 namespace fs::drivers {
-
-inline constexpr int kTactorCount = 4;
-
-enum class TactorLine : uint8_t { kUp = 0, kRight = 1, kDown = 2, kLeft = 3 };
-
-inline const char* TactorName(int line) {
-  static constexpr std::array<const char*, kTactorCount> kNames = {"up", "right", "down", "left"};
-  return line >= 0 && line < kTactorCount ? kNames[static_cast<size_t>(line)] : "?";
-}
 
 class TactorOutput {
  public:

@@ -21,10 +21,6 @@ namespace fs::drivers {
 
 class V4l2Source final : public FrameSource {
  public:
-  // The largest frame the runtime is built for (vision's kMaxWidth x kMaxHeight; drivers do not
-  // depend on vision, so the numbers are repeated here).
-  static constexpr int kMaxWidth = 1280;
-  static constexpr int kMaxHeight = 720;
   static constexpr const char* kDefaultDevice = "/dev/video0";
   static constexpr const char* kDeviceDir = "/dev";
   static constexpr int kMinBuffers = 2;
@@ -34,7 +30,8 @@ class V4l2Source final : public FrameSource {
   // options.height at options.fps, maps options.buffers (clamped to 2..32) buffers and starts
   // streaming. Errors (one line naming the device and the fix): no such device, permission
   // denied, busy, not a V4L2 capture device, no mmap streaming, none of NV12/YU12/YUYV/GREY
-  // offered, a size above kMaxWidth x kMaxHeight or odd, too few or too small buffers.
+  // offered, a size above fs::kMaxFrameWidth x kMaxFrameHeight (fs/base/frame_size.h) or odd,
+  // too few or too small buffers.
   static Status Open(const CameraOptions& options, std::unique_ptr<V4l2Source>& out);
 
   // The capture devices (capture + streaming) among <dir>/video*, sorted by number; id is the
