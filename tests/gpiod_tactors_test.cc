@@ -532,17 +532,15 @@ std::vector<int> Levels() {
 }
 
 std::unique_ptr<Tactors> OpenOrDie(const GpioLinesConfig& config) {
-  std::unique_ptr<Tactors> tactors;
-  const Status status = Tactors::Open(config, tactors);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return tactors;
+  Result<std::unique_ptr<Tactors>> tactors = Tactors::Open(config);
+  EXPECT_TRUE(tactors.ok()) << tactors.status().message();
+  return tactors.ok() ? std::move(tactors.value()) : nullptr;
 }
 
 std::string OpenError(const GpioLinesConfig& config) {
-  std::unique_ptr<Tactors> tactors;
-  const Status status = Tactors::Open(config, tactors);
-  EXPECT_EQ(tactors, nullptr);
-  return status.ok() ? "(opened)" : status.message();
+  Result<std::unique_ptr<Tactors>> tactors = Tactors::Open(config);
+  EXPECT_FALSE(tactors.ok()) << "opened";
+  return tactors.ok() ? "(opened)" : tactors.status().message();
 }
 
 // What the tactor thread does: wake at every deadline up to `until`, on the fake clock the

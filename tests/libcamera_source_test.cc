@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/status.h"
 #include "fs/drivers/libcamera_loader.h"
 #include "fs/drivers/libcamera_module.h"
 
@@ -62,11 +63,10 @@ class ScopedEnv {
 
 const LibcameraModule& BuiltModule() {
   ScopedEnv env("FS_CAMERA_MODULE", kModulePath);
-  const LibcameraModule* module = nullptr;
-  const Status s = LoadLibcameraModule(module);
-  EXPECT_TRUE(s.ok()) << s.message();
-  if (module == nullptr) std::abort();
-  return *module;
+  const Result<const LibcameraModule*> module = LoadLibcameraModule();
+  EXPECT_TRUE(module.ok()) << module.status().message();
+  if (!module.ok() || module.value() == nullptr) std::abort();
+  return *module.value();
 }
 
 // The cameras the module itself lists (not through the loader's helpers).
@@ -122,15 +122,15 @@ std::string Join(const std::vector<std::string>& names) {
   return text;
 }
 
-Status OpenWith(const CameraOptions& options, std::unique_ptr<FrameSource>& out) {
-  return OpenLibcameraSource(options, out);
+Result<std::unique_ptr<FrameSource>> OpenWith(const CameraOptions& options) {
+  return OpenLibcameraFrameSource(options);
 }
 
 TEST(LibcameraLoader, FindsTheBuiltModuleWithoutBeingToldWhereAndItsAbiMatches) {
   ScopedEnv env("FS_CAMERA_MODULE", nullptr);
-  const LibcameraModule* module = nullptr;
-  const Status s = LoadLibcameraModule(module);
-  ASSERT_TRUE(s.ok()) << s.message();
+  const Result<const LibcameraModule*> loaded = LoadLibcameraModule();
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const LibcameraModule* module = loaded.value();
   ASSERT_NE(module, nullptr);
   EXPECT_TRUE(std::filesystem::equivalent(module->path, kModulePath))
       << module->path << " is not " << kModulePath;
@@ -140,9 +140,9 @@ TEST(LibcameraLoader, FindsTheBuiltModuleWithoutBeingToldWhereAndItsAbiMatches) 
 
 TEST(LibcameraLoader, LoadsTheModuleFsCameraModuleNames) {
   ScopedEnv env("FS_CAMERA_MODULE", kModulePath);
-  const LibcameraModule* module = nullptr;
-  const Status s = LoadLibcameraModule(module);
-  ASSERT_TRUE(s.ok()) << s.message();
+  const Result<const LibcameraModule*> loaded = LoadLibcameraModule();
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  const LibcameraModule* module = loaded.value();
   EXPECT_EQ(module->path, kModulePath);
   EXPECT_EQ(module->functions.abi(), kCameraModuleAbi);
 }
@@ -152,10 +152,9 @@ TEST(LibcameraModule, ListsNoCamerasOnAMachineWithoutOne) {
   if (!cameras.empty()) GTEST_SKIP() << "a libcamera camera is present: " << Ids(cameras);
   EXPECT_TRUE(cameras.empty());
 
-  std::vector<CameraDescription> listed;
-  const Status s = ListLibcameraCameras(listed);
-  ASSERT_TRUE(s.ok()) << s.message();
-  EXPECT_TRUE(listed.empty()) << Ids(listed);
+  const Result<std::vector<CameraDescription>> listed = ListLibcameraCameras();
+  ASSERT_TRUE(listed.ok()) << listed.status().message();
+  EXPECT_TRUE(listed.value().empty()) << Ids(listed.value());
 }
 
 TEST(LibcameraSource, OpeningWithoutACameraSaysToConnectTheRibbonWhateverTheDevice) {
@@ -164,39 +163,39 @@ TEST(LibcameraSource, OpeningWithoutACameraSaysToConnectTheRibbonWhateverTheDevi
   for (const char* device : {"", "0", "1", "/base/soc/i2c0mux/i2c@1/imx219@10"}) {
     CameraOptions options;
     options.device = device;
-    std::unique_ptr<FrameSource> source;
-    const Status s = OpenWith(options, source);
-    EXPECT_EQ(s.message(), kNoCameraMessage) << "device '" << device << "'";
-    EXPECT_EQ(source, nullptr);
+    const Result<std::unique_ptr<FrameSource>> source = OpenWith(options);
+    EXPECT_FALSE(source.ok()) << "device '" << device << "'";
+    EXPECT_EQ(source.status().message(), kNoCameraMessage) << "device '" << device << "'";
   }
 }
 
 TEST(LibcameraSource, OddOrOversizedSizesAreRefusedNamingTheSize) {
   CameraOptions odd;
   odd.width = 641;
-  std::unique_ptr<FrameSource> source;
-  EXPECT_EQ(OpenWith(odd, source).message(),
+  const Result<std::unique_ptr<FrameSource>> odd_source = OpenWith(odd);
+  EXPECT_EQ(odd_source.status().message(),
             "camera size 641x480 is not supported by the libcamera source (camera.width and "
             "camera.height must be even and at most 1280x720)");
   CameraOptions big;
   big.width = 1920;
   big.height = 1080;
-  EXPECT_EQ(OpenWith(big, source).message(),
+  const Result<std::unique_ptr<FrameSource>> big_source = OpenWith(big);
+  EXPECT_EQ(big_source.status().message(),
             "camera size 1920x1080 is not supported by the libcamera source (camera.width and "
             "camera.height must be even and at most 1280x720)");
-  EXPECT_EQ(source, nullptr);
+  EXPECT_FALSE(odd_source.ok());
+  EXPECT_FALSE(big_source.ok());
 }
 
 TEST(LibcameraLoader, MissingModuleFileIsNamedWithTheFix) {
   const std::string path = "/nonexistent/fs_camera_libcamera.so";
   ScopedEnv env("FS_CAMERA_MODULE", path.c_str());
-  std::unique_ptr<FrameSource> source;
-  EXPECT_EQ(OpenWith(CameraOptions{}, source).message(),
+  const Result<std::unique_ptr<FrameSource>> source = OpenWith(CameraOptions{});
+  EXPECT_EQ(source.status().message(),
             "libcamera camera module /nonexistent/fs_camera_libcamera.so (from FS_CAMERA_MODULE) "
             "does not exist (fix the path or unset FS_CAMERA_MODULE)");
-  EXPECT_EQ(source, nullptr);
-  std::vector<CameraDescription> cameras;
-  EXPECT_EQ(ListLibcameraCameras(cameras).message(),
+  EXPECT_FALSE(source.ok());
+  EXPECT_EQ(ListLibcameraCameras().status().message(),
             "libcamera camera module /nonexistent/fs_camera_libcamera.so (from FS_CAMERA_MODULE) "
             "does not exist (fix the path or unset FS_CAMERA_MODULE)");
 }
@@ -210,35 +209,35 @@ TEST(LibcameraLoader, FileThatIsNotASharedLibraryIsRefusedWithTheFix) {
     text << "This is a text file, not a shared library, and certainly not a camera module.\n";
   }
   ScopedEnv env("FS_CAMERA_MODULE", path.c_str());
-  std::unique_ptr<FrameSource> source;
-  EXPECT_EQ(OpenWith(CameraOptions{}, source).message(),
+  const Result<std::unique_ptr<FrameSource>> source = OpenWith(CameraOptions{});
+  EXPECT_EQ(source.status().message(),
             "cannot load libcamera camera module " + path.string() +
                 ": invalid ELF header (point FS_CAMERA_MODULE at a built fs_camera_libcamera.so, "
                 "or rebuild the module against this system's libcamera-dev: `cmake --build "
                 "<build dir> --target fs_camera_libcamera` on the board)");
-  EXPECT_EQ(source, nullptr);
+  EXPECT_FALSE(source.ok());
   std::filesystem::remove(path);
 }
 
 TEST(LibcameraLoader, SharedLibraryWithoutTheEntryPointsIsRefused) {
   ScopedEnv env("FS_CAMERA_MODULE", kNoEntryPointsModulePath);
-  const LibcameraModule* module = nullptr;
-  EXPECT_EQ(LoadLibcameraModule(module).message(),
+  const Result<const LibcameraModule*> module = LoadLibcameraModule();
+  EXPECT_EQ(module.status().message(),
             std::string(kNoEntryPointsModulePath) +
                 " is not a fingersight camera module: it has no fs_camera_module_abi (point "
                 "FS_CAMERA_MODULE at fs_camera_libcamera.so, or unset it)");
-  EXPECT_EQ(module, nullptr);
+  EXPECT_FALSE(module.ok());
 }
 
 TEST(LibcameraLoader, ModuleBuiltForAnotherAbiIsRefused) {
   ScopedEnv env("FS_CAMERA_MODULE", kOtherAbiModulePath);
-  const LibcameraModule* module = nullptr;
-  EXPECT_EQ(LoadLibcameraModule(module).message(),
+  const Result<const LibcameraModule*> module = LoadLibcameraModule();
+  EXPECT_EQ(module.status().message(),
             "libcamera camera module " + std::string(kOtherAbiModulePath) + " has ABI " +
                 std::to_string(kOtherAbi) + ", this fingersight needs ABI " +
                 std::to_string(kCameraModuleAbi) +
                 " (rebuild the module from the same source as fingersight)");
-  EXPECT_EQ(module, nullptr);
+  EXPECT_FALSE(module.ok());
 }
 
 TEST(LibcameraModule, FingersightLinksNoLibcameraButTheModuleDoes) {
@@ -255,10 +254,9 @@ TEST(LibcameraModule, StartingLibcameraPrintsNothingToStderr) {
   if (kUserSetLogLevels) GTEST_SKIP() << "LIBCAMERA_LOG_LEVELS is set; libcamera logs as asked";
   (void)BuiltModule();
   testing::internal::CaptureStderr();
-  std::vector<CameraDescription> cameras;
-  const Status s = ListLibcameraCameras(cameras);
+  const Result<std::vector<CameraDescription>> cameras = ListLibcameraCameras();
   const std::string printed = testing::internal::GetCapturedStderr();
-  ASSERT_TRUE(s.ok()) << s.message();
+  ASSERT_TRUE(cameras.ok()) << cameras.status().message();
   EXPECT_EQ(printed, "");
 }
 

@@ -633,24 +633,28 @@ class V4l2Source : public ::testing::Test {
     o.buffers = kBuffers;
     return o;
   }
+  // Opens source_ with `options`; fails with Open's message.
+  ::testing::AssertionResult Open(const CameraOptions& options) {
+    Result<std::unique_ptr<Source>> opened = Source::Open(options);
+    if (!opened.ok()) return ::testing::AssertionFailure() << opened.status().message();
+    source_ = std::move(opened.value());
+    return ::testing::AssertionSuccess();
+  }
   // Opens with Options(); the device offers `formats` with padded lines.
   void OpenWith(std::vector<uint32_t> formats) {
     cam_.formats = std::move(formats);
     cam_.line_padding = kPadding;
-    const Status status = Source::Open(Options(), source_);
-    ASSERT_TRUE(status.ok()) << status.message();
+    ASSERT_TRUE(Open(Options()));
     ASSERT_NE(source_, nullptr);
   }
   int Capture(uint32_t flags = 0) { return fake::Capture(cam_, FillPattern, flags); }
   // The message Open gives, after checking it left nothing open or mapped.
   std::string OpenError(const CameraOptions& options) {
-    std::unique_ptr<Source> source;
-    const Status status = Source::Open(options, source);
-    EXPECT_FALSE(status.ok());
-    EXPECT_EQ(source, nullptr);
+    Result<std::unique_ptr<Source>> opened = Source::Open(options);
+    EXPECT_FALSE(opened.ok()) << "Open must fail";
     EXPECT_EQ(cam_.open_fds(), 0) << "a failed Open must close the device";
     EXPECT_EQ(cam_.mmaps, cam_.munmaps) << "a failed Open must unmap what it mapped";
-    return status.message();
+    return opened.status().message();
   }
 
   fake::Device cam_;
@@ -795,10 +799,9 @@ TEST_F(V4l2Source, PicksNv12ThenYu12ThenYuyvThenGreyFromWhatTheDeviceOffers) {
   };
   for (const Case& c : cases) {
     cam_.formats = c.offered;
-    std::unique_ptr<Source> source;
-    const Status status = Source::Open(Options(), source);
-    ASSERT_TRUE(status.ok()) << status.message();
-    EXPECT_EQ(source->fourcc(), c.chosen);
+    Result<std::unique_ptr<Source>> source = Source::Open(Options());
+    ASSERT_TRUE(source.ok()) << source.status().message();
+    EXPECT_EQ(source.value()->fourcc(), c.chosen);
     EXPECT_EQ(cam_.pixelformat, c.chosen) << "the device is set to what the source reports";
   }
 }
@@ -808,7 +811,7 @@ TEST_F(V4l2Source, ReportsTheSizeAndRateTheDriverSettledOn) {
   cam_.fixed_height = 240;
   CameraOptions options = Options();
   options.fps = 12;  // the fake rounds to 15 or 30
-  ASSERT_TRUE(Source::Open(options, source_).ok());
+  ASSERT_TRUE(Open(options));
   EXPECT_EQ(source_->info().width, 320);
   EXPECT_EQ(source_->info().height, 240);
   EXPECT_DOUBLE_EQ(source_->info().fps, 15);
@@ -825,7 +828,7 @@ TEST_F(V4l2Source, ReportsTheRequestedRateWhenTheDriverCannotSetOne) {
   cam_.has_parm = false;
   CameraOptions options = Options();
   options.fps = 25;
-  ASSERT_TRUE(Source::Open(options, source_).ok());
+  ASSERT_TRUE(Open(options));
   EXPECT_DOUBLE_EQ(source_->info().fps, 25);
 }
 
@@ -835,16 +838,16 @@ TEST_F(V4l2Source, EmptyDeviceMeansDevVideo0) {
   Registered registered(video0);
   CameraOptions options = Options();
   options.device = "";
-  std::unique_ptr<Source> source;
-  ASSERT_TRUE(Source::Open(options, source).ok());
+  Result<std::unique_ptr<Source>> source = Source::Open(options);
+  ASSERT_TRUE(source.ok());
   EXPECT_EQ(video0.opens, 1);
-  EXPECT_EQ(source->info().name, "v4l2 /dev/video0 (Fake Cam)");
+  EXPECT_EQ(source.value()->info().name, "v4l2 /dev/video0 (Fake Cam)");
 }
 
 TEST_F(V4l2Source, AsksForAtLeastTwoBuffersAndMapsAllTheDriverGives) {
   CameraOptions options = Options();
   options.buffers = 1;
-  ASSERT_TRUE(Source::Open(options, source_).ok());
+  ASSERT_TRUE(Open(options));
   EXPECT_EQ(cam_.requested_buffers, 2u);
   EXPECT_EQ(source_->buffer_count(), 2);
   EXPECT_EQ(cam_.mmaps, 2);

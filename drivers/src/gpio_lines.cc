@@ -13,9 +13,9 @@ Status CheckGpioLines(const GpioLinesConfig& config) {
   for (int i = 0; i < kTactorCount; ++i) {
     const int offset = config.offsets[static_cast<size_t>(i)];
     if (offset < 0) {
-      return Status::InvalidArgument("tactors.pins: offset " + std::to_string(offset) + " for " +
-                           TactorName(i) +
-                           " is negative (use the line number on the chip, e.g. 17 for GPIO17)");
+      return Status::InvalidArgument(
+          "tactors.pins: offset " + std::to_string(offset) + " for " + TactorName(i) +
+          " is negative (use the line number on the chip, e.g. 17 for GPIO17)");
     }
   }
   for (int i = 0; i < kTactorCount; ++i) {
@@ -23,8 +23,8 @@ Status CheckGpioLines(const GpioLinesConfig& config) {
       const int offset = config.offsets[static_cast<size_t>(i)];
       if (offset == config.offsets[static_cast<size_t>(j)]) {
         return Status::InvalidArgument("tactors.pins: offset " + std::to_string(offset) +
-                             " is used for both " + TactorName(i) + " and " + TactorName(j) +
-                             " (each tactor needs its own line)");
+                                       " is used for both " + TactorName(i) + " and " +
+                                       TactorName(j) + " (each tactor needs its own line)");
       }
     }
   }

@@ -87,9 +87,12 @@ std::string FirstChipWeMayNotOpen() {
   return found;
 }
 
-std::string OpenChipError(const std::string& chip, int err) {
+// The code says what the message says: a chip we may not open is kPermissionDenied even when
+// libgpiod's errno is the by-name fallback's ENOENT (see FirstChipWeMayNotOpen).
+Status OpenChipError(const std::string& chip, int err) {
   if (err == EACCES || err == EPERM) {
-    return "cannot open " + DevicePath(chip) + ": permission denied " + kPermissionHint;
+    return Status::PermissionDenied("cannot open " + DevicePath(chip) + ": permission denied " +
+                                    kPermissionHint);
   }
   if (err == ENOENT) {
     const bool label_like =
@@ -97,16 +100,17 @@ std::string OpenChipError(const std::string& chip, int err) {
     if (label_like) {
       const std::string denied = FirstChipWeMayNotOpen();
       if (!denied.empty()) {
-        return "cannot open " + denied + ": permission denied " + kPermissionHint;
+        return Status::PermissionDenied("cannot open " + denied + ": permission denied " +
+                                        kPermissionHint);
       }
     }
-    return "gpio chip '" + chip + "' not found " + kChipHint;
+    return Status::NotFound("gpio chip '" + chip + "' not found " + kChipHint);
   }
   if (err == ENOTTY || err == ENODEV) {
-    return "'" + DevicePath(chip) + "' is not a gpio chip " + kChipHint;
+    return Status::FromErrno(err, "'" + DevicePath(chip) + "' is not a gpio chip " + kChipHint);
   }
-  return "cannot open gpio chip '" + chip + "': " + std::generic_category().message(err) + " " +
-         kChipHint;
+  return Status::FromErrno(err, "cannot open gpio chip '" + chip +
+                                    "': " + std::generic_category().message(err) + " " + kChipHint);
 }
 
 std::string LineName(int offset, int tactor) {
@@ -173,14 +177,13 @@ GpiodTactors::~GpiodTactors() { AllOff(0); }  // then ~Impl releases the lines, 
 
 const std::string& GpiodTactors::chip_name() const { return impl_->chip_name; }
 
-Status GpiodTactors::Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTactors>& out) {
-  out.reset();
-  if (Status s = CheckGpioLines(config); !s.ok()) return s;
+Result<std::unique_ptr<GpiodTactors>> GpiodTactors::Open(const GpioLinesConfig& config) {
+  FS_TRY(CheckGpioLines(config));
 
   auto impl = std::make_unique<Impl>();
   errno = 0;
   impl->chip = gpiod_chip_open_lookup(config.chip.c_str());
-  if (impl->chip == nullptr) return Status::FromErrno(errno, OpenChipError(config.chip, errno));
+  if (impl->chip == nullptr) return OpenChipError(config.chip, errno);
   impl->chip_name = gpiod_chip_name(impl->chip);
 
   const unsigned chip_lines = gpiod_chip_num_lines(impl->chip);
@@ -188,15 +191,17 @@ Status GpiodTactors::Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTa
   for (int i = 0; i < kTactorCount; ++i) {
     const int offset = config.offsets[static_cast<size_t>(i)];
     if (static_cast<unsigned>(offset) >= chip_lines) {
-      return Status::OutOfRange(LineName(offset, i) + " is out of range: " + impl->chip_name + " has " +
-                           std::to_string(chip_lines) + " lines, offsets 0-" +
-                           std::to_string(chip_lines - 1) +
-                           " (check tactors.pins and tactors.chip)");
+      return Status::OutOfRange(LineName(offset, i) + " is out of range: " + impl->chip_name +
+                                " has " + std::to_string(chip_lines) + " lines, offsets 0-" +
+                                std::to_string(chip_lines - 1) +
+                                " (check tactors.pins and tactors.chip)");
     }
     lines[static_cast<size_t>(i)] = gpiod_chip_get_line(impl->chip, static_cast<unsigned>(offset));
     if (lines[static_cast<size_t>(i)] == nullptr) {
-      return Status::FromErrno(errno, "cannot read " + LineName(offset, i) + " on " + impl->chip_name + ": " +
-                           std::generic_category().message(errno));
+      const int err = errno;
+      return Status::FromErrno(err, "cannot read " + LineName(offset, i) + " on " +
+                                        impl->chip_name + ": " +
+                                        std::generic_category().message(err));
     }
   }
 
@@ -225,17 +230,16 @@ Status GpiodTactors::Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTa
     ++impl->request_count;
   }
 
-  out.reset(new GpiodTactors(std::move(impl)));
-  return {};
+  return std::unique_ptr<GpiodTactors>(new GpiodTactors(std::move(impl)));
 }
 
 Status GpiodTactors::SafeOff(const GpioLinesConfig& config) {
   // The request itself drives the lines inactive (default values); the destructor writes them
   // off once more and releases them. After the release the kernel keeps that inactive level.
-  std::unique_ptr<GpiodTactors> tactors;
-  Status status = Open(config, tactors);
-  tactors.reset();
-  return status;
+  Result<std::unique_ptr<GpiodTactors>> tactors = Open(config);
+  if (!tactors.ok()) return tactors.status();
+  tactors.value().reset();
+  return {};
 }
 
 bool GpiodTactors::Set(int line, bool on, int64_t /*t_us*/) {

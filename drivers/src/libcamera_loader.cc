@@ -39,32 +39,32 @@ std::vector<std::string> SearchPath() {
   return candidates;
 }
 
-Status FindModule(std::string& path, bool& from_env) {
+struct ModuleFile {
+  std::string path;
+  bool from_env = false;  // named by FS_CAMERA_MODULE
+};
+
+Result<ModuleFile> FindModule() {
   std::error_code ec;
   const char* env = std::getenv("FS_CAMERA_MODULE");
   if (env != nullptr && env[0] != '\0') {
-    from_env = true;
-    path = env;
+    const std::string path = env;
     if (!std::filesystem::exists(path, ec)) {
       return Status::NotFound("libcamera camera module " + path +
-                           " (from FS_CAMERA_MODULE) does not exist (fix the path or unset "
-                           "FS_CAMERA_MODULE)");
+                              " (from FS_CAMERA_MODULE) does not exist (fix the path or unset "
+                              "FS_CAMERA_MODULE)");
     }
-    return {};
+    return ModuleFile{path, true};
   }
-  from_env = false;
   const std::vector<std::string> candidates = SearchPath();
   std::string looked;
   for (const std::string& candidate : candidates) {
-    if (std::filesystem::is_regular_file(candidate, ec)) {
-      path = candidate;
-      return {};
-    }
+    if (std::filesystem::is_regular_file(candidate, ec)) return ModuleFile{candidate, false};
     looked += (looked.empty() ? "" : ", ") + candidate;
   }
   return Status::NotFound(std::string("libcamera camera module ") + kCameraModuleFileName +
-                       " not found (looked in " + looked +
-                       "; install the fingersight libcamera module or build it on the board)");
+                          " not found (looked in " + looked +
+                          "; install the fingersight libcamera module or build it on the board)");
 }
 
 // dlerror() usually starts with the path it was given; the message names the path already.
@@ -82,7 +82,7 @@ bool Resolve(void* handle, const char* name, F& out) {
   return out != nullptr;
 }
 
-Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& functions) {
+Result<CameraModuleFunctions> LoadFrom(const std::string& path, bool from_env) {
   dlerror();
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) {
@@ -94,8 +94,8 @@ Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& f
                       : "reinstall the fingersight libcamera module, or ") +
             fix;
     }
-    return Status::FailedPrecondition("cannot load libcamera camera module " + path + ": " + why + " (" + fix +
-                         ")");
+    return Status::FailedPrecondition("cannot load libcamera camera module " + path + ": " + why +
+                                      " (" + fix + ")");
   }
   CameraModuleFunctions f;
   const char* missing = nullptr;
@@ -104,16 +104,18 @@ Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& f
   } else if (f.abi() != kCameraModuleAbi) {
     const int abi = f.abi();
     dlclose(handle);
-    return Status::FailedPrecondition("libcamera camera module " + path + " has ABI " + std::to_string(abi) +
-                         ", this fingersight needs ABI " + std::to_string(kCameraModuleAbi) +
-                         " (rebuild the module from the same source as fingersight)");
+    return Status::FailedPrecondition("libcamera camera module " + path + " has ABI " +
+                                      std::to_string(abi) + ", this fingersight needs ABI " +
+                                      std::to_string(kCameraModuleAbi) +
+                                      " (rebuild the module from the same source as fingersight)");
   } else if (!Resolve(handle, "fs_camera_module_layout", f.layout)) {
     missing = "fs_camera_module_layout";
   } else if (f.layout() != kCameraModuleLayout) {
     dlclose(handle);
-    return Status::FailedPrecondition("libcamera camera module " + path +
-                         " was built with other type layouts than this fingersight (rebuild the "
-                         "module from the same source as fingersight)");
+    return Status::FailedPrecondition(
+        "libcamera camera module " + path +
+        " was built with other type layouts than this fingersight (rebuild the "
+        "module from the same source as fingersight)");
   } else if (!Resolve(handle, "fs_camera_module_open", f.open)) {
     missing = "fs_camera_module_open";
   } else if (!Resolve(handle, "fs_camera_module_close", f.close)) {
@@ -123,19 +125,17 @@ Status LoadFrom(const std::string& path, bool from_env, CameraModuleFunctions& f
   }
   if (missing != nullptr) {
     dlclose(handle);
-    return Status::FailedPrecondition(path + " is not a fingersight camera module: it has no " + missing +
-                         " (point FS_CAMERA_MODULE at fs_camera_libcamera.so, or unset it)");
+    return Status::FailedPrecondition(
+        path + " is not a fingersight camera module: it has no " + missing +
+        " (point FS_CAMERA_MODULE at fs_camera_libcamera.so, or unset it)");
   }
-  functions = f;  // the handle stays open for the life of the process
-  return {};
+  return f;  // the handle stays open for the life of the process
 }
 
 }  // namespace
 
-Status LoadLibcameraModule(const LibcameraModule*& out) {
-  std::string path;
-  bool from_env = false;
-  if (Status s = FindModule(path, from_env); !s.ok()) return s;
+Result<const LibcameraModule*> LoadLibcameraModule() {
+  FS_TRY_ASSIGN(const ModuleFile file, FindModule());
 
   // Loaded modules live until exit: a source may still be open while statics are destroyed.
   static std::mutex& mutex = *new std::mutex;
@@ -143,16 +143,11 @@ Status LoadLibcameraModule(const LibcameraModule*& out) {
   std::lock_guard<std::mutex> lock(mutex);
   std::error_code ec;
   for (const LibcameraModule* module : loaded) {
-    if (std::filesystem::equivalent(module->path, path, ec)) {
-      out = module;
-      return {};
-    }
+    if (std::filesystem::equivalent(module->path, file.path, ec)) return module;
   }
-  CameraModuleFunctions functions;
-  if (Status s = LoadFrom(path, from_env, functions); !s.ok()) return s;
-  loaded.push_back(new LibcameraModule{path, functions});
-  out = loaded.back();
-  return {};
+  FS_TRY_ASSIGN(const CameraModuleFunctions functions, LoadFrom(file.path, file.from_env));
+  loaded.push_back(new LibcameraModule{file.path, functions});
+  return static_cast<const LibcameraModule*>(loaded.back());
 }
 
 LibcameraSource::LibcameraSource(const LibcameraModule& module, CameraModuleSource* source)
@@ -160,39 +155,33 @@ LibcameraSource::LibcameraSource(const LibcameraModule& module, CameraModuleSour
 
 LibcameraSource::~LibcameraSource() { module_.functions.close(source_); }
 
-Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<LibcameraSource>& out) {
-  const LibcameraModule* module = nullptr;
-  if (Status s = LoadLibcameraModule(module); !s.ok()) return s;
+Result<std::unique_ptr<LibcameraSource>> OpenLibcameraSource(const CameraOptions& options) {
+  FS_TRY_ASSIGN(const LibcameraModule* module, LoadLibcameraModule());
   char error[kErrorSize] = {};
   CameraModuleSource* source = module->functions.open(&options, error, sizeof(error));
   if (source == nullptr) {
-    return Status::Unavailable(error[0] != '\0' ? error
-                                          : "libcamera camera did not open (no reason given)");
+    return Status::Unavailable(
+        error[0] != '\0' ? error : "libcamera camera did not open (no reason given)");
   }
-  out = std::make_unique<LibcameraSource>(*module, source);
-  return {};
+  return std::make_unique<LibcameraSource>(*module, source);
 }
 
-Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<FrameSource>& out) {
-  std::unique_ptr<LibcameraSource> source;
-  if (Status s = OpenLibcameraSource(options, source); !s.ok()) return s;
-  out = std::move(source);
-  return {};
+Result<std::unique_ptr<FrameSource>> OpenLibcameraFrameSource(const CameraOptions& options) {
+  FS_TRY_ASSIGN(std::unique_ptr<FrameSource> source, OpenLibcameraSource(options));
+  return source;
 }
 
-Status ListLibcameraCameras(std::vector<CameraDescription>& out) {
-  const LibcameraModule* module = nullptr;
-  if (Status s = LoadLibcameraModule(module); !s.ok()) return s;
+Result<std::vector<CameraDescription>> ListLibcameraCameras() {
+  FS_TRY_ASSIGN(const LibcameraModule* module, LoadLibcameraModule());
   std::vector<CameraDescription> cameras(kMaxListedCameras);
   char error[kErrorSize] = {};
   const int n = module->functions.list(cameras.data(), kMaxListedCameras, error, sizeof(error));
   if (n < 0) {
-    return Status::Unavailable(error[0] != '\0' ? error
-                                          : "libcamera did not list cameras (no reason given)");
+    return Status::Unavailable(
+        error[0] != '\0' ? error : "libcamera did not list cameras (no reason given)");
   }
   cameras.resize(static_cast<size_t>(std::min(n, kMaxListedCameras)));
-  for (CameraDescription& camera : cameras) out.push_back(std::move(camera));
-  return {};
+  return cameras;
 }
 
 }  // namespace fs::drivers

@@ -79,12 +79,10 @@ V4l2Source::V4l2Source(const CameraOptions& options)
 
 V4l2Source::~V4l2Source() { Teardown(); }
 
-Status V4l2Source::Open(const CameraOptions& options, std::unique_ptr<V4l2Source>& out) {
+Result<std::unique_ptr<V4l2Source>> V4l2Source::Open(const CameraOptions& options) {
   auto source = std::unique_ptr<V4l2Source>(new V4l2Source(options));
-  Status status = source->Setup();
-  if (!status.ok()) return status;  // the destructor unmaps and closes what Setup got to
-  out = std::move(source);
-  return {};
+  FS_TRY(source->Setup());  // on error the destructor unmaps and closes what Setup got to
+  return source;
 }
 
 Status V4l2Source::Setup() {

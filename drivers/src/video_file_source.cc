@@ -22,19 +22,20 @@ struct VideoFileSource::Impl {
 VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 VideoFileSource::~VideoFileSource() = default;
 
-Status VideoFileSource::Open(const std::string& path, int max_width, int max_height,
-                             std::unique_ptr<VideoFileSource>& out) {
+Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string& path,
+                                                               int max_width, int max_height) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     return Status::NotFound("cannot open video " + path + ": no such file (check the --video path)");
   }
   if (std::filesystem::is_directory(path, ec)) {
-    return Status::InvalidArgument("cannot open video " + path + ": it is a directory (give a video file)");
+    return Status::InvalidArgument("cannot open video " + path +
+                                   ": it is a directory (give a video file)");
   }
   if (std::filesystem::file_size(path, ec) == 0) {
     return Status::InvalidArgument("cannot open video " + path +
-                         ": the file is empty (re-record or "
-                         "regenerate it)");
+                                   ": the file is empty (re-record or "
+                                   "regenerate it)");
   }
   auto impl = std::make_unique<Impl>();
   // FFmpeg is what OpenCV picks first for files anyway; naming it keeps a bad file from falling
@@ -42,8 +43,8 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
   // our one line. OpenCV's own log is silenced while it tries.
   const cv::utils::logging::LogLevel level =
       cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-  const int api = cv::videoio_registry::hasBackend(cv::CAP_FFMPEG) ? int{cv::CAP_FFMPEG}
-                                                                    : int{cv::CAP_ANY};
+  const int api =
+      cv::videoio_registry::hasBackend(cv::CAP_FFMPEG) ? int{cv::CAP_FFMPEG} : int{cv::CAP_ANY};
   impl->api = api;
   impl->path = path;
   const bool opened = impl->capture.open(path, api) && impl->capture.isOpened();
@@ -56,19 +57,21 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
   // Read the first frame now so a broken file fails here, not halfway through a run.
   if (!impl->capture.read(impl->bgr) || impl->bgr.empty()) {
     return Status::DataLoss("cannot read video " + path +
-                         ": no decodable frame (file truncated or "
-                         "corrupt; re-record it)");
+                            ": no decodable frame (file truncated or "
+                            "corrupt; re-record it)");
   }
   const int w = impl->bgr.cols;
   const int h = impl->bgr.rows;
   if (w > max_width || h > max_height) {
-    return Status::OutOfRange("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
-                         ", above the " + std::to_string(max_width) + "x" +
-                         std::to_string(max_height) + " the runtime is built for (scale it down)");
+    return Status::OutOfRange("video " + path + " is " + std::to_string(w) + "x" +
+                              std::to_string(h) + ", above the " + std::to_string(max_width) + "x" +
+                              std::to_string(max_height) +
+                              " the runtime is built for (scale it down)");
   }
   if (w % 2 != 0 || h % 2 != 0) {
-    return Status::InvalidArgument("video " + path + " is " + std::to_string(w) + "x" + std::to_string(h) +
-                         ": 4:2:0 frames need an even width and height (crop one pixel)");
+    return Status::InvalidArgument("video " + path + " is " + std::to_string(w) + "x" +
+                                   std::to_string(h) +
+                                   ": 4:2:0 frames need an even width and height (crop one pixel)");
   }
   double fps = impl->capture.get(cv::CAP_PROP_FPS);
   if (!(fps > 0.5 && fps < 1000)) fps = 30;  // some containers do not say; cameras default to 30
@@ -80,8 +83,7 @@ Status VideoFileSource::Open(const std::string& path, int max_width, int max_hei
   source->info_.fps = fps;
   const double count = source->impl_->capture.get(cv::CAP_PROP_FRAME_COUNT);
   source->info_.frame_count = count > 0 ? static_cast<int64_t>(count) : -1;
-  out = std::move(source);
-  return {};
+  return source;
 }
 
 ReadResult VideoFileSource::Read(Frame& frame) {

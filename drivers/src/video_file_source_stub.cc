@@ -10,14 +10,16 @@ struct VideoFileSource::Impl {};
 VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 VideoFileSource::~VideoFileSource() = default;
 
-Status VideoFileSource::Open(const std::string& path, int, int,
-                             std::unique_ptr<VideoFileSource>&) {
-  return Status::Unimplemented("cannot open video " + path +
-                       ": this build has no video-file support (built for the board); run the "
-                       "bench on the host");
+Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string& path, int, int) {
+  return Status::Unimplemented(
+      "cannot open video " + path +
+      ": this build has no video-file support (built for the board); run the "
+      "bench on the host");
 }
 
 ReadResult VideoFileSource::Read(Frame&) { return ReadResult::kEnd; }
-Status VideoFileSource::Restart() { return Status::Unimplemented("no video-file support in this build"); }
+Status VideoFileSource::Restart() {
+  return Status::Unimplemented("no video-file support in this build");
+}
 
 }  // namespace fs::drivers

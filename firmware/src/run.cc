@@ -67,8 +67,8 @@ nlohmann::ordered_json CountersJson(const Loop& loop) {
 
 Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out) {
   if (config.board.tactor_backend == TactorBackend::kGpiod) {
-    std::unique_ptr<drivers::GpiodTactors> gpio;
-    if (Status s = drivers::GpiodTactors::Open(config.board.gpio, gpio); !s.ok()) return s;
+    FS_TRY_ASSIGN(std::unique_ptr<drivers::GpiodTactors> gpio,
+                  drivers::GpiodTactors::Open(config.board.gpio));
     out.name = gpio->chip_name();
     out.output = std::move(gpio);
     return {};
@@ -81,28 +81,22 @@ Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out) {
   return {};
 }
 
-Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSource>& out) {
+Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& config) {
   drivers::CameraOptions camera = config.board.camera;
   camera.timeout_ms = StallMs(config);
   switch (config.board.camera_source) {
     case CameraSource::kFile: {
-      std::unique_ptr<drivers::VideoFileSource> file;
-      if (Status s = drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth,
-                                                    vision::kMaxHeight, file);
-          !s.ok()) {
-        return s;
-      }
-      out = std::move(file);
-      return {};
+      FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> file,
+                    drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth,
+                                                   vision::kMaxHeight));
+      return file;
     }
     case CameraSource::kV4l2: {
-      std::unique_ptr<drivers::V4l2Source> v4l2;
-      if (Status s = drivers::V4l2Source::Open(camera, v4l2); !s.ok()) return s;
-      out = std::move(v4l2);
-      return {};
+      FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> v4l2, drivers::V4l2Source::Open(camera));
+      return v4l2;
     }
     case CameraSource::kLibcamera:
-      return drivers::OpenLibcameraSource(camera, out);
+      return drivers::OpenLibcameraFrameSource(camera);
   }
   return Status::InvalidArgument("camera.source: unknown source");
 }
@@ -119,8 +113,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   drivers::RecordingTactors* recorder = t.recorder;
   EmergencyOffScope armed(*tactors);
 
-  std::unique_ptr<drivers::FrameSource> source;
-  if (Status s = OpenCameraSource(config, source); !s.ok()) return s;
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> source, OpenCameraSource(config));
   const drivers::SourceInfo& info = source->info();
   const bool is_file = config.board.camera_source == CameraSource::kFile;
 
@@ -208,8 +201,10 @@ Status SafeOff(const Config& config) {
 
 bool ListCameras(std::FILE* out) {
   int found = 0;
+  Result<std::vector<drivers::CameraDescription>> listed = drivers::ListLibcameraCameras();
   std::vector<drivers::CameraDescription> cameras;
-  const Status lc = drivers::ListLibcameraCameras(cameras);
+  if (listed.ok()) cameras = std::move(listed.value());
+  const Status& lc = listed.status();
   for (const drivers::CameraDescription& c : drivers::V4l2Source::List()) cameras.push_back(c);
   for (const drivers::CameraDescription& c : cameras) {
     std::fprintf(out, "%-10s %-28s %s\n", c.backend.c_str(), c.id.c_str(), c.description.c_str());

@@ -482,12 +482,9 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
     return Status::InvalidArgument("cannot write " + options.png + ": not a .png path (use --annotate-png " +
                          "OUT.png)");
   }
-  std::unique_ptr<drivers::VideoFileSource> source;
-  if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                vision::kMaxHeight, source);
-      !s.ok()) {
-    return s;
-  }
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
+                                               vision::kMaxHeight));
   const drivers::SourceInfo& info = source->info();
   const cv::Size size(info.width, info.height);
   res.fps = info.fps;

@@ -56,11 +56,8 @@ vision::YuvView PreloadedView(const uint8_t* base, int w, int h) {
 Status Bench::Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out) {
   std::unique_ptr<Bench> bench(new Bench());
   bench->config_ = config;
-  if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                vision::kMaxHeight, bench->source_);
-      !s.ok()) {
-    return s;
-  }
+  FS_TRY_ASSIGN(bench->source_, drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
+                                                                vision::kMaxHeight));
   const drivers::SourceInfo& info = bench->source_->info();
   const size_t bytes = Pipeline::BytesNeeded(info.width, info.height, config);
   bench->arena_memory_ = std::make_unique<std::byte[]>(bytes);

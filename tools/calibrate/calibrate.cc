@@ -118,12 +118,9 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
   }
   firmware::Config config;  // a bad --set fails before the clip is decoded
   if (Status s = BuildConfig(options, config); !s.ok()) return s;
-  std::unique_ptr<drivers::VideoFileSource> source;
-  if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                vision::kMaxHeight, source);
-      !s.ok()) {
-    return s;
-  }
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
+                                               vision::kMaxHeight));
   return RunCalibrate(options, *source, out, result);
 }
 

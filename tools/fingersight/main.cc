@@ -241,9 +241,9 @@ int RunCalibrate(CalibrateArgs& args) {
   if (args.options.frames <= 0) args.options.frames = 90;
   Config config = args.options.base;
   if (std::string e = ApplySets(args.options.sets, config); !e.empty()) return Fail(e);
-  std::unique_ptr<fs::drivers::FrameSource> source;
-  if (auto s = fs::firmware::OpenCameraSource(config, source); !s.ok()) return Fail(s.message());
-  if (auto s = fs::calibrate::RunCalibrate(args.options, *source, stdout, result, &stop); !s.ok()) {
+  auto source = fs::firmware::OpenCameraSource(config);
+  if (!source.ok()) return Fail(source.status().message());
+  if (auto s = fs::calibrate::RunCalibrate(args.options, *source.value(), stdout, result, &stop); !s.ok()) {
     return Fail(s.message());
   }
   return 0;

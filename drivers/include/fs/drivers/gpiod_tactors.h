@@ -16,8 +16,8 @@
 #include <memory>
 #include <string>
 
-#include "fs/drivers/gpio_lines.h"
 #include "fs/base/status.h"
+#include "fs/drivers/gpio_lines.h"
 #include "fs/drivers/tactors.h"
 
 namespace fs::drivers {
@@ -25,10 +25,12 @@ namespace fs::drivers {
 class GpiodTactors final : public TactorOutput {
  public:
   // Start-up thread. Checks the config (CheckGpioLines), opens the chip by name, path, label or
-  // number, and requests the four lines. On error `out` is empty and the one-line message names
-  // the chip or line and the fix: chip not found, permission denied, not a gpio chip, an offset
-  // beyond the chip's line count, a line busy (and who holds it), or a config error.
-  static Status Open(const GpioLinesConfig& config, std::unique_ptr<GpiodTactors>& out);
+  // number, and requests the four lines. On error the one-line message names the chip or line
+  // and the fix, and the code says which: chip not found (kNotFound), permission denied
+  // (kPermissionDenied), not a gpio chip (kUnimplemented), an offset beyond the chip's line count
+  // (kOutOfRange), a line busy and who holds it (kUnavailable), or a config error
+  // (kInvalidArgument, from CheckGpioLines). Nothing stays open or requested on error.
+  static Result<std::unique_ptr<GpiodTactors>> Open(const GpioLinesConfig& config);
 
   // From a fresh process (`fingersight safe-off`, systemd's ExecStopPost): requests the lines as
   // outputs at their inactive level and releases them, so the motors end off even after kill -9

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "fs/base/status.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/libcamera_module.h"
-#include "fs/base/status.h"
 
 namespace fs::drivers {
 
@@ -28,9 +28,10 @@ struct LibcameraModule {
 };
 
 // Finds and loads the module (or returns the one already loaded from the same path) and checks
-// its ABI. On error, out is left alone and the message names the module path and the fix.
-// Thread-safe.
-Status LoadLibcameraModule(const LibcameraModule*& out);
+// its ABI. The module lives until the process exits. Errors name the module path and the fix:
+// no module file (kNotFound), or one that does not load, lacks the entry points or was built for
+// another ABI or type layout (kFailedPrecondition). Thread-safe.
+Result<const LibcameraModule*> LoadLibcameraModule();
 
 // A camera opened by the module. Forwards to it; closing it (destroying) closes the camera.
 class LibcameraSource final : public FrameSource {
@@ -55,13 +56,16 @@ class LibcameraSource final : public FrameSource {
 };
 
 // Loads the module and opens the camera options.device names ("" or "0": the first; a number:
-// that index; otherwise a libcamera camera id). Errors name the module or the camera and the fix.
+// that index; otherwise a libcamera camera id). Errors name the module or the camera and the fix:
+// the module's as for LoadLibcameraModule(); every error the module reports (no camera, a size
+// it does not take, busy, ...) is kUnavailable, since the module hands over a message only.
 // Call from any thread; use the source from one thread at a time.
-Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<LibcameraSource>& out);
-Status OpenLibcameraSource(const CameraOptions& options, std::unique_ptr<FrameSource>& out);
+Result<std::unique_ptr<LibcameraSource>> OpenLibcameraSource(const CameraOptions& options);
+// The same, as the FrameSource the loop takes.
+Result<std::unique_ptr<FrameSource>> OpenLibcameraFrameSource(const CameraOptions& options);
 
-// Appends the cameras libcamera sees (backend "libcamera") to out. An error means the module did
-// not load or libcamera did not start; no camera is not an error.
-Status ListLibcameraCameras(std::vector<CameraDescription>& out);
+// The cameras libcamera sees (backend "libcamera"). An error means the module did not load or
+// libcamera did not start (kUnavailable); no camera is not an error.
+Result<std::vector<CameraDescription>> ListLibcameraCameras();
 
 }  // namespace fs::drivers

@@ -28,11 +28,14 @@ class V4l2Source final : public FrameSource {
 
   // Opens options.device ("" means kDefaultDevice), negotiates a format near options.width x
   // options.height at options.fps, maps options.buffers (clamped to 2..32) buffers and starts
-  // streaming. Errors (one line naming the device and the fix): no such device, permission
-  // denied, busy, not a V4L2 capture device, no mmap streaming, none of NV12/YU12/YUYV/GREY
-  // offered, a size above fs::kMaxFrameWidth x kMaxFrameHeight (fs/base/frame_size.h) or odd,
-  // too few or too small buffers.
-  static Status Open(const CameraOptions& options, std::unique_ptr<V4l2Source>& out);
+  // streaming. Errors are one line naming the device and the fix, with a code: no such device
+  // (kNotFound), permission denied (kPermissionDenied), busy (kUnavailable); not a V4L2 capture
+  // device (kInvalidArgument); multi-planar, no streaming I/O or no mmap streaming
+  // (kUnimplemented); none of NV12/YU12/YUYV/GREY offered or an odd size (kInvalidArgument); a
+  // size above fs::kMaxFrameWidth x kMaxFrameHeight (kOutOfRange); too few buffers or no USB
+  // bandwidth (kResourceExhausted); lines or buffers too small for the frame (kInternal, a driver
+  // bug). On error nothing stays open or mapped.
+  static Result<std::unique_ptr<V4l2Source>> Open(const CameraOptions& options);
 
   // The capture devices (capture + streaming) among <dir>/video*, sorted by number; id is the
   // device path. Devices that cannot be opened or queried are left out. Any thread.

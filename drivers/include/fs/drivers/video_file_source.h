@@ -12,10 +12,12 @@ namespace fs::drivers {
 
 class VideoFileSource final : public FrameSource {
  public:
-  // Errors: missing or unreadable file, not a video, no frames, frame size above max_width x
-  // max_height or odd (4:2:0 needs even sizes).
-  static Status Open(const std::string& path, int max_width, int max_height,
-                     std::unique_ptr<VideoFileSource>& out);
+  // Errors (one line naming the file and the fix): missing file (kNotFound), a directory, an
+  // empty file or not a video (kInvalidArgument), no decodable frame (kDataLoss), frame size
+  // above max_width x max_height (kOutOfRange; callers pass fs::kMaxFrameWidth/Height) or odd
+  // (kInvalidArgument: 4:2:0 needs even sizes). Builds without video files: kUnimplemented.
+  static Result<std::unique_ptr<VideoFileSource>> Open(const std::string& path, int max_width,
+                                                       int max_height);
   ~VideoFileSource() override;
 
   const SourceInfo& info() const override { return info_; }

@@ -42,7 +42,7 @@ Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out);
 
 // Opens the source camera.source names (for `run` and tests). Live cameras get a Read() timeout
 // of the stall time, so a stall is noticed within it.
-Status OpenCameraSource(const Config& config, std::unique_ptr<drivers::FrameSource>& out);
+Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& config);
 
 // `fingersight safe-off`: every configured line driven off from this process.
 Status SafeOff(const Config& config);
