@@ -26,7 +26,7 @@ Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string
                                                                int max_width, int max_height) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
-    return Status::NotFound("cannot open video " + path + ": no such file (check the --video path)");
+    return Status::NotFound("cannot open video " + path + ": no such file (check the path)");
   }
   if (std::filesystem::is_directory(path, ec)) {
     return Status::InvalidArgument("cannot open video " + path +
