@@ -41,6 +41,7 @@
 #include <vector>
 
 #include "fs/base/frame_size.h"
+#include "fs/base/status.h"
 #include "fs/drivers/libcamera_module.h"
 #include "rgb_to_i420.h"
 
@@ -66,16 +67,16 @@ void QuietLibcameraLogs() { setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", /*overwrit
 // user stops it.
 class ManagerLease {
  public:
-  static std::unique_ptr<ManagerLease> Take(std::string& error) {
+  static Result<std::unique_ptr<ManagerLease>> Take() {
     std::lock_guard<std::mutex> lock(mutex_);
     if (users_ == 0) {
       QuietLibcameraLogs();
       auto manager = std::make_unique<lc::CameraManager>();
       const int ret = manager->start();
       if (ret < 0) {
-        error = "cannot start libcamera: " + Errno(ret) +
-                " (check that libcamera is installed whole, or use camera.source = \"v4l2\")";
-        return nullptr;
+        return Status::Unavailable(
+            "cannot start libcamera: " + Errno(ret) +
+            " (check that libcamera is installed whole, or use camera.source = \"v4l2\")");
       }
       manager_ = manager.release();
     }
@@ -136,13 +137,10 @@ bool AllDigits(const std::string& s) {
 std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
 
 // Picks the camera options.device names; "" or "0" is the first.
-std::shared_ptr<lc::Camera> PickCamera(lc::CameraManager& manager, const std::string& device,
-                                       std::string& error) {
+Result<std::shared_ptr<lc::Camera>> PickCamera(lc::CameraManager& manager,
+                                               const std::string& device) {
   const std::vector<std::shared_ptr<lc::Camera>> cameras = manager.cameras();
-  if (cameras.empty()) {
-    error = kNoCamera;
-    return nullptr;
-  }
+  if (cameras.empty()) return Status::NotFound(kNoCamera);
   if (device.empty()) return cameras.front();
   if (AllDigits(device) && device.size() <= 3) {
     const size_t index = std::stoul(device);
@@ -156,9 +154,8 @@ std::shared_ptr<lc::Camera> PickCamera(lc::CameraManager& manager, const std::st
     known += (i == 0 ? "" : ", ") + std::to_string(i) + " = " + cameras[i]->id() + " (" +
              CameraDescriptionText(*cameras[i]) + ")";
   }
-  error = "no libcamera camera '" + device + "' (cameras: " + known +
-          "; set camera.device to an index or an id)";
-  return nullptr;
+  return Status::NotFound("no libcamera camera '" + device + "' (cameras: " + known +
+                          "; set camera.device to an index or an id)");
 }
 
 struct Mapping {
@@ -187,7 +184,7 @@ void SyncBuffer(const Slot& slot, uint64_t flags) {
 
 class LibcameraSource final : public CameraModuleSource {
  public:
-  static LibcameraSource* Open(const CameraOptions& options, std::string& error);
+  static Result<std::unique_ptr<LibcameraSource>> Open(const CameraOptions& options);
   ~LibcameraSource() override;
 
   const SourceInfo& info() const override { return info_; }
@@ -202,7 +199,14 @@ class LibcameraSource final : public CameraModuleSource {
  private:
   LibcameraSource() = default;
   Status Configure(const CameraOptions& options);
+  // Configure()'s steps: the first of YUV420, NV12, RGB888, BGR888 the camera takes at the size
+  // asked (sets format_, convert_, rgb_order_), and the frame-rate control for start().
+  Status ChooseFormat(lc::StreamConfiguration& stream, const CameraOptions& options);
+  void SetFrameRate(double fps);
   Status MapBuffers();
+  // MapBuffers()'s steps: every dmabuf mapped once, then each slot's planes and request.
+  Status MapDmabufs(const std::vector<std::unique_ptr<lc::FrameBuffer>>& buffers);
+  Status SetUpSlot(size_t index, lc::FrameBuffer* buffer);
   Status StartAndQueue();
   void StopCamera();
   // Callback (with mutex_ held) or loop thread; a no-op once the loop has begun stopping.
@@ -249,31 +253,31 @@ class LibcameraSource final : public CameraModuleSource {
 
 Status Error(const std::string& message) { return Status::Unavailable(message); }
 
-LibcameraSource* LibcameraSource::Open(const CameraOptions& options, std::string& error) {
+Result<std::unique_ptr<LibcameraSource>> LibcameraSource::Open(const CameraOptions& options) {
   if (options.width <= 0 || options.height <= 0 || options.width % 2 != 0 ||
-      options.height % 2 != 0 || options.width > kMaxFrameWidth || options.height > kMaxFrameHeight) {
-    error = "camera size " + SizeText(options.width, options.height) +
-            " is not supported by the libcamera source (camera.width and camera.height must be "
-            "even and at most " +
-            SizeText(kMaxFrameWidth, kMaxFrameHeight) + ")";
-    return nullptr;
+      options.height % 2 != 0 || options.width > kMaxFrameWidth ||
+      options.height > kMaxFrameHeight) {
+    return Status::InvalidArgument(
+        "camera size " + SizeText(options.width, options.height) +
+        " is not supported by the libcamera source (camera.width and camera.height must be "
+        "even and at most " +
+        SizeText(kMaxFrameWidth, kMaxFrameHeight) + ")");
   }
   // On any failure below, the destructor undoes what was done so far.
   std::unique_ptr<LibcameraSource> source(new LibcameraSource());
-  source->lease_ = ManagerLease::Take(error);
-  if (!source->lease_) return nullptr;
-  source->camera_ = PickCamera(source->lease_->manager(), options.device, error);
-  if (!source->camera_) return nullptr;
+  FS_TRY_ASSIGN(source->lease_, ManagerLease::Take());
+  FS_TRY_ASSIGN(source->camera_, PickCamera(source->lease_->manager(), options.device));
   source->id_ = source->camera_->id();
 
   const int ret = source->camera_->acquire();
   if (ret < 0) {
-    error = ret == -EBUSY ? "libcamera camera " + source->id_ +
-                                " is busy: another program holds it (stop it, e.g. rpicam-hello "
-                                "or another fingersight)"
-                          : "cannot acquire libcamera camera " + source->id_ + ": " + Errno(ret) +
-                                " (reconnect the camera and try again)";
-    return nullptr;
+    if (ret == -EBUSY) {
+      return Status::Unavailable("libcamera camera " + source->id_ +
+                                 " is busy: another program holds it (stop it, e.g. rpicam-hello "
+                                 "or another fingersight)");
+    }
+    return Status::FromErrno(-ret, "cannot acquire libcamera camera " + source->id_ + ": " +
+                                       Errno(ret) + " (reconnect the camera and try again)");
   }
   source->acquired_ = true;
   source->camera_->requestCompleted.connect(source.get(), &LibcameraSource::OnRequestCompleted);
@@ -282,14 +286,10 @@ LibcameraSource* LibcameraSource::Open(const CameraOptions& options, std::string
                                 " disconnected (check the ribbon cable, then restart fingersight)";
   source->timeout_ = std::chrono::milliseconds(std::max(1, options.timeout_ms));
 
-  Status s = source->Configure(options);
-  if (s.ok()) s = source->MapBuffers();
-  if (s.ok()) s = source->StartAndQueue();
-  if (!s.ok()) {
-    error = s.message();
-    return nullptr;
-  }
-  return source.release();
+  FS_TRY(source->Configure(options));
+  FS_TRY(source->MapBuffers());
+  FS_TRY(source->StartAndQueue());
+  return source;
 }
 
 Status LibcameraSource::Configure(const CameraOptions& options) {
@@ -303,39 +303,7 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
                  "= \"v4l2\")");
   }
   lc::StreamConfiguration& stream = config_->at(0);
-  lc::CameraConfiguration::Status status = lc::CameraConfiguration::Invalid;
-  // 4:2:0 as it comes (the Pi camera); packed RGB, converted, only when there is none.
-  for (const lc::PixelFormat& format :
-       {lc::formats::YUV420, lc::formats::NV12, lc::formats::RGB888, lc::formats::BGR888}) {
-    stream.pixelFormat = format;
-    stream.size =
-        lc::Size(static_cast<unsigned>(options.width), static_cast<unsigned>(options.height));
-    stream.bufferCount =
-        static_cast<unsigned>(std::clamp(options.buffers, kMinBuffers, kMaxBuffers));
-    status = config_->validate();
-    if (status != lc::CameraConfiguration::Invalid && stream.pixelFormat == format) break;
-  }
-  if (status == lc::CameraConfiguration::Invalid) {
-    return Error(camera + " rejects " + wanted +
-                 " in YUV420, NV12, RGB888 and BGR888 (set camera.width and camera.height to a "
-                 "size it offers, e.g. 640x480)");
-  }
-  // Adjusted: validate() may have changed the format, the size or the buffer count; re-read all.
-  convert_ = false;
-  if (stream.pixelFormat == lc::formats::YUV420) {
-    format_ = PixelFormat::kI420;
-  } else if (stream.pixelFormat == lc::formats::NV12) {
-    format_ = PixelFormat::kNv12;
-  } else if (stream.pixelFormat == lc::formats::RGB888 ||
-             stream.pixelFormat == lc::formats::BGR888) {
-    // DRM names: RGB888 is B, G, R in memory, BGR888 is R, G, B.
-    format_ = PixelFormat::kI420;
-    convert_ = true;
-    rgb_order_ = stream.pixelFormat == lc::formats::RGB888 ? RgbOrder::kBgr : RgbOrder::kRgb;
-  } else {
-    return Error(camera + " offers " + stream.pixelFormat.toString() + " at " + wanted +
-                 ", none of YUV420, NV12, RGB888 and BGR888 (use camera.source = \"v4l2\")");
-  }
+  FS_TRY(ChooseFormat(stream, options));
   const int width = static_cast<int>(stream.size.width);
   const int height = static_cast<int>(stream.size.height);
   const std::string got = SizeText(width, height);
@@ -369,15 +337,58 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
   info_.height = height;
   info_.fps = options.fps;
   info_.frame_count = -1;
+  SetFrameRate(options.fps);
+  return {};
+}
 
+Status LibcameraSource::ChooseFormat(lc::StreamConfiguration& stream,
+                                     const CameraOptions& options) {
+  const std::string camera = "libcamera camera " + id_;
+  const std::string wanted = SizeText(options.width, options.height);
+  lc::CameraConfiguration::Status status = lc::CameraConfiguration::Invalid;
+  // 4:2:0 as it comes (the Pi camera); packed RGB, converted, only when there is none.
+  for (const lc::PixelFormat& format :
+       {lc::formats::YUV420, lc::formats::NV12, lc::formats::RGB888, lc::formats::BGR888}) {
+    stream.pixelFormat = format;
+    stream.size =
+        lc::Size(static_cast<unsigned>(options.width), static_cast<unsigned>(options.height));
+    stream.bufferCount =
+        static_cast<unsigned>(std::clamp(options.buffers, kMinBuffers, kMaxBuffers));
+    status = config_->validate();
+    if (status != lc::CameraConfiguration::Invalid && stream.pixelFormat == format) break;
+  }
+  if (status == lc::CameraConfiguration::Invalid) {
+    return Error(camera + " rejects " + wanted +
+                 " in YUV420, NV12, RGB888 and BGR888 (set camera.width and camera.height to a "
+                 "size it offers, e.g. 640x480)");
+  }
+  // Adjusted: validate() may have changed the format, the size or the buffer count; re-read all.
+  convert_ = false;
+  if (stream.pixelFormat == lc::formats::YUV420) {
+    format_ = PixelFormat::kI420;
+  } else if (stream.pixelFormat == lc::formats::NV12) {
+    format_ = PixelFormat::kNv12;
+  } else if (stream.pixelFormat == lc::formats::RGB888 ||
+             stream.pixelFormat == lc::formats::BGR888) {
+    // DRM names: RGB888 is B, G, R in memory, BGR888 is R, G, B.
+    format_ = PixelFormat::kI420;
+    convert_ = true;
+    rgb_order_ = stream.pixelFormat == lc::formats::RGB888 ? RgbOrder::kBgr : RgbOrder::kRgb;
+  } else {
+    return Error(camera + " offers " + stream.pixelFormat.toString() + " at " + wanted +
+                 ", none of YUV420, NV12, RGB888 and BGR888 (use camera.source = \"v4l2\")");
+  }
+  return {};
+}
+
+void LibcameraSource::SetFrameRate(double fps) {
   controls_ = std::make_unique<lc::ControlList>(lc::controls::controls);
-  if (options.fps > 0 && camera_->controls().count(&lc::controls::FrameDurationLimits) > 0) {
+  if (fps > 0 && camera_->controls().count(&lc::controls::FrameDurationLimits) > 0) {
     // int64_t values: plain int literals would store Integer32, which the pipeline ignores.
-    const int64_t frame_us = static_cast<int64_t>(1e6 / options.fps + 0.5);
+    const int64_t frame_us = static_cast<int64_t>(1e6 / fps + 0.5);
     const std::array<int64_t, 2> limits = {frame_us, frame_us};
     controls_->set(lc::controls::FrameDurationLimits, lc::Span<const int64_t, 2>(limits));
   }
-  return {};
 }
 
 Status LibcameraSource::MapBuffers() {
@@ -390,8 +401,14 @@ Status LibcameraSource::MapBuffers() {
                  " (close other camera programs, or lower camera.buffers)");
   }
   const auto& buffers = allocator_->buffers(stream_);
+  FS_TRY(MapDmabufs(buffers));
+  slots_.resize(buffers.size());
+  for (size_t i = 0; i < buffers.size(); ++i) FS_TRY(SetUpSlot(i, buffers[i].get()));
+  return {};
+}
 
-  // Planes usually share one dmabuf at different offsets: map each fd once, over all its planes.
+// Planes usually share one dmabuf at different offsets: map each fd once, over all its planes.
+Status LibcameraSource::MapDmabufs(const std::vector<std::unique_ptr<lc::FrameBuffer>>& buffers) {
   for (const auto& buffer : buffers) {
     for (const auto& plane : buffer->planes()) {
       const int fd = plane.fd.get();
@@ -408,12 +425,19 @@ Status LibcameraSource::MapBuffers() {
   for (Mapping& m : mappings_) {
     void* data = mmap(nullptr, m.length, PROT_READ, MAP_SHARED, m.fd, 0);
     if (data == MAP_FAILED) {
-      return Error("cannot map the buffers of " + camera + ": " + std::strerror(errno) +
+      return Error("cannot map the buffers of libcamera camera " + id_ + ": " +
+                   std::strerror(errno) +
                    " (lower camera.buffers, or use camera.source = \"v4l2\")");
     }
     m.data = static_cast<uint8_t*>(data);
   }
+  return {};
+}
 
+// Points slot `index` at its planes in the mappings, checks they hold the frame, and makes the
+// request that carries the buffer.
+Status LibcameraSource::SetUpSlot(size_t index, lc::FrameBuffer* buffer) {
+  const std::string camera = "libcamera camera " + id_;
   const size_t w = static_cast<size_t>(info_.width);
   const size_t h = static_cast<size_t>(info_.height);
   const size_t ys = static_cast<size_t>(y_stride_);
@@ -425,50 +449,46 @@ Status LibcameraSource::MapBuffers() {
       convert_ ? std::array<size_t, 3>{(h - 1) * ys + 3 * w, 0, 0}
                : std::array<size_t, 3>{(h - 1) * ys + w, (h / 2 - 1) * cs + chroma_row,
                                        (h / 2 - 1) * cs + chroma_row};
-  slots_.resize(buffers.size());
-  for (size_t i = 0; i < buffers.size(); ++i) {
-    Slot& slot = slots_[i];
-    slot.buffer = buffers[i].get();
-    const auto& planes = slot.buffer->planes();
-    std::array<const Mapping*, 3> mapping = {};
-    for (size_t p = 0; p < planes.size() && p < 3; ++p) {
-      const int fd = planes[p].fd.get();
-      mapping[p] = &*std::find_if(mappings_.begin(), mappings_.end(),
-                                  [fd](const Mapping& m) { return m.fd == fd; });
-      slot.planes[p] = mapping[p]->data + planes[p].offset;
-      if (std::find(slot.sync_fds.begin(), slot.sync_fds.begin() + slot.sync_fd_count, fd) ==
-          slot.sync_fds.begin() + slot.sync_fd_count) {
-        slot.sync_fds[static_cast<size_t>(slot.sync_fd_count++)] = fd;
-      }
+  Slot& slot = slots_[index];
+  slot.buffer = buffer;
+  const auto& planes = slot.buffer->planes();
+  std::array<const Mapping*, 3> mapping = {};
+  for (size_t p = 0; p < planes.size() && p < 3; ++p) {
+    const int fd = planes[p].fd.get();
+    mapping[p] = &*std::find_if(mappings_.begin(), mappings_.end(),
+                                [fd](const Mapping& m) { return m.fd == fd; });
+    slot.planes[p] = mapping[p]->data + planes[p].offset;
+    if (std::find(slot.sync_fds.begin(), slot.sync_fds.begin() + slot.sync_fd_count, fd) ==
+        slot.sync_fds.begin() + slot.sync_fd_count) {
+      slot.sync_fds[static_cast<size_t>(slot.sync_fd_count++)] = fd;
     }
-    // One plane holding the whole frame: the chroma planes follow the luma rows.
-    const size_t chroma_planes = convert_ ? 0 : (format_ == PixelFormat::kI420 ? 2 : 1);
-    for (size_t p = planes.size(); p <= chroma_planes; ++p) {
-      mapping[p] = mapping[p - 1];
-      slot.planes[p] = slot.planes[p - 1] + (p == 1 ? ys * h : cs * (h / 2));
+  }
+  // One plane holding the whole frame: the chroma planes follow the luma rows.
+  const size_t chroma_planes = convert_ ? 0 : (format_ == PixelFormat::kI420 ? 2 : 1);
+  for (size_t p = planes.size(); p <= chroma_planes; ++p) {
+    mapping[p] = mapping[p - 1];
+    slot.planes[p] = slot.planes[p - 1] + (p == 1 ? ys * h : cs * (h / 2));
+  }
+  if (format_ == PixelFormat::kNv12) {
+    slot.planes[2] = slot.planes[1] + 1;
+    mapping[2] = nullptr;
+  }
+  for (size_t p = 0; p < 3; ++p) {
+    if (mapping[p] == nullptr) continue;
+    if (slot.planes[p] + needed[p] > mapping[p]->data + mapping[p]->length) {
+      return Error(camera + " gives buffers too small for " + SizeText(info_.width, info_.height) +
+                   " with stride " + std::to_string(y_stride_) +
+                   " (update libcamera, or use camera.source = \"v4l2\")");
     }
-    if (format_ == PixelFormat::kNv12) {
-      slot.planes[2] = slot.planes[1] + 1;
-      mapping[2] = nullptr;
-    }
-    for (size_t p = 0; p < 3; ++p) {
-      if (mapping[p] == nullptr) continue;
-      if (slot.planes[p] + needed[p] > mapping[p]->data + mapping[p]->length) {
-        return Error(camera + " gives buffers too small for " +
-                     SizeText(info_.width, info_.height) + " with stride " +
-                     std::to_string(y_stride_) +
-                     " (update libcamera, or use camera.source = \"v4l2\")");
-      }
-    }
-    slot.request = camera_->createRequest(i);
-    if (!slot.request) {
-      return Error("cannot create requests for " + camera + " (restart fingersight)");
-    }
-    const int ret = slot.request->addBuffer(stream_, slot.buffer);
-    if (ret < 0) {
-      return Error("cannot attach a buffer to a request of " + camera + ": " + Errno(ret) +
-                   " (restart fingersight)");
-    }
+  }
+  slot.request = camera_->createRequest(index);
+  if (!slot.request) {
+    return Error("cannot create requests for " + camera + " (restart fingersight)");
+  }
+  const int ret = slot.request->addBuffer(stream_, slot.buffer);
+  if (ret < 0) {
+    return Error("cannot attach a buffer to a request of " + camera + ": " + Errno(ret) +
+                 " (restart fingersight)");
   }
   return {};
 }
@@ -660,23 +680,24 @@ fs::drivers::CameraModuleSource* fs_camera_module_open(const fs::drivers::Camera
                            error, error_size);
     return nullptr;
   }
-  std::string message;
-  fs::drivers::CameraModuleSource* source = fs::drivers::LibcameraSource::Open(*options, message);
-  if (source == nullptr) fs::drivers::CopyError(message, error, error_size);
-  return source;
+  auto source = fs::drivers::LibcameraSource::Open(*options);
+  if (!source.ok()) {
+    fs::drivers::CopyError(source.status().message(), error, error_size);
+    return nullptr;
+  }
+  return source.value().release();
 }
 
 void fs_camera_module_close(fs::drivers::CameraModuleSource* source) { delete source; }
 
 int fs_camera_module_list(fs::drivers::CameraDescription* out, int capacity, char* error,
                           size_t error_size) {
-  std::string message;
-  std::unique_ptr<fs::drivers::ManagerLease> lease = fs::drivers::ManagerLease::Take(message);
-  if (!lease) {
-    fs::drivers::CopyError(message, error, error_size);
+  auto lease = fs::drivers::ManagerLease::Take();
+  if (!lease.ok()) {
+    fs::drivers::CopyError(lease.status().message(), error, error_size);
     return -1;
   }
-  const auto cameras = lease->manager().cameras();
+  const auto cameras = lease.value()->manager().cameras();
   for (size_t i = 0; i < cameras.size() && static_cast<int>(i) < capacity && out != nullptr; ++i) {
     out[i].backend = "libcamera";
     out[i].id = cameras[i]->id();

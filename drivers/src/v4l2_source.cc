@@ -72,6 +72,48 @@ v4l2_buffer MmapBuffer(uint32_t index) {
   return b;
 }
 
+// The formats VIDIOC_ENUM_FMT lists, in the driver's order (at most kMaxFormatsListed).
+std::vector<uint32_t> OfferedFormats(int fd) {
+  std::vector<uint32_t> offered;
+  for (uint32_t i = 0; i < kMaxFormatsListed; ++i) {
+    v4l2_fmtdesc desc{};
+    desc.index = i;
+    desc.type = kCapture;
+    if (Xioctl(fd, VIDIOC_ENUM_FMT, &desc) < 0) break;
+    offered.push_back(desc.pixelformat);
+  }
+  return offered;
+}
+
+// VIDIOC_S_FMT with each of kPreferred the device offers, in order, until the driver takes one
+// as it is. Returns the format the driver settled on, or pixelformat 0 when it took none; an
+// error only when the device is busy.
+Result<v4l2_pix_format> SetPreferredFormat(int fd, int width, int height,
+                                           const std::vector<uint32_t>& offered,
+                                           const std::string& who) {
+  for (const uint32_t want : kPreferred) {
+    // A driver that enumerates nothing still gets asked; S_FMT says what it really took.
+    if (!offered.empty() && std::find(offered.begin(), offered.end(), want) == offered.end()) {
+      continue;
+    }
+    v4l2_format fmt{};
+    fmt.type = kCapture;
+    fmt.fmt.pix.width = static_cast<uint32_t>(std::max(width, 0));
+    fmt.fmt.pix.height = static_cast<uint32_t>(std::max(height, 0));
+    fmt.fmt.pix.pixelformat = want;
+    fmt.fmt.pix.field = V4L2_FIELD_NONE;
+    if (Xioctl(fd, VIDIOC_S_FMT, &fmt) < 0) {
+      if (errno == EBUSY) {
+        return Status::Unavailable("cannot set a format on " + who +
+                                   ": device busy (another program is using the camera; close it)");
+      }
+      continue;
+    }
+    if (fmt.fmt.pix.pixelformat == want) return fmt.fmt.pix;
+  }
+  return v4l2_pix_format{};
+}
+
 }  // namespace
 
 V4l2Source::V4l2Source(const CameraOptions& options)
@@ -85,113 +127,110 @@ Result<std::unique_ptr<V4l2Source>> V4l2Source::Open(const CameraOptions& option
   return source;
 }
 
+std::string V4l2Source::Who() const { return path_ + " (" + card_ + ")"; }
+
 Status V4l2Source::Setup() {
+  FS_TRY(OpenDevice());
+  FS_TRY(NegotiateFormat());
+  const double fps = NegotiateRate();
+  FS_TRY(MapBuffers());
+  FS_TRY(StartStreaming());
+  info_.name = "v4l2 " + Who();
+  info_.width = width_;
+  info_.height = height_;
+  info_.fps = fps;
+  info_.frame_count = -1;
+  return {};
+}
+
+Status V4l2Source::OpenDevice() {
   const std::string& dev = path_;
   fd_ = ::open(dev.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
   if (fd_ < 0) {
     const int err = errno;
     if (err == ENOENT || err == ENXIO || err == ENODEV) {
       return Status::NotFound("no camera at " + dev +
-                           " (plug in a USB camera or set camera.device; `fingersight "
-                           "list-cameras` lists what is there)");
+                              " (plug in a USB camera or set camera.device; `fingersight "
+                              "list-cameras` lists what is there)");
     }
     if (err == EACCES || err == EPERM) {
       return Status::PermissionDenied("cannot open " + dev +
-                           ": permission denied (add the user to group video)");
+                                      ": permission denied (add the user to group video)");
     }
     if (err == EBUSY) {
       return Status::Unavailable("cannot open " + dev +
-                           ": device busy (another program is using the camera; close it)");
+                                 ": device busy (another program is using the camera; close it)");
     }
     return Status::FromErrno(err, "cannot open " + dev + ": " + std::strerror(err) +
-                         " (check the camera and its cable)");
+                                      " (check the camera and its cable)");
   }
 
   v4l2_capability cap{};
   if (Xioctl(fd_, VIDIOC_QUERYCAP, &cap) < 0) {
-    return Status::InvalidArgument(dev + " is not a V4L2 device (" + std::strerror(errno) +
-                         "; set camera.device to a camera, `fingersight list-cameras` lists them)");
+    return Status::InvalidArgument(
+        dev + " is not a V4L2 device (" + std::strerror(errno) +
+        "; set camera.device to a camera, `fingersight list-cameras` lists them)");
   }
   card_ = FromKernel(cap.card, sizeof(cap.card));
-  const std::string who = dev + " (" + card_ + ")";
+  const std::string who = Who();
   const uint32_t caps =
       (cap.capabilities & V4L2_CAP_DEVICE_CAPS) != 0 ? cap.device_caps : cap.capabilities;
   if ((caps & V4L2_CAP_VIDEO_CAPTURE) == 0) {
     if ((caps & V4L2_CAP_VIDEO_CAPTURE_MPLANE) != 0) {
-      return Status::Unimplemented(who +
-                           " is a multi-planar capture device, which the v4l2 backend does not "
-                           "take (use the libcamera backend)");
+      return Status::Unimplemented(
+          who +
+          " is a multi-planar capture device, which the v4l2 backend does not take (use the "
+          "libcamera backend)");
     }
-    return Status::InvalidArgument(who +
-                         " is not a video capture device (set camera.device to a capture node; "
-                         "`fingersight list-cameras` lists them)");
+    return Status::InvalidArgument(
+        who +
+        " is not a video capture device (set camera.device to a capture node; `fingersight "
+        "list-cameras` lists them)");
   }
   if ((caps & V4L2_CAP_STREAMING) == 0) {
-    return Status::Unimplemented(who +
-                         " cannot stream (no streaming I/O; set camera.device to another camera)");
+    return Status::Unimplemented(
+        who + " cannot stream (no streaming I/O; set camera.device to another camera)");
   }
+  return {};
+}
 
+Status V4l2Source::NegotiateFormat() {
   // What the device offers, for choosing and for the error when nothing fits.
-  std::vector<uint32_t> offered;
-  for (uint32_t i = 0; i < kMaxFormatsListed; ++i) {
-    v4l2_fmtdesc desc{};
-    desc.index = i;
-    desc.type = kCapture;
-    if (Xioctl(fd_, VIDIOC_ENUM_FMT, &desc) < 0) break;
-    offered.push_back(desc.pixelformat);
-  }
-  v4l2_format fmt{};
-  bool found = false;
-  for (const uint32_t want : kPreferred) {
-    // A driver that enumerates nothing still gets asked; S_FMT says what it really took.
-    if (!offered.empty() && std::find(offered.begin(), offered.end(), want) == offered.end()) {
-      continue;
-    }
-    fmt = {};
-    fmt.type = kCapture;
-    fmt.fmt.pix.width = static_cast<uint32_t>(std::max(options_.width, 0));
-    fmt.fmt.pix.height = static_cast<uint32_t>(std::max(options_.height, 0));
-    fmt.fmt.pix.pixelformat = want;
-    fmt.fmt.pix.field = V4L2_FIELD_NONE;
-    if (Xioctl(fd_, VIDIOC_S_FMT, &fmt) < 0) {
-      if (errno == EBUSY) {
-        return Status::Unavailable("cannot set a format on " + who +
-                             ": device busy (another program is using the camera; close it)");
-      }
-      continue;
-    }
-    if (fmt.fmt.pix.pixelformat == want) {
-      found = true;
-      break;
-    }
-  }
-  if (!found) {
+  const std::vector<uint32_t> offered = OfferedFormats(fd_);
+  FS_TRY_ASSIGN(const v4l2_pix_format pix,
+                SetPreferredFormat(fd_, options_.width, options_.height, offered, Who()));
+  if (pix.pixelformat == 0) {
     std::string has;
     for (const uint32_t f : offered) has += (has.empty() ? "" : " ") + FourccName(f);
     if (has.empty()) has = "nothing listed";
-    return Status::InvalidArgument(dev + " offers none of " + kPreferredNames + " (it has: " + has +
-                         "; use a camera with uncompressed YUV output)");
+    return Status::InvalidArgument(path_ + " offers none of " + kPreferredNames + " (it has: " +
+                                   has + "; use a camera with uncompressed YUV output)");
   }
+  return TakeFormat(pix.pixelformat, static_cast<int>(pix.width), static_cast<int>(pix.height),
+                    static_cast<int>(pix.bytesperline));
+}
 
-  fourcc_ = fmt.fmt.pix.pixelformat;
-  width_ = static_cast<int>(fmt.fmt.pix.width);
-  height_ = static_cast<int>(fmt.fmt.pix.height);
+Status V4l2Source::TakeFormat(uint32_t fourcc, int width, int height, int bytes_per_line) {
+  const std::string& dev = path_;
+  fourcc_ = fourcc;
+  width_ = width;
+  height_ = height;
   if (width_ > kMaxFrameWidth || height_ > kMaxFrameHeight) {
     return Status::OutOfRange(dev + ": frame size " + Size(width_, height_) + " is above the " +
-                         Size(kMaxFrameWidth, kMaxFrameHeight) + " maximum (set camera.width/height)");
+                              Size(kMaxFrameWidth, kMaxFrameHeight) +
+                              " maximum (set camera.width/height)");
   }
   if (width_ <= 0 || height_ <= 0 || width_ % 2 != 0 || height_ % 2 != 0) {
     return Status::InvalidArgument(dev + ": frame size " + Size(width_, height_) +
-                         " is not even; 4:2:0 needs an even width and height (set "
-                         "camera.width/height)");
+                                   " is not even; 4:2:0 needs an even width and height (set "
+                                   "camera.width/height)");
   }
   const int min_line = fourcc_ == V4L2_PIX_FMT_YUYV ? 2 * width_ : width_;
-  bytes_per_line_ =
-      fmt.fmt.pix.bytesperline == 0 ? min_line : static_cast<int>(fmt.fmt.pix.bytesperline);
+  bytes_per_line_ = bytes_per_line == 0 ? min_line : bytes_per_line;
   if (bytes_per_line_ < min_line) {
-    return Status::Internal(who + ": the driver reports " + std::to_string(bytes_per_line_) +
-                         " bytes per line for " + std::to_string(width_) +
-                         " pixels (driver bug; try another camera.width/height)");
+    return Status::Internal(Who() + ": the driver reports " + std::to_string(bytes_per_line_) +
+                            " bytes per line for " + std::to_string(width_) +
+                            " pixels (driver bug; try another camera.width/height)");
   }
   const size_t line = static_cast<size_t>(bytes_per_line_);
   const size_t rows = static_cast<size_t>(height_);
@@ -214,9 +253,12 @@ Status V4l2Source::Setup() {
   } else {
     converted_.clear();
   }
+  return {};
+}
 
-  // Frame rate: drivers round to a mode they have, and G_PARM says which. Not every driver lets
-  // the rate be set; then it runs at its own.
+// Frame rate: drivers round to a mode they have, and G_PARM says which. Not every driver lets
+// the rate be set; then it runs at its own, and the requested rate is what info() reports.
+double V4l2Source::NegotiateRate() {
   double fps = options_.fps;
   v4l2_streamparm parm{};
   parm.type = kCapture;
@@ -234,7 +276,11 @@ Status V4l2Source::Setup() {
     fps = static_cast<double>(parm.parm.capture.timeperframe.denominator) /
           parm.parm.capture.timeperframe.numerator;
   }
+  return fps;
+}
 
+Status V4l2Source::MapBuffers() {
+  const std::string who = Who();
   v4l2_requestbuffers req{};
   req.count = static_cast<uint32_t>(std::clamp(options_.buffers, kMinBuffers, kMaxBuffers));
   req.type = kCapture;
@@ -247,54 +293,53 @@ Status V4l2Source::Setup() {
     }
     if (err == EBUSY) {
       return Status::Unavailable("cannot get buffers from " + who +
-                           ": device busy (another program is using the camera; close it)");
+                                 ": device busy (another program is using the camera; close it)");
     }
     return Status::ResourceExhausted(who + ": cannot get buffers: " + std::strerror(err) +
-                         " (lower camera.buffers or camera.width/height)");
+                                     " (lower camera.buffers or camera.width/height)");
   }
   if (req.count < static_cast<uint32_t>(kMinBuffers)) {
     return Status::ResourceExhausted(who + ": the driver gave " + std::to_string(req.count) +
-                         " buffers, at least 2 are needed (free memory or lower "
-                         "camera.width/height)");
+                                     " buffers, at least 2 are needed (free memory or lower "
+                                     "camera.width/height)");
   }
   buffers_.resize(req.count);  // every buffer the driver made belongs to the stream: map them all
   for (uint32_t i = 0; i < req.count; ++i) {
     v4l2_buffer b = MmapBuffer(i);
     if (Xioctl(fd_, VIDIOC_QUERYBUF, &b) < 0) {
       return Status::FromErrno(errno, who + ": cannot query buffer " + std::to_string(i) + ": " +
-                           std::strerror(errno) + " (replug the camera)");
+                                          std::strerror(errno) + " (replug the camera)");
     }
     if (b.length < frame_bytes_) {
       return Status::Internal(who + ": the driver's buffers hold " + std::to_string(b.length) +
-                           " bytes, a " + Size(width_, height_) + " " + FourccName(fourcc_) +
-                           " frame needs " + std::to_string(frame_bytes_) +
-                           " (driver bug; try another camera.width/height)");
+                              " bytes, a " + Size(width_, height_) + " " + FourccName(fourcc_) +
+                              " frame needs " + std::to_string(frame_bytes_) +
+                              " (driver bug; try another camera.width/height)");
     }
     void* data = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_, b.m.offset);
     if (data == MAP_FAILED) {
       return Status::ResourceExhausted(who + ": cannot map buffer " + std::to_string(i) + ": " +
-                           std::strerror(errno) + " (lower camera.buffers)");
+                                       std::strerror(errno) + " (lower camera.buffers)");
     }
     buffers_[i] = {static_cast<uint8_t*>(data), b.length};
   }
-  if (Status s = QueueAll(); !s.ok()) return s;
+  return {};
+}
+
+Status V4l2Source::StartStreaming() {
+  FS_TRY(QueueAll());
   int type = kCapture;
   if (Xioctl(fd_, VIDIOC_STREAMON, &type) < 0) {
     const int err = errno;
     if (err == ENOSPC) {
-      return Status::ResourceExhausted(who + ": not enough USB bandwidth for " + Size(width_, height_) +
-                           " (lower camera.width/height or camera.fps, or use another USB port)");
+      return Status::ResourceExhausted(
+          Who() + ": not enough USB bandwidth for " + Size(width_, height_) +
+          " (lower camera.width/height or camera.fps, or use another USB port)");
     }
-    return Status::FromErrno(err, who + ": cannot start streaming: " + std::strerror(err) +
-                         " (replug the camera)");
+    return Status::FromErrno(
+        err, Who() + ": cannot start streaming: " + std::strerror(err) + " (replug the camera)");
   }
   streaming_ = true;
-
-  info_.name = "v4l2 " + who;
-  info_.width = width_;
-  info_.height = height_;
-  info_.fps = fps;
-  info_.frame_count = -1;
   return {};
 }
 
@@ -317,8 +362,8 @@ Status V4l2Source::QueueAll() {
   for (size_t i = 0; i < buffers_.size(); ++i) {
     v4l2_buffer b = MmapBuffer(static_cast<uint32_t>(i));
     if (Xioctl(fd_, VIDIOC_QBUF, &b) < 0) {
-      return Status::FromErrno(errno, path_ + " (" + card_ + "): cannot queue buffer " + std::to_string(i) +
-                           ": " + std::strerror(errno) + " (replug the camera)");
+      return Status::FromErrno(errno, Who() + ": cannot queue buffer " + std::to_string(i) + ": " +
+                                          std::strerror(errno) + " (replug the camera)");
     }
   }
   return {};
@@ -494,9 +539,9 @@ Status V4l2Source::Restart() {
   Teardown();
   Status status = Setup();
   if (status.ok() && (width_ != width || height_ != height)) {
-    status = Status::InvalidArgument(info_.name + " came back at " + Size(width_, height_) + ", not the " +
-                           Size(width, height) +
-                           " the run started with (set camera.width/height to a size it offers)");
+    status = Status::InvalidArgument(
+        info_.name + " came back at " + Size(width_, height_) + ", not the " + Size(width, height) +
+        " the run started with (set camera.width/height to a size it offers)");
   }
   if (!status.ok()) {
     Teardown();

@@ -77,9 +77,19 @@ class V4l2Source final : public FrameSource {
   };
 
   explicit V4l2Source(const CameraOptions& options);
-  Status Setup();     // open, negotiate, map, queue, STREAMON; fills info_ and the layout
-  void Teardown();    // STREAMOFF if streaming, munmap, close; safe on partial setup
-  Status QueueAll();  // queues every buffer (none may be queued already)
+  // Open() and Restart(): the steps below in order; fills info_ and the layout. On error the
+  // source holds what the steps got to, for Teardown().
+  Status Setup();
+  Status OpenDevice();       // open the path, QUERYCAP: a capture device that can stream
+  Status NegotiateFormat();  // S_FMT the first of NV12, YU12, YUYV, GREY the device takes
+  // Checks the size the driver settled on and sets the layout (frame_bytes_, converted_).
+  Status TakeFormat(uint32_t fourcc, int width, int height, int bytes_per_line);
+  double NegotiateRate();   // asks for options_.fps; returns the rate the driver reports
+  Status MapBuffers();      // REQBUFS, then QUERYBUF and mmap every buffer the driver gave
+  Status StartStreaming();  // QueueAll, STREAMON
+  void Teardown();          // STREAMOFF if streaming, munmap, close; safe on partial setup
+  Status QueueAll();        // queues every buffer (none may be queued already)
+  std::string Who() const;  // "/dev/video0 (HD Webcam C525)", for messages
   ReadResult Fail(const char* what, int err);
   void Lend(int index, int64_t timestamp_us, uint32_t sequence, Frame& frame);
   void ConvertYuyv(const uint8_t* src);
