@@ -19,6 +19,14 @@ if(FS_SANITIZE)
   add_compile_options(-fsanitize=${FS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${FS_SANITIZE})
 endif()
+# Tests that interpose malloc, open or ioctl in their own executable cannot run under a
+# sanitizer, whose runtime intercepts the same functions; the plain build runs them (tests/ and
+# drivers/ register such tests only when FS_CAN_INTERPOSE is ON).
+if(FS_SANITIZE)
+  set(FS_CAN_INTERPOSE OFF)
+else()
+  set(FS_CAN_INTERPOSE ON)
+endif()
 
 option(FS_WITH_VIDEO_FILES "Video files in place of the camera (OpenCV videoio, imgcodecs)" ON)
 option(FS_FUZZ "libFuzzer targets in tests/fuzz (clang; preset host-fuzz, tools/dev fuzz)" OFF)

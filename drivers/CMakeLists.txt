@@ -37,3 +37,54 @@ add_dependencies(fs_drivers fs_camera_libcamera)  # the build-tree search finds 
 # The loader looks in <bin>/../lib/fingersight first, so the module goes there (not a multiarch
 # libdir: it is fingersight's private plug-in, not a shared library for others).
 install(TARGETS fs_camera_libcamera LIBRARY DESTINATION lib/fingersight COMPONENT libcamera)
+
+# Tests, beside the module (drivers/tests). The fakes of a kernel live in tests/support, and
+# fs_test_support is defined in tests/CMakeLists.txt (target names are global).
+if(FS_BUILD_TESTS)
+  set(FS_TESTS_DIR ${PROJECT_SOURCE_DIR}/tests)
+
+  # V4L2 at the kernel boundary: the fake kernel interposes open/ioctl/mmap/poll (and the heap
+  # guard malloc) for its whole executable, so it is a binary of its own. One file per behaviour.
+  if(FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_v4l2_source_test
+                SOURCES tests/v4l2_open_test.cc tests/v4l2_format_test.cc
+                        tests/v4l2_streaming_test.cc tests/v4l2_recovery_test.cc
+                        ${FS_TESTS_DIR}/support/fake_v4l2_kernel.cc
+                        ${FS_TESTS_DIR}/support/heap_guard.cc
+                DEPS fs::drivers ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
+    target_include_directories(fs_v4l2_source_test PRIVATE ${FS_TESTS_DIR})
+  endif()
+
+  # Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set
+  # never allocates) for its whole executable: a binary of its own. The firmware's Scheduler
+  # drives the lines as the tactor thread does.
+  if(FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_gpiod_tactors_test
+                SOURCES tests/gpiod_tactors_test.cc ${FS_TESTS_DIR}/support/fake_gpio_uapi.cc
+                        ${FS_TESTS_DIR}/support/heap_guard.cc
+                DEPS fs::firmware ${CMAKE_DL_LIBS})
+    target_include_directories(fs_gpiod_tactors_test PRIVATE ${FS_TESTS_DIR})
+  endif()
+
+  # The libcamera module and its loader (no camera here: loading, errors, no libcamera in
+  # fingersight). Two stand-in modules the loader must refuse.
+  add_library(fs_test_module_no_entry_points MODULE ${FS_TESTS_DIR}/support/fake_camera_module.cc)
+  add_library(fs_test_module_other_abi MODULE ${FS_TESTS_DIR}/support/fake_camera_module.cc)
+  target_compile_definitions(fs_test_module_other_abi PRIVATE FS_FAKE_MODULE_ABI=999)
+  target_compile_options(fs_test_module_no_entry_points PRIVATE ${FS_WARNINGS})
+  target_compile_options(fs_test_module_other_abi PRIVATE ${FS_WARNINGS})
+  fs_add_test(NAME fs_libcamera_source_test SOURCES tests/libcamera_source_test.cc
+              DEPS fs::drivers)
+  target_compile_definitions(fs_libcamera_source_test PRIVATE
+    FS_TEST_CAMERA_MODULE="$<TARGET_FILE:fs_camera_libcamera>"
+    FS_TEST_NO_ENTRY_POINTS_MODULE="$<TARGET_FILE:fs_test_module_no_entry_points>"
+    FS_TEST_OTHER_ABI_MODULE="$<TARGET_FILE:fs_test_module_other_abi>" FS_TEST_OTHER_ABI=999
+    FS_TEST_FINGERSIGHT="$<TARGET_FILE:fingersight>")
+  add_dependencies(fs_libcamera_source_test fingersight fs_test_module_no_entry_points
+                   fs_test_module_other_abi)
+
+  # The libcamera module's RGB888/BGR888 to I420 conversion, without libcamera, against OpenCV.
+  fs_add_test(NAME fs_rgb_to_i420_test SOURCES tests/rgb_to_i420_test.cc src/rgb_to_i420.cc
+              DEPS fs_test_support)
+  target_include_directories(fs_rgb_to_i420_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+endif()

@@ -34,13 +34,8 @@ endif()
 fs_add_test(NAME fs_tool_tracker_test SOURCES tool_tracker_test.cc
             DEPS fs_test_support fs_opencv_reference)
 
-# Tests that interpose malloc, open or ioctl in their own executable cannot run under a
-# sanitizer, whose runtime intercepts the same functions; the plain build runs them.
-if(FS_SANITIZE)
-  set(FS_CAN_INTERPOSE OFF)
-else()
-  set(FS_CAN_INTERPOSE ON)
-endif()
+# FS_CAN_INTERPOSE (the top-level CMakeLists.txt): OFF under a sanitizer, whose runtime
+# intercepts the same functions as the tests that interpose malloc, open or ioctl.
 
 # The heap guard interposes malloc for its whole executable: keep it in a binary of its own.
 if(FS_WITH_VIDEO_FILES AND FS_CAN_INTERPOSE)
@@ -66,42 +61,8 @@ fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
             DEPS fs::bench fs_test_support)
 endif()
 fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
-# Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set never
-# allocates) for its whole executable: keep it in a binary of its own.
-if(FS_CAN_INTERPOSE)
-fs_add_test(NAME fs_gpiod_tactors_test SOURCES gpiod_tactors_test.cc support/heap_guard.cc
-            DEPS fs::firmware ${CMAKE_DL_LIBS})
-endif()
-
-# V4L2 at the kernel boundary: the test interposes open/ioctl/mmap/poll (and malloc, through the
-# heap guard) for its whole executable, so it is a binary of its own.
-if(FS_CAN_INTERPOSE)
-fs_add_test(NAME fs_v4l2_source_test SOURCES v4l2_source_test.cc support/heap_guard.cc
-            DEPS fs::drivers ${OpenCV_LIBS} ${CMAKE_DL_LIBS})
-target_include_directories(fs_v4l2_source_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-endif()
-
-# The libcamera module and its loader (no camera here: loading, errors, no libcamera in
-# fingersight). Two stand-in modules the loader must refuse.
-add_library(fs_test_module_no_entry_points MODULE support/fake_camera_module.cc)
-add_library(fs_test_module_other_abi MODULE support/fake_camera_module.cc)
-target_compile_definitions(fs_test_module_other_abi PRIVATE FS_FAKE_MODULE_ABI=999)
-target_compile_options(fs_test_module_no_entry_points PRIVATE ${FS_WARNINGS})
-target_compile_options(fs_test_module_other_abi PRIVATE ${FS_WARNINGS})
-fs_add_test(NAME fs_libcamera_source_test SOURCES libcamera_source_test.cc DEPS fs::drivers)
-target_compile_definitions(fs_libcamera_source_test PRIVATE
-  FS_TEST_CAMERA_MODULE="$<TARGET_FILE:fs_camera_libcamera>"
-  FS_TEST_NO_ENTRY_POINTS_MODULE="$<TARGET_FILE:fs_test_module_no_entry_points>"
-  FS_TEST_OTHER_ABI_MODULE="$<TARGET_FILE:fs_test_module_other_abi>" FS_TEST_OTHER_ABI=999
-  FS_TEST_FINGERSIGHT="$<TARGET_FILE:fingersight>")
-add_dependencies(fs_libcamera_source_test fingersight fs_test_module_no_entry_points
-                 fs_test_module_other_abi)
-
-# The libcamera module's RGB888/BGR888 to I420 conversion, without libcamera, against OpenCV.
-fs_add_test(NAME fs_rgb_to_i420_test
-            SOURCES rgb_to_i420_test.cc ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.cc
-            DEPS fs_test_support)
-target_include_directories(fs_rgb_to_i420_test PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
+# The drivers' tests (V4L2, GPIO, libcamera, RGB to I420) are registered from drivers/CMakeLists.txt;
+# their kernel fakes are here, in support/fake_v4l2_kernel.* and support/fake_gpio_uapi.*.
 
 # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
 fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
