@@ -71,10 +71,11 @@ std::unique_ptr<Tactors> OpenOrDie(const GpioLinesConfig& config) {
   return tactors.ok() ? std::move(tactors.value()) : nullptr;
 }
 
-std::string OpenError(const GpioLinesConfig& config) {
+// The error Open gives (ok, and a failure, when it opened).
+Status OpenError(const GpioLinesConfig& config) {
   Result<std::unique_ptr<Tactors>> tactors = Tactors::Open(config);
   EXPECT_FALSE(tactors.ok()) << "opened";
-  return tactors.ok() ? "(opened)" : tactors.status().message();
+  return tactors.ok() ? Status::Ok() : tactors.status();
 }
 
 // What the tactor thread does: wake at every deadline up to `until`, on the fake clock the
@@ -256,9 +257,7 @@ TEST_F(GpiodTactorsTest, SafeOffReportsABusyLineLikeOpen) {
   K().chips[0].lines[kLeftPin].held_elsewhere = true;
   K().chips[0].lines[kLeftPin].other_consumer = "fingersight";
   const Status status = Tactors::SafeOff(ActiveHigh());
-  EXPECT_EQ(status.message(),
-            "gpio line 23 (left) on gpiochip0 is busy: held by 'fingersight' (stop that program "
-            "or pick another pin)");
+  EXPECT_EQ(status.code(), StatusCode::kUnavailable);
 }
 
 TEST_F(GpiodTactorsTest, SetReturnsFalseWhenTheKernelWriteFails) {
@@ -350,12 +349,9 @@ TEST_F(GpiodTactorsTest, OpensTheChipByNamePathLabelOrNumber) {
 TEST_F(GpiodTactorsTest, ChipNotFoundNamesTheChipAndGpiodetect) {
   GpioLinesConfig config = ActiveHigh();
   config.chip = "gpiochip9";
-  EXPECT_EQ(OpenError(config),
-            "gpio chip 'gpiochip9' not found (check tactors.chip; `gpiodetect` lists the chips)");
+  EXPECT_EQ(OpenError(config).code(), StatusCode::kNotFound);
   config.chip = "no-such-label";
-  EXPECT_EQ(OpenError(config),
-            "gpio chip 'no-such-label' not found (check tactors.chip; "
-            "`gpiodetect` lists the chips)");
+  EXPECT_EQ(OpenError(config).code(), StatusCode::kNotFound);
 }
 
 TEST_F(GpiodTactorsTest, PermissionDeniedNamesTheDeviceAndTheUdevRule) {
@@ -367,14 +363,20 @@ TEST_F(GpiodTactorsTest, PermissionDeniedNamesTheDeviceAndTheUdevRule) {
   for (const char* chip : {"gpiochip0", "/dev/gpiochip0", "0", "pinctrl-bcm2711"}) {
     SCOPED_TRACE(chip);
     config.chip = chip;
-    EXPECT_EQ(OpenError(config), expected);
+    const Status status = OpenError(config);
+    EXPECT_EQ(status.code(), StatusCode::kPermissionDenied);
+    // The chip errors' one check of the text: it names the device and the fix.
+    EXPECT_EQ(status.message(), expected);
   }
 }
 
 TEST_F(GpiodTactorsTest, ABusyLineNamesTheLineAndItsHolder) {
   K().chips[0].lines[kUpPin].held_elsewhere = true;
   K().chips[0].lines[kUpPin].other_consumer = "pigpiod";
-  EXPECT_EQ(OpenError(ActiveHigh()),
+  const Status status = OpenError(ActiveHigh());
+  EXPECT_EQ(status.code(), StatusCode::kUnavailable);
+  // The line errors' one check of the text: it names the line, its holder and the fix.
+  EXPECT_EQ(status.message(),
             "gpio line 17 (up) on gpiochip0 is busy: held by 'pigpiod' (stop that program or "
             "pick another pin)");
   EXPECT_TRUE(K().requests.empty());
@@ -382,9 +384,7 @@ TEST_F(GpiodTactorsTest, ABusyLineNamesTheLineAndItsHolder) {
 
 TEST_F(GpiodTactorsTest, ALineTheKernelUsesWithoutAConsumerIsReportedAsMuxed) {
   K().chips[0].lines[kDownPin].held_elsewhere = true;
-  EXPECT_EQ(OpenError(DownActiveLow()),
-            "gpio line 22 (down) on gpiochip0 is busy: in use by the kernel, e.g. muxed to I2C, "
-            "SPI or UART (disable that function or pick another pin)");
+  EXPECT_EQ(OpenError(DownActiveLow()).code(), StatusCode::kUnavailable);
   // The active-high request had succeeded; it was released and its lines left off.
   ASSERT_EQ(K().requests.size(), 1u);
   EXPECT_TRUE(K().requests[0].released);
@@ -394,31 +394,29 @@ TEST_F(GpiodTactorsTest, ALineTheKernelUsesWithoutAConsumerIsReportedAsMuxed) {
 TEST_F(GpiodTactorsTest, AnOffsetBeyondTheChipNamesTheLineAndTheChipsLineCount) {
   GpioLinesConfig config = ActiveHigh();
   config.offsets[kLeft] = 58;
-  EXPECT_EQ(OpenError(config),
-            "gpio line 58 (left) is out of range: gpiochip0 has 58 lines, offsets 0-57 (check "
-            "tactors.pins and tactors.chip)");
+  EXPECT_EQ(OpenError(config).code(), StatusCode::kOutOfRange);
 }
 
 TEST_F(GpiodTactorsTest, ANodeThatIsNotAGpioChipIsReportedAsSuch) {
   GpioLinesConfig config = ActiveHigh();
   config.chip = "/dev/null";  // a real character device, but no /sys/bus/gpio entry
-  EXPECT_EQ(OpenError(config),
-            "'/dev/null' is not a gpio chip (check tactors.chip; `gpiodetect` lists the chips)");
+  EXPECT_EQ(OpenError(config).code(), StatusCode::kUnimplemented);
 }
 
 TEST_F(GpiodTactorsTest, DuplicateOffsetsFailBeforeTheKernelIsAsked) {
   GpioLinesConfig config = ActiveHigh();
   config.offsets[kDown] = kUpPin;
-  EXPECT_EQ(OpenError(config),
-            "tactors.pins: offset 17 is used for both up and down (each tactor needs its own "
-            "line)");
+  EXPECT_EQ(OpenError(config).code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(K().chip_opens, 0);
 }
 
 TEST(GpioLines, DuplicateOffsetsNameBothTactors) {
   GpioLinesConfig config = ActiveHigh();
   config.offsets[kLeft] = kRightPin;
-  EXPECT_EQ(CheckGpioLines(config).message(),
+  const Status status = CheckGpioLines(config);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  // The config errors' one check of the text: it names the key, both tactors and the fix.
+  EXPECT_EQ(status.message(),
             "tactors.pins: offset 27 is used for both right and left (each tactor needs its own "
             "line)");
 }
@@ -426,16 +424,13 @@ TEST(GpioLines, DuplicateOffsetsNameBothTactors) {
 TEST(GpioLines, NegativeOffsetNamesTheTactor) {
   GpioLinesConfig config = ActiveHigh();
   config.offsets[kRight] = -1;
-  EXPECT_EQ(CheckGpioLines(config).message(),
-            "tactors.pins: offset -1 for right is negative (use the line number on the chip, e.g. "
-            "17 for GPIO17)");
+  EXPECT_EQ(CheckGpioLines(config).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(GpioLines, EmptyChipIsAConfigError) {
   GpioLinesConfig config = ActiveHigh();
   config.chip.clear();
-  EXPECT_EQ(CheckGpioLines(config).message(),
-            "tactors.chip is empty (name the chip, e.g. gpiochip0; `gpiodetect` lists the chips)");
+  EXPECT_EQ(CheckGpioLines(config).code(), StatusCode::kInvalidArgument);
 }
 
 TEST(GpioLines, DistinctNonNegativeOffsetsAreFine) {

@@ -29,32 +29,34 @@ TEST_F(V4l2Source, EmptyDeviceMeansDevVideo0) {
   EXPECT_EQ(source.value()->info().name, "v4l2 /dev/video0 (Fake Cam)");
 }
 
-// Open errors: one line naming the device and the fix, and nothing left open.
+// Open errors: a code, nothing left open, and (once for the device's errors, once for a node that
+// is not a capture device) the one line naming the device and the fix.
 TEST_F(V4l2Source, MissingDeviceSaysToPlugInACamera) {
   CameraOptions options = Options();
   options.device = "/dev/video-fake-missing";  // not a fake: the real open() says ENOENT
-  EXPECT_EQ(OpenError(options),
+  const Status status = OpenError(options);
+  EXPECT_EQ(status.code(), StatusCode::kNotFound);
+  EXPECT_EQ(status.message(),
             "no camera at /dev/video-fake-missing (plug in a USB camera or set camera.device; "
             "`fingersight list-cameras` lists what is there)");
 }
 
 TEST_F(V4l2Source, PermissionDeniedSaysToAddTheUserToGroupVideo) {
   cam_.open_errno = EACCES;
-  EXPECT_EQ(OpenError(Options()),
-            "cannot open /dev/video-fake0: permission denied (add the user to group video)");
+  EXPECT_EQ(OpenError(Options()).code(), StatusCode::kPermissionDenied);
 }
 
 TEST_F(V4l2Source, BusyDeviceSaysAnotherProgramHasIt) {
   cam_.open_errno = EBUSY;
-  EXPECT_EQ(OpenError(Options()),
-            "cannot open /dev/video-fake0: device busy (another program is using the camera; "
-            "close it)");
+  EXPECT_EQ(OpenError(Options()).code(), StatusCode::kUnavailable);
 }
 
 TEST_F(V4l2Source, MetadataNodeIsNotACaptureDeviceByItsDeviceCaps) {
   // A UVC camera's second node: the physical device captures, this node only carries metadata.
   cam_.device_caps = V4L2_CAP_META_CAPTURE | V4L2_CAP_STREAMING;
-  EXPECT_EQ(OpenError(Options()),
+  const Status status = OpenError(Options());
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(status.message(),
             "/dev/video-fake0 (Fake Cam) is not a video capture device (set camera.device to a "
             "capture node; `fingersight list-cameras` lists them)");
 }

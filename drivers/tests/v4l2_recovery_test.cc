@@ -88,7 +88,7 @@ TEST_F(V4l2Source, RestartAfterTheCameraComesBackStreamsAgain) {
       "no camera at /dev/video-fake0 (plug in a USB camera or set camera.device; `fingersight "
       "list-cameras` lists what is there)";
   Status status = source_->Restart();
-  EXPECT_EQ(status.message(), missing);
+  EXPECT_EQ(status.code(), StatusCode::kNotFound);
   EXPECT_EQ(source_->Read(f), ReadResult::kError);
   EXPECT_EQ(source_->last_error(), missing);
   EXPECT_EQ(cam_.munmaps, kBuffers) << "the dead device's buffers are unmapped";

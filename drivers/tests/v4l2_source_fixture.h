@@ -141,13 +141,13 @@ class V4l2Source : public ::testing::Test {
     ASSERT_NE(source_, nullptr);
   }
   int Capture(uint32_t flags = 0) { return fake::Capture(cam_, FillPattern, flags); }
-  // The message Open gives, after checking it left nothing open or mapped.
-  std::string OpenError(const CameraOptions& options) {
+  // The error Open gives, after checking it left nothing open or mapped.
+  Status OpenError(const CameraOptions& options) {
     Result<std::unique_ptr<Source>> opened = Source::Open(options);
     EXPECT_FALSE(opened.ok()) << "Open must fail";
     EXPECT_EQ(cam_.open_fds(), 0) << "a failed Open must close the device";
     EXPECT_EQ(cam_.mmaps, cam_.munmaps) << "a failed Open must unmap what it mapped";
-    return opened.status().message();
+    return opened.ok() ? Status::Ok() : opened.status();
   }
 
   fake::Device cam_;
