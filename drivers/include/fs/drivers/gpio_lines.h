@@ -23,8 +23,9 @@ struct GpioLinesConfig {
 };
 
 // The checks that need no hardware: a chip is named, every offset is >= 0 and each tactor has a
-// line of its own. Returns a one-line error naming the config key, e.g. "tactors.pins: offset 17
-// is used for both up and down (each tactor needs its own line)". Any thread.
+// line of its own. Returns kInvalidArgument with a one-line message naming the config key, e.g.
+// "tactors.pins: offset 17 is used for both up and down (each tactor needs its own line)". Any
+// thread.
 Status CheckGpioLines(const GpioLinesConfig& config);
 
 }  // namespace fs::drivers
