@@ -4,6 +4,7 @@
 // with the fix, and that fingersight itself links no libcamera. Tests that need "no camera" skip
 // with a message when a camera is present.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -200,8 +201,10 @@ TEST(LibcameraLoader, MissingModuleFileIsNamedWithTheFix) {
 
 TEST(LibcameraLoader, FileThatIsNotASharedLibraryIsRefusedWithTheFix) {
   // Long enough that the dynamic loader reads an ELF header's worth and finds none.
+  // Per process: other checkouts on the machine may run this test at the same time.
   const std::filesystem::path path =
-      std::filesystem::temp_directory_path() / "fs_libcamera_test_not_a_module.txt";
+      std::filesystem::temp_directory_path() /
+      ("fs_libcamera_test_not_a_module_" + std::to_string(getpid()) + ".txt");
   {
     std::ofstream text(path);
     text << "This is a text file, not a shared library, and certainly not a camera module.\n";
