@@ -105,12 +105,9 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
   if (options.video.empty()) {
     return Status::InvalidArgument("no calibration clip (pass --video CLIP)");
   }
-  std::unique_ptr<drivers::VideoFileSource> source;
-  if (Status s = drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                vision::kMaxHeight, source);
-      !s.ok()) {
-    return s;
-  }
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
+                                               vision::kMaxHeight));
   return RunCalibrate(options, *source, out, result);
 }
 

@@ -29,9 +29,9 @@ int RunCalibrate(CalibrateArgs& args) {
   }
   // No clip: the configured camera, for `frames` frames (the wearer points straight ahead).
   if (args.options.frames <= 0) args.options.frames = 90;
-  std::unique_ptr<drivers::FrameSource> source;
-  if (Status s = firmware::OpenCameraSource(*config, source); !s.ok()) return Fail(s);
-  if (Status s = calibrate::RunCalibrate(args.options, *source, stdout, result, &stop); !s.ok()) {
+  Result<std::unique_ptr<drivers::FrameSource>> source = firmware::OpenCameraSource(*config);
+  if (!source.ok()) return Fail(source.status());
+  if (Status s = calibrate::RunCalibrate(args.options, **source, stdout, result, &stop); !s.ok()) {
     return Fail(s);
   }
   return 0;

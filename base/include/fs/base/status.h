@@ -11,6 +11,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <utility>
 
@@ -92,6 +93,9 @@ inline StatusCode StatusCodeFromErrno(int error_number) {
     default: return StatusCode::kUnavailable;
   }
 }
+
+// gtest prints codes by name ("not_found") instead of as raw bytes.
+inline void PrintTo(StatusCode code, std::ostream* os) { *os << StatusCodeName(code); }
 
 class [[nodiscard]] Status {
  public:

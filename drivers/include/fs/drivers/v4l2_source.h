@@ -21,10 +21,6 @@ namespace fs::drivers {
 
 class V4l2Source final : public FrameSource {
  public:
-  // The largest frame the runtime is built for (vision's kMaxWidth x kMaxHeight; drivers do not
-  // depend on vision, so the numbers are repeated here).
-  static constexpr int kMaxWidth = 1280;
-  static constexpr int kMaxHeight = 720;
   static constexpr const char* kDefaultDevice = "/dev/video0";
   static constexpr const char* kDeviceDir = "/dev";
   static constexpr int kMinBuffers = 2;
@@ -32,10 +28,14 @@ class V4l2Source final : public FrameSource {
 
   // Opens options.device ("" means kDefaultDevice), negotiates a format near options.width x
   // options.height at options.fps, maps options.buffers (clamped to 2..32) buffers and starts
-  // streaming. Errors (one line naming the device and the fix): no such device, permission
-  // denied, busy, not a V4L2 capture device, no mmap streaming, none of NV12/YU12/YUYV/GREY
-  // offered, a size above kMaxWidth x kMaxHeight or odd, too few or too small buffers.
-  static Status Open(const CameraOptions& options, std::unique_ptr<V4l2Source>& out);
+  // streaming. Errors are one line naming the device and the fix, with a code: no such device
+  // (kNotFound), permission denied (kPermissionDenied), busy (kUnavailable); not a V4L2 capture
+  // device (kInvalidArgument); multi-planar, no streaming I/O or no mmap streaming
+  // (kUnimplemented); none of NV12/YU12/YUYV/GREY offered or an odd size (kInvalidArgument); a
+  // size above fs::kMaxFrameWidth x kMaxFrameHeight (kOutOfRange); too few buffers or no USB
+  // bandwidth (kResourceExhausted); lines or buffers too small for the frame (kInternal, a driver
+  // bug). On error nothing stays open or mapped.
+  static Result<std::unique_ptr<V4l2Source>> Open(const CameraOptions& options);
 
   // The capture devices (capture + streaming) among <dir>/video*, sorted by number; id is the
   // device path. Devices that cannot be opened or queried are left out. Any thread.
@@ -77,9 +77,19 @@ class V4l2Source final : public FrameSource {
   };
 
   explicit V4l2Source(const CameraOptions& options);
-  Status Setup();     // open, negotiate, map, queue, STREAMON; fills info_ and the layout
-  void Teardown();    // STREAMOFF if streaming, munmap, close; safe on partial setup
-  Status QueueAll();  // queues every buffer (none may be queued already)
+  // Open() and Restart(): the steps below in order; fills info_ and the layout. On error the
+  // source holds what the steps got to, for Teardown().
+  Status Setup();
+  Status OpenDevice();       // open the path, QUERYCAP: a capture device that can stream
+  Status NegotiateFormat();  // S_FMT the first of NV12, YU12, YUYV, GREY the device takes
+  // Checks the size the driver settled on and sets the layout (frame_bytes_, converted_).
+  Status TakeFormat(uint32_t fourcc, int width, int height, int bytes_per_line);
+  double NegotiateRate();   // asks for options_.fps; returns the rate the driver reports
+  Status MapBuffers();      // REQBUFS, then QUERYBUF and mmap every buffer the driver gave
+  Status StartStreaming();  // QueueAll, STREAMON
+  void Teardown();          // STREAMOFF if streaming, munmap, close; safe on partial setup
+  Status QueueAll();        // queues every buffer (none may be queued already)
+  std::string Who() const;  // "/dev/video0 (HD Webcam C525)", for messages
   ReadResult Fail(const char* what, int err);
   void Lend(int index, int64_t timestamp_us, uint32_t sequence, Frame& frame);
   void ConvertYuyv(const uint8_t* src);
