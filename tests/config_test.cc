@@ -146,28 +146,28 @@ TEST(Config, CrossFieldChecksCatchInconsistentBands) {
 TEST(Config, TheBoardProfileLoadsAndNamesTheRealPins) {
   Config c;
   ASSERT_TRUE(LoadConfigFile(c, FS_BOARD_PROFILE).ok());
-  EXPECT_EQ(c.board.camera_source, CameraSource::kLibcamera);
-  EXPECT_EQ(c.board.camera.width, 640);
-  EXPECT_EQ(c.board.camera.height, 480);
-  EXPECT_DOUBLE_EQ(c.board.camera.fps, 30.0);
-  EXPECT_EQ(c.board.tactor_backend, TactorBackend::kGpiod);
-  EXPECT_EQ(c.board.gpio.chip, "gpiochip0");
-  EXPECT_EQ(c.board.gpio.offsets, (std::array<int, 4>{17, 27, 22, 23}));
-  EXPECT_EQ(c.board.gpio.active_low, (std::array<bool, 4>{false, false, false, false}));
-  EXPECT_EQ(c.board.watchdog_ms, 500);
-  EXPECT_EQ(c.board.wearer_profile, "");
+  EXPECT_EQ(c.camera.source, CameraSource::kLibcamera);
+  EXPECT_EQ(c.camera.width, 640);
+  EXPECT_EQ(c.camera.height, 480);
+  EXPECT_DOUBLE_EQ(c.camera.fps, 30.0);
+  EXPECT_EQ(c.tactors.backend, TactorBackend::kGpiod);
+  EXPECT_EQ(c.tactors.chip, "gpiochip0");
+  EXPECT_EQ(c.tactors.offsets, (std::array<int, 4>{17, 27, 22, 23}));
+  EXPECT_EQ(c.tactors.active_low, (std::array<bool, 4>{false, false, false, false}));
+  EXPECT_EQ(c.loop.watchdog_ms, 500);
+  EXPECT_EQ(c.wearer.profile, "");
 }
 
 TEST(Config, BoardKeysTakeTheSameTextAsSet) {
   Config c;
   EXPECT_OK(ApplyAssignment(c, "tactors.pins=5, 6,13,19"));
-  EXPECT_EQ(c.board.gpio.offsets, (std::array<int, 4>{5, 6, 13, 19}));
+  EXPECT_EQ(c.tactors.offsets, (std::array<int, 4>{5, 6, 13, 19}));
   EXPECT_OK(ApplyAssignment(c, "tactors.active_low=true,false,false,true"));
-  EXPECT_EQ(c.board.gpio.active_low, (std::array<bool, 4>{true, false, false, true}));
+  EXPECT_EQ(c.tactors.active_low, (std::array<bool, 4>{true, false, false, true}));
   EXPECT_OK(ApplyAssignment(c, "camera.source=v4l2"));
   EXPECT_OK(ApplyAssignment(c, "camera.device=/dev/video2"));
-  EXPECT_EQ(c.board.camera_source, CameraSource::kV4l2);
-  EXPECT_EQ(c.board.camera.device, "/dev/video2");
+  EXPECT_EQ(c.camera.source, CameraSource::kV4l2);
+  EXPECT_EQ(c.camera.device, "/dev/video2");
   EXPECT_OK(Validate(c));
 }
 
@@ -208,7 +208,7 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
   for (const Case& k : validate) {
     Config c;
     ASSERT_TRUE(ApplyAssignment(c, k.set).ok());
-    if (std::string_view(k.set).starts_with("guidance")) c.max_on_ms = 100;
+    if (std::string_view(k.set).starts_with("guidance")) c.tactors.max_on_ms = 100;
     ExpectError(Validate(c), k.code, k.error);
     std::printf("  --set %-34s -> %s\n", k.set, k.error);
   }
@@ -251,7 +251,7 @@ TEST_F(ConfigFile, LoadConfigLayersFileProfileAndSettingsInThatOrder) {
   EXPECT_EQ(c->vision.tool.h, 9);          // the profile over the file
   EXPECT_EQ(c->guidance.pulse_ms, 120);    // the profile
   EXPECT_EQ(c->guidance.aim_dx, 30);       // the setting over the profile
-  EXPECT_EQ(c->board.wearer_profile, profile);
+  EXPECT_EQ(c->wearer.profile, profile);
 
   // A setting may name the profile too, and the profile's errors say whose they are.
   std::ofstream(profile) << "[guidance]\npulse_ms = 5\n";

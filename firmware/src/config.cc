@@ -233,9 +233,9 @@ const std::vector<Binding>& Bindings() {
       IntKey("guidance.mid_area", 1, 1 << 20, "mid band from this target area (px at 640x480)",
              FS_FIELD(guidance.mid_area)),
       IntKey("contact.area", 1, 1 << 20, "target area that means contact is near (px at 640x480)",
-             FS_FIELD(contact.contact_area)),
+             FS_FIELD(contact.area)),
       IntKey("contact.radius_px", 1, 800, "target centre this close to the tip (px at 640x480)",
-             FS_FIELD(contact.contact_radius_px)),
+             FS_FIELD(contact.radius_px)),
       IntKey("contact.window_frames", 1, ContactParams::kMaxWindow - 1,
              "frame pairs the motion is summed over", FS_FIELD(contact.window_frames)),
       IntKey("contact.move_px", 1, 640, "target displacement over the window that is an event",
@@ -248,49 +248,49 @@ const std::vector<Binding>& Bindings() {
                 "share of moving background tiles at contact that means the hand moved (miss)",
                 FS_FIELD(contact.hand_moving)),
       IntKey("tactors.max_on_ms", 20, 1000, "hard limit on any line's on-time",
-             FS_FIELD(max_on_ms)),
+             FS_FIELD(tactors.max_on_ms)),
       IntKey("tactors.rt_priority", 0, 99,
              "SCHED_FIFO priority of the tactor thread when allowed (0: normal scheduling)",
-             FS_FIELD(rt_priority)),
+             FS_FIELD(tactors.rt_priority)),
       ChoiceKey<TactorBackend>(
           "tactors.backend", "gpiod|recording",
           "real GPIO lines, or the recording backend (bench, tests)",
-          FS_FIELD(board.tactor_backend),
+          FS_FIELD(tactors.backend),
           {{"gpiod", TactorBackend::kGpiod}, {"recording", TactorBackend::kRecording}}),
       StringKey("tactors.chip", "GPIO chip: name, path, label or number (see gpiodetect)",
-                FS_FIELD(board.gpio.chip)),
+                FS_FIELD(tactors.chip)),
       FourKey<int>("tactors.pins", "int,int,int,int",
                    "line offsets for up, right, down, left (BCM numbers on a Pi)",
-                   FS_FIELD(board.gpio.offsets), ParsePin),
+                   FS_FIELD(tactors.offsets), ParsePin),
       FourKey<bool>("tactors.active_low", "bool,bool,bool,bool",
                     "per line: the motor is on when the pin is low",
-                    FS_FIELD(board.gpio.active_low), ParseBool),
+                    FS_FIELD(tactors.active_low), ParseBool),
       ChoiceKey<CameraSource>("camera.source", "libcamera|v4l2|file",
                               "Pi camera, USB camera, or a video file standing in for one",
-                              FS_FIELD(board.camera_source),
+                              FS_FIELD(camera.source),
                               {{"libcamera", CameraSource::kLibcamera},
                                {"v4l2", CameraSource::kV4l2},
                                {"file", CameraSource::kFile}}),
       StringKey("camera.device",
                 "libcamera: index or id; v4l2: /dev/videoN; file: the video's path",
-                FS_FIELD(board.camera.device)),
+                FS_FIELD(camera.device)),
       IntKey("camera.width", 64, 1280, "frame width asked of the camera (even)",
-             FS_FIELD(board.camera.width)),
+             FS_FIELD(camera.width)),
       IntKey("camera.height", 48, 720, "frame height asked of the camera (even)",
-             FS_FIELD(board.camera.height)),
+             FS_FIELD(camera.height)),
       NumberKey("camera.fps", 1.0, 120.0, "frame rate asked of the camera",
-                FS_FIELD(board.camera.fps)),
+                FS_FIELD(camera.fps)),
       IntKey("camera.buffers", 2, 16, "frame buffers mapped at start",
-             FS_FIELD(board.camera.buffers)),
+             FS_FIELD(camera.buffers)),
       IntKey("camera.stall_ms", 0, 10000, "no frame this long: tactors off (0: two frame periods)",
-             FS_FIELD(board.stall_ms)),
+             FS_FIELD(camera.stall_ms)),
       IntKey("camera.restart_ms", 100, 60000, "no frame this long: restart the camera",
-             FS_FIELD(board.restart_ms)),
+             FS_FIELD(camera.restart_ms)),
       IntKey("loop.watchdog_ms", 0, 10000,
              "tactors off if the loop shows no sign of life this long (0: off)",
-             FS_FIELD(board.watchdog_ms)),
+             FS_FIELD(loop.watchdog_ms)),
       StringKey("wearer.profile", "the wearer's TOML profile (from study/calibrate), loaded after",
-                FS_FIELD(board.wearer_profile)),
+                FS_FIELD(wearer.profile)),
   };
   return bindings;
 }
@@ -496,19 +496,18 @@ Status Validate(const Config& config) {
   if (config.guidance.mid_area > config.guidance.near_area) {
     return Status::InvalidArgument("guidance.mid_area must not exceed guidance.near_area");
   }
-  if (config.guidance.pulse_ms > config.max_on_ms) {
+  if (config.guidance.pulse_ms > config.tactors.max_on_ms) {
     return Status::InvalidArgument("guidance.pulse_ms must not exceed tactors.max_on_ms");
   }
-  const BoardConfig& b = config.board;
-  if (b.camera.width % 2 != 0 || b.camera.height % 2 != 0) {
+  const CameraConfig& camera = config.camera;
+  if (camera.width % 2 != 0 || camera.height % 2 != 0) {
     return Status::InvalidArgument("camera.width and camera.height must be even (4:2:0 frames)");
   }
-  if (b.camera_source == CameraSource::kFile && b.camera.device.empty()) {
-    return Status::InvalidArgument("camera.source = \"file\" needs camera.device = the video's path");
+  if (camera.source == CameraSource::kFile && camera.device.empty()) {
+    return Status::InvalidArgument(
+        "camera.source = \"file\" needs camera.device = the video's path");
   }
-  if (b.tactor_backend == TactorBackend::kGpiod) {
-    FS_TRY(drivers::CheckGpioLines(b.gpio));
-  }
+  if (config.tactors.backend == TactorBackend::kGpiod) FS_TRY(drivers::CheckGpioLines(config.tactors));
   return {};
 }
 
@@ -527,11 +526,11 @@ Result<Config> LoadConfig(const ConfigSources& sources) {
   Config config;
   if (!sources.file.empty()) FS_TRY(LoadConfigFile(config, sources.file));
   FS_TRY(ApplySettings(sources, config));
-  if (!config.board.wearer_profile.empty()) {
+  if (!config.wearer.profile.empty()) {
     // The profile may not move itself: its path stays the one that named it.
-    const std::string profile = config.board.wearer_profile;
+    const std::string profile = config.wearer.profile;
     FS_TRY(LoadConfigFile(config, profile).WithPrefix("wearer profile "));
-    config.board.wearer_profile = profile;
+    config.wearer.profile = profile;
     FS_TRY(ApplySettings(sources, config));
   }
   FS_TRY(Validate(config));

@@ -29,7 +29,7 @@ ContactClassifier::ContactClassifier(const ContactParams& params, Hand hand, int
       corner_x_(hand == Hand::kRight ? width - 1 : 0),
       corner_y_(height - 1),
       move_px_(params.move_px * ReferenceScale(width)),
-      hold_radius_(2.0 * params.contact_radius_px * ReferenceScale(width)) {
+      hold_radius_(2.0 * params.radius_px * ReferenceScale(width)) {
   if (params_.window_frames < 1) params_.window_frames = 1;
   if (params_.window_frames > ContactParams::kMaxWindow - 1) {
     params_.window_frames = ContactParams::kMaxWindow - 1;

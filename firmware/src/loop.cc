@@ -59,7 +59,7 @@ Loop::Loop(const Config& config, drivers::FrameSource& source, drivers::TactorOu
            std::span<FrameRecord> records)
     : config_(config),
       source_(source),
-      scheduler_(tactors, int64_t{config.max_on_ms} * 1000),
+      scheduler_(tactors, int64_t{config.tactors.max_on_ms} * 1000),
       records_(records) {}
 
 Status Loop::Create(const Config& config, drivers::FrameSource& source,
@@ -84,7 +84,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
   heartbeat_us_.store(0);
   TactorThread tactor_thread(
       scheduler_, origin_us_, /*poll_us=*/1000,
-      TactorGuards{&stop, &heartbeat_us_, options.watchdog_us, config_.rt_priority});
+      TactorGuards{&stop, &heartbeat_us_, options.watchdog_us, config_.tactors.rt_priority});
   tactor_thread.Start();
   realtime_priority_ = tactor_thread.realtime_priority();
   state_ = LoopState::kStarting;

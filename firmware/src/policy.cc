@@ -116,7 +116,7 @@ Pattern Policy::Pulse(Cue direction) const {
 
 bool Policy::WantsQuadrants(const vision::FrameAnalysis& a) const {
   return a.target.found && Reference(a).x >= 0 &&
-         a.target.area >= contact_.contact_area * scale_ * scale_ / 2;
+         a.target.area >= contact_.area * scale_ * scale_ / 2;
 }
 
 Pattern Policy::Corrective(Motion motion) const {
@@ -173,8 +173,8 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   const double ey = a.target.y - ref.y;
   const double area_scale = scale_ * scale_;
   const bool imminent = visible && have_quadrants &&
-                        a.target.area >= contact_.contact_area * area_scale &&
-                        std::hypot(ex, ey) <= contact_.contact_radius_px * scale_;
+                        a.target.area >= contact_.area * area_scale &&
+                        std::hypot(ex, ey) <= contact_.radius_px * scale_;
   const Motion motion = classifier_.Update(
       imminent, visible, ref, q, a.target.x, a.target.y, a.target.area,
       a.tool.total_blocks > 0 ? static_cast<double>(a.tool.moving_blocks) / a.tool.total_blocks

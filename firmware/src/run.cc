@@ -23,8 +23,8 @@ namespace {
 
 // Live cameras: a stall is two frame periods without a frame, unless the config says otherwise.
 int StallMs(const Config& config) {
-  if (config.board.stall_ms > 0) return config.board.stall_ms;
-  return std::max(20, static_cast<int>(std::ceil(2000.0 / config.board.camera.fps)));
+  if (config.camera.stall_ms > 0) return config.camera.stall_ms;
+  return std::max(20, static_cast<int>(std::ceil(2000.0 / config.camera.fps)));
 }
 
 nlohmann::ordered_json Quantiles(const LatencyHistogram& h) {
@@ -66,9 +66,9 @@ nlohmann::ordered_json CountersJson(const Loop& loop) {
 }  // namespace
 
 Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out) {
-  if (config.board.tactor_backend == TactorBackend::kGpiod) {
+  if (config.tactors.backend == TactorBackend::kGpiod) {
     FS_TRY_ASSIGN(std::unique_ptr<drivers::GpiodTactors> gpio,
-                  drivers::GpiodTactors::Open(config.board.gpio));
+                  drivers::GpiodTactors::Open(config.tactors));
     out.name = gpio->chip_name();
     out.output = std::move(gpio);
     return {};
@@ -82,9 +82,9 @@ Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out) {
 }
 
 Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& config) {
-  drivers::CameraOptions camera = config.board.camera;
+  drivers::CameraOptions camera = config.camera;
   camera.timeout_ms = StallMs(config);
-  switch (config.board.camera_source) {
+  switch (config.camera.source) {
     case CameraSource::kFile: {
       FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> file,
                     drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth,
@@ -102,7 +102,7 @@ Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& con
 }
 
 Status RunRing(const Config& config, const RunOptions& options, const std::atomic<bool>& stop) {
-  if (options.loop_video && config.board.camera_source != CameraSource::kFile) {
+  if (options.loop_video && config.camera.source != CameraSource::kFile) {
     return Status::FailedPrecondition(
         "playing the video again needs camera.source = file (a live camera has no end)");
   }
@@ -116,7 +116,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
 
   FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> source, OpenCameraSource(config));
   const drivers::SourceInfo& info = source->info();
-  const bool is_file = config.board.camera_source == CameraSource::kFile;
+  const bool is_file = config.camera.source == CameraSource::kFile;
 
   std::vector<FrameRecord> records;
   if (!options.csv.empty()) {
@@ -128,8 +128,8 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
 
   LoopOptions lo;
   lo.pace_at_fps = is_file;
-  lo.restart_us = int64_t{config.board.restart_ms} * 1000;
-  lo.watchdog_us = int64_t{config.board.watchdog_ms} * 1000;
+  lo.restart_us = int64_t{config.camera.restart_ms} * 1000;
+  lo.watchdog_us = int64_t{config.loop.watchdog_ms} * 1000;
   lo.run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
   lo.rewind_at_end = options.loop_video;
   ServiceObserver observer(options.log);
@@ -197,8 +197,8 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
 }
 
 Status SafeOff(const Config& config) {
-  if (config.board.tactor_backend != TactorBackend::kGpiod) return {};
-  return drivers::GpiodTactors::SafeOff(config.board.gpio);
+  if (config.tactors.backend != TactorBackend::kGpiod) return {};
+  return drivers::GpiodTactors::SafeOff(config.tactors);
 }
 
 bool ListCameras(std::FILE* out) {

@@ -74,7 +74,7 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
 void Bench::BeginPass() {
   pipeline_.Reset();
   recorder_.Clear();
-  scheduler_.emplace(recorder_, int64_t{config_.max_on_ms} * 1000);
+  scheduler_.emplace(recorder_, int64_t{config_.tactors.max_on_ms} * 1000);
   submitted_count_ = 0;
   overruns_ = 0;
 }
@@ -151,7 +151,7 @@ void Bench::RunRealtime(const std::atomic<bool>* stop) {
   realtime_ = true;
   const int64_t origin = MonotonicUs();
   TactorThread tactors(*scheduler_, origin, /*poll_us=*/1000,
-                       TactorGuards{stop, nullptr, 0, config_.rt_priority});
+                       TactorGuards{stop, nullptr, 0, config_.tactors.rt_priority});
   tactors.Start();
   const auto stopped = [stop] { return stop != nullptr && stop->load(std::memory_order_relaxed); };
   int32_t i = 0;

@@ -27,11 +27,11 @@ int RunRing(RunArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
   // The flags' own preconditions, before the camera and the lines are opened.
-  if (args.options.loop_video && config->board.camera_source != firmware::CameraSource::kFile) {
+  if (args.options.loop_video && config->camera.source != firmware::CameraSource::kFile) {
     return Fail("--loop plays a video file again: give --video (or camera.source = file)");
   }
   if (!args.options.edges.empty() &&
-      config->board.tactor_backend != firmware::TactorBackend::kRecording) {
+      config->tactors.backend != firmware::TactorBackend::kRecording) {
     return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
   }
   if (args.quiet) args.options.log = nullptr;

@@ -21,14 +21,14 @@ struct StudyArgs {
 int RunStudy(StudyArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
-  if (!args.edges.empty() && config->board.tactor_backend != firmware::TactorBackend::kRecording) {
+  if (!args.edges.empty() && config->tactors.backend != firmware::TactorBackend::kRecording) {
     return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
   }
   firmware::Tactors tactors;
   if (Status s = firmware::OpenTactors(*config, 4096, tactors); !s.ok()) return Fail(s);
   // The study's terminal takes SIGINT/SIGTERM while it runs; a crash still finds the lines armed.
   firmware::EmergencyOffScope armed(*tactors.output);
-  args.options.max_on_ms = config->max_on_ms;
+  args.options.max_on_ms = config->tactors.max_on_ms;
   args.options.training = !args.no_training;
   const Status status = study::RunStudyCommand(args.options, *tactors.output, stdout);
   tactors.output->AllOff(0);

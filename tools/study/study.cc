@@ -139,7 +139,7 @@ Status CheckOptions(const StudyOptions& options) {
   // The profile must load as a config file: check each duration with the runtime's own rules.
   for (int ms : options.durations_ms) {
     firmware::Config config;
-    config.max_on_ms = options.max_on_ms;
+    config.tactors.max_on_ms = options.max_on_ms;
     Status s = firmware::ApplySetting(config, "guidance.pulse_ms", std::to_string(ms));
     if (s.ok()) s = firmware::Validate(config);
     if (!s.ok()) {

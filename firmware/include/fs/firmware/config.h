@@ -17,26 +17,47 @@ namespace fs::firmware {
 enum class CameraSource : uint8_t { kLibcamera, kV4l2, kFile };
 enum class TactorBackend : uint8_t { kGpiod, kRecording };
 
-// What differs per board and per wearer (board/rpi4.toml, the wearer profile).
-struct BoardConfig {
-  CameraSource camera_source = CameraSource::kLibcamera;
-  drivers::CameraOptions camera;  // camera.device is the file path for camera.source = "file"
-  int stall_ms = 0;               // no frame this long: tactors off (0: two frame periods)
-  int restart_ms = 2000;          // no frame this long: restart the camera
-  TactorBackend tactor_backend = TactorBackend::kGpiod;
+// The struct mirrors the keys: `camera.fps` is config.camera.fps, `tactors.max_on_ms` is
+// config.tactors.max_on_ms, `loop.watchdog_ms` is config.loop.watchdog_ms. (The tool.* and
+// target.* keys are vision's parameters, config.vision.tool and config.vision.target;
+// tactors.pins are the GPIO line offsets.) What differs per board and per wearer comes from
+// board/rpi4.toml and the wearer profile.
+
+// camera.*: the device options the drivers take, plus how the loop treats a silent camera.
+struct CameraConfig : drivers::CameraOptions {  // camera.device is the path for source = file
+  // Declared, so this is no aggregate: as one, GCC 12 -O3 took `Config{}` for a possibly
+  // uninitialised camera.device (-Wmaybe-uninitialized) in tests/truth_test.cc.
+  CameraConfig() = default;
+  CameraSource source = CameraSource::kLibcamera;
+  int stall_ms = 0;       // no frame this long: tactors off (0: two frame periods)
+  int restart_ms = 2000;  // no frame this long: restart the camera
+};
+
+// tactors.*: the GPIO lines the drivers take, plus the backend and the scheduler's limits.
+struct TactorsConfig : drivers::GpioLinesConfig {
   // BCM GPIO 17, 27, 22, 23: pulled down at reset on the Pi 4, so the motors stay off at boot.
-  drivers::GpioLinesConfig gpio{"gpiochip0", {17, 27, 22, 23}, {}};
-  int watchdog_ms = 500;       // the tactor thread turns every line off if the loop stalls
-  std::string wearer_profile;  // TOML with the wearer's keys (pulse, aim offset), loaded after
+  TactorsConfig() : drivers::GpioLinesConfig{"gpiochip0", {17, 27, 22, 23}, {}} {}
+  TactorBackend backend = TactorBackend::kGpiod;
+  int max_on_ms = 250;   // no tactor line stays on longer, whatever a pattern says
+  int rt_priority = 50;  // SCHED_FIFO priority of the tactor thread when allowed (0: off)
+};
+
+struct LoopConfig {
+  int watchdog_ms = 500;  // the tactor thread turns every line off if the loop stalls
+};
+
+struct WearerConfig {
+  std::string profile;  // TOML with the wearer's keys (pulse, aim offset), loaded after
 };
 
 struct Config {
   vision::AnalyzerParams vision;
   GuidanceParams guidance;
   ContactParams contact;
-  int max_on_ms = 250;   // no tactor line stays on longer, whatever a pattern says
-  int rt_priority = 50;  // SCHED_FIFO priority of the tactor thread when allowed (0: off)
-  BoardConfig board;
+  CameraConfig camera;
+  TactorsConfig tactors;
+  LoopConfig loop;
+  WearerConfig wearer;
 };
 
 // Every key the runtime knows, with its type and range, for --help and error messages.
