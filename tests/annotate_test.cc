@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "fs/clipgen/clipgen.h"
 #include "fs/bench/bench.h"
+#include "fs/clipgen/clipgen.h"
 #include "support/synthetic.h"
 
 namespace fs::annotate {
@@ -56,8 +56,7 @@ struct BenchRun {
 
 BenchRun RunBench(const std::string& clip) {
   BenchRun run;
-  const Status opened =
-      Bench::Open({.video = clip, .preload = true}, run.config, run.bench);
+  const Status opened = Bench::Open({.video = clip, .preload = true}, run.config, run.bench);
   EXPECT_TRUE(opened.ok()) << opened.message();
   if (!opened.ok()) return run;
   EXPECT_TRUE(run.bench->Preload().ok());

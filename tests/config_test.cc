@@ -13,9 +13,9 @@
 namespace fs::firmware {
 namespace {
 
-#define EXPECT_OK(expr)                          \
-  do {                                           \
-    const Status status_ = (expr);               \
+#define EXPECT_OK(expr)                             \
+  do {                                              \
+    const Status status_ = (expr);                  \
     EXPECT_TRUE(status_.ok()) << status_.message(); \
   } while (0)
 
@@ -243,14 +243,14 @@ TEST_F(ConfigFile, LoadConfigLayersFileProfileAndSettingsInThatOrder) {
                                ("fs_config_test_profile_" + std::to_string(::getpid()) + ".toml"))
                                   .string();
   std::ofstream(profile) << "[guidance]\npulse_ms = 120\naim_dx = 12\n[tool]\nh = 9\n";
-  const std::string file = Write("[tool]\nh = 7\nk = 23\n[wearer]\nprofile = \"" + profile +
-                                 "\"\n");
+  const std::string file =
+      Write("[tool]\nh = 7\nk = 23\n[wearer]\nprofile = \"" + profile + "\"\n");
   const Result<Config> c = LoadConfig({.file = file, .settings = {"guidance.aim_dx=30"}});
   ASSERT_TRUE(c.ok()) << c.status().message();
-  EXPECT_EQ(c->vision.tool.k, 23);         // the file
-  EXPECT_EQ(c->vision.tool.h, 9);          // the profile over the file
-  EXPECT_EQ(c->guidance.pulse_ms, 120);    // the profile
-  EXPECT_EQ(c->guidance.aim_dx, 30);       // the setting over the profile
+  EXPECT_EQ(c->vision.tool.k, 23);       // the file
+  EXPECT_EQ(c->vision.tool.h, 9);        // the profile over the file
+  EXPECT_EQ(c->guidance.pulse_ms, 120);  // the profile
+  EXPECT_EQ(c->guidance.aim_dx, 30);     // the setting over the profile
   EXPECT_EQ(c->wearer.profile, profile);
 
   // A setting may name the profile too, and the profile's errors say whose they are.
@@ -264,8 +264,8 @@ TEST_F(ConfigFile, LoadConfigLayersFileProfileAndSettingsInThatOrder) {
 }
 
 TEST(Config, LoadConfigNamesTheSettingAsTheCallerCallsIt) {
-  const Result<Config> c =
-      LoadConfig({.file = "", .settings = {"tool.h=7", "tool.nonsense=1"}, .settings_origin = "--set"});
+  const Result<Config> c = LoadConfig(
+      {.file = "", .settings = {"tool.h=7", "tool.nonsense=1"}, .settings_origin = "--set"});
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.status().code(), StatusCode::kNotFound);
   EXPECT_EQ(c.status().message().rfind("--set tool.nonsense=1: unknown key 'tool.nonsense'", 0),
@@ -273,7 +273,7 @@ TEST(Config, LoadConfigNamesTheSettingAsTheCallerCallsIt) {
   const Result<Config> cross = LoadConfig({.file = "", .settings = {"guidance.mid_area=50000"}});
   ASSERT_FALSE(cross.ok());
   EXPECT_EQ(cross.status().code(), StatusCode::kInvalidArgument);  // Validate ran
-  EXPECT_TRUE(LoadConfig({}).ok());                                 // the defaults are valid
+  EXPECT_TRUE(LoadConfig({}).ok());                                // the defaults are valid
 }
 
 TEST(Config, EveryKeyIsListedWithAType) {

@@ -106,8 +106,7 @@ TEST(Try, ReturnsTheFirstFailureAndStopsThere) {
   EXPECT_EQ(TryBoth(StatusCode::kNotFound, StatusCode::kDataLoss, reached).code(),
             StatusCode::kNotFound);
   EXPECT_EQ(reached, 0);
-  EXPECT_EQ(TryBoth(StatusCode::kOk, StatusCode::kDataLoss, reached).code(),
-            StatusCode::kDataLoss);
+  EXPECT_EQ(TryBoth(StatusCode::kOk, StatusCode::kDataLoss, reached).code(), StatusCode::kDataLoss);
   EXPECT_EQ(reached, 1);
   EXPECT_TRUE(TryBoth(StatusCode::kOk, StatusCode::kOk, reached).ok());
   EXPECT_EQ(reached, 2);

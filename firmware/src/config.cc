@@ -1,8 +1,8 @@
 #include "fs/firmware/config.h"
 
 #include <array>
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -116,9 +116,9 @@ Binding FourKey(std::string_view key, std::string_view type, std::string_view he
               const size_t comma = text.find(',', at);
               const bool last = i == 3;
               if (last != (comma == std::string_view::npos)) {
-                return Status::InvalidArgument(std::string(key) +
-                                               ": expected 4 values (up, right, down, left), got '" +
-                                               std::string(text) + "'");
+                return Status::InvalidArgument(
+                    std::string(key) + ": expected 4 values (up, right, down, left), got '" +
+                    std::string(text) + "'");
               }
               std::string_view item = text.substr(at, last ? std::string_view::npos : comma - at);
               while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
@@ -162,14 +162,13 @@ const std::vector<Binding>& Bindings() {
       IntKey("tool.n", 1, vision::MeanWindow::kMaxN, "frames in the mean window",
              FS_FIELD(vision.tool.n)),
       IntKey("tool.h", 0, 255, "stationary threshold |I - M| <= h", FS_FIELD(vision.tool.h)),
-      IntKey("tool.k", 1, vision::Morphology::kMaxK, "opening square size",
-             FS_FIELD(vision.tool.k), /*odd=*/true),
+      IntKey("tool.k", 1, vision::Morphology::kMaxK, "opening square size", FS_FIELD(vision.tool.k),
+             /*odd=*/true),
       ChoiceKey<Hand>("tool.hand", "right|left",
                       "hand holding the tool (tip = farthest from its corner)",
                       FS_FIELD(vision.tool.hand), {{"right", Hand::kRight}, {"left", Hand::kLeft}}),
       IntKey("tool.block", vision::ToolParams::kMinBlock, vision::ToolParams::kMaxBlock,
-             "motion-test tile size (px at 640x480, rounded to 8)",
-             FS_FIELD(vision.tool.block)),
+             "motion-test tile size (px at 640x480, rounded to 8)", FS_FIELD(vision.tool.block)),
       NumberKey("tool.min_moving_blocks", 0.0, 1.0, "fraction of tiles that must move",
                 FS_FIELD(vision.tool.min_moving_blocks)),
       NumberKey("tool.max_blob_fraction", 0.01, 1.0, "largest believable blob, share of frame",
@@ -254,8 +253,7 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(tactors.rt_priority)),
       ChoiceKey<TactorBackend>(
           "tactors.backend", "gpiod|recording",
-          "real GPIO lines, or the recording backend (bench, tests)",
-          FS_FIELD(tactors.backend),
+          "real GPIO lines, or the recording backend (bench, tests)", FS_FIELD(tactors.backend),
           {{"gpiod", TactorBackend::kGpiod}, {"recording", TactorBackend::kRecording}}),
       StringKey("tactors.chip", "GPIO chip: name, path, label or number (see gpiodetect)",
                 FS_FIELD(tactors.chip)),
@@ -263,8 +261,8 @@ const std::vector<Binding>& Bindings() {
                    "line offsets for up, right, down, left (BCM numbers on a Pi)",
                    FS_FIELD(tactors.offsets), ParsePin),
       FourKey<bool>("tactors.active_low", "bool,bool,bool,bool",
-                    "per line: the motor is on when the pin is low",
-                    FS_FIELD(tactors.active_low), ParseBool),
+                    "per line: the motor is on when the pin is low", FS_FIELD(tactors.active_low),
+                    ParseBool),
       ChoiceKey<CameraSource>("camera.source", "libcamera|v4l2|file",
                               "Pi camera, USB camera, or a video file standing in for one",
                               FS_FIELD(camera.source),
@@ -278,10 +276,8 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(camera.width)),
       IntKey("camera.height", 48, 720, "frame height asked of the camera (even)",
              FS_FIELD(camera.height)),
-      NumberKey("camera.fps", 1.0, 120.0, "frame rate asked of the camera",
-                FS_FIELD(camera.fps)),
-      IntKey("camera.buffers", 2, 16, "frame buffers mapped at start",
-             FS_FIELD(camera.buffers)),
+      NumberKey("camera.fps", 1.0, 120.0, "frame rate asked of the camera", FS_FIELD(camera.fps)),
+      IntKey("camera.buffers", 2, 16, "frame buffers mapped at start", FS_FIELD(camera.buffers)),
       IntKey("camera.stall_ms", 0, 10000, "no frame this long: tactors off (0: two frame periods)",
              FS_FIELD(camera.stall_ms)),
       IntKey("camera.restart_ms", 100, 60000, "no frame this long: restart the camera",
@@ -312,9 +308,9 @@ Status UnknownKey(std::string_view key) {
       known += b.info.key;
     }
   }
-  return Status::NotFound("unknown key '" + std::string(key) + "'" +
-                          (known.empty() ? std::string(" (see fingersight keys)")
-                                         : " (known: " + known + ")"));
+  return Status::NotFound(
+      "unknown key '" + std::string(key) + "'" +
+      (known.empty() ? std::string(" (see fingersight keys)") : " (known: " + known + ")"));
 }
 
 // Flattens a TOML table into dotted keys and applies each scalar.
@@ -337,7 +333,8 @@ Status ApplyTable(Config& config, const toml::table& table, const std::string& p
     if (const auto* i = node.as_integer()) {
       text = std::to_string(i->get());
     } else if (const auto* f = node.as_floating_point()) {
-      if (binding->info.type == "int") return Status::InvalidArgument(where + key + ": expected an integer, got a number");
+      if (binding->info.type == "int")
+        return Status::InvalidArgument(where + key + ": expected an integer, got a number");
       char buf[64];
       auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, f->get());
       text.assign(buf, ptr);
@@ -345,7 +342,8 @@ Status ApplyTable(Config& config, const toml::table& table, const std::string& p
       text = b->get() ? "true" : "false";
     } else if (const toml::array* a = node.as_array()) {
       if (binding->info.type.find(',') == std::string_view::npos) {
-        return Status::InvalidArgument(where + key + ": expected " + std::string(binding->info.type) + ", got an array");
+        return Status::InvalidArgument(where + key + ": expected " +
+                                       std::string(binding->info.type) + ", got an array");
       }
       for (const toml::node& item : *a) {
         if (!text.empty()) text += ",";
@@ -354,15 +352,16 @@ Status ApplyTable(Config& config, const toml::table& table, const std::string& p
         } else if (const auto* bool_item = item.as_boolean()) {
           text += bool_item->get() ? "true" : "false";
         } else {
-          return Status::InvalidArgument(where + key + ": expected " + std::string(binding->info.type) +
-                 " (an array of integers or booleans)");
+          return Status::InvalidArgument(where + key + ": expected " +
+                                         std::string(binding->info.type) +
+                                         " (an array of integers or booleans)");
         }
       }
     } else if (const auto* s = node.as_string()) {
       if (binding->info.type == "int" || binding->info.type == "number") {
         return Status::InvalidArgument(where + key + ": expected " +
-               (binding->info.type == "int" ? "an integer" : "a number") +
-               ", got a string (remove the quotes)");
+                                       (binding->info.type == "int" ? "an integer" : "a number") +
+                                       ", got a string (remove the quotes)");
       }
       text = s->get();
     } else {
@@ -490,9 +489,12 @@ Status Validate(const Config& config) {
                             ": the key table let through a value vision cannot run with (a bug)");
   }
   const vision::TargetParams& t = config.vision.target;
-  if (t.y_min > t.y_max) return Status::InvalidArgument("target.y_min must not exceed target.y_max");
-  if (t.u_min > t.u_max) return Status::InvalidArgument("target.u_min must not exceed target.u_max");
-  if (t.v_min > t.v_max) return Status::InvalidArgument("target.v_min must not exceed target.v_max");
+  if (t.y_min > t.y_max)
+    return Status::InvalidArgument("target.y_min must not exceed target.y_max");
+  if (t.u_min > t.u_max)
+    return Status::InvalidArgument("target.u_min must not exceed target.u_max");
+  if (t.v_min > t.v_max)
+    return Status::InvalidArgument("target.v_min must not exceed target.v_max");
   if (config.guidance.mid_area > config.guidance.near_area) {
     return Status::InvalidArgument("guidance.mid_area must not exceed guidance.near_area");
   }
@@ -507,7 +509,8 @@ Status Validate(const Config& config) {
     return Status::InvalidArgument(
         "camera.source = \"file\" needs camera.device = the video's path");
   }
-  if (config.tactors.backend == TactorBackend::kGpiod) FS_TRY(drivers::CheckGpioLines(config.tactors));
+  if (config.tactors.backend == TactorBackend::kGpiod)
+    FS_TRY(drivers::CheckGpioLines(config.tactors));
   return {};
 }
 

@@ -1,9 +1,9 @@
 #include "fs/firmware/contact.h"
 
-#include "fs/base/frame_size.h"
-
 #include <algorithm>
 #include <cmath>
+
+#include "fs/base/frame_size.h"
 
 namespace fs::firmware {
 
@@ -23,8 +23,7 @@ const char* MotionName(Motion motion) {
   return "none";
 }
 
-ContactClassifier::ContactClassifier(const ContactParams& params, Hand hand, int width,
-                                     int height)
+ContactClassifier::ContactClassifier(const ContactParams& params, Hand hand, int width, int height)
     : params_(params),
       corner_x_(hand == Hand::kRight ? width - 1 : 0),
       corner_y_(height - 1),

@@ -29,8 +29,8 @@ const char* FrameDefect(const drivers::Frame& f, int width, int height) {
       (f.format == drivers::PixelFormat::kI420 && f.v == nullptr)) {
     return "a frame with a missing plane";
   }
-  const int chroma_bytes = f.format == drivers::PixelFormat::kNv12 ? 2 * ((width + 1) / 2)
-                                                                   : (width + 1) / 2;
+  const int chroma_bytes =
+      f.format == drivers::PixelFormat::kNv12 ? 2 * ((width + 1) / 2) : (width + 1) / 2;
   if (f.y_stride < width || f.chroma_stride < chroma_bytes) {
     return "a frame whose rows are shorter than its width";
   }
@@ -239,8 +239,7 @@ void Loop::HandleNoFrame(drivers::ReadResult result, std::string_view defect,
   }
 }
 
-void Loop::WatchTactors(const TactorThread& tactor_thread, int64_t now_us,
-                        LoopObserver* observer) {
+void Loop::WatchTactors(const TactorThread& tactor_thread, int64_t now_us, LoopObserver* observer) {
   const uint64_t failures = tactor_thread.write_failures();
   if (failures != tactor_failures_seen_ || !tactor_thread.output_ok()) {
     tactor_failures_seen_ = failures;

@@ -7,7 +7,6 @@
 namespace fs::firmware {
 namespace {
 
-
 // Opens `path`, lets `write` fill it, and reports open and write failures the same way for
 // every output file.
 template <class Write>

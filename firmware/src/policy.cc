@@ -30,20 +30,29 @@ Cue Opposite(Cue c) {
 
 int LineOf(Cue cue) {
   switch (cue) {
-    case Cue::kUp: return kUp;
-    case Cue::kRight: return kRight;
-    case Cue::kDown: return kDown;
-    case Cue::kLeft: return kLeft;
-    default: return -1;
+    case Cue::kUp:
+      return kUp;
+    case Cue::kRight:
+      return kRight;
+    case Cue::kDown:
+      return kDown;
+    case Cue::kLeft:
+      return kLeft;
+    default:
+      return -1;
   }
 }
 
 Cue CueOf(Tactor tactor) {
   switch (tactor) {
-    case Tactor::kUp: return Cue::kUp;
-    case Tactor::kRight: return Cue::kRight;
-    case Tactor::kDown: return Cue::kDown;
-    case Tactor::kLeft: return Cue::kLeft;
+    case Tactor::kUp:
+      return Cue::kUp;
+    case Tactor::kRight:
+      return Cue::kRight;
+    case Tactor::kDown:
+      return Cue::kDown;
+    case Tactor::kLeft:
+      return Cue::kLeft;
   }
   return Cue::kNone;
 }
@@ -76,8 +85,8 @@ const char* CueName(Cue cue) {
 
 // ---- policy ----
 
-Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, Hand hand,
-               int width, int height)
+Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, Hand hand, int width,
+               int height)
     : g_(guidance),
       classifier_(contact, hand, width, height),
       contact_(contact),
@@ -172,8 +181,7 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   const double ex = a.target.x - ref.x;
   const double ey = a.target.y - ref.y;
   const double area_scale = scale_ * scale_;
-  const bool imminent = visible && have_quadrants &&
-                        a.target.area >= contact_.area * area_scale &&
+  const bool imminent = visible && have_quadrants && a.target.area >= contact_.area * area_scale &&
                         std::hypot(ex, ey) <= contact_.radius_px * scale_;
   const Motion motion = classifier_.Update(
       imminent, visible, ref, q, a.target.x, a.target.y, a.target.area,
@@ -215,8 +223,7 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
     // The most alarming signal: fast alternation, distinct from any direction or sequence.
     d.cue = Cue::kOutOfView;
     d.pattern = Pattern::Sequence({kUp, kDown, kUp, kDown}, kAlertPulseUs, kAlertGapUs,
-                                  CuePriority::kAlert,
-                                  static_cast<uint8_t>(Cue::kOutOfView));
+                                  CuePriority::kAlert, static_cast<uint8_t>(Cue::kOutOfView));
     last_alert_us_ = t_us;
   }
   return d;

@@ -17,7 +17,8 @@ std::array<double, 2> NominalPulseWidthsMs(const Config& config) {
 double SampleQuantile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+  return v[std::min(v.size() - 1,
+                    static_cast<size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
 }
 
 PulseStats MeasurePulses(std::span<const drivers::Edge> edges, std::span<const double> nominal_ms,

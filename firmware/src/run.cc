@@ -18,7 +18,6 @@
 
 namespace fs::firmware {
 
-
 namespace {
 
 // Live cameras: a stall is two frame periods without a frame, unless the config says otherwise.
@@ -86,9 +85,9 @@ Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& con
   camera.timeout_ms = StallMs(config);
   switch (config.camera.source) {
     case CameraSource::kFile: {
-      FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> file,
-                    drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth,
-                                                   vision::kMaxHeight));
+      FS_TRY_ASSIGN(
+          std::unique_ptr<drivers::FrameSource> file,
+          drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth, vision::kMaxHeight));
       return file;
     }
     case CameraSource::kV4l2: {

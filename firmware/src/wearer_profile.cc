@@ -12,7 +12,6 @@
 namespace fs::firmware {
 namespace {
 
-
 // The comment lines (and blank lines) at the top of a file, without trailing blank lines and
 // without the lines of `marker`'s writer.
 std::string LeadingComments(const std::string& text, std::string_view marker) {
@@ -35,8 +34,8 @@ Status WriteFileAtomically(const std::string& path, const std::string& text) {
   {
     std::ofstream f(temp, std::ios::binary | std::ios::trunc);
     if (!f) {
-      return Status::FromErrno(errno, "cannot write " + temp +
-                           " (check that the directory exists and is writable)");
+      return Status::FromErrno(
+          errno, "cannot write " + temp + " (check that the directory exists and is writable)");
     }
     f << text;
     f.flush();
@@ -51,7 +50,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& text) {
   if (ec) {
     std::filesystem::remove(temp, ec);
     return Status::FromErrno(ec.value(), "cannot replace " + path + ": " + ec.message() +
-                         " (check that it is writable)");
+                                             " (check that it is writable)");
   }
   return {};
 }
@@ -66,16 +65,18 @@ Status UpdateWearerProfile(const std::string& path,
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
     std::ifstream f(path, std::ios::binary);
-    if (!f) return Status::PermissionDenied("cannot read wearer profile " + path + " (check its permissions)");
+    if (!f)
+      return Status::PermissionDenied("cannot read wearer profile " + path +
+                                      " (check its permissions)");
     std::ostringstream text;
     text << f.rdbuf();
     toml::parse_result parsed = toml::parse(text.str(), path);
     if (!parsed) {
       const toml::parse_error& err = parsed.error();
       return Status::InvalidArgument("cannot update wearer profile " + path + ":" +
-                           std::to_string(err.source().begin.line) + ": " +
-                           std::string(err.description()) +
-                           " (fix the TOML, or delete the file to start a new profile)");
+                                     std::to_string(err.source().begin.line) + ": " +
+                                     std::string(err.description()) +
+                                     " (fix the TOML, or delete the file to start a new profile)");
     }
     root = std::move(parsed).table();
     comments = LeadingComments(text.str(), marker);
@@ -84,7 +85,7 @@ Status UpdateWearerProfile(const std::string& path,
   }
   if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
     return Status::InvalidArgument("cannot update wearer profile " + path +
-                         ": `guidance` is not a table (make it a [guidance] section)");
+                                   ": `guidance` is not a table (make it a [guidance] section)");
   }
   if (root.get("guidance") == nullptr) root.insert("guidance", toml::table{});
   toml::table& guidance = *root.get_as<toml::table>("guidance");

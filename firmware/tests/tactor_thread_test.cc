@@ -23,7 +23,8 @@ class LockedRecorder final : public drivers::TactorOutput {
  public:
   bool Set(int line, bool on, int64_t t_us) override {
     std::lock_guard<std::mutex> lock(mu_);
-    if (level_[static_cast<size_t>(line)] != on) edges_.push_back({t_us, static_cast<uint8_t>(line), on});
+    if (level_[static_cast<size_t>(line)] != on)
+      edges_.push_back({t_us, static_cast<uint8_t>(line), on});
     level_[static_cast<size_t>(line)] = on;
     return true;
   }
@@ -119,7 +120,7 @@ TEST(TactorThread, AStopRequestTurnsTheLinesOffAndKeepsCuesFromPlaying) {
   stop_requested.store(true);
   ASSERT_TRUE(WaitFor([&] { return out.lines_on() == 0; }));
   const size_t edges_at_stop = out.edges().size();
-  ASSERT_TRUE(scheduler.Submit(Pulse(20'000), 0));  // after the request: must never play
+  ASSERT_TRUE(scheduler.Submit(Pulse(20'000), 0));             // after the request: must never play
   std::this_thread::sleep_for(std::chrono::milliseconds(30));  // several polls
   thread.Stop();
   EXPECT_EQ(thread.counters().stop_requests, 1u);

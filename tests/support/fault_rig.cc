@@ -48,9 +48,9 @@ const char* FaultName(Fault fault) {
 
 std::span<const Fault> AllFaults() {
   static constexpr std::array kAll = {
-      Fault::kStall,       Fault::kLongStall,   Fault::kDisconnect,   Fault::kShortFrames,
-      Fault::kShortRows,   Fault::kWrongFormat, Fault::kMissingPlane, Fault::kNoisePixels,
-      Fault::kGpioGlitch,  Fault::kGpioDown,    Fault::kOverrunStorm, Fault::kLoopHang};
+      Fault::kStall,      Fault::kLongStall,   Fault::kDisconnect,   Fault::kShortFrames,
+      Fault::kShortRows,  Fault::kWrongFormat, Fault::kMissingPlane, Fault::kNoisePixels,
+      Fault::kGpioGlitch, Fault::kGpioDown,    Fault::kOverrunStorm, Fault::kLoopHang};
   return kAll;
 }
 
@@ -277,9 +277,13 @@ int64_t DurationUs(Fault fault) {
 // growing, not the camera's.
 class RigObserver final : public firmware::LoopObserver {
  public:
-  RigObserver(testing::Fault fault, const RigOptions& options, FaultWindow& window, FaultyTactors& tactors,
-              int64_t period_us, std::atomic<bool>& stop)
-      : fault_(fault), options_(options), w_(window), tactors_(tactors), period_us_(period_us),
+  RigObserver(testing::Fault fault, const RigOptions& options, FaultWindow& window,
+              FaultyTactors& tactors, int64_t period_us, std::atomic<bool>& stop)
+      : fault_(fault),
+        options_(options),
+        w_(window),
+        tactors_(tactors),
+        period_us_(period_us),
         stop_(stop) {}
   void Fault(std::string_view what) override { faults.emplace_back(what); }
   void Recovered(std::string_view what) override { recoveries.emplace_back(what); }

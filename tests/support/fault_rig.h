@@ -19,18 +19,18 @@
 namespace fs::testing {
 
 enum class Fault : uint8_t {
-  kStall,          // no frames for 0.5 s, short of a restart
-  kLongStall,      // no frames for 1.6 s: the loop restarts the camera after 1 s
-  kDisconnect,     // Read() fails, the first 3 restarts fail too, then the camera is back
-  kShortFrames,    // 0.5 s of frames half the size the loop was started for
-  kShortRows,      // 0.5 s of frames whose stride is shorter than the width
-  kWrongFormat,    // 0.5 s of frames in a pixel format the loop does not know
-  kMissingPlane,   // 0.5 s of frames without a chroma plane
-  kNoisePixels,    // 0.5 s of frames of noise (valid geometry: nothing to refuse)
-  kGpioGlitch,     // the next 3 tactor writes are refused
-  kGpioDown,       // every tactor write refused for 0.5 s; the lines keep their level
-  kOverrunStorm,   // 1 s in which the loop's work per frame takes 2 frame periods
-  kLoopHang,       // the loop thread blocks for 1 s inside one frame
+  kStall,         // no frames for 0.5 s, short of a restart
+  kLongStall,     // no frames for 1.6 s: the loop restarts the camera after 1 s
+  kDisconnect,    // Read() fails, the first 3 restarts fail too, then the camera is back
+  kShortFrames,   // 0.5 s of frames half the size the loop was started for
+  kShortRows,     // 0.5 s of frames whose stride is shorter than the width
+  kWrongFormat,   // 0.5 s of frames in a pixel format the loop does not know
+  kMissingPlane,  // 0.5 s of frames without a chroma plane
+  kNoisePixels,   // 0.5 s of frames of noise (valid geometry: nothing to refuse)
+  kGpioGlitch,    // the next 3 tactor writes are refused
+  kGpioDown,      // every tactor write refused for 0.5 s; the lines keep their level
+  kOverrunStorm,  // 1 s in which the loop's work per frame takes 2 frame periods
+  kLoopHang,      // the loop thread blocks for 1 s inside one frame
 };
 const char* FaultName(Fault fault);
 std::span<const Fault> AllFaults();
@@ -48,20 +48,20 @@ struct FaultResult {
   // The fault reached the loop: the first bad read or frame, refused write, slow or hung frame;
   // for a stall, the time the first missing frame was due.
   int64_t onset_us = -1;
-  int64_t all_off_us = -1;        // first time at or after the onset every line was off
-  int64_t fault_end_us = -1;      // the device is healthy again
+  int64_t all_off_us = -1;         // first time at or after the onset every line was off
+  int64_t fault_end_us = -1;       // the device is healthy again
   int64_t first_on_after_us = -1;  // the first line on after the fault ended: guidance is back
   int on_edges_in_fault = 0;       // lines turned on between all_off_us and fault_end_us
   int max_lines_on = 0;            // at once, over the whole run
   int64_t longest_on_us = 0;       // over the whole run
   int lines_on_at_end = 0;
-  int faulty_frames = 0;           // broken frames the camera handed over
+  int faulty_frames = 0;  // broken frames the camera handed over
   firmware::LoopCounters loop;
   firmware::SchedulerCounters scheduler;
   firmware::TactorThreadCounters tactor;
-  std::vector<std::string> faults;      // what the loop reported, once per episode
+  std::vector<std::string> faults;  // what the loop reported, once per episode
   std::vector<std::string> recoveries;
-  std::vector<drivers::Edge> edges;     // every physical edge
+  std::vector<drivers::Edge> edges;  // every physical edge
   Status status;
 };
 

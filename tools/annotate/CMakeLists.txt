@@ -2,7 +2,7 @@
 # second pass of vision; only the `fingersight` program links it. Without video files (the
 # board's cross build) Annotate() says to run the bench on the host.
 if(NOT DEFINED FS_WITH_VIDEO_FILES OR FS_WITH_VIDEO_FILES)
-  set(FS_ANNOTATE_SOURCE annotate.cc)
+  set(FS_ANNOTATE_SOURCE annotate.cc painter.cc)
 else()
   set(FS_ANNOTATE_SOURCE annotate_stub.cc)
 endif()

@@ -6,9 +6,10 @@ namespace fs::annotate {
 
 Status Annotate(const AnnotateOptions& options, const firmware::Config&, const RunLog&,
                 AnnotateResult*) {
-  return Status::Unimplemented("cannot annotate " + options.video +
-                       ": this build has no video-file support (built for the board); run the "
-                       "bench on the host");
+  return Status::Unimplemented(
+      "cannot annotate " + options.video +
+      ": this build has no video-file support (built for the board); run the "
+      "bench on the host");
 }
 
 }  // namespace fs::annotate

@@ -23,21 +23,21 @@ using firmware::CopyToI420;
 using firmware::Cue;
 using firmware::CueName;
 using firmware::Decision;
+using firmware::MeasurePulses;
 using firmware::MonotonicUs;
 using firmware::Motion;
 using firmware::MotionName;
+using firmware::NominalPulseWidthsMs;
 using firmware::Pattern;
-using firmware::TactorThread;
-using firmware::TactorGuards;
-using firmware::SleepUntilUs;
 using firmware::PulseStats;
 using firmware::SampleQuantile;
+using firmware::SleepUntilUs;
+using firmware::TactorGuards;
+using firmware::TactorThread;
 using firmware::ToYuvView;
 using firmware::WriteEdgeLog;
 using firmware::WriteFrameCsv;
 using firmware::WriteText;
-using firmware::MeasurePulses;
-using firmware::NominalPulseWidthsMs;
 
 size_t I420Bytes(int w, int h) { return static_cast<size_t>(w) * h * 3 / 2; }
 
@@ -57,7 +57,7 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
   std::unique_ptr<Bench> bench(new Bench());
   bench->config_ = config;
   FS_TRY_ASSIGN(bench->source_, drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                                vision::kMaxHeight));
+                                                               vision::kMaxHeight));
   const drivers::SourceInfo& info = bench->source_->info();
   FS_TRY(bench->pipeline_.Start(info.width, info.height, config, info.name));
   const size_t frames_hint =
@@ -270,10 +270,8 @@ Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth
                  {"width", source().width},
                  {"height", source().height},
                  {"fps", source().fps}};
-  j["tool"] = {{"n", p.n},
-               {"h", p.h},
-               {"k", p.k},
-               {"hand", p.hand == Hand::kRight ? "right" : "left"}};
+  j["tool"] = {
+      {"n", p.n}, {"h", p.h}, {"k", p.k}, {"hand", p.hand == Hand::kRight ? "right" : "left"}};
   if (truth != nullptr) {
     const TipAccuracy& tip = truth->tip;
     j["tip_err_px"] = {

@@ -21,7 +21,7 @@
 namespace fs::calibrate {
 namespace {
 
-constexpr int kMaxOffsetPx = 480;     // guidance.aim_dy's range; aim_dx's is 640
+constexpr int kMaxOffsetPx = 480;  // guidance.aim_dy's range; aim_dx's is 640
 constexpr int kMaxFrames = 100'000;
 // Our line in the profile's leading comments; replaced, not repeated, on every run.
 constexpr std::string_view kMarker = "# fingersight calibrate:";
@@ -29,28 +29,29 @@ constexpr std::string_view kMarker = "# fingersight calibrate:";
 Status CheckOptions(const CalibrateOptions& o) {
   if (o.deadband_px < 0 || o.deadband_px > kMaxOffsetPx) {
     return Status::OutOfRange("--deadband-px " + std::to_string(o.deadband_px) +
-                         " is out of range (0.." + std::to_string(kMaxOffsetPx) + " px)");
+                              " is out of range (0.." + std::to_string(kMaxOffsetPx) + " px)");
   }
   if (o.max_px < 1 || o.max_px > kMaxOffsetPx) {
     return Status::OutOfRange("--max-px " + std::to_string(o.max_px) + " is out of range (1.." +
-                         std::to_string(kMaxOffsetPx) + " px, the range of guidance.aim_dy)");
+                              std::to_string(kMaxOffsetPx) + " px, the range of guidance.aim_dy)");
   }
   if (o.deadband_px > o.max_px) {
-    return Status::OutOfRange("--deadband-px " + std::to_string(o.deadband_px) + " is above --max-px " +
-                         std::to_string(o.max_px) +
-                         " (every offset would be zeroed; lower the deadband)");
+    return Status::OutOfRange("--deadband-px " + std::to_string(o.deadband_px) +
+                              " is above --max-px " + std::to_string(o.max_px) +
+                              " (every offset would be zeroed; lower the deadband)");
   }
   if (o.min_frames < 1 || o.min_frames > kMaxFrames) {
-    return Status::OutOfRange("--min-frames " + std::to_string(o.min_frames) + " is out of range (1.." +
-                         std::to_string(kMaxFrames) + ")");
+    return Status::OutOfRange("--min-frames " + std::to_string(o.min_frames) +
+                              " is out of range (1.." + std::to_string(kMaxFrames) + ")");
   }
   if (o.frames < 0 || o.frames > kMaxFrames) {
     return Status::OutOfRange("--frames " + std::to_string(o.frames) + " is out of range (0.." +
-                         std::to_string(kMaxFrames) + "; 0 reads to the end of the clip)");
+                              std::to_string(kMaxFrames) + "; 0 reads to the end of the clip)");
   }
   if (o.frames > 0 && o.frames < o.min_frames) {
-    return Status::InvalidArgument("--frames " + std::to_string(o.frames) + " is below --min-frames " +
-                         std::to_string(o.min_frames) + " (read more frames)");
+    return Status::InvalidArgument("--frames " + std::to_string(o.frames) +
+                                   " is below --min-frames " + std::to_string(o.min_frames) +
+                                   " (read more frames)");
   }
   return {};
 }
@@ -105,9 +106,9 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
   if (options.video.empty()) {
     return Status::InvalidArgument("no calibration clip (pass --video CLIP)");
   }
-  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
-                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                               vision::kMaxHeight));
+  FS_TRY_ASSIGN(
+      std::unique_ptr<drivers::VideoFileSource> source,
+      drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight));
   return RunCalibrate(options, *source, out, result);
 }
 
@@ -129,8 +130,9 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
     const drivers::ReadResult r = source.Read(frame);
     if (r == drivers::ReadResult::kEnd) break;
     if (r == drivers::ReadResult::kTimeout) {
-      return Status::Unavailable("no frame from " + name + " after " + std::to_string(result.frames) +
-                           " frames (check the camera and its cable)");
+      return Status::Unavailable("no frame from " + name + " after " +
+                                 std::to_string(result.frames) +
+                                 " frames (check the camera and its cable)");
     }
     if (r == drivers::ReadResult::kError) return Status::Unavailable(source.last_error());
     if (result.frames == 0) {
@@ -141,14 +143,14 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
       vision::Arena arena({memory.get(), bytes});
       if (vision::InitError e = finder.Init(frame.width, frame.height, config.vision.target, arena);
           e != vision::InitError::kNone) {
-        return Status::InvalidArgument("cannot look for the target in " + name + ": " + vision::Describe(e) +
-                             " (check the target.* settings)");
+        return Status::InvalidArgument("cannot look for the target in " + name + ": " +
+                                       vision::Describe(e) + " (check the target.* settings)");
       }
       xs.reserve(options.frames > 0 ? static_cast<size_t>(options.frames) : 512);
       ys.reserve(xs.capacity());
     } else if (frame.width != result.width || frame.height != result.height) {
       return Status::InvalidArgument(name + ": frame " + std::to_string(result.frames) +
-                           " changes size (record the calibration at one size)");
+                                     " changes size (record the calibration at one size)");
     }
     ++result.frames;
     const vision::TargetEstimate t = finder.Process(firmware::ToYuvView(frame));
@@ -159,14 +161,16 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
   }
   result.used = static_cast<int>(xs.size());
   if (result.frames == 0) {
-    return Status::FailedPrecondition(name + " gave no frames (record the calibration gesture again)");
+    return Status::FailedPrecondition(name +
+                                      " gave no frames (record the calibration gesture again)");
   }
   if (result.used < options.min_frames) {
-    return Status::FailedPrecondition("the target was found in only " + std::to_string(result.used) + " of " +
-                         std::to_string(result.frames) + " frames of " + name + " (need " +
-                         std::to_string(options.min_frames) +
-                         "): point the ring at the red target straight ahead, keep it in view, "
-                         "and record again (or adjust target.* with --set)");
+    return Status::FailedPrecondition(
+        "the target was found in only " + std::to_string(result.used) + " of " +
+        std::to_string(result.frames) + " frames of " + name + " (need " +
+        std::to_string(options.min_frames) +
+        "): point the ring at the red target straight ahead, keep it in view, "
+        "and record again (or adjust target.* with --set)");
   }
   // The guidance keys are px at 640x480.
   const double to_reference = static_cast<double>(kReferenceWidthPx) / result.width;

@@ -11,9 +11,8 @@ int main(int argc, char** argv) {
   CLI::App app{"fingersight - finger-worn camera ring that guides a hand-held tool by vibration"};
   app.require_subcommand(1);
   using namespace fs::fingersight;
-  const std::array commands = {AddBench(app),     AddRun(app),       AddSafeOff(app),
-                               AddStudy(app),     AddSweep(app),     AddCalibrate(app),
-                               AddListCameras(app), AddKeys(app)};
+  const std::array commands = {AddBench(app), AddRun(app),       AddSafeOff(app),     AddStudy(app),
+                               AddSweep(app), AddCalibrate(app), AddListCameras(app), AddKeys(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -84,8 +84,8 @@ Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& out) {
   }
   termios saved{};
   if (tcgetattr(fd, &saved) != 0) {
-    return Status::FromErrno(errno, std::string("cannot read the terminal settings: ") +
-                                  std::strerror(errno));
+    return Status::FromErrno(
+        errno, std::string("cannot read the terminal settings: ") + std::strerror(errno));
   }
   if (pipe2(g_wake, O_CLOEXEC | O_NONBLOCK) != 0) {
     return Status::FromErrno(errno, std::string("cannot create a pipe: ") + std::strerror(errno));
@@ -107,8 +107,8 @@ Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& out) {
   raw.c_cc[VMIN] = 1;
   raw.c_cc[VTIME] = 0;
   if (tcsetattr(fd, TCSANOW, &raw) != 0) {
-    return Status::FromErrno(errno, std::string("cannot put the terminal in raw mode: ") +
-                                  std::strerror(errno));
+    return Status::FromErrno(
+        errno, std::string("cannot put the terminal in raw mode: ") + std::strerror(errno));
   }
   out = std::move(t);
   return {};

@@ -51,7 +51,7 @@ void PrintConfusion(std::FILE* out, const StudyResult& result) {
 Status WriteProfile(const std::string& path, const StudyResult& result) {
   if (result.best_duration_ms <= 0) {
     return Status::FailedPrecondition("no wearer profile to write to " + path +
-                         ": the study did not finish (run it to the end)");
+                                      ": the study did not finish (run it to the end)");
   }
   // Only guidance.pulse_ms is the study's: an aim offset from `fingersight calibrate` stays.
   constexpr std::string_view kMarker = "# fingersight study:";

@@ -73,7 +73,8 @@ Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms,
     clock.SleepUntilUs(due);
   }
   if (scheduler.counters().write_failures > 0) {
-    return Status::Unavailable("a tactor line refused an edge (check the wiring and the GPIO driver)");
+    return Status::Unavailable(
+        "a tactor line refused an edge (check the wiring and the GPIO driver)");
   }
   return {};
 }
@@ -134,7 +135,8 @@ int BestDuration(const std::vector<DurationResult>& durations) {
 
 Status CheckOptions(const StudyOptions& options) {
   if (options.durations_ms.empty()) {
-    return Status::InvalidArgument("study durations: none given (give at least one, e.g. 60,90,120)");
+    return Status::InvalidArgument(
+        "study durations: none given (give at least one, e.g. 60,90,120)");
   }
   // The profile must load as a config file: check each duration with the runtime's own rules.
   for (int ms : options.durations_ms) {
@@ -149,12 +151,13 @@ Status CheckOptions(const StudyOptions& options) {
     }
   }
   if (options.per_direction < 1 || options.per_direction > kMaxPerDirection) {
-    return Status::OutOfRange("study signals per direction: " + std::to_string(options.per_direction) +
-                         " is out of range (1.." + std::to_string(kMaxPerDirection) + ")");
+    return Status::OutOfRange(
+        "study signals per direction: " + std::to_string(options.per_direction) +
+        " is out of range (1.." + std::to_string(kMaxPerDirection) + ")");
   }
   if (options.gap_ms < 0 || options.gap_ms > kMaxGapMs) {
     return Status::OutOfRange("study gap: " + std::to_string(options.gap_ms) +
-                         " ms is out of range (0.." + std::to_string(kMaxGapMs) + ")");
+                              " ms is out of range (0.." + std::to_string(kMaxGapMs) + ")");
   }
   return {};
 }
@@ -208,9 +211,9 @@ Status RunStudy(const StudyOptions& options, drivers::TactorOutput& tactors, Ans
                                        ? "answer " + std::to_string(*answer) + " is not a direction"
                                        : answers.StopReason();
         return Status::Cancelled("study stopped after " + std::to_string(answered) + " of " +
-                             std::to_string(total) + " answers (" +
-                             std::to_string(total - answered) + " missing): " + reason +
-                             "; all tactors are off");
+                                 std::to_string(total) + " answers (" +
+                                 std::to_string(total - answered) + " missing): " + reason +
+                                 "; all tactors are off");
       }
       ++answered;
       r.answers.push_back(*answer);

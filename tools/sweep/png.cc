@@ -12,11 +12,11 @@ Status WritePng(const std::string& path, const cv::Mat& bgr) {
     ok = cv::imwrite(path, bgr, params);
   } catch (const cv::Exception& e) {
     return Status::Unavailable("cannot write " + path + ": " + e.what() +
-                                  " (check the --out path)");
+                               " (check the --out path)");
   }
   if (!ok) {
     return Status::Unavailable("cannot write " + path +
-                                  " (check that the directory exists and is writable)");
+                               " (check that the directory exists and is writable)");
   }
   return {};
 }

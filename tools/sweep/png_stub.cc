@@ -6,8 +6,8 @@ namespace fs::sweep {
 
 Status WritePng(const std::string& path, const cv::Mat&) {
   return Status::Unimplemented("cannot write " + path +
-                                ": this build has no image-file support (built for the board); "
-                                "run the sweep on the host");
+                               ": this build has no image-file support (built for the board); "
+                               "run the sweep on the host");
 }
 
 }  // namespace fs::sweep

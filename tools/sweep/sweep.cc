@@ -28,14 +28,14 @@ std::string Join(const std::vector<int>& values) {
 Status CheckGrid(const Config& base, const std::vector<int>& values, const char* flag,
                  const char* key, const char* example) {
   if (values.empty()) {
-    return Status::InvalidArgument(std::string(flag) + " is empty (give at least one value, e.g. " + flag +
-                         " " + example + ")");
+    return Status::InvalidArgument(std::string(flag) + " is empty (give at least one value, e.g. " +
+                                   flag + " " + example + ")");
   }
   for (size_t i = 0; i < values.size(); ++i) {
     if (std::find(values.begin(), values.begin() + static_cast<ptrdiff_t>(i), values[i]) !=
         values.begin() + static_cast<ptrdiff_t>(i)) {
       return Status::InvalidArgument(std::string(flag) + " " + Join(values) + " lists " +
-                           std::to_string(values[i]) + " twice (give each value once)");
+                                     std::to_string(values[i]) + " twice (give each value once)");
     }
     Config probe = base;
     FS_TRY(firmware::ApplySetting(probe, key, std::to_string(values[i]))
@@ -204,8 +204,8 @@ Status WriteReports(const std::string& out_dir, const SweepResult& out) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
-    return Status::FromErrno(ec.value(), "cannot create " + out_dir + ": " + ec.message() +
-                                             " (check the --out path)");
+    return Status::FromErrno(
+        ec.value(), "cannot create " + out_dir + ": " + ec.message() + " (check the --out path)");
   }
   const std::filesystem::path dir(out_dir);
   FS_TRY(WriteSweepCsv((dir / "sweep.csv").string(), out));

@@ -51,19 +51,32 @@ ToolField CheckToolParams(const ToolParams& p) {
 
 const char* FieldName(ToolField field) {
   switch (field) {
-    case ToolField::kNone: return "";
-    case ToolField::kN: return "n";
-    case ToolField::kH: return "h";
-    case ToolField::kK: return "k";
-    case ToolField::kBlock: return "block";
-    case ToolField::kMinMovingBlocks: return "min_moving_blocks";
-    case ToolField::kMaxBlobFraction: return "max_blob_fraction";
-    case ToolField::kMinBlobArea: return "min_blob_area";
-    case ToolField::kJumpPx: return "jump_px";
-    case ToolField::kHistory: return "history";
-    case ToolField::kHoldMs: return "hold_ms";
-    case ToolField::kMergeGapPx: return "merge_gap_px";
-    case ToolField::kMergeMinArea: return "merge_min_area";
+    case ToolField::kNone:
+      return "";
+    case ToolField::kN:
+      return "n";
+    case ToolField::kH:
+      return "h";
+    case ToolField::kK:
+      return "k";
+    case ToolField::kBlock:
+      return "block";
+    case ToolField::kMinMovingBlocks:
+      return "min_moving_blocks";
+    case ToolField::kMaxBlobFraction:
+      return "max_blob_fraction";
+    case ToolField::kMinBlobArea:
+      return "min_blob_area";
+    case ToolField::kJumpPx:
+      return "jump_px";
+    case ToolField::kHistory:
+      return "history";
+    case ToolField::kHoldMs:
+      return "hold_ms";
+    case ToolField::kMergeGapPx:
+      return "merge_gap_px";
+    case ToolField::kMergeMinArea:
+      return "merge_min_area";
   }
   return "?";
 }

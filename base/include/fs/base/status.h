@@ -20,22 +20,22 @@ namespace fs {
 // When to use which (the codes are a subset of Pigweed's / absl's canonical codes, same order):
 enum class StatusCode : uint8_t {
   kOk = 0,
-  kCancelled = 1,            // the person or a signal stopped the work before it finished
-  kUnknown = 2,              // nothing better fits; avoid
-  kInvalidArgument = 3,      // the input itself is wrong (a config value, a malformed file row)
-  kDeadlineExceeded = 4,     // a device did not answer in time
-  kNotFound = 5,             // a file, device, camera, chip or line that is not there
-  kAlreadyExists = 6,        // something that must be unique is not (a pin used twice)
-  kPermissionDenied = 7,     // the OS refused access (group membership, file mode)
-  kResourceExhausted = 8,    // out of memory, buffers, disk or capacity
-  kFailedPrecondition = 9,   // the input is fine but the system is not in the state it needs
-                             // (a module built for another ABI, a flag that needs another)
-  kAborted = 10,             // the work was interrupted by a fault it cannot continue past
-  kOutOfRange = 11,          // a value outside the range the build or the key table allows
-  kUnimplemented = 12,       // this build or device does not offer it (no video files on the board)
-  kInternal = 13,            // a bug: an invariant of ours broke
-  kUnavailable = 14,         // a device or file is there but cannot be used now; retrying may work
-  kDataLoss = 15,            // a file or stream is truncated or corrupt, or a write did not land
+  kCancelled = 1,           // the person or a signal stopped the work before it finished
+  kUnknown = 2,             // nothing better fits; avoid
+  kInvalidArgument = 3,     // the input itself is wrong (a config value, a malformed file row)
+  kDeadlineExceeded = 4,    // a device did not answer in time
+  kNotFound = 5,            // a file, device, camera, chip or line that is not there
+  kAlreadyExists = 6,       // something that must be unique is not (a pin used twice)
+  kPermissionDenied = 7,    // the OS refused access (group membership, file mode)
+  kResourceExhausted = 8,   // out of memory, buffers, disk or capacity
+  kFailedPrecondition = 9,  // the input is fine but the system is not in the state it needs
+                            // (a module built for another ABI, a flag that needs another)
+  kAborted = 10,            // the work was interrupted by a fault it cannot continue past
+  kOutOfRange = 11,         // a value outside the range the build or the key table allows
+  kUnimplemented = 12,      // this build or device does not offer it (no video files on the board)
+  kInternal = 13,           // a bug: an invariant of ours broke
+  kUnavailable = 14,        // a device or file is there but cannot be used now; retrying may work
+  kDataLoss = 15,           // a file or stream is truncated or corrupt, or a write did not land
 };
 
 // "ok", "invalid_argument", ... (for JSON and test failure output).
@@ -44,53 +44,80 @@ enum class StatusCode : uint8_t {
 // Header-only, so the libcamera module kit (built on the board from a few files) needs no .cc.
 inline const char* StatusCodeName(StatusCode code) {
   switch (code) {
-    case StatusCode::kOk: return "ok";
-    case StatusCode::kCancelled: return "cancelled";
-    case StatusCode::kUnknown: return "unknown";
-    case StatusCode::kInvalidArgument: return "invalid_argument";
-    case StatusCode::kDeadlineExceeded: return "deadline_exceeded";
-    case StatusCode::kNotFound: return "not_found";
-    case StatusCode::kAlreadyExists: return "already_exists";
-    case StatusCode::kPermissionDenied: return "permission_denied";
-    case StatusCode::kResourceExhausted: return "resource_exhausted";
-    case StatusCode::kFailedPrecondition: return "failed_precondition";
-    case StatusCode::kAborted: return "aborted";
-    case StatusCode::kOutOfRange: return "out_of_range";
-    case StatusCode::kUnimplemented: return "unimplemented";
-    case StatusCode::kInternal: return "internal";
-    case StatusCode::kUnavailable: return "unavailable";
-    case StatusCode::kDataLoss: return "data_loss";
+    case StatusCode::kOk:
+      return "ok";
+    case StatusCode::kCancelled:
+      return "cancelled";
+    case StatusCode::kUnknown:
+      return "unknown";
+    case StatusCode::kInvalidArgument:
+      return "invalid_argument";
+    case StatusCode::kDeadlineExceeded:
+      return "deadline_exceeded";
+    case StatusCode::kNotFound:
+      return "not_found";
+    case StatusCode::kAlreadyExists:
+      return "already_exists";
+    case StatusCode::kPermissionDenied:
+      return "permission_denied";
+    case StatusCode::kResourceExhausted:
+      return "resource_exhausted";
+    case StatusCode::kFailedPrecondition:
+      return "failed_precondition";
+    case StatusCode::kAborted:
+      return "aborted";
+    case StatusCode::kOutOfRange:
+      return "out_of_range";
+    case StatusCode::kUnimplemented:
+      return "unimplemented";
+    case StatusCode::kInternal:
+      return "internal";
+    case StatusCode::kUnavailable:
+      return "unavailable";
+    case StatusCode::kDataLoss:
+      return "data_loss";
   }
   return "unknown";
 }
 
 inline StatusCode StatusCodeFromErrno(int error_number) {
   switch (error_number) {
-    case 0: return StatusCode::kUnknown;  // a failure reported without errno
+    case 0:
+      return StatusCode::kUnknown;  // a failure reported without errno
     case ENOENT:
     case ENODEV:
-    case ENXIO: return StatusCode::kNotFound;
+    case ENXIO:
+      return StatusCode::kNotFound;
     case EACCES:
     case EPERM:
-    case EROFS: return StatusCode::kPermissionDenied;
-    case EEXIST: return StatusCode::kAlreadyExists;
+    case EROFS:
+      return StatusCode::kPermissionDenied;
+    case EEXIST:
+      return StatusCode::kAlreadyExists;
     case EINVAL:
     case ENOTDIR:
     case EISDIR:
-    case ENAMETOOLONG: return StatusCode::kInvalidArgument;
+    case ENAMETOOLONG:
+      return StatusCode::kInvalidArgument;
     case ENOMEM:
     case ENOSPC:
     case EMFILE:
     case ENFILE:
-    case EDQUOT: return StatusCode::kResourceExhausted;
-    case ETIMEDOUT: return StatusCode::kDeadlineExceeded;
-    case EINTR: return StatusCode::kCancelled;
-    case EIO: return StatusCode::kDataLoss;
+    case EDQUOT:
+      return StatusCode::kResourceExhausted;
+    case ETIMEDOUT:
+      return StatusCode::kDeadlineExceeded;
+    case EINTR:
+      return StatusCode::kCancelled;
+    case EIO:
+      return StatusCode::kDataLoss;
     case ENOTTY:
-    case EOPNOTSUPP: return StatusCode::kUnimplemented;
+    case EOPNOTSUPP:
+      return StatusCode::kUnimplemented;
     case EBUSY:
     case EAGAIN:
-    default: return StatusCode::kUnavailable;
+    default:
+      return StatusCode::kUnavailable;
   }
 }
 
@@ -153,7 +180,7 @@ class [[nodiscard]] Status {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : value_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : value_(std::move(value)) {}         // NOLINT(google-explicit-constructor)
   Result(Status status) : status_(std::move(status)) {  // NOLINT(google-explicit-constructor)
     if (status_.ok()) status_ = Status::Internal("a Result was made from an ok Status");
   }
@@ -187,11 +214,11 @@ const Status& StatusOf(const Result<T>& r) {
 #define FS_STATUS_CONCAT(a, b) FS_STATUS_CONCAT_INNER(a, b)
 
 // Returns the Status of `expr` (a Status or a Result) from the enclosing function when not ok.
-#define FS_TRY(expr)                                                        \
-  do {                                                                      \
-    if (const auto& fs_try_result = (expr); !fs_try_result.ok()) {          \
-      return ::fs::internal::StatusOf(fs_try_result);                       \
-    }                                                                       \
+#define FS_TRY(expr)                                               \
+  do {                                                             \
+    if (const auto& fs_try_result = (expr); !fs_try_result.ok()) { \
+      return ::fs::internal::StatusOf(fs_try_result);              \
+    }                                                              \
   } while (0)
 
 // `FS_TRY_ASSIGN(auto source, OpenSource(...));` declares (or assigns) `lhs` from a Result's

@@ -15,13 +15,13 @@ const char* MotionName(Motion motion);
 
 struct ContactParams {
   // Pixel values are for 640x480 and scale with the frame.
-  int area = 1000;      // px: target at least this big ...
-  int radius_px = 110;  // ... with its centre this close to the tip: contact imminent
-  int window_frames = 5;        // frames the motion is summed over (1..kMaxWindow)
-  int move_px = 32;             // target centre displacement over the window that is an event
-  double bump_shrink = 0.15;    // area drop over the window that favours bump in the vote
-  int refractory_ms = 1500;     // after a verdict, no new contact for this long
-  double hand_moving = 0.20;    // share of moving background tiles that means the hand moved
+  int area = 1000;            // px: target at least this big ...
+  int radius_px = 110;        // ... with its centre this close to the tip: contact imminent
+  int window_frames = 5;      // frames the motion is summed over (1..kMaxWindow)
+  int move_px = 32;           // target centre displacement over the window that is an event
+  double bump_shrink = 0.15;  // area drop over the window that favours bump in the vote
+  int refractory_ms = 1500;   // after a verdict, no new contact for this long
+  double hand_moving = 0.20;  // share of moving background tiles that means the hand moved
 
   static constexpr int kMaxWindow = 16;
 };

@@ -22,8 +22,8 @@
 #include <span>
 #include <string_view>
 
-#include "fs/drivers/frame_source.h"
 #include "fs/base/status.h"
+#include "fs/drivers/frame_source.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/pipeline.h"
@@ -32,7 +32,6 @@
 #include "fs/firmware/tactor_thread.h"
 
 namespace fs::firmware {
-
 
 enum class LoopState : uint8_t { kStarting, kRunning, kStalled, kRestarting, kStopped };
 const char* LoopStateName(LoopState state);
@@ -58,8 +57,8 @@ struct LoopCounters {
   uint64_t bad_frames = 0;   // frames that could not be read safely (size, planes, strides)
   uint64_t restarts = 0;     // successful camera restarts
   uint64_t restart_failures = 0;
-  uint64_t cues = 0;        // cues handed to the scheduler
-  uint64_t queue_full = 0;  // cues the scheduler's queue refused
+  uint64_t cues = 0;           // cues handed to the scheduler
+  uint64_t queue_full = 0;     // cues the scheduler's queue refused
   uint64_t tactor_faults = 0;  // episodes of tactor writes refused (the tactor thread's output)
   uint64_t rewinds = 0;        // rewind_at_end: times the clip started over
 };

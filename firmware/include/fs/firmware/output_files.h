@@ -17,7 +17,7 @@ Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edge
 // frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue
 // `err_px`, when not empty (one per record), adds a last column err_px (-1: not computed).
 Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
-                              std::span<const double> err_px = {});
+                     std::span<const double> err_px = {});
 
 // Any text.
 Status WriteText(const std::string& path, const std::string& text);

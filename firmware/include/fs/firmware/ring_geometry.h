@@ -26,10 +26,17 @@ struct Mounting {
 inline Vec2 ImageToRing(Vec2 v, Mounting m) {
   Vec2 r = v;
   switch (m.rotation_deg) {
-    case 90: r = {-v.y, v.x}; break;
-    case 180: r = {-v.x, -v.y}; break;
-    case 270: r = {v.y, -v.x}; break;
-    default: break;
+    case 90:
+      r = {-v.y, v.x};
+      break;
+    case 180:
+      r = {-v.x, -v.y};
+      break;
+    case 270:
+      r = {v.y, -v.x};
+      break;
+    default:
+      break;
   }
   if (m.mirror) r.x = -r.x;
   return r;
@@ -39,20 +46,28 @@ inline Vec2 ImageToRing(Vec2 v, Mounting m) {
 inline Vec2 RingToImage(Vec2 r, Mounting m) {
   if (m.mirror) r.x = -r.x;
   switch (m.rotation_deg) {
-    case 90: return {r.y, -r.x};
-    case 180: return {-r.x, -r.y};
-    case 270: return {-r.y, r.x};
-    default: return r;
+    case 90:
+      return {r.y, -r.x};
+    case 180:
+      return {-r.x, -r.y};
+    case 270:
+      return {-r.y, r.x};
+    default:
+      return r;
   }
 }
 
 // The unit vector a tactor stands for in the ring's frame: up (0, -1), right (1, 0), ...
 inline Vec2 TactorVector(Tactor t) {
   switch (t) {
-    case Tactor::kUp: return {0, -1};
-    case Tactor::kRight: return {1, 0};
-    case Tactor::kDown: return {0, 1};
-    case Tactor::kLeft: return {-1, 0};
+    case Tactor::kUp:
+      return {0, -1};
+    case Tactor::kRight:
+      return {1, 0};
+    case Tactor::kDown:
+      return {0, 1};
+    case Tactor::kLeft:
+      return {-1, 0};
   }
   return {};
 }

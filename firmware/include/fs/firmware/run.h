@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/frame_source.h"
 #include "fs/base/status.h"
+#include "fs/drivers/frame_source.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
 
@@ -27,8 +27,7 @@ struct RunOptions {
 
 // Returns the first error that stopped the ring from starting or running. Every tactor line is
 // off when it returns, on every path.
-Status RunRing(const Config& config, const RunOptions& options,
-                        const std::atomic<bool>& stop);
+Status RunRing(const Config& config, const RunOptions& options, const std::atomic<bool>& stop);
 
 // The tactor backend tactors.backend names: GPIO lines, or the recording backend with fixed
 // storage (edges past `record_capacity` are counted, not stored).

@@ -20,7 +20,7 @@ namespace fs::firmware {
 // already starting with the marker) appended. Written to a temporary file and renamed, so a
 // failure leaves the old profile whole. Errors name the file and the fix.
 Status UpdateWearerProfile(const std::string& path,
-                                    std::span<const std::pair<std::string_view, int64_t>> values,
-                                    std::string_view marker, const std::string& comment_lines);
+                           std::span<const std::pair<std::string_view, int64_t>> values,
+                           std::string_view marker, const std::string& comment_lines);
 
 }  // namespace fs::firmware

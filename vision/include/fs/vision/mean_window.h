@@ -1,4 +1,5 @@
-// Running mean of the last N luma frames and the stationary mask |I - M| <= h (design §2 steps 1-2).
+// Running mean of the last N luma frames and the stationary mask |I - M| <= h (design §2 steps
+// 1-2).
 #pragma once
 
 #include <cstddef>

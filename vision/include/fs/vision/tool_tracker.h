@@ -48,8 +48,8 @@ struct ToolParams {
   int history = 5;                  // raw tips in the median, 1..kMaxHistory
   int hold_ms = 2000;               // how long a held tip stays valid, >= 0
   bool anchored = true;             // tool blob must touch the hand side (false: the largest)
-  int merge_gap_px = 24;            // join components beyond the tip across this gap, 0 (off)..kMaxMergeGapPx
-  int merge_min_area = 60;          // smallest component worth joining (px)
+  int merge_gap_px = 24;  // join components beyond the tip across this gap, 0 (off)..kMaxMergeGapPx
+  int merge_min_area = 60;  // smallest component worth joining (px)
 
   // The limits the kernels are built for. The config's key table takes its ranges for these
   // fields from here; the other fields' ranges are the key table's alone.

@@ -15,13 +15,12 @@
 #include <string>
 
 #include "fs/base/status.h"
-#include "fs/drivers/tactors.h"
 #include "fs/bench/bench.h"
+#include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/pipeline.h"
 
 namespace fs::annotate {
-
 
 // What the run did. Edge times are clip time (or, after --realtime, time since the run began,
 // which is clip time give or take the pacing error).

@@ -18,6 +18,8 @@
 #include <vector>
 
 #include "fs/base/status.h"
+#include "fs/bench/progress_bar.h"
+#include "fs/bench/truth.h"
 #include "fs/drivers/tactors.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/config.h"
@@ -25,8 +27,6 @@
 #include "fs/firmware/policy.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
-#include "fs/bench/progress_bar.h"
-#include "fs/bench/truth.h"
 #include "fs/vision/analyzer.h"
 
 namespace fs::bench {
@@ -37,7 +37,6 @@ using firmware::LatencyHistogram;
 using firmware::Pipeline;
 using firmware::Scheduler;
 using firmware::SchedulerCounters;
-
 
 struct BenchOptions {
   std::string video;

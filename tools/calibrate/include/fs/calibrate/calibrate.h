@@ -21,19 +21,18 @@
 #include <string>
 #include <vector>
 
-#include "fs/drivers/frame_source.h"
 #include "fs/base/status.h"
+#include "fs/drivers/frame_source.h"
 #include "fs/firmware/config.h"
 
 namespace fs::calibrate {
 
-
 struct CalibrateOptions {
-  std::string video;              // the clip RunCalibrate(options, out, result) reads
-  int deadband_px = 8;            // offsets shorter than this become 0 (px at 640x480)
-  int max_px = 120;               // longer offsets are shortened to this, direction kept
-  int min_frames = 15;            // frames with the target needed for a result
-  std::string profile_out;        // wearer profile (TOML) to write or update; empty: not written
+  std::string video;        // the clip RunCalibrate(options, out, result) reads
+  int deadband_px = 8;      // offsets shorter than this become 0 (px at 640x480)
+  int max_px = 120;         // longer offsets are shortened to this, direction kept
+  int min_frames = 15;      // frames with the target needed for a result
+  std::string profile_out;  // wearer profile (TOML) to write or update; empty: not written
   int frames = 0;  // frames to read: 0 reads to the end of the source (a clip); a live camera
                    // needs a count (90 is 3 s at 30 fps)
   // The runtime's configuration, built by firmware::LoadConfig (target.* colour ranges, ...).

@@ -21,7 +21,6 @@
 
 namespace fs::study {
 
-
 struct StudyOptions {
   std::vector<int> durations_ms{60, 90, 120};  // one block each, in this order
   int per_direction = 10;                      // signals per direction in each block

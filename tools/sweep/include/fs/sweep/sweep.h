@@ -15,11 +15,10 @@
 
 #include "fs/base/status.h"
 #include "fs/bench/bench.h"
-#include "fs/firmware/config.h"
 #include "fs/bench/truth.h"
+#include "fs/firmware/config.h"
 
 namespace fs::sweep {
-
 
 struct SweepOptions {
   // Videos; clip i's truth CSV is truths[i] when given, else the video's path with .csv.
@@ -29,7 +28,7 @@ struct SweepOptions {
   std::vector<int> k{11, 17, 23};   // tool.k values (columns)
   // The settings `config` was built with ("key=value"), for the report; not applied here.
   std::vector<std::string> sets;
-  int threads = 0;                  // 0: std::thread::hardware_concurrency()
+  int threads = 0;      // 0: std::thread::hardware_concurrency()
   std::string out_dir;  // sweep.csv, sweep.md and sweep.png go here (made if missing); empty: none
   // What every run starts from, built by firmware::LoadConfig; each run sets tool.h and tool.k.
   firmware::Config config;
