@@ -56,7 +56,9 @@ struct BenchRun {
 
 BenchRun RunBench(const std::string& clip) {
   BenchRun run;
-  const Status opened = Bench::Open({.video = clip, .preload = true}, run.config, run.bench);
+  auto bench_made = Bench::Open({.video = clip, .preload = true}, run.config);
+  const Status opened = bench_made.status();
+  if (bench_made.ok()) run.bench = std::move(bench_made).value();
   EXPECT_TRUE(opened.ok()) << opened.message();
   if (!opened.ok()) return run;
   EXPECT_TRUE(run.bench->Preload().ok());

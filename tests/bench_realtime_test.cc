@@ -27,7 +27,9 @@ TEST(BenchRealtime, EdgeLogIsCompleteOrderedAndEndsAllOff) {
     }
   }
   std::unique_ptr<Bench> bench;
-  ASSERT_TRUE(Bench::Open({.video = path.string(), .preload = true}, {}, bench).ok());
+  auto bench_made = Bench::Open({.video = path.string(), .preload = true}, {});
+  ASSERT_TRUE(bench_made.ok()) << bench_made.status().message();
+  bench = std::move(bench_made).value();
   ASSERT_TRUE(bench->Preload().ok());
   bench->RunRealtime();
   std::filesystem::remove(path);

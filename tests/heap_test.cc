@@ -64,7 +64,9 @@ class BenchHotLoop : public ::testing::Test {
 
 TEST_F(BenchHotLoop, PreloadedRepeatAllocatesNothingWhateverTheRepeatCount) {
   std::unique_ptr<bench::Bench> bench;
-  ASSERT_TRUE(bench::Bench::Open({.video = path_.string(), .preload = true}, {}, bench).ok());
+  auto bench_made = bench::Bench::Open({.video = path_.string(), .preload = true}, {});
+  ASSERT_TRUE(bench_made.ok()) << bench_made.status().message();
+  bench = std::move(bench_made).value();
   ASSERT_TRUE(bench->Preload().ok());
   ASSERT_EQ(bench->records().size(), 30u);
   for (int repeat : {1, 10}) {
@@ -129,7 +131,9 @@ TEST(HotLoop, BoardLoopAllocatesNothingPerFrameWithTactorsRunning) {
   std::vector<drivers::Edge> storage(1 << 14);
   drivers::RecordingTactors recorder(storage);
   std::unique_ptr<firmware::Loop> loop;
-  ASSERT_TRUE(firmware::Loop::Create({}, camera, recorder, {}, loop).ok());
+  auto loop_made = firmware::Loop::Create({}, camera, recorder, {});
+  ASSERT_TRUE(loop_made.ok()) << loop_made.status().message();
+  loop = std::move(loop_made).value();
   std::atomic<bool> stop{false};
   ASSERT_TRUE(loop->Run({}, stop, nullptr).ok());
   EXPECT_EQ(camera.allocations(), 0) << "allocations in " << CountingCamera::kCounted << " frames";

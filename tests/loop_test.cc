@@ -129,7 +129,9 @@ struct LoopRun {
   explicit LoopRun(std::vector<Step> script, int restart_failures = 0,
                    LoopOptions options = {.restart_us = 0})
       : camera(std::move(script), restart_failures), recorder(storage) {
-    EXPECT_TRUE(Loop::Create({}, camera, recorder, records, loop).ok());
+    auto loop_made = Loop::Create({}, camera, recorder, records);
+    EXPECT_TRUE(loop_made.ok()) << loop_made.status().message();
+    loop = std::move(loop_made).value();
     options.max_backoff_us = 20'000;  // keep the test short
     status = loop->Run(options, stop, &observer);
   }
@@ -233,7 +235,9 @@ TEST(Loop, AStopRequestEndsTheRunWithEveryLineOff) {
   std::array<drivers::Edge, 4096> storage{};
   drivers::RecordingTactors recorder(storage);
   std::unique_ptr<Loop> loop;
-  ASSERT_TRUE(Loop::Create({}, camera, recorder, {}, loop).ok());
+  auto loop_made = Loop::Create({}, camera, recorder, {});
+  ASSERT_TRUE(loop_made.ok()) << loop_made.status().message();
+  loop = std::move(loop_made).value();
   std::atomic<bool> stop{false};
   std::thread stopper([&stop] {
     SleepUntilUs(MonotonicUs() + 400'000);
@@ -275,7 +279,9 @@ TEST(Loop, ACameraThatChangesSizeIsTreatedAsFailed) {
   std::array<drivers::Edge, 64> storage{};
   drivers::RecordingTactors recorder(storage);
   std::unique_ptr<Loop> loop;
-  ASSERT_TRUE(Loop::Create({}, camera, recorder, {}, loop).ok());
+  auto loop_made = Loop::Create({}, camera, recorder, {});
+  ASSERT_TRUE(loop_made.ok()) << loop_made.status().message();
+  loop = std::move(loop_made).value();
   std::atomic<bool> stop{false};
   ASSERT_TRUE(loop->Run({.restart_us = 0, .max_backoff_us = 1000}, stop, nullptr).ok());
   EXPECT_EQ(loop->counters().frames, 0u);

@@ -483,7 +483,9 @@ TEST_F(Terminal, RawWhileOpenAndRestoredAfter) {
   ASSERT_NE(before_.c_lflag & ICANON, 0u);
   {
     std::unique_ptr<TerminalAnswers> t;
-    ASSERT_TRUE(TerminalAnswers::Open(slave_, t).ok());
+    auto t_made = TerminalAnswers::Open(slave_);
+    ASSERT_TRUE(t_made.ok()) << t_made.status().message();
+    t = std::move(t_made).value();
     termios raw{};
     ASSERT_EQ(tcgetattr(slave_, &raw), 0);
     EXPECT_EQ(raw.c_lflag & (ICANON | ECHO | ISIG), 0u);
@@ -494,7 +496,9 @@ TEST_F(Terminal, RawWhileOpenAndRestoredAfter) {
 TEST_F(Terminal, RestoredWhenAnExceptionUnwinds) {
   try {
     std::unique_ptr<TerminalAnswers> t;
-    ASSERT_TRUE(TerminalAnswers::Open(slave_, t).ok());
+    auto t_made = TerminalAnswers::Open(slave_);
+    ASSERT_TRUE(t_made.ok()) << t_made.status().message();
+    t = std::move(t_made).value();
     throw std::runtime_error("boom");
   } catch (const std::runtime_error&) {
   }
@@ -503,7 +507,9 @@ TEST_F(Terminal, RestoredWhenAnExceptionUnwinds) {
 
 TEST_F(Terminal, ArrowKeysAreDirectionsOtherKeysIgnoredAndQQuits) {
   std::unique_ptr<TerminalAnswers> t;
-  ASSERT_TRUE(TerminalAnswers::Open(slave_, t).ok());
+  auto t_made = TerminalAnswers::Open(slave_);
+  ASSERT_TRUE(t_made.ok()) << t_made.status().message();
+  t = std::move(t_made).value();
   Type("\x1b[A\x1b[Cx\x1b[B\x1bOD\x1b\x1b[A q");
   EXPECT_EQ(t->Next(), kUp);
   EXPECT_EQ(t->Next(), kRight);
@@ -516,7 +522,9 @@ TEST_F(Terminal, ArrowKeysAreDirectionsOtherKeysIgnoredAndQQuits) {
 
 TEST_F(Terminal, KeysTypedBeforeTheSignalEndedDoNotCount) {
   std::unique_ptr<TerminalAnswers> t;
-  ASSERT_TRUE(TerminalAnswers::Open(slave_, t).ok());
+  auto t_made = TerminalAnswers::Open(slave_);
+  ASSERT_TRUE(t_made.ok()) << t_made.status().message();
+  t = std::move(t_made).value();
   Type("\x1b[A\x1b[A");
   t->DiscardTypedAhead();
   Type("\x1b[D");
@@ -528,7 +536,9 @@ TEST_F(Terminal, SigtermEndsTheInputThenTheOldHandlerIsBack) {
   ASSERT_EQ(sigaction(SIGTERM, nullptr, &old), 0);
   {
     std::unique_ptr<TerminalAnswers> t;
-    ASSERT_TRUE(TerminalAnswers::Open(slave_, t).ok());
+    auto t_made = TerminalAnswers::Open(slave_);
+    ASSERT_TRUE(t_made.ok()) << t_made.status().message();
+    t = std::move(t_made).value();
     ASSERT_EQ(std::raise(SIGTERM), 0);  // caught: the process lives on
     EXPECT_EQ(t->Next(), std::nullopt);
     EXPECT_EQ(t->StopReason(), "interrupted by SIGTERM");
@@ -543,7 +553,9 @@ TEST(TerminalOpen, APipeIsNotATerminal) {
   int fds[2];
   ASSERT_EQ(pipe(fds), 0);
   std::unique_ptr<TerminalAnswers> t;
-  const Status s = TerminalAnswers::Open(fds[0], t);
+  auto t_made = TerminalAnswers::Open(fds[0]);
+  const Status s = t_made.status();
+  if (t_made.ok()) t = std::move(t_made).value();
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("not a terminal"), std::string::npos) << s.message();
   EXPECT_EQ(t, nullptr);

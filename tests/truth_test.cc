@@ -211,7 +211,9 @@ struct Replayed {
 Replayed Replay(const std::string& clip) {
   const std::string base = std::string(FS_SUITE_DIR) + "/" + clip;
   Replayed run;
-  const Status opened = Bench::Open({.video = base + ".avi", .preload = true}, {}, run.bench);
+  auto bench_made = Bench::Open({.video = base + ".avi", .preload = true}, {});
+  const Status opened = bench_made.status();
+  if (bench_made.ok()) run.bench = std::move(bench_made).value();
   EXPECT_TRUE(opened.ok()) << opened.message();
   if (!opened.ok()) return run;
   EXPECT_TRUE(run.bench->Preload().ok());

@@ -31,7 +31,9 @@ Replayed Replay(const std::string& clip, const std::vector<std::string>& sets = 
   for (const std::string& s : sets) EXPECT_TRUE(firmware::ApplyAssignment(config, s).ok()) << s;
   Replayed run;
   std::unique_ptr<Bench> bench;
-  const Status opened = Bench::Open({.video = base + ".avi", .preload = true}, config, bench);
+  auto bench_made = Bench::Open({.video = base + ".avi", .preload = true}, config);
+  const Status opened = bench_made.status();
+  if (bench_made.ok()) bench = std::move(bench_made).value();
   EXPECT_TRUE(opened.ok()) << opened.message();
   if (!opened.ok()) return run;
   EXPECT_TRUE(bench->Preload().ok());

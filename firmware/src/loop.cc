@@ -62,15 +62,14 @@ Loop::Loop(const Config& config, drivers::FrameSource& source, drivers::TactorOu
       scheduler_(tactors, int64_t{config.tactors.max_on_ms} * 1000),
       records_(records) {}
 
-Status Loop::Create(const Config& config, drivers::FrameSource& source,
-                    drivers::TactorOutput& tactors, std::span<FrameRecord> records,
-                    std::unique_ptr<Loop>& out) {
+Result<std::unique_ptr<Loop>> Loop::Create(const Config& config, drivers::FrameSource& source,
+                                           drivers::TactorOutput& tactors,
+                                           std::span<FrameRecord> records) {
   const drivers::SourceInfo& info = source.info();
   std::unique_ptr<Loop> loop(new Loop(config, source, tactors, records));
   FS_TRY(loop->pipeline_.Start(info.width, info.height, config, info.name));
   loop->period_us_ = info.fps > 0 ? static_cast<int64_t>(1e6 / info.fps + 0.5) : int64_t{33'333};
-  out = std::move(loop);
-  return {};
+  return loop;
 }
 
 Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,

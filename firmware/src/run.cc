@@ -123,7 +123,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     records.resize(info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 54000);
   }
   std::unique_ptr<Loop> loop;
-  if (Status s = Loop::Create(config, *source, *tactors, records, loop); !s.ok()) return s;
+  FS_TRY_ASSIGN(loop, Loop::Create(config, *source, *tactors, records));
 
   LoopOptions lo;
   lo.pace_at_fps = is_file;

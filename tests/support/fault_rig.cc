@@ -393,7 +393,9 @@ FaultResult RunFault(Fault fault, const RigOptions& options) {
   RigObserver observer(fault, options, window, tactors, period_us, stop);
 
   std::unique_ptr<firmware::Loop> loop;
-  r.status = firmware::Loop::Create(config, camera, tactors, {}, loop);
+  auto loop_made = firmware::Loop::Create(config, camera, tactors, {});
+  r.status = loop_made.status();
+  if (loop_made.ok()) loop = std::move(loop_made).value();
   if (!r.status.ok()) return r;
   // run_for_us: a bound for a fault the loop never gets past (the test then fails on it).
   r.status = loop->Run({.restart_us = 1'000'000,

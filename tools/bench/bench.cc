@@ -53,7 +53,7 @@ vision::YuvView PreloadedView(const uint8_t* base, int w, int h) {
 
 }  // namespace
 
-Status Bench::Open(const BenchOptions& options, const Config& config, std::unique_ptr<Bench>& out) {
+Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Config& config) {
   std::unique_ptr<Bench> bench(new Bench());
   bench->config_ = config;
   FS_TRY_ASSIGN(bench->source_, drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
@@ -67,8 +67,7 @@ Status Bench::Open(const BenchOptions& options, const Config& config, std::uniqu
   bench->edge_storage_.resize(frames_hint * 2 * Pattern::kMaxSteps + 64);
   bench->recorder_ = drivers::RecordingTactors(bench->edge_storage_);
   bench->BeginPass();
-  out = std::move(bench);
-  return {};
+  return bench;
 }
 
 void Bench::BeginPass() {

@@ -87,8 +87,9 @@ int RunBench(const BenchArgs& args) {
   if (!args.truth.empty()) {
     if (Status s = bench::ReadTruth(args.truth, truth); !s.ok()) return Fail(s);
   }
-  std::unique_ptr<bench::Bench> b;
-  if (Status s = bench::Bench::Open(args.options, config, b); !s.ok()) return Fail(s);
+  Result<std::unique_ptr<bench::Bench>> opened = bench::Bench::Open(args.options, config);
+  if (!opened.ok()) return Fail(opened.status());
+  std::unique_ptr<bench::Bench> b = std::move(opened).value();
   bench::ProgressBar progress(stderr, args.quiet);
   if (progress.enabled()) b->set_progress(&progress);
   if (args.realtime) {

@@ -75,7 +75,7 @@ std::optional<int> ScriptedAnswers::Next() {
   return std::nullopt;
 }
 
-Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& out) {
+Result<std::unique_ptr<TerminalAnswers>> TerminalAnswers::Open(int fd) {
   if (g_open) return Status::Unavailable("the terminal is already taken by another study");
   if (!isatty(fd)) {
     return Status::FailedPrecondition(
@@ -110,8 +110,7 @@ Status TerminalAnswers::Open(int fd, std::unique_ptr<TerminalAnswers>& out) {
     return Status::FromErrno(
         errno, std::string("cannot put the terminal in raw mode: ") + std::strerror(errno));
   }
-  out = std::move(t);
-  return {};
+  return t;
 }
 
 TerminalAnswers::~TerminalAnswers() {

@@ -235,7 +235,7 @@ Status RunStudyCommand(const StudyOptions& options, drivers::TactorOutput& tacto
   std::optional<ScriptedAnswers> script;
   AnswerSource* answers = nullptr;
   if (isatty(STDIN_FILENO)) {
-    if (Status s = TerminalAnswers::Open(STDIN_FILENO, terminal); !s.ok()) return s;
+    FS_TRY_ASSIGN(terminal, TerminalAnswers::Open(STDIN_FILENO));
     answers = terminal.get();
   } else {
     answers = &script.emplace(std::cin);

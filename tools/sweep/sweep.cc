@@ -136,8 +136,9 @@ Status RunJob(const SweepOptions& options, const Job& job,
   try {
     // Scoped: the preloaded frames go before this worker takes its next job.
     std::unique_ptr<bench::Bench> bench;
-    FS_TRY(bench::Bench::Open({.video = options.clips[job.clip], .preload = true, .repeat = 1},
-                              job.config, bench));
+    FS_TRY_ASSIGN(
+        bench, bench::Bench::Open({.video = options.clips[job.clip], .preload = true, .repeat = 1},
+                                  job.config));
     FS_TRY(bench->Preload());
     bench->RunPreloaded(1);
     cell.accuracy = bench::CompareTips(bench->records(), truth, job.config.vision.tool.n - 1);

@@ -79,9 +79,9 @@ class Loop {
  public:
   // Sizes every buffer for the source's frame size. `records`, when not empty, receives frame i's
   // record at index i until it is full (the run's CSV); it is never grown.
-  static Status Create(const Config& config, drivers::FrameSource& source,
-                       drivers::TactorOutput& tactors, std::span<FrameRecord> records,
-                       std::unique_ptr<Loop>& out);
+  static Result<std::unique_ptr<Loop>> Create(const Config& config, drivers::FrameSource& source,
+                                              drivers::TactorOutput& tactors,
+                                              std::span<FrameRecord> records);
 
   // Runs until `stop` is set, the source ends, or run_for_us passes. The tactor thread lives
   // inside this call: every line is off when it returns, whatever the reason. Returns an error

@@ -47,8 +47,7 @@ struct BenchOptions {
 class Bench {
  public:
   // Opens the video and sizes every buffer for its frame size. Errors name the file and the fix.
-  static Status Open(const BenchOptions& options, const Config& config,
-                     std::unique_ptr<Bench>& out);
+  static Result<std::unique_ptr<Bench>> Open(const BenchOptions& options, const Config& config);
 
   // Decodes the whole clip into one buffer (allocated here, once).
   Status Preload();

@@ -51,7 +51,7 @@ class ScriptedAnswers final : public AnswerSource {
 class TerminalAnswers final : public AnswerSource {
  public:
   // Fails when fd is not a terminal (pipe the answers as words instead) or one is already open.
-  static Status Open(int fd, std::unique_ptr<TerminalAnswers>& out);
+  static Result<std::unique_ptr<TerminalAnswers>> Open(int fd);
   ~TerminalAnswers() override;
   TerminalAnswers(const TerminalAnswers&) = delete;
   TerminalAnswers& operator=(const TerminalAnswers&) = delete;
