@@ -58,8 +58,9 @@ fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
             DEPS fs::bench fs_test_support)
 endif()
 fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
-# The drivers' tests (V4L2, GPIO, libcamera, RGB to I420) are registered from drivers/CMakeLists.txt;
-# their kernel fakes are here, in support/fake_v4l2_kernel.* and support/fake_gpio_uapi.*.
+# The drivers' tests (V4L2, GPIO, libcamera, RGB to I420) are registered from
+# drivers/CMakeLists.txt; their kernel fakes are here, in support/fake_v4l2_kernel.* and
+# support/fake_gpio_uapi.*.
 
 # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
 fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
