@@ -105,6 +105,10 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     return Status::FailedPrecondition(
         "playing the video again needs camera.source = file (a live camera has no end)");
   }
+  if (!options.edges.empty() && config.tactors.backend != TactorBackend::kRecording) {
+    return Status::FailedPrecondition(
+        "an edge log needs tactors.backend = recording (GPIO edges are not logged)");
+  }
   // Tactors first, so a camera that fails to open still finds the lines requested and off.
   // The recording backend has room for about an hour of busy guidance.
   Tactors t;
@@ -154,11 +158,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
         static_cast<double>(loop->process_ns().Quantile(0.5)) / 1e6,
         static_cast<double>(loop->process_ns().Quantile(0.99)) / 1e6);
   }
-  if (!options.edges.empty()) {
-    if (recorder == nullptr) {
-      return Status::FailedPrecondition(
-          "an edge log needs tactors.backend = recording (GPIO edges are not logged)");
-    }
+  if (!options.edges.empty()) {  // checked at the start: the recording backend is open
     if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
   }
   if (!options.csv.empty()) {
