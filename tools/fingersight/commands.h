@@ -39,6 +39,9 @@ struct ConfigFlags {
 // --config FILE and --set KEY=VALUE (repeatable) on `command`.
 void AddConfigFlags(CLI::App& command, ConfigFlags& flags, const char* config_help,
                     const char* set_help);
+// --edges (an edge log) only goes with the recording backend: checked before any work.
+Status CheckEdgesFlag(const std::string& edges, const firmware::Config& config);
+
 // The configuration those flags name, through firmware::LoadConfig (errors name "--set").
 Result<firmware::Config> LoadConfig(const ConfigFlags& flags);
 

@@ -17,6 +17,12 @@ void AddConfigFlags(CLI::App& command, ConfigFlags& flags, const char* config_he
   command.add_option("--set", flags.sets, set_help);
 }
 
+Status CheckEdgesFlag(const std::string& edges, const firmware::Config& config) {
+  if (edges.empty() || config.tactors.backend == firmware::TactorBackend::kRecording) return {};
+  return Status::FailedPrecondition(
+      "--edges needs tactors.backend = recording (GPIO edges are not logged)");
+}
+
 Result<firmware::Config> LoadConfig(const ConfigFlags& flags) {
   return firmware::LoadConfig(
       {.file = flags.file, .settings = flags.sets, .settings_origin = "--set"});

@@ -30,10 +30,7 @@ int RunRing(RunArgs& args) {
   if (args.options.loop_video && config->camera.source != firmware::CameraSource::kFile) {
     return Fail("--loop plays a video file again: give --video (or camera.source = file)");
   }
-  if (!args.options.edges.empty() &&
-      config->tactors.backend != firmware::TactorBackend::kRecording) {
-    return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
-  }
+  if (Status s = CheckEdgesFlag(args.options.edges, *config); !s.ok()) return Fail(s);
   if (args.quiet) args.options.log = nullptr;
   if (Status s = firmware::RunRing(*config, args.options, stop); !s.ok()) return Fail(s);
   return 0;

@@ -21,9 +21,7 @@ struct StudyArgs {
 int RunStudy(StudyArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
-  if (!args.edges.empty() && config->tactors.backend != firmware::TactorBackend::kRecording) {
-    return Fail("--edges needs tactors.backend = recording (GPIO edges are not logged)");
-  }
+  if (Status s = CheckEdgesFlag(args.edges, *config); !s.ok()) return Fail(s);
   firmware::Tactors tactors;
   if (Status s = firmware::OpenTactors(*config, 4096, tactors); !s.ok()) return Fail(s);
   // The study's terminal takes SIGINT/SIGTERM while it runs; a crash still finds the lines armed.
