@@ -91,9 +91,7 @@ void Arrow(cv::Mat& img, cv::Point2d from, cv::Point2d to, const cv::Scalar& c, 
 
 }  // namespace
 
-bool IsDirection(Cue c) {
-  return c == Cue::kUp || c == Cue::kRight || c == Cue::kDown || c == Cue::kLeft;
-}
+bool IsDirection(Cue c) { return LineOf(c) >= 0; }  // the cues that drive one tactor
 
 Painter::Painter(cv::Size size, const firmware::Config& config)
     : size_(size),
