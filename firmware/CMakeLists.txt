@@ -15,10 +15,10 @@ fs_add_library(NAME firmware SOURCES
   src/safety.cc
   src/scheduler.cc
   src/service.cc
+  src/summary.cc
   src/tactor_thread.cc
   src/wearer_profile.cc
-  PUBLIC_DEPS fs::base fs::vision fs::drivers
-  DEPS nlohmann_json::nlohmann_json)
+  PUBLIC_DEPS fs::base fs::vision fs::drivers nlohmann_json::nlohmann_json)
 
 find_package(Threads REQUIRED)
 target_link_libraries(fs_firmware PUBLIC Threads::Threads)
@@ -32,6 +32,6 @@ endif()
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_firmware_units_test
               SOURCES tests/spsc_queue_test.cc tests/latency_histogram_test.cc
-                      tests/tactor_thread_test.cc
+                      tests/tactor_thread_test.cc tests/counters_test.cc
               DEPS fs::firmware)
 endif()

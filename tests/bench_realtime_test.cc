@@ -48,7 +48,7 @@ TEST(BenchRealtime, EdgeLogIsCompleteOrderedAndEndsAllOff) {
   EXPECT_EQ(on, 0) << "a line was left on";
   const Bench::RealtimeStats rt = bench->Realtime();
   EXPECT_TRUE(rt.valid);
-  EXPECT_GE(rt.pulses, 2);
+  EXPECT_GE(rt.pulses.pulses, 2);
 }
 
 }  // namespace

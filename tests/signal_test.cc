@@ -141,7 +141,7 @@ TEST_P(SignalTest, RunEndsWithEveryLineOffAndACompleteEdgeLog) {
 
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(summary));
   EXPECT_EQ(j["stop_signal"], GetParam());
-  EXPECT_EQ(j["lines_on_at_exit"], 0);
+  EXPECT_EQ(j["tactors"]["lines_on_at_exit"], 0);
   // 0 when the loop saw the flag and stopped the tactor thread before its own poll did.
   EXPECT_LE(j["counters"]["stop_requests"].get<int>(), 1);
   EXPECT_LT(j["counters"]["frames"].get<int>(), 150) << "the run should have stopped early";

@@ -310,18 +310,21 @@ TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
   std::ifstream in(path);
   const nlohmann::json j = nlohmann::json::parse(in);
   std::filesystem::remove(path);
-  EXPECT_DOUBLE_EQ(j["tip_err_px"]["mean"].get<double>(), run.compared.tip.mean_px);
-  EXPECT_DOUBLE_EQ(j["target_err_px"]["mean"].get<double>(), run.compared.target.mean_px);
-  EXPECT_DOUBLE_EQ(j["target_err_px"]["median"].get<double>(), run.compared.target.median_px);
-  EXPECT_EQ(j["target_truth_frames"].get<int>(), run.compared.target.frames);
-  EXPECT_GT(j["target_truth_detect_rate"].get<double>(), 0.9);
-  EXPECT_EQ(j["motion_confusion"]["window_frames"].get<int>(), MotionConfusion::kWindowFrames);
-  EXPECT_EQ(j["motion_confusion"]["columns"].size(), 5u);
-  EXPECT_EQ(j["motion_confusion"]["rows"]["roll_right"]["roll_right"].get<int>(), 1);
-  EXPECT_EQ(j["motion_confusion"]["rows"]["roll_right"]["none"].get<int>(), 0);
-  EXPECT_EQ(j["motion_events"].get<int>(), 1);
-  EXPECT_DOUBLE_EQ(j["motion_accuracy"].get<double>(), 1.0);
-  EXPECT_EQ(j["motion_unmatched_verdicts"].get<int>(), 0);
+  EXPECT_EQ(j["schema"].get<int>(), 1);
+  EXPECT_EQ(j["command"], "bench");
+  const nlohmann::json& t = j["truth"];
+  EXPECT_DOUBLE_EQ(t["tip_err_px"]["mean"].get<double>(), run.compared.tip.mean_px);
+  EXPECT_DOUBLE_EQ(t["target_err_px"]["mean"].get<double>(), run.compared.target.mean_px);
+  EXPECT_DOUBLE_EQ(t["target_err_px"]["median"].get<double>(), run.compared.target.median_px);
+  EXPECT_EQ(t["target_frames"].get<int>(), run.compared.target.frames);
+  EXPECT_GT(t["target_detect_rate"].get<double>(), 0.9);
+  EXPECT_EQ(t["motion_confusion"]["window_frames"].get<int>(), MotionConfusion::kWindowFrames);
+  EXPECT_EQ(t["motion_confusion"]["columns"].size(), 5u);
+  EXPECT_EQ(t["motion_confusion"]["rows"]["roll_right"]["roll_right"].get<int>(), 1);
+  EXPECT_EQ(t["motion_confusion"]["rows"]["roll_right"]["none"].get<int>(), 0);
+  EXPECT_EQ(t["motion_events"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(t["motion_accuracy"].get<double>(), 1.0);
+  EXPECT_EQ(t["motion_unmatched_verdicts"].get<int>(), 0);
 }
 
 }  // namespace

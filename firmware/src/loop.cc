@@ -72,6 +72,13 @@ Result<std::unique_ptr<Loop>> Loop::Create(const Config& config, drivers::FrameS
   return loop;
 }
 
+void Loop::RegisterCounters(CounterRegistry& registry) const {
+  // The three tables name disjoint sets; a clash would be a bug in them (counters_test).
+  (void)registry.AddAll(counters_, kLoopCounterFields);
+  (void)registry.AddAll(scheduler_.counters(), kSchedulerCounterFields);
+  (void)registry.AddAll(tactor_counters_, kTactorThreadCounterFields);
+}
+
 Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
                  LoopObserver* observer) {
   LoopObserver quiet;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "fs/drivers/gpiod_tactors.h"
@@ -14,6 +13,7 @@
 #include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/safety.h"
 #include "fs/firmware/service.h"
+#include "fs/firmware/summary.h"
 #include "fs/vision/image.h"
 
 namespace fs::firmware {
@@ -26,40 +26,44 @@ int StallMs(const Config& config) {
   return std::max(20, static_cast<int>(std::ceil(2000.0 / config.camera.fps)));
 }
 
-nlohmann::ordered_json Quantiles(const LatencyHistogram& h) {
-  return {{"median_ms", static_cast<double>(h.Quantile(0.5)) / 1e6},
-          {"p99_ms", static_cast<double>(h.Quantile(0.99)) / 1e6},
-          {"max_ms", static_cast<double>(h.max()) / 1e6},
-          {"samples", h.count()}};
+// The run's summary (summary.h): the shared sections, then the service's state at exit.
+Status WriteRunSummary(const std::string& path, const Config& config,
+                       const drivers::SourceInfo& info, const Loop& loop,
+                       std::span<const FrameRecord> records,
+                       const drivers::RecordingTactors* recorder) {
+  Json j = SummaryHead("run", info, config, loop.counters().frames);
+  if (!records.empty()) j["perception"] = PerceptionJson(records);
+  CounterRegistry counters;
+  loop.RegisterCounters(counters);
+  j["counters"] = CountersJson(counters);
+  j["timing_ms"] = {{"wait", DurationsMsJson(loop.wait_ns())},
+                    {"process", DurationsMsJson(loop.process_ns())},
+                    {"interval", DurationsMsJson(loop.interval_ns())}};
+  if (recorder != nullptr) {
+    j["pulses"] = PulsesJson(
+        MeasurePulses(recorder->edges(), NominalPulseWidthsMs(config), loop.stopped_us()));
+    j["tactors"] = RecordingJson(*recorder);
+  }
+  j["state"] = LoopStateName(loop.state());
+  j["tactor_rt_priority"] = loop.realtime_priority();
+  j["stop_signal"] = StopSignal();
+  return WriteText(path, j.dump(2) + "\n");
 }
 
-nlohmann::ordered_json CountersJson(const Loop& loop) {
+// The one line the service log gets when the loop stops: what it did, and that the lines are off.
+void LogStopped(std::FILE* log, const Loop& loop) {
   const LoopCounters& c = loop.counters();
-  const SchedulerCounters& s = loop.scheduler_counters();
-  const TactorThreadCounters& t = loop.tactor_counters();
-  return {{"frames", c.frames},
-          {"dropped", c.dropped},
-          {"late_frames", c.late_frames},
-          {"overruns", c.overruns},
-          {"timeouts", c.timeouts},
-          {"stalls", c.stalls},
-          {"errors", c.errors},
-          {"bad_frames", c.bad_frames},
-          {"restarts", c.restarts},
-          {"restart_failures", c.restart_failures},
-          {"cues", c.cues},
-          {"queue_full", c.queue_full},
-          {"tactor_faults", c.tactor_faults},
-          {"rewinds", c.rewinds},
-          {"patterns_started", s.started},
-          {"preempted", s.preempted},
-          {"max_on_cutoffs", s.max_on_cutoffs},
-          {"write_failures", s.write_failures},
-          {"output_faults", s.output_faults},
-          {"edges", s.edges},
-          {"silenced", t.silenced},
-          {"watchdog_trips", t.watchdog_trips},
-          {"stop_requests", t.stop_requests}};
+  std::fprintf(
+      log,
+      "fingersight: stopped%s after %llu frames: %llu cues, %llu dropped, %llu late, "
+      "%llu overruns, %llu stalls, %llu restarts; processing median %.2f ms, p99 "
+      "%.2f ms; all tactors off\n",
+      StopSignal() != 0 ? " by signal" : "", static_cast<unsigned long long>(c.frames),
+      static_cast<unsigned long long>(c.cues), static_cast<unsigned long long>(c.dropped),
+      static_cast<unsigned long long>(c.late_frames), static_cast<unsigned long long>(c.overruns),
+      static_cast<unsigned long long>(c.stalls), static_cast<unsigned long long>(c.restarts),
+      static_cast<double>(loop.process_ns().Quantile(0.5)) / 1e6,
+      static_cast<double>(loop.process_ns().Quantile(0.99)) / 1e6);
 }
 
 }  // namespace
@@ -144,20 +148,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   observer.Stopping();
   tactors->AllOff(0);  // the loop did already; a second time costs nothing
 
-  if (options.log != nullptr) {
-    const LoopCounters& c = loop->counters();
-    std::fprintf(
-        options.log,
-        "fingersight: stopped%s after %llu frames: %llu cues, %llu dropped, %llu late, "
-        "%llu overruns, %llu stalls, %llu restarts; processing median %.2f ms, p99 "
-        "%.2f ms; all tactors off\n",
-        StopSignal() != 0 ? " by signal" : "", static_cast<unsigned long long>(c.frames),
-        static_cast<unsigned long long>(c.cues), static_cast<unsigned long long>(c.dropped),
-        static_cast<unsigned long long>(c.late_frames), static_cast<unsigned long long>(c.overruns),
-        static_cast<unsigned long long>(c.stalls), static_cast<unsigned long long>(c.restarts),
-        static_cast<double>(loop->process_ns().Quantile(0.5)) / 1e6,
-        static_cast<double>(loop->process_ns().Quantile(0.99)) / 1e6);
-  }
+  if (options.log != nullptr) LogStopped(options.log, *loop);
   if (!options.edges.empty()) {  // checked at the start: the recording backend is open
     if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
   }
@@ -166,31 +157,8 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     if (Status s = WriteFrameCsv(options.csv, written); !s.ok()) return s;
   }
   if (!options.summary.empty()) {
-    nlohmann::ordered_json j;
-    j["source"] = {
-        {"name", info.name}, {"width", info.width}, {"height", info.height}, {"fps", info.fps}};
-    j["state"] = LoopStateName(loop->state());
-    j["tactor_rt_priority"] = loop->realtime_priority();
-    j["stop_signal"] = StopSignal();
-    j["counters"] = CountersJson(*loop);
-    j["stages"] = {{"wait", Quantiles(loop->wait_ns())},
-                   {"process", Quantiles(loop->process_ns())},
-                   {"interval", Quantiles(loop->interval_ns())}};
-    if (recorder != nullptr) {
-      const PulseStats p =
-          MeasurePulses(recorder->edges(), NominalPulseWidthsMs(config), loop->stopped_us());
-      j["pulses"] = {{"count", p.pulses},
-                     {"preempted", p.preempted},
-                     {"cut_at_stop", p.cut_at_stop},
-                     {"median_ms", p.median_ms},
-                     {"abs_error_p50_ms", p.p50_abs_error_ms},
-                     {"abs_error_p99_ms", p.p99_abs_error_ms},
-                     {"abs_error_max_ms", p.max_abs_error_ms}};
-      j["edges_recorded"] = recorder->edges().size();
-      j["edges_dropped"] = recorder->dropped();
-      j["lines_on_at_exit"] = recorder->lines_on();
-    }
-    if (Status s = WriteText(options.summary, j.dump(2) + "\n"); !s.ok()) return s;
+    const std::span<const FrameRecord> kept(records.data(), loop->records_written());
+    FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder));
   }
   return run;
 }

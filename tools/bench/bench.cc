@@ -6,13 +6,13 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <nlohmann/json.hpp>
 
 #include "fs/bench/clip_time.h"
 #include "fs/firmware/clock.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/output_files.h"
 #include "fs/firmware/pulse_stats.h"
+#include "fs/firmware/summary.h"
 #include "fs/firmware/tactor_thread.h"
 
 namespace fs::bench {
@@ -51,6 +51,40 @@ vision::YuvView PreloadedView(const uint8_t* base, int w, int h) {
   return v;
 }
 
+using firmware::Json;
+
+// The summary's `truth` section: tip and target error against ground truth, and the contact
+// verdicts' confusion matrix.
+Json TruthJson(const TruthComparison& truth) {
+  Json j;
+  const TipAccuracy& tip = truth.tip;
+  j["tip_err_px"] = {
+      {"mean", tip.mean_px}, {"median", tip.median_px}, {"std", tip.std_px}, {"p90", tip.p90_px}};
+  j["frames"] = tip.frames;
+  j["detect_rate"] = tip.frames > 0 ? static_cast<double>(tip.detected) / tip.frames : 0.0;
+  j["wrong_tip_rate"] = tip.frames > 0 ? static_cast<double>(tip.wrong) / tip.frames : 0.0;
+  const TargetAccuracy& ta = truth.target;
+  j["target_err_px"] = {{"mean", ta.mean_px}, {"median", ta.median_px}};
+  j["target_frames"] = ta.frames;
+  j["target_detect_rate"] = ta.frames > 0 ? static_cast<double>(ta.detected) / ta.frames : 0.0;
+  j["target_false_frames"] = ta.false_seen;
+  const MotionConfusion& m = truth.motion;
+  Json columns = Json::array();
+  for (Motion v : MotionConfusion::kVerdicts) columns.push_back(MotionName(v));
+  columns.push_back("none");
+  Json rows = Json::object();
+  for (const MotionConfusion::Row& r : m.rows) {
+    Json row = Json::object();
+    for (size_t c = 0; c < r.counts.size(); ++c) row[columns[c].get<std::string>()] = r.counts[c];
+    rows[r.event] = row;
+  }
+  j["motion_confusion"] = {{"window_frames", m.window_frames}, {"columns", columns}, {"rows", rows}};
+  j["motion_events"] = m.events;
+  j["motion_accuracy"] = m.events > 0 ? Json(m.accuracy()) : Json(nullptr);
+  j["motion_unmatched_verdicts"] = m.unmatched;
+  return j;
+}
+
 }  // namespace
 
 Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Config& config) {
@@ -75,7 +109,7 @@ void Bench::BeginPass() {
   recorder_.Clear();
   scheduler_.emplace(recorder_, int64_t{config_.tactors.max_on_ms} * 1000);
   submitted_count_ = 0;
-  overruns_ = 0;
+  counters_.realtime_overruns = 0;
 }
 
 void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record,
@@ -128,7 +162,7 @@ void Bench::RunPreloaded(int repeat) {
   const drivers::SourceInfo& info = source_->info();
   const size_t frame_bytes = I420Bytes(info.width, info.height);
   for (int pass = 0; pass < repeat; ++pass) {
-    if (pass > 0 || passes_ > 0) BeginPass();
+    if (pass > 0 || counters_.passes > 0) BeginPass();
     for (int32_t i = 0; i < preloaded_frames_; ++i) {
       const vision::YuvView view = PreloadedView(
           preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
@@ -139,14 +173,14 @@ void Bench::RunPreloaded(int repeat) {
       }
     }
     EndPass(ClipTimeUs(preloaded_frames_, info.fps));
-    ++passes_;
+    ++counters_.passes;
   }
 }
 
 void Bench::RunRealtime(const std::atomic<bool>* stop) {
   const drivers::SourceInfo& info = source_->info();
   const size_t frame_bytes = I420Bytes(info.width, info.height);
-  if (passes_ > 0) BeginPass();
+  if (counters_.passes > 0) BeginPass();
   realtime_ = true;
   const int64_t origin = MonotonicUs();
   TactorThread tactors(*scheduler_, origin, /*poll_us=*/1000,
@@ -161,22 +195,21 @@ void Bench::RunRealtime(const std::atomic<bool>* stop) {
         preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
     Step(view, i, MonotonicUs() - origin, records_[static_cast<size_t>(i)],
          /*drive_scheduler=*/false);
-    if (MonotonicUs() - origin > ClipTimeUs(i + 1, info.fps)) ++overruns_;
+    if (MonotonicUs() - origin > ClipTimeUs(i + 1, info.fps)) ++counters_.realtime_overruns;
     if (progress_ != nullptr) progress_->Update("realtime", i + 1, preloaded_frames_);
   }
   records_.resize(static_cast<size_t>(i));  // stopped early: only the frames that ran
   // Let the last cue play out (the longest sequence is well under a second), then all off.
   for (int ms = 0; ms < 1000 && !stopped(); ms += 10) SleepUntilUs(MonotonicUs() + 10'000);
   tactors.Stop();
-  ++passes_;
+  ++counters_.passes;
 }
 
 Bench::RealtimeStats Bench::Realtime() const {
   RealtimeStats st;
   if (!realtime_) return st;
   st.valid = true;
-  st.overruns = overruns_;
-  const PulseStats pulses = MeasurePulses(edges(), NominalPulseWidthsMs(config_));
+  st.pulses = MeasurePulses(edges(), NominalPulseWidthsMs(config_));
   std::vector<double> latencies;
   // Latency: from handing a cue over to the first edge at or after it.
   size_t e = 0;
@@ -186,10 +219,6 @@ Bench::RealtimeStats Bench::Realtime() const {
     if (e == all.size()) break;
     latencies.push_back(static_cast<double>(all[e].t_us - submitted_us_[c]) / 1000.0);
   }
-  st.pulses = pulses.pulses;
-  st.preempted = pulses.preempted;
-  st.pulse_median_ms = pulses.median_ms;
-  st.pulse_p99_abs_error_ms = pulses.p99_abs_error_ms;
   st.latency_median_ms = SampleQuantile(latencies, 0.5);
   st.latency_p99_ms = SampleQuantile(latencies, 0.99);
   return st;
@@ -213,7 +242,7 @@ Status Bench::RunStreaming(const std::atomic<bool>* stop) {
     if (progress_ != nullptr) progress_->Update("run", i + 1, info.frame_count);
   }
   EndPass(ClipTimeUs(i, info.fps));
-  passes_ = 1;
+  counters_.passes = 1;
   return {};
 }
 
@@ -223,83 +252,24 @@ Status Bench::WriteCsv(const std::string& path, std::span<const double> err_px) 
 
 Status Bench::WriteEdges(const std::string& path) const { return WriteEdgeLog(path, edges()); }
 
+void Bench::RegisterCounters(firmware::CounterRegistry& registry) const {
+  (void)registry.AddAll(counters_, kCounterFields);
+  (void)registry.AddAll(scheduler_->counters(), firmware::kSchedulerCounterFields);
+}
+
 Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth) const {
-  size_t tool = 0;
-  size_t held = 0;
-  size_t target = 0;
-  for (const FrameRecord& r : records_) {
-    tool += r.tool != vision::ToolState::kNone;
-    held += r.tool == vision::ToolState::kHeld;
-    target += r.target;
-  }
-  const double frames = records_.empty() ? 1.0 : static_cast<double>(records_.size());
-  const vision::ToolParams& p = config_.vision.tool;
-  nlohmann::ordered_json j;
-  j["frames"] = records_.size();
-  j["tool_detect_rate"] = static_cast<double>(tool) / frames;
-  j["tool_held_rate"] = static_cast<double>(held) / frames;
-  j["target_detect_rate"] = static_cast<double>(target) / frames;
-  j["proc_us"] = {{"median", static_cast<double>(processing_.Quantile(0.5)) / 1e3},
-                  {"p99", static_cast<double>(processing_.Quantile(0.99)) / 1e3},
-                  {"max", static_cast<double>(processing_.max()) / 1e3},
-                  {"samples", processing_.count()}};
-  nlohmann::ordered_json cues = nlohmann::ordered_json::object();
-  nlohmann::ordered_json motions = nlohmann::ordered_json::object();
-  for (Motion m : {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight}) {
-    motions[MotionName(m)] = 0;
-  }
-  for (const FrameRecord& r : records_) {
-    if (r.cue != Cue::kNone) cues[CueName(r.cue)] = cues.value(CueName(r.cue), 0) + 1;
-    if (r.motion != Motion::kNone)
-      motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
-  }
-  j["cues"] = cues;
-  j["motions"] = motions;
-  j["edges"] = edges().size();
+  Json j = firmware::SummaryHead("bench", source(), config_, records_.size());
+  j["perception"] = firmware::PerceptionJson(records_);
+  firmware::CounterRegistry counters;
+  RegisterCounters(counters);
+  j["counters"] = firmware::CountersJson(counters);
+  j["timing_ms"] = {{"process", firmware::DurationsMsJson(processing_)}};
   if (const RealtimeStats rt = Realtime(); rt.valid) {
-    j["pulse_ms"] = {{"median", rt.pulse_median_ms},
-                     {"p99_abs_error", rt.pulse_p99_abs_error_ms},
-                     {"pulses", rt.pulses}};
+    j["pulses"] = firmware::PulsesJson(rt.pulses);
     j["cue_latency_ms"] = {{"median", rt.latency_median_ms}, {"p99", rt.latency_p99_ms}};
-    j["overruns"] = rt.overruns;
-    j["preempted_pulses"] = rt.preempted;
   }
-  j["passes"] = passes_;
-  j["source"] = {{"name", source().name},
-                 {"width", source().width},
-                 {"height", source().height},
-                 {"fps", source().fps}};
-  j["tool"] = {
-      {"n", p.n}, {"h", p.h}, {"k", p.k}, {"hand", p.hand == Hand::kRight ? "right" : "left"}};
-  if (truth != nullptr) {
-    const TipAccuracy& tip = truth->tip;
-    j["tip_err_px"] = {
-        {"mean", tip.mean_px}, {"median", tip.median_px}, {"std", tip.std_px}, {"p90", tip.p90_px}};
-    j["truth_frames"] = tip.frames;
-    j["truth_detect_rate"] = tip.frames > 0 ? static_cast<double>(tip.detected) / tip.frames : 0.0;
-    j["wrong_tip_rate"] = tip.frames > 0 ? static_cast<double>(tip.wrong) / tip.frames : 0.0;
-    const TargetAccuracy& ta = truth->target;
-    j["target_err_px"] = {{"mean", ta.mean_px}, {"median", ta.median_px}};
-    j["target_truth_frames"] = ta.frames;
-    j["target_truth_detect_rate"] =
-        ta.frames > 0 ? static_cast<double>(ta.detected) / ta.frames : 0.0;
-    j["target_false_frames"] = ta.false_seen;
-    const MotionConfusion& m = truth->motion;
-    nlohmann::ordered_json columns = nlohmann::ordered_json::array();
-    for (Motion v : MotionConfusion::kVerdicts) columns.push_back(MotionName(v));
-    columns.push_back("none");
-    nlohmann::ordered_json rows = nlohmann::ordered_json::object();
-    for (const MotionConfusion::Row& r : m.rows) {
-      nlohmann::ordered_json row = nlohmann::ordered_json::object();
-      for (size_t c = 0; c < r.counts.size(); ++c) row[columns[c].get<std::string>()] = r.counts[c];
-      rows[r.event] = row;
-    }
-    j["motion_confusion"] = {
-        {"window_frames", m.window_frames}, {"columns", columns}, {"rows", rows}};
-    j["motion_events"] = m.events;
-    j["motion_accuracy"] = m.events > 0 ? nlohmann::ordered_json(m.accuracy()) : nullptr;
-    j["motion_unmatched_verdicts"] = m.unmatched;
-  }
+  j["tactors"] = firmware::RecordingJson(recorder_);
+  if (truth != nullptr) j["truth"] = TruthJson(*truth);
   return WriteText(path, j.dump(2) + "\n");
 }
 
@@ -354,13 +324,14 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
       "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
       100.0 * static_cast<double>(tool) / frames, 100.0 * static_cast<double>(target) / frames,
       edges().size(), static_cast<double>(processing_.Quantile(0.5)) / 1e6,
-      static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes_, passes_ == 1 ? "" : "es");
+      static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes(), passes() == 1 ? "" : "es");
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     std::fprintf(out,
                  "realtime: %d pulses, width median %.2f ms, p99 |error| %.2f ms; cue to first "
                  "edge median %.2f ms, p99 %.2f ms; %d frame overruns; %d pulses pre-empted\n",
-                 rt.pulses, rt.pulse_median_ms, rt.pulse_p99_abs_error_ms, rt.latency_median_ms,
-                 rt.latency_p99_ms, rt.overruns, rt.preempted);
+                 rt.pulses.pulses, rt.pulses.median_ms, rt.pulses.p99_abs_error_ms,
+                 rt.latency_median_ms, rt.latency_p99_ms,
+                 static_cast<int>(counters_.realtime_overruns), rt.pulses.preempted);
   }
   if (truth != nullptr) {
     const TipAccuracy& tip = truth->tip;

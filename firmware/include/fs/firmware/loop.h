@@ -16,6 +16,7 @@
 // the tactor thread (every line off, retried); the loop reports them as their own episode.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -26,6 +27,7 @@
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/counters.h"
 #include "fs/firmware/pipeline.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
@@ -63,6 +65,24 @@ struct LoopCounters {
   uint64_t rewinds = 0;        // rewind_at_end: times the clip started over
 };
 
+inline constexpr std::array<CounterField<LoopCounters>, 14> kLoopCounterFields{{
+    {"frames", &LoopCounters::frames},
+    {"dropped", &LoopCounters::dropped},
+    {"late_frames", &LoopCounters::late_frames},
+    {"overruns", &LoopCounters::overruns},
+    {"timeouts", &LoopCounters::timeouts},
+    {"stalls", &LoopCounters::stalls},
+    {"errors", &LoopCounters::errors},
+    {"bad_frames", &LoopCounters::bad_frames},
+    {"restarts", &LoopCounters::restarts},
+    {"restart_failures", &LoopCounters::restart_failures},
+    {"cues", &LoopCounters::cues},
+    {"queue_full", &LoopCounters::queue_full},
+    {"tactor_faults", &LoopCounters::tactor_faults},
+    {"rewinds", &LoopCounters::rewinds},
+}};
+static_assert(NamesEveryField(kLoopCounterFields));
+
 // Hooks for the service manager and the terminal, called from the loop thread. Fault() and
 // Recovered() happen once per fault episode (not per frame); Alive() once per processed frame.
 // `what` is one line for the wearer's helper: what went wrong, or what came back.
@@ -92,6 +112,8 @@ class Loop {
   const LoopCounters& counters() const { return counters_; }
   const TactorThreadCounters& tactor_counters() const { return tactor_counters_; }
   const SchedulerCounters& scheduler_counters() const { return scheduler_.counters(); }
+  // The loop's, the scheduler's and the tactor thread's counters, by name.
+  void RegisterCounters(CounterRegistry& registry) const;
   // Per-stage timing in ns: waiting for the camera, vision + policy, frame-to-frame interval.
   const LatencyHistogram& wait_ns() const { return wait_ns_; }
   const LatencyHistogram& process_ns() const { return process_ns_; }

@@ -23,6 +23,7 @@
 #include <limits>
 
 #include "fs/drivers/tactors.h"
+#include "fs/firmware/counters.h"
 #include "fs/firmware/spsc_queue.h"
 
 namespace fs::firmware {
@@ -61,6 +62,20 @@ struct SchedulerCounters {
   uint64_t output_faults = 0;   // episodes in which the output refused writes
   uint64_t edges = 0;
 };
+
+// Named apart from the loop's own `queue_full` and `dropped` (cues, not patterns).
+inline constexpr std::array<CounterField<SchedulerCounters>, 9> kSchedulerCounterFields{{
+    {"patterns_submitted", &SchedulerCounters::submitted},
+    {"scheduler_queue_full", &SchedulerCounters::queue_full},
+    {"patterns_started", &SchedulerCounters::started},
+    {"preempted", &SchedulerCounters::preempted},
+    {"patterns_dropped", &SchedulerCounters::dropped},
+    {"max_on_cutoffs", &SchedulerCounters::max_on_cutoffs},
+    {"write_failures", &SchedulerCounters::write_failures},
+    {"output_faults", &SchedulerCounters::output_faults},
+    {"edges", &SchedulerCounters::edges},
+}};
+static_assert(NamesEveryField(kSchedulerCounterFields));
 
 class Scheduler {
  public:

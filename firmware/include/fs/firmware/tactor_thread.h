@@ -13,10 +13,12 @@
 //     poll_us), and the thread publishes output_ok() for the loop to report.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <thread>
 
+#include "fs/firmware/counters.h"
 #include "fs/firmware/scheduler.h"
 
 namespace fs::firmware {
@@ -36,6 +38,13 @@ struct TactorThreadCounters {
   uint64_t watchdog_trips = 0;  // the heartbeat went stale
   uint64_t stop_requests = 0;   // 0 or 1: the stop flag was seen
 };
+
+inline constexpr std::array<CounterField<TactorThreadCounters>, 3> kTactorThreadCounterFields{{
+    {"silenced", &TactorThreadCounters::silenced},
+    {"watchdog_trips", &TactorThreadCounters::watchdog_trips},
+    {"stop_requests", &TactorThreadCounters::stop_requests},
+}};
+static_assert(NamesEveryField(kTactorThreadCounterFields));
 
 class TactorThread {
  public:

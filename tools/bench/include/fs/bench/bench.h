@@ -25,6 +25,7 @@
 #include "fs/firmware/config.h"
 #include "fs/firmware/pipeline.h"
 #include "fs/firmware/policy.h"
+#include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
 #include "fs/vision/analyzer.h"
@@ -66,13 +67,9 @@ class Bench {
 
   struct RealtimeStats {
     bool valid = false;
-    int pulses = 0;
-    double pulse_median_ms = 0;         // measured width of every pulse
-    double pulse_p99_abs_error_ms = 0;  // |width - nominal| (nominal: the cue's on-time)
-    double latency_median_ms = 0;       // frame processed -> first edge of its cue
+    firmware::PulseStats pulses;  // widths against the cue's on-time
+    double latency_median_ms = 0;  // frame processed -> first edge of its cue
     double latency_p99_ms = 0;
-    int overruns = 0;   // frames that finished after the next frame was due
-    int preempted = 0;  // pulses cut short by a higher-priority cue (not counted)
   };
   RealtimeStats Realtime() const;
 
@@ -81,7 +78,9 @@ class Bench {
   const LatencyHistogram& processing() const { return processing_; }
   const SchedulerCounters& scheduler_counters() const { return scheduler_->counters(); }
   const drivers::SourceInfo& source() const { return source_->info(); }
-  int passes() const { return passes_; }
+  int passes() const { return static_cast<int>(counters_.passes); }
+  // The bench's counters and its scheduler's, by name (the summary's `counters`).
+  void RegisterCounters(firmware::CounterRegistry& registry) const;
   // Frames done, redrawn on `progress` while decoding and running (null: none). The bar must
   // outlive the runs.
   void set_progress(ProgressBar* progress) { progress_ = progress; }
@@ -113,11 +112,18 @@ class Bench {
   int preloaded_frames_ = 0;
   std::vector<FrameRecord> records_;
   LatencyHistogram processing_;
-  int passes_ = 0;
+  struct Counters {
+    uint64_t passes = 0;
+    uint64_t realtime_overruns = 0;  // frames that finished after the next frame was due
+  };
+  static constexpr std::array<firmware::CounterField<Counters>, 2> kCounterFields{{
+      {"passes", &Counters::passes},
+      {"realtime_overruns", &Counters::realtime_overruns},
+  }};
+  Counters counters_;
   bool realtime_ = false;
   std::vector<int64_t> submitted_us_;  // realtime: when each cue was handed over (sized at Preload)
   size_t submitted_count_ = 0;
-  int overruns_ = 0;
   ProgressBar* progress_ = nullptr;
 };
 

@@ -1,0 +1,49 @@
+// The one summary schema that `fingersight run --summary` and `fingersight bench --summary`
+// write (README "Summary JSON"). Sections either command can fill have one shape here; a
+// section a run cannot measure is left out, never written as zeros:
+//
+//   schema, command          1, "run" | "bench"
+//   source                   name, width, height, fps
+//   tool                     n, h, k, hand (the mean-frame parameters in force)
+//   frames                   frames processed
+//   perception               tool/held/target rates, cues and motions by class (when the frames'
+//                            records were kept: bench always, run with --csv)
+//   counters                 every registered counter by name (counters.h)
+//   timing_ms                {stage: {median, p99, max, samples}}: per-frame stages, in ms
+//   pulses                   widths measured from the edge log on the real clock (run on the
+//                            recording backend, bench --realtime)
+//   tactors                  edges, edges_dropped, lines_on_at_exit (the recording backend)
+//
+// Each command adds its own sections after these (run: state, stop_signal; bench: cue
+// latency, truth).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <span>
+#include <string_view>
+
+#include "fs/drivers/frame_source.h"
+#include "fs/drivers/tactors.h"
+#include "fs/firmware/config.h"
+#include "fs/firmware/counters.h"
+#include "fs/firmware/pipeline.h"
+#include "fs/firmware/pulse_stats.h"
+#include "fs/firmware/stats.h"
+
+namespace fs::firmware {
+
+inline constexpr int kSummarySchema = 1;
+
+using Json = nlohmann::ordered_json;
+
+// schema, command, source, tool and frames: the head every summary starts with.
+Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, const Config& config,
+                 uint64_t frames);
+Json PerceptionJson(std::span<const FrameRecord> records);
+Json CountersJson(const CounterRegistry& registry);
+// A duration histogram (ns) in ms: median, p99, max, samples.
+Json DurationsMsJson(const LatencyHistogram& ns);
+Json PulsesJson(const PulseStats& pulses);
+Json RecordingJson(const drivers::RecordingTactors& recorder);
+
+}  // namespace fs::firmware

@@ -1,0 +1,77 @@
+#include "fs/firmware/summary.h"
+
+#include "fs/firmware/contact.h"
+#include "fs/firmware/policy.h"
+
+namespace fs::firmware {
+
+Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, const Config& config,
+                 uint64_t frames) {
+  const vision::ToolParams& p = config.vision.tool;
+  Json j;
+  j["schema"] = kSummarySchema;
+  j["command"] = command;
+  j["source"] = {
+      {"name", source.name}, {"width", source.width}, {"height", source.height}, {"fps", source.fps}};
+  j["tool"] = {
+      {"n", p.n}, {"h", p.h}, {"k", p.k}, {"hand", p.hand == Hand::kRight ? "right" : "left"}};
+  j["frames"] = frames;
+  return j;
+}
+
+Json PerceptionJson(std::span<const FrameRecord> records) {
+  size_t tool = 0;
+  size_t held = 0;
+  size_t target = 0;
+  Json cues = Json::object();
+  Json motions = Json::object();
+  for (Motion m : {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight}) {
+    motions[MotionName(m)] = 0;
+  }
+  for (const FrameRecord& r : records) {
+    tool += r.tool != vision::ToolState::kNone;
+    held += r.tool == vision::ToolState::kHeld;
+    target += r.target;
+    if (r.cue != Cue::kNone) cues[CueName(r.cue)] = cues.value(CueName(r.cue), 0) + 1;
+    if (r.motion != Motion::kNone) {
+      motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
+    }
+  }
+  const double frames = records.empty() ? 1.0 : static_cast<double>(records.size());
+  return {{"tool_detect_rate", static_cast<double>(tool) / frames},
+          {"tool_held_rate", static_cast<double>(held) / frames},
+          {"target_detect_rate", static_cast<double>(target) / frames},
+          {"cues", cues},
+          {"motions", motions}};
+}
+
+Json CountersJson(const CounterRegistry& registry) {
+  Json j = Json::object();
+  for (const NamedCounter& c : registry.entries()) j[std::string(c.name)] = *c.value;
+  return j;
+}
+
+Json DurationsMsJson(const LatencyHistogram& ns) {
+  return {{"median", static_cast<double>(ns.Quantile(0.5)) / 1e6},
+          {"p99", static_cast<double>(ns.Quantile(0.99)) / 1e6},
+          {"max", static_cast<double>(ns.max()) / 1e6},
+          {"samples", ns.count()}};
+}
+
+Json PulsesJson(const PulseStats& p) {
+  return {{"count", p.pulses},
+          {"preempted", p.preempted},
+          {"cut_at_stop", p.cut_at_stop},
+          {"median_ms", p.median_ms},
+          {"abs_error_p50_ms", p.p50_abs_error_ms},
+          {"abs_error_p99_ms", p.p99_abs_error_ms},
+          {"abs_error_max_ms", p.max_abs_error_ms}};
+}
+
+Json RecordingJson(const drivers::RecordingTactors& recorder) {
+  return {{"edges", recorder.edges().size()},
+          {"edges_dropped", recorder.dropped()},
+          {"lines_on_at_exit", recorder.lines_on()}};
+}
+
+}  // namespace fs::firmware
