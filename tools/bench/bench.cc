@@ -85,6 +85,76 @@ Json TruthJson(const TruthComparison& truth) {
   return j;
 }
 
+// One line per change of what the ring believes, at clip time. Seen and held both mean the
+// ring has a tip; the switch between them is in the CSV, not here.
+void PrintTimeline(std::FILE* out, std::span<const FrameRecord> records, double fps) {
+  bool last_tool = false;
+  bool last_target = false;
+  for (const FrameRecord& r : records) {
+    const double t = static_cast<double>(r.frame) / fps;
+    const bool has_tool = r.tool != vision::ToolState::kNone;
+    if (has_tool != last_tool) {
+      if (has_tool) {
+        std::fprintf(out, "  %6.2f s  frame %4d  tool found, tip (%d, %d)\n", t, r.frame, r.tip.x,
+                     r.tip.y);
+      } else {
+        std::fprintf(out, "  %6.2f s  frame %4d  tool lost (%s)\n", t, r.frame,
+                     vision::Describe(r.reason));
+      }
+      last_tool = has_tool;
+    }
+    if (r.target != last_target) {
+      if (r.target) {
+        std::fprintf(out, "  %6.2f s  frame %4d  target seen at (%.0f, %.0f), %d px\n", t, r.frame,
+                     r.target_x, r.target_y, r.target_area);
+      } else {
+        std::fprintf(out, "  %6.2f s  frame %4d  target out of view\n", t, r.frame);
+      }
+      last_target = r.target;
+    }
+    if (r.motion != Motion::kNone) {
+      std::fprintf(out, "  %6.2f s  frame %4d  contact: %s -> %s sequence\n", t, r.frame,
+                   MotionName(r.motion), CueName(r.cue));
+    } else if (r.cue != Cue::kNone) {
+      std::fprintf(out, "  %6.2f s  frame %4d  cue %s%s\n", t, r.frame, CueName(r.cue),
+                   r.tool == vision::ToolState::kHeld ? " (tip held)" : "");
+    }
+  }
+}
+
+// The truth comparison in three lines: tip, target, contact verdicts.
+void PrintTruth(std::FILE* out, const TruthComparison& truth) {
+  const TipAccuracy& tip = truth.tip;
+  std::fprintf(out,
+               "truth: tip reported on %d of %d frames; error mean %.1f px, median %.1f px, "
+               "std %.1f px; %d tips off by more than %.0f px\n",
+               tip.detected, tip.frames, tip.mean_px, tip.median_px, tip.std_px, tip.wrong,
+               TipAccuracy::kWrongTipPx);
+  const TargetAccuracy& ta = truth.target;
+  std::fprintf(out,
+               "truth: target found on %d of %d frames that show it; centroid error mean "
+               "%.1f px, median %.1f px; %d frames with a target the truth does not show\n",
+               ta.detected, ta.frames, ta.mean_px, ta.median_px, ta.false_seen);
+  const MotionConfusion& m = truth.motion;
+  std::string pairs;
+  for (const MotionConfusion::Row& r : m.rows) {
+    for (size_t c = 0; c < r.counts.size(); ++c) {
+      if (r.counts[c] == 0) continue;
+      const char* verdict = c < MotionConfusion::kVerdicts.size()
+                                ? MotionName(MotionConfusion::kVerdicts[c])
+                                : "none";
+      pairs += (pairs.empty() ? "" : ", ") + r.event + " -> " + verdict;
+      if (r.counts[c] > 1) pairs += " x" + std::to_string(r.counts[c]);
+    }
+  }
+  std::fprintf(out,
+               "truth: %d contact event%s, verdict right on %d (%.0f%%) within %d frames%s%s; "
+               "%d verdict%s outside any event\n",
+               m.events, m.events == 1 ? "" : "s", m.correct, 100.0 * m.accuracy(),
+               m.window_frames, pairs.empty() ? "" : ": ", pairs.c_str(), m.unmatched,
+               m.unmatched == 1 ? "" : "s");
+}
+
 }  // namespace
 
 Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Config& config) {
@@ -279,41 +349,10 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
                info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h, p.k,
                p.hand == Hand::kRight ? "right" : "left");
-  // One line per change of what the ring believes, at clip time. Seen and held both mean the
-  // ring has a tip; the switch between them is in the CSV, not here.
-  bool last_tool = false;
-  bool last_target = false;
+  PrintTimeline(out, records_, info.fps);
   size_t tool = 0;
   size_t target = 0;
   for (const FrameRecord& r : records_) {
-    const double t = static_cast<double>(r.frame) / info.fps;
-    const bool has_tool = r.tool != vision::ToolState::kNone;
-    if (has_tool != last_tool) {
-      if (has_tool) {
-        std::fprintf(out, "  %6.2f s  frame %4d  tool found, tip (%d, %d)\n", t, r.frame, r.tip.x,
-                     r.tip.y);
-      } else {
-        std::fprintf(out, "  %6.2f s  frame %4d  tool lost (%s)\n", t, r.frame,
-                     vision::Describe(r.reason));
-      }
-      last_tool = has_tool;
-    }
-    if (r.target != last_target) {
-      if (r.target) {
-        std::fprintf(out, "  %6.2f s  frame %4d  target seen at (%.0f, %.0f), %d px\n", t, r.frame,
-                     r.target_x, r.target_y, r.target_area);
-      } else {
-        std::fprintf(out, "  %6.2f s  frame %4d  target out of view\n", t, r.frame);
-      }
-      last_target = r.target;
-    }
-    if (r.motion != Motion::kNone) {
-      std::fprintf(out, "  %6.2f s  frame %4d  contact: %s -> %s sequence\n", t, r.frame,
-                   MotionName(r.motion), CueName(r.cue));
-    } else if (r.cue != Cue::kNone) {
-      std::fprintf(out, "  %6.2f s  frame %4d  cue %s%s\n", t, r.frame, CueName(r.cue),
-                   r.tool == vision::ToolState::kHeld ? " (tip held)" : "");
-    }
     tool += r.tool != vision::ToolState::kNone;
     target += r.target;
   }
@@ -333,37 +372,7 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
                  rt.latency_median_ms, rt.latency_p99_ms,
                  static_cast<int>(counters_.realtime_overruns), rt.pulses.preempted);
   }
-  if (truth != nullptr) {
-    const TipAccuracy& tip = truth->tip;
-    std::fprintf(out,
-                 "truth: tip reported on %d of %d frames; error mean %.1f px, median %.1f px, "
-                 "std %.1f px; %d tips off by more than %.0f px\n",
-                 tip.detected, tip.frames, tip.mean_px, tip.median_px, tip.std_px, tip.wrong,
-                 TipAccuracy::kWrongTipPx);
-    const TargetAccuracy& ta = truth->target;
-    std::fprintf(out,
-                 "truth: target found on %d of %d frames that show it; centroid error mean "
-                 "%.1f px, median %.1f px; %d frames with a target the truth does not show\n",
-                 ta.detected, ta.frames, ta.mean_px, ta.median_px, ta.false_seen);
-    const MotionConfusion& m = truth->motion;
-    std::string pairs;
-    for (const MotionConfusion::Row& r : m.rows) {
-      for (size_t c = 0; c < r.counts.size(); ++c) {
-        if (r.counts[c] == 0) continue;
-        const char* verdict = c < MotionConfusion::kVerdicts.size()
-                                  ? MotionName(MotionConfusion::kVerdicts[c])
-                                  : "none";
-        pairs += (pairs.empty() ? "" : ", ") + r.event + " -> " + verdict;
-        if (r.counts[c] > 1) pairs += " x" + std::to_string(r.counts[c]);
-      }
-    }
-    std::fprintf(out,
-                 "truth: %d contact event%s, verdict right on %d (%.0f%%) within %d frames%s%s; "
-                 "%d verdict%s outside any event\n",
-                 m.events, m.events == 1 ? "" : "s", m.correct, 100.0 * m.accuracy(),
-                 m.window_frames, pairs.empty() ? "" : ": ", pairs.c_str(), m.unmatched,
-                 m.unmatched == 1 ? "" : "s");
-  }
+  if (truth != nullptr) PrintTruth(out, *truth);
 }
 
 }  // namespace fs::bench
