@@ -62,6 +62,89 @@ struct Scripted {
   void Verdict(int frame, Motion m) { records[static_cast<size_t>(frame)].motion = m; }
 };
 
+// Direction cues against the true tip-to-target direction (the wearer's metric).
+Scripted CueScene() {
+  Scripted s(6);
+  for (TruthRow& t : s.truth) {
+    t.tip_x = 300;
+    t.tip_y = 300;
+    t.target_x = 400;  // the target is right of the tip and a little above: "right" is right
+    t.target_y = 280;
+    t.target_area = 900;
+  }
+  return s;
+}
+
+TEST(TruthCues, ACueTowardTheTargetOnItsLargerAxisIsRight) {
+  Scripted s = CueScene();
+  s.records[1].cue = firmware::Cue::kRight;
+  const CueAccuracy c = CompareCues(s.records, s.truth, {});
+  EXPECT_EQ(c.cues, 1);
+  EXPECT_EQ(c.judged, 1);
+  EXPECT_EQ(c.wrong, 0);
+}
+
+TEST(TruthCues, AwayFromTheTargetOrAlongTheSmallerAxisIsWrong) {
+  Scripted s = CueScene();
+  s.records[1].cue = firmware::Cue::kLeft;  // away
+  s.records[2].cue = firmware::Cue::kUp;    // the right sign, but 20 px against 100 px across
+  s.records[3].cue = firmware::Cue::kDown;  // both wrong
+  s.records[4].cue = firmware::Cue::kOutOfView;  // not a direction cue: not counted
+  const CueAccuracy c = CompareCues(s.records, s.truth, {});
+  EXPECT_EQ(c.cues, 3);
+  EXPECT_EQ(c.wrong, 3);
+  EXPECT_EQ(c.no_truth, 0);
+  EXPECT_DOUBLE_EQ(c.wrong_rate(), 1.0);
+}
+
+TEST(TruthCues, WithinHysteresisTheOtherAxisIsStillRight) {
+  Scripted s = CueScene();
+  s.truth[1].target_y = 220;  // e = (100, -80): up is within 1.3x of right
+  s.records[1].cue = firmware::Cue::kUp;
+  EXPECT_EQ(CompareCues(s.records, s.truth, {}).wrong, 0);
+}
+
+TEST(TruthCues, TheMountingIsUndoneBeforeJudging) {
+  Scripted s = CueScene();
+  s.records[1].cue = firmware::Cue::kDown;  // ring down = image right when mounted 90 deg
+  CueJudge judge;
+  judge.mounting = {90, false};
+  EXPECT_EQ(CompareCues(s.records, s.truth, judge).wrong, 0);
+  EXPECT_EQ(CompareCues(s.records, s.truth, {}).wrong, 1);
+}
+
+TEST(TruthCues, ACueFromATipOrTargetThatIsNotThereIsWrong) {
+  Scripted s = CueScene();
+  s.truth[1].tip_x = s.truth[1].tip_y = -1;
+  s.truth[2].target_area = 0;
+  s.records[1].cue = firmware::Cue::kRight;
+  s.records[2].cue = firmware::Cue::kRight;
+  const CueAccuracy c = CompareCues(s.records, s.truth, {});
+  EXPECT_EQ(c.wrong, 2);
+  EXPECT_EQ(c.no_truth, 2);
+}
+
+TEST(TruthCues, ATruthWithoutTargetsJudgesNothing) {
+  Scripted s = CueScene();
+  for (TruthRow& t : s.truth) t.target_area = 0;
+  s.records[1].cue = firmware::Cue::kRight;
+  const CueAccuracy c = CompareCues(s.records, s.truth, {});
+  EXPECT_EQ(c.cues, 1);
+  EXPECT_EQ(c.judged, 0);
+  EXPECT_FALSE(c.has_rate());
+}
+
+TEST(TruthCues, ReachModeJudgesFromTheAimPoint) {
+  Scripted s = CueScene();
+  s.truth[1].tip_x = s.truth[1].tip_y = -1;  // no tool needed in reach mode
+  s.records[1].cue = firmware::Cue::kUp;
+  firmware::GuidanceParams g;
+  g.mode = firmware::Mode::kReach;  // aim at the centre (320, 240): the target is 40 px below
+  EXPECT_EQ(CompareCues(s.records, s.truth, CueJudgeFor(g, 640, 480)).wrong, 1);
+  s.records[1].cue = firmware::Cue::kRight;  // e = (80, 40): right
+  EXPECT_EQ(CompareCues(s.records, s.truth, CueJudgeFor(g, 640, 480)).wrong, 0);
+}
+
 TEST(TruthMotions, EachLabelledRunIsOneEventJudgedByTheFirstVerdictInItsWindow) {
   Scripted s(120);
   s.Label(10, 25, "bump");

@@ -82,6 +82,11 @@ Json TruthJson(const TruthComparison& truth) {
   j["motion_events"] = m.events;
   j["motion_accuracy"] = m.events > 0 ? Json(m.accuracy()) : Json(nullptr);
   j["motion_unmatched_verdicts"] = m.unmatched;
+  const CueAccuracy& c = truth.cues;
+  j["direction_cues"] = c.cues;
+  j["cues_judged"] = c.judged;
+  j["wrong_cue_rate"] = c.has_rate() ? Json(c.wrong_rate()) : Json(nullptr);
+  j["wrong_cues_without_truth"] = c.no_truth;
   return j;
 }
 
@@ -153,6 +158,16 @@ void PrintTruth(std::FILE* out, const TruthComparison& truth) {
                m.events, m.events == 1 ? "" : "s", m.correct, 100.0 * m.accuracy(),
                m.window_frames, pairs.empty() ? "" : ": ", pairs.c_str(), m.unmatched,
                m.unmatched == 1 ? "" : "s");
+  const CueAccuracy& c = truth.cues;
+  if (c.has_rate()) {
+    std::fprintf(out,
+                 "truth: %d direction cue%s, %d wrong (%.1f%%: sent the hand away from the target, "
+                 "along the smaller axis, or from a tip or target that was not there: %d)\n",
+                 c.cues, c.cues == 1 ? "" : "s", c.wrong, 100.0 * c.wrong_rate(), c.no_truth);
+  } else {
+    std::fprintf(out, "truth: %d direction cue%s, not judged (the truth labels no target)\n",
+                 c.cues, c.cues == 1 ? "" : "s");
+  }
 }
 
 }  // namespace

@@ -122,12 +122,54 @@ MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
   return m;
 }
 
+CueJudge CueJudgeFor(const firmware::GuidanceParams& guidance, int width, int height) {
+  CueJudge j;
+  j.mounting = {guidance.rotation, guidance.mirror};
+  j.hysteresis = guidance.hysteresis;
+  j.reach = guidance.mode == firmware::Mode::kReach;
+  const double scale = ReferenceScale(width);
+  j.aim_x = width / 2 + std::lround(guidance.aim_dx * scale);  // as Policy::Reference rounds
+  j.aim_y = height / 2 + std::lround(guidance.aim_dy * scale);
+  return j;
+}
+
+CueAccuracy CompareCues(const std::vector<FrameRecord>& records,
+                        const std::vector<TruthRow>& truth, const CueJudge& judge) {
+  CueAccuracy acc;
+  const bool labels_targets = std::any_of(truth.begin(), truth.end(),
+                                          [](const TruthRow& t) { return t.target_area > 0; });
+  for (size_t i = 0; i < records.size(); ++i) {
+    const int line = firmware::LineOf(records[i].cue);
+    if (line < 0) continue;  // not a direction cue
+    ++acc.cues;
+    if (!labels_targets) continue;
+    ++acc.judged;
+    const TruthRow* t = i < truth.size() ? &truth[i] : nullptr;
+    const bool tip = t != nullptr && t->tip_x >= 0 && t->tip_y >= 0;
+    if (t == nullptr || t->target_area <= 0 || (!judge.reach && !tip)) {
+      ++acc.wrong;
+      ++acc.no_truth;
+      continue;
+    }
+    const double ex = t->target_x - (judge.reach ? judge.aim_x : t->tip_x);
+    const double ey = t->target_y - (judge.reach ? judge.aim_y : t->tip_y);
+    const firmware::Vec2 d =
+        firmware::RingToImage(firmware::TactorVector(static_cast<Tactor>(line)), judge.mounting);
+    const double along = ex * d.x + ey * d.y;
+    const double across = std::abs(ex * d.y - ey * d.x);
+    if (along <= 0 || across > judge.hysteresis * along) ++acc.wrong;
+  }
+  return acc;
+}
+
 TruthComparison CompareWithTruth(const std::vector<FrameRecord>& records,
-                                 const std::vector<TruthRow>& truth, int warmup) {
+                                 const std::vector<TruthRow>& truth, int warmup,
+                                 const CueJudge& judge) {
   TruthComparison c;
   c.tip = CompareTips(records, truth, warmup);
   c.target = CompareTargets(records, truth);
   c.motion = CompareMotions(records, truth);
+  c.cues = CompareCues(records, truth, judge);
   c.err_px = TipErrors(records, truth, warmup);
   return c;
 }

@@ -108,7 +108,9 @@ int RunBench(const BenchArgs& args) {
   progress.Finish();
   std::optional<bench::TruthComparison> compared;
   if (!args.truth.empty()) {
-    compared = bench::CompareWithTruth(b->records(), truth, config.vision.tool.n - 1);
+    compared = bench::CompareWithTruth(
+        b->records(), truth, config.vision.tool.n - 1,
+        bench::CueJudgeFor(config.guidance, b->source().width, b->source().height));
   }
   if (!args.csv.empty()) {
     const std::span<const double> err_px =

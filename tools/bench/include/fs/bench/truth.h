@@ -11,6 +11,8 @@
 #include "fs/bench/truth_file.h"
 #include "fs/firmware/contact.h"
 #include "fs/firmware/pipeline.h"
+#include "fs/firmware/policy.h"
+#include "fs/firmware/ring_geometry.h"
 
 namespace fs::bench {
 
@@ -75,14 +77,44 @@ MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
                                const std::vector<TruthRow>& truth,
                                int window_frames = MotionConfusion::kWindowFrames);
 
+// The metric that matters to the wearer: did each direction cue send the hand the right way?
+// A cue is judged on its frame against the true error e = true target - true tip (reach mode:
+// true target - aim point). It is wrong when its direction (mounting undone, in the image)
+// has no positive component of e, when the other axis of e is `hysteresis` times larger (the
+// policy itself would have switched axis on the true tip), or when the truth has no tip or no
+// target on that frame (a cue from a guess). Clips whose truth labels no target anywhere (the
+// ADA frames) cannot judge cues: `judged` is 0 and the rate is undefined.
+struct CueJudge {
+  firmware::Mounting mounting;
+  double hysteresis = 1.3;
+  bool reach = false;  // e from the aim point, not the tip
+  double aim_x = 0;    // reach mode: the aim point in image pixels
+  double aim_y = 0;
+};
+// The judge for a run with these guidance parameters on a width x height clip.
+CueJudge CueJudgeFor(const firmware::GuidanceParams& guidance, int width, int height);
+
+struct CueAccuracy {
+  int cues = 0;      // direction cues the ring started
+  int judged = 0;    // of those, on clips whose truth labels targets
+  int wrong = 0;     // of the judged
+  int no_truth = 0;  // of the wrong: no true tip or no true target on the cue's frame
+  bool has_rate() const { return judged > 0; }
+  double wrong_rate() const { return judged > 0 ? static_cast<double>(wrong) / judged : 0.0; }
+};
+CueAccuracy CompareCues(const std::vector<FrameRecord>& records,
+                        const std::vector<TruthRow>& truth, const CueJudge& judge);
+
 // Everything --truth adds to the summary, the report and the CSV.
 struct TruthComparison {
   TipAccuracy tip;
   TargetAccuracy target;
   MotionConfusion motion;
+  CueAccuracy cues;
   std::vector<double> err_px;  // TipErrors(), one per record
 };
 TruthComparison CompareWithTruth(const std::vector<FrameRecord>& records,
-                                 const std::vector<TruthRow>& truth, int warmup);
+                                 const std::vector<TruthRow>& truth, int warmup,
+                                 const CueJudge& judge = {});
 
 }  // namespace fs::bench
