@@ -80,11 +80,13 @@ Json TruthJson(const TruthComparison& truth) {
   }
   j["motion_confusion"] = {{"window_frames", m.window_frames}, {"columns", columns}, {"rows", rows}};
   j["motion_events"] = m.events;
+  j["motion_correct"] = m.correct;
   j["motion_accuracy"] = m.events > 0 ? Json(m.accuracy()) : Json(nullptr);
   j["motion_unmatched_verdicts"] = m.unmatched;
   const CueAccuracy& c = truth.cues;
   j["direction_cues"] = c.cues;
   j["cues_judged"] = c.judged;
+  j["wrong_cues"] = c.wrong;
   j["wrong_cue_rate"] = c.has_rate() ? Json(c.wrong_rate()) : Json(nullptr);
   j["wrong_cues_without_truth"] = c.no_truth;
   return j;

@@ -1,0 +1,195 @@
+#!/usr/bin/env python3
+"""The perception evaluation: per clip class, what the ring reports against ground truth.
+
+Makes the clips of every class for one seed set, replays each with `fingersight bench --truth`
+at the default config (plus any --set), and pools the frames of a class:
+
+  tip error median / mean / p90 (px), wrong tips (> 50 px off, share of frames with a true
+  tip), tool reported (share of frames with a true tip), wrong cues (share of the judged
+  direction cues, see the bench README), contact verdicts right.
+
+Seed sets (tools/eval/README.md): `tuning` is what parameters were chosen on (clipgen seeds
+1-999, the standard suite among them); `scoring` (5001-5999) is never looked at while tuning.
+Report scoring figures; use tuning ones to tune.
+
+  tools/eval/eval.py --build build/host-release --set scoring --out docs/eval/scoring.md
+"""
+import argparse
+import csv
+import json
+import os
+import statistics
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+SEEDS = {"tuning": [11, 12, 13, 14, 15], "scoring": [5001, 5002, 5003, 5004, 5005]}
+
+# class name -> (maker, arguments). clipgen is the generator the runtime was tuned with;
+# scenegen (when built) was written independently of it; realclip plays the real ADA frames.
+CLASSES = [
+    ("clipgen checker spoon", "clipgen", ["--type", "checker", "--target"]),
+    ("clipgen photo spoon", "clipgen", ["--type", "photo", "--target"]),
+    ("clipgen fork", "clipgen", ["--type", "checker", "--tool", "fork", "--target"]),
+    ("clipgen photo fork", "clipgen", ["--type", "photo", "--tool", "fork", "--target"]),
+    ("clipgen slowing", "clipgen", ["--type", "slowing", "--target"]),
+    ("clipgen contact", "clipgen-contact", []),
+    ("scenegen photo spoon", "scenegen", ["--class", "photo_spoon"]),
+    ("scenegen photo fork", "scenegen", ["--class", "photo_fork"]),
+    ("scenegen steel", "scenegen", ["--class", "photo_steel"]),
+    ("scenegen dark", "scenegen", ["--class", "photo_dark"]),
+    ("scenegen slow drift", "scenegen", ["--class", "photo_slow"]),
+    ("ADA real frames", "realclip", []),
+]
+CONTACT_TYPES = ["contact_miss", "contact_bump", "contact_roll_left", "contact_roll_right"]
+WRONG_TIP_PX = 50.0
+
+
+def tool(build, rel):
+    path = os.path.join(build, rel)
+    return path if os.path.exists(path) else None
+
+
+def make_jobs(build, seeds, work, repo):
+    """(class, clip path, command to make it) for every clip of every available class."""
+    clipgen = tool(build, "tools/clipgen/fs_clipgen")
+    scenegen = tool(build, "tools/scenegen/fs_scenegen")
+    realclip = tool(build, "tools/realclip/fs_realclip")
+    jobs, skipped = [], []
+    for name, maker, args in CLASSES:
+        if maker.startswith("clipgen") and clipgen is None or \
+           maker == "scenegen" and scenegen is None or maker == "realclip" and realclip is None:
+            skipped.append(name)
+            continue
+        slug = name.replace(" ", "_")
+        if maker == "realclip":  # one clip: the frames are what they are, no seeds
+            out = os.path.join(work, slug + ".avi")
+            ada = os.path.join(repo, "tests/data/ada-wristcam")
+            jobs.append((name, out, [realclip, "--frames", ada, "--labels",
+                                     os.path.join(ada, "tips.csv"), "--loops", "6", "--out", out]))
+            continue
+        for seed in seeds:
+            if maker == "clipgen-contact":
+                for t in CONTACT_TYPES:
+                    out = os.path.join(work, f"{slug}_{t}_{seed}.avi")
+                    jobs.append((name, out, [clipgen, "--type", t, "--seed", str(seed),
+                                             "--frames", "240", "--out", out]))
+                continue
+            out = os.path.join(work, f"{slug}_{seed}.avi")
+            exe = clipgen if maker == "clipgen" else scenegen
+            jobs.append((name, out, [exe, "--seed", str(seed), *args, "--out", out]))
+    return jobs, skipped
+
+
+def run_one(job, fingersight, sets):
+    name, avi, make = job
+    truth = avi[:-4] + ".csv"
+    if not (os.path.exists(avi) and os.path.exists(truth)):
+        subprocess.run(make, check=True, stdout=subprocess.DEVNULL)
+    summary, frames = avi[:-4] + ".summary.json", avi[:-4] + ".frames.csv"
+    cmd = [fingersight, "bench", "--video", avi, "--truth", truth, "--summary", summary,
+           "--csv", frames]
+    for s in sets:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with open(summary) as f:
+        t = json.load(f)["truth"]
+    with open(frames) as f:
+        errors = [float(r["err_px"]) for r in csv.DictReader(f) if float(r["err_px"]) >= 0]
+    return name, t, errors
+
+
+def pool(results):
+    classes = {}
+    for name, t, errors in results:
+        c = classes.setdefault(name, {"clips": 0, "frames": 0, "errors": [], "cues": 0,
+                                      "judged": 0, "wrong_cues": 0, "events": 0, "correct": 0})
+        c["clips"] += 1
+        c["frames"] += t["frames"]
+        c["errors"] += errors
+        c["cues"] += t["direction_cues"]
+        c["judged"] += t["cues_judged"]
+        c["wrong_cues"] += t["wrong_cues"]
+        c["events"] += t["motion_events"]
+        c["correct"] += t["motion_correct"]
+    rows = []
+    for name, _, _ in CLASSES:
+        if name not in classes:
+            continue
+        c = classes[name]
+        e = sorted(c["errors"])
+        row = {"class": name, "clips": c["clips"], "frames": c["frames"],
+               "reported": len(e) / c["frames"] if c["frames"] else None,
+               "median_px": statistics.median(e) if e else None,
+               "mean_px": statistics.fmean(e) if e else None,
+               "p90_px": e[min(len(e) - 1, len(e) * 9 // 10)] if e else None,
+               "wrong_tips": sum(x > WRONG_TIP_PX for x in e) / c["frames"] if c["frames"] else None,
+               "cues": c["cues"],
+               "wrong_cue_rate": c["wrong_cues"] / c["judged"] if c["judged"] else None,
+               "events": c["events"],
+               "contact_right": c["correct"] / c["events"] if c["events"] else None}
+        rows.append(row)
+    return rows
+
+
+def fmt(v, pct=False):
+    if v is None:
+        return "-"
+    return f"{100 * v:.1f} %" if pct else f"{v:.1f}"
+
+
+def markdown(rows, seed_set, seeds, sets, skipped):
+    lines = [f"# Perception evaluation: {seed_set} seeds", "",
+             f"`tools/dev eval {seed_set}` (tools/eval/eval.py); seeds {seeds}; "
+             f"settings: {' '.join(sets) if sets else 'the defaults'}. Frames pooled per class; "
+             "errors over frames with a true tip and a reported one (after the mean window fills).",
+             "",
+             "| class | clips | frames | tool reported | tip median / mean / p90 px | wrong tips (> 50 px) "
+             "| direction cues | wrong cues | contact verdicts right |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(
+            f"| {r['class']} | {r['clips']} | {r['frames']} | {fmt(r['reported'], True)} | "
+            f"{fmt(r['median_px'])} / {fmt(r['mean_px'])} / {fmt(r['p90_px'])} | "
+            f"{fmt(r['wrong_tips'], True)} | {r['cues']} | {fmt(r['wrong_cue_rate'], True)} | "
+            + (f"{fmt(r['contact_right'], True)} of {r['events']}" if r['events'] else "-") + " |")
+    if skipped:
+        lines += ["", "Not built, so not evaluated: " + ", ".join(skipped) + "."]
+    lines += ["", "Wrong cues: `-` where the truth labels no target (the ADA frames)."]
+    return "\n".join(lines) + "\n"
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--build", default="build/host-release")
+    p.add_argument("--set", dest="seed_set", choices=sorted(SEEDS), default="scoring")
+    p.add_argument("--config-set", action="append", default=[], metavar="KEY=VALUE",
+                   help="passed to bench as --set")
+    p.add_argument("--out", help="markdown table (default: stdout)")
+    p.add_argument("--json", help="the rows as JSON")
+    p.add_argument("--jobs", type=int, default=2)
+    a = p.parse_args()
+    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    fingersight = tool(a.build, "tools/fingersight/fingersight")
+    if fingersight is None:
+        sys.exit(f"eval: no fingersight in {a.build} (build it first: tools/dev build)")
+    work = os.path.join(a.build, "eval", a.seed_set)
+    os.makedirs(work, exist_ok=True)
+    jobs, skipped = make_jobs(a.build, SEEDS[a.seed_set], work, repo)
+    with ThreadPoolExecutor(max_workers=a.jobs) as pool_:
+        results = list(pool_.map(lambda j: run_one(j, fingersight, a.config_set), jobs))
+    rows = pool(results)
+    text = markdown(rows, a.seed_set, SEEDS[a.seed_set], a.config_set, skipped)
+    if a.out:
+        os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+        with open(a.out, "w") as f:
+            f.write(text)
+    else:
+        sys.stdout.write(text)
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(rows, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
