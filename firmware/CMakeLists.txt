@@ -35,3 +35,22 @@ if(FS_BUILD_TESTS)
                       tests/tactor_thread_test.cc
               DEPS fs::firmware)
 endif()
+
+# The firmware's unit and behaviour tests, beside the module (firmware/tests). The shared support
+# libraries (fs_test_support, fs_fault_rig) are defined in tests/CMakeLists.txt, added after the
+# modules: target names are global and resolved when the build is generated.
+if(FS_BUILD_TESTS)
+  fs_add_test(NAME fs_scheduler_test SOURCES tests/scheduler_test.cc DEPS fs::firmware)
+  fs_add_test(NAME fs_pulse_stats_test SOURCES tests/pulse_stats_test.cc DEPS fs::firmware)
+  fs_add_test(NAME fs_policy_test SOURCES tests/policy_test.cc DEPS fs::firmware)
+  fs_add_test(NAME fs_config_test SOURCES tests/config_test.cc DEPS fs::firmware)
+  target_compile_definitions(fs_config_test PRIVATE
+                             FS_BOARD_PROFILE="${PROJECT_SOURCE_DIR}/board/rpi4.toml")
+
+  # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
+  fs_add_test(NAME fs_loop_test SOURCES tests/loop_test.cc DEPS fs::firmware fs_test_support)
+
+  # Faults injected through the driver interfaces into the real loop; the rig
+  # (tests/support/fault_rig.*) is shared with the fault report (tests/bench/fault_report.cc).
+  fs_add_test(NAME fs_fault_test SOURCES tests/fault_test.cc DEPS fs_fault_rig)
+endif()

@@ -40,13 +40,6 @@ fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
             DEPS fs_test_support fs::bench)
 endif()
 
-fs_add_test(NAME fs_scheduler_test SOURCES scheduler_test.cc DEPS fs::firmware)
-fs_add_test(NAME fs_pulse_stats_test SOURCES pulse_stats_test.cc DEPS fs::firmware)
-fs_add_test(NAME fs_policy_test SOURCES policy_test.cc DEPS fs::firmware)
-fs_add_test(NAME fs_config_test SOURCES config_test.cc DEPS fs::firmware)
-target_compile_definitions(fs_config_test PRIVATE
-                           FS_BOARD_PROFILE="${PROJECT_SOURCE_DIR}/board/rpi4.toml")
-
 # Whole runs on the generator's standard suite (about 45 s to make, once per test run).
 if(FS_WITH_VIDEO_FILES)
 set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
@@ -62,16 +55,16 @@ fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware
 # drivers/CMakeLists.txt; their kernel fakes are here, in support/fake_v4l2_kernel.* and
 # support/fake_gpio_uapi.*.
 
-# The board loop on a scripted camera (stalls, errors, restarts, stop requests).
-fs_add_test(NAME fs_loop_test SOURCES loop_test.cc DEPS fs::firmware fs_test_support)
+# The firmware's tests (scheduler, pulse stats, policy, config, loop, faults) are registered from
+# firmware/CMakeLists.txt.
 
-# Faults injected through the driver interfaces into the real loop; the report prints how fast
-# the lines went off (real clock: a figure, run by `tools/dev faults`, never a test).
+# Faults injected through the driver interfaces into the real loop: the rig is shared by
+# fs_fault_test (firmware/tests/fault_test.cc) and the fault report, which prints how fast the
+# lines went off (real clock: a figure, run by `tools/dev faults`, never a test).
 add_library(fs_fault_rig STATIC support/fault_rig.cc)
 target_include_directories(fs_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(fs_fault_rig PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_fault_rig PUBLIC fs::firmware fs_test_support)
-fs_add_test(NAME fs_fault_test SOURCES fault_test.cc DEPS fs_fault_rig)
 add_executable(fs_fault_report bench/fault_report.cc)
 target_compile_options(fs_fault_report PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_fault_report PRIVATE fs_fault_rig)
