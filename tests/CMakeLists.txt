@@ -34,22 +34,9 @@ endif()
 # FS_CAN_INTERPOSE (the top-level CMakeLists.txt): OFF under a sanitizer, whose runtime
 # intercepts the same functions as the tests that interpose malloc, open or ioctl.
 
-# The heap guard interposes malloc for its whole executable: keep it in a binary of its own.
-if(FS_WITH_VIDEO_FILES AND FS_CAN_INTERPOSE)
-fs_add_test(NAME fs_heap_test SOURCES heap_test.cc support/heap_guard.cc
-            DEPS fs_test_support fs::bench)
-endif()
+# The bench's tests (heap guard, whole runs on the suite, real time, truth) and the suite fixture
+# are registered from tools/bench/CMakeLists.txt.
 
-# Whole runs on the generator's standard suite (about 45 s to make, once per test run).
-if(FS_WITH_VIDEO_FILES)
-set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
-add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
-set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
-fs_add_test(NAME fs_whole_run_test SOURCES whole_run_test.cc DEPS fs::bench FIXTURES suite)
-target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
-fs_add_test(NAME fs_bench_realtime_test SOURCES bench_realtime_test.cc
-            DEPS fs::bench fs_test_support)
-endif()
 fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
 # The drivers' tests (V4L2, GPIO, libcamera, RGB to I420) are registered from
 # drivers/CMakeLists.txt; their kernel fakes are here, in support/fake_v4l2_kernel.* and
@@ -87,10 +74,6 @@ if(FS_WITH_VIDEO_FILES)
 # The bench's annotated video and stills on scenes made in the test (tools/annotate).
 fs_add_test(NAME fs_annotate_test SOURCES annotate_test.cc
             DEPS fs::annotate fs::clipgen fs_test_support)
-# --truth extras: the contact verdicts' confusion matrix, target error, the CSV's err_px column.
-fs_add_test(NAME fs_truth_test SOURCES truth_test.cc
-            DEPS fs::bench nlohmann_json::nlohmann_json FIXTURES suite)
-target_compile_definitions(fs_truth_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
 endif()
 
 # The bad-input table against the real binary (host only: it writes clips with OpenCV).

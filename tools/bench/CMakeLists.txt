@@ -4,3 +4,34 @@
 fs_add_library(NAME bench SOURCES bench.cc progress_bar.cc truth.cc truth_file.cc
   PUBLIC_DEPS fs::firmware fs::drivers fs::vision fs::base
   DEPS nlohmann_json::nlohmann_json)
+
+# Tests, beside the module (tools/bench/tests). fs_test_support and the heap guard are support
+# code in tests/ (fs_test_support is defined in tests/CMakeLists.txt; target names are global).
+if(FS_BUILD_TESTS)
+  set(FS_TESTS_DIR ${PROJECT_SOURCE_DIR}/tests)
+
+  # The heap guard interposes malloc for its whole executable: keep it in a binary of its own
+  # (FS_CAN_INTERPOSE, the top-level CMakeLists.txt: OFF under a sanitizer).
+  if(FS_WITH_VIDEO_FILES AND FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_heap_test SOURCES tests/heap_test.cc ${FS_TESTS_DIR}/support/heap_guard.cc
+                DEPS fs_test_support fs::bench)
+  endif()
+
+  # Whole runs on the generator's standard suite (about 45 s to make, once per test run). The
+  # fixture `suite` is defined here, once, beside the two tests that need it.
+  if(FS_WITH_VIDEO_FILES)
+    set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
+    add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
+    set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
+    fs_add_test(NAME fs_whole_run_test SOURCES tests/whole_run_test.cc DEPS fs::bench
+                FIXTURES suite)
+    target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
+    fs_add_test(NAME fs_bench_realtime_test SOURCES tests/bench_realtime_test.cc
+                DEPS fs::bench fs_test_support)
+    # --truth extras: the contact verdicts' confusion matrix, target error, the CSV's err_px
+    # column.
+    fs_add_test(NAME fs_truth_test SOURCES tests/truth_test.cc
+                DEPS fs::bench nlohmann_json::nlohmann_json FIXTURES suite)
+    target_compile_definitions(fs_truth_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
+  endif()
+endif()
