@@ -1,7 +1,12 @@
 include(GoogleTest)
 
-# Tests that need video files (OpenCV videoio: clips made or replayed) build only with
-# FS_WITH_VIDEO_FILES (the host); the board's cross build runs the rest under qemu-user.
+# Shared test code only. Each module's tests live beside it (base/tests, vision/tests,
+# drivers/tests, firmware/tests, tools/<tool>/tests) and are registered from that module's
+# CMakeLists.txt, which runs before this file: the targets defined here (fs_test_support,
+# fs_opencv_reference, fs_fault_rig) are linked by name, resolved when the build is generated.
+# The suite fixture (`suite`, FS_SUITE_DIR) is defined once, in tools/bench/CMakeLists.txt.
+# Here: the support libraries (fakes, OpenCV views and reference, test images), the benchmarks
+# and the fault report (bench/); the libFuzzer targets are in fuzz/ (FS_FUZZ).
 
 # Helpers shared by the tests (OpenCV views, real photos, packed masks).
 add_library(fs_test_support STATIC support/test_images.cc support/synthetic.cc)
@@ -30,24 +35,15 @@ target_compile_options(fs_vision_bench PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_vision_bench PRIVATE fs_test_support fs_opencv_reference benchmark::benchmark)
 endif()
 
-
-# FS_CAN_INTERPOSE (the top-level CMakeLists.txt): OFF under a sanitizer, whose runtime
-# intercepts the same functions as the tests that interpose malloc, open or ioctl.
-
-# The bench's tests (heap guard, whole runs on the suite, real time, truth) and the suite fixture
-# are registered from tools/bench/CMakeLists.txt.
-
-fs_add_test(NAME fs_study_test SOURCES study_test.cc DEPS fs::study fs::firmware)
 # The drivers' tests (V4L2, GPIO, libcamera, RGB to I420) are registered from
 # drivers/CMakeLists.txt; their kernel fakes are here, in support/fake_v4l2_kernel.* and
-# support/fake_gpio_uapi.*.
-
-# The firmware's tests (scheduler, pulse stats, policy, config, loop, faults) are registered from
-# firmware/CMakeLists.txt.
+# support/fake_gpio_uapi.*, and the heap guard (support/heap_guard.*) that they and
+# fs_heap_test (tools/bench/tests) interpose malloc with.
 
 # Faults injected through the driver interfaces into the real loop: the rig is shared by
 # fs_fault_test (firmware/tests/fault_test.cc) and the fault report, which prints how fast the
-# lines went off (real clock: a figure, run by `tools/dev faults`, never a test).
+# lines went off (real clock: a figure, run by hand as build/<preset>/tests/fs_fault_report,
+# never a test).
 add_library(fs_fault_rig STATIC support/fault_rig.cc)
 target_include_directories(fs_fault_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(fs_fault_rig PRIVATE ${FS_WARNINGS})
@@ -55,31 +51,3 @@ target_link_libraries(fs_fault_rig PUBLIC fs::firmware fs_test_support)
 add_executable(fs_fault_report bench/fault_report.cc)
 target_compile_options(fs_fault_report PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_fault_report PRIVATE fs_fault_rig)
-
-# SIGTERM / SIGINT against the real binary: lines off and the edge log complete.
-if(FS_WITH_VIDEO_FILES)
-fs_add_test(NAME fs_signal_test SOURCES signal_test.cc DEPS fs::firmware nlohmann_json::nlohmann_json)
-target_compile_definitions(fs_signal_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
-                           FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")
-add_dependencies(fs_signal_test fingersight fs_sample_clip)
-endif()
-
-# The parameter sweep on short generated clips; the aim calibration on clips made in the test.
-if(FS_WITH_VIDEO_FILES)
-fs_add_test(NAME fs_sweep_test SOURCES sweep_test.cc DEPS fs::sweep fs::clipgen)
-fs_add_test(NAME fs_calibrate_test SOURCES calibrate_test.cc DEPS fs::calibrate fs_test_support)
-endif()
-
-if(FS_WITH_VIDEO_FILES)
-# The bench's annotated video and stills on scenes made in the test (tools/annotate).
-fs_add_test(NAME fs_annotate_test SOURCES annotate_test.cc
-            DEPS fs::annotate fs::clipgen fs_test_support)
-endif()
-
-# The bad-input table against the real binary (host only: it writes clips with OpenCV).
-if(FS_WITH_VIDEO_FILES)
-  fs_add_test(NAME fs_bad_input_test SOURCES bad_input_test.cc DEPS ${OpenCV_LIBS})
-  target_compile_definitions(fs_bad_input_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
-                             FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")
-  add_dependencies(fs_bad_input_test fingersight fs_sample_clip)
-endif()

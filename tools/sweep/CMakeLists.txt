@@ -11,3 +11,8 @@ find_package(Threads REQUIRED)
 fs_add_library(NAME sweep SOURCES report.cc sweep.cc ${FS_SWEEP_PNG_SOURCE}
   PUBLIC_DEPS fs::bench fs::firmware fs::drivers
   DEPS ${OpenCV_LIBS} Threads::Threads)
+
+# Tests, beside the module (tools/sweep/tests): the parameter sweep on short generated clips.
+if(FS_BUILD_TESTS AND FS_WITH_VIDEO_FILES)
+  fs_add_test(NAME fs_sweep_test SOURCES tests/sweep_test.cc DEPS fs::sweep fs::clipgen)
+endif()
