@@ -20,8 +20,8 @@ if(FS_SANITIZE)
   add_link_options(-fsanitize=${FS_SANITIZE})
 endif()
 # Tests that interpose malloc, open or ioctl in their own executable cannot run under a
-# sanitizer, whose runtime intercepts the same functions; the plain build runs them (tests/ and
-# drivers/ register such tests only when FS_CAN_INTERPOSE is ON).
+# sanitizer, whose runtime intercepts the same functions; the plain build runs them (drivers/ and
+# tools/bench/ register such tests only when FS_CAN_INTERPOSE is ON).
 if(FS_SANITIZE)
   set(FS_CAN_INTERPOSE OFF)
 else()
