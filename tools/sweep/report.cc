@@ -129,6 +129,115 @@ std::string TickLabel(double v) {
   return buf;
 }
 
+// The plot's frame in pixels and its y scale: 0 at `bottom`, `axis_max` at `top`.
+struct PlotArea {
+  int left = 80;
+  int right = kWidth - 20;
+  int top = 70;
+  int bottom = kHeight - 150;
+  double axis_max = 0;
+  double step = 0;
+
+  int Y(double v) const {
+    return bottom - static_cast<int>(std::lround(v / axis_max * (bottom - top)));
+  }
+};
+
+// The frame and a round y axis above the tallest error bar.
+PlotArea PlotAreaFor(const SweepResult& r) {
+  PlotArea plot;
+  double highest = 0;
+  for (const SweepCell& c : r.cells) {
+    if (c.accuracy.detected > 0) {
+      highest = std::max(highest, c.accuracy.mean_px + c.accuracy.std_px);
+    }
+  }
+  // Room for the N labels above the tallest bar.
+  NiceAxis(highest * 1.08, plot.axis_max, plot.step);
+  return plot;
+}
+
+// The titles, the grid with its tick labels, both axes and the y axis title.
+void DrawTitlesAndAxes(cv::Mat& img, const PlotArea& p) {
+  CentredText(img, "Tip error S per setting: mean +/- std, N (frames with a tip) above each bar",
+              kWidth / 2, 30, 0.62, kBlack, 1);
+  CentredText(img, "seed 001 Fig. 4 layout; h = stationary threshold, k = opening size", kWidth / 2,
+              52, 0.45, kDark);
+
+  // Grid and y axis.
+  for (double v = 0; v <= p.axis_max + p.step / 2; v += p.step) {
+    const int y = p.Y(v);
+    cv::line(img, {p.left, y}, {p.right, y}, kGrid, 1);
+    const std::string label = TickLabel(v);
+    const cv::Size s = TextSize(label, 0.42);
+    Text(img, label, {p.left - 8 - s.width, y + s.height / 2}, 0.42, kDark);
+  }
+  cv::line(img, {p.left, p.top}, {p.left, p.bottom}, kBlack, 1);
+  cv::line(img, {p.left, p.bottom}, {p.right, p.bottom}, kBlack, 1);
+  VerticalText(img, "mean tip error S (px)", 22, (p.top + p.bottom) / 2 + 80, 0.5);
+}
+
+// Groups: one per (h, k), h-major, a wider gap where h changes; one bar per clip with its
+// error bar and N above it (N=0: no bar, only the label). Then the x axis title.
+void DrawBars(cv::Mat& img, const PlotArea& p, const SweepResult& r) {
+  const size_t clips = r.clips.size();
+  const size_t settings = r.h.size() * r.k.size();
+  const double group_gap = 14;
+  const double h_gap = 14;
+  const double span = (p.right - p.left) - group_gap * static_cast<double>(settings) -
+                      h_gap * static_cast<double>(r.h.size() - 1);
+  const double group_width = settings > 0 ? span / static_cast<double>(settings) : 0;
+  const double bar_width = clips > 0 ? group_width / static_cast<double>(clips) : 0;
+  for (size_t hi = 0; hi < r.h.size(); ++hi) {
+    for (size_t ki = 0; ki < r.k.size(); ++ki) {
+      const size_t g = hi * r.k.size() + ki;
+      const double gx = p.left + group_gap / 2 +
+                        static_cast<double>(g) * (group_width + group_gap) +
+                        static_cast<double>(hi) * h_gap;
+      const int centre = static_cast<int>(std::lround(gx + group_width / 2));
+      CentredText(img, "h=" + std::to_string(r.h[hi]), centre, p.bottom + 20, 0.45);
+      CentredText(img, "k=" + std::to_string(r.k[ki]), centre, p.bottom + 38, 0.45);
+      for (size_t c = 0; c < clips; ++c) {
+        const bench::TipAccuracy& a = r.At(c, hi, ki).accuracy;
+        const int x0 = static_cast<int>(std::lround(gx + static_cast<double>(c) * bar_width));
+        const int x1 = static_cast<int>(std::lround(gx + static_cast<double>(c + 1) * bar_width));
+        const int mid = (x0 + x1) / 2;
+        if (a.detected == 0) {
+          VerticalText(img, "N=0", mid, p.bottom - 4, 0.36, ClipColour(c));
+          continue;
+        }
+        const int y_mean = p.Y(a.mean_px);
+        cv::rectangle(img, {x0 + 1, y_mean}, {x1 - 1, p.bottom - 1}, ClipColour(c), cv::FILLED);
+        const int y_hi = p.Y(a.mean_px + a.std_px);
+        const int y_lo = p.Y(std::max(0.0, a.mean_px - a.std_px));
+        const int cap = std::max(2, (x1 - x0) / 4);
+        cv::line(img, {mid, y_hi}, {mid, y_lo}, kBlack, 1);
+        cv::line(img, {mid - cap, y_hi}, {mid + cap, y_hi}, kBlack, 1);
+        cv::line(img, {mid - cap, y_lo}, {mid + cap, y_lo}, kBlack, 1);
+        VerticalText(img, std::to_string(a.detected), mid, std::min(y_hi, y_mean) - 4, 0.36, kDark);
+      }
+    }
+  }
+  CentredText(img, "setting (h, k)", (p.left + p.right) / 2, p.bottom + 62, 0.5);
+}
+
+// Legend: a swatch and the clip's name, wrapped in rows under the axis title.
+void DrawLegend(cv::Mat& img, const PlotArea& p, const SweepResult& r) {
+  int x = p.left;
+  int y = p.bottom + 92;
+  for (size_t c = 0; c < r.clips.size(); ++c) {
+    const cv::Size s = TextSize(r.clips[c], 0.45);
+    const int item = 18 + 6 + s.width + 24;
+    if (x + item > p.right && x > p.left) {
+      x = p.left;
+      y += 24;
+    }
+    cv::rectangle(img, {x, y - 12}, {x + 18, y + 2}, ClipColour(c), cv::FILLED);
+    Text(img, r.clips[c], {x + 24, y}, 0.45);
+    x += item;
+  }
+}
+
 }  // namespace
 
 Status WriteSweepCsv(const std::string& path, const SweepResult& r) {
@@ -207,96 +316,10 @@ Status WriteSweepMarkdown(const std::string& path, const SweepResult& r) {
 
 Status WriteSweepPlot(const std::string& path, const SweepResult& r) {
   cv::Mat img(kHeight, kWidth, CV_8UC3, kWhite);
-  const int left = 80;
-  const int right = kWidth - 20;
-  const int top = 70;
-  const int bottom = kHeight - 150;
-
-  const size_t clips = r.clips.size();
-  const size_t settings = r.h.size() * r.k.size();
-  double highest = 0;
-  for (const SweepCell& c : r.cells) {
-    if (c.accuracy.detected > 0) {
-      highest = std::max(highest, c.accuracy.mean_px + c.accuracy.std_px);
-    }
-  }
-  double axis_max = 0;
-  double step = 0;
-  NiceAxis(highest * 1.08, axis_max, step);  // room for the N labels above the tallest bar
-  const auto y_of = [&](double v) {
-    return bottom - static_cast<int>(std::lround(v / axis_max * (bottom - top)));
-  };
-
-  CentredText(img, "Tip error S per setting: mean +/- std, N (frames with a tip) above each bar",
-              kWidth / 2, 30, 0.62, kBlack, 1);
-  CentredText(img, "seed 001 Fig. 4 layout; h = stationary threshold, k = opening size", kWidth / 2,
-              52, 0.45, kDark);
-
-  // Grid and y axis.
-  for (double v = 0; v <= axis_max + step / 2; v += step) {
-    const int y = y_of(v);
-    cv::line(img, {left, y}, {right, y}, kGrid, 1);
-    const std::string label = TickLabel(v);
-    const cv::Size s = TextSize(label, 0.42);
-    Text(img, label, {left - 8 - s.width, y + s.height / 2}, 0.42, kDark);
-  }
-  cv::line(img, {left, top}, {left, bottom}, kBlack, 1);
-  cv::line(img, {left, bottom}, {right, bottom}, kBlack, 1);
-  VerticalText(img, "mean tip error S (px)", 22, (top + bottom) / 2 + 80, 0.5);
-
-  // Groups: one per (h, k), h-major, a wider gap where h changes.
-  const double group_gap = 14;
-  const double h_gap = 14;
-  const double span = (right - left) - group_gap * static_cast<double>(settings) -
-                      h_gap * static_cast<double>(r.h.size() - 1);
-  const double group_width = settings > 0 ? span / static_cast<double>(settings) : 0;
-  const double bar_width = clips > 0 ? group_width / static_cast<double>(clips) : 0;
-  for (size_t hi = 0; hi < r.h.size(); ++hi) {
-    for (size_t ki = 0; ki < r.k.size(); ++ki) {
-      const size_t g = hi * r.k.size() + ki;
-      const double gx = left + group_gap / 2 + static_cast<double>(g) * (group_width + group_gap) +
-                        static_cast<double>(hi) * h_gap;
-      const int centre = static_cast<int>(std::lround(gx + group_width / 2));
-      CentredText(img, "h=" + std::to_string(r.h[hi]), centre, bottom + 20, 0.45);
-      CentredText(img, "k=" + std::to_string(r.k[ki]), centre, bottom + 38, 0.45);
-      for (size_t c = 0; c < clips; ++c) {
-        const bench::TipAccuracy& a = r.At(c, hi, ki).accuracy;
-        const int x0 = static_cast<int>(std::lround(gx + static_cast<double>(c) * bar_width));
-        const int x1 = static_cast<int>(std::lround(gx + static_cast<double>(c + 1) * bar_width));
-        const int mid = (x0 + x1) / 2;
-        if (a.detected == 0) {
-          VerticalText(img, "N=0", mid, bottom - 4, 0.36, ClipColour(c));
-          continue;
-        }
-        const int y_mean = y_of(a.mean_px);
-        cv::rectangle(img, {x0 + 1, y_mean}, {x1 - 1, bottom - 1}, ClipColour(c), cv::FILLED);
-        const int y_hi = y_of(a.mean_px + a.std_px);
-        const int y_lo = y_of(std::max(0.0, a.mean_px - a.std_px));
-        const int cap = std::max(2, (x1 - x0) / 4);
-        cv::line(img, {mid, y_hi}, {mid, y_lo}, kBlack, 1);
-        cv::line(img, {mid - cap, y_hi}, {mid + cap, y_hi}, kBlack, 1);
-        cv::line(img, {mid - cap, y_lo}, {mid + cap, y_lo}, kBlack, 1);
-        VerticalText(img, std::to_string(a.detected), mid, std::min(y_hi, y_mean) - 4, 0.36, kDark);
-      }
-    }
-  }
-  CentredText(img, "setting (h, k)", (left + right) / 2, bottom + 62, 0.5);
-
-  // Legend: a swatch and the clip's name, wrapped in rows under the axis title.
-  int x = left;
-  int y = bottom + 92;
-  for (size_t c = 0; c < clips; ++c) {
-    const cv::Size s = TextSize(r.clips[c], 0.45);
-    const int item = 18 + 6 + s.width + 24;
-    if (x + item > right && x > left) {
-      x = left;
-      y += 24;
-    }
-    cv::rectangle(img, {x, y - 12}, {x + 18, y + 2}, ClipColour(c), cv::FILLED);
-    Text(img, r.clips[c], {x + 24, y}, 0.45);
-    x += item;
-  }
-
+  const PlotArea plot = PlotAreaFor(r);
+  DrawTitlesAndAxes(img, plot);
+  DrawBars(img, plot, r);
+  DrawLegend(img, plot, r);
   return WritePng(path, img);
 }
 
