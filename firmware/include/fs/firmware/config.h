@@ -26,7 +26,7 @@ enum class TactorBackend : uint8_t { kGpiod, kRecording };
 // camera.*: the device options the drivers take, plus how the loop treats a silent camera.
 struct CameraConfig : drivers::CameraOptions {  // camera.device is the path for source = file
   // Declared, so this is no aggregate: as one, GCC 12 -O3 took `Config{}` for a possibly
-  // uninitialised camera.device (-Wmaybe-uninitialized) in tests/truth_test.cc.
+  // uninitialised camera.device (-Wmaybe-uninitialized) in tools/bench/tests/truth_test.cc.
   CameraConfig() = default;
   CameraSource source = CameraSource::kLibcamera;
   int stall_ms = 0;       // no frame this long: tactors off (0: two frame periods)
