@@ -38,10 +38,11 @@ function(fs_add_executable)
 endfunction()
 
 # fs_add_test(NAME vision_test SOURCES a_test.cc DEPS fs::vision [NO_MAIN] [LABELS slow]
-#             [FIXTURES suite])
-# one GoogleTest executable, registered with ctest test by test.
+#             [FIXTURES suite] [PREFIX realclip.])
+# one GoogleTest executable, registered with ctest test by test (each ctest name PREFIX +
+# Suite.Test, so `ctest -R PREFIX` selects them).
 function(fs_add_test)
-  cmake_parse_arguments(A "NO_MAIN" "NAME" "SOURCES;DEPS;LABELS;FIXTURES" ${ARGN})
+  cmake_parse_arguments(A "NO_MAIN" "NAME;PREFIX" "SOURCES;DEPS;LABELS;FIXTURES" ${ARGN})
   add_executable(${A_NAME} ${A_SOURCES})
   target_compile_options(${A_NAME} PRIVATE ${FS_WARNINGS})
   if(A_NO_MAIN)
@@ -60,7 +61,11 @@ function(fs_add_test)
     list(APPEND properties FIXTURES_REQUIRED "${A_FIXTURES}")
   endif()
   set(properties PROPERTIES ${properties})
-  gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 60
+  set(prefix "")
+  if(A_PREFIX)
+    set(prefix TEST_PREFIX ${A_PREFIX})
+  endif()
+  gtest_discover_tests(${A_NAME} DISCOVERY_TIMEOUT 60 ${prefix}
                        WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR} ${properties})
 endfunction()
 
