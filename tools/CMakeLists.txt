@@ -10,6 +10,8 @@ add_subdirectory(fingersight)
 # The clip generator (OpenCV videoio/imgcodecs) and the README's sample clip: host only.
 if(FS_WITH_VIDEO_FILES)
 add_subdirectory(clipgen)
+# The evaluation-clip generator, independent of clipgen (scoring only, never tuning).
+add_subdirectory(scenegen)
 # The README's sample clip (the generator's `demo`: waving over a checkerboard with a spoon,
 # then an approach to a red target that rolls off to the left), made at build time.
 set(FS_CLIPS_DIR ${CMAKE_BINARY_DIR}/clips)

@@ -1,0 +1,186 @@
+// The command line of fs_scenegen and the clip writer.
+#include <charconv>
+#include <filesystem>
+#include <fstream>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include <opencv2/videoio.hpp>
+
+#include "fs/scenegen/scenegen.h"
+
+namespace fs::scenegen {
+namespace {
+
+constexpr const char* kUsage =
+    "usage: fs_scenegen --seed S --out X.avi [--truth X.csv] [--frames N]\n"
+    "                   [--tool spoon|fork|steel|dark] [--entry corner|centre]\n"
+    "                   [--motion mixed|fast|slow] [--target] [--distractors N] [--fingers]\n"
+    "                   [--class photo_spoon|photo_fork|photo_steel|photo_dark|photo_slow]\n"
+    "                   [--photos DIR]\n"
+    "Evaluation clips (640x480, 30 fps, MJPG AVI) with ground truth, for scoring only.\n"
+    "--class sets tool, motion, --target, --fingers and 1-2 distractors; flags given too win.\n"
+    "--truth defaults to the clip's name with .csv.\n";
+
+bool ParseInt(const std::string& text, long long lo, long long hi, long long& out) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, out);
+  return ec == std::errc() && ptr == end && out >= lo && out <= hi;
+}
+
+bool ParseSeed(const std::string& text, uint64_t& out) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, out);
+  return ec == std::errc() && ptr == end && !text.empty();
+}
+
+Status Bad(const std::string& arg, const std::string& what) {
+  return Status::InvalidArgument(arg + ": " + what);
+}
+
+}  // namespace
+
+std::vector<std::string> ClassNames() {
+  return {"photo_spoon", "photo_fork", "photo_steel", "photo_dark", "photo_slow"};
+}
+
+Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help) {
+  help = false;
+  Options o;
+  // The class preset first, so that explicit flags override it wherever they are.
+  for (size_t i = 1; i + 1 < args.size(); ++i) {
+    if (args[i] != "--class") continue;
+    const std::string& name = args[i + 1];
+    o.clip_class = name;
+    o.target = true;
+    o.fingers = true;
+    o.entry = Entry::kCorner;
+    o.motion = MotionMix::kMixed;
+    if (name == "photo_spoon") {
+      o.tool = ToolKind::kSpoon;
+    } else if (name == "photo_fork") {
+      o.tool = ToolKind::kFork;
+    } else if (name == "photo_steel") {
+      o.tool = ToolKind::kSteel;
+    } else if (name == "photo_dark") {
+      o.tool = ToolKind::kDark;
+    } else if (name == "photo_slow") {
+      o.tool = ToolKind::kSpoon;
+      o.motion = MotionMix::kSlow;
+    } else {
+      return Bad("--class", "unknown class '" + name +
+                                "' (use photo_spoon, photo_fork, photo_steel, photo_dark or photo_slow)");
+    }
+  }
+  bool have_seed = false, have_distractors = false;
+  for (size_t i = 1; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      help = true;
+      return Status::Ok();
+    }
+    if (a == "--target") { o.target = true; continue; }
+    if (a == "--fingers") { o.fingers = true; continue; }
+    static const char* const kValued[] = {"--seed", "--out", "--truth", "--frames", "--tool", "--entry",
+                                          "--motion", "--distractors", "--class", "--photos"};
+    bool valued = false;
+    for (const char* k : kValued) valued = valued || a == k;
+    if (!valued) return Bad(a, "unknown argument (see fs_scenegen --help)");
+    if (i + 1 >= args.size()) return Bad(a, "needs a value (e.g. " + a + (a == "--out" ? " clip.avi" : " ...") + ")");
+    const std::string& v = args[++i];
+    long long n = 0;
+    if (a == "--seed") {
+      if (!ParseSeed(v, o.seed)) return Bad(a, "'" + v + "' is not a whole number >= 0 (e.g. --seed 5001)");
+      have_seed = true;
+    } else if (a == "--out") {
+      o.out = v;
+    } else if (a == "--truth") {
+      o.truth = v;
+    } else if (a == "--frames") {
+      if (!ParseInt(v, 1, 100000, n)) return Bad(a, "'" + v + "' is not a frame count 1..100000 (e.g. --frames 300)");
+      o.frames = static_cast<int>(n);
+    } else if (a == "--distractors") {
+      if (!ParseInt(v, 0, 8, n)) return Bad(a, "'" + v + "' is not a count 0..8 (e.g. --distractors 2)");
+      o.distractors = static_cast<int>(n);
+      have_distractors = true;
+    } else if (a == "--tool") {
+      if (v == "spoon") o.tool = ToolKind::kSpoon;
+      else if (v == "fork") o.tool = ToolKind::kFork;
+      else if (v == "steel") o.tool = ToolKind::kSteel;
+      else if (v == "dark") o.tool = ToolKind::kDark;
+      else return Bad(a, "unknown tool '" + v + "' (use spoon, fork, steel or dark)");
+    } else if (a == "--entry") {
+      if (v == "corner") o.entry = Entry::kCorner;
+      else if (v == "centre" || v == "center") o.entry = Entry::kCentre;
+      else return Bad(a, "unknown entry '" + v + "' (use corner or centre)");
+    } else if (a == "--motion") {
+      if (v == "mixed") o.motion = MotionMix::kMixed;
+      else if (v == "fast") o.motion = MotionMix::kFast;
+      else if (v == "slow") o.motion = MotionMix::kSlow;
+      else return Bad(a, "unknown motion '" + v + "' (use mixed, fast or slow)");
+    } else if (a == "--photos") {
+      o.photos_dir = v;
+    }
+    // --class was applied above.
+  }
+  if (!have_seed) return Bad("--seed", "is missing (give one, e.g. --seed 5001)");
+  if (o.out.empty()) return Bad("--out", "is missing (give the clip to write, e.g. --out clip.avi)");
+  if (std::filesystem::path(o.out).extension() != ".avi") {
+    return Bad("--out", "'" + o.out + "' does not end in .avi (the clip is MJPG in AVI: name it X.avi)");
+  }
+  if (!o.clip_class.empty() && !have_distractors) o.distractors = 1 + static_cast<int>(o.seed % 2);
+  if (o.truth.empty()) o.truth = std::filesystem::path(o.out).replace_extension(".csv").string();
+  out = o;
+  return Status::Ok();
+}
+
+Status WriteClip(const Options& options) {
+  std::ofstream csv(options.truth);
+  if (!csv) {
+    return Status::PermissionDenied("cannot write " + options.truth +
+                                    " (check that its folder exists and is writable)");
+  }
+  cv::VideoWriter writer(options.out, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), kFps,
+                         cv::Size(kWidth, kHeight), true);
+  if (!writer.isOpened()) {
+    return Status::PermissionDenied("cannot write " + options.out +
+                                    " (check that its folder exists and is writable)");
+  }
+  auto scene = Scene::Make(options);
+  if (!scene.ok()) return scene.status();
+  csv << bench::kTruthCsvHeader << '\n';
+  Frame frame;
+  for (int i = 0; i < (*scene)->frames(); ++i) {
+    (*scene)->Render(i, frame);
+    writer.write(frame.bgr);
+    csv << bench::FormatTruthRow(frame.truth) << '\n';
+  }
+  writer.release();
+  csv.flush();
+  if (!csv) return Status::DataLoss("writing " + options.truth + " failed (disk full?)");
+  return Status::Ok();
+}
+
+int Main(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  Options options;
+  bool help = false;
+  if (const Status s = ParseArgs(args, options, help); !s.ok()) {
+    err << "fs_scenegen: " << s.message() << '\n';
+    return 2;
+  }
+  if (help) {
+    out << kUsage;
+    return 0;
+  }
+  if (const Status s = WriteClip(options); !s.ok()) {
+    err << "fs_scenegen: " << s.message() << '\n';
+    return 1;
+  }
+  out << "wrote " << options.out << " and " << options.truth << " (" << options.frames
+      << " frames, seed " << options.seed
+      << (options.clip_class.empty() ? "" : ", class " + options.clip_class) << ")\n";
+  return 0;
+}
+
+}  // namespace fs::scenegen

@@ -1,0 +1,90 @@
+// fs::scenegen — an evaluation-clip generator with ground truth, written independently of
+// tools/clipgen (see README.md): real photographs on a table seen through a moving finger camera,
+// a hand-held tool drawn in camera coordinates, an optional red target and red distractors, and
+// the camera's own effects (auto exposure, noise, blur, vignetting, rolling shutter, JPEG).
+// Everything is a function of Options (the seed included): the same options give the same
+// frames and truth on one machine. Host only (OpenCV imgcodecs, videoio). Allocates.
+#pragma once
+
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "fs/base/status.h"
+#include "fs/bench/truth_file.h"
+
+namespace fs::scenegen {
+
+enum class ToolKind { kSpoon, kFork, kSteel, kDark };
+enum class Entry { kCorner, kCentre };  // bottom-right corner (right hand) or bottom centre
+enum class MotionMix { kMixed, kFast, kSlow };
+
+inline constexpr int kWidth = 640;
+inline constexpr int kHeight = 480;
+inline constexpr double kFps = 30.0;
+
+struct Options {
+  uint64_t seed = 1;
+  int frames = 300;
+  ToolKind tool = ToolKind::kSpoon;
+  Entry entry = Entry::kCorner;
+  MotionMix motion = MotionMix::kMixed;
+  bool target = false;
+  int distractors = 0;
+  bool fingers = false;
+  std::string out;    // the AVI
+  std::string truth;  // the truth CSV; empty: beside `out` with the extension .csv
+  std::string photos_dir = "/usr/share/doc/opencv-doc/examples/data";
+  std::string clip_class;  // the --class preset, if any (for the log line)
+};
+
+// The evaluation classes (--class NAME): each has the target, fingers and 1-2 distractors.
+std::vector<std::string> ClassNames();
+
+// Parses the command line (argv[0] is skipped). Errors are one line naming the argument and the
+// fix, code kInvalidArgument. `help` is set for --help (Options then untouched otherwise).
+Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help);
+
+// The entry point of the hand: (639, 479) for the corner, (319.5, 479) for bottom centre.
+cv::Point2d EntryPoint(Entry entry);
+
+// One rendered frame with its exact masks (before any blur) and truth.
+struct Frame {
+  cv::Mat bgr;          // CV_8UC3, 640x480, as written to the clip
+  cv::Mat tool_mask;    // CV_8U 0/255: visible tool pixels (fingers hide what they cover)
+  cv::Mat finger_mask;  // CV_8U 0/255
+  cv::Mat target_mask;  // CV_8U 0/255: visible target pixels (not the distractors)
+  bench::TruthRow truth;
+};
+
+class Scene {
+ public:
+  // Loads the photos, builds the table, plans the motion. kNotFound when no photo is found.
+  static Result<std::unique_ptr<Scene>> Make(const Options& options);
+  ~Scene();
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  int frames() const;
+  // Frame i (0 <= i < frames()); a pure function of the options and i.
+  void Render(int i, Frame& out) const;
+
+  struct Impl;
+
+ private:
+  explicit Scene(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Renders the whole clip to options.out (MJPG AVI, 30 fps) and the truth CSV.
+Status WriteClip(const Options& options);
+
+// The program: parses, writes, reports on `out`/`err`. Exit 0 ok, 1 cannot write or read, 2 bad
+// arguments.
+int Main(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
+
+}  // namespace fs::scenegen

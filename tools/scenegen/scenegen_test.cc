@@ -1,0 +1,177 @@
+// fs_scenegen: determinism, the tip and target truth against the exact masks, the command line.
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "fs/bench/truth_file.h"
+#include "fs/scenegen/scenegen.h"
+
+namespace fs::scenegen {
+namespace {
+
+Options Short(ToolKind tool, uint64_t seed) {
+  Options o;
+  o.seed = seed;
+  o.frames = 40;
+  o.tool = tool;
+  o.target = true;
+  o.distractors = 2;
+  o.fingers = true;
+  return o;
+}
+
+std::unique_ptr<Scene> MakeScene(const Options& o) {
+  auto scene = Scene::Make(o);
+  EXPECT_TRUE(scene.ok()) << scene.status().message();
+  if (!scene.ok()) return nullptr;
+  return std::move(scene).value();
+}
+
+bool SameRow(const bench::TruthRow& a, const bench::TruthRow& b) {
+  return bench::FormatTruthRow(a) == bench::FormatTruthRow(b);
+}
+
+TEST(Scenegen, SameSeedSameFramesAndTruth) {
+  const Options o = Short(ToolKind::kSteel, 77);
+  auto a = MakeScene(o);
+  auto b = MakeScene(o);
+  ASSERT_TRUE(a && b);
+  Frame fa, fb;
+  for (int i : {0, 1, 13, 39}) {
+    a->Render(i, fa);
+    b->Render(i, fb);
+    EXPECT_EQ(cv::norm(fa.bgr, fb.bgr, cv::NORM_INF), 0) << "frame " << i;
+    EXPECT_TRUE(SameRow(fa.truth, fb.truth)) << "frame " << i;
+  }
+  // Render order does not matter (each frame is a function of the options and its index).
+  b->Render(13, fb);
+  a->Render(13, fa);
+  EXPECT_EQ(cv::norm(fa.bgr, fb.bgr, cv::NORM_INF), 0);
+  // Another seed gives another clip.
+  auto c = MakeScene(Short(ToolKind::kSteel, 78));
+  ASSERT_TRUE(c);
+  Frame fc;
+  c->Render(13, fc);
+  EXPECT_GT(cv::norm(fa.bgr, fc.bgr, cv::NORM_L1), 0);
+}
+
+TEST(Scenegen, TipIsTheFarthestToolPixelFromTheEntry) {
+  for (Entry entry : {Entry::kCorner, Entry::kCentre}) {
+    for (ToolKind tool : {ToolKind::kSpoon, ToolKind::kFork, ToolKind::kSteel, ToolKind::kDark}) {
+      Options o = Short(tool, 5);
+      o.entry = entry;
+      o.frames = 6;
+      auto scene = MakeScene(o);
+      ASSERT_TRUE(scene);
+      Frame f;
+      const cv::Point2d e = EntryPoint(entry);
+      for (int i = 0; i < o.frames; i += 5) {
+        scene->Render(i, f);
+        ASSERT_GE(f.truth.tip_x, 0);
+        const int tx = static_cast<int>(f.truth.tip_x), ty = static_cast<int>(f.truth.tip_y);
+        EXPECT_EQ(f.tool_mask.at<uchar>(ty, tx), 255);
+        EXPECT_EQ(f.finger_mask.at<uchar>(ty, tx), 0);
+        const double tip_d = std::hypot(tx - e.x, ty - e.y);
+        double far = 0;
+        for (int y = 0; y < f.tool_mask.rows; ++y) {
+          for (int x = 0; x < f.tool_mask.cols; ++x) {
+            if (f.tool_mask.at<uchar>(y, x)) far = std::max(far, std::hypot(x - e.x, y - e.y));
+          }
+        }
+        EXPECT_DOUBLE_EQ(tip_d, far);
+        // The tool is in the image and reaches well into it.
+        EXPECT_GT(tip_d, 200);
+        EXPECT_GT(cv::countNonZero(f.tool_mask), 800);
+      }
+    }
+  }
+}
+
+TEST(Scenegen, TargetTruthIsTheVisibleRedTarget) {
+  Options o = Short(ToolKind::kSpoon, 5001);
+  o.frames = 120;
+  auto scene = MakeScene(o);
+  ASSERT_TRUE(scene);
+  Frame f;
+  int seen = 0;
+  for (int i = 0; i < o.frames; i += 3) {
+    scene->Render(i, f);
+    const int area = cv::countNonZero(f.target_mask);
+    EXPECT_EQ(f.truth.target_area, area) << "frame " << i;
+    // Nothing the tool or fingers cover counts.
+    cv::Mat both;
+    cv::bitwise_and(f.target_mask, f.tool_mask | f.finger_mask, both);
+    EXPECT_EQ(cv::countNonZero(both), 0);
+    if (area == 0) {
+      EXPECT_EQ(f.truth.target_x, -1);
+      continue;
+    }
+    ++seen;
+    const cv::Moments m = cv::moments(f.target_mask, true);
+    EXPECT_NEAR(f.truth.target_x, m.m10 / m.m00, 1e-9);
+    EXPECT_NEAR(f.truth.target_y, m.m01 / m.m00, 1e-9);
+    if (area > 400 && f.truth.motion_px < 3) {
+      // The pixels are red in the written frame (blur aside): red well above green and blue.
+      const cv::Scalar mean = cv::mean(f.bgr, f.target_mask);
+      EXPECT_GT(mean[2], mean[1] + 40) << "frame " << i;
+      EXPECT_GT(mean[2], mean[0] + 40) << "frame " << i;
+    }
+  }
+  EXPECT_GT(seen, 0) << "the target should come into view in a 120-frame clip";
+}
+
+TEST(Scenegen, WritesAClipTheBenchCanRead) {
+  const auto dir = std::filesystem::temp_directory_path() / "scenegen_test";
+  std::filesystem::create_directories(dir);
+  const std::string avi = (dir / "c.avi").string();
+  std::ostringstream out, err;
+  ASSERT_EQ(Main({"fs_scenegen", "--class", "photo_fork", "--seed", "3", "--frames", "8", "--out", avi},
+                 out, err),
+            0)
+      << err.str();
+  std::vector<bench::TruthRow> rows;
+  ASSERT_TRUE(bench::ReadTruth((dir / "c.csv").string(), rows).ok());
+  ASSERT_EQ(rows.size(), 8u);
+  EXPECT_EQ(rows[0].motion_px, 0);
+  EXPECT_GT(std::filesystem::file_size(avi), 10000u);
+}
+
+TEST(Scenegen, BadArgumentsSayWhichAndHow) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string names;
+  };
+  const std::vector<Case> cases = {
+      {{"--seed", "1", "--out", "a.avi", "--tool", "knife"}, "--tool"},
+      {{"--seed", "x", "--out", "a.avi"}, "--seed"},
+      {{"--out", "a.avi"}, "--seed"},
+      {{"--seed", "1"}, "--out"},
+      {{"--seed", "1", "--out", "a.mp4"}, "--out"},
+      {{"--seed", "1", "--out", "a.avi", "--frames", "0"}, "--frames"},
+      {{"--seed", "1", "--out", "a.avi", "--class", "photo_knife"}, "--class"},
+      {{"--seed", "1", "--out", "a.avi", "--bogus"}, "--bogus"},
+      {{"--seed", "1", "--out", "a.avi", "--distractors"}, "--distractors"},
+  };
+  for (const Case& c : cases) {
+    std::vector<std::string> args = {"fs_scenegen"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    std::ostringstream out, err;
+    EXPECT_EQ(Main(args, out, err), 2) << c.names;
+    const std::string e = err.str();
+    EXPECT_NE(e.find(c.names), std::string::npos) << e;
+    EXPECT_NE(e.find('('), std::string::npos) << "no fix in: " << e;
+    EXPECT_EQ(e.find('\n'), e.size() - 1) << "not one line: " << e;
+  }
+  std::ostringstream out, err;
+  EXPECT_EQ(Main({"fs_scenegen", "--seed", "1", "--frames", "2", "--out", "/nonexistent/dir/a.avi"}, out, err), 1);
+  EXPECT_NE(err.str().find("/nonexistent/dir/a"), std::string::npos) << err.str();
+}
+
+}  // namespace
+}  // namespace fs::scenegen
