@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <numbers>
 #include <random>
 #include <string>
@@ -168,6 +170,24 @@ const char* const kPhotoNames[] = {"fruits.jpg",   "building.jpg", "baboon.jpg",
                                    "messi5.jpg",   "orange.jpg",   "apple.jpg",   "squirrel_cls.jpg",
                                    "aero1.jpg",    "ela_original.jpg", "butterfly.jpg", "lena.jpg"};
 
+// The photos of a folder, decoded once per process (the table copies what it uses).
+std::vector<cv::Mat> LoadPhotos(const std::string& dir) {
+  static std::mutex mutex;
+  static std::map<std::string, std::vector<cv::Mat>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(dir);
+  if (it != cache.end()) return it->second;
+  std::vector<cv::Mat> photos;
+  for (const char* name : kPhotoNames) {
+    const std::filesystem::path path = std::filesystem::path(dir) / name;
+    if (!std::filesystem::exists(path)) continue;
+    cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
+    if (!img.empty() && img.cols >= 200 && img.rows >= 200) photos.push_back(img);
+  }
+  cache[dir] = photos;
+  return photos;
+}
+
 }  // namespace
 
 struct Scene::Impl {
@@ -203,17 +223,21 @@ void Scene::Impl::BuildTable(const std::vector<cv::Mat>& photos) {
   table.create(kTableH, kTableW, CV_8UC3);
   // Wood: streaks along x, a warm base colour.
   const cv::Vec3d wood(rng.U(50, 80), rng.U(95, 125), rng.U(140, 175));
-  cv::Mat streak = LowFreqNoise(rng, table.size(), cv::Size(30, kTableH / 6));
-  cv::Mat grain = LowFreqNoise(rng, table.size(), cv::Size(kTableW / 8, kTableH / 8));
-  for (int y = 0; y < kTableH; ++y) {
-    auto* row = table.ptr<cv::Vec3b>(y);
+  // Made at half size and scaled up (the grain is soft anyway).
+  const cv::Size half(kTableW / 2, kTableH / 2);
+  cv::Mat streak = LowFreqNoise(rng, half, cv::Size(30, kTableH / 6));
+  cv::Mat grain = LowFreqNoise(rng, half, cv::Size(kTableW / 8, kTableH / 8));
+  cv::Mat wood_half(half, CV_8UC3);
+  for (int y = 0; y < half.height; ++y) {
+    auto* row = wood_half.ptr<cv::Vec3b>(y);
     const float* s = streak.ptr<float>(y);
     const float* g = grain.ptr<float>(y);
-    for (int x = 0; x < kTableW; ++x) {
+    for (int x = 0; x < half.width; ++x) {
       const double k = 1.0 + 0.18 * s[x] + 0.06 * g[x];
       for (int c = 0; c < 3; ++c) row[x][c] = cv::saturate_cast<uchar>(wood[c] * k);
     }
   }
+  cv::resize(wood_half, table, table.size(), 0, 0, cv::INTER_LINEAR);
   // A 4 x 3 grid of cells: photos, a plate, a sink, a bag.
   constexpr int kCols = 4, kRows = 3;
   const int cw = kTableW / kCols, ch = kTableH / kRows;
@@ -315,8 +339,15 @@ void Scene::Impl::BuildTable(const std::vector<cv::Mat>& photos) {
     }
   }
   // Room light: a broad brightness gradient.
-  cv::Mat light = LowFreqNoise(rng, table.size(), cv::Size(3, 3));
-  Shade(table, light, 0.12, 0.0);
+  const cv::Mat light = LowFreqNoise(rng, cv::Size(kTableW / 4, kTableH / 4), cv::Size(3, 3));
+  for (int y = 0; y < kTableH; ++y) {
+    auto* row = table.ptr<cv::Vec3b>(y);
+    const float* l = light.ptr<float>(y / 4);
+    for (int x = 0; x < kTableW; ++x) {
+      const float k = 1.f + 0.12f * l[x / 4];
+      for (int c = 0; c < 3; ++c) row[x][c] = cv::saturate_cast<uchar>(row[x][c] * k);
+    }
+  }
 }
 
 // --- the motion -------------------------------------------------------------------------------
@@ -726,7 +757,7 @@ void Scene::Impl::BuildTool() {
     finger_polys.clear();
     const double ang = std::atan2(a.y, a.x);
     // Thumb on one side, middle finger under the other, and a third finger further back.
-    const double t1 = len * frng.U(0.13, 0.2), t2 = len * frng.U(0.06, 0.13);
+    const double t1 = len * frng.U(0.2, 0.28), t2 = len * frng.U(0.12, 0.2);
     const double l1 = frng.U(55, 75), w1 = frng.U(21, 27), l2 = frng.U(60, 85), w2 = frng.U(23, 29);
     finger_polys.push_back(Ellipse(at(t1, frng.U(20, 28)), l1, w1, ang + frng.U(-0.25, 0.1)));
     finger_polys.push_back(Ellipse(at(t2, -frng.U(22, 30)), l2, w2, ang + frng.U(-0.1, 0.25)));
@@ -788,13 +819,7 @@ int Scene::frames() const { return impl_->opt.frames; }
 Result<std::unique_ptr<Scene>> Scene::Make(const Options& options) {
   auto impl = std::make_unique<Impl>();
   impl->opt = options;
-  std::vector<cv::Mat> photos;
-  for (const char* name : kPhotoNames) {
-    const std::filesystem::path path = std::filesystem::path(options.photos_dir) / name;
-    if (!std::filesystem::exists(path)) continue;
-    cv::Mat img = cv::imread(path.string(), cv::IMREAD_COLOR);
-    if (!img.empty() && img.cols >= 200 && img.rows >= 200) photos.push_back(img);
-  }
+  const std::vector<cv::Mat> photos = LoadPhotos(options.photos_dir);
   if (photos.empty()) {
     return Status::NotFound("no photos in " + options.photos_dir +
                             " (install opencv-doc, or give --photos DIR with fruits.jpg, baboon.jpg, ...)");

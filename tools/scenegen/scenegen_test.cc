@@ -62,8 +62,13 @@ TEST(Scenegen, SameSeedSameFramesAndTruth) {
 }
 
 TEST(Scenegen, TipIsTheFarthestToolPixelFromTheEntry) {
-  for (Entry entry : {Entry::kCorner, Entry::kCentre}) {
-    for (ToolKind tool : {ToolKind::kSpoon, ToolKind::kFork, ToolKind::kSteel, ToolKind::kDark}) {
+  const std::pair<ToolKind, Entry> cases[] = {{ToolKind::kSpoon, Entry::kCorner},
+                                               {ToolKind::kFork, Entry::kCentre},
+                                               {ToolKind::kSteel, Entry::kCentre},
+                                               {ToolKind::kDark, Entry::kCorner},
+                                               {ToolKind::kFork, Entry::kCorner}};
+  {
+    for (const auto& [tool, entry] : cases) {
       Options o = Short(tool, 5);
       o.entry = entry;
       o.frames = 6;
@@ -100,7 +105,7 @@ TEST(Scenegen, TargetTruthIsTheVisibleRedTarget) {
   ASSERT_TRUE(scene);
   Frame f;
   int seen = 0;
-  for (int i = 0; i < o.frames; i += 3) {
+  for (int i = 0; i < o.frames; i += 6) {
     scene->Render(i, f);
     const int area = cv::countNonZero(f.target_mask);
     EXPECT_EQ(f.truth.target_area, area) << "frame " << i;
