@@ -365,6 +365,16 @@ void Scene::Impl::PlanMotion() {
   p.ay = rng.U(-1.5e-4, 1.5e-4);
   // Velocity in image px/frame (camera frame), roll rad/frame, scale and tilt per frame.
   std::array<double, 6> vel{};
+  // Every clip gets each kind of its mix early on (a permutation), then random picks: mixed
+  // waves, drifts, pauses and tilts; fast waves and tilts; slow drifts and pauses, alternating.
+  std::vector<int> first;
+  if (opt.motion == MotionMix::kMixed) first = {0, 1, 2, 3};
+  if (opt.motion == MotionMix::kFast) first = {0, 0, 3};
+  if (opt.motion == MotionMix::kSlow) first = rng.P(0.5) ? std::vector<int>{1, 2, 1, 2} : std::vector<int>{2, 1, 2, 1};
+  if (opt.motion != MotionMix::kSlow) {
+    for (int k = static_cast<int>(first.size()) - 1; k > 0; --k) std::swap(first[k], first[rng.I(0, k)]);
+  }
+  size_t segment = 0;
   int i = 0;
   while (i < n) {
     double w_wave = 0.3, w_drift = 0.3, w_pause = 0.2, w_tilt = 0.2;
@@ -378,6 +388,8 @@ void Scene::Impl::PlanMotion() {
       ++kind;
     }
     kind = std::min(kind, 3);
+    if (segment < first.size()) kind = first[segment];
+    ++segment;
     const double dir = rng.U(0, 2 * kPi);
     int length = 0;
     // Per-segment parameters.
@@ -799,7 +811,10 @@ cv::Matx33d Scene::Impl::WorldMap(int i, cv::Point2d* velocity) const {
   const cv::Matx33d h = PoseToWorld(poses[i]);
   const cv::Point2d c((kWidth - 1) / 2.0, (kHeight - 1) / 2.0);
   cv::Point2d v(0, 0);
-  if (i > 0) v = Apply(h.inv(), cv::Point2d(poses[i - 1].x, poses[i - 1].y)) - c;
+  const Pose& a = poses[i];
+  const Pose& b = poses[i > 0 ? i - 1 : 0];
+  const bool still = a.x == b.x && a.y == b.y && a.theta == b.theta && a.s == b.s && a.ax == b.ax && a.ay == b.ay;
+  if (!still) v = Apply(h.inv(), cv::Point2d(b.x, b.y)) - c;
   // The previous frame's centre was at world (x, y) of its pose (the tilt keeps the centre
   // fixed); where that point is now, minus the centre, is how the background moved.
   if (velocity) *velocity = v;
@@ -815,6 +830,12 @@ Scene::Scene(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Scene::~Scene() = default;
 
 int Scene::frames() const { return impl_->opt.frames; }
+
+double Scene::MotionPx(int i) const {
+  cv::Point2d v;
+  impl_->WorldMap(i, &v);
+  return cv::norm(v);
+}
 
 Result<std::unique_ptr<Scene>> Scene::Make(const Options& options) {
   auto impl = std::make_unique<Impl>();

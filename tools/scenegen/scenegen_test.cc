@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -129,6 +130,37 @@ TEST(Scenegen, TargetTruthIsTheVisibleRedTarget) {
     }
   }
   EXPECT_GT(seen, 0) << "the target should come into view in a 120-frame clip";
+}
+
+// The longest run of frames without background motion, and the fastest frame.
+std::pair<int, double> StillAndFast(const Scene& scene) {
+  int run = 0, longest = 0;
+  double fastest = 0;
+  for (int i = 1; i < scene.frames(); ++i) {
+    const double m = scene.MotionPx(i);
+    run = m == 0 ? run + 1 : 0;
+    longest = std::max(longest, run);
+    fastest = std::max(fastest, m);
+  }
+  return {longest, fastest};
+}
+
+TEST(Scenegen, MotionMixes) {
+  Options o;
+  o.seed = 5001;
+  o.frames = 300;
+  o.motion = MotionMix::kMixed;
+  auto mixed = MakeScene(o);
+  o.motion = MotionMix::kSlow;
+  auto slow = MakeScene(o);
+  ASSERT_TRUE(mixed && slow);
+  const auto [mixed_still, mixed_fast] = StillAndFast(*mixed);
+  EXPECT_GE(mixed_still, 9);   // a pause of 0.3 s or more
+  EXPECT_GT(mixed_fast, 8.0);  // and fast waving
+  const auto [slow_still, slow_fast] = StillAndFast(*slow);
+  EXPECT_GE(slow_still, 9);
+  EXPECT_LE(slow_fast, 3.5);  // drifts of 1-3 px/frame
+  EXPECT_EQ(mixed->MotionPx(0), 0);
 }
 
 TEST(Scenegen, WritesAClipTheBenchCanRead) {

@@ -72,6 +72,8 @@ class Scene {
   int frames() const;
   // Frame i (0 <= i < frames()); a pure function of the options and i.
   void Render(int i, Frame& out) const;
+  // The truth's motion_px of frame i without rendering it (the planned camera path).
+  double MotionPx(int i) const;
 
   struct Impl;
 
