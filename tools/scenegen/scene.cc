@@ -447,7 +447,7 @@ void Scene::Impl::PlanMotion() {
         p.ax = std::clamp(p.ax + vel[4], -4e-4, 4e-4);
         p.ay = std::clamp(p.ay + vel[5], -4e-4, 4e-4);
         // Keep the view on the table: fold the position back at the edges.
-        const double mx = 450 * p.s, my = 380 * p.s;
+        const double mx = 480 * p.s, my = 480 * p.s;  // > the rotated half-diagonal, 400 s
         if (p.x < mx) p.x = 2 * mx - p.x;
         if (p.x > kTableW - mx) p.x = 2 * (kTableW - mx) - p.x;
         if (p.y < my) p.y = 2 * my - p.y;
@@ -493,7 +493,7 @@ void Scene::Impl::PlanCamera() {
   tool_wobble.assign(n, {0, 0});
   finger_wobble.assign(n, {0, 0});
   const double f1 = rng.U(0.02, 0.06), f2 = rng.U(0.07, 0.15), ph1 = rng.U(0, 6.3), ph2 = rng.U(0, 6.3);
-  const double a1 = rng.U(0.4, 0.9), a2 = rng.U(0.2, 0.5);
+  const double a1 = rng.U(0.3, 0.8), a2 = rng.U(0.15, 0.4);  // |wobble| < 1.7 px
   for (int i = 0; i < n; ++i) {
     tool_wobble[i] = {a1 * std::sin(2 * kPi * f1 * i + ph1) + a2 * std::sin(2 * kPi * f2 * i + ph2),
                       a1 * std::cos(2 * kPi * f1 * i + ph2) + a2 * std::sin(2 * kPi * f2 * i + ph1)};

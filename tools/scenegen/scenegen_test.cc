@@ -50,6 +50,14 @@ TEST(Scenegen, SameSeedSameFramesAndTruth) {
     EXPECT_EQ(cv::norm(fa.bgr, fb.bgr, cv::NORM_INF), 0) << "frame " << i;
     EXPECT_TRUE(SameRow(fa.truth, fb.truth)) << "frame " << i;
   }
+  // The tool moves with the camera: a grip wobble under 2 px about its rest, so two frames' tips
+  // differ by under 4 px, plus a pixel of rasterisation.
+  Frame f0;
+  a->Render(0, f0);
+  for (int i = 1; i < o.frames; i += 4) {
+    a->Render(i, fa);
+    EXPECT_LE(std::hypot(fa.truth.tip_x - f0.truth.tip_x, fa.truth.tip_y - f0.truth.tip_y), 5.0) << i;
+  }
   // Render order does not matter (each frame is a function of the options and its index).
   b->Render(13, fb);
   a->Render(13, fa);
