@@ -631,9 +631,10 @@ void Scene::Impl::PlaceObjects() {
   }
   // Distractors first, kept away from the target and each other; the target is drawn last, so
   // nothing covers it on the table.
+  const int kinds[] = {3, 2, 4};  // napkin corner, tomato, lid: each once before any repeats
+  const int first_kind = rng.I(0, 2);
   for (int d = 0; d < opt.distractors; ++d) {
-    const int kinds[] = {3, 2, 4};
-    const int kind = kinds[(d + rng.I(0, 2)) % 3];
+    const int kind = kinds[(d + first_kind) % 3];
     cv::Point2d at;
     for (int tries = 0; tries < 60; ++tries) {
       const int f = rng.I(0, n - 1);
