@@ -514,7 +514,7 @@ void Scene::Impl::PlanCamera() {
 namespace {
 
 // Draws a fruit-like body (its mask returned in `body`, table coordinates) onto the table.
-// kind 0 strawberry, 1 cherry, 2 tomato, 3 napkin corner, 4 red lid.
+// kind 0 strawberry, 1 cherry, 2 tomato, 3 folded napkin, 4 red lid.
 void DrawRedThing(cv::Mat& table, cv::Mat* body_out, int kind, cv::Point2d at, Rng& rng) {
   const double r = kind == 0 ? rng.U(34, 48) : kind == 1 ? rng.U(26, 34) : kind == 2 ? rng.U(40, 56)
                  : kind == 3 ? rng.U(150, 230) : rng.U(45, 60);
@@ -534,7 +534,7 @@ void DrawRedThing(cv::Mat& table, cv::Mat* body_out, int kind, cv::Point2d at, R
       shape.emplace_back(c.x + std::cos(ang) * lx - std::sin(ang) * ly, c.y + std::sin(ang) * lx + std::cos(ang) * ly);
     }
   } else if (kind == 3) {
-    // A napkin corner: a right-angled corner poking into the view, a bit crumpled.
+    // A folded napkin: a slightly crumpled square with a weave and a fold line.
     const cv::Point2d u(std::cos(ang), std::sin(ang)), v(-std::sin(ang), std::cos(ang));
     shape = {c, c + u * r * 1.6, c + u * r * 1.6 + v * r * 1.6, c + v * r * 1.6};
     for (auto& q : shape) q += cv::Point2d(rng.U(-8, 8), rng.U(-8, 8));
@@ -631,7 +631,7 @@ void Scene::Impl::PlaceObjects() {
   }
   // Distractors first, kept away from the target and each other; the target is drawn last, so
   // nothing covers it on the table.
-  const int kinds[] = {3, 2, 4};  // napkin corner, tomato, lid: each once before any repeats
+  const int kinds[] = {3, 2, 4};  // napkin, tomato, lid: each once before any repeats
   const int first_kind = rng.I(0, 2);
   for (int d = 0; d < opt.distractors; ++d) {
     const int kind = kinds[(d + first_kind) % 3];
