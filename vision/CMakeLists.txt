@@ -4,6 +4,7 @@ fs_add_library(NAME vision SOURCES
   src/mean_window.cc
   src/morphology.cc
   src/status.cc
+  src/support_map.cc
   src/target.cc
   src/tool_tracker.cc
   PUBLIC_DEPS fs::base)
@@ -12,6 +13,7 @@ fs_add_library(NAME vision SOURCES
 # libraries (OpenCV views, real photos, the plain OpenCV reference) are in tests/.
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_vision_kernels_test SOURCES tests/vision_kernels_test.cc DEPS fs_test_support)
+  fs_add_test(NAME fs_support_map_test SOURCES tests/support_map_test.cc DEPS fs::vision)
   fs_add_test(NAME fs_tool_tracker_test SOURCES tests/tool_tracker_test.cc
               DEPS fs_test_support fs_opencv_reference)
 endif()

@@ -36,7 +36,8 @@ bool ParseNumber(std::string_view text, double& out) {
   return ec == std::errc() && ptr == end && std::isfinite(out);
 }
 
-// Integer keys (int and uint8_t fields) with an inclusive range; `odd` for kernel sizes.
+// Integer keys (int and uint8_t fields) with an inclusive range; `odd` for kernel sizes (with
+// lo = 0, 0 is "off" and allowed too).
 template <class Access>
 Binding IntKey(std::string_view key, long long lo, long long hi, std::string_view help,
                Access access, bool odd = false) {
@@ -46,7 +47,7 @@ Binding IntKey(std::string_view key, long long lo, long long hi, std::string_vie
               return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
                                              "' is not an integer");
             }
-            if (v < lo || v > hi || (odd && v % 2 == 0)) {
+            if (v < lo || v > hi || (odd && v % 2 == 0 && !(lo == 0 && v == 0))) {
               return Status::OutOfRange(std::string(key) + ": " + std::string(text) +
                                         " is out of range (" + (odd ? "odd, " : "") +
                                         std::to_string(lo) + ".." + std::to_string(hi) + ")");
@@ -189,6 +190,15 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(vision.tool.merge_gap_px)),
       IntKey("tool.merge_min_area", 0, 1 << 20, "smallest blob worth joining (px at 640x480)",
              FS_FIELD(vision.tool.merge_min_area)),
+      IntKey("tool.thin_k", 0, vision::Morphology::kMaxK,
+             "opening for thin parts (tines) of persistently still pixels, odd (0: off)",
+             FS_FIELD(vision.tool.thin_k), /*odd=*/true),
+      ChoiceKey<bool>("tool.support", "true|false",
+                      "blob only where the tool has been for ~2 s of moving frames",
+                      FS_FIELD(vision.tool.support), {{"true", true}, {"false", false}}),
+      IntKey("tool.persist_frames", 1, vision::ToolParams::kMaxPersist,
+             "frames a pixel must stay still to count as a thin part",
+             FS_FIELD(vision.tool.persist_frames)),
       IntKey("target.y_min", 0, 255, "target colour: lowest luma", FS_FIELD(vision.target.y_min)),
       IntKey("target.y_max", 0, 255, "target colour: highest luma", FS_FIELD(vision.target.y_max)),
       IntKey("target.u_min", 0, 255, "target colour: lowest U (Cb)", FS_FIELD(vision.target.u_min)),

@@ -46,6 +46,10 @@ ToolField CheckToolParams(const ToolParams& p) {
     return ToolField::kMergeGapPx;
   }
   if (p.merge_min_area < 0) return ToolField::kMergeMinArea;
+  if (p.thin_k != 0 && !Morphology::ValidK(p.thin_k)) return ToolField::kThinK;
+  if (p.persist_frames < 1 || p.persist_frames > ToolParams::kMaxPersist) {
+    return ToolField::kPersistFrames;
+  }
   return ToolField::kNone;
 }
 
@@ -77,6 +81,10 @@ const char* FieldName(ToolField field) {
       return "merge_gap_px";
     case ToolField::kMergeMinArea:
       return "merge_min_area";
+    case ToolField::kThinK:
+      return "thin_k";
+    case ToolField::kPersistFrames:
+      return "persist_frames";
   }
   return "?";
 }
@@ -84,7 +92,9 @@ const char* FieldName(ToolField field) {
 size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params) {
   const size_t plane = static_cast<size_t>(BitImage::WordsPerRow(width)) * height;
   return MeanWindow::BytesNeeded(width, height, params.n) + Morphology::BytesNeeded(width, height) +
-         Components::BytesNeeded(width, height) + 2 * Arena::Need<uint64_t>(plane);
+         Components::BytesNeeded(width, height) +
+         (4 + params.persist_frames) * Arena::Need<uint64_t>(plane) +
+         SupportMap::BytesNeeded(width, height);
 }
 
 InitError ToolTracker::Init(int width, int height, const ToolParams& params, Arena& arena) {
@@ -95,10 +105,16 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   if (InitError e = window_.Init(width, height, params.n, arena); e != InitError::kNone) return e;
   if (InitError e = morphology_.Init(width, height, arena); e != InitError::kNone) return e;
   if (InitError e = components_.Init(width, height, arena); e != InitError::kNone) return e;
+  if (InitError e = support_.Init(width, height, arena); e != InitError::kNone) return e;
   const int words = BitImage::WordsPerRow(width);
   const size_t plane = static_cast<size_t>(words) * height;
   stationary_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
   opened_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+  persistent_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+  thin_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+  for (int i = 0; i < params.persist_frames; ++i) {
+    recent_[i] = {arena.Take<uint64_t>(plane).data(), width, height, words};
+  }
   if (arena.failed()) return InitError::kArenaTooSmall;
 
   const double scale = ReferenceScale(width);
@@ -118,6 +134,24 @@ void ToolTracker::Reset() {
   history_count_ = 0;
   history_next_ = 0;
   have_held_ = false;
+  recent_count_ = 0;
+  recent_next_ = 0;
+  support_.Reset();
+}
+
+void ToolTracker::AddThinParts() {
+  const size_t words = static_cast<size_t>(stationary_.words_per_row) * height_;
+  std::copy(stationary_.words, stationary_.words + words, recent_[recent_next_].words);
+  recent_next_ = (recent_next_ + 1) % params_.persist_frames;
+  if (recent_count_ < params_.persist_frames) ++recent_count_;
+  if (params_.thin_k == 0 || recent_count_ < params_.persist_frames) return;
+  std::copy(recent_[0].words, recent_[0].words + words, persistent_.words);
+  for (int r = 1; r < params_.persist_frames; ++r) {
+    const uint64_t* src = recent_[r].words;
+    for (size_t i = 0; i < words; ++i) persistent_.words[i] &= src[i];
+  }
+  morphology_.Open(persistent_, thin_, params_.thin_k);
+  for (size_t i = 0; i < words; ++i) opened_.words[i] |= thin_.words[i];
 }
 
 bool ToolTracker::IsJump(Point raw) const {
@@ -161,13 +195,19 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     return e;
   }
   morphology_.Open(stationary_, opened_, params_.k);
+  AddThinParts();
+  e.moving_blocks = CountMovingBlocks(stationary_, block_);
+  const bool moving = e.moving_blocks >= params_.min_moving_blocks * e.total_blocks;
+  if (params_.support) {
+    if (moving) support_.Update(opened_);
+    support_.Apply(opened_);
+  }
   const Blob largest = components_.Largest(opened_);
   e.largest_area = largest.area;
   e.blob = params_.anchored ? components_.LargestAnchored(params_.hand) : largest;
   e.raw_tip = components_.FarthestAcrossGaps(e.blob, params_.hand, merge_gap_, merge_min_area_);
-  e.moving_blocks = CountMovingBlocks(stationary_, block_);
 
-  if (e.moving_blocks < params_.min_moving_blocks * e.total_blocks) {
+  if (!moving) {
     e.reason = ToolReason::kStillBackground;
   } else if (e.largest_area > max_area_) {
     e.reason = ToolReason::kBlobFillsFrame;

@@ -67,9 +67,11 @@ TEST(ToolTracker, FindsTheStillToolTipOverAMovingRealBackground) {
 
 TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
   const std::vector<cv::Mat> frames = testing::MakeScene({.frames = 40});
-  ToolParams paper;  // largest blob, no joining: exactly seed 001's steps 1-5
+  ToolParams paper;  // largest blob, no joining, no thin parts, no support map: seed 001's steps 1-5
   paper.anchored = false;
   paper.merge_gap_px = 0;
+  paper.thin_k = 0;
+  paper.support = false;
   Tracker t(paper);
   testing::OpenCvToolDetector reference(10, 13, 11, /*right_hand=*/true);
   int compared = 0;
@@ -86,6 +88,51 @@ TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
     ++compared;
   }
   EXPECT_GE(compared, 30);
+}
+
+TEST(ToolTracker, FindsTheEndOfATineThatTheOpeningErases) {
+  // A 3 px tine, 40 px long, beyond the drawn tool's end, pointing away from the hand corner:
+  // the k = 11 opening removes it; the thin parts (still on every recent frame) bring it back.
+  const testing::SceneSpec spec{.frames = 60};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  const cv::Point end = spec.tip + cv::Point(-28, -28);
+  for (cv::Mat& f : frames) cv::line(f, spec.tip, end, cv::Scalar(235, 235, 235), 3);
+  ToolParams without;
+  without.thin_k = 0;
+  const std::vector<ToolEstimate> plain = Track(frames, without);
+  const std::vector<ToolEstimate> thin = Track(frames);
+  int at_end = 0;
+  int at_end_without = 0;
+  for (size_t i = 30; i < frames.size(); ++i) {
+    at_end += thin[i].state == ToolState::kTracking && Distance(thin[i].tip, end) < 6;
+    at_end_without += plain[i].state == ToolState::kTracking && Distance(plain[i].tip, end) < 6;
+  }
+  EXPECT_GE(at_end, 25) << "of 30 frames";
+  EXPECT_EQ(at_end_without, 0);
+}
+
+TEST(ToolTracker, APlainRegionThatStaysStillForASecondDoesNotCarryTheTipAway) {
+  // A plain grey region against the tool's end for 24 frames (a white plate under a slowly
+  // drifting hand): after the window fills it is "stationary" for 15 frames. Without the
+  // support map the tip runs into it; with it, the tip stays on the tool.
+  const testing::SceneSpec spec{.frames = 90};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  for (int i = 40; i < 64; ++i) {
+    cv::rectangle(frames[static_cast<size_t>(i)], spec.tip + cv::Point(-150, -120),
+                  spec.tip + cv::Point(4, 4), cv::Scalar(200, 200, 200), cv::FILLED);
+  }
+  ToolParams without;
+  without.support = false;
+  int away = 0;
+  int away_without = 0;
+  const std::vector<ToolEstimate> with = Track(frames);
+  const std::vector<ToolEstimate> plain = Track(frames, without);
+  for (size_t i = 30; i < frames.size(); ++i) {
+    away += with[i].has_tool() && Distance(with[i].tip, spec.tip) > 30;
+    away_without += plain[i].has_tool() && Distance(plain[i].tip, spec.tip) > 30;
+  }
+  EXPECT_EQ(away, 0);
+  EXPECT_GT(away_without, 5) << "the scene should fool the mean-frame mask alone";
 }
 
 TEST(ToolTracker, NeverMakesUpATipWhenTheCameraIsStill) {
@@ -138,6 +185,9 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
 TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {
   ToolParams params;
   params.history = 5;
+  // The jump median alone: with the support map the sticker must first stay for about a second
+  // before it can hold the blob at all (SupportMap tests), which would hide the median's timing.
+  params.support = false;
   Tracker t(params);
   const testing::SceneSpec spec{.frames = 80};
   const std::vector<cv::Mat> frames = testing::MakeScene(spec);

@@ -31,6 +31,7 @@
 #include "fs/vision/mean_window.h"
 #include "fs/vision/morphology.h"
 #include "fs/vision/status.h"
+#include "fs/vision/support_map.h"
 
 namespace fs::vision {
 
@@ -50,6 +51,14 @@ struct ToolParams {
   bool anchored = true;             // tool blob must touch the hand side (false: the largest)
   int merge_gap_px = 24;  // join components beyond the tip across this gap, 0 (off)..kMaxMergeGapPx
   int merge_min_area = 60;  // smallest component worth joining (px)
+  // Thin parts (fork tines, a thin neck) that the k opening erases: pixels stationary on each
+  // of the last persist_frames frames, opened with a thin_k square, are added to the opened
+  // mask. Persistence is what keeps background specks out. thin_k = 0: off (the paper's mask).
+  int thin_k = 3;
+  int persist_frames = 4;  // 1..kMaxPersist
+  // The long-term support map (support_map.h): only cells the tool has covered on most of the
+  // last ~2 s of moving frames can hold the blob. false: the mean-frame mask alone.
+  bool support = true;
 
   // The limits the kernels are built for. The config's key table takes its ranges for these
   // fields from here; the other fields' ranges are the key table's alone.
@@ -57,6 +66,7 @@ struct ToolParams {
   static constexpr int kMinBlock = 8;  // tiles are whole multiples of 8 px
   static constexpr int kMaxBlock = 320;
   static constexpr int kMaxMergeGapPx = 200;
+  static constexpr int kMaxPersist = 8;
 };
 
 // The ToolParams field CheckToolParams found outside what the kernels can run with.
@@ -74,6 +84,8 @@ enum class ToolField : uint8_t {
   kHoldMs,
   kMergeGapPx,
   kMergeMinArea,
+  kThinK,
+  kPersistFrames,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -132,9 +144,12 @@ class ToolTracker {
   const BitImage& opened() const { return opened_; }
   const Components& components() const { return components_; }
   const ToolParams& params() const { return params_; }
+  const SupportMap& support() const { return support_; }
 
  private:
   bool IsJump(Point raw) const;
+  // opened_ |= thin opening of the pixels stationary on all of the last persist_frames frames.
+  void AddThinParts();
   bool OnFarBorder(Point tip) const;
   void Remember(Point raw);
 
@@ -154,6 +169,13 @@ class ToolTracker {
   Components components_;
   BitImage stationary_;
   BitImage opened_;
+  // The last persist_frames stationary masks (a ring), their AND, and its thin opening.
+  BitImage recent_[ToolParams::kMaxPersist];
+  int recent_count_ = 0;
+  int recent_next_ = 0;
+  BitImage persistent_;
+  BitImage thin_;
+  SupportMap support_;
 
   Point history_[ToolParams::kMaxHistory];
   int history_count_ = 0;
