@@ -18,14 +18,21 @@ if(FS_BUILD_TESTS)
   endif()
 
   # Whole runs on the generator's standard suite (about 45 s to make, once per test run). The
-  # fixture `suite` is defined here, once, beside the two tests that need it.
+  # fixtures are defined here, once, beside the tests that need them. The whole-run test scores
+  # the suite made from scoring seeds (clipgen.h, SeedSet), which no default was tuned on; the
+  # truth test checks mechanics on the tuning suite.
   if(FS_WITH_VIDEO_FILES)
     set(FS_SUITE_DIR ${CMAKE_BINARY_DIR}/suite)
+    set(FS_SCORING_SUITE_DIR ${CMAKE_BINARY_DIR}/suite-scoring)
     add_test(NAME fs_generate_suite COMMAND clipgen_tool --suite ${FS_SUITE_DIR})
     set_tests_properties(fs_generate_suite PROPERTIES FIXTURES_SETUP suite TIMEOUT 900)
+    add_test(NAME fs_generate_scoring_suite
+             COMMAND clipgen_tool --suite ${FS_SCORING_SUITE_DIR} --seeds scoring)
+    set_tests_properties(fs_generate_scoring_suite PROPERTIES FIXTURES_SETUP scoring_suite
+                         TIMEOUT 900)
     fs_add_test(NAME fs_whole_run_test SOURCES tests/whole_run_test.cc DEPS fs::bench
-                FIXTURES suite)
-    target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SUITE_DIR}")
+                FIXTURES scoring_suite)
+    target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SCORING_SUITE_DIR}")
     fs_add_test(NAME fs_bench_realtime_test SOURCES tests/bench_realtime_test.cc
                 DEPS fs::bench fs_test_support)
     # --truth extras: the contact verdicts' confusion matrix, target error, the CSV's err_px

@@ -25,7 +25,7 @@ constexpr int kExitUsage = 2;
 
 constexpr std::string_view kUsage =
     "usage:\n"
-    "  fs_clipgen --suite DIR                      every suite clip as DIR/<name>.avi + .csv\n"
+    "  fs_clipgen --suite DIR [--seeds tuning|scoring]  every suite clip as DIR/<name>.avi + .csv\n"
     "  fs_clipgen --name NAME --out PATH.avi [--truth PATH.csv] [options]\n"
     "  fs_clipgen --type TYPE --seed S --out PATH.avi [--truth PATH.csv] [options]\n"
     "  fs_clipgen --list                           suite names and what each clip shows\n"
@@ -50,6 +50,7 @@ std::string Show(T value) {
 
 struct Args {
   std::optional<std::string> suite_dir, name, out, truth, photo_dir;
+  cg::SeedSet seeds = cg::SeedSet::kTuning;
   std::optional<cg::ClipType> type;
   std::optional<uint32_t> seed;
   std::optional<int> frames, width, height;
@@ -187,6 +188,15 @@ class Parser {
     }
     if (flag_ == "--suite") {
       a.suite_dir = Text();
+    } else if (flag_ == "--seeds") {
+      const auto parse = [](std::string_view v) -> std::optional<cg::SeedSet> {
+        if (v == "tuning") return cg::SeedSet::kTuning;
+        if (v == "scoring") return cg::SeedSet::kScoring;
+        return std::nullopt;
+      };
+      if (const std::optional<cg::SeedSet> set = Choice<cg::SeedSet>(+parse, "tuning or scoring")) {
+        a.seeds = *set;
+      }
     } else if (flag_ == "--name") {
       a.name = Text();
     } else if (flag_ == "--out") {
@@ -292,7 +302,7 @@ int Run(const Args& a) {
                    dir.c_str(), ec.message().c_str());
       return kExitFailed;
     }
-    for (const cg::ClipSpec& s : cg::StandardSuite()) {
+    for (const cg::ClipSpec& s : cg::StandardSuite(a.seeds)) {
       const int status =
           Write(s, (dir / (s.name + ".avi")).string(), (dir / (s.name + ".csv")).string());
       if (status != 0) return status;

@@ -8,7 +8,7 @@
 
 namespace fs::clipgen {
 
-std::vector<ClipSpec> StandardSuite() {
+std::vector<ClipSpec> StandardSuite(SeedSet seeds) {
   auto clip = [](std::string name, ClipType type, uint32_t seed, std::string description) {
     ClipSpec s;
     s.name = std::move(name);
@@ -58,6 +58,9 @@ std::vector<ClipSpec> StandardSuite() {
                        "approach, then the cherry rolls off to the right of the tip"));
   suite.push_back(clip("demo", ClipType::kDemo, 116,
                        "sample clip: waving with a cherry in view, approach, roll off left"));
+  if (seeds == SeedSet::kScoring) {
+    for (ClipSpec& s : suite) s.seed += kScoringSeedOffset;
+  }
   return suite;
 }
 

@@ -50,8 +50,9 @@ def tool(build, rel):
     return path if os.path.exists(path) else None
 
 
-def make_jobs(build, seeds, work, repo):
-    """(class, clip path, command to make it) for every clip of every available class."""
+def make_jobs(build, seeds, work, repo, scoring):
+    """(class, clip path, command to make it) for every clip of every available class. scenegen
+    and the real frames are for scoring only: the tuning set leaves them out."""
     clipgen = tool(build, "tools/clipgen/fs_clipgen")
     scenegen = tool(build, "tools/scenegen/fs_scenegen")
     realclip = tool(build, "tools/realclip/fs_realclip")
@@ -60,6 +61,8 @@ def make_jobs(build, seeds, work, repo):
         if maker.startswith("clipgen") and clipgen is None or \
            maker == "scenegen" and scenegen is None or maker == "realclip" and realclip is None:
             skipped.append(name)
+            continue
+        if not scoring and maker in ("scenegen", "realclip"):
             continue
         slug = name.replace(" ", "_")
         if maker == "realclip":  # one clip: the frames are what they are, no seeds
@@ -175,7 +178,7 @@ def main():
         sys.exit(f"eval: no fingersight in {a.build} (build it first: tools/dev build)")
     work = os.path.join(a.build, "eval", a.seed_set)
     os.makedirs(work, exist_ok=True)
-    jobs, skipped = make_jobs(a.build, SEEDS[a.seed_set], work, repo)
+    jobs, skipped = make_jobs(a.build, SEEDS[a.seed_set], work, repo, a.seed_set == "scoring")
     with ThreadPoolExecutor(max_workers=a.jobs) as pool_:
         results = list(pool_.map(lambda j: run_one(j, fingersight, a.config_set), jobs))
     rows = pool(results)

@@ -136,6 +136,26 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
   return best;
 }
 
+Components::EdgeSupport Components::EdgeSupportOf(const Blob& blob, ImageView luma,
+                                                  int min_step) const {
+  EdgeSupport e;
+  if (blob.area == 0) return e;
+  for (int i = blob.root; i < run_count_; ++i) {  // a component's runs start at its root
+    if (parent_[i] != blob.root) continue;
+    const Run& run = runs_[i];
+    const uint8_t* row = luma.Row(run.y);
+    if (run.x0 >= 2 && run.x0 + 1 < width_) {
+      ++e.ends;
+      e.on_edge += std::abs(row[run.x0 - 2] - row[run.x0 + 1]) >= min_step;
+    }
+    if (run.x1 + 2 < width_ && run.x1 >= 1) {
+      ++e.ends;
+      e.on_edge += std::abs(row[run.x1 + 2] - row[run.x1 - 1]) >= min_step;
+    }
+  }
+  return e;
+}
+
 Point Components::FarthestOf(const int* roots, int count, Hand hand, int64_t* distance2) const {
   Point tip;
   int64_t best = -1;

@@ -23,6 +23,8 @@ const char* Describe(ToolReason reason) {
       return "tip_jump";
     case ToolReason::kTipOnBorder:
       return "tip_on_border";
+    case ToolReason::kWeakOutline:
+      return "weak_outline";
   }
   return "unknown";
 }
@@ -50,6 +52,10 @@ ToolField CheckToolParams(const ToolParams& p) {
   if (p.persist_frames < 1 || p.persist_frames > ToolParams::kMaxPersist) {
     return ToolField::kPersistFrames;
   }
+  if (!(p.min_edge_support >= 0.0 && p.min_edge_support <= 1.0)) {
+    return ToolField::kMinEdgeSupport;
+  }
+  if (p.edge_step < 1 || p.edge_step > 255) return ToolField::kEdgeStep;
   return ToolField::kNone;
 }
 
@@ -85,6 +91,10 @@ const char* FieldName(ToolField field) {
       return "thin_k";
     case ToolField::kPersistFrames:
       return "persist_frames";
+    case ToolField::kMinEdgeSupport:
+      return "min_edge_support";
+    case ToolField::kEdgeStep:
+      return "edge_step";
   }
   return "?";
 }
@@ -180,6 +190,13 @@ bool ToolTracker::OnFarBorder(Point tip) const {
   return tip.y <= margin || far_side;
 }
 
+bool ToolTracker::HasOutline(ImageView luma, ToolEstimate& e) const {
+  if (params_.min_edge_support <= 0) return true;
+  e.edge_support = static_cast<float>(
+      components_.EdgeSupportOf(e.blob, luma, params_.edge_step).fraction());
+  return e.edge_support >= params_.min_edge_support;
+}
+
 void ToolTracker::Remember(Point raw) {
   history_[history_next_] = raw;
   history_next_ = (history_next_ + 1) % params_.history;
@@ -215,6 +232,8 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.reason = ToolReason::kNoBlob;
   } else if (OnFarBorder(e.raw_tip)) {
     e.reason = ToolReason::kTipOnBorder;
+  } else if (!HasOutline(luma, e)) {
+    e.reason = ToolReason::kWeakOutline;
   } else {
     // A believable blob: it enters the history whether or not it is a jump, so that a tip that
     // stays at its new place wins the median after history/2 frames.

@@ -50,7 +50,9 @@ TEST(ToolTracker, ReportsNothingWhileTheWindowFills) {
 
 TEST(ToolTracker, FindsTheStillToolTipOverAMovingRealBackground) {
   const testing::SceneSpec spec{.frames = 60};
-  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec));
+  ToolParams no_gate;  // every frame the mask can answer; the outline gate is tested below
+  no_gate.min_edge_support = 0;
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), no_gate);
   std::vector<double> errors;
   for (size_t i = 10; i < est.size(); ++i) {
     if (est[i].state == ToolState::kTracking) errors.push_back(Distance(est[i].tip, spec.tip));
@@ -65,6 +67,24 @@ TEST(ToolTracker, FindsTheStillToolTipOverAMovingRealBackground) {
   EXPECT_LT(errors.back(), 60.0);
 }
 
+TEST(ToolTracker, WithTheOutlineGateItSaysLessAndNeverFarOff) {
+  // The light-grey tool against a real photo has stretches of outline with no contrast: there
+  // the gate says "I don't know" instead of trusting the mask. What it does report is on the tip.
+  const testing::SceneSpec spec{.frames = 60};
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec));
+  int tracked = 0;
+  int weak = 0;
+  for (size_t i = 10; i < est.size(); ++i) {
+    weak += est[i].reason == ToolReason::kWeakOutline;
+    if (est[i].state != ToolState::kTracking) continue;
+    ++tracked;
+    EXPECT_LT(Distance(est[i].tip, spec.tip), 12.0) << "frame " << i;
+    EXPECT_GE(est[i].edge_support, 0.5f);
+  }
+  EXPECT_GE(tracked, 25);
+  EXPECT_GT(weak, 0) << "the scene has frames the gate should refuse";
+}
+
 TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
   const std::vector<cv::Mat> frames = testing::MakeScene({.frames = 40});
   ToolParams paper;  // largest blob, no joining, no thin parts, no support map: seed 001's steps 1-5
@@ -72,6 +92,7 @@ TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
   paper.merge_gap_px = 0;
   paper.thin_k = 0;
   paper.support = false;
+  paper.min_edge_support = 0;
   Tracker t(paper);
   testing::OpenCvToolDetector reference(10, 13, 11, /*right_hand=*/true);
   int compared = 0;
@@ -97,10 +118,12 @@ TEST(ToolTracker, FindsTheEndOfATineThatTheOpeningErases) {
   std::vector<cv::Mat> frames = testing::MakeScene(spec);
   const cv::Point end = spec.tip + cv::Point(-28, -28);
   for (cv::Mat& f : frames) cv::line(f, spec.tip, end, cv::Scalar(235, 235, 235), 3);
-  ToolParams without;
+  ToolParams with;
+  with.min_edge_support = 0;  // the thin parts alone (the outline gate is tested above)
+  ToolParams without = with;
   without.thin_k = 0;
   const std::vector<ToolEstimate> plain = Track(frames, without);
-  const std::vector<ToolEstimate> thin = Track(frames);
+  const std::vector<ToolEstimate> thin = Track(frames, with);
   int at_end = 0;
   int at_end_without = 0;
   for (size_t i = 30; i < frames.size(); ++i) {
@@ -154,6 +177,7 @@ TEST(ToolTracker, NeverMakesUpATipOnAPlainSurface) {
 TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
   ToolParams params;
   params.hold_ms = 1000;
+  params.min_edge_support = 0;  // the hold alone
   const testing::SceneSpec spec{.frames = 120, .stop_after = 40};
   const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
   ASSERT_EQ(est[39].state, ToolState::kTracking);
@@ -188,6 +212,7 @@ TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {
   // The jump median alone: with the support map the sticker must first stay for about a second
   // before it can hold the blob at all (SupportMap tests), which would hide the median's timing.
   params.support = false;
+  params.min_edge_support = 0;
   Tracker t(params);
   const testing::SceneSpec spec{.frames = 80};
   const std::vector<cv::Mat> frames = testing::MakeScene(spec);

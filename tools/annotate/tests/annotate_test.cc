@@ -115,7 +115,9 @@ TEST(Annotate, ASeenTipIsAFilledDiscOnTheTip) {
         << "frame " << i;
   };
   ASSERT_TRUE(Annotate(options, run.config, LogOf(run)).ok());
-  EXPECT_GE(seen, 20);
+  // Not every frame: on this light tool over a real photo the outline gate (tool.min_edge_support)
+  // refuses the frames where the outline has no contrast. Each seen frame is checked exactly.
+  EXPECT_GE(seen, 10);
   std::filesystem::remove(clip);
 }
 

@@ -1,6 +1,7 @@
-// Whole runs of the bench on generated clips with known ground truth (tools/clipgen's suite,
-// made by the fs_generate_suite fixture): tip accuracy against the paper's figures, no made-up
-// tips where the method cannot work, contact events and their Table I sequences.
+// Whole runs of the bench on generated clips with known ground truth (tools/clipgen's suite
+// from its scoring seeds, made by the fs_generate_scoring_suite fixture: no default was tuned on
+// these clips): tip accuracy against the paper's figures, no made-up tips where the method
+// cannot work, contact events and their Table I sequences.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -72,6 +73,23 @@ TEST(WholeRun, RealPhotoBackgroundsKeepTheMedianErrorSmall) {
   const Replayed run = Replay("photo_spoon_near");
   EXPECT_GE(DetectRate(run.accuracy), 0.9);
   EXPECT_LT(run.accuracy.median_px, kPaperNearMeanPx);
+}
+
+// The k = 11 opening erases tines and thin necks (the paper's fork problem); the thin parts of
+// persistently still pixels bring them back. The goal: a fork's mean error <= 15 px.
+TEST(WholeRun, AForksTipIsAtTheEndOfItsTines) {
+  const Replayed run = Replay("checker_fork_near");
+  EXPECT_GE(DetectRate(run.accuracy), 0.95);
+  EXPECT_LT(run.accuracy.mean_px, 15.0);
+  EXPECT_LE(run.accuracy.wrong, run.accuracy.frames / 20);
+  const Replayed paper = Replay("checker_fork_near", {"tool.thin_k=0"});
+  EXPECT_GT(paper.accuracy.mean_px, 25.0) << "the opening alone should lose the tines";
+}
+
+TEST(WholeRun, AThinNeckDoesNotCutTheBowlOff) {
+  const Replayed run = Replay("checker_thin_spoon_near");
+  EXPECT_GE(DetectRate(run.accuracy), 0.95);
+  EXPECT_LT(run.accuracy.mean_px, 15.0);
 }
 
 TEST(WholeRun, APlainSurfaceGivesNoTipAtAll) {

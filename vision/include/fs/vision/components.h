@@ -53,6 +53,18 @@ class Components {
   static constexpr int kMaxJoined = 4;
   Point FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, int min_area) const;
 
+  // Evidence that a blob is a thing with an outline, not a plain region that merely did not
+  // change: of its run ends away from the left and right edges of the image, how many sit on an
+  // edge of `luma` (|outside - inside| >= min_step, two pixels out against one pixel in). A
+  // held tool's outline is its silhouette; a plain patch of the world that joined the blob ends
+  // inside the patch, where the image is flat.
+  struct EdgeSupport {
+    int ends = 0;
+    int on_edge = 0;
+    double fraction() const { return ends > 0 ? static_cast<double>(on_edge) / ends : 0.0; }
+  };
+  EdgeSupport EdgeSupportOf(const Blob& blob, ImageView luma, int min_step) const;
+
   int run_count() const { return run_count_; }
   int component_count() const { return component_count_; }
 

@@ -59,6 +59,12 @@ struct ToolParams {
   // The long-term support map (support_map.h): only cells the tool has covered on most of the
   // last ~2 s of moving frames can hold the blob. false: the mean-frame mask alone.
   bool support = true;
+  // "I don't know": the blob's outline must be an edge of the frame on at least this share of
+  // its run ends (Components::EdgeSupportOf); below it the frame is not believed. 0: off.
+  // 0.5 from clipgen's tuning seeds (tools/eval): 0.3 left photo wrong tips at 11 %, 0.7
+  // halved the frames with a tip and missed contact events.
+  double min_edge_support = 0.5;
+  int edge_step = 12;  // luma step that counts as an edge, 1..255
 
   // The limits the kernels are built for. The config's key table takes its ranges for these
   // fields from here; the other fields' ranges are the key table's alone.
@@ -86,6 +92,8 @@ enum class ToolField : uint8_t {
   kMergeMinArea,
   kThinK,
   kPersistFrames,
+  kMinEdgeSupport,
+  kEdgeStep,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -106,6 +114,7 @@ enum class ToolReason : uint8_t {
   kNoBlob,  // nothing big enough survived the opening
   kTipJump,
   kTipOnBorder,  // the "tip" is on the far edge of the view: a background region running out
+  kWeakOutline,  // the blob's outline is mostly not an edge of the frame: a plain region
 };
 
 const char* Describe(ToolReason reason);
@@ -119,6 +128,7 @@ struct ToolEstimate {
   int largest_area = 0;  // the largest blob of all, for the fills-the-frame test
   int moving_blocks = 0;
   int total_blocks = 0;
+  float edge_support = 0;  // the blob's share of run ends on an edge of the frame (0..1)
 
   bool has_tool() const { return state != ToolState::kNone; }
 };
@@ -151,6 +161,8 @@ class ToolTracker {
   // opened_ |= thin opening of the pixels stationary on all of the last persist_frames frames.
   void AddThinParts();
   bool OnFarBorder(Point tip) const;
+  // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
+  bool HasOutline(ImageView luma, ToolEstimate& e) const;
   void Remember(Point raw);
 
   ToolParams params_;

@@ -103,8 +103,16 @@ class ClipGenerator {
   std::unique_ptr<Impl> impl_;
 };
 
-// The named clip set the bench and the tests use, with fixed seeds.
-std::vector<ClipSpec> StandardSuite();
+// Tuning and scoring seeds. Every default of the runtime was chosen looking at clips made from
+// tuning seeds (1..kScoringSeedOffset - 1: the standard suite's 101-116, the eval's 11-15);
+// whole-run tests and the evaluation's reported figures use scoring seeds, which no one tunes
+// on: the same clips with kScoringSeedOffset added to the seed.
+enum class SeedSet { kTuning, kScoring };
+inline constexpr uint32_t kScoringSeedOffset = 5000;
+
+// The named clip set the bench and the tests use, with fixed seeds (tuning: 101-116; scoring:
+// the same clips from 5101-5116).
+std::vector<ClipSpec> StandardSuite(SeedSet seeds = SeedSet::kTuning);
 // The suite clip called `name`; kNotFound for a name the suite does not have.
 Result<ClipSpec> FindInSuite(std::string_view name);
 
