@@ -1,7 +1,6 @@
 #include "fs/vision/support_map.h"
 
 #include <algorithm>
-#include <bit>
 
 namespace fs::vision {
 
@@ -28,6 +27,18 @@ void SupportMap::Reset() {
   frames_ = 0;
 }
 
+namespace {
+
+// Eight byte-wise pixel counts of a 64-pixel word (each byte 0..8), SWAR: the cells of a row
+// are its bytes, so one word gives eight cells' counts without a popcount per byte.
+inline uint64_t ByteCounts(uint64_t x) {
+  x = x - ((x >> 1) & 0x5555555555555555ull);
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  return (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+}
+
+}  // namespace
+
 void SupportMap::Update(const BitImage& mask) {
   if (frames_ < kTauFrames) ++frames_;
   const int32_t divisor = frames_;  // a cumulative mean until kTauFrames, then the average
@@ -35,16 +46,16 @@ void SupportMap::Update(const BitImage& mask) {
     const int y0 = cy * kCell;
     const int y1 = std::min(height_, y0 + kCell);
     uint16_t* row = support_.data() + static_cast<size_t>(cy) * cells_x_;
-    for (int cx = 0; cx < cells_x_; ++cx) {
-      // The cell is byte cx % 8 of word cx / 8 on each of its rows.
-      const int word = cx / 8;
-      const int shift = (cx % 8) * 8;
-      int covered = 0;
-      for (int y = y0; y < y1; ++y) {
-        covered += std::popcount(static_cast<uint8_t>(mask.Row(y)[word] >> shift));
+    for (int word = 0; word < mask.words_per_row; ++word) {
+      uint64_t counts = 0;  // eight cells, at most 64 each: no carry between bytes
+      for (int y = y0; y < y1; ++y) counts += ByteCounts(mask.Row(y)[word]);
+      const int cells = std::min(8, cells_x_ - word * 8);
+      for (int b = 0; b < cells; ++b) {
+        const int covered = static_cast<int>((counts >> (b * 8)) & 0xff);
+        const int32_t target = covered >= kMinCellPixels ? kFull : 0;
+        uint16_t& s = row[word * 8 + b];
+        s = static_cast<uint16_t>(s + (target - s) / divisor);
       }
-      const int32_t target = covered >= kMinCellPixels ? kFull : 0;
-      row[cx] = static_cast<uint16_t>(row[cx] + (target - row[cx]) / divisor);
     }
   }
 }

@@ -150,11 +150,12 @@ void ToolTracker::Reset() {
 }
 
 void ToolTracker::AddThinParts() {
+  if (params_.thin_k == 0) return;
   const size_t words = static_cast<size_t>(stationary_.words_per_row) * height_;
   std::copy(stationary_.words, stationary_.words + words, recent_[recent_next_].words);
   recent_next_ = (recent_next_ + 1) % params_.persist_frames;
   if (recent_count_ < params_.persist_frames) ++recent_count_;
-  if (params_.thin_k == 0 || recent_count_ < params_.persist_frames) return;
+  if (recent_count_ < params_.persist_frames) return;
   std::copy(recent_[0].words, recent_[0].words + words, persistent_.words);
   for (int r = 1; r < params_.persist_frames; ++r) {
     const uint64_t* src = recent_[r].words;
