@@ -135,7 +135,51 @@ FS_VECTOR_CLONES void Morphology::Columns(const BitImage& in, const BitImage& ou
 }
 
 template <bool kErode>
+FS_VECTOR_CLONES void Morphology::Apply3(const BitImage& in, const BitImage& out) {
+  // Rows: h(x) = op(in(x - 1), in(x), in(x + 1)); pixels outside the row are `fill` (the
+  // padding bits of the last word too). Then columns: out(y) = op(h(y - 1), h(y), h(y + 1)).
+  const uint64_t fill = kErode ? kOnes : 0;
+  const uint64_t last_mask = LastWordMask(width_);
+  const int n = words_;
+  uint64_t* __restrict h = between_.data();
+  const auto word_at = [&](const uint64_t* row, int w) {
+    if (w >= n) return fill;
+    return w == n - 1 ? (row[w] & last_mask) | (fill & ~last_mask) : row[w];
+  };
+  for (int y = 0; y < height_; ++y) {
+    const uint64_t* src = in.Row(y);
+    uint64_t* dst = h + static_cast<ptrdiff_t>(y) * n;
+    uint64_t prev = fill;
+    uint64_t cur = word_at(src, 0);
+    for (int w = 0; w < n; ++w) {
+      const uint64_t next = word_at(src, w + 1);
+      const uint64_t left = (cur << 1) | (prev >> 63);
+      const uint64_t right = (cur >> 1) | (next << 63);
+      dst[w] = Op<kErode>(Op<kErode>(cur, left), right);
+      prev = cur;
+      cur = next;
+    }
+  }
+  for (int y = 0; y < height_; ++y) {
+    const uint64_t* mid = h + static_cast<ptrdiff_t>(y) * n;
+    const uint64_t* up = y > 0 ? mid - n : nullptr;
+    const uint64_t* down = y + 1 < height_ ? mid + n : nullptr;
+    uint64_t* dst = out.Row(y);
+    for (int w = 0; w < n; ++w) {
+      const uint64_t a = up != nullptr ? up[w] : fill;
+      const uint64_t b = down != nullptr ? down[w] : fill;
+      dst[w] = Op<kErode>(Op<kErode>(a, mid[w]), b);
+    }
+    dst[n - 1] &= last_mask;
+  }
+}
+
+template <bool kErode>
 void Morphology::Apply(const BitImage& in, const BitImage& out, int k) {
+  if (k == 3) {
+    Apply3<kErode>(in, out);
+    return;
+  }
   const BitImage between{between_.data(), width_, height_, words_};
   Rows<kErode>(in, between, k);
   Columns<kErode>(between, out, k);

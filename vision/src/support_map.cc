@@ -11,7 +11,9 @@ size_t SupportMap::BytesNeeded(int width, int height) {
 }
 
 InitError SupportMap::Init(int width, int height, Arena& arena) {
-  if (width <= 0 || height <= 0) return InitError::kBadSize;
+  if (width <= 0 || height <= 0 || width > kMaxWidth || height > kMaxHeight) {
+    return InitError::kBadSize;
+  }
   width_ = width;
   height_ = height;
   cells_x_ = (width + kCell - 1) / kCell;
@@ -41,7 +43,9 @@ inline uint64_t ByteCounts(uint64_t x) {
 
 void SupportMap::Update(const BitImage& mask) {
   if (frames_ < kTauFrames) ++frames_;
-  const int32_t divisor = frames_;  // a cumulative mean until kTauFrames, then the average
+  // A cumulative mean until kTauFrames, then the average: a step of (target - s) / frames_,
+  // by a multiply with the reciprocal (Q16) rather than a divide per cell.
+  const int64_t reciprocal = (int64_t{1} << 16) / frames_;
   for (int cy = 0; cy < cells_y_; ++cy) {
     const int y0 = cy * kCell;
     const int y1 = std::min(height_, y0 + kCell);
@@ -54,24 +58,34 @@ void SupportMap::Update(const BitImage& mask) {
         const int covered = static_cast<int>((counts >> (b * 8)) & 0xff);
         const int32_t target = covered >= kMinCellPixels ? kFull : 0;
         uint16_t& s = row[word * 8 + b];
-        s = static_cast<uint16_t>(s + (target - s) / divisor);
+        s = static_cast<uint16_t>(s + ((target - s) * reciprocal) / (int64_t{1} << 16));
       }
     }
   }
 }
 
 void SupportMap::Apply(const BitImage& mask) const {
+  // Locals, not members: a store through the mask's uint64_t words may otherwise alias the
+  // span's size and force reloads on every pixel word.
+  const int n = mask.words_per_row;
+  uint64_t* const words = mask.words;
+  const uint16_t* const support = support_.data();
+  uint64_t keep[BitImage::WordsPerRow(kMaxWidth)];
   for (int cy = 0; cy < cells_y_; ++cy) {
-    const uint16_t* row = support_.data() + static_cast<size_t>(cy) * cells_x_;
-    const int y0 = cy * kCell;
-    const int y1 = std::min(height_, y0 + kCell);
-    for (int word = 0; word < mask.words_per_row; ++word) {
-      uint64_t keep = 0;
-      for (int b = 0; b < 8; ++b) {
-        const int cx = word * 8 + b;
-        if (cx < cells_x_ && row[cx] >= kSupported) keep |= uint64_t{0xff} << (b * 8);
+    const uint16_t* row = support + static_cast<size_t>(cy) * cells_x_;
+    for (int word = 0; word < n; ++word) {
+      uint64_t k = 0;
+      const int cells = std::min(8, cells_x_ - word * 8);
+      for (int b = 0; b < cells; ++b) {
+        const uint64_t on = row[word * 8 + b] >= kSupported ? 0xff : 0;
+        k |= on << (b * 8);
       }
-      for (int y = y0; y < y1; ++y) mask.Row(y)[word] &= keep;
+      keep[word] = k;
+    }
+    const int y1 = std::min(height_, (cy + 1) * kCell);
+    for (int y = cy * kCell; y < y1; ++y) {
+      uint64_t* r = words + static_cast<ptrdiff_t>(y) * n;
+      for (int word = 0; word < n; ++word) r[word] &= keep[word];
     }
   }
 }

@@ -152,15 +152,21 @@ void ToolTracker::Reset() {
 void ToolTracker::AddThinParts() {
   if (params_.thin_k == 0) return;
   const size_t words = static_cast<size_t>(stationary_.words_per_row) * height_;
-  std::copy(stationary_.words, stationary_.words + words, recent_[recent_next_].words);
-  recent_next_ = (recent_next_ + 1) % params_.persist_frames;
-  if (recent_count_ < params_.persist_frames) ++recent_count_;
-  if (recent_count_ < params_.persist_frames) return;
-  std::copy(recent_[0].words, recent_[0].words + words, persistent_.words);
-  for (int r = 1; r < params_.persist_frames; ++r) {
-    const uint64_t* src = recent_[r].words;
-    for (size_t i = 0; i < words; ++i) persistent_.words[i] &= src[i];
+  const int slots = params_.persist_frames;
+  const int now = recent_next_;
+  recent_next_ = (recent_next_ + 1) % slots;
+  if (recent_count_ < slots) ++recent_count_;
+  const bool ready = recent_count_ == slots;
+  // One pass: keep this frame's mask in the ring and AND it with the other slots.
+  for (size_t i = 0; i < words; ++i) {
+    uint64_t still = stationary_.words[i];
+    recent_[now].words[i] = still;
+    for (int r = 0; r < slots; ++r) {
+      if (r != now) still &= recent_[r].words[i];
+    }
+    persistent_.words[i] = still;
   }
+  if (!ready) return;
   morphology_.Open(persistent_, thin_, params_.thin_k);
   for (size_t i = 0; i < words; ++i) opened_.words[i] |= thin_.words[i];
 }

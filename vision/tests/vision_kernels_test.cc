@@ -188,7 +188,7 @@ TEST(Morphology, OpenMatchesOpenCvOnThresholdedRealPhotos) {
     const cv::Mat gray = LoadRealGray(path);
     cv::Mat binary = gray > 128;
     binary /= 255;
-    for (int k : {11, 17, 23}) ExpectMorphologyMatchesOpenCv(binary, k);
+    for (int k : {3, 11, 17, 23}) ExpectMorphologyMatchesOpenCv(binary, k);
   }
 }
 

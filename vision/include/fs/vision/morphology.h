@@ -40,6 +40,9 @@ class Morphology {
   void Rows(const BitImage& in, const BitImage& out, int k);
   template <bool kErode>
   void Columns(const BitImage& in, const BitImage& out, int k);
+  // k = 3 in one pass each way with neighbour shifts (the tracker's thin-part opening).
+  template <bool kErode>
+  void Apply3(const BitImage& in, const BitImage& out);
 
   int width_ = 0;
   int height_ = 0;
