@@ -241,13 +241,13 @@ void DrawLegend(cv::Mat& img, const PlotArea& p, const SweepResult& r) {
 }  // namespace
 
 Status WriteSweepCsv(const std::string& path, const SweepResult& r) {
-  std::string text = "clip,h,k,frames,detections,mean_px,std_px,median_px\n";
+  std::string text = "clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues\n";
   char line[256];
   for (const SweepCell& c : r.cells) {
     const bench::TipAccuracy& a = c.accuracy;
-    std::snprintf(line, sizeof line, "%s,%d,%d,%d,%d,%.2f,%.2f,%.2f\n",
+    std::snprintf(line, sizeof line, "%s,%d,%d,%d,%d,%.2f,%.2f,%.2f,%d,%d\n",
                   r.clips[static_cast<size_t>(c.clip)].c_str(), c.h, c.k, a.frames, a.detected,
-                  a.mean_px, a.std_px, a.median_px);
+                  a.mean_px, a.std_px, a.median_px, c.cues.judged, c.cues.wrong);
     text += line;
   }
   return firmware::WriteText(path, text);

@@ -123,7 +123,7 @@ Status MakeJobs(const SweepOptions& options, std::vector<Job>& jobs, SweepResult
         FS_TRY(firmware::Validate(job.config)
                    .WithPrefix("h=" + std::to_string(h) + " k=" + std::to_string(k) + ": "));
         jobs.push_back(std::move(job));
-        out.cells.push_back({static_cast<int>(c), h, k, {}});
+        out.cells.push_back({static_cast<int>(c), h, k, {}, {}});
       }
     }
   }
@@ -142,6 +142,9 @@ Status RunJob(const SweepOptions& options, const Job& job,
     FS_TRY(bench->Preload());
     bench->RunPreloaded(1);
     cell.accuracy = bench::CompareTips(bench->records(), truth, job.config.vision.tool.n - 1);
+    cell.cues = bench::CompareCues(
+        bench->records(), truth,
+        bench::CueJudgeFor(job.config.guidance, bench->source().width, bench->source().height));
     return {};
   } catch (const std::bad_alloc&) {
     // Every worker holds a whole decoded clip.

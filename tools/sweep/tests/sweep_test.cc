@@ -111,7 +111,7 @@ TEST_F(SweepTest, WritesTheCsvTablesAndPlotWithOneRowPerClipAndSetting) {
   const stdfs::path out = Dir() / "out";
   const std::vector<std::string> csv = Lines(out / "sweep.csv");
   ASSERT_EQ(csv.size(), 1u + 2 * 2 * 2);
-  EXPECT_EQ(csv[0], "clip,h,k,frames,detections,mean_px,std_px,median_px");
+  EXPECT_EQ(csv[0], "clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues");
   EXPECT_EQ(csv[1].rfind("checker_spoon_near,1,11,", 0), 0u) << csv[1];
   EXPECT_EQ(csv[8].rfind("photo_spoon_near,13,17,", 0), 0u) << csv[8];
 
@@ -143,6 +143,27 @@ TEST_F(SweepTest, ThresholdOneFindsNothingAndThirteenElevenFindsTheTip) {
   ASSERT_EQ(best.k, 11);
   EXPECT_GT(best.accuracy.detected, 0);
   EXPECT_LT(best.accuracy.mean_px, kGoodMeanPx);
+}
+
+TEST_F(SweepTest, JudgesTheDirectionCuesOnAClipWithATarget) {
+  // The suite's demo (waving with a cherry in view, then an approach): cues can be judged.
+  Result<clipgen::ClipSpec> spec = clipgen::FindInSuite("demo");
+  ASSERT_TRUE(spec.ok());
+  spec->frames = 150;
+  const std::string video = (Dir() / "demo.avi").string();
+  ASSERT_TRUE(clipgen::WriteClip(*spec, video, (Dir() / "demo.csv").string()).ok());
+  SweepOptions o;
+  o.clips = {video};
+  o.h = {13};
+  o.k = {11};
+  o.threads = 1;
+  SweepResult r;
+  ASSERT_TRUE(RunSweep(o, nullptr, r).ok());
+  ASSERT_EQ(r.cells.size(), 1u);
+  EXPECT_GT(r.cells[0].cues.judged, 0);
+  EXPECT_LE(r.cells[0].cues.wrong, r.cells[0].cues.judged / 10) << "a wrong cue in ten at most";
+  // The clips without a target judge nothing.
+  for (const SweepCell& c : TwoThreads().cells) EXPECT_EQ(c.cues.judged, 0);
 }
 
 TEST_F(SweepTest, OneThreadAndTwoThreadsGiveIdenticalResults) {

@@ -40,6 +40,7 @@ struct SweepCell {
   int h = 0;
   int k = 0;
   bench::TipAccuracy accuracy;  // frames compared, detected (N), mean/std/median S in px
+  bench::CueAccuracy cues;      // direction cues against the true tip-to-target direction
 };
 
 struct SweepResult {
@@ -68,7 +69,9 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
 // The files RunSweep writes, for callers that build a SweepResult themselves. Errors name the
 // file and the fix.
 //
-// sweep.csv: clip,h,k,frames,detections,mean_px,std_px,median_px (one row per cell, in order).
+// sweep.csv: clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues (one row
+// per cell, in order; the cue columns count direction cues judged against the truth's target and
+// the wrong ones, as bench --truth's wrong_cue_rate: 0,0 on a clip whose truth has no target).
 Status WriteSweepCsv(const std::string& path, const SweepResult& result);
 // sweep.md: per clip a table (rows h, columns k, cells "mean ± std (N)"), the best setting, and
 // the paper's figures for comparison.
