@@ -95,10 +95,15 @@ Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, Han
   scale_ = ReferenceScale(width);
 }
 
+vision::Point AimPoint(const GuidanceParams& guidance, int width, int height) {
+  const double scale = ReferenceScale(width);
+  return {width / 2 + static_cast<int>(std::lround(guidance.aim_dx * scale)),
+          height / 2 + static_cast<int>(std::lround(guidance.aim_dy * scale))};
+}
+
 vision::Point Policy::Reference(const vision::FrameAnalysis& a) const {
   if (g_.mode == Mode::kTool) return a.tool.has_tool() ? a.tool.tip : vision::Point{};
-  return {width_ / 2 + static_cast<int>(std::lround(g_.aim_dx * scale_)),
-          height_ / 2 + static_cast<int>(std::lround(g_.aim_dy * scale_))};
+  return AimPoint(g_, width_, height_);
 }
 
 Cue Policy::Direction(double ex, double ey) {

@@ -19,28 +19,33 @@ Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, co
   return j;
 }
 
+PerceptionCounts CountPerception(std::span<const FrameRecord> records) {
+  PerceptionCounts c;
+  c.frames = records.size();
+  for (const FrameRecord& r : records) {
+    c.tool += r.tool != vision::ToolState::kNone;
+    c.held += r.tool == vision::ToolState::kHeld;
+    c.target += r.target;
+  }
+  return c;
+}
+
 Json PerceptionJson(std::span<const FrameRecord> records) {
-  size_t tool = 0;
-  size_t held = 0;
-  size_t target = 0;
   Json cues = Json::object();
   Json motions = Json::object();
   for (Motion m : {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight}) {
     motions[MotionName(m)] = 0;
   }
   for (const FrameRecord& r : records) {
-    tool += r.tool != vision::ToolState::kNone;
-    held += r.tool == vision::ToolState::kHeld;
-    target += r.target;
     if (r.cue != Cue::kNone) cues[CueName(r.cue)] = cues.value(CueName(r.cue), 0) + 1;
     if (r.motion != Motion::kNone) {
       motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
     }
   }
-  const double frames = records.empty() ? 1.0 : static_cast<double>(records.size());
-  return {{"tool_detect_rate", static_cast<double>(tool) / frames},
-          {"tool_held_rate", static_cast<double>(held) / frames},
-          {"target_detect_rate", static_cast<double>(target) / frames},
+  const PerceptionCounts c = CountPerception(records);
+  return {{"tool_detect_rate", c.Rate(c.tool)},
+          {"tool_held_rate", c.Rate(c.held)},
+          {"target_detect_rate", c.Rate(c.target)},
           {"cues", cues},
           {"motions", motions}};
 }

@@ -367,18 +367,12 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
                info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h, p.k,
                p.hand == Hand::kRight ? "right" : "left");
   PrintTimeline(out, records_, info.fps);
-  size_t tool = 0;
-  size_t target = 0;
-  for (const FrameRecord& r : records_) {
-    tool += r.tool != vision::ToolState::kNone;
-    target += r.target;
-  }
-  const double frames = records_.empty() ? 1.0 : static_cast<double>(records_.size());
+  const firmware::PerceptionCounts seen = firmware::CountPerception(records_);
   std::fprintf(
       out,
       "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
       "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
-      100.0 * static_cast<double>(tool) / frames, 100.0 * static_cast<double>(target) / frames,
+      100.0 * seen.Rate(seen.tool), 100.0 * seen.Rate(seen.target),
       edges().size(), static_cast<double>(processing_.Quantile(0.5)) / 1e6,
       static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes(), passes() == 1 ? "" : "es");
   if (const RealtimeStats rt = Realtime(); rt.valid) {

@@ -127,9 +127,9 @@ CueJudge CueJudgeFor(const firmware::GuidanceParams& guidance, int width, int he
   j.mounting = {guidance.rotation, guidance.mirror};
   j.hysteresis = guidance.hysteresis;
   j.reach = guidance.mode == firmware::Mode::kReach;
-  const double scale = ReferenceScale(width);
-  j.aim_x = width / 2 + std::lround(guidance.aim_dx * scale);  // as Policy::Reference rounds
-  j.aim_y = height / 2 + std::lround(guidance.aim_dy * scale);
+  const vision::Point aim = firmware::AimPoint(guidance, width, height);
+  j.aim_x = aim.x;
+  j.aim_y = aim.y;
   return j;
 }
 

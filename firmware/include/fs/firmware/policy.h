@@ -67,6 +67,10 @@ struct GuidanceParams {
   int mid_area = 3000;     // px: mid band from here (repeat_ms / 2)
 };
 
+// Reach mode's aim point in a width x height image: the centre plus the wearer's offset (given at
+// 640 px wide, scaled). The policy guides it to the target; bench --truth judges cues from it.
+vision::Point AimPoint(const GuidanceParams& guidance, int width, int height);
+
 struct Decision {
   Cue cue = Cue::kNone;  // a cue started this frame
   Pattern pattern;       // what to submit when cue != kNone

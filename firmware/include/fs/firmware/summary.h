@@ -39,6 +39,15 @@ using Json = nlohmann::ordered_json;
 // schema, command, source, tool and frames: the head every summary starts with.
 Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, const Config& config,
                  uint64_t frames);
+// Frames with a tool (seen or held), with a held tip, and with a target.
+struct PerceptionCounts {
+  size_t frames = 0;
+  size_t tool = 0;
+  size_t held = 0;
+  size_t target = 0;
+  double Rate(size_t n) const { return frames > 0 ? static_cast<double>(n) / frames : 0.0; }
+};
+PerceptionCounts CountPerception(std::span<const FrameRecord> records);
 Json PerceptionJson(std::span<const FrameRecord> records);
 Json CountersJson(const CounterRegistry& registry);
 // A duration histogram (ns) in ms: median, p99, max, samples.
