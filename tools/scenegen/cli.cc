@@ -1,12 +1,12 @@
 // The command line of fs_scenegen and the clip writer.
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/videoio.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
-
-#include <opencv2/videoio.hpp>
 
 #include "fs/scenegen/scenegen.h"
 
@@ -17,10 +17,14 @@ constexpr const char* kUsage =
     "usage: fs_scenegen --seed S --out X.avi [--truth X.csv] [--frames N]\n"
     "                   [--tool spoon|fork|steel|dark] [--entry corner|centre]\n"
     "                   [--motion mixed|fast|slow] [--target] [--distractors N] [--fingers]\n"
-    "                   [--class photo_spoon|photo_fork|photo_steel|photo_dark|photo_slow]\n"
+    "                   [--event none|miss|bump|roll_left|roll_right] [--range near|far]\n"
+    "                   [--class photo_spoon|photo_fork|photo_steel|photo_dark|photo_slow|\n"
+    "                            contact_miss|contact_bump|contact_roll_left|contact_roll_right]\n"
     "                   [--photos DIR]\n"
     "Evaluation clips (640x480, 30 fps, MJPG AVI) with ground truth, for scoring only.\n"
-    "--class sets tool, motion, --target, --fingers and 1-2 distractors; flags given too win.\n"
+    "--class sets tool, motion, --target, --fingers and 1-2 distractors (photo_*) or the event\n"
+    "and no distractors (contact_*); flags given too win. --event implies --target and 240\n"
+    "frames; --range (the tip 62-78 or 100-140 mm from the lens) defaults to one from the seed.\n"
     "--truth defaults to the clip's name with .csv.\n";
 
 bool ParseInt(const std::string& text, long long lo, long long hi, long long& out) {
@@ -39,10 +43,22 @@ Status Bad(const std::string& arg, const std::string& what) {
   return Status::InvalidArgument(arg + ": " + what);
 }
 
+bool ParseEvent(const std::string& text, ContactEvent& out) {
+  for (ContactEvent e : {ContactEvent::kNone, ContactEvent::kMiss, ContactEvent::kBump,
+                         ContactEvent::kRollLeft, ContactEvent::kRollRight}) {
+    if (text == EventName(e)) {
+      out = e;
+      return true;
+    }
+  }
+  return false;
+}
+
 }  // namespace
 
 std::vector<std::string> ClassNames() {
-  return {"photo_spoon", "photo_fork", "photo_steel", "photo_dark", "photo_slow"};
+  return {"photo_spoon",  "photo_fork",   "photo_steel",       "photo_dark",        "photo_slow",
+          "contact_miss", "contact_bump", "contact_roll_left", "contact_roll_right"};
 }
 
 Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help) {
@@ -68,12 +84,17 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
     } else if (name == "photo_slow") {
       o.tool = ToolKind::kSpoon;
       o.motion = MotionMix::kSlow;
+    } else if (name.rfind("contact_", 0) == 0 && ParseEvent(name.substr(8), o.event) &&
+               o.event != ContactEvent::kNone) {
+      o.tool = ToolKind::kSpoon;
     } else {
-      return Bad("--class", "unknown class '" + name +
-                                "' (use photo_spoon, photo_fork, photo_steel, photo_dark or photo_slow)");
+      return Bad("--class",
+                 "unknown class '" + name +
+                     "' (use photo_spoon, photo_fork, photo_steel, photo_dark, photo_slow, "
+                     "contact_miss, contact_bump, contact_roll_left or contact_roll_right)");
     }
   }
-  bool have_seed = false, have_distractors = false;
+  bool have_seed = false, have_distractors = false, have_frames = false, have_range = false;
   for (size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
@@ -82,8 +103,9 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
     }
     if (a == "--target") { o.target = true; continue; }
     if (a == "--fingers") { o.fingers = true; continue; }
-    static const char* const kValued[] = {"--seed", "--out", "--truth", "--frames", "--tool", "--entry",
-                                          "--motion", "--distractors", "--class", "--photos"};
+    static const char* const kValued[] = {"--seed",  "--out",    "--truth",  "--frames",
+                                          "--tool",  "--entry",  "--motion", "--distractors",
+                                          "--class", "--photos", "--event",  "--range"};
     bool valued = false;
     for (const char* k : kValued) valued = valued || a == k;
     if (!valued) return Bad(a, "unknown argument (see fs_scenegen --help)");
@@ -100,6 +122,7 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
     } else if (a == "--frames") {
       if (!ParseInt(v, 1, 100000, n)) return Bad(a, "'" + v + "' is not a frame count 1..100000 (e.g. --frames 300)");
       o.frames = static_cast<int>(n);
+      have_frames = true;
     } else if (a == "--distractors") {
       if (!ParseInt(v, 0, 8, n)) return Bad(a, "'" + v + "' is not a count 0..8 (e.g. --distractors 2)");
       o.distractors = static_cast<int>(n);
@@ -121,6 +144,18 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
       else return Bad(a, "unknown motion '" + v + "' (use mixed, fast or slow)");
     } else if (a == "--photos") {
       o.photos_dir = v;
+    } else if (a == "--event") {
+      if (!ParseEvent(v, o.event)) {
+        return Bad(a, "unknown event '" + v + "' (use none, miss, bump, roll_left or roll_right)");
+      }
+    } else if (a == "--range") {
+      if (v == "near")
+        o.range = ContactRange::kNear;
+      else if (v == "far")
+        o.range = ContactRange::kFar;
+      else
+        return Bad(a, "unknown range '" + v + "' (use near or far)");
+      have_range = true;
     }
     // --class was applied above.
   }
@@ -129,13 +164,22 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
   if (std::filesystem::path(o.out).extension() != ".avi") {
     return Bad("--out", "'" + o.out + "' does not end in .avi (the clip is MJPG in AVI: name it X.avi)");
   }
-  if (!o.clip_class.empty() && !have_distractors) o.distractors = 1 + static_cast<int>(o.seed % 2);
+  const bool contact = o.event != ContactEvent::kNone;
+  if (have_range && !contact) {
+    return Bad("--range",
+               "only applies to a contact event (add --event miss|bump|roll_left|roll_right)");
+  }
+  if (contact) o.target = true;
+  if (contact && !have_frames) o.frames = 240;
+  if (!o.clip_class.empty() && !have_distractors) {
+    o.distractors = contact ? 0 : 1 + static_cast<int>(o.seed % 2);
+  }
   if (o.truth.empty()) o.truth = std::filesystem::path(o.out).replace_extension(".csv").string();
   out = o;
   return Status::Ok();
 }
 
-Status WriteClip(const Options& options) {
+Status WriteClip(const Options& options, ContactInfo* contact) {
   std::ofstream csv(options.truth);
   if (!csv) {
     return Status::PermissionDenied("cannot write " + options.truth +
@@ -149,6 +193,7 @@ Status WriteClip(const Options& options) {
   }
   auto scene = Scene::Make(options);
   if (!scene.ok()) return scene.status();
+  if (contact) *contact = (*scene)->contact();
   csv << bench::kTruthCsvHeader << '\n';
   Frame frame;
   for (int i = 0; i < (*scene)->frames(); ++i) {
@@ -173,13 +218,21 @@ int Main(const std::vector<std::string>& args, std::ostream& out, std::ostream& 
     out << kUsage;
     return 0;
   }
-  if (const Status s = WriteClip(options); !s.ok()) {
+  ContactInfo contact;
+  if (const Status s = WriteClip(options, &contact); !s.ok()) {
     err << "fs_scenegen: " << s.message() << '\n';
     return 1;
   }
   out << "wrote " << options.out << " and " << options.truth << " (" << options.frames
       << " frames, seed " << options.seed
       << (options.clip_class.empty() ? "" : ", class " + options.clip_class) << ")\n";
+  if (contact.event != ContactEvent::kNone) {
+    out << "contact: " << EventName(contact.event) << ", tip " << std::lround(contact.range_mm)
+        << " mm from the lens, target radius " << std::round(contact.radius_mm * 10) / 10 << " mm, "
+        << std::round(contact.speed_px * 10) / 10 << " px/frame at contact, hand "
+        << (contact.hand_stops ? "stops" : "goes on") << ", event frames " << contact.event_frame
+        << "-" << contact.end_frame - 1 << "\n";
+  }
   return 0;
 }
 

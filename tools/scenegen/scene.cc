@@ -6,104 +6,33 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numbers>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
+#include "contact.h"
 #include "fs/scenegen/scenegen.h"
+#include "scene_parts.h"
 
 namespace fs::scenegen {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-constexpr int kTableW = 2800;
-constexpr int kTableH = 2200;
-
-// mt19937_64 is fully specified by the standard; the distributions are ours, so a seed gives
-// the same numbers with any standard library.
-class Rng {
- public:
-  explicit Rng(uint64_t seed, uint64_t stream) : g_(Mix(seed ^ (stream * 0x9E3779B97F4A7C15ULL))) {}
-  double U() { return static_cast<double>(g_() >> 11) * 0x1.0p-53; }
-  double U(double a, double b) { return a + (b - a) * U(); }
-  int I(int a, int b) {  // inclusive
-    return a + static_cast<int>(g_() % static_cast<uint64_t>(b - a + 1));
-  }
-  bool P(double p) { return U() < p; }
-  double N() {
-    const double u1 = std::max(U(), 1e-300);
-    const double u2 = U();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
-  uint64_t Next() { return g_(); }
-
- private:
-  static uint64_t Mix(uint64_t z) {
-    z += 0x9E3779B97F4A7C15ULL;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  std::mt19937_64 g_;
-};
-
-// Camera pose over the table: image centre at world (x, y), roll theta, world px per image px
-// s, perspective tilt (ax, ay).
-struct Pose {
-  double x = 0, y = 0, theta = 0, s = 1.2, ax = 0, ay = 0;
-};
-
-// Image -> world homography of a pose (no rolling shutter).
-cv::Matx33d PoseToWorld(const Pose& p) {
-  const double cx = (kWidth - 1) / 2.0;
-  const double cy = (kHeight - 1) / 2.0;
-  const cv::Matx33d centre(1, 0, -cx, 0, 1, -cy, 0, 0, 1);
-  const cv::Matx33d tilt(1, 0, 0, 0, 1, 0, p.ax, p.ay, 1);
-  const double c = std::cos(p.theta) * p.s;
-  const double s = std::sin(p.theta) * p.s;
-  const cv::Matx33d rot(c, -s, p.x, s, c, p.y, 0, 0, 1);
-  return rot * tilt * centre;
-}
-
-cv::Point2d Apply(const cv::Matx33d& h, cv::Point2d p) {
-  const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1.0);
-  return {v[0] / v[2], v[1] / v[2]};
-}
-
-using Poly = std::vector<cv::Point2d>;
-
-// Fills each polygon separately (overlaps stay filled), with 4 fractional bits.
-void FillPolys(cv::Mat& img, const std::vector<Poly>& polys, const cv::Scalar& colour,
-               cv::Point2d offset = {0, 0}, double scale = 1.0) {
-  for (const Poly& poly : polys) {
-    std::vector<cv::Point> pts;
-    pts.reserve(poly.size());
-    for (const cv::Point2d& p : poly) {
-      pts.emplace_back(static_cast<int>(std::lround(((p.x + offset.x) * scale) * 16.0)),
-                       static_cast<int>(std::lround(((p.y + offset.y) * scale) * 16.0)));
-    }
-    const cv::Point* data = pts.data();
-    const int n = static_cast<int>(pts.size());
-    cv::fillPoly(img, &data, &n, 1, colour, cv::LINE_8, 4);
-  }
-}
-
-Poly Ellipse(cv::Point2d centre, double a, double b, double angle, int n = 48) {
-  Poly poly;
-  const double c = std::cos(angle), s = std::sin(angle);
-  for (int i = 0; i < n; ++i) {
-    const double t = 2.0 * kPi * i / n;
-    const double x = a * std::cos(t), y = b * std::sin(t);
-    poly.emplace_back(centre.x + c * x - s * y, centre.y + s * x + c * y);
-  }
-  return poly;
-}
+using detail::Apply;
+using detail::Ellipse;
+using detail::FillPolys;
+using detail::kPi;
+using detail::kTableH;
+using detail::kTableW;
+using detail::Poly;
+using detail::Pose;
+using detail::PoseToWorld;
+using detail::Rng;
 
 // Soft alpha (CV_32F, 0..1) of polygons, anti-aliased by 4x supersampling.
 cv::Mat SoftAlpha(const std::vector<Poly>& polys, cv::Point2d offset = {0, 0}) {
@@ -206,6 +135,9 @@ struct Scene::Impl {
   double defocus = 1.0, exposure = 0.5, noise_sigma = 2.0, rolling = 0.5, vignette_k = 0.25;
   int jpeg_quality = 80;
   double tool_defocus = 1.0;
+  detail::ToolShape tool_shape;
+  std::unique_ptr<detail::ContactPlan> contact;  // null without an event
+  ContactInfo no_contact;
 
   void BuildTable(const std::vector<cv::Mat>& photos);
   void PlanMotion();
@@ -624,7 +556,9 @@ void Scene::Impl::PlaceObjects() {
   // Where the camera passes: the target sits where frame f sees an upper-left image point.
   std::vector<cv::Point2d> placed;
   cv::Point2d target_at;
-  if (opt.target) {
+  if (contact) {
+    placed.push_back(contact->info.target_world[0]);  // drawn frame by frame: it moves
+  } else if (opt.target) {
     const int f = std::clamp(static_cast<int>(n * rng.U(0.35, 0.75)), 0, n - 1);
     target_at = Apply(PoseToWorld(poses[f]), cv::Point2d(rng.U(110, 420), rng.U(80, 250)));
     placed.push_back(target_at);
@@ -646,7 +580,8 @@ void Scene::Impl::PlaceObjects() {
     DrawRedThing(table, nullptr, kind, at, rng);
     placed.push_back(at);
   }
-  if (opt.target) DrawRedThing(table, &target_world, rng.P(0.6) ? 0 : 1, target_at, rng);
+  if (opt.target && !contact)
+    DrawRedThing(table, &target_world, rng.P(0.6) ? 0 : 1, target_at, rng);
 }
 
 // --- the tool and the fingers -----------------------------------------------------------------
@@ -667,11 +602,17 @@ void Scene::Impl::BuildTool() {
   tool_polys.clear();
   // Handle and neck: a tapered strip from the entry to the head.
   const bool fork = opt.tool == ToolKind::kFork;
-  const double head_len = fork ? rng.U(18, 26) : rng.U(75, 100);
-  const double tine_len = fork ? rng.U(28, 40) : 0;
+  // A contact clip's tip is at a known distance from the lens: the head is drawn to that scale
+  // (the handle's taper is a matter of the grip, left as it is).
+  const double distance_mm = detail::TipDistanceMm(opt);
+  const double hk = distance_mm > 0 ? detail::kToolOutlineMm / distance_mm : 1.0;
+  const double head_len = (fork ? rng.U(18, 26) : rng.U(75, 100)) * hk;
+  const double tine_len = (fork ? rng.U(28, 40) : 0) * hk;
   const double head_start = len - head_len - tine_len;
   std::vector<std::pair<double, double>> profile = {
-      {0, rng.U(20, 25)}, {head_start - 45, rng.U(10, 13)}, {head_start + (fork ? 2 : 8), rng.U(4.5, 7)}};
+      {0, rng.U(20, 25)},
+      {head_start - 45, rng.U(10, 13)},
+      {head_start + (fork ? 2 : 8), rng.U(4.5, 7) * hk}};
   Poly left, right;
   for (const auto& [d, hw] : profile) {
     left.push_back(at(d, hw));
@@ -682,12 +623,14 @@ void Scene::Impl::BuildTool() {
   tool_polys.push_back(strip);
   if (!fork) {
     // The bowl, ending at the tip.
-    const double bw = rng.U(21, 29);
+    const double bw = rng.U(21, 29) * hk;
+    tool_shape = {tip, a, bw};
     tool_polys.push_back(Ellipse(at(len - head_len / 2, 0), head_len / 2, bw, std::atan2(a.y, a.x), 64));
   } else {
     const int tines = rng.I(3, 4);
-    const double tw = rng.U(3.0, 4.0), gap = rng.U(2.0, 3.2);
+    const double tw = rng.U(3.0, 4.0) * hk, gap = rng.U(2.0, 3.2) * hk;
     const double head_hw = (tines * tw + (tines - 1) * gap) / 2;
+    tool_shape = {tip, a, head_hw};
     const double neck_hw = profile.back().second;
     tool_polys.push_back({at(head_start, neck_hw), at(head_start + head_len, head_hw),
                           at(head_start + head_len, -head_hw), at(head_start, -neck_hw)});
@@ -743,7 +686,10 @@ void Scene::Impl::BuildTool() {
   }
   tool_colour.create(kHeight, kWidth, CV_32FC3);
   cv::Mat bowl(kHeight, kWidth, CV_8U, cv::Scalar(0));
-  if (!fork) FillPolys(bowl, {Ellipse(at(len - head_len / 2, 0), head_len * 0.38, 15, std::atan2(a.y, a.x))}, cv::Scalar(255));
+  if (!fork)
+    FillPolys(bowl,
+              {Ellipse(at(len - head_len / 2, 0), head_len * 0.38, 15 * hk, std::atan2(a.y, a.x))},
+              cv::Scalar(255));
   cv::GaussianBlur(bowl, bowl, cv::Size(0, 0), 5);
   for (int y = 0; y < kHeight; ++y) {
     auto* row = tool_colour.ptr<cv::Vec3f>(y);
@@ -847,10 +793,17 @@ Result<std::unique_ptr<Scene>> Scene::Make(const Options& options) {
                             " (install opencv-doc, or give --photos DIR with fruits.jpg, baboon.jpg, ...)");
   }
   impl->BuildTable(photos);
-  impl->PlanMotion();
   impl->PlanCamera();
-  impl->PlaceObjects();
   impl->BuildTool();
+  if (options.event == ContactEvent::kNone) {
+    impl->PlanMotion();
+  } else {
+    impl->opt.target = true;
+    impl->contact = std::make_unique<detail::ContactPlan>(
+        detail::PlanContact(impl->opt, impl->tool_shape, impl->tool_wobble));
+    impl->poses = impl->contact->poses;
+  }
+  impl->PlaceObjects();
   return std::unique_ptr<Scene>(new Scene(std::move(impl)));
 }
 
@@ -862,7 +815,19 @@ void Scene::Render(int i, Frame& out) const {
   cv::Mat world;
   cv::warpPerspective(m.table, world, h, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
   cv::Mat target;
-  cv::warpPerspective(m.target_world, target, h, size, cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT);
+  if (m.contact) {
+    // The moving target, its shadow first, on the table before the camera's blurs.
+    detail::TargetLayers layers;
+    detail::DrawTarget(*m.contact, i, h, layers);
+    cv::Mat dark;
+    layers.shadow.convertTo(dark, CV_32F, -1.0);
+    Shade(world, dark, 1.0, 0.0);
+    Over(world, layers.colour, layers.alpha);
+    target = layers.body;
+  } else {
+    cv::warpPerspective(m.target_world, target, h, size, cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                        cv::BORDER_CONSTANT);
+  }
   // Defocus (slowly breathing) and motion blur along the background's motion.
   const double sigma = std::max(0.3, m.defocus + 0.25 * std::sin(i * 0.05));
   cv::GaussianBlur(world, world, cv::Size(0, 0), sigma);
@@ -979,10 +944,46 @@ void Scene::Render(int i, Frame& out) const {
     row.target_y = mo.m01 / mo.m00;
     row.target_area = mo.m00;
   }
-  row.phase = "none";
-  row.event = "none";
+  row.phase = PhaseAt(i);
+  row.event = EventAt(i);
   row.motion_px = cv::norm(v);
   out.truth = row;
+}
+
+const ContactInfo& Scene::contact() const {
+  return impl_->contact ? impl_->contact->info : impl_->no_contact;
+}
+
+const char* Scene::PhaseAt(int i) const {
+  const ContactInfo& c = contact();
+  if (c.event == ContactEvent::kNone) return "none";
+  return i < c.event_frame ? "approach" : i < c.end_frame ? "contact" : "after";
+}
+
+const char* Scene::EventAt(int i) const {
+  const ContactInfo& c = contact();
+  const bool on = c.event != ContactEvent::kNone && i >= c.event_frame && i < c.end_frame;
+  return on ? EventName(c.event) : "none";
+}
+
+cv::Point2d Scene::WorldToImage(int i, cv::Point2d world) const {
+  return Apply(PoseToWorld(impl_->poses[i]).inv(), world);
+}
+
+const char* EventName(ContactEvent event) {
+  switch (event) {
+    case ContactEvent::kMiss:
+      return "miss";
+    case ContactEvent::kBump:
+      return "bump";
+    case ContactEvent::kRollLeft:
+      return "roll_left";
+    case ContactEvent::kRollRight:
+      return "roll_right";
+    case ContactEvent::kNone:
+      break;
+  }
+  return "none";
 }
 
 cv::Point2d EntryPoint(Entry entry) {

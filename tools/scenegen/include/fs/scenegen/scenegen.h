@@ -22,6 +22,10 @@ namespace fs::scenegen {
 enum class ToolKind { kSpoon, kFork, kSteel, kDark };
 enum class Entry { kCorner, kCentre };  // bottom-right corner (right hand) or bottom centre
 enum class MotionMix { kMixed, kFast, kSlow };
+// What the tool does to the target at contact (README "Contact events"); kNone: no contact story.
+enum class ContactEvent { kNone, kMiss, kBump, kRollLeft, kRollRight };
+// How far the tool tip is from the lens in a contact clip: near 62-78 mm, far 100-140 mm.
+enum class ContactRange { kFromSeed, kNear, kFar };
 
 inline constexpr int kWidth = 640;
 inline constexpr int kHeight = 480;
@@ -36,14 +40,20 @@ struct Options {
   bool target = false;
   int distractors = 0;
   bool fingers = false;
+  ContactEvent event = ContactEvent::kNone;  // anything else implies the target
+  ContactRange range = ContactRange::kFromSeed;
   std::string out;    // the AVI
   std::string truth;  // the truth CSV; empty: beside `out` with the extension .csv
   std::string photos_dir = "/usr/share/doc/opencv-doc/examples/data";
   std::string clip_class;  // the --class preset, if any (for the log line)
 };
 
-// The evaluation classes (--class NAME): each has the target, fingers and 1-2 distractors.
+// The evaluation classes (--class NAME): each has the target and fingers; the photo_* ones 1-2
+// distractors, the contact_* ones none and a contact event.
 std::vector<std::string> ClassNames();
+
+// The truth label of an event ("miss", "bump", "roll_left", "roll_right"; "none").
+const char* EventName(ContactEvent event);
 
 // Parses the command line (argv[0] is skipped). Errors are one line naming the argument and the
 // fix, code kInvalidArgument. `help` is set for --help (Options then untouched otherwise).
@@ -61,6 +71,22 @@ struct Frame {
   bench::TruthRow truth;
 };
 
+// What a contact clip planned (all empty or zero without an event), for tests and the log line.
+// World positions are table pixels; the table has kWorldPxPerMm of them per millimetre.
+struct ContactInfo {
+  ContactEvent event = ContactEvent::kNone;
+  double range_mm = 0;      // the tool tip's distance from the lens
+  double radius_mm = 0;     // the target's
+  double speed_px = 0;      // the background's image speed at the tip at contact, px/frame
+  bool hand_stops = false;  // the hand stops after contact (else it goes on)
+  int event_frame = -1;     // the first frame labelled with the event
+  int end_frame = -1;       // the first frame of the after phase
+  std::vector<cv::Point2d> target_world;  // the target's centre on the table, per frame
+  std::vector<cv::Point2d> tip_world;     // the table point seen under the tool tip, per frame
+  std::vector<cv::Point2d> axis_world;    // the tool's pointing direction on the table (unit)
+};
+inline constexpr double kWorldPxPerMm = 3.2;
+
 class Scene {
  public:
   // Loads the photos, builds the table, plans the motion. kNotFound when no photo is found.
@@ -74,6 +100,12 @@ class Scene {
   void Render(int i, Frame& out) const;
   // The truth's motion_px of frame i without rendering it (the planned camera path).
   double MotionPx(int i) const;
+  // The contact plan (ContactInfo's comment); phase and event labels of frame i as the truth has.
+  const ContactInfo& contact() const;
+  const char* PhaseAt(int i) const;
+  const char* EventAt(int i) const;
+  // Where table point `world` is seen in frame i (the pose, without the rolling-shutter skew).
+  cv::Point2d WorldToImage(int i, cv::Point2d world) const;
 
   struct Impl;
 
@@ -82,8 +114,9 @@ class Scene {
   std::unique_ptr<Impl> impl_;
 };
 
-// Renders the whole clip to options.out (MJPG AVI, 30 fps) and the truth CSV.
-Status WriteClip(const Options& options);
+// Renders the whole clip to options.out (MJPG AVI, 30 fps) and the truth CSV; `contact` (may be
+// null) gets the contact plan.
+Status WriteClip(const Options& options, ContactInfo* contact = nullptr);
 
 // The program: parses, writes, reports on `out`/`err`. Exit 0 ok, 1 cannot write or read, 2 bad
 // arguments.
