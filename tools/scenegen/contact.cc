@@ -33,6 +33,9 @@
 // degrees; 1/depth is linear in the image, falling by cot(elevation)/f per pixel towards the
 // far side, which is the pose's perspective tilt. So a target pushed away from the lens shrinks
 // (a disk on the table drawn through the homography is the size a sphere there would look).
+// The tool lies along the finger, parallel to the optical axis: its image runs in from the corner
+// only because it is held below and right of the lens, and over the table it points forward, to
+// the far side, which the image shows as up. The hand pushes it that way, give or take 20 deg.
 #include "contact.h"
 
 #include <algorithm>
@@ -279,8 +282,8 @@ ContactPlan PlanContact(const Options& o, const ToolShape& tool,
   const double s_tip = info.range_mm * kWorldPxPerMm / kFocalPx;
   pc.s = s_tip * (1 + pc.ax * (tool.tip.x - kCentre.x) + pc.ay * (tool.tip.y - kCentre.y));
 
-  // The contact geometry: the tip's height, the tool's motion over the table (between image up
-  // and the tool's own direction), the offset that decides the event.
+  // The contact geometry: the tip's height, the tool's motion over the table (forward, give or
+  // take 20 degrees), the offset that decides the event.
   const cv::Point2d c_img = tool.tip - tool.axis * tool.half_width;
   const double rho = tool.half_width * s_tip;
   const bool miss = o.event == ContactEvent::kMiss;
@@ -288,8 +291,7 @@ ContactPlan PlanContact(const Options& o, const ToolShape& tool,
   const double h = over ? rng.U(2.1, 2.6) : rng.U(0.25, 0.9);  // in radii
   const double r_h = h < 2 ? ball.r * std::sqrt(1 - (h - 1) * (h - 1)) : ball.r;
   const double reach = r_h + rho;
-  const double mid = Angle(cv::Point2d(0, -1) + tool.axis);
-  const cv::Point2d d = Dir(std::clamp(mid + rng.U(-0.5, 0.5), -0.75, 0.75));
+  const cv::Point2d d = Dir(std::clamp(Angle(far_side) + rng.U(-0.35, 0.35), -0.75, 0.75));
   double b = 0;
   if (o.event == ContactEvent::kBump) {
     b = reach * std::sin(rng.U(-0.18, 0.18));
@@ -363,7 +365,7 @@ ContactPlan PlanContact(const Options& o, const ToolShape& tool,
       plan.poses[t] = pose_at(t);
       const cv::Matx33d h_t = PoseToWorld(plan.poses[t]);
       info.tip_world[t] = Apply(h_t, tool.tip + wobble[t]);
-      const cv::Point2d ax = Apply(h_t, tool.tip + wobble[t] + tool.axis) - info.tip_world[t];
+      const cv::Point2d ax = Apply(h_t, tool.tip + wobble[t] + far_side) - info.tip_world[t];
       info.axis_world[t] = ax / cv::norm(ax);
       if (t > 0) {
         const cv::Point2d c0 = tool_centre(t - 1), c1 = tool_centre(t);
@@ -393,14 +395,13 @@ ContactPlan PlanContact(const Options& o, const ToolShape& tool,
     simulate(t_end, n);
   }
 
-  // The event begins where the tool first moves the target (a miss: where it reaches it).
+  // The event begins where the tool first moves the target; a miss, where the tip passes it.
   info.event_frame = t_c;
-  if (!miss) {
-    for (int t = 1; t < t_end - 10; ++t) {
-      if (cv::norm(info.target_world[t] - rest) > 0.05) {
-        info.event_frame = t;
-        break;
-      }
+  for (int t = miss ? t_c : 1; t < t_end - 10; ++t) {
+    const bool passed = (rest - info.tip_world[t]).dot(dw) <= 0;
+    if (miss ? passed : cv::norm(info.target_world[t] - rest) > 0.05) {
+      info.event_frame = t;
+      break;
     }
   }
   info.end_frame = std::max(t_end, std::min(n, info.event_frame + 10));

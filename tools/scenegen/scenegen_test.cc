@@ -1,6 +1,7 @@
 // fs_scenegen: determinism, the tip and target truth against the exact masks, the command line.
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -15,6 +16,10 @@
 
 namespace fs::scenegen {
 namespace {
+
+constexpr ContactEvent kEvents[] = {ContactEvent::kMiss, ContactEvent::kBump,
+                                    ContactEvent::kRollLeft, ContactEvent::kRollRight};
+constexpr uint64_t kContactSeeds[] = {7001, 7002, 7003};
 
 Options Short(ToolKind tool, uint64_t seed) {
   Options o;
@@ -202,6 +207,10 @@ TEST(Scenegen, BadArgumentsSayWhichAndHow) {
       {{"--seed", "1", "--out", "a.avi", "--class", "photo_knife"}, "--class"},
       {{"--seed", "1", "--out", "a.avi", "--bogus"}, "--bogus"},
       {{"--seed", "1", "--out", "a.avi", "--distractors"}, "--distractors"},
+      {{"--seed", "1", "--out", "a.avi", "--event", "kick"}, "--event"},
+      {{"--seed", "1", "--out", "a.avi", "--event", "bump", "--range", "mid"}, "--range"},
+      {{"--seed", "1", "--out", "a.avi", "--range", "near"}, "--range"},
+      {{"--seed", "1", "--out", "a.avi", "--class", "contact_kick"}, "--class"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"fs_scenegen"};
@@ -216,6 +225,167 @@ TEST(Scenegen, BadArgumentsSayWhichAndHow) {
   std::ostringstream out, err;
   EXPECT_EQ(Main({"fs_scenegen", "--seed", "1", "--frames", "2", "--out", "/nonexistent/dir/a.avi"}, out, err), 1);
   EXPECT_NE(err.str().find("/nonexistent/dir/a"), std::string::npos) << err.str();
+}
+
+// --- contact events ----------------------------------------------------------------------------
+
+Options Contact(ContactEvent event, uint64_t seed) {
+  Options o;
+  o.seed = seed;
+  o.frames = 240;
+  o.event = event;
+  o.target = true;
+  o.fingers = true;
+  return o;
+}
+
+// How the target moved on the table from just before the event to frame `to`, as the camera of
+// the frame before the event sees it (the target's own motion, without the camera's).
+cv::Point2d WorldMotionInImage(const Scene& s, int to) {
+  const ContactInfo& c = s.contact();
+  const int before = c.event_frame - 1;
+  return s.WorldToImage(before, c.target_world[to]) - s.WorldToImage(before, c.target_world[before]);
+}
+
+// Where the target is seen relative to the tool tip in frame i.
+cv::Point2d FromTip(const Scene& s, int i) {
+  const ContactInfo& c = s.contact();
+  return s.WorldToImage(i, c.target_world[i]) - s.WorldToImage(i, c.tip_world[i]);
+}
+
+TEST(ScenegenContact, ABumpPushesTheTargetAheadAlongTheTool) {
+  for (uint64_t seed : kContactSeeds) {
+    auto scene = MakeScene(Contact(ContactEvent::kBump, seed));
+    ASSERT_TRUE(scene);
+    const ContactInfo& c = scene->contact();
+    // Over the first 10 frames of the event: ahead along the tool by 0.3 radii or more, and more
+    // ahead than to either side.
+    const cv::Point2d moved = c.target_world[c.event_frame + 9] - c.target_world[c.event_frame - 1];
+    const cv::Point2d axis = c.axis_world[c.event_frame];
+    const double ahead = moved.dot(axis), side = moved.x * axis.y - moved.y * axis.x;
+    const double r = c.radius_mm * kWorldPxPerMm;
+    EXPECT_GE(ahead, 0.3 * r) << "seed " << seed;
+    EXPECT_LE(std::abs(side), ahead) << "seed " << seed;
+    // Seen from where the camera was: away from the tip (up the image, beyond it).
+    EXPECT_LE(WorldMotionInImage(*scene, c.event_frame + 9).y, -5.0) << "seed " << seed;
+  }
+}
+
+TEST(ScenegenContact, ARollSendsTheTargetToItsSide) {
+  for (ContactEvent event : {ContactEvent::kRollLeft, ContactEvent::kRollRight}) {
+    const double sign = event == ContactEvent::kRollLeft ? -1.0 : 1.0;
+    for (uint64_t seed : kContactSeeds) {
+      auto scene = MakeScene(Contact(event, seed));
+      ASSERT_TRUE(scene);
+      const ContactInfo& c = scene->contact();
+      const int last = c.end_frame - 1;
+      // The target's own motion over the contact phase goes to that side of the image, and a
+      // third of a second after the contact it is on that side of the tip (later a hand that
+      // goes on may carry the tool past it).
+      EXPECT_GE(sign * WorldMotionInImage(*scene, last).x, 2.0) << EventName(event) << seed;
+      EXPECT_GE(sign * FromTip(*scene, c.event_frame + 9).x, 10.0) << EventName(event) << seed;
+    }
+  }
+}
+
+TEST(ScenegenContact, AMissLeavesTheTargetWhereItLayBehindTheTip) {
+  for (uint64_t seed : kContactSeeds) {
+    auto scene = MakeScene(Contact(ContactEvent::kMiss, seed));
+    ASSERT_TRUE(scene);
+    const ContactInfo& c = scene->contact();
+    for (int i = 0; i < scene->frames(); ++i) {
+      ASSERT_EQ(c.target_world[i], c.target_world[0]) << "seed " << seed << " frame " << i;
+    }
+    // The tool went past it: by the end of the contact phase it is below the tip in the image.
+    EXPECT_GE(FromTip(*scene, c.end_frame - 1).y, 10.0) << "seed " << seed;
+  }
+}
+
+TEST(ScenegenContact, TheEventIsOneRunFromWhereTheTargetStartsMoving) {
+  for (ContactEvent event : kEvents) {
+    for (uint64_t seed : kContactSeeds) {
+      auto scene = MakeScene(Contact(event, seed));
+      ASSERT_TRUE(scene);
+      const ContactInfo& c = scene->contact();
+      const int n = scene->frames();
+      int runs = 0, first = -1, length = 0;
+      for (int i = 0; i < n; ++i) {
+        const bool on = std::string(scene->EventAt(i)) == EventName(event);
+        if (!on) {
+          EXPECT_EQ(std::string(scene->EventAt(i)), "none");
+          continue;
+        }
+        if (i == 0 || std::string(scene->EventAt(i - 1)) == "none") {
+          ++runs;
+          first = i;
+        }
+        ++length;
+        EXPECT_EQ(std::string(scene->PhaseAt(i)), "contact") << i;
+      }
+      const std::string what = std::string(EventName(event)) + " seed " + std::to_string(seed);
+      ASSERT_EQ(runs, 1) << what;
+      EXPECT_EQ(first, c.event_frame) << what;
+      EXPECT_GE(length, 10) << what;
+      EXPECT_EQ(std::string(scene->PhaseAt(first - 1)), "approach") << what;
+      EXPECT_EQ(std::string(scene->PhaseAt(n - 1)), "after") << what;
+      if (event != ContactEvent::kMiss) {
+        // The first frame the target has moved is the first of the run.
+        EXPECT_EQ(c.target_world[first - 1], c.target_world[0]) << what;
+        EXPECT_NE(c.target_world[first], c.target_world[0]) << what;
+        EXPECT_GE(first, 0.35 * n - 1) << what;
+        EXPECT_LE(first, 0.65 * n + 1) << what;
+      }
+    }
+  }
+  // The rendered truth carries the same labels.
+  auto scene = MakeScene(Contact(ContactEvent::kRollLeft, 7001));
+  ASSERT_TRUE(scene);
+  Frame f;
+  for (int i : {scene->contact().event_frame - 1, scene->contact().event_frame}) {
+    scene->Render(i, f);
+    EXPECT_EQ(f.truth.phase, scene->PhaseAt(i));
+    EXPECT_EQ(f.truth.event, scene->EventAt(i));
+    EXPECT_EQ(f.truth.target_area, cv::countNonZero(f.target_mask));
+    EXPECT_GT(f.truth.target_area, 300) << "the target is at the tip, in view";
+  }
+}
+
+TEST(ScenegenContact, ANearTargetLooksLargerThanAFarOne) {
+  Options o = Contact(ContactEvent::kBump, 7002);
+  o.range = ContactRange::kNear;
+  auto near = MakeScene(o);
+  o.range = ContactRange::kFar;
+  auto far = MakeScene(o);
+  ASSERT_TRUE(near && far);
+  EXPECT_LE(near->contact().range_mm, 78);
+  EXPECT_GE(far->contact().range_mm, 100);
+  Frame fn, ff;
+  near->Render(near->contact().event_frame - 1, fn);
+  far->Render(far->contact().event_frame - 1, ff);
+  EXPECT_GT(fn.truth.target_area, 1.5 * ff.truth.target_area);
+}
+
+TEST(ScenegenContact, EventNoneWritesTheSameClipAsBefore) {
+  const auto dir = std::filesystem::temp_directory_path() / "scenegen_test";
+  std::filesystem::create_directories(dir);
+  const std::string a = (dir / "none_a.avi").string(), b = (dir / "none_b.avi").string();
+  std::ostringstream out, err;
+  const std::vector<std::string> args = {"fs_scenegen", "--class", "photo_spoon", "--seed", "9",
+                                         "--frames", "3"};
+  std::vector<std::string> with = args, without = args;
+  with.insert(with.end(), {"--event", "none", "--out", a});
+  without.insert(without.end(), {"--out", b});
+  ASSERT_EQ(Main(with, out, err), 0) << err.str();
+  ASSERT_EQ(Main(without, out, err), 0) << err.str();
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    return all.str();
+  };
+  EXPECT_EQ(bytes(a), bytes(b));
+  EXPECT_EQ(bytes((dir / "none_a.csv").string()), bytes((dir / "none_b.csv").string()));
+  EXPECT_NE(bytes((dir / "none_a.csv").string()).find(",none,none,"), std::string::npos);
 }
 
 }  // namespace

@@ -83,7 +83,10 @@ struct ContactInfo {
   int end_frame = -1;       // the first frame of the after phase
   std::vector<cv::Point2d> target_world;  // the target's centre on the table, per frame
   std::vector<cv::Point2d> tip_world;     // the table point seen under the tool tip, per frame
-  std::vector<cv::Point2d> axis_world;    // the tool's pointing direction on the table (unit)
+  // The tool's pointing direction over the table (unit): forward, seen as up in the image (the
+  // tool is parallel to the optical axis; its image comes in from the corner as it is held
+  // below and right of the lens).
+  std::vector<cv::Point2d> axis_world;
 };
 inline constexpr double kWorldPxPerMm = 3.2;
 
