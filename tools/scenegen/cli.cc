@@ -149,12 +149,8 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
         return Bad(a, "unknown event '" + v + "' (use none, miss, bump, roll_left or roll_right)");
       }
     } else if (a == "--range") {
-      if (v == "near")
-        o.range = ContactRange::kNear;
-      else if (v == "far")
-        o.range = ContactRange::kFar;
-      else
-        return Bad(a, "unknown range '" + v + "' (use near or far)");
+      if (v != "near" && v != "far") return Bad(a, "unknown range '" + v + "' (use near or far)");
+      o.range = v == "near" ? ContactRange::kNear : ContactRange::kFar;
       have_range = true;
     }
     // --class was applied above.
