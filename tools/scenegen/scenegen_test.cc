@@ -244,7 +244,8 @@ Options Contact(ContactEvent event, uint64_t seed) {
 cv::Point2d WorldMotionInImage(const Scene& s, int to) {
   const ContactInfo& c = s.contact();
   const int before = c.event_frame - 1;
-  return s.WorldToImage(before, c.target_world[to]) - s.WorldToImage(before, c.target_world[before]);
+  return s.WorldToImage(before, c.target_world[to]) -
+         s.WorldToImage(before, c.target_world[before]);
 }
 
 // Where the target is seen relative to the tool tip in frame i.
