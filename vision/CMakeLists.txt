@@ -1,6 +1,7 @@
 # fs::vision — pure, allocation-free image kernels. Depends on base and the C++ library only.
 fs_add_library(NAME vision SOURCES
   src/components.cc
+  src/exposure.cc
   src/mean_window.cc
   src/morphology.cc
   src/status.cc
@@ -13,6 +14,8 @@ fs_add_library(NAME vision SOURCES
 # libraries (OpenCV views, real photos, the plain OpenCV reference) are in tests/.
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_vision_kernels_test SOURCES tests/vision_kernels_test.cc DEPS fs_test_support)
+  fs_add_test(NAME fs_exposure_test SOURCES tests/exposure_test.cc DEPS fs_test_support)
+  fs_add_test(NAME fs_target_test SOURCES tests/target_test.cc DEPS fs_test_support)
   fs_add_test(NAME fs_support_map_test SOURCES tests/support_map_test.cc DEPS fs::vision)
   fs_add_test(NAME fs_tool_tracker_test SOURCES tests/tool_tracker_test.cc
               DEPS fs_test_support fs_opencv_reference)

@@ -1,7 +1,9 @@
 #include "fs/firmware/contact.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 #include "fs/base/frame_size.h"
 
@@ -19,13 +21,16 @@ const char* MotionName(Motion motion) {
       return "roll_left";
     case Motion::kRollRight:
       return "roll_right";
+    case Motion::kUnsure:
+      return "unsure";
   }
   return "none";
 }
 
-ContactClassifier::ContactClassifier(const ContactParams& params, Hand hand, int width, int height)
+ContactClassifier::ContactClassifier(const ContactParams& params, ToolOrigin origin, int width,
+                                     int height)
     : params_(params),
-      corner_x_(hand == Hand::kRight ? width - 1 : 0),
+      corner_x_(origin.TwiceX(width) / 2.0),
       corner_y_(height - 1),
       move_px_(params.move_px * ReferenceScale(width)),
       hold_radius_(2.0 * params.radius_px * ReferenceScale(width)) {
@@ -65,18 +70,35 @@ Motion ContactClassifier::Vote(vision::Point tip) const {
   }
   if (hand >= params_.hand_moving) {
     // The whole view moved: the hand carried the tool on. A target that went ahead of the tool
-    // was pushed (bump); one that went back with the view was passed (miss).
-    return ux * fx + uy * fy > 0 ? Motion::kBump : Motion::kMiss;
+    // was pushed (bump); one that went back with the view was passed (miss). Across the tool
+    // it is neither clearly.
+    const double along = ux * fx + uy * fy;
+    if (std::abs(along) < params_.unsure_along) return Motion::kUnsure;
+    return along > 0 ? Motion::kBump : Motion::kMiss;
   }
   const double miss = uy + (shrink >= 1.0 ? 0.2 : 0.0);
   const double right = ux;
   const double left = -ux;
   const double bump = ux * fx + uy * fy + (shrink <= 1.0 - params_.bump_shrink ? 0.3 : 0.0);
-  Motion best = Motion::kMiss;
-  double score = miss;
-  if (right > score) best = Motion::kRollRight, score = right;
-  if (left > score) best = Motion::kRollLeft, score = left;
-  if (bump > score) best = Motion::kBump;
+  const std::array<std::pair<Motion, double>, 4> scores = {{{Motion::kMiss, miss},
+                                                            {Motion::kRollRight, right},
+                                                            {Motion::kRollLeft, left},
+                                                            {Motion::kBump, bump}}};
+  Motion best = Motion::kNone;
+  double first = -1e9, second = -1e9;
+  for (const auto& [motion, score] : scores) {
+    if (score > first) {
+      second = first;
+      first = score;
+      best = motion;
+    } else if (score > second) {
+      second = score;
+    }
+  }
+  // Not sure: the motion is far from every prototype, or two fit it almost equally.
+  if (first < params_.unsure_score || first - second < params_.unsure_margin) {
+    return Motion::kUnsure;
+  }
   return best;
 }
 

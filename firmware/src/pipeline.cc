@@ -25,14 +25,19 @@ vision::InitError Pipeline::Init(int width, int height, const Config& config,
   config_ = config;
   width_ = width;
   height_ = height;
-  const vision::InitError e = analyzer_.Init(width, height, config.vision, arena);
+  // Red held by the hand is a tool-mode idea: in reach mode no tool is held, and a target that
+  // the finger homes in on stays put in the frame while the world around it moves.
+  vision::AnalyzerParams vision = config.vision;
+  vision.target.exclude_held &= config.guidance.mode == Mode::kTool;
+  const vision::InitError e = analyzer_.Init(width, height, vision, arena);
   if (e == vision::InitError::kNone) Reset();
   return e;
 }
 
 void Pipeline::Reset() {
   analyzer_.Reset();
-  policy_.emplace(config_.guidance, config_.contact, config_.vision.tool.hand, width_, height_);
+  policy_.emplace(config_.guidance, config_.contact,
+                  ToolOrigin{config_.vision.tool.hand, config_.vision.tool.entry}, width_, height_);
 }
 
 Decision Pipeline::Process(const vision::YuvView& frame, int32_t index, int64_t t_us,

@@ -85,10 +85,10 @@ const char* CueName(Cue cue) {
 
 // ---- policy ----
 
-Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, Hand hand, int width,
-               int height)
+Policy::Policy(const GuidanceParams& guidance, const ContactParams& contact, ToolOrigin origin,
+               int width, int height)
     : g_(guidance),
-      classifier_(contact, hand, width, height),
+      classifier_(contact, origin, width, height),
       contact_(contact),
       width_(width),
       height_(height) {
@@ -161,6 +161,7 @@ Pattern Policy::Corrective(Motion motion) const {
       p.cue = static_cast<uint8_t>(Cue::kRollLeft);
       break;
     case Motion::kNone:
+    case Motion::kUnsure:  // "not sure" plays nothing
       break;
   }
   return p;
@@ -194,6 +195,10 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
                               : 0.0,
       t_us);
   d.contact = classifier_.in_contact() || motion != Motion::kNone;
+  if (motion == Motion::kUnsure) {
+    d.motion = motion;  // recorded; no sequence, and guidance resumes after the contact
+    return d;
+  }
   if (motion != Motion::kNone) {
     d.motion = motion;
     d.pattern = Corrective(motion);

@@ -11,10 +11,15 @@ Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, co
   Json j;
   j["schema"] = kSummarySchema;
   j["command"] = command;
-  j["source"] = {
-      {"name", source.name}, {"width", source.width}, {"height", source.height}, {"fps", source.fps}};
-  j["tool"] = {
-      {"n", p.n}, {"h", p.h}, {"k", p.k}, {"hand", p.hand == Hand::kRight ? "right" : "left"}};
+  j["source"] = {{"name", source.name},
+                 {"width", source.width},
+                 {"height", source.height},
+                 {"fps", source.fps}};
+  j["tool"] = {{"n", p.n},
+               {"h", p.h},
+               {"k", p.k},
+               {"hand", p.hand == Hand::kRight ? "right" : "left"},
+               {"entry", p.entry == Entry::kCorner ? "corner" : "bottom"}};
   j["frames"] = frames;
   return j;
 }
@@ -33,7 +38,8 @@ PerceptionCounts CountPerception(std::span<const FrameRecord> records) {
 Json PerceptionJson(std::span<const FrameRecord> records) {
   Json cues = Json::object();
   Json motions = Json::object();
-  for (Motion m : {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight}) {
+  for (Motion m :
+       {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight, Motion::kUnsure}) {
     motions[MotionName(m)] = 0;
   }
   for (const FrameRecord& r : records) {

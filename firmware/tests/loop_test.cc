@@ -31,8 +31,7 @@ class ScriptedCamera final : public drivers::FrameSource {
   ScriptedCamera(std::vector<Step> script, int restart_failures, int64_t frame_us = 5'000)
       : script_(std::move(script)), restart_failures_(restart_failures), frame_us_(frame_us) {
     info_ = {"scripted camera", 640, 480, 1e6 / static_cast<double>(frame_us), -1};
-    for (cv::Mat bgr : testing::MakeScene({.frames = 30})) {
-      cv::circle(bgr, {150, 120}, 25, {40, 40, 200}, cv::FILLED);  // a red target
+    for (cv::Mat bgr : testing::MakeScene({.frames = 30, .target = true})) {
       cv::Mat i420;
       cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
       frames_.push_back(i420);

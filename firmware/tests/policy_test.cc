@@ -197,6 +197,15 @@ TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
   }
 }
 
+TEST(Policy, AnUnsureVerdictPlaysNoSequence) {
+  // Down-right at 45 degrees, shrinking a little: as much a miss as a roll to the right.
+  Policy policy({}, {}, Hand::kRight, 640, 480);
+  const Decision d = RunContact(policy, 9, 9, -12);
+  EXPECT_EQ(d.motion, Motion::kUnsure);
+  EXPECT_EQ(d.cue, Cue::kNone);
+  EXPECT_EQ(d.pattern.count, 0);
+}
+
 TEST(Policy, NoGuidanceDuringContact) {
   Policy policy({}, {}, Hand::kRight, 640, 480);
   std::vector<Decision> all;
@@ -227,6 +236,27 @@ TEST(ContactClassifier, ATargetMovingWithTheWholeViewWasPassedNotRolled) {
   EXPECT_EQ(verdict(kHandMoving, -10, -7), Motion::kBump);
   EXPECT_EQ(verdict(kStill, -10, -7), Motion::kBump);
   EXPECT_EQ(verdict(kStill, -12, 0), Motion::kRollLeft);
+}
+
+TEST(ContactClassifier, IsUnsureWhenTwoClassesFitAlikeOrTheMotionRunsAcrossTheTool) {
+  const vision::QuadrantSums q{10, 10, 10, 10};
+  const vision::Point tip{320, 300};
+  auto verdict = [&](double hand, double vx, double vy, int area_step) {
+    ContactClassifier c({}, Hand::kRight, 640, 480);
+    Motion m = Motion::kNone;
+    for (int f = 0; f < 8 && m == Motion::kNone; ++f) {
+      m = c.Update(true, true, tip, q, 320 + vx * f, 300 + vy * f, 3000 + area_step * f, hand,
+                   f * kFrameUs);
+    }
+    return m;
+  };
+  // Between miss (down) and roll_right (right), neither growing nor pushed away.
+  EXPECT_EQ(verdict(kStill, 9, 9, -12), Motion::kUnsure);
+  // The hand moved and the target went across the tool (it points up-left from the corner).
+  const double n = std::hypot(319.0, 179.0);
+  EXPECT_EQ(verdict(kHandMoving, 12 * 179.0 / n, -12 * 319.0 / n, 0), Motion::kUnsure);
+  // Off the diagonal the verdict is given again.
+  EXPECT_EQ(verdict(kStill, 12, 3, -12), Motion::kRollRight);
 }
 
 TEST(ContactClassifier, SlowDriftWhileApproachingIsNotAnEvent) {

@@ -15,8 +15,8 @@ namespace {
 // found and not, every motion verdict.
 std::vector<fs::firmware::FrameRecord> Records(size_t count) {
   using fs::firmware::Motion;
-  constexpr Motion kMotions[] = {Motion::kNone, Motion::kMiss, Motion::kBump, Motion::kRollLeft,
-                                 Motion::kRollRight};
+  constexpr Motion kMotions[] = {Motion::kNone,     Motion::kMiss,      Motion::kBump,
+                                 Motion::kRollLeft, Motion::kRollRight, Motion::kUnsure};
   std::vector<fs::firmware::FrameRecord> records(count);
   for (size_t i = 0; i < count; ++i) {
     fs::firmware::FrameRecord& r = records[i];

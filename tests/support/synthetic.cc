@@ -17,6 +17,9 @@ std::vector<cv::Mat> MakeScene(const SceneSpec& spec) {
   cv::RNG rng(11);
   std::vector<cv::Mat> frames;
   cv::Point2d pos(spec.size.width, spec.size.height);
+  if (spec.target) {
+    cv::circle(world, cv::Point(pos) + spec.target_at, 25, {40, 40, 200}, cv::FILLED);
+  }
   double angle = 0.3;
   for (int f = 0; f < spec.frames; ++f) {
     if (spec.stop_after < 0 || f < spec.stop_after) {

@@ -16,6 +16,10 @@ struct SceneSpec {
   bool plain = false;    // a low-texture surface instead of the photo
   bool tool = true;
   cv::Point tip{372, 238};  // where the drawn tool ends (farthest from the bottom-right corner)
+  // A red target (r = 25 px) on the table, about here in the first frame: it moves with the
+  // background (a target fixed in the frame would be held by the hand, and is no target).
+  bool target = false;
+  cv::Point target_at{150, 120};
 };
 
 // BGR frames; the tool enters from the bottom-right corner and ends at spec.tip.

@@ -47,6 +47,8 @@ const char* Maneuver(Motion m) {
       return "twist hand left";
     case Motion::kRollRight:
       return "twist hand right";
+    case Motion::kUnsure:
+      return "not sure: no sequence";
     case Motion::kNone:
       break;
   }

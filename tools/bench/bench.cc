@@ -78,11 +78,14 @@ Json TruthJson(const TruthComparison& truth) {
     for (size_t c = 0; c < r.counts.size(); ++c) row[columns[c].get<std::string>()] = r.counts[c];
     rows[r.event] = row;
   }
-  j["motion_confusion"] = {{"window_frames", m.window_frames}, {"columns", columns}, {"rows", rows}};
+  j["motion_confusion"] = {
+      {"window_frames", m.window_frames}, {"columns", columns}, {"rows", rows}};
   j["motion_events"] = m.events;
   j["motion_correct"] = m.correct;
   j["motion_accuracy"] = m.events > 0 ? Json(m.accuracy()) : Json(nullptr);
   j["motion_unmatched_verdicts"] = m.unmatched;
+  j["motion_unsure"] = m.unsure;
+  j["wrong_sequences"] = m.wrong_sequences;
   const CueAccuracy& c = truth.cues;
   j["direction_cues"] = c.cues;
   j["cues_judged"] = c.judged;
@@ -156,10 +159,10 @@ void PrintTruth(std::FILE* out, const TruthComparison& truth) {
   }
   std::fprintf(out,
                "truth: %d contact event%s, verdict right on %d (%.0f%%) within %d frames%s%s; "
-               "%d verdict%s outside any event\n",
-               m.events, m.events == 1 ? "" : "s", m.correct, 100.0 * m.accuracy(),
-               m.window_frames, pairs.empty() ? "" : ": ", pairs.c_str(), m.unmatched,
-               m.unmatched == 1 ? "" : "s");
+               "%d verdict%s outside any event; %d wrong sequence%s\n",
+               m.events, m.events == 1 ? "" : "s", m.correct, 100.0 * m.accuracy(), m.window_frames,
+               pairs.empty() ? "" : ": ", pairs.c_str(), m.unmatched, m.unmatched == 1 ? "" : "s",
+               m.wrong_sequences, m.wrong_sequences == 1 ? "" : "s");
   const CueAccuracy& c = truth.cues;
   if (c.has_rate()) {
     std::fprintf(out,
@@ -363,18 +366,19 @@ Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth
 void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   const drivers::SourceInfo& info = source();
   const vision::ToolParams& p = config_.vision.tool;
-  std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand\n",
+  std::fprintf(out, "bench: %s, %dx%d at %.1f fps, %zu frames; tool n=%d h=%d k=%d %s hand%s\n",
                info.name.c_str(), info.width, info.height, info.fps, records_.size(), p.n, p.h, p.k,
-               p.hand == Hand::kRight ? "right" : "left");
+               p.hand == Hand::kRight ? "right" : "left",
+               p.entry == Entry::kBottom ? ", from the bottom centre" : "");
   PrintTimeline(out, records_, info.fps);
   const firmware::PerceptionCounts seen = firmware::CountPerception(records_);
-  std::fprintf(
-      out,
-      "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
-      "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
-      100.0 * seen.Rate(seen.tool), 100.0 * seen.Rate(seen.target),
-      edges().size(), static_cast<double>(processing_.Quantile(0.5)) / 1e6,
-      static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes(), passes() == 1 ? "" : "es");
+  std::fprintf(out,
+               "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
+               "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
+               100.0 * seen.Rate(seen.tool), 100.0 * seen.Rate(seen.target), edges().size(),
+               static_cast<double>(processing_.Quantile(0.5)) / 1e6,
+               static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes(),
+               passes() == 1 ? "" : "es");
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     std::fprintf(out,
                  "realtime: %d pulses, width median %.2f ms, p99 |error| %.2f ms; cue to first "

@@ -83,7 +83,9 @@ MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
                                const std::vector<TruthRow>& truth, int window_frames) {
   MotionConfusion m;
   m.window_frames = window_frames;
-  for (Motion v : MotionConfusion::kVerdicts) m.rows.push_back({MotionName(v), {}});
+  for (Motion v : MotionConfusion::kVerdicts) {
+    if (v != Motion::kUnsure) m.rows.push_back({MotionName(v), {}});  // no event is "unsure"
+  }
   auto row_of = [&m](const std::string& event) -> MotionConfusion::Row& {
     for (MotionConfusion::Row& r : m.rows) {
       if (r.event == event) return r;
@@ -111,13 +113,21 @@ MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
       if (records[f].motion == Motion::kNone || claimed[f]) continue;
       column = column_of(records[f].motion);
       claimed[f] = true;
-      if (truth[i].event == MotionName(records[f].motion)) ++m.correct;
+      if (truth[i].event == MotionName(records[f].motion)) {
+        ++m.correct;
+      } else if (records[f].motion == Motion::kUnsure) {
+        ++m.unsure;
+      } else {
+        ++m.wrong_sequences;
+      }
       break;
     }
     ++row_of(truth[i].event).counts[column];
   }
   for (size_t f = 0; f < records.size(); ++f) {
-    m.unmatched += records[f].motion != Motion::kNone && !claimed[f];
+    if (records[f].motion == Motion::kNone || claimed[f]) continue;
+    ++m.unmatched;
+    m.wrong_sequences += records[f].motion != Motion::kUnsure;  // a sequence with no event
   }
   return m;
 }
@@ -133,11 +143,11 @@ CueJudge CueJudgeFor(const firmware::GuidanceParams& guidance, int width, int he
   return j;
 }
 
-CueAccuracy CompareCues(const std::vector<FrameRecord>& records,
-                        const std::vector<TruthRow>& truth, const CueJudge& judge) {
+CueAccuracy CompareCues(const std::vector<FrameRecord>& records, const std::vector<TruthRow>& truth,
+                        const CueJudge& judge) {
   CueAccuracy acc;
-  const bool labels_targets = std::any_of(truth.begin(), truth.end(),
-                                          [](const TruthRow& t) { return t.target_area > 0; });
+  const bool labels_targets =
+      std::any_of(truth.begin(), truth.end(), [](const TruthRow& t) { return t.target_area > 0; });
   for (size_t i = 0; i < records.size(); ++i) {
     const int line = firmware::LineOf(records[i].cue);
     if (line < 0) continue;  // not a direction cue

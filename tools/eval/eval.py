@@ -39,6 +39,7 @@ CLASSES = [
     ("scenegen steel", "scenegen", ["--class", "photo_steel"]),
     ("scenegen dark", "scenegen", ["--class", "photo_dark"]),
     ("scenegen slow drift", "scenegen", ["--class", "photo_slow"]),
+    ("scenegen contact", "scenegen-contact", []),  # the second contact-event model
     ("ADA real frames", "realclip", []),
 ]
 CONTACT_TYPES = ["contact_miss", "contact_bump", "contact_roll_left", "contact_roll_right"]
@@ -59,10 +60,11 @@ def make_jobs(build, seeds, work, repo, scoring):
     jobs, skipped = [], []
     for name, maker, args in CLASSES:
         if maker.startswith("clipgen") and clipgen is None or \
-           maker == "scenegen" and scenegen is None or maker == "realclip" and realclip is None:
+           maker.startswith("scenegen") and scenegen is None or \
+           maker == "realclip" and realclip is None:
             skipped.append(name)
             continue
-        if not scoring and maker in ("scenegen", "realclip"):
+        if not scoring and maker in ("scenegen", "scenegen-contact", "realclip"):
             continue
         slug = name.replace(" ", "_")
         if maker == "realclip":  # one clip: the frames are what they are, no seeds
@@ -77,6 +79,12 @@ def make_jobs(build, seeds, work, repo, scoring):
                     out = os.path.join(work, f"{slug}_{t}_{seed}.avi")
                     jobs.append((name, out, [clipgen, "--type", t, "--seed", str(seed),
                                              "--frames", "240", "--out", out]))
+                continue
+            if maker == "scenegen-contact":
+                for t in CONTACT_TYPES:
+                    out = os.path.join(work, f"{slug}_{t}_{seed}.avi")
+                    jobs.append((name, out, [scenegen, "--class", t, "--seed", str(seed),
+                                             "--out", out]))
                 continue
             out = os.path.join(work, f"{slug}_{seed}.avi")
             exe = clipgen if maker == "clipgen" else scenegen
@@ -106,7 +114,8 @@ def pool(results):
     classes = {}
     for name, t, errors in results:
         c = classes.setdefault(name, {"clips": 0, "frames": 0, "errors": [], "cues": 0,
-                                      "judged": 0, "wrong_cues": 0, "events": 0, "correct": 0})
+                                      "judged": 0, "wrong_cues": 0, "events": 0, "correct": 0,
+                                      "unsure": 0, "wrong_sequences": 0})
         c["clips"] += 1
         c["frames"] += t["frames"]
         c["errors"] += errors
@@ -115,6 +124,8 @@ def pool(results):
         c["wrong_cues"] += t["wrong_cues"]
         c["events"] += t["motion_events"]
         c["correct"] += t["motion_correct"]
+        c["unsure"] += t["motion_unsure"]
+        c["wrong_sequences"] += t["wrong_sequences"]
     rows = []
     for name, _, _ in CLASSES:
         if name not in classes:
@@ -130,7 +141,8 @@ def pool(results):
                "cues": c["cues"],
                "wrong_cue_rate": c["wrong_cues"] / c["judged"] if c["judged"] else None,
                "events": c["events"],
-               "contact_right": c["correct"] / c["events"] if c["events"] else None}
+               "contact_right": c["correct"] / c["events"] if c["events"] else None,
+               "unsure": c["unsure"], "wrong_sequences": c["wrong_sequences"]}
         rows.append(row)
     return rows
 
@@ -148,14 +160,15 @@ def markdown(rows, seed_set, seeds, sets, skipped):
              "errors over frames with a true tip and a reported one (after the mean window fills).",
              "",
              "| class | clips | frames | tool reported | tip median / mean / p90 px | wrong tips (> 50 px) "
-             "| direction cues | wrong cues | contact verdicts right |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| direction cues | wrong cues | contact verdicts right | unsure | wrong sequences |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
             f"| {r['class']} | {r['clips']} | {r['frames']} | {fmt(r['reported'], True)} | "
             f"{fmt(r['median_px'])} / {fmt(r['mean_px'])} / {fmt(r['p90_px'])} | "
             f"{fmt(r['wrong_tips'], True)} | {r['cues']} | {fmt(r['wrong_cue_rate'], True)} | "
-            + (f"{fmt(r['contact_right'], True)} of {r['events']}" if r['events'] else "-") + " |")
+            + (f"{fmt(r['contact_right'], True)} of {r['events']} | {r['unsure']} | "
+               f"{r['wrong_sequences']}" if r['events'] else "- | - | -") + " |")
     if skipped:
         lines += ["", "Not built, so not evaluated: " + ", ".join(skipped) + "."]
     lines += ["", "Wrong cues: `-` where the truth labels no target (the ADA frames)."]

@@ -110,11 +110,12 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
     const Run& run = runs_[i];
     const int length = run.x1 - run.x0 + 1;
     const bool bottom = run.y == height_ - 1;
-    const uint8_t anchor =
-        static_cast<uint8_t>((bottom && run.x0 < width_ / 2 ? kBottomLeftHalf : 0) |
-                             (bottom && run.x1 >= width_ / 2 ? kBottomRightHalf : 0) |
-                             (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
-                             (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0));
+    const uint8_t anchor = static_cast<uint8_t>(
+        (bottom && run.x0 < width_ / 2 ? kBottomLeftHalf : 0) |
+        (bottom && run.x1 >= width_ / 2 ? kBottomRightHalf : 0) |
+        (run.y >= lower_half && run.x0 == 0 ? kLowerLeft : 0) |
+        (run.y >= lower_half && run.x1 == width_ - 1 ? kLowerRight : 0) |
+        (bottom && run.x0 <= 3 * width_ / 4 && run.x1 >= width_ / 4 ? kBottomMiddle : 0));
     if (root == i) {
       ++components;
       area_[i] = length;
@@ -156,11 +157,13 @@ Components::EdgeSupport Components::EdgeSupportOf(const Blob& blob, ImageView lu
   return e;
 }
 
-Point Components::FarthestOf(const int* roots, int count, Hand hand, int64_t* distance2) const {
+Point Components::FarthestOf(const int* roots, int count, ToolOrigin origin,
+                             int64_t* distance2) const {
   Point tip;
   int64_t best = -1;
   if (count > 0) {
-    const int cx = hand == Hand::kRight ? width_ - 1 : 0;
+    // In doubled coordinates, so that the bottom centre of an even width is a whole number.
+    const int cx2 = origin.TwiceX(width_);
     const int cy = height_ - 1;
     int first = roots[0];
     for (int r = 1; r < count; ++r) first = std::min(first, roots[r]);
@@ -171,11 +174,11 @@ Point Components::FarthestOf(const int* roots, int count, Hand hand, int64_t* di
       if (!member) continue;
       const Run& run = runs_[i];
       // Within a run the farthest pixel is an end; x0 wins a tie (it comes first in raster order).
-      const int dx0 = run.x0 - cx;
-      const int dx1 = run.x1 - cx;
+      const int dx0 = 2 * run.x0 - cx2;
+      const int dx1 = 2 * run.x1 - cx2;
       const int x = dx0 * dx0 >= dx1 * dx1 ? run.x0 : run.x1;
-      const int64_t dx = x - cx;
-      const int64_t dy = run.y - cy;
+      const int64_t dx = 2 * x - cx2;
+      const int64_t dy = 2 * (run.y - cy);
       const int64_t d = dx * dx + dy * dy;
       if (d > best) {
         best = d;
@@ -187,14 +190,17 @@ Point Components::FarthestOf(const int* roots, int count, Hand hand, int64_t* di
   return tip;
 }
 
-Point Components::FarthestFromCorner(const Blob& blob, Hand hand) const {
+Point Components::FarthestFromCorner(const Blob& blob, ToolOrigin origin) const {
   if (blob.root < 0) return {};
-  return FarthestOf(&blob.root, 1, hand, nullptr);
+  return FarthestOf(&blob.root, 1, origin, nullptr);
 }
 
-Blob Components::LargestAnchored(Hand hand) const {
-  const uint8_t wanted =
-      hand == Hand::kRight ? (kBottomRightHalf | kLowerRight) : (kBottomLeftHalf | kLowerLeft);
+Blob Components::LargestAnchored(ToolOrigin origin) const {
+  uint8_t wanted = kBottomMiddle;
+  if (origin.entry == Entry::kCorner) {
+    wanted = origin.hand == Hand::kRight ? (kBottomRightHalf | kLowerRight)
+                                         : (kBottomLeftHalf | kLowerLeft);
+  }
   Blob best;
   for (int i = 0; i < run_count_; ++i) {
     if (parent_[i] == i && (anchor_[i] & wanted) != 0 && area_[i] > best.area) {
@@ -204,14 +210,16 @@ Blob Components::LargestAnchored(Hand hand) const {
   return best;
 }
 
-Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, int min_area) const {
+Point Components::FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int gap_px,
+                                     int min_area) const {
   if (tool.root < 0) return {};
   int roots[kMaxJoined] = {tool.root};
   int count = 1;
-  int64_t reach = 0;
-  Point tip = FarthestOf(roots, count, hand, &reach);
+  int64_t reach = 0;  // quarter pixels, as FarthestOf
+  Point tip = FarthestOf(roots, count, origin, &reach);
   if (gap_px <= 0) return tip;
-  const int cx = hand == Hand::kRight ? width_ - 1 : 0;
+  const int cx2 = origin.TwiceX(width_);
+  const double cx = cx2 / 2.0;
   const int cy = height_ - 1;
   while (count < kMaxJoined) {
     // The nearest qualifying component beyond the gap, by box distance from the tip.
@@ -227,8 +235,9 @@ Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, in
       const int64_t gy = std::max({b.y - tip.y, tip.y - (b.y + b.height - 1), 0});
       const int64_t g2 = gx * gx + gy * gy;
       // It must reach farther from the hand than the tip does, or it cannot be the tool's end.
-      const int64_t far_x = std::max(std::abs(b.x - cx), std::abs(b.x + b.width - 1 - cx));
-      const int64_t far_y = std::abs(b.y - cy);
+      const int64_t far_x =
+          std::max(std::abs(2 * b.x - cx2), std::abs(2 * (b.x + b.width - 1) - cx2));
+      const int64_t far_y = 2 * std::abs(b.y - cy);
       // And it must lie ahead of the tip along the tool (within ~37 degrees of the line from
       // the hand corner through the tip): a bowl beyond a cut neck does, stray specks mostly not.
       const double ax = tip.x - cx, ay = tip.y - cy;
@@ -243,7 +252,7 @@ Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, in
     if (pick < 0) break;
     roots[count++] = pick;
     int64_t joined_reach = 0;
-    const Point joined_tip = FarthestOf(roots, count, hand, &joined_reach);
+    const Point joined_tip = FarthestOf(roots, count, origin, &joined_reach);
     if (joined_reach <= reach) {
       --count;  // its box reached farther but its pixels do not: leave it out
       break;
@@ -252,6 +261,46 @@ Point Components::FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, in
     tip = joined_tip;
   }
   return tip;
+}
+
+int Components::Pieces(int min_area, std::span<Piece> out) const {
+  const int capacity = static_cast<int>(out.size());
+  int count = 0;
+  for (int i = 0; i < run_count_ && capacity > 0; ++i) {
+    if (parent_[i] != i || area_[i] < min_area) continue;
+    // Insertion into the largest-first list; equal areas stay in raster order.
+    int at = count;
+    while (at > 0 && out[at - 1].area < area_[i]) --at;
+    if (at >= capacity) continue;
+    for (int k = std::min(count, capacity - 1); k > at; --k) out[k] = out[k - 1];
+    out[at] = {area_[i], box_[i], i, 0, 0};
+    count = std::min(count + 1, capacity);
+  }
+  if (count == 0) return 0;
+  int first = out[0].root;
+  for (int k = 1; k < count; ++k) first = std::min(first, out[k].root);
+  for (int i = first; i < run_count_; ++i) {
+    const int root = parent_[i];
+    for (int k = 0; k < count; ++k) {
+      if (out[k].root != root) continue;
+      const Run& run = runs_[i];
+      const int64_t length = run.x1 - run.x0 + 1;
+      out[k].sum_x += length * (run.x0 + run.x1) / 2;  // exact: length or x0 + x1 is even
+      out[k].sum_y += length * run.y;
+      break;
+    }
+  }
+  return count;
+}
+
+int Components::OverlapOf(int root, const BitImage& mask, int scale) const {
+  int overlap = 0;
+  ForEachRun(root, [&](int x0, int x1, int y) {
+    const int my = y * scale;
+    if (my >= mask.height) return;
+    for (int x = x0; x <= x1 && x * scale < mask.width; ++x) overlap += mask.Get(x * scale, my);
+  });
+  return overlap;
 }
 
 void Components::Render(const Blob& blob, const MutableImageView& out) const {

@@ -8,7 +8,11 @@
 namespace fs::vision {
 
 size_t TargetFinder::BytesNeeded(int width, int height) {
-  return Arena::Need<uint8_t>(static_cast<size_t>((width + 1) / 2) * ((height + 1) / 2));
+  const int cw = (width + 1) / 2;
+  const int ch = (height + 1) / 2;
+  return Arena::Need<uint8_t>(static_cast<size_t>(cw) * ch) +
+         Arena::Need<uint64_t>(static_cast<size_t>(BitImage::WordsPerRow(cw)) * ch) +
+         Components::BytesNeeded(cw, ch);
 }
 
 InitError TargetFinder::Init(int width, int height, const TargetParams& params, Arena& arena) {
@@ -16,7 +20,8 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
     return InitError::kBadSize;
   }
   if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
-      params.min_area < 0) {
+      params.min_area < 0 || params.group_px < 0 || params.group_px > TargetParams::kMaxGroupPx ||
+      params.gate_px < 1 || params.max_area < 0 || !(params.dominance >= 0.0)) {
     return InitError::kBadParameter;
   }
   params_ = params;
@@ -28,7 +33,19 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   const double scale = static_cast<double>(width) * height /
                        (static_cast<double>(kReferenceWidthPx) * kReferenceHeightPx);
   min_samples_ = std::max(1, static_cast<int>(params.min_area * scale / 4.0 + 0.5));
+  max_samples_ = static_cast<int64_t>(params.max_area * scale / 4.0 + 0.5);
+  const double half_scale = ReferenceScale(width) / 2.0;  // full-frame px at 640 to samples
+  group_gap_ = static_cast<int>(params.group_px * half_scale + 0.5);
+  const double gate = params.gate_px * half_scale;
+  gate2_ = static_cast<int64_t>(gate * gate + 0.5);
   mask_ = arena.Take<uint8_t>(static_cast<size_t>(chroma_width_) * chroma_height_);
+  const int words = BitImage::WordsPerRow(chroma_width_);
+  bits_ = {arena.Take<uint64_t>(static_cast<size_t>(words) * chroma_height_).data(), chroma_width_,
+           chroma_height_, words};
+  if (InitError e = components_.Init(chroma_width_, chroma_height_, arena); e != InitError::kNone) {
+    return e;
+  }
+  Reset();
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
 }
 
@@ -41,7 +58,7 @@ inline uint8_t InRange(uint8_t v, uint8_t lo, uint8_t span) {
 
 }  // namespace
 
-FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame) {
+FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, const BitImage* held) {
   const TargetParams& p = params_;
   const uint8_t y_span = static_cast<uint8_t>(p.y_max - p.y_min);
   const uint8_t u_span = static_cast<uint8_t>(p.u_max - p.u_min);
@@ -50,7 +67,8 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame) {
   const int cw = chroma_width_;
   const int last_x = width_ - 1;  // locals: byte stores could alias members
   const int width_even = width_ & ~1;
-  Moments m;
+  const bool paper = p.dominance == 0;
+  Moments all;
   alignas(64) uint8_t luma[kMaxWidth / 2 + 64];
   for (int j = 0; j < chroma_height_; ++j) {
     const uint8_t* __restrict y_row = frame.y.Row(std::min(2 * j, height_ - 1));
@@ -71,31 +89,191 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame) {
                InRange(v[i * step], p.v_min, v_span);
       }
     }
-    int32_t row_count = 0;
-    int32_t row_x = 0;
-    for (int i = 0; i < cw; ++i) {
-      row_count += c[i];
-      row_x += c[i] * i;
+    if (paper) {
+      int32_t row_count = 0;
+      int32_t row_x = 0;
+      for (int i = 0; i < cw; ++i) {
+        row_count += c[i];
+        row_x += c[i] * i;
+      }
+      all.m00 += row_count;
+      all.m10 += row_x;
+      all.m01 += static_cast<int64_t>(row_count) * j;
+    } else {
+      PackRow(c, cw, bits_.Row(j));
     }
-    m.m00 += row_count;
-    m.m10 += row_x;
-    m.m01 += static_cast<int64_t>(row_count) * j;
   }
+  TargetEstimate t;
+  if (paper) return PaperCentroid(all);
+  components_.Largest(bits_);
+  // Specks of a few samples (noise, a red fleck in a photo) are no piece.
+  piece_count_ = components_.Pieces(std::max(2, min_samples_ / 8), pieces_);
+  if (held != nullptr && p.exclude_held) {
+    for (int k = 0; k < piece_count_; ++k) {
+      if (2 * components_.OverlapOf(pieces_[k].root, *held, 2) < pieces_[k].area) continue;
+      t.held_area += 4 * pieces_[k].area;
+      pieces_[k].area = 0;  // out of every group
+    }
+  }
+  Group groups[TargetParams::kMaxPieces];
+  const int count = Groups(piece_count_, groups, t);
+  const int pick = Choose(groups, count, t);
+  chosen_ = 0;
+  since_seen_ = std::min(since_seen_ + 1, TargetParams::kTrackFrames + 1);
+  if (pick < 0) return t;
+  const Group& g = groups[pick];
+  chosen_ = g.members;
+  since_seen_ = 0;
+  last_cx_ = g.cx;
+  last_cy_ = g.cy;
+  for (int k = 0; k < piece_count_; ++k) {
+    if ((g.members >> k & 1u) == 0) continue;
+    t.moments.m00 += pieces_[k].area;
+    t.moments.m10 += pieces_[k].sum_x;
+    t.moments.m01 += pieces_[k].sum_y;
+  }
+  t.found = true;
+  t.area = static_cast<int>(4 * t.moments.m00);
+  t.x = 2.0 * g.cx + 0.5;
+  t.y = 2.0 * g.cy + 0.5;
+  return t;
+}
+
+TargetEstimate TargetFinder::PaperCentroid(const Moments& m) {
   TargetEstimate t;
   t.moments = m;
   t.area = static_cast<int>(4 * m.m00);
   if (m.m00 >= min_samples_) {
     t.found = true;
+    t.groups = 1;
     t.x = 2.0 * static_cast<double>(m.m10) / static_cast<double>(m.m00) + 0.5;
     t.y = 2.0 * static_cast<double>(m.m01) / static_cast<double>(m.m00) + 0.5;
   }
   return t;
 }
 
-FS_VECTOR_CLONES QuadrantSums TargetFinder::Quadrants(Point center) const {
+int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
+  // Single linkage over at most kMaxPieces pieces: each piece starts its own group, and a piece
+  // within the gap of an earlier one joins that one's group (labels relabelled on a merge).
+  int label[TargetParams::kMaxPieces];
+  for (int a = 0; a < pieces; ++a) {
+    label[a] = a;
+    if (pieces_[a].area == 0) continue;
+    for (int b = 0; b < a; ++b) {
+      if (pieces_[b].area == 0 || label[a] == label[b]) continue;
+      const Box& x = pieces_[a].box;
+      const Box& y = pieces_[b].box;
+      const int gx = std::max({x.x - (y.x + y.width), y.x - (x.x + x.width), 0});
+      const int gy = std::max({x.y - (y.y + y.height), y.y - (x.y + x.height), 0});
+      if (gx > group_gap_ || gy > group_gap_) continue;
+      const int from = label[a];
+      for (int c = 0; c <= a; ++c) {
+        if (label[c] == from) label[c] = label[b];
+      }
+    }
+  }
+  int count = 0;
+  int slot_of[TargetParams::kMaxPieces];
+  for (int a = 0; a < pieces; ++a) {
+    if (pieces_[a].area == 0) continue;
+    const int l = label[a];
+    int slot = -1;
+    for (int b = 0; b < a && slot < 0; ++b) {
+      if (pieces_[b].area != 0 && label[b] == l) slot = slot_of[b];
+    }
+    if (slot < 0) {
+      slot = count++;
+      groups[slot] = {};
+    }
+    slot_of[a] = slot;
+    Group& g = groups[slot];
+    g.area += pieces_[a].area;
+    g.cx += static_cast<double>(pieces_[a].sum_x);  // sums for now, centroids below
+    g.cy += static_cast<double>(pieces_[a].sum_y);
+    g.members = static_cast<uint16_t>(g.members | 1u << a);
+  }
+  int kept = 0;
+  for (int g = 0; g < count; ++g) {
+    if (groups[g].area < min_samples_) continue;
+    if (max_samples_ > 0 && groups[g].area > max_samples_) {
+      ++t.too_big;
+      continue;
+    }
+    groups[kept] = groups[g];
+    groups[kept].cx /= static_cast<double>(groups[kept].area);
+    groups[kept].cy /= static_cast<double>(groups[kept].area);
+    ++kept;
+  }
+  return kept;
+}
+
+int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) const {
+  t.groups = count;
+  if (count == 0) return -1;
+  if (count == 1) return 0;
+  if (since_seen_ <= TargetParams::kTrackFrames) {
+    // Follow the tracked target: the nearest group within the gate, if no other is nearly as
+    // near (two within the gate at similar distances: it could be either).
+    int nearest = -1;
+    double d1 = 1e300, d2 = 1e300;
+    for (int g = 0; g < count; ++g) {
+      const double dx = groups[g].cx - last_cx_, dy = groups[g].cy - last_cy_;
+      const double d = dx * dx + dy * dy;
+      if (d < d1) {
+        d2 = d1;
+        d1 = d;
+        nearest = g;
+      } else if (d < d2) {
+        d2 = d;
+      }
+    }
+    if (d1 <= static_cast<double>(gate2_)) {
+      if (d2 >= 4.0 * d1) return nearest;  // the second at least twice as far
+      t.ambiguous = true;
+      return -1;
+    }
+  }
+  int largest = 0;
+  int64_t next = 0;
+  for (int g = 1; g < count; ++g) {
+    if (groups[g].area > groups[largest].area) {
+      next = groups[largest].area;
+      largest = g;
+    } else {
+      next = std::max(next, groups[g].area);
+    }
+  }
+  if (static_cast<double>(groups[largest].area) >= params_.dominance * static_cast<double>(next)) {
+    return largest;
+  }
+  t.ambiguous = true;
+  return -1;
+}
+
+QuadrantSums TargetFinder::Quadrants(Point center) const {
   // The dividing chroma column/row: samples whose 2x2 block starts at or after the centre.
   const int ci = std::clamp((center.x + 1) / 2, 0, chroma_width_);
   const int cj = std::clamp((center.y + 1) / 2, 0, chroma_height_);
+  QuadrantSums q;
+  if (params_.dominance == 0) return MaskQuadrants(ci, cj);
+  for (int k = 0; k < piece_count_; ++k) {
+    if ((chosen_ >> k & 1u) == 0) continue;
+    components_.ForEachRun(pieces_[k].root, [&](int x0, int x1, int y) {
+      const int64_t left = std::clamp(ci - x0, 0, x1 - x0 + 1);
+      const int64_t right = x1 - x0 + 1 - left;
+      if (y < cj) {
+        q.q2 += left;
+        q.q1 += right;
+      } else {
+        q.q3 += left;
+        q.q4 += right;
+      }
+    });
+  }
+  return q;
+}
+
+FS_VECTOR_CLONES QuadrantSums TargetFinder::MaskQuadrants(int ci, int cj) const {
   QuadrantSums q;
   for (int j = 0; j < chroma_height_; ++j) {
     const uint8_t* c = mask_.data() + static_cast<size_t>(j) * chroma_width_;

@@ -104,7 +104,8 @@ size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params)
   return MeanWindow::BytesNeeded(width, height, params.n) + Morphology::BytesNeeded(width, height) +
          Components::BytesNeeded(width, height) +
          (4 + params.persist_frames) * Arena::Need<uint64_t>(plane) +
-         SupportMap::BytesNeeded(width, height);
+         SupportMap::BytesNeeded(width, height) +
+         (params.exposure ? ExposureCompensator::BytesNeeded(width, height) : 0);
 }
 
 InitError ToolTracker::Init(int width, int height, const ToolParams& params, Arena& arena) {
@@ -116,6 +117,9 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   if (InitError e = morphology_.Init(width, height, arena); e != InitError::kNone) return e;
   if (InitError e = components_.Init(width, height, arena); e != InitError::kNone) return e;
   if (InitError e = support_.Init(width, height, arena); e != InitError::kNone) return e;
+  if (params.exposure) {
+    if (InitError e = exposure_.Init(width, height, arena); e != InitError::kNone) return e;
+  }
   const int words = BitImage::WordsPerRow(width);
   const size_t plane = static_cast<size_t>(words) * height;
   stationary_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
@@ -146,6 +150,7 @@ void ToolTracker::Reset() {
   have_held_ = false;
   recent_count_ = 0;
   recent_next_ = 0;
+  have_opened_ = false;
   support_.Reset();
 }
 
@@ -192,15 +197,17 @@ bool ToolTracker::OnFarBorder(Point tip) const {
   // Within half the opening of the edge: the opening cannot keep a region's pixels closer to the
   // border than that, so a region cut by the border ends there.
   const int margin = params_.k / 2;
-  const bool far_side =
-      params_.hand == Hand::kRight ? tip.x <= margin : tip.x >= width_ - 1 - margin;
+  const bool left = tip.x <= margin;
+  const bool right = tip.x >= width_ - 1 - margin;
+  bool far_side = left || right;  // from the bottom centre, both sides are far
+  if (params_.entry == Entry::kCorner) far_side = params_.hand == Hand::kRight ? left : right;
   return tip.y <= margin || far_side;
 }
 
 bool ToolTracker::HasOutline(ImageView luma, ToolEstimate& e) const {
   if (params_.min_edge_support <= 0) return true;
-  e.edge_support = static_cast<float>(
-      components_.EdgeSupportOf(e.blob, luma, params_.edge_step).fraction());
+  e.edge_support =
+      static_cast<float>(components_.EdgeSupportOf(e.blob, luma, params_.edge_step).fraction());
   return e.edge_support >= params_.min_edge_support;
 }
 
@@ -212,13 +219,18 @@ void ToolTracker::Remember(Point raw) {
 
 ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   ToolEstimate e;
-  window_.PushAndMask(luma, params_.h, stationary_);
+  // The previous frame's opened mask is the tool to measure the exposure change on.
+  const bool have_tool = window_.full() && have_opened_;
+  const ImageView in =
+      params_.exposure ? exposure_.Apply(luma, window_, have_tool ? &opened_ : nullptr) : luma;
+  window_.PushAndMask(in, params_.h, stationary_);
   e.total_blocks = BlockCount(width_, height_, block_);
   if (!window_.full()) {
     e.reason = ToolReason::kWarmingUp;
     return e;
   }
   morphology_.Open(stationary_, opened_, params_.k);
+  have_opened_ = true;
   AddThinParts();
   e.moving_blocks = CountMovingBlocks(stationary_, block_);
   const bool moving = e.moving_blocks >= params_.min_moving_blocks * e.total_blocks;
@@ -228,8 +240,8 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   }
   const Blob largest = components_.Largest(opened_);
   e.largest_area = largest.area;
-  e.blob = params_.anchored ? components_.LargestAnchored(params_.hand) : largest;
-  e.raw_tip = components_.FarthestAcrossGaps(e.blob, params_.hand, merge_gap_, merge_min_area_);
+  e.blob = params_.anchored ? components_.LargestAnchored(origin()) : largest;
+  e.raw_tip = components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_);
 
   if (!moving) {
     e.reason = ToolReason::kStillBackground;
@@ -239,7 +251,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.reason = ToolReason::kNoBlob;
   } else if (OnFarBorder(e.raw_tip)) {
     e.reason = ToolReason::kTipOnBorder;
-  } else if (!HasOutline(luma, e)) {
+  } else if (!HasOutline(in, e)) {  // at the exposure edge_step was chosen at
     e.reason = ToolReason::kWeakOutline;
   } else {
     // A believable blob: it enters the history whether or not it is a jump, so that a tip that

@@ -87,12 +87,14 @@ TEST(ToolTracker, WithTheOutlineGateItSaysLessAndNeverFarOff) {
 
 TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
   const std::vector<cv::Mat> frames = testing::MakeScene({.frames = 40});
-  ToolParams paper;  // largest blob, no joining, no thin parts, no support map: seed 001's steps 1-5
+  ToolParams
+      paper;  // largest blob, no joining, no thin parts, no support map: seed 001's steps 1-5
   paper.anchored = false;
   paper.merge_gap_px = 0;
   paper.thin_k = 0;
   paper.support = false;
   paper.min_edge_support = 0;
+  paper.exposure = false;
   Tracker t(paper);
   testing::OpenCvToolDetector reference(10, 13, 11, /*right_hand=*/true);
   int compared = 0;
@@ -156,6 +158,27 @@ TEST(ToolTracker, APlainRegionThatStaysStillForASecondDoesNotCarryTheTipAway) {
   }
   EXPECT_EQ(away, 0);
   EXPECT_GT(away_without, 5) << "the scene should fool the mean-frame mask alone";
+}
+
+TEST(ToolTracker, KeepsTheToolThroughAnAutoExposureStep) {
+  // From frame 30 the camera's gain is 20 % lower: the whole frame, the held tool with it.
+  const testing::SceneSpec spec{.frames = 50};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  for (size_t i = 30; i < frames.size(); ++i) frames[i].convertTo(frames[i], CV_8U, 0.8);
+  ToolParams with;
+  with.min_edge_support = 0;  // the mask's answer on every frame (the gate is tested above)
+  ToolParams without = with;
+  without.exposure = false;
+  auto tips_after_step = [&](const ToolParams& p) {
+    const std::vector<ToolEstimate> est = Track(frames, p);
+    int right = 0;
+    for (size_t i = 30; i < 42; ++i) {
+      right += est[i].state == ToolState::kTracking && Distance(est[i].tip, spec.tip) < 10;
+    }
+    return right;
+  };
+  EXPECT_GE(tips_after_step(with), 11);    // the step is divided out
+  EXPECT_LE(tips_after_step(without), 5);  // the tool fails |I - M| <= h for most of a window
 }
 
 TEST(ToolTracker, NeverMakesUpATipWhenTheCameraIsStill) {

@@ -9,7 +9,6 @@
 #include "fs/vision/components.h"
 #include "fs/vision/mean_window.h"
 #include "fs/vision/morphology.h"
-#include "fs/vision/target.h"
 #include "support/test_images.h"
 
 namespace fs::vision {
@@ -352,94 +351,6 @@ TEST(Components, TheTipJoinsABowlAheadAcrossACutNeckButNotASpeckToTheSide) {
       << joined.x << "," << joined.y;  // the bowl's far edge, along the tool
   EXPECT_GT(std::hypot(cut.x - joined.x, cut.y - joined.y), 20.0);
   EXPECT_EQ(cc.FarthestAcrossGaps(tool, Hand::kRight, 0, 50), cut);
-}
-
-// ---- colour target ----
-
-TEST(TargetFinder, MomentsMatchOpenCvOnTheThresholdedChroma) {
-  cv::RNG rng(6);
-  std::vector<cv::Mat> images;
-  for (const std::string& path : RealPhotoPaths()) images.push_back(LoadRealBgr(path, {640, 480}));
-  for (int i = 0; i < 3; ++i) {
-    cv::Mat noise(480, 640, CV_8UC3);
-    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
-    images.push_back(noise);
-  }
-  for (cv::Mat& img : images) {
-    // A red disc and a skin-coloured disc: the first must count, the second must not.
-    cv::circle(img, {rng.uniform(60, 580), rng.uniform(60, 420)}, 40, {40, 40, 200}, cv::FILLED);
-    cv::circle(img, {rng.uniform(60, 580), rng.uniform(60, 420)}, 40, {140, 170, 220}, cv::FILLED);
-    const testing::I420Frame frame = testing::ToI420(img);
-    const TargetParams params;
-    Workspace ws(TargetFinder::BytesNeeded(640, 480));
-    TargetFinder finder;
-    ASSERT_EQ(finder.Init(640, 480, params, ws.arena), InitError::kNone);
-    const TargetEstimate t = finder.Process(frame.view);
-
-    // OpenCV: chroma-grid YUV image (luma subsampled at even pixels), inRange, moments.
-    cv::Mat y_sub(240, 320, CV_8U);
-    for (int j = 0; j < 240; ++j) {
-      for (int i = 0; i < 320; ++i) y_sub.at<uint8_t>(j, i) = frame.view.y.Row(2 * j)[2 * i];
-    }
-    const cv::Mat u(240, 320, CV_8U, const_cast<uint8_t*>(frame.view.u));
-    const cv::Mat v(240, 320, CV_8U, const_cast<uint8_t*>(frame.view.v));
-    cv::Mat yuv, pass;
-    cv::merge(std::vector<cv::Mat>{y_sub, u, v}, yuv);
-    cv::inRange(yuv, cv::Scalar(params.y_min, params.u_min, params.v_min),
-                cv::Scalar(params.y_max, params.u_max, params.v_max), pass);
-    const cv::Moments m = cv::moments(pass, /*binaryImage=*/true);
-    ASSERT_EQ(t.moments.m00, static_cast<int64_t>(m.m00));
-    EXPECT_EQ(t.moments.m10, static_cast<int64_t>(m.m10));
-    EXPECT_EQ(t.moments.m01, static_cast<int64_t>(m.m01));
-    EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8U, const_cast<uint8_t*>(finder.mask().data)) !=
-                               pass / 255),
-              0);
-    ASSERT_TRUE(t.found);
-    EXPECT_NEAR(t.x, 2 * m.m10 / m.m00 + 0.5, 1e-9);
-    EXPECT_NEAR(t.y, 2 * m.m01 / m.m00 + 0.5, 1e-9);
-  }
-}
-
-TEST(TargetFinder, FindsTheRedDiscCentreAndIgnoresSkin) {
-  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
-  cv::circle(img, {420, 150}, 30, {40, 40, 200}, cv::FILLED);
-  cv::circle(img, {150, 350}, 50, {140, 170, 220}, cv::FILLED);
-  const testing::I420Frame frame = testing::ToI420(img);
-  Workspace ws(TargetFinder::BytesNeeded(640, 480));
-  TargetFinder finder;
-  ASSERT_EQ(finder.Init(640, 480, TargetParams{}, ws.arena), InitError::kNone);
-  const TargetEstimate t = finder.Process(frame.view);
-  ASSERT_TRUE(t.found);
-  EXPECT_NEAR(t.x, 420, 1.5);
-  EXPECT_NEAR(t.y, 150, 1.5);
-  EXPECT_NEAR(t.area, M_PI * 30 * 30, 0.1 * M_PI * 30 * 30);
-}
-
-TEST(TargetFinder, QuadrantSumsMatchABruteForceSplitOfTheMask) {
-  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
-  cv::circle(img, {300, 200}, 50, {40, 40, 200}, cv::FILLED);
-  const testing::I420Frame frame = testing::ToI420(img);
-  Workspace ws(TargetFinder::BytesNeeded(640, 480));
-  TargetFinder finder;
-  ASSERT_EQ(finder.Init(640, 480, TargetParams{}, ws.arena), InitError::kNone);
-  (void)finder.Process(frame.view);
-  for (Point tip : {Point{300, 200}, Point{0, 0}, Point{639, 479}, Point{281, 233}}) {
-    QuadrantSums expected;
-    const ImageView mask = finder.mask();
-    for (int j = 0; j < mask.height; ++j) {
-      for (int i = 0; i < mask.width; ++i) {
-        if (!mask.Row(j)[i]) continue;
-        const bool right = 2 * i >= tip.x;  // block starts at or right of the tip
-        const bool below = 2 * j >= tip.y;
-        (below ? (right ? expected.q4 : expected.q3) : (right ? expected.q1 : expected.q2)) += 1;
-      }
-    }
-    const QuadrantSums q = finder.Quadrants(tip);
-    EXPECT_EQ(q.q1, expected.q1);
-    EXPECT_EQ(q.q2, expected.q2);
-    EXPECT_EQ(q.q3, expected.q3);
-    EXPECT_EQ(q.q4, expected.q4);
-  }
 }
 
 }  // namespace

@@ -43,10 +43,11 @@ std::string WriteClip(const std::string& name, const std::vector<cv::Mat>& frame
 }
 
 // A waving photo with the tool and a red target: the ring finds both and cues.
+// The target lies on the table near kTargetCentre and moves with the background.
 std::vector<cv::Mat> SceneWithTarget(testing::SceneSpec spec = {.frames = kFrames}) {
-  std::vector<cv::Mat> frames = testing::MakeScene(spec);
-  for (cv::Mat& f : frames) cv::circle(f, kTargetCentre, 25, {40, 40, 200}, cv::FILLED);
-  return frames;
+  spec.target = true;
+  spec.target_at = kTargetCentre;
+  return testing::MakeScene(spec);
 }
 
 struct BenchRun {

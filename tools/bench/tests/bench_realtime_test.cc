@@ -21,10 +21,7 @@ TEST(BenchRealtime, EdgeLogIsCompleteOrderedAndEndsAllOff) {
                            cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30, {640, 480});
     ASSERT_TRUE(writer.isOpened());
     // Waving over a real photo with a red target: guidance cues every 500 ms.
-    for (cv::Mat f : testing::MakeScene({.frames = 45})) {
-      cv::circle(f, {150, 120}, 25, {40, 40, 200}, cv::FILLED);
-      writer.write(f);
-    }
+    for (const cv::Mat& f : testing::MakeScene({.frames = 45, .target = true})) writer.write(f);
   }
   std::unique_ptr<Bench> bench;
   auto bench_made = Bench::Open({.video = path.string(), .preload = true}, {});

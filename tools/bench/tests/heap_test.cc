@@ -89,8 +89,7 @@ namespace {
 class CountingCamera final : public drivers::FrameSource {
  public:
   CountingCamera() {
-    for (cv::Mat bgr : testing::MakeScene({.frames = 30})) {
-      cv::circle(bgr, {150, 120}, 25, {40, 40, 200}, cv::FILLED);  // a target: cues happen
+    for (cv::Mat bgr : testing::MakeScene({.frames = 30, .target = true})) {  // cues happen
       frames_.push_back(testing::ToI420(bgr));
     }
   }

@@ -86,9 +86,9 @@ TEST(TruthCues, ACueTowardTheTargetOnItsLargerAxisIsRight) {
 
 TEST(TruthCues, AwayFromTheTargetOrAlongTheSmallerAxisIsWrong) {
   Scripted s = CueScene();
-  s.records[1].cue = firmware::Cue::kLeft;  // away
-  s.records[2].cue = firmware::Cue::kUp;    // the right sign, but 20 px against 100 px across
-  s.records[3].cue = firmware::Cue::kDown;  // both wrong
+  s.records[1].cue = firmware::Cue::kLeft;       // away
+  s.records[2].cue = firmware::Cue::kUp;         // the right sign, but 20 px against 100 px across
+  s.records[3].cue = firmware::Cue::kDown;       // both wrong
   s.records[4].cue = firmware::Cue::kOutOfView;  // not a direction cue: not counted
   const CueAccuracy c = CompareCues(s.records, s.truth, {});
   EXPECT_EQ(c.cues, 3);
@@ -179,6 +179,24 @@ TEST(TruthMotions, TheWindowEndsFifteenFramesAfterTheEventStarted) {
   EXPECT_EQ(Counts(m, "roll_left")[Column(Motion::kRollLeft)], 1);
   EXPECT_EQ(Counts(m, "roll_right")[MotionConfusion::kNoneColumn], 1);
   EXPECT_EQ(m.unmatched, 2);
+}
+
+TEST(TruthMotions, UnsureIsNeverCorrectAndNoWrongSequenceButAWrongClassIs) {
+  Scripted s(200);
+  s.Label(10, 25, "bump");
+  s.Verdict(12, Motion::kUnsure);  // said it did not know: no sequence
+  s.Label(60, 75, "miss");
+  s.Verdict(62, Motion::kBump);       // the wrong sequence
+  s.Verdict(120, Motion::kRollLeft);  // a sequence with no event
+  s.Verdict(150, Motion::kUnsure);    // an unsure with no event plays nothing either
+  const MotionConfusion m = CompareMotions(s.records, s.truth);
+  EXPECT_EQ(m.events, 2);
+  EXPECT_EQ(m.correct, 0);
+  EXPECT_EQ(m.unsure, 1);
+  EXPECT_EQ(Counts(m, "bump")[Column(Motion::kUnsure)], 1);
+  EXPECT_EQ(m.unmatched, 2);
+  EXPECT_EQ(m.wrong_sequences, 2);    // frame 62 and frame 120
+  EXPECT_FALSE(HasRow(m, "unsure"));  // no event is "unsure"
 }
 
 TEST(TruthMotions, AnUnknownLabelGetsARowOfItsOwn) {
@@ -402,12 +420,14 @@ TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
   EXPECT_EQ(t["target_frames"].get<int>(), run.compared.target.frames);
   EXPECT_GT(t["target_detect_rate"].get<double>(), 0.9);
   EXPECT_EQ(t["motion_confusion"]["window_frames"].get<int>(), MotionConfusion::kWindowFrames);
-  EXPECT_EQ(t["motion_confusion"]["columns"].size(), 5u);
+  EXPECT_EQ(t["motion_confusion"]["columns"].size(), 6u);  // four classes, unsure, none
   EXPECT_EQ(t["motion_confusion"]["rows"]["roll_right"]["roll_right"].get<int>(), 1);
   EXPECT_EQ(t["motion_confusion"]["rows"]["roll_right"]["none"].get<int>(), 0);
   EXPECT_EQ(t["motion_events"].get<int>(), 1);
   EXPECT_DOUBLE_EQ(t["motion_accuracy"].get<double>(), 1.0);
   EXPECT_EQ(t["motion_unmatched_verdicts"].get<int>(), 0);
+  EXPECT_EQ(t["motion_unsure"].get<int>(), 0);
+  EXPECT_EQ(t["wrong_sequences"].get<int>(), 0);
 }
 
 }  // namespace

@@ -25,4 +25,24 @@ inline constexpr const char* TactorName(int line) {
 // (bottom-right for a right hand, bottom-left for a left hand).
 enum class Hand : uint8_t { kRight, kLeft };
 
+// Where the tool comes into the view: from the bottom corner on the hand's side (the ring worn on
+// the side of the finger), or from the middle of the bottom edge (worn on top of it, or a gripper
+// as in the ADA frames).
+enum class Entry : uint8_t { kCorner, kBottom };
+
+// The point the tool enters the view from. The tip is the tool pixel farthest from it, and the
+// tool points from it through the tip.
+struct ToolOrigin {
+  Hand hand = Hand::kRight;
+  Entry entry = Entry::kCorner;
+  constexpr ToolOrigin(Hand h = Hand::kRight, Entry e = Entry::kCorner)  // NOLINT: from a Hand
+      : hand(h), entry(e) {}
+  // Twice its x in a frame `width` wide (the bottom centre of an even width is a half pixel);
+  // its y is the bottom row.
+  constexpr int TwiceX(int width) const {
+    if (entry == Entry::kBottom) return width - 1;
+    return hand == Hand::kRight ? 2 * (width - 1) : 0;
+  }
+};
+
 }  // namespace fs

@@ -10,7 +10,9 @@
 
 namespace fs::firmware {
 
-enum class Motion : uint8_t { kNone, kMiss, kBump, kRollLeft, kRollRight };
+// kUnsure: the target moved like an event but like none of the four clearly enough to say which;
+// the ring plays no sequence (a wrong one sends the hand the wrong way).
+enum class Motion : uint8_t { kNone, kMiss, kBump, kRollLeft, kRollRight, kUnsure };
 const char* MotionName(Motion motion);
 
 struct ContactParams {
@@ -22,6 +24,10 @@ struct ContactParams {
   double bump_shrink = 0.15;  // area drop over the window that favours bump in the vote
   int refractory_ms = 1500;   // after a verdict, no new contact for this long
   double hand_moving = 0.20;  // share of moving background tiles that means the hand moved
+  // "Not sure" (Motion::kUnsure, no sequence), below which a verdict is not given:
+  double unsure_score = 0.4;    // best prototype score (a cosine, plus the area bonus)
+  double unsure_margin = 0.05;  // best minus second best (both from clipgen tuning seeds)
+  double unsure_along = 0.25;   // |cos| of the motion to the tool when the hand moved
 
   static constexpr int kMaxWindow = 16;
 };
@@ -50,6 +56,10 @@ struct ContactParams {
 //      shrinks) and plus 0.2 for miss when s >= 1 (passing over it, it grows);
 //   2. the target left the view while moving fast, or while growing: the same vote on the last
 //      window, else miss.
+// "Not sure" instead of a verdict: in rule 1 when the best score is below unsure_score (the
+// motion is more than ~60 degrees from every prototype) or within unsure_margin of the second
+// (two classes fit alike); in rule 0 when the motion runs across the tool (|cos| < unsure_along).
+// The ring then plays no sequence: a wrong correction is worse than none.
 // Area alone is not a verdict: the tool hides part of a target that slides under it, so a
 // shrinking target may be passing behind the tip, not pushed ahead.
 // Contact starts when the contact test passes and lasts while the target stays visible within
@@ -57,7 +67,7 @@ struct ContactParams {
 // contact, then refractory_ms of quiet.
 class ContactClassifier {
  public:
-  ContactClassifier(const ContactParams& params, Hand hand, int width, int height);
+  ContactClassifier(const ContactParams& params, ToolOrigin origin, int width, int height);
 
   // One frame. `imminent`: the contact test passed. `visible`: the target was found.
   // `tip`: the reference point; `q`: quadrant sums around it (valid when visible).
@@ -85,8 +95,8 @@ class ContactClassifier {
   Motion Vote(vision::Point tip) const;
 
   ContactParams params_;
-  int corner_x_ = 0;
-  int corner_y_ = 0;
+  double corner_x_ = 0;  // the tool's origin (base/ring.h)
+  double corner_y_ = 0;
   double move_px_ = 0;
   double hold_radius_ = 0;
   bool in_contact_ = false;

@@ -80,7 +80,7 @@ struct Decision {
 
 class Policy {
  public:
-  Policy(const GuidanceParams& guidance, const ContactParams& contact, Hand hand, int width,
+  Policy(const GuidanceParams& guidance, const ContactParams& contact, ToolOrigin origin, int width,
          int height);
 
   // One frame. `q` is the quadrant sums around the tip (tool mode) or aim point (reach mode),

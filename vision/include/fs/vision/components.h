@@ -32,18 +32,20 @@ class Components {
   // Labels `image` and returns its largest component.
   Blob Largest(const BitImage& image);
 
-  // The pixel of `blob` farthest (Euclidean) from the hand corner: bottom-right for a right hand,
-  // bottom-left for a left hand. The first such pixel in raster order wins a tie.
-  // Returns {-1, -1} for an empty blob. Valid until the next Largest().
-  Point FarthestFromCorner(const Blob& blob, Hand hand) const;
+  // The pixel of `blob` farthest (Euclidean) from the tool's origin: the bottom-right corner for a
+  // right hand, bottom-left for a left hand, the bottom centre for Entry::kBottom. The first such
+  // pixel in raster order wins a tie. Returns {-1, -1} for an empty blob. Valid until the next
+  // Largest().
+  Point FarthestFromCorner(const Blob& blob, ToolOrigin origin) const;
 
   // Writes 1 on the blob's pixels and 0 elsewhere into `out` (drawing and tests).
   void Render(const Blob& blob, const MutableImageView& out) const;
 
   // The largest component of the last Largest() that is anchored at the hand: it touches the
   // hand-side half of the bottom row, or the hand-side column in the lower half of the frame (a
-  // hand-held tool enters the view from the hand's corner). area 0 when none is.
-  Blob LargestAnchored(Hand hand) const;
+  // hand-held tool enters the view from the hand's corner); for Entry::kBottom, the middle half
+  // of the bottom row. area 0 when none is.
+  Blob LargestAnchored(ToolOrigin origin) const;
 
   // Tip of a tool whose thin neck the opening cut (design §2 step 5, extended): starting from
   // `tool`, components of at least min_area whose box lies within gap_px of the current tip,
@@ -51,7 +53,7 @@ class Components {
   // farther from the corner are joined (up to kMaxJoined); the tip is the farthest pixel of the
   // union. gap_px = 0 gives FarthestFromCorner(tool).
   static constexpr int kMaxJoined = 4;
-  Point FarthestAcrossGaps(const Blob& tool, Hand hand, int gap_px, int min_area) const;
+  Point FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int gap_px, int min_area) const;
 
   // Evidence that a blob is a thing with an outline, not a plain region that merely did not
   // change: of its run ends away from the left and right edges of the image, how many sit on an
@@ -65,6 +67,30 @@ class Components {
   };
   EdgeSupport EdgeSupportOf(const Blob& blob, ImageView luma, int min_step) const;
 
+  // A component of the last Largest() with its first moments: the target's pieces.
+  struct Piece {
+    int area = 0;
+    Box box;
+    int root = -1;
+    int64_t sum_x = 0;  // sum of x over its pixels
+    int64_t sum_y = 0;
+  };
+  // The components of at least min_area pixels, largest first (a tie keeps raster order), at
+  // most out.size() of them, with their moments. Returns how many were written.
+  int Pieces(int min_area, std::span<Piece> out) const;
+
+  // How many pixels of component `root` are set in `mask`, where this image's pixel (x, y) is
+  // the mask's (scale * x, scale * y): scale 2 reads a full-frame mask from the chroma grid.
+  int OverlapOf(int root, const BitImage& mask, int scale) const;
+
+  // f(x0, x1, y) for each run (inclusive ends) of component `root`, top to bottom.
+  template <class F>
+  void ForEachRun(int root, F&& f) const {
+    for (int i = root; i >= 0 && i < run_count_; ++i) {  // a component's runs start at its root
+      if (parent_[i] == root) f(int{runs_[i].x0}, int{runs_[i].x1}, int{runs_[i].y});
+    }
+  }
+
   int run_count() const { return run_count_; }
   int component_count() const { return component_count_; }
 
@@ -76,14 +102,16 @@ class Components {
   };
   int Find(int i);
   void Union(int a, int b);
-  // Farthest pixel from the hand corner over the components named by roots[0..count).
-  Point FarthestOf(const int* roots, int count, Hand hand, int64_t* distance2) const;
+  // Farthest pixel from the origin over the components named by roots[0..count); distance2 is
+  // in quarter pixels (twice the coordinates, squared).
+  Point FarthestOf(const int* roots, int count, ToolOrigin origin, int64_t* distance2) const;
 
   enum AnchorBits : uint8_t {
     kBottomLeftHalf = 1,
     kBottomRightHalf = 2,
-    kLowerLeft = 4,   // the left column, lower half
-    kLowerRight = 8,  // the right column, lower half
+    kLowerLeft = 4,      // the left column, lower half
+    kLowerRight = 8,     // the right column, lower half
+    kBottomMiddle = 16,  // the middle half of the bottom row
   };
 
   int width_ = 0;

@@ -1,6 +1,23 @@
 // Colour target: threshold in YUV straight from the camera, centroid from first moments
 // (design §2 step 7; seed 001 eq. 2, seed 003's moment centroid).
 //
+// The paper's centroid is over every pixel of the target colour. Off our own clips that is wrong
+// whenever more than one red thing is in view (a napkin, a tomato, a red lid beside the
+// strawberry: the centroid lands between them) or when the hand holds something red (it sits in
+// the frame for seconds, and the ring would guide the tool to itself). So the colour mask is
+// cut into pieces (connected components, 8-connectivity), and:
+//   - held red is not a target: while the background moves, a piece whose pixels are mostly in
+//     the tool tracker's opened mask (stationary, and on the long-term support map when that is
+//     on) moves with the hand, not the world (`held`; the firmware passes it in tool mode only);
+//   - pieces within group_px of each other are one target (the tool splits a target it covers);
+//   - a group larger than max_area is no target: a bite of food at the tool's distance is a few
+//     thousand pixels; a red napkin, a plate or a picture on the table is bigger;
+//   - a target seen on one of the last kTrackFrames frames is followed: the nearest group within
+//     gate_px of where it was, unless a second group is almost as near;
+//   - otherwise the largest group is the target only when it is `dominance` times the next: two
+//     red things of a size are ambiguous, and the ring reports no target rather than guess.
+//     dominance = 0 is the paper's rule: the centroid of every pixel of the colour, no pieces.
+//
 // The test runs on the 4:2:0 chroma grid (one sample per 2x2 luma pixels, luma taken at the
 // top-left of each 2x2), so it costs a quarter of the frame. Results are in full-frame pixels:
 // a chroma sample (i, j) stands for the 2x2 block whose centre is (2i + 0.5, 2j + 0.5), and the
@@ -11,6 +28,7 @@
 #include <cstdint>
 #include <span>
 
+#include "fs/vision/components.h"
 #include "fs/vision/image.h"
 #include "fs/vision/status.h"
 
@@ -26,6 +44,16 @@ struct TargetParams {
   uint8_t v_min = 165;
   uint8_t v_max = 255;
   int min_area = 60;  // full-frame pixels at 640x480 (scaled with the frame): below it, no target
+  // Choosing among several red things (above). Pixels are for 640x480, scaled with the width.
+  int group_px = 24;         // pieces this close (box gap) are one target, 0..kMaxGroupPx
+  int gate_px = 120;         // a tracked target moves at most this far between sightings
+  int max_area = 12000;      // full-frame px at 640x480: a bigger red region is not a target; 0 off
+  double dominance = 3.0;    // area ratio over the next group that makes the largest the target
+  bool exclude_held = true;  // red that stays put while the background moves is held, not a target
+
+  static constexpr int kMaxGroupPx = 200;
+  static constexpr int kTrackFrames = 15;  // 0.5 s at 30 fps: longer unseen, acquire afresh
+  static constexpr int kMaxPieces = 16;    // the largest pieces considered; the rest are specks
 };
 
 struct Moments {
@@ -38,8 +66,12 @@ struct TargetEstimate {
   bool found = false;
   double x = -1;  // full-frame pixels
   double y = -1;
-  int area = 0;  // full-frame pixels (4 per chroma sample)
+  int area = 0;  // full-frame pixels (4 per chroma sample) of the chosen target
   Moments moments;
+  bool ambiguous = false;  // several red things of a size and none tracked: no target
+  int groups = 0;          // candidate targets (groups of at least min_area, at most max_area)
+  int too_big = 0;         // red groups left out as larger than max_area
+  int held_area = 0;       // full-frame pixels of red left out as held by the hand
 };
 
 // Sums of c(x, y) over the four quadrants around a point (seed 001 §2.2.2), in chroma samples:
@@ -58,9 +90,14 @@ class TargetFinder {
   static size_t BytesNeeded(int width, int height);
   [[nodiscard]] InitError Init(int width, int height, const TargetParams& params, Arena& arena);
 
-  TargetEstimate Process(const YuvView& frame);
+  // `held`: the tool tracker's opened mask (full frame) on a frame whose background moved, in
+  // tool mode; nullptr otherwise (then no red is taken for held).
+  TargetEstimate Process(const YuvView& frame, const BitImage* held = nullptr);
 
-  // Quadrant sums of the last Process() mask around `center` (full-frame pixels).
+  // Forgets the tracked target (camera restarted, clip looped).
+  void Reset() { since_seen_ = TargetParams::kTrackFrames + 1; }
+
+  // Quadrant sums of the last Process() target's pixels around `center` (full-frame pixels).
   QuadrantSums Quadrants(Point center) const;
 
   // c(x, y) of the last Process() on the chroma grid: 1 where the colour passes, else 0.
@@ -74,7 +111,27 @@ class TargetFinder {
   int chroma_width_ = 0;
   int chroma_height_ = 0;
   int min_samples_ = 1;
+  struct Group {
+    int64_t area = 0;       // chroma samples
+    double cx = 0, cy = 0;  // chroma grid
+    uint16_t members = 0;   // bit k: pieces_[k] belongs to it
+  };
+  TargetEstimate PaperCentroid(const Moments& all);
+  int Groups(int pieces, Group* groups, TargetEstimate& t) const;
+  QuadrantSums MaskQuadrants(int ci, int cj) const;  // over the whole mask (the paper's)
+  int Choose(const Group* groups, int count, TargetEstimate& t) const;
+  int64_t max_samples_ = 0;  // max_area in chroma samples; 0: no limit
+
   std::span<uint8_t> mask_;
+  BitImage bits_;  // mask_ packed, for the labelling
+  Components components_;
+  Components::Piece pieces_[TargetParams::kMaxPieces];
+  uint16_t chosen_ = 0;  // pieces_ of the last target (bit k)
+  int piece_count_ = 0;
+  int group_gap_ = 0;  // chroma samples
+  int64_t gate2_ = 0;  // chroma samples squared
+  double last_cx_ = 0, last_cy_ = 0;
+  int since_seen_ = TargetParams::kTrackFrames + 1;
 };
 
 }  // namespace fs::vision

@@ -27,6 +27,7 @@
 #include <cstdint>
 
 #include "fs/vision/components.h"
+#include "fs/vision/exposure.h"
 #include "fs/vision/image.h"
 #include "fs/vision/mean_window.h"
 #include "fs/vision/morphology.h"
@@ -40,6 +41,7 @@ struct ToolParams {
   int h = 13;  // stationary threshold on |I - M|, 0..255
   int k = 11;  // opening square, odd, 1..Morphology::kMaxK
   Hand hand = Hand::kRight;
+  Entry entry = Entry::kCorner;  // where the tool enters: the hand's corner or the bottom centre
   // Pixel quantities below are for 640x480 and scale with the frame width.
   int block = 40;                   // motion-test tile size, kMinBlock..kMaxBlock
   double min_moving_blocks = 0.30;  // fraction of tiles that must move, 0..1
@@ -65,6 +67,9 @@ struct ToolParams {
   // halved the frames with a tip and missed contact events.
   double min_edge_support = 0.5;
   int edge_step = 12;  // luma step that counts as an edge, 1..255
+  // Divide out the camera's exposure changes before the mean window (exposure.h). false: the
+  // frames as they come (the paper's).
+  bool exposure = true;
 
   // The limits the kernels are built for. The config's key table takes its ranges for these
   // fields from here; the other fields' ranges are the key table's alone.
@@ -155,6 +160,8 @@ class ToolTracker {
   const Components& components() const { return components_; }
   const ToolParams& params() const { return params_; }
   const SupportMap& support() const { return support_; }
+  const ExposureCompensator& exposure() const { return exposure_; }
+  ToolOrigin origin() const { return {params_.hand, params_.entry}; }
 
  private:
   bool IsJump(Point raw) const;
@@ -181,6 +188,7 @@ class ToolTracker {
   Components components_;
   BitImage stationary_;
   BitImage opened_;
+  bool have_opened_ = false;  // opened_ holds a frame's mask (the exposure estimate reads it)
   // The last persist_frames stationary masks (a ring), their AND, and its thin opening.
   BitImage recent_[ToolParams::kMaxPersist];
   int recent_count_ = 0;
@@ -188,6 +196,7 @@ class ToolTracker {
   BitImage persistent_;
   BitImage thin_;
   SupportMap support_;
+  ExposureCompensator exposure_;
 
   Point history_[ToolParams::kMaxHistory];
   int history_count_ = 0;

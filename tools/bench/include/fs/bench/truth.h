@@ -59,8 +59,9 @@ TargetAccuracy CompareTargets(const std::vector<FrameRecord>& records,
 struct MotionConfusion {
   static constexpr int kWindowFrames = 15;  // 0.5 s at 30 fps: the corrective cue is still useful
   // Columns: the ring's verdict.
-  static constexpr std::array<Motion, 4> kVerdicts = {Motion::kMiss, Motion::kBump,
-                                                      Motion::kRollLeft, Motion::kRollRight};
+  // "unsure" is a verdict that is never correct: the ring said it did not know.
+  static constexpr std::array<Motion, 5> kVerdicts = {
+      Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight, Motion::kUnsure};
   static constexpr size_t kNoneColumn = kVerdicts.size();
   struct Row {
     std::string event;                               // truth label ("miss", "bump", ...)
@@ -70,7 +71,11 @@ struct MotionConfusion {
   std::vector<Row> rows;  // miss, bump, roll_left, roll_right, then any other label in the truth
   int events = 0;
   int correct = 0;  // verdicts named like their event (MotionName == event label)
+  int unsure = 0;   // events whose verdict was "unsure" (no sequence played)
   int unmatched = 0;
+  // Sequences the wearer felt that were wrong: a verdict of another class in an event's window,
+  // or a verdict (not "unsure") outside every window.
+  int wrong_sequences = 0;
   double accuracy() const { return events > 0 ? static_cast<double>(correct) / events : 0.0; }
 };
 MotionConfusion CompareMotions(const std::vector<FrameRecord>& records,
@@ -102,8 +107,8 @@ struct CueAccuracy {
   bool has_rate() const { return judged > 0; }
   double wrong_rate() const { return judged > 0 ? static_cast<double>(wrong) / judged : 0.0; }
 };
-CueAccuracy CompareCues(const std::vector<FrameRecord>& records,
-                        const std::vector<TruthRow>& truth, const CueJudge& judge);
+CueAccuracy CompareCues(const std::vector<FrameRecord>& records, const std::vector<TruthRow>& truth,
+                        const CueJudge& judge);
 
 // Everything --truth adds to the summary, the report and the CSV.
 struct TruthComparison {

@@ -1,0 +1,247 @@
+// The colour target: the paper's centroid against OpenCV, and the choice among red things.
+#include "fs/vision/target.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "support/test_images.h"
+
+namespace fs::vision {
+namespace {
+
+using testing::LoadRealBgr;
+using testing::RealPhotoPaths;
+
+struct Workspace {
+  std::vector<std::byte> memory;
+  Arena arena;
+  explicit Workspace(size_t bytes) : memory(bytes), arena(memory) {}
+};
+
+TargetParams Paper() {
+  TargetParams p;
+  p.dominance = 0;
+  return p;
+}
+
+const cv::Scalar kRed(40, 40, 200);
+
+// A finder over one real photo, fed frames with red discs drawn on it.
+struct Finder {
+  explicit Finder(const TargetParams& params = {}) : ws(TargetFinder::BytesNeeded(640, 480)) {
+    EXPECT_EQ(finder.Init(640, 480, params, ws.arena), InitError::kNone);
+  }
+  TargetEstimate See(const std::vector<std::pair<cv::Point, int>>& discs,
+                     const BitImage* held = nullptr) {
+    cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+    for (const auto& [centre, radius] : discs) cv::circle(img, centre, radius, kRed, cv::FILLED);
+    frame = testing::ToI420(img);
+    return finder.Process(frame.view, held);
+  }
+  Workspace ws;
+  TargetFinder finder;
+  testing::I420Frame frame;
+};
+
+// The paper's rule (dominance 0): the centroid of every pixel of the colour.
+TEST(TargetFinder, ThePapersMomentsMatchOpenCvOnTheThresholdedChroma) {
+  cv::RNG rng(6);
+  std::vector<cv::Mat> images;
+  for (const std::string& path : RealPhotoPaths()) images.push_back(LoadRealBgr(path, {640, 480}));
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat noise(480, 640, CV_8UC3);
+    rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+    images.push_back(noise);
+  }
+  for (cv::Mat& img : images) {
+    // A red disc and a skin-coloured disc: the first must count, the second must not.
+    cv::circle(img, {rng.uniform(60, 580), rng.uniform(60, 420)}, 40, {40, 40, 200}, cv::FILLED);
+    cv::circle(img, {rng.uniform(60, 580), rng.uniform(60, 420)}, 40, {140, 170, 220}, cv::FILLED);
+    const testing::I420Frame frame = testing::ToI420(img);
+    const TargetParams params = Paper();
+    Workspace ws(TargetFinder::BytesNeeded(640, 480));
+    TargetFinder finder;
+    ASSERT_EQ(finder.Init(640, 480, params, ws.arena), InitError::kNone);
+    const TargetEstimate t = finder.Process(frame.view);
+
+    // OpenCV: chroma-grid YUV image (luma subsampled at even pixels), inRange, moments.
+    cv::Mat y_sub(240, 320, CV_8U);
+    for (int j = 0; j < 240; ++j) {
+      for (int i = 0; i < 320; ++i) y_sub.at<uint8_t>(j, i) = frame.view.y.Row(2 * j)[2 * i];
+    }
+    const cv::Mat u(240, 320, CV_8U, const_cast<uint8_t*>(frame.view.u));
+    const cv::Mat v(240, 320, CV_8U, const_cast<uint8_t*>(frame.view.v));
+    cv::Mat yuv, pass;
+    cv::merge(std::vector<cv::Mat>{y_sub, u, v}, yuv);
+    cv::inRange(yuv, cv::Scalar(params.y_min, params.u_min, params.v_min),
+                cv::Scalar(params.y_max, params.u_max, params.v_max), pass);
+    const cv::Moments m = cv::moments(pass, /*binaryImage=*/true);
+    ASSERT_EQ(t.moments.m00, static_cast<int64_t>(m.m00));
+    EXPECT_EQ(t.moments.m10, static_cast<int64_t>(m.m10));
+    EXPECT_EQ(t.moments.m01, static_cast<int64_t>(m.m01));
+    EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8U, const_cast<uint8_t*>(finder.mask().data)) !=
+                               pass / 255),
+              0);
+    ASSERT_TRUE(t.found);
+    EXPECT_NEAR(t.x, 2 * m.m10 / m.m00 + 0.5, 1e-9);
+    EXPECT_NEAR(t.y, 2 * m.m01 / m.m00 + 0.5, 1e-9);
+  }
+}
+
+TEST(TargetFinder, FindsTheRedDiscCentreAndIgnoresSkin) {
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::circle(img, {420, 150}, 30, {40, 40, 200}, cv::FILLED);
+  cv::circle(img, {150, 350}, 50, {140, 170, 220}, cv::FILLED);
+  const testing::I420Frame frame = testing::ToI420(img);
+  Workspace ws(TargetFinder::BytesNeeded(640, 480));
+  TargetFinder finder;
+  ASSERT_EQ(finder.Init(640, 480, TargetParams{}, ws.arena), InitError::kNone);
+  const TargetEstimate t = finder.Process(frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 420, 1.5);
+  EXPECT_NEAR(t.y, 150, 1.5);
+  EXPECT_NEAR(t.area, M_PI * 30 * 30, 0.1 * M_PI * 30 * 30);
+}
+
+TEST(TargetFinder, ThePapersQuadrantSumsMatchABruteForceSplitOfTheMask) {
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::circle(img, {300, 200}, 50, {40, 40, 200}, cv::FILLED);
+  const testing::I420Frame frame = testing::ToI420(img);
+  Workspace ws(TargetFinder::BytesNeeded(640, 480));
+  TargetFinder finder;
+  ASSERT_EQ(finder.Init(640, 480, Paper(), ws.arena), InitError::kNone);
+  (void)finder.Process(frame.view);
+  for (Point tip : {Point{300, 200}, Point{0, 0}, Point{639, 479}, Point{281, 233}}) {
+    QuadrantSums expected;
+    const ImageView mask = finder.mask();
+    for (int j = 0; j < mask.height; ++j) {
+      for (int i = 0; i < mask.width; ++i) {
+        if (!mask.Row(j)[i]) continue;
+        const bool right = 2 * i >= tip.x;  // block starts at or right of the tip
+        const bool below = 2 * j >= tip.y;
+        (below ? (right ? expected.q4 : expected.q3) : (right ? expected.q1 : expected.q2)) += 1;
+      }
+    }
+    const QuadrantSums q = finder.Quadrants(tip);
+    EXPECT_EQ(q.q1, expected.q1);
+    EXPECT_EQ(q.q2, expected.q2);
+    EXPECT_EQ(q.q3, expected.q3);
+    EXPECT_EQ(q.q4, expected.q4);
+  }
+}
+
+// The chosen target's moments are those of its connected component, as OpenCV labels it.
+TEST(TargetFinder, TheTargetsMomentsAreItsComponentsAsOpenCvLabelsIt) {
+  Finder f;
+  const TargetEstimate t = f.See({{{420, 150}, 40}, {{150, 350}, 18}});
+  ASSERT_TRUE(t.found);
+  const cv::Mat mask(240, 320, CV_8U, const_cast<uint8_t*>(f.finder.mask().data));
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8);
+  int largest = 1;
+  for (int i = 2; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA)) largest = i;
+  }
+  const cv::Moments m = cv::moments(labels == largest, /*binaryImage=*/true);
+  EXPECT_EQ(t.moments.m00, static_cast<int64_t>(m.m00));
+  EXPECT_EQ(t.moments.m10, static_cast<int64_t>(m.m10));
+  EXPECT_EQ(t.moments.m01, static_cast<int64_t>(m.m01));
+  EXPECT_NEAR(t.x, 420, 1.5);
+  EXPECT_NEAR(t.y, 150, 1.5);
+  EXPECT_EQ(t.groups, 2);
+}
+
+TEST(TargetFinder, TwoRedThingsOfASizeAreAmbiguousAndGiveNoTarget) {
+  Finder f;
+  const TargetEstimate t = f.See({{{420, 150}, 30}, {{150, 350}, 26}});
+  EXPECT_FALSE(t.found);
+  EXPECT_TRUE(t.ambiguous);
+  EXPECT_EQ(t.groups, 2);
+  // The paper's rule takes their joint centroid, between the two, on neither.
+  Finder paper(Paper());
+  const TargetEstimate p = paper.See({{{420, 150}, 30}, {{150, 350}, 26}});
+  ASSERT_TRUE(p.found);
+  EXPECT_GT(std::hypot(p.x - 420, p.y - 150), 100);
+  EXPECT_GT(std::hypot(p.x - 150, p.y - 350), 100);
+}
+
+TEST(TargetFinder, AFollowedTargetKeepsItsPlaceWhenABiggerRedThingComesIntoView) {
+  Finder f;
+  ASSERT_TRUE(f.See({{{300, 200}, 25}}).found);
+  // The world moved 30 px; a napkin three times the target's size entered 280 px away.
+  const TargetEstimate t = f.See({{{330, 210}, 25}, {{600, 420}, 45}});
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 330, 1.5);
+  EXPECT_NEAR(t.y, 210, 1.5);
+  // Unseen for longer than kTrackFrames, it is acquired afresh: the napkin dominates.
+  for (int i = 0; i <= TargetParams::kTrackFrames; ++i) (void)f.See({});
+  const TargetEstimate later = f.See({{{330, 210}, 25}, {{600, 420}, 45}});
+  ASSERT_TRUE(later.found);
+  EXPECT_NEAR(later.x, 600, 2);
+}
+
+TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTarget) {
+  Finder f;
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::rectangle(img, {60, 60}, {220, 220}, kRed, cv::FILLED);  // a napkin, 160 x 160 px
+  cv::circle(img, {450, 300}, 20, kRed, cv::FILLED);           // a strawberry
+  f.frame = testing::ToI420(img);
+  const TargetEstimate t = f.finder.Process(f.frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 450, 1.5);
+  EXPECT_NEAR(t.y, 300, 1.5);
+  EXPECT_EQ(t.too_big, 1);
+  // The napkin alone is no target either.
+  cv::Mat napkin = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::rectangle(napkin, {60, 60}, {220, 220}, kRed, cv::FILLED);
+  f.frame = testing::ToI420(napkin);
+  EXPECT_FALSE(f.finder.Process(f.frame.view).found);
+}
+
+TEST(TargetFinder, ATargetTheToolCutsInTwoIsOneTarget) {
+  Finder f;
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::circle(img, {300, 200}, 40, kRed, cv::FILLED);
+  cv::line(img, {250, 140}, {350, 260}, {200, 200, 200}, 12);  // the spoon's handle across it
+  f.frame = testing::ToI420(img);
+  const TargetEstimate t = f.finder.Process(f.frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_EQ(t.groups, 1);
+  EXPECT_NEAR(t.x, 300, 3);
+  EXPECT_NEAR(t.y, 200, 3);
+  // The quadrant sums count both halves, about the centre.
+  const QuadrantSums q = f.finder.Quadrants({300, 200});
+  EXPECT_EQ(q.Total(), t.moments.m00);
+  EXPECT_GT(q.q1, 0);
+  EXPECT_GT(q.q3, 0);
+}
+
+TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
+  Finder f;
+  // The tracker's opened mask: the tool, with a red part near its end at (500, 380).
+  cv::Mat tool = cv::Mat::zeros(480, 640, CV_8U);
+  cv::line(tool, {639, 479}, {480, 360}, 1, 50);
+  const testing::OwnedBits held = testing::Pack(tool);
+  const TargetEstimate t = f.See({{{500, 380}, 26}, {{200, 150}, 12}}, &held.image);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 200, 1.5);
+  EXPECT_NEAR(t.y, 150, 1.5);
+  EXPECT_GT(t.held_area, 1000);
+  // Without the held mask (a still frame, or reach mode) the bigger red part wins.
+  Finder still;
+  const TargetEstimate unheld = still.See({{{500, 380}, 26}, {{200, 150}, 12}});
+  ASSERT_TRUE(unheld.found);
+  EXPECT_NEAR(unheld.x, 500, 2);
+  EXPECT_EQ(unheld.held_area, 0);
+  // And with exclude_held off, the mask is ignored.
+  TargetParams off;
+  off.exclude_held = false;
+  Finder g(off);
+  EXPECT_NEAR(g.See({{{500, 380}, 26}, {{200, 150}, 12}}, &held.image).x, 500, 2);
+}
+
+}  // namespace
+}  // namespace fs::vision
