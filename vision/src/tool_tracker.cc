@@ -56,6 +56,7 @@ ToolField CheckToolParams(const ToolParams& p) {
     return ToolField::kMinEdgeSupport;
   }
   if (p.edge_step < 1 || p.edge_step > 255) return ToolField::kEdgeStep;
+  if (!(p.min_confidence >= 0.0 && p.min_confidence <= 1.0)) return ToolField::kMinConfidence;
   return ToolField::kNone;
 }
 
@@ -95,6 +96,8 @@ const char* FieldName(ToolField field) {
       return "min_edge_support";
     case ToolField::kEdgeStep:
       return "edge_step";
+    case ToolField::kMinConfidence:
+      return "min_confidence";
   }
   return "?";
 }
@@ -264,12 +267,21 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   if (e.reason == ToolReason::kOk) {
     e.state = ToolState::kTracking;
     e.tip = e.raw_tip;
+    e.confidence = params_.min_edge_support > 0 ? std::min(1.0f, e.edge_support) : 1.0f;
     held_tip_ = e.raw_tip;
     held_since_us_ = t_us;
+    held_confidence_ = e.confidence;
     have_held_ = true;
   } else if (have_held_ && t_us - held_since_us_ <= int64_t{params_.hold_ms} * 1000) {
-    e.state = ToolState::kHeld;
-    e.tip = held_tip_;
+    const double age = params_.hold_ms > 0
+                           ? static_cast<double>(t_us - held_since_us_) / (1000.0 * params_.hold_ms)
+                           : 0.0;
+    const float confidence = static_cast<float>(held_confidence_ * (1.0 - age));
+    if (confidence >= params_.min_confidence) {
+      e.state = ToolState::kHeld;
+      e.tip = held_tip_;
+      e.confidence = confidence;
+    }
   }
   return e;
 }

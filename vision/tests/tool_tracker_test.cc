@@ -200,7 +200,8 @@ TEST(ToolTracker, NeverMakesUpATipOnAPlainSurface) {
 TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
   ToolParams params;
   params.hold_ms = 1000;
-  params.min_edge_support = 0;  // the hold alone
+  params.min_edge_support = 0;  // the hold alone: seen tips have confidence 1
+  params.min_confidence = 0;    // held for all of hold_ms
   const testing::SceneSpec spec{.frames = 120, .stop_after = 40};
   const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
   ASSERT_EQ(est[39].state, ToolState::kTracking);
@@ -218,6 +219,8 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
       // Within hold_ms of the last reliable frame: held, exactly at the last reliable tip.
       EXPECT_EQ(est[i].state, ToolState::kHeld) << "frame " << i;
       EXPECT_EQ(est[i].tip, last_tip) << "frame " << i;
+      // Its confidence fades from 1 to 0 over hold_ms.
+      EXPECT_NEAR(est[i].confidence, 1.0 - since_us / 1e6, 1e-5) << "frame " << i;
       saw_hold = true;
     } else {
       EXPECT_EQ(est[i].state, ToolState::kNone) << "frame " << i;
@@ -227,6 +230,29 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
   EXPECT_LT(last_reliable, 70) << "a still hand must not keep producing reliable tips";
   EXPECT_EQ(est.back().state, ToolState::kNone);
   EXPECT_EQ(est.back().reason, ToolReason::kStillBackground);
+}
+
+TEST(ToolTracker, AHeldTipFadingBelowMinConfidenceIsNoTip) {
+  ToolParams params;
+  params.hold_ms = 1000;
+  params.min_edge_support = 0;
+  params.min_confidence = 0.5;  // held for half of hold_ms
+  const std::vector<ToolEstimate> est =
+      Track(testing::MakeScene({.frames = 100, .stop_after = 40}), params);
+  int last_reliable = -1;
+  for (int i = 10; i < 100; ++i) {
+    if (est[i].state == ToolState::kTracking) {
+      EXPECT_FLOAT_EQ(est[i].confidence, 1.0f);
+      last_reliable = i;
+      continue;
+    }
+    const double since_s = (i - last_reliable) * kFrameUs / 1e6;
+    EXPECT_EQ(est[i].state, since_s <= 0.5 ? ToolState::kHeld : ToolState::kNone) << "frame " << i;
+    if (est[i].state == ToolState::kNone) {
+      EXPECT_EQ(est[i].confidence, 0.0f);
+    }
+  }
+  ASSERT_GT(last_reliable, 0);
 }
 
 TEST(ToolTracker, RejectsAMomentaryJumpAndAcceptsAPersistentOne) {

@@ -21,6 +21,9 @@
 //     grip is accepted once it persists for half the history.
 // When the frame is not believed, the last accepted tip is reported as held for hold_ms: the tool
 // does not move relative to the camera, so it is still where it was. After that, no tool.
+// Every reported tip carries a confidence (0..1): a seen tip its outline's edge support (1 with
+// the gate off), a held one that of the tip it holds, falling linearly to 0 over hold_ms. Below
+// min_confidence the ring reports no tool: a stale guess is not a tip.
 #pragma once
 
 #include <cstddef>
@@ -67,6 +70,9 @@ struct ToolParams {
   // halved the frames with a tip and missed contact events.
   double min_edge_support = 0.5;
   int edge_step = 12;  // luma step that counts as an edge, 1..255
+  // A tip below it is no tip, 0 (hold for hold_ms)..1. 0.15 keeps a held tip through the hand's
+  // stop at contact on the tuning clips (0.3 lost it a frame before the event).
+  double min_confidence = 0.15;
   // Divide out the camera's exposure changes before the mean window (exposure.h). false: the
   // frames as they come (the paper's).
   bool exposure = true;
@@ -99,6 +105,7 @@ enum class ToolField : uint8_t {
   kPersistFrames,
   kMinEdgeSupport,
   kEdgeStep,
+  kMinConfidence,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -134,6 +141,7 @@ struct ToolEstimate {
   int moving_blocks = 0;
   int total_blocks = 0;
   float edge_support = 0;  // the blob's share of run ends on an edge of the frame (0..1)
+  float confidence = 0;    // of the reported tip (0 without one); see the top of this file
 
   bool has_tool() const { return state != ToolState::kNone; }
 };
@@ -203,6 +211,7 @@ class ToolTracker {
   int history_next_ = 0;
   Point held_tip_;
   int64_t held_since_us_ = 0;
+  float held_confidence_ = 0;
   bool have_held_ = false;
 };
 
