@@ -1,6 +1,7 @@
 #include "fs/vision/exposure.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace fs::vision {
@@ -33,20 +34,25 @@ double ExposureCompensator::EstimateGain(ImageView luma, const MeanWindow& windo
   int hist[kBins] = {};
   int64_t sum_q[kBins] = {};
   int samples = 0;
+  // Only the tool's pixels are visited: per row, the mask's words at grid columns x = 8k + 4.
+  constexpr uint64_t kGrid = 0x1010101010101010ULL;
+  static_assert(kStride == 8, "the grid is bit 4 of each byte of a mask word");
   for (int y = kStride / 2; y < height_; y += kStride) {
     const uint8_t* row = luma.Row(y);
-    for (int x = kStride / 2; x < width_; x += kStride) {
-      if (!tool.Get(x, y)) continue;
-      const int i = row[x];
-      const int m = static_cast<int>((window.Sum(x, y) * reciprocal + (1u << 15)) >> 16);
-      // Clipped or nearly black pixels carry no ratio.
-      if (i < 12 || i > 243 || m < 12 || m > 243) continue;
-      const int r = log2_q8_[i] - log2_q8_[m];
-      const int bin = (r + kBins / 2 * kBinQ) / kBinQ;
-      if (r + kBins / 2 * kBinQ < 0 || bin >= kBins) continue;
-      ++hist[bin];
-      sum_q[bin] += r;
-      ++samples;
+    const uint64_t* bits = tool.Row(y);
+    for (int w = 0; w < tool.words_per_row; ++w) {
+      for (uint64_t on = bits[w] & kGrid; on != 0; on &= on - 1) {
+        const int x = w * 64 + std::countr_zero(on);
+        const int i = row[x];
+        const int m = static_cast<int>((window.Sum(x, y) * reciprocal + (1u << 15)) >> 16);
+        // Clipped or nearly black pixels carry no ratio.
+        if (i < 12 || i > 243 || m < 12 || m > 243) continue;
+        const int r = log2_q8_[i] - log2_q8_[m] + kBins / 2 * kBinQ;  // >= 0 inside the range
+        if (r < 0 || r >= kBins * kBinQ) continue;
+        ++hist[r / kBinQ];
+        sum_q[r / kBinQ] += r - kBins / 2 * kBinQ;
+        ++samples;
+      }
     }
   }
   if (samples < kMinSamples) return 1.0;

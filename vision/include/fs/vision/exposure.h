@@ -24,8 +24,8 @@ namespace fs::vision {
 
 class ExposureCompensator {
  public:
-  static constexpr int kStride = 4;       // grid step of the samples, pixels
-  static constexpr int kMinSamples = 64;  // fewer tool samples: no estimate
+  static constexpr int kStride = 8;       // grid step of the samples, pixels
+  static constexpr int kMinSamples = 48;  // fewer tool samples: no estimate
   static constexpr int kBins = 48;        // log2 ratio histogram over +-0.75 octave
   static constexpr int kQ = 256;          // log2 in Q8 fixed point
   static constexpr int kBinQ = 8;  // Q8 per bin: 1/32 octave (2.2 %); 48 bins = +-0.75 octave
