@@ -32,7 +32,7 @@ std::vector<cv::Mat> MakeScene(const SceneSpec& spec) {
     if (spec.tool) {
       const cv::Point corner(spec.size.width + 10, spec.size.height + 10);
       cv::line(frame, corner, spec.tip + cv::Point(14, 14), {205, 205, 205}, 26, cv::LINE_AA);
-      cv::circle(frame, spec.tip + cv::Point(14, 14), 20, {215, 215, 215}, cv::FILLED, cv::LINE_AA);
+      cv::circle(frame, spec.tip + cv::Point(14, 14), 20, spec.bowl_bgr, cv::FILLED, cv::LINE_AA);
     }
     cv::Mat noise(frame.size(), CV_16SC3);
     rng.fill(noise, cv::RNG::NORMAL, 0, 2);

@@ -16,6 +16,7 @@ struct SceneSpec {
   bool plain = false;    // a low-texture surface instead of the photo
   bool tool = true;
   cv::Point tip{372, 238};  // where the drawn tool ends (farthest from the bottom-right corner)
+  cv::Scalar bowl_bgr{215, 215, 215};  // the tool's bowl (a red one: a red-orange held tool)
   // A red target (r = 25 px) on the table, about here in the first frame: it moves with the
   // background (a target fixed in the frame would be held by the hand, and is no target).
   bool target = false;

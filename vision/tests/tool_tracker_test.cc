@@ -181,6 +181,46 @@ TEST(ToolTracker, KeepsTheToolThroughAnAutoExposureStep) {
   EXPECT_LE(tips_after_step(without), 5);  // the tool fails |I - M| <= h for most of a window
 }
 
+// The held tool's red part is not the target: once the support map has it (a couple of seconds
+// of waving), the analyzer leaves it out; a red thing on the table is still found.
+TEST(FrameAnalyzer, ARedPartOfTheHeldToolIsNotTheTarget) {
+  testing::SceneSpec spec{.frames = 150, .target = true, .target_at = {150, 120}};
+  spec.bowl_bgr = {30, 60, 210};  // a red-orange bowl
+  const std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  const cv::Point bowl = spec.tip + cv::Point(14, 14);
+  struct Counts {
+    int on_bowl = 0, elsewhere = 0, ambiguous = 0, held = 0;
+  };
+  auto run = [&](bool exclude_held) {
+    AnalyzerParams params;
+    params.target.exclude_held = exclude_held;
+    std::vector<std::byte> memory(FrameAnalyzer::BytesNeeded(640, 480, params));
+    Arena arena(memory);
+    FrameAnalyzer analyzer;
+    EXPECT_EQ(analyzer.Init(640, 480, params, arena), InitError::kNone);
+    Counts c;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const testing::I420Frame frame = testing::ToI420(frames[i]);
+      const FrameAnalysis a = analyzer.Process(frame.view, static_cast<int64_t>(i) * kFrameUs);
+      if (i < 100) continue;  // the support map learns the tool over ~2 s
+      const bool at_bowl = std::hypot(a.target.x - bowl.x, a.target.y - bowl.y) < 30;
+      c.on_bowl += a.target.found && at_bowl;
+      c.elsewhere += a.target.found && !at_bowl;
+      c.ambiguous += a.target.ambiguous;
+      c.held += a.target.held_area > 0;
+    }
+    return c;
+  };
+  const Counts with = run(true);
+  EXPECT_EQ(with.on_bowl, 0);
+  EXPECT_GE(with.held, 45);       // of 50 frames: the bowl is left out as held
+  EXPECT_GE(with.elsewhere, 45);  // and the red thing on the table is the target
+  // Without the rule the bowl competes with the table's target on every frame.
+  const Counts without = run(false);
+  EXPECT_EQ(without.held, 0);
+  EXPECT_GE(without.on_bowl + without.ambiguous, 45);
+}
+
 TEST(ToolTracker, NeverMakesUpATipWhenTheCameraIsStill) {
   // Everything is stationary: the largest blob is the whole frame. The gate must say so.
   const std::vector<ToolEstimate> est = Track(testing::MakeScene({.frames = 40, .stop_after = 0}));
