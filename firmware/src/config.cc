@@ -95,6 +95,12 @@ Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view 
           }};
 }
 
+// A key that is true or false.
+template <class Access>
+Binding BoolKey(std::string_view key, std::string_view help, Access access) {
+  return ChoiceKey<bool>(key, "true|false", help, access, {{"true", true}, {"false", false}});
+}
+
 Binding StringKey(std::string_view key, std::string_view help,
                   std::function<std::string&(Config&)> access) {
   return {{key, "string", help}, [=](Config& c, std::string_view text) -> Status {
@@ -186,9 +192,9 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(vision.tool.history)),
       IntKey("tool.hold_ms", 0, 60000, "how long an unreliable frame keeps the last tip",
              FS_FIELD(vision.tool.hold_ms)),
-      ChoiceKey<bool>("tool.anchored", "true|false",
-                      "tool blob must touch the hand side of the frame (false: largest blob)",
-                      FS_FIELD(vision.tool.anchored), {{"true", true}, {"false", false}}),
+      BoolKey("tool.anchored",
+              "tool blob must touch the hand side of the frame (false: largest blob)",
+              FS_FIELD(vision.tool.anchored)),
       IntKey("tool.merge_gap_px", 0, vision::ToolParams::kMaxMergeGapPx,
              "join blobs beyond the tip across this gap (0: off)",
              FS_FIELD(vision.tool.merge_gap_px)),
@@ -197,9 +203,8 @@ const std::vector<Binding>& Bindings() {
       IntKey("tool.thin_k", 0, vision::Morphology::kMaxK,
              "opening for thin parts (tines) of persistently still pixels, odd (0: off)",
              FS_FIELD(vision.tool.thin_k), /*odd=*/true),
-      ChoiceKey<bool>("tool.support", "true|false",
-                      "blob only where the tool has been for ~2 s of moving frames",
-                      FS_FIELD(vision.tool.support), {{"true", true}, {"false", false}}),
+      BoolKey("tool.support", "blob only where the tool has been for ~2 s of moving frames",
+              FS_FIELD(vision.tool.support)),
       NumberKey("tool.min_edge_support", 0, 1,
                 "share of the blob's outline that must be an edge of the frame (0: off)",
                 FS_FIELD(vision.tool.min_edge_support)),
@@ -208,9 +213,8 @@ const std::vector<Binding>& Bindings() {
       NumberKey("tool.min_confidence", 0, 1,
                 "a tip below this confidence is no tip (held tips fade over hold_ms)",
                 FS_FIELD(vision.tool.min_confidence)),
-      ChoiceKey<bool>("tool.exposure", "true|false",
-                      "divide out the camera's exposure changes before the mean window",
-                      FS_FIELD(vision.tool.exposure), {{"true", true}, {"false", false}}),
+      BoolKey("tool.exposure", "divide out the camera's exposure changes before the mean window",
+              FS_FIELD(vision.tool.exposure)),
       IntKey("tool.persist_frames", 1, vision::ToolParams::kMaxPersist,
              "frames a pixel must stay still to count as a thin part",
              FS_FIELD(vision.tool.persist_frames)),
@@ -235,9 +239,9 @@ const std::vector<Binding>& Bindings() {
       NumberKey("target.dominance", 0, 1000,
                 "largest red thing must be this many times the next, else none (0: all red)",
                 FS_FIELD(vision.target.dominance)),
-      ChoiceKey<bool>("target.exclude_held", "true|false",
-                      "tool mode: red that stays put while the background moves is held",
-                      FS_FIELD(vision.target.exclude_held), {{"true", true}, {"false", false}}),
+      BoolKey("target.exclude_held",
+              "tool mode: red that stays put while the background moves is held",
+              FS_FIELD(vision.target.exclude_held)),
       ChoiceKey<Mode>("guidance.mode", "tool|reach",
                       "guide the tool tip, or the finger's aim point", FS_FIELD(guidance.mode),
                       {{"tool", Mode::kTool}, {"reach", Mode::kReach}}),
@@ -254,8 +258,7 @@ const std::vector<Binding>& Bindings() {
       ChoiceKey<int>("guidance.rotation", "0|90|180|270", "camera mounting on the ring, clockwise",
                      FS_FIELD(guidance.rotation),
                      {{"0", 0}, {"90", 90}, {"180", 180}, {"270", 270}}),
-      ChoiceKey<bool>("guidance.mirror", "true|false", "camera image mirrored on the ring",
-                      FS_FIELD(guidance.mirror), {{"true", true}, {"false", false}}),
+      BoolKey("guidance.mirror", "camera image mirrored on the ring", FS_FIELD(guidance.mirror)),
       IntKey("guidance.aim_dx", -640, 640, "reach mode: aim offset x from the image centre",
              FS_FIELD(guidance.aim_dx)),
       IntKey("guidance.aim_dy", -480, 480, "reach mode: aim offset y from the image centre",
@@ -264,8 +267,8 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(guidance.lost_ms)),
       IntKey("guidance.alert_repeat_ms", 200, 60000, "out-of-view alert repeat period",
              FS_FIELD(guidance.alert_repeat_ms)),
-      ChoiceKey<bool>("guidance.proximity", "true|false", "pulse-train rate by target size band",
-                      FS_FIELD(guidance.proximity), {{"true", true}, {"false", false}}),
+      BoolKey("guidance.proximity", "pulse-train rate by target size band",
+              FS_FIELD(guidance.proximity)),
       IntKey("guidance.near_area", 1, 1 << 20, "near band from this target area (px at 640x480)",
              FS_FIELD(guidance.near_area)),
       IntKey("guidance.mid_area", 1, 1 << 20, "mid band from this target area (px at 640x480)",
