@@ -124,18 +124,13 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, cons
   const Group& g = groups[pick];
   chosen_ = g.members;
   since_seen_ = 0;
-  last_cx_ = g.cx;
-  last_cy_ = g.cy;
-  for (int k = 0; k < piece_count_; ++k) {
-    if ((g.members >> k & 1u) == 0) continue;
-    t.moments.m00 += pieces_[k].area;
-    t.moments.m10 += pieces_[k].sum_x;
-    t.moments.m01 += pieces_[k].sum_y;
-  }
+  last_cx_ = g.cx();
+  last_cy_ = g.cy();
   t.found = true;
-  t.area = static_cast<int>(4 * t.moments.m00);
-  t.x = 2.0 * g.cx + 0.5;
-  t.y = 2.0 * g.cy + 0.5;
+  t.moments = g.m;
+  t.area = static_cast<int>(4 * g.m.m00);
+  t.x = 2.0 * last_cx_ + 0.5;
+  t.y = 2.0 * last_cy_ + 0.5;
   return t;
 }
 
@@ -172,37 +167,31 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
       }
     }
   }
+  // Labels are piece indices: one group slot per label in use.
   int count = 0;
-  int slot_of[TargetParams::kMaxPieces];
+  int slot_of_label[TargetParams::kMaxPieces];
+  std::fill_n(slot_of_label, pieces, -1);
   for (int a = 0; a < pieces; ++a) {
     if (pieces_[a].area == 0) continue;
-    const int l = label[a];
-    int slot = -1;
-    for (int b = 0; b < a && slot < 0; ++b) {
-      if (pieces_[b].area != 0 && label[b] == l) slot = slot_of[b];
-    }
+    int& slot = slot_of_label[label[a]];
     if (slot < 0) {
       slot = count++;
       groups[slot] = {};
     }
-    slot_of[a] = slot;
     Group& g = groups[slot];
-    g.area += pieces_[a].area;
-    g.cx += static_cast<double>(pieces_[a].sum_x);  // sums for now, centroids below
-    g.cy += static_cast<double>(pieces_[a].sum_y);
+    g.m.m00 += pieces_[a].area;
+    g.m.m10 += pieces_[a].sum_x;
+    g.m.m01 += pieces_[a].sum_y;
     g.members = static_cast<uint16_t>(g.members | 1u << a);
   }
   int kept = 0;
   for (int g = 0; g < count; ++g) {
-    if (groups[g].area < min_samples_) continue;
-    if (max_samples_ > 0 && groups[g].area > max_samples_) {
+    if (groups[g].m.m00 < min_samples_) continue;
+    if (max_samples_ > 0 && groups[g].m.m00 > max_samples_) {
       ++t.too_big;
       continue;
     }
-    groups[kept] = groups[g];
-    groups[kept].cx /= static_cast<double>(groups[kept].area);
-    groups[kept].cy /= static_cast<double>(groups[kept].area);
-    ++kept;
+    groups[kept++] = groups[g];
   }
   return kept;
 }
@@ -217,7 +206,7 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
     int nearest = -1;
     double d1 = 1e300, d2 = 1e300;
     for (int g = 0; g < count; ++g) {
-      const double dx = groups[g].cx - last_cx_, dy = groups[g].cy - last_cy_;
+      const double dx = groups[g].cx() - last_cx_, dy = groups[g].cy() - last_cy_;
       const double d = dx * dx + dy * dy;
       if (d < d1) {
         d2 = d1;
@@ -236,14 +225,14 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
   int largest = 0;
   int64_t next = 0;
   for (int g = 1; g < count; ++g) {
-    if (groups[g].area > groups[largest].area) {
-      next = groups[largest].area;
+    if (groups[g].m.m00 > groups[largest].m.m00) {
+      next = groups[largest].m.m00;
       largest = g;
     } else {
-      next = std::max(next, groups[g].area);
+      next = std::max(next, groups[g].m.m00);
     }
   }
-  if (static_cast<double>(groups[largest].area) >= params_.dominance * static_cast<double>(next)) {
+  if (static_cast<double>(groups[largest].m.m00) >= params_.dominance * static_cast<double>(next)) {
     return largest;
   }
   t.ambiguous = true;
@@ -254,20 +243,13 @@ QuadrantSums TargetFinder::Quadrants(Point center) const {
   // The dividing chroma column/row: samples whose 2x2 block starts at or after the centre.
   const int ci = std::clamp((center.x + 1) / 2, 0, chroma_width_);
   const int cj = std::clamp((center.y + 1) / 2, 0, chroma_height_);
-  QuadrantSums q;
   if (params_.dominance == 0) return MaskQuadrants(ci, cj);
+  QuadrantSums q;
   for (int k = 0; k < piece_count_; ++k) {
     if ((chosen_ >> k & 1u) == 0) continue;
     components_.ForEachRun(pieces_[k].root, [&](int x0, int x1, int y) {
       const int64_t left = std::clamp(ci - x0, 0, x1 - x0 + 1);
-      const int64_t right = x1 - x0 + 1 - left;
-      if (y < cj) {
-        q.q2 += left;
-        q.q1 += right;
-      } else {
-        q.q3 += left;
-        q.q4 += right;
-      }
+      q.AddRow(y < cj, left, x1 - x0 + 1 - left);
     });
   }
   return q;
@@ -281,13 +263,7 @@ FS_VECTOR_CLONES QuadrantSums TargetFinder::MaskQuadrants(int ci, int cj) const 
     int64_t right = 0;
     for (int i = 0; i < ci; ++i) left += c[i];
     for (int i = ci; i < chroma_width_; ++i) right += c[i];
-    if (j < cj) {
-      q.q2 += left;
-      q.q1 += right;
-    } else {
-      q.q3 += left;
-      q.q4 += right;
-    }
+    q.AddRow(j < cj, left, right);
   }
   return q;
 }

@@ -83,6 +83,16 @@ struct QuadrantSums {
   int64_t q3 = 0;
   int64_t q4 = 0;
   int64_t Total() const { return q1 + q2 + q3 + q4; }
+  // Adds one row's samples left and right of the dividing column, above or below the centre.
+  void AddRow(bool above, int64_t left, int64_t right) {
+    if (above) {
+      q2 += left;
+      q1 += right;
+    } else {
+      q3 += left;
+      q4 += right;
+    }
+  }
 };
 
 class TargetFinder {
@@ -112,9 +122,10 @@ class TargetFinder {
   int chroma_height_ = 0;
   int min_samples_ = 1;
   struct Group {
-    int64_t area = 0;       // chroma samples
-    double cx = 0, cy = 0;  // chroma grid
-    uint16_t members = 0;   // bit k: pieces_[k] belongs to it
+    Moments m;             // of its pieces, chroma grid
+    uint16_t members = 0;  // bit k: pieces_[k] belongs to it
+    double cx() const { return static_cast<double>(m.m10) / static_cast<double>(m.m00); }
+    double cy() const { return static_cast<double>(m.m01) / static_cast<double>(m.m00); }
   };
   TargetEstimate PaperCentroid(const Moments& all);
   int Groups(int pieces, Group* groups, TargetEstimate& t) const;
