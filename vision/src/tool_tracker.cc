@@ -153,7 +153,6 @@ void ToolTracker::Reset() {
   have_held_ = false;
   recent_count_ = 0;
   recent_next_ = 0;
-  have_opened_ = false;
   support_.Reset();
 }
 
@@ -222,8 +221,9 @@ void ToolTracker::Remember(Point raw) {
 
 ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   ToolEstimate e;
-  // The previous frame's opened mask is the tool to measure the exposure change on.
-  const bool have_tool = window_.full() && have_opened_;
+  // The previous frame's opened mask is the tool to measure the exposure change on; it was made
+  // if and only if the window was already full (the window never empties but by Reset).
+  const bool have_tool = window_.full();
   const ImageView in =
       params_.exposure ? exposure_.Apply(luma, window_, have_tool ? &opened_ : nullptr) : luma;
   window_.PushAndMask(in, params_.h, stationary_);
@@ -233,7 +233,6 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     return e;
   }
   morphology_.Open(stationary_, opened_, params_.k);
-  have_opened_ = true;
   AddThinParts();
   e.moving_blocks = CountMovingBlocks(stationary_, block_);
   const bool moving = e.moving_blocks >= params_.min_moving_blocks * e.total_blocks;

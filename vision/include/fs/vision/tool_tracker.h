@@ -196,7 +196,6 @@ class ToolTracker {
   Components components_;
   BitImage stationary_;
   BitImage opened_;
-  bool have_opened_ = false;  // opened_ holds a frame's mask (the exposure estimate reads it)
   // The last persist_frames stationary masks (a ring), their AND, and its thin opening.
   BitImage recent_[ToolParams::kMaxPersist];
   int recent_count_ = 0;
