@@ -96,17 +96,23 @@ TEST(TactorThread, PlaysASubmittedCueAndStopLeavesEveryLineOff) {
 TEST(TactorThread, SilenceCutsThePulseAndForgetsQueuedCues) {
   LockedRecorder out;
   Scheduler scheduler(out, kMaxOnUs);
-  TactorThread thread(scheduler, MonotonicUs());
+  const int64_t origin = MonotonicUs();
+  TactorThread thread(scheduler, origin);
   thread.Start();
   ASSERT_TRUE(scheduler.Submit(Pulse(200'000), 0));
   ASSERT_TRUE(WaitFor([&] { return out.lines_on() == 1; }));
-  ASSERT_TRUE(scheduler.Submit(Pulse(20'000), 60'000'000));  // a minute ahead: queued
+  // A cue due 300 ms from now, then Silence(): the thread may already have taken the cue up
+  // (the scheduler's `started` counts it then, so that is not asserted), but it must never
+  // play. Waiting past its due time is what lets a missing forget show as a third edge; a
+  // slow machine can only make this pass, never fail.
+  const int64_t queued_at = MonotonicUs() - origin + 300'000;
+  ASSERT_TRUE(scheduler.Submit(Pulse(20'000), queued_at));
   thread.Silence();
   ASSERT_TRUE(WaitFor([&] { return out.lines_on() == 0; }));
+  ASSERT_TRUE(WaitFor([&] { return MonotonicUs() - origin > queued_at + 100'000; }));
   thread.Stop();
   EXPECT_EQ(thread.counters().silenced, 1u);
   EXPECT_EQ(out.edges().size(), 2u);  // one on, one off: the queued cue never played
-  EXPECT_EQ(scheduler.counters().started, 1u);
 }
 
 TEST(TactorThread, AStopRequestTurnsTheLinesOffAndKeepsCuesFromPlaying) {
