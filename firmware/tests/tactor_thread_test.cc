@@ -145,12 +145,13 @@ TEST(TactorThread, AStaleLoopHeartbeatTripsTheWatchdogAndTheLinesGoOff) {
                       {.heartbeat_us = &heartbeat, .watchdog_us = 40'000});
   thread.Start();
   // Two pulses: a watchdog that only counted, or did not drop the pattern, would play the second.
+  // The first is long (240 ms) so a slow test thread still stales the heartbeat inside it.
   ASSERT_TRUE(scheduler.Submit(
-      Pattern::Sequence({kRight, kRight}, 100'000, 10'000, CuePriority::kCorrective, 0), 0));
+      Pattern::Sequence({kRight, kRight}, 240'000, 10'000, CuePriority::kCorrective, 0), 0));
   ASSERT_TRUE(WaitFor([&] { return out.lines_on() == 1; }));
   heartbeat.store(kStale);  // the loop hangs
   ASSERT_TRUE(WaitFor([&] { return out.lines_on() == 0; }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // past where the second would be
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // past where the second would be
   thread.Stop();
   EXPECT_EQ(thread.counters().watchdog_trips, 1u);
   EXPECT_EQ(out.edges().size(), 2u);  // the first pulse's on and off only
