@@ -10,6 +10,7 @@ fs_add_library(NAME drivers SOURCES
   src/gpio_lines.cc
   src/gpiod_tactors.cc
   src/v4l2_source.cc
+  src/v4l2_controls.cc
   PUBLIC_DEPS fs::base
   DEPS ${OpenCV_LIBS})
 # libgpiod 1.6 (Debian 12, v1 uAPI) for src/gpiod_tactors.cc; 2.x needs a different .cc.
@@ -49,6 +50,7 @@ if(FS_BUILD_TESTS)
     fs_add_test(NAME fs_v4l2_source_test
                 SOURCES tests/v4l2_open_test.cc tests/v4l2_format_test.cc
                         tests/v4l2_streaming_test.cc tests/v4l2_recovery_test.cc
+                        tests/v4l2_controls_test.cc
                         ${FS_TESTS_DIR}/support/fake_v4l2_kernel.cc
                         ${FS_TESTS_DIR}/support/heap_guard.cc
                 DEPS fs::drivers ${OpenCV_LIBS} ${CMAKE_DL_LIBS})

@@ -19,6 +19,7 @@
 #include <utility>
 
 #include "fs/base/frame_size.h"
+#include "v4l2_controls.h"
 
 namespace fs::drivers {
 namespace {
@@ -117,9 +118,15 @@ Result<v4l2_pix_format> SetPreferredFormat(int fd, int width, int height,
 }  // namespace
 
 V4l2Source::V4l2Source(const CameraOptions& options)
-    : options_(options), path_(options.device.empty() ? kDefaultDevice : options.device) {}
+    : options_(options),
+      path_(options.device.empty() ? kDefaultDevice : options.device),
+      controls_(std::make_unique<V4l2Controls>()) {}
+
+std::string V4l2Source::ControlsReport() const { return controls_->Notes(); }
+bool V4l2Source::controls_locked() const { return controls_->locked(); }
 
 V4l2Source::~V4l2Source() { Teardown(); }
+
 
 Result<std::unique_ptr<V4l2Source>> V4l2Source::Open(const CameraOptions& options) {
   auto source = std::unique_ptr<V4l2Source>(new V4l2Source(options));
@@ -133,9 +140,12 @@ Status V4l2Source::Setup() {
   FS_TRY(OpenDevice());
   FS_TRY(NegotiateFormat());
   const double fps = NegotiateRate();
+  controls_->Apply(fd_, options_.controls, fps);
+  frames_at_setup_ = frames_;
   FS_TRY(MapBuffers());
   FS_TRY(StartStreaming());
   info_.name = "v4l2 " + Who();
+  info_.controls = controls_->Notes();
   info_.width = width_;
   info_.height = height_;
   info_.fps = fps;
@@ -421,6 +431,7 @@ ReadResult V4l2Source::Read(Frame& frame) {
                            static_cast<int64_t>(kept.timestamp.tv_usec);
       Lend(newest, t_us, kept.sequence, frame);
       ++frames_;
+      controls_->OnFrame(fd_, frames_ - frames_at_setup_);
       return ReadResult::kFrame;
     }
     if ((p.revents & (POLLERR | POLLHUP | POLLNVAL)) != 0) return Fail("poll", EIO);
@@ -575,6 +586,7 @@ std::vector<CameraDescription> V4l2Source::List(const std::string& dir) {
     if (fd < 0) continue;
     v4l2_capability cap{};
     const bool queried = Xioctl(fd, VIDIOC_QUERYCAP, &cap) == 0;
+    const std::string controls = queried ? V4l2Controls::Offered(fd) : "";
     ::close(fd);
     if (!queried) continue;
     const uint32_t caps =
@@ -583,7 +595,8 @@ std::vector<CameraDescription> V4l2Source::List(const std::string& dir) {
     cameras.push_back({"v4l2", path,
                        FromKernel(cap.card, sizeof(cap.card)) + " (" +
                            FromKernel(cap.driver, sizeof(cap.driver)) + ", " +
-                           FromKernel(cap.bus_info, sizeof(cap.bus_info)) + ")"});
+                           FromKernel(cap.bus_info, sizeof(cap.bus_info)) + ")",
+                       controls});
   }
   return cameras;
 }

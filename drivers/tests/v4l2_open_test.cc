@@ -74,7 +74,9 @@ TEST_F(V4l2Source, ListKeepsCaptureNodesWithCardDriverAndBusInNumericOrder) {
   video0.card = "HD Webcam C525";
   video0.driver = "uvcvideo";
   video0.bus_info = "usb-0000:00:14.0-1";
-  fake::Device video1 = video0;  // the same camera's metadata node
+  fake::Device video1 = video0;  // the same camera's metadata node (copied before the controls)
+  video0.controls = {fake::Control::Boolean(V4L2_CID_AUTOGAIN, true),
+                     fake::Control::Integer(V4L2_CID_FOCUS_ABSOLUTE, 0, 250, 1, 0)};
   video1.path = (dir / "video1").string();
   video1.device_caps = V4L2_CAP_META_CAPTURE | V4L2_CAP_STREAMING;
   fake::Device video10;
@@ -97,6 +99,8 @@ TEST_F(V4l2Source, ListKeepsCaptureNodesWithCardDriverAndBusInNumericOrder) {
   EXPECT_EQ(cameras[0].description, "HD Webcam C525 (uvcvideo, usb-0000:00:14.0-1)");
   EXPECT_EQ(cameras[1].id, video10.path);
   EXPECT_EQ(cameras[1].description, "Fake Cam (fakevid, usb-fake-1)");
+  EXPECT_EQ(cameras[0].controls, "gain focus");  // which camera.* keys it can act on
+  EXPECT_EQ(cameras[1].controls, "none");
   for (const fake::Device* d : {&video0, &video1, &video10, &media0}) {
     EXPECT_EQ(d->open_fds(), 0) << d->path;
     EXPECT_EQ(d->mmaps, 0) << d->path;

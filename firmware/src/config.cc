@@ -331,6 +331,42 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(camera.stall_ms)),
       IntKey("camera.restart_ms", 100, 60000, "no frame this long: restart the camera",
              FS_FIELD(camera.restart_ms)),
+      ChoiceKey<drivers::AutoMode>(
+          "camera.exposure", "auto|lock|fixed",
+          "auto-exposure and gain: always on, on for camera.settle_ms then held, or fixed",
+          FS_FIELD(camera.controls.exposure), {{"auto", drivers::AutoMode::kAuto},
+                                    {"lock", drivers::AutoMode::kLock},
+                                    {"fixed", drivers::AutoMode::kFixed}}),
+      IntKey("camera.exposure_us", 0, 1000000, "exposure = fixed: the exposure time, us",
+             FS_FIELD(camera.controls.exposure_us)),
+      NumberKey("camera.gain", 0.0, 10000.0,
+                "exposure = fixed: libcamera analogue gain (1 = none), V4L2 the driver's units",
+                FS_FIELD(camera.controls.gain)),
+      ChoiceKey<drivers::AutoMode>("camera.white_balance", "auto|lock|fixed",
+                                   "auto white balance: always on, held after settling, or fixed",
+                                   FS_FIELD(camera.controls.white_balance), {{"auto", drivers::AutoMode::kAuto},
+                                    {"lock", drivers::AutoMode::kLock},
+                                    {"fixed", drivers::AutoMode::kFixed}}),
+      NumberKey("camera.red_gain", 0.0, 32.0, "white_balance = fixed, libcamera: red colour gain",
+                FS_FIELD(camera.controls.red_gain)),
+      NumberKey("camera.blue_gain", 0.0, 32.0, "white_balance = fixed, libcamera: blue colour gain",
+                FS_FIELD(camera.controls.blue_gain)),
+      IntKey("camera.wb_kelvin", 0, 15000, "white_balance = fixed, V4L2: colour temperature, K",
+             FS_FIELD(camera.controls.wb_kelvin)),
+      ChoiceKey<drivers::FocusMode>(
+          "camera.focus", "fixed|auto",
+          "fixed at the tool's distance, or continuous autofocus (cameras that can focus)",
+          FS_FIELD(camera.controls.focus),
+          {{"fixed", drivers::FocusMode::kFixed}, {"auto", drivers::FocusMode::kAuto}}),
+      NumberKey("camera.focus_dioptres", 0.0, 32.0,
+                "focus = fixed, libcamera LensPosition: 1/distance in m (12: 8.3 cm)",
+                FS_FIELD(camera.controls.focus_dioptres)),
+      IntKey("camera.v4l2_focus", -1, 100000,
+             "focus = fixed, V4L2 focus_absolute in the driver's units (-1: leave it)",
+             FS_FIELD(camera.controls.v4l2_focus)),
+      IntKey("camera.settle_ms", 0, 10000,
+             "exposure/white_balance = lock: how long the automatics run before they are held",
+             FS_FIELD(camera.controls.settle_ms)),
       IntKey("loop.watchdog_ms", 0, 10000,
              "tactors off if the loop shows no sign of life this long (0: off)",
              FS_FIELD(loop.watchdog_ms)),
@@ -553,6 +589,17 @@ Status Validate(const Config& config) {
   const CameraConfig& camera = config.camera;
   if (camera.width % 2 != 0 || camera.height % 2 != 0) {
     return Status::InvalidArgument("camera.width and camera.height must be even (4:2:0 frames)");
+  }
+  const drivers::CameraControls& controls = camera.controls;
+  if (controls.exposure == drivers::AutoMode::kFixed && controls.exposure_us <= 0) {
+    return Status::InvalidArgument(
+        "camera.exposure = \"fixed\" needs camera.exposure_us (e.g. 10000), or use \"lock\"");
+  }
+  if (controls.white_balance == drivers::AutoMode::kFixed &&
+      !(controls.red_gain > 0 && controls.blue_gain > 0) && controls.wb_kelvin <= 0) {
+    return Status::InvalidArgument(
+        "camera.white_balance = \"fixed\" needs camera.red_gain and camera.blue_gain "
+        "(libcamera) or camera.wb_kelvin (V4L2), or use \"lock\"");
   }
   if (camera.source == CameraSource::kFile && camera.device.empty()) {
     return Status::InvalidArgument(

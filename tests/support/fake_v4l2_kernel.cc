@@ -17,6 +17,7 @@
 #include <cerrno>
 #include <cstdarg>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -229,6 +230,62 @@ int BufferIoctl(Device& d, unsigned long request, v4l2_buffer* buf) {
   return 0;
 }
 
+// Whether the automatic `auto_id` is on: any non-zero boolean, any exposure menu but manual.
+bool AutoOn(Device& d, uint32_t auto_id) {
+  const Control* a = d.FindControl(auto_id);
+  if (a == nullptr) return false;
+  return auto_id == V4L2_CID_EXPOSURE_AUTO ? a->value != V4L2_EXPOSURE_MANUAL : a->value != 0;
+}
+
+int QueryControl(Device& d, v4l2_queryctrl* q) {
+  const Control* c = d.FindControl(q->id);
+  if (c == nullptr) return Fail(EINVAL);
+  q->type = c->type;
+  q->minimum = c->minimum;
+  q->maximum = c->maximum;
+  q->step = static_cast<uint32_t>(c->step);
+  q->default_value = c->value;
+  q->flags = c->flags;
+  std::snprintf(reinterpret_cast<char*>(q->name), sizeof(q->name), "control %x", c->id);
+  return 0;
+}
+
+int QueryMenu(Device& d, v4l2_querymenu* m) {
+  const Control* c = d.FindControl(m->id);
+  if (c == nullptr || c->type != V4L2_CTRL_TYPE_MENU) return Fail(EINVAL);
+  const int32_t index = static_cast<int32_t>(m->index);
+  if (std::find(c->menu.begin(), c->menu.end(), index) == c->menu.end()) return Fail(EINVAL);
+  std::snprintf(reinterpret_cast<char*>(m->name), sizeof(m->name), "item %d", index);
+  return 0;
+}
+
+int GetControl(Device& d, v4l2_control* ctrl) {
+  const Control* c = d.FindControl(ctrl->id);
+  if (c == nullptr || (c->flags & V4L2_CTRL_FLAG_DISABLED) != 0) return Fail(EINVAL);
+  ctrl->value = c->follows_auto != 0 && AutoOn(d, c->follows_auto) ? c->auto_value : c->value;
+  return 0;
+}
+
+int SetControl(Device& d, v4l2_control* ctrl) {
+  Control* c = d.FindControl(ctrl->id);
+  if (c == nullptr || (c->flags & V4L2_CTRL_FLAG_DISABLED) != 0) return Fail(EINVAL);
+  if ((c->flags & V4L2_CTRL_FLAG_READ_ONLY) != 0) return Fail(EACCES);
+  int32_t v = ctrl->value;
+  if (c->type == V4L2_CTRL_TYPE_INTEGER) {
+    v = std::clamp(v, c->minimum, c->maximum);
+    if (c->step > 1) v = c->minimum + (v - c->minimum) / c->step * c->step;
+  } else if (c->type == V4L2_CTRL_TYPE_MENU) {
+    if (std::find(c->menu.begin(), c->menu.end(), v) == c->menu.end()) return Fail(EINVAL);
+  } else if (v < c->minimum || v > c->maximum) {
+    return Fail(EINVAL);
+  }
+  c->value = v;
+  ctrl->value = v;
+  d.set_ctrls.emplace_back(c->id, v);
+  d.set_ctrls_at_capture.push_back(d.captures);
+  return 0;
+}
+
 int Ioctl(Device& d, int fd, unsigned long request, void* arg) {
   switch (request) {
     case VIDIOC_QUERYCAP:
@@ -251,6 +308,14 @@ int Ioctl(Device& d, int fd, unsigned long request, void* arg) {
       d.streaming = true;
       ++d.streamons;
       return 0;
+    case VIDIOC_QUERYCTRL:
+      return QueryControl(d, static_cast<v4l2_queryctrl*>(arg));
+    case VIDIOC_QUERYMENU:
+      return QueryMenu(d, static_cast<v4l2_querymenu*>(arg));
+    case VIDIOC_G_CTRL:
+      return GetControl(d, static_cast<v4l2_control*>(arg));
+    case VIDIOC_S_CTRL:
+      return SetControl(d, static_cast<v4l2_control*>(arg));
     case VIDIOC_STREAMOFF:
       d.streaming = false;
       ++d.streamoffs;
@@ -308,6 +373,13 @@ void Device::FreeBuffers() {
   owner_fd = -1;
 }
 
+Control* Device::FindControl(uint32_t id) {
+  for (Control& c : controls) {
+    if (c.id == id) return &c;
+  }
+  return nullptr;
+}
+
 void Device::Replug() {
   present = true;
   ++generation;
@@ -340,6 +412,7 @@ int Capture(Device& d, Fill fill, uint32_t flags) {
   }
   if (!d.streaming || oldest == nullptr) return -1;
   const uint32_t sequence = d.next_sequence++;
+  ++d.captures;
   fill(d, oldest->memory.data(), sequence);
   oldest->state = BufferState::kDone;
   oldest->order = d.next_order++;

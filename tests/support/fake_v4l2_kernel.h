@@ -4,7 +4,8 @@
 // __open_2, __open64_2, close, ioctl, mmap, mmap64, munmap, poll and __poll_chk in that
 // executable (ELF interposition: the driver's calls land there, not in libc). Paths and fds of
 // the Devices a test has registered are served by the small V4L2 model below (QUERYCAP, ENUM_FMT,
-// S_FMT, G_PARM/S_PARM, REQBUFS, QUERYBUF, QBUF, DQBUF, STREAMON, STREAMOFF); every other path and
+// S_FMT, G_PARM/S_PARM, REQBUFS, QUERYBUF, QBUF, DQBUF, STREAMON, STREAMOFF, QUERYCTRL, QUERYMENU,
+// G_CTRL, S_CTRL); every other path and
 // fd goes to libc through dlsym(RTLD_NEXT, ...). It interposes for the whole executable, so a test
 // that links it is a binary of its own (and cannot run under a sanitizer, which intercepts the
 // same functions).
@@ -22,9 +23,11 @@
 #include <linux/videodev2.h>
 #include <sys/time.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fs::testing::fake_v4l2 {
@@ -38,6 +41,60 @@ struct Buffer {
   uint32_t sequence = 0;
   uint32_t flags = 0;
   timeval timestamp{};
+};
+
+// A V4L2 control the device offers (QUERYCTRL, QUERYMENU, G_CTRL, S_CTRL). An integer S_CTRL is
+// clamped to the range and step as the kernel's control framework does; a menu or boolean out of
+// range is EINVAL. A control named as `follows_auto` of another reads, while that one is on (not
+// 1 for an exposure menu: V4L2_EXPOSURE_MANUAL), the value the automatic "chose", auto_value: a
+// volatile control, like vivid's gain under autogain or a UVC camera's exposure under AE.
+struct Control {
+  uint32_t id = 0;
+  uint32_t type = V4L2_CTRL_TYPE_INTEGER;
+  int32_t minimum = 0;
+  int32_t maximum = 255;
+  int32_t step = 1;
+  int32_t value = 0;
+  std::vector<int32_t> menu;  // V4L2_CTRL_TYPE_MENU: the indices QUERYMENU answers
+  uint32_t flags = 0;         // e.g. V4L2_CTRL_FLAG_DISABLED
+  uint32_t follows_auto = 0;  // the automatic that drives this value, 0 for none
+  int32_t auto_value = 0;
+
+  static Control Boolean(uint32_t id, bool on) {
+    Control c;
+    c.id = id;
+    c.type = V4L2_CTRL_TYPE_BOOLEAN;
+    c.maximum = 1;
+    c.value = on;
+    return c;
+  }
+  static Control Integer(uint32_t id, int32_t minimum, int32_t maximum, int32_t step,
+                         int32_t value) {
+    Control c;
+    c.id = id;
+    c.minimum = minimum;
+    c.maximum = maximum;
+    c.step = step;
+    c.value = value;
+    return c;
+  }
+  static Control Menu(uint32_t id, std::vector<int32_t> items, int32_t value) {
+    Control c;
+    c.id = id;
+    c.type = V4L2_CTRL_TYPE_MENU;
+    c.minimum = *std::min_element(items.begin(), items.end());
+    c.maximum = *std::max_element(items.begin(), items.end());
+    c.menu = std::move(items);
+    c.value = value;
+    return c;
+  }
+  // While the automatic `auto_id` runs, G_CTRL reads `chosen`.
+  Control FollowingAuto(uint32_t auto_id, int32_t chosen) const {
+    Control c = *this;
+    c.follows_auto = auto_id;
+    c.auto_value = chosen;
+    return c;
+  }
 };
 
 // One /dev/video* node. The test sets the configuration fields before opening it; the rest is
@@ -58,6 +115,7 @@ struct Device {
   int open_errno = 0;    // open() fails with this
   int dqbuf_errno = 0;   // DQBUF fails with this
   bool present = true;   // false: unplugged (open ENOENT, ioctl ENODEV, poll POLLERR | POLLHUP)
+  std::vector<Control> controls;  // none by default: a camera with no controls
 
   // State.
   uint32_t pixelformat = 0;
@@ -84,6 +142,11 @@ struct Device {
   int streamons = 0;
   int streamoffs = 0;
   uint32_t requested_buffers = 0;
+  std::vector<std::pair<uint32_t, int32_t>> set_ctrls;  // every S_CTRL that took, in order
+  uint32_t captures = 0;  // frames Capture() filled; set_ctrls_at_capture says when each S_CTRL was
+  std::vector<uint32_t> set_ctrls_at_capture;
+
+  Control* FindControl(uint32_t id);
 
   int open_fds() const { return opens - closes; }
 

@@ -118,7 +118,7 @@ class CountingCamera final : public drivers::FrameSource {
   int64_t allocations() const { return allocations_; }
 
  private:
-  drivers::SourceInfo info_{"memory camera", 640, 480, 30, -1};
+  drivers::SourceInfo info_{"memory camera", 640, 480, 30, -1, ""};
   std::string error_;
   std::vector<testing::I420Frame> frames_;
   uint64_t n_ = 0;

@@ -36,9 +36,41 @@ struct SourceInfo {
   int height = 0;
   double fps = 0;
   int64_t frame_count = -1;  // files only; -1 when unknown or live
+  // Live cameras: what each camera.* control was set to at open, or why it was not ("exposure
+  // lock: ...; white_balance lock: ...; focus: not offered (...)"). Empty for files.
+  std::string controls;
 };
 
 enum class ReadResult : uint8_t { kFrame, kEnd, kTimeout, kError };
+
+// The camera's own automatics, which the mean-frame test needs held still: auto-exposure
+// re-scales every pixel when the scene's brightness changes, auto white balance shifts the chroma
+// the target test reads, and continuous autofocus hunts between the tool and the world behind it.
+enum class AutoMode : uint8_t {
+  kAuto,   // the camera's automatic, always running
+  kLock,   // the automatic runs for settle_ms from the start, then what it chose is held
+  kFixed,  // the values below from the start
+};
+enum class FocusMode : uint8_t {
+  kFixed,  // held at focus_dioptres (libcamera) or v4l2_focus (V4L2)
+  kAuto,   // continuous autofocus
+};
+
+// camera.* control keys. Each is applied only where the camera offers it; SourceInfo::controls
+// says what was done. The two backends speak different units where noted.
+struct CameraControls {
+  AutoMode exposure = AutoMode::kLock;
+  int exposure_us = 0;  // kFixed: exposure time (V4L2 in its 100 us steps)
+  double gain = 0;      // kFixed: libcamera AnalogueGain (1 = none); V4L2 the driver's gain units
+  AutoMode white_balance = AutoMode::kLock;
+  double red_gain = 0;   // kFixed, libcamera: ColourGains red
+  double blue_gain = 0;  // kFixed, libcamera: ColourGains blue
+  int wb_kelvin = 0;     // kFixed, V4L2: white balance temperature
+  FocusMode focus = FocusMode::kFixed;
+  double focus_dioptres = 12;  // libcamera LensPosition, 1/m: 12 D is 8.3 cm, the tool's distance
+  int v4l2_focus = -1;         // V4L2 focus_absolute in the driver's units (-1: leave it)
+  int settle_ms = 1000;        // kLock: how long the automatics run before they are held
+};
 
 // What the config asks of a live camera. Sources pick the nearest mode the device offers and
 // report what they got in info().
@@ -49,6 +81,7 @@ struct CameraOptions {
   double fps = 30;
   int timeout_ms = 1000;  // Read() returns kTimeout after this long without a frame
   int buffers = 4;        // buffers mapped once at start; the pool frames are lent from
+  CameraControls controls;
 };
 
 // One camera a backend can see, for `fingersight list-cameras`.
@@ -56,6 +89,7 @@ struct CameraDescription {
   std::string backend;  // "v4l2" or "libcamera"
   std::string id;       // what goes in camera.device
   std::string description;
+  std::string controls;  // the camera.* controls it can set: "exposure gain white_balance focus"
 };
 
 class FrameSource {
@@ -69,6 +103,9 @@ class FrameSource {
   // Stops and starts the stream again after a timeout or error (live cameras). Frames lent
   // before are invalid afterwards.
   virtual Status Restart() { return Status::Unimplemented(info().name + " cannot be restarted"); }
+  // Live cameras: info().controls plus what happened since (a lock taken, and at what values).
+  // Not for the frame path: it builds a string.
+  virtual std::string ControlsReport() const { return info().controls; }
 };
 
 }  // namespace fs::drivers

@@ -20,15 +20,17 @@
 
 namespace fs::drivers {
 
-inline constexpr int kCameraModuleAbi = 1;
+inline constexpr int kCameraModuleAbi = 2;  // 2: camera controls (CameraControls)
 inline constexpr const char* kCameraModuleFileName = "fs_camera_libcamera.so";
 
 // Sizes of the types that cross the boundary, folded into one number.
 inline constexpr uint32_t kCameraModuleLayout = static_cast<uint32_t>(
-    ((((sizeof(Frame) * 131 + sizeof(SourceInfo)) * 131 + sizeof(CameraOptions)) * 131 +
-      sizeof(CameraDescription)) *
+    (((((sizeof(Frame) * 131 + sizeof(SourceInfo)) * 131 + sizeof(CameraOptions)) * 131 +
+       sizeof(CameraDescription)) *
+          131 +
+      sizeof(std::string)) *
          131 +
-     sizeof(std::string)) &
+     sizeof(CameraControls)) &
     0xffffffffu);
 
 // What the module hands out: a FrameSource plus the counters only a live camera has.

@@ -19,6 +19,8 @@
 
 namespace fs::drivers {
 
+class V4l2Controls;  // the camera.* controls (src/v4l2_controls.h)
+
 class V4l2Source final : public FrameSource {
  public:
   static constexpr const char* kDefaultDevice = "/dev/video0";
@@ -63,6 +65,11 @@ class V4l2Source final : public FrameSource {
   // it and opens the path again, remapping buffers; the error says why that failed (device still
   // missing, a different size than before, ...). Frames lent before are invalid afterwards.
   Status Restart() override;
+
+  // camera.* controls: applied at open (info().controls says how), the lock on the frame that
+  // ends camera.settle_ms. The report adds the values the lock held.
+  std::string ControlsReport() const override;
+  bool controls_locked() const;
 
   uint64_t frames() const { return frames_; }    // frames lent by Read()
   uint64_t dropped() const { return dropped_; }  // ready buffers skipped for a newer one
@@ -111,6 +118,9 @@ class V4l2Source final : public FrameSource {
   int bytes_per_line_ = 0;
   size_t frame_bytes_ = 0;          // bytes a complete frame occupies in a buffer
   std::vector<uint8_t> converted_;  // YUYV: the I420 frame; GREY: the constant-128 chroma plane
+
+  std::unique_ptr<V4l2Controls> controls_;
+  uint64_t frames_at_setup_ = 0;  // frames_ when the controls were last applied
 
   uint64_t frames_ = 0;
   uint64_t dropped_ = 0;
