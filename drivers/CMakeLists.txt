@@ -22,7 +22,8 @@ target_link_libraries(fs_drivers PRIVATE PkgConfig::GPIOD)
 # Debian and Raspberry Pi OS; on the board, rebuild just this target against its libcamera-dev).
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 set(FS_CAMERA_MODULE_DIR ${CMAKE_BINARY_DIR}/lib/fingersight)
-add_library(fs_camera_libcamera MODULE src/libcamera_source.cc src/rgb_to_i420.cc)
+add_library(fs_camera_libcamera MODULE src/libcamera_source.cc src/libcamera_controls.cc
+            src/rgb_to_i420.cc)
 set_target_properties(fs_camera_libcamera PROPERTIES
   PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${FS_CAMERA_MODULE_DIR})
 target_include_directories(fs_camera_libcamera PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
@@ -84,6 +85,13 @@ if(FS_BUILD_TESTS)
     FS_TEST_FINGERSIGHT="$<TARGET_FILE:fingersight>")
   add_dependencies(fs_libcamera_source_test fingersight fs_test_module_no_entry_points
                    fs_test_module_other_abi)
+
+  # The module's camera.* control lists, against hand-made ControlInfoMaps (no camera needed).
+  fs_add_test(NAME fs_libcamera_controls_test
+              SOURCES tests/libcamera_controls_test.cc src/libcamera_controls.cc
+              DEPS PkgConfig::LIBCAMERA)
+  target_include_directories(fs_libcamera_controls_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src
+                             ${CMAKE_CURRENT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/base/include)
 
   # The libcamera module's RGB888/BGR888 to I420 conversion, without libcamera, against OpenCV.
   fs_add_test(NAME fs_rgb_to_i420_test SOURCES tests/rgb_to_i420_test.cc src/rgb_to_i420.cc

@@ -32,6 +32,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <condition_variable>
@@ -46,6 +47,7 @@
 #include "fs/base/frame_size.h"
 #include "fs/base/status.h"
 #include "fs/drivers/libcamera_module.h"
+#include "libcamera_controls.h"
 #include "rgb_to_i420.h"
 
 namespace fs::drivers {
@@ -198,14 +200,21 @@ class LibcameraSource final : public CameraModuleSource {
     std::lock_guard<std::mutex> lock(mutex_);
     return dropped_;
   }
+  std::string ControlsReport() const override;
 
  private:
   LibcameraSource() = default;
   Status Configure(const CameraOptions& options);
   // Configure()'s steps: the first of YUV420, NV12, RGB888, BGR888 the camera takes at the size
-  // asked (sets format_, convert_, rgb_order_), and the frame-rate control for start().
+  // asked (sets format_, convert_, rgb_order_), and the controls for start(): the frame rate
+  // and camera.* (libcamera_controls.h).
   Status ChooseFormat(lc::StreamConfiguration& stream, const CameraOptions& options);
-  void SetFrameRate(double fps);
+  void SetStartControls(const CameraOptions& options);
+  // The lock (camera.exposure / white_balance = lock): the callback watches the frames until
+  // settle_ms has gone by and reads what the automatics chose; the next request re-queued carries
+  // the automatics off and those values.
+  void WatchSettling(lc::Request& request);
+  void ApplyLockTo(lc::ControlList& controls);
   Status MapBuffers();
   // MapBuffers()'s steps: every dmabuf mapped once, then each slot's planes and request.
   Status MapDmabufs(const std::vector<std::unique_ptr<lc::FrameBuffer>>& buffers);
@@ -252,6 +261,13 @@ class LibcameraSource final : public CameraModuleSource {
   bool disconnected_ = false;
   lc::Request* newest_ = nullptr;
   uint64_t dropped_ = 0;
+
+  enum LockState : int { kNoLock, kSettling, kChosen, kHeld };
+  LibcameraLockPlan lock_plan_;
+  int64_t settle_ns_ = 0;
+  int64_t first_frame_ns_ = -1;  // callback thread (or the loop thread while stopped)
+  LibcameraHeld held_;           // written by the callback before lock_state_ becomes kChosen
+  std::atomic<int> lock_state_{kNoLock};
 };
 
 Status Error(const std::string& message) { return Status::Unavailable(message); }
@@ -340,7 +356,7 @@ Status LibcameraSource::Configure(const CameraOptions& options) {
   info_.height = height;
   info_.fps = options.fps;
   info_.frame_count = -1;
-  SetFrameRate(options.fps);
+  SetStartControls(options);
   return {};
 }
 
@@ -384,8 +400,14 @@ Status LibcameraSource::ChooseFormat(lc::StreamConfiguration& stream,
   return {};
 }
 
-void LibcameraSource::SetFrameRate(double fps) {
+void LibcameraSource::SetStartControls(const CameraOptions& options) {
   controls_ = std::make_unique<lc::ControlList>(lc::controls::controls);
+  info_.controls =
+      BuildStartControls(options.controls, camera_->controls(), *controls_, lock_plan_);
+  settle_ns_ = int64_t{std::max(0, options.controls.settle_ms)} * 1000000;
+  first_frame_ns_ = -1;
+  lock_state_.store(lock_plan_.any() ? kSettling : kNoLock, std::memory_order_release);
+  const double fps = options.fps;
   if (fps > 0 && camera_->controls().count(&lc::controls::FrameDurationLimits) > 0) {
     // int64_t values: plain int literals would store Integer32, which the pipeline ignores.
     const int64_t frame_us = static_cast<int64_t>(1e6 / fps + 0.5);
@@ -558,8 +580,33 @@ LibcameraSource::~LibcameraSource() {
 
 void LibcameraSource::Requeue(lc::Request* request) {
   if (!running_) return;
-  request->reuse(lc::Request::ReuseBuffers);
+  request->reuse(lc::Request::ReuseBuffers);  // clears the request's controls
+  // Both threads re-queue: the one that moves the lock from chosen to held sets it, once. The
+  // controls stay with the camera after that request (the ControlList's one-off allocation).
+  int chosen = kChosen;
+  if (lock_state_.load(std::memory_order_acquire) == kChosen &&
+      lock_state_.compare_exchange_strong(chosen, kHeld, std::memory_order_acq_rel)) {
+    ApplyLockTo(request->controls());
+  }
   camera_->queueRequest(request);
+}
+
+void LibcameraSource::WatchSettling(lc::Request& request) {
+  const int64_t t = static_cast<int64_t>(slots_[request.cookie()].buffer->metadata().timestamp);
+  if (first_frame_ns_ < 0) first_frame_ns_ = t;
+  if (t - first_frame_ns_ < settle_ns_) return;
+  const lc::ControlList& metadata = request.metadata();  // const since 0.7
+  held_ = ReadChosen(metadata, lock_plan_);
+  lock_state_.store(kChosen, std::memory_order_release);
+}
+
+void LibcameraSource::ApplyLockTo(lc::ControlList& controls) {
+  SetHeld(held_, lock_plan_, camera_->controls(), controls);
+}
+
+std::string LibcameraSource::ControlsReport() const {
+  if (lock_state_.load(std::memory_order_acquire) != kHeld) return info_.controls;
+  return info_.controls + "; " + DescribeHeld(held_);
 }
 
 // libcamera's thread: must not block. Keeps the newest frame, sends older ones straight back.
@@ -576,6 +623,7 @@ void LibcameraSource::OnRequestCompleted(lc::Request* request) {
         break;
     }
   }
+  if (good && lock_state_.load(std::memory_order_acquire) == kSettling) WatchSettling(*request);
   std::lock_guard<std::mutex> lock(mutex_);
   if (!good) {
     ++dropped_;
@@ -660,6 +708,15 @@ ReadResult LibcameraSource::Read(Frame& frame) {
 Status LibcameraSource::Restart() {
   StopCamera();
   for (Slot& slot : slots_) slot.request->reuse(lc::Request::ReuseBuffers);
+  // A lock taken stays taken: the camera starts again with the held values. One still settling
+  // starts its settling again (no callbacks run while stopped).
+  const int state = lock_state_.load(std::memory_order_acquire);
+  if (state == kHeld || state == kChosen) {
+    ApplyLockTo(*controls_);
+    lock_state_.store(kHeld, std::memory_order_release);
+  } else {
+    first_frame_ns_ = -1;
+  }
   return StartAndQueue();
 }
 
@@ -705,6 +762,7 @@ int fs_camera_module_list(fs::drivers::CameraDescription* out, int capacity, cha
     out[i].backend = "libcamera";
     out[i].id = cameras[i]->id();
     out[i].description = fs::drivers::CameraDescriptionText(*cameras[i]);
+    out[i].controls = fs::drivers::OfferedControls(cameras[i]->controls());
   }
   return static_cast<int>(cameras.size());
 }

@@ -143,12 +143,21 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   if (options.log != nullptr) {
     std::fprintf(options.log, "fingersight: guiding with %s, %dx%d at %.1f fps, tactors on %s\n",
                  info.name.c_str(), info.width, info.height, info.fps, t.name.c_str());
+    if (!info.controls.empty()) {
+      std::fprintf(options.log, "fingersight: camera controls: %s\n", info.controls.c_str());
+    }
   }
   const Status run = loop->Run(lo, stop, &observer);
   observer.Stopping();
   tactors->AllOff(0);  // the loop did already; a second time costs nothing
 
-  if (options.log != nullptr) LogStopped(options.log, *loop);
+  if (options.log != nullptr) {
+    LogStopped(options.log, *loop);
+    if (!info.controls.empty()) {
+      std::fprintf(options.log, "fingersight: camera controls at the end: %s\n",
+                   source->ControlsReport().c_str());
+    }
+  }
   if (!options.edges.empty()) {  // checked at the start: the recording backend is open
     if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
   }
@@ -177,6 +186,9 @@ bool ListCameras(std::FILE* out) {
   for (const drivers::CameraDescription& c : drivers::V4l2Source::List()) cameras.push_back(c);
   for (const drivers::CameraDescription& c : cameras) {
     std::fprintf(out, "%-10s %-28s %s\n", c.backend.c_str(), c.id.c_str(), c.description.c_str());
+    // Which camera.* keys act on it (exposure, gain, white_balance, focus, frame_rate).
+    std::fprintf(out, "%-10s %-28s can set: %s\n", "", "",
+                 c.controls.empty() ? "none" : c.controls.c_str());
     ++found;
   }
   if (!lc.ok()) std::fprintf(out, "libcamera: %s\n", lc.message().c_str());

@@ -150,6 +150,12 @@ TEST(Config, TheBoardProfileLoadsAndNamesTheRealPins) {
   EXPECT_EQ(c.camera.width, 640);
   EXPECT_EQ(c.camera.height, 480);
   EXPECT_DOUBLE_EQ(c.camera.fps, 30.0);
+  // The automatics held still once settled, the focus at the tool's distance.
+  EXPECT_EQ(c.camera.controls.exposure, drivers::AutoMode::kLock);
+  EXPECT_EQ(c.camera.controls.white_balance, drivers::AutoMode::kLock);
+  EXPECT_EQ(c.camera.controls.focus, drivers::FocusMode::kFixed);
+  EXPECT_DOUBLE_EQ(c.camera.controls.focus_dioptres, 12.0);
+  EXPECT_EQ(c.camera.controls.settle_ms, 1000);
   EXPECT_EQ(c.tactors.backend, TactorBackend::kGpiod);
   EXPECT_EQ(c.tactors.chip, "gpiochip0");
   EXPECT_EQ(c.tactors.offsets, (std::array<int, 4>{17, 27, 22, 23}));
@@ -168,6 +174,17 @@ TEST(Config, BoardKeysTakeTheSameTextAsSet) {
   EXPECT_OK(ApplyAssignment(c, "camera.device=/dev/video2"));
   EXPECT_EQ(c.camera.source, CameraSource::kV4l2);
   EXPECT_EQ(c.camera.device, "/dev/video2");
+  EXPECT_OK(Validate(c));
+  EXPECT_OK(ApplyAssignment(c, "camera.exposure=fixed"));
+  EXPECT_OK(ApplyAssignment(c, "camera.exposure_us=8000"));
+  EXPECT_OK(ApplyAssignment(c, "camera.gain=2.5"));
+  EXPECT_OK(ApplyAssignment(c, "camera.white_balance=auto"));
+  EXPECT_OK(ApplyAssignment(c, "camera.focus=auto"));
+  EXPECT_EQ(c.camera.controls.exposure, drivers::AutoMode::kFixed);
+  EXPECT_EQ(c.camera.controls.exposure_us, 8000);
+  EXPECT_DOUBLE_EQ(c.camera.controls.gain, 2.5);
+  EXPECT_EQ(c.camera.controls.white_balance, drivers::AutoMode::kAuto);
+  EXPECT_EQ(c.camera.controls.focus, drivers::FocusMode::kAuto);
   EXPECT_OK(Validate(c));
 }
 
@@ -191,6 +208,9 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
       {"camera.width=4000", "camera.width: 4000 is out of range (64..1280)", kRange},
       {"camera.fps=0", "camera.fps: 0 is out of range (1..120)", kRange},
       {"camera.buffers=1", "camera.buffers: 1 is out of range (2..16)", kRange},
+      {"camera.exposure=manual", "camera.exposure: 'manual' is not one of auto|lock|fixed"},
+      {"camera.focus=near", "camera.focus: 'near' is not one of fixed|auto"},
+      {"camera.settle_ms=20000", "camera.settle_ms: 20000 is out of range (0..10000)", kRange},
       {"loop.watchdog_ms=-1", "loop.watchdog_ms: -1 is out of range (0..10000)", kRange},
   };
   for (const Case& k : sets) {
@@ -204,6 +224,11 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
       {"camera.width=641", "camera.width and camera.height must be even (4:2:0 frames)"},
       {"camera.source=file", "camera.source = \"file\" needs camera.device = the video's path"},
       {"guidance.pulse_ms=200", "guidance.pulse_ms must not exceed tactors.max_on_ms"},
+      {"camera.exposure=fixed",
+       "camera.exposure = \"fixed\" needs camera.exposure_us (e.g. 10000), or use \"lock\""},
+      {"camera.white_balance=fixed",
+       "camera.white_balance = \"fixed\" needs camera.red_gain and camera.blue_gain (libcamera) "
+       "or camera.wb_kelvin (V4L2), or use \"lock\""},
   };
   for (const Case& k : validate) {
     Config c;
@@ -225,7 +250,10 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
        ":2: camera.fps: expected a number, got a string (remove the quotes)"},
       {"[camera]\nsorce = \"v4l2\"\n",
        ":2: unknown key 'camera.sorce' (known: camera.source, camera.device, camera.width, "
-       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms)",
+       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms, "
+       "camera.exposure, camera.exposure_us, camera.gain, camera.white_balance, camera.red_gain, "
+       "camera.blue_gain, camera.wb_kelvin, camera.focus, camera.focus_dioptres, "
+       "camera.v4l2_focus, camera.settle_ms)",
        StatusCode::kNotFound},
   };
   for (const Case& k : files) {

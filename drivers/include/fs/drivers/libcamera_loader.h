@@ -45,6 +45,7 @@ class LibcameraSource final : public FrameSource {
   ReadResult Read(Frame& frame) override { return source_->Read(frame); }
   const std::string& last_error() const override { return source_->last_error(); }
   Status Restart() override { return source_->Restart(); }
+  std::string ControlsReport() const override { return source_->ControlsReport(); }
 
   // Frames the camera completed that the loop never saw (see CameraModuleSource::dropped()).
   uint64_t dropped() const { return source_->dropped(); }
