@@ -235,7 +235,7 @@ void V4l2Controls::Lock(int fd) {
   locked_ = true;
 }
 
-std::string V4l2Controls::Notes() const {
+std::string V4l2Controls::Notes(int fd) const {
   std::string notes = notes_;
   if (!locked_) return notes;
   std::string held;
@@ -254,6 +254,25 @@ std::string V4l2Controls::Notes() const {
                     (lock_failures_ > 0
                          ? " (" + std::to_string(lock_failures_) + " automatics refused to stop)"
                          : ""));
+  if (fd < 0) return notes;
+  // What the device says now, so a report shows the lock held (or that something undid it).
+  std::string now;
+  const auto read = [&](const Id& c) {
+    if (const std::optional<int32_t> v = Get(fd, c)) {
+      now += std::string(now.empty() ? "" : ", ") + c.name + "=" + std::to_string(*v);
+    }
+  };
+  if (lock_exposure_) {
+    if (has_auto_exposure_) read(kAutoExposure);
+    read(kExposure);
+    if (has_auto_gain_) read(kAutoGain);
+    read(kGain);
+  }
+  if (lock_wb_) {
+    read(kAutoWb);
+    read(kWbTemperature);
+  }
+  Append(notes, "now: " + (now.empty() ? std::string("nothing reads back") : now));
   return notes;
 }
 

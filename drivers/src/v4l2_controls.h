@@ -26,8 +26,9 @@ class V4l2Controls {
   void OnFrame(int fd, uint64_t frame_number) {
     if (lock_pending_ && frame_number >= lock_at_frame_) Lock(fd);
   }
-  // What Apply() did, and the lock's outcome when it has happened.
-  std::string Notes() const;
+  // What Apply() did, and the lock's outcome when it has happened; with the device's fd, also
+  // what the locked controls read now.
+  std::string Notes(int fd = -1) const;
   bool locked() const { return locked_; }
   // The camera.* controls the device can set, for list-cameras: "exposure gain white_balance
   // focus", or "none".

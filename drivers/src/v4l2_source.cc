@@ -122,7 +122,7 @@ V4l2Source::V4l2Source(const CameraOptions& options)
       path_(options.device.empty() ? kDefaultDevice : options.device),
       controls_(std::make_unique<V4l2Controls>()) {}
 
-std::string V4l2Source::ControlsReport() const { return controls_->Notes(); }
+std::string V4l2Source::ControlsReport() const { return controls_->Notes(fd_); }
 bool V4l2Source::controls_locked() const { return controls_->locked(); }
 
 V4l2Source::~V4l2Source() { Teardown(); }

@@ -100,7 +100,9 @@ TEST_F(V4l2Controls, LockRunsTheAutomaticsUntilSettledThenHoldsWhatTheyChose) {
   EXPECT_EQ(Value(V4L2_CID_GAIN), kAutoChoseGain);
   const std::string report = source_->ControlsReport();
   EXPECT_NE(report.find("locked: exposure_time_absolute=166, gain=40, "
-                        "white_balance_temperature=3900"),
+                        "white_balance_temperature=3900; now: auto_exposure=1, "
+                        "exposure_time_absolute=166, gain_automatic=0, gain=40, "
+                        "white_balance_automatic=0, white_balance_temperature=3900"),
             std::string::npos)
       << report;
 
