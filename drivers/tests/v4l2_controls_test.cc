@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "support/heap_guard.h"
 #include "v4l2_source_fixture.h"
 
 namespace fs::v4l2_test {
@@ -87,7 +88,9 @@ TEST_F(V4l2Controls, LockRunsTheAutomaticsUntilSettledThenHoldsWhatTheyChose) {
 
   ASSERT_GE(Capture(), 0);
   Frame f;
+  testing::ArmHeapGuard();  // the lock runs on the loop thread, inside Read()
   ASSERT_EQ(source_->Read(f), ReadResult::kFrame);
+  EXPECT_EQ(testing::DisarmHeapGuard(), 0) << "the lock allocates nothing";
   EXPECT_EQ(SetAfter(3), (std::vector<Set>{{V4L2_CID_EXPOSURE_AUTO, V4L2_EXPOSURE_MANUAL},
                                            {V4L2_CID_EXPOSURE_ABSOLUTE, kAutoChoseExposure},
                                            {V4L2_CID_AUTOGAIN, 0},

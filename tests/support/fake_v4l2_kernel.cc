@@ -388,6 +388,9 @@ void Device::Replug() {
 }
 
 Registered::Registered(Device& d) : device_(d) {
+  // The log of S_CTRLs must not allocate on the frame path of the driver under test.
+  d.set_ctrls.reserve(256);
+  d.set_ctrls_at_capture.reserve(256);
   for (Device*& slot : g_devices) {
     if (slot == nullptr) {
       slot = &d;
