@@ -45,7 +45,8 @@ Binding IntKey(std::string_view key, long long lo, long long hi, std::string_vie
             long long v = 0;
             if (!ParseInt(text, v)) {
               return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
-                                             "' is not an integer");
+                                             "' is not an integer (give a whole number, " +
+                                             std::to_string(lo) + ".." + std::to_string(hi) + ")");
             }
             if (v < lo || v > hi || (odd && v % 2 == 0 && !(lo == 0 && v == 0))) {
               return Status::OutOfRange(std::string(key) + ": " + std::string(text) +
@@ -65,7 +66,7 @@ Binding NumberKey(std::string_view key, double lo, double hi, std::string_view h
             double v = 0;
             if (!ParseNumber(text, v)) {
               return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
-                                             "' is not a number");
+                                             "' is not a number (give one like 1.5)");
             }
             if (v < lo || v > hi) {
               char range[64];
@@ -555,7 +556,8 @@ Status LoadConfigFile(Config& config, const std::string& path) {
     text.append(chunk, static_cast<size_t>(in.gcount()));
   }
   if (in.bad()) {
-    return Status::InvalidArgument("cannot read config file " + path + " (is it a directory?)");
+    return Status::InvalidArgument("cannot read config file " + path +
+                                   " (a directory? give the path of a .toml file)");
   }
   return LoadConfigText(config, text, path);
 }

@@ -59,7 +59,7 @@ TEST(Config, BadSetsSayWhatIsWrong) {
   EXPECT_EQ(ApplyAssignment(c, "tool.h=-1").code(), StatusCode::kOutOfRange);
   EXPECT_EQ(ApplyAssignment(c, "tool.n=0").code(), StatusCode::kOutOfRange);
   ExpectError(ApplyAssignment(c, "tool.h=abc"), StatusCode::kInvalidArgument,
-              "tool.h: 'abc' is not an integer");
+              "tool.h: 'abc' is not an integer (give a whole number, 0..255)");
   ExpectError(ApplyAssignment(c, "tool.hand=middle"), StatusCode::kInvalidArgument,
               "tool.hand: 'middle' is not one of right|left");
   ExpectError(ApplyAssignment(c, "tool.h"), StatusCode::kInvalidArgument,
@@ -133,7 +133,7 @@ TEST_F(ConfigFile, NonAsciiTextIsRefusedOutsideComments) {
   EXPECT_EQ(c.vision.tool.k, 9);
   const std::string dir = std::filesystem::temp_directory_path().string();
   ExpectError(LoadConfigFile(c, dir), StatusCode::kInvalidArgument,
-              "cannot read config file " + dir + " (is it a directory?)");
+              "cannot read config file " + dir + " (a directory? give the path of a .toml file)");
 }
 
 TEST(Config, CrossFieldChecksCatchInconsistentBands) {

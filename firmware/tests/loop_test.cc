@@ -245,6 +245,9 @@ TEST(Loop, AStopRequestEndsTheRunWithEveryLineOff) {
   ASSERT_TRUE(loop->Run({}, stop, nullptr).ok());
   stopper.join();
   EXPECT_LT(loop->counters().frames, 100000u);
+  int pulses = 0;
+  for (const drivers::Edge& e : recorder.edges()) pulses += e.on;
+  EXPECT_GE(pulses, 1) << "the ring must have been guiding when the stop came";
   // 0 when the loop saw the flag and stopped the tactor thread before its next poll did.
   EXPECT_LE(loop->tactor_counters().stop_requests, 1u);
   EXPECT_EQ(recorder.lines_on(), 0);

@@ -200,7 +200,9 @@ TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
 TEST(Policy, AnUnsureVerdictPlaysNoSequence) {
   // Down-right at 45 degrees, shrinking a little: as much a miss as a roll to the right.
   Policy policy({}, {}, Hand::kRight, 640, 480);
-  const Decision d = RunContact(policy, 9, 9, -12);
+  std::vector<Decision> all;
+  const Decision d = RunContact(policy, 9, 9, -12, &all);
+  ASSERT_TRUE(all.front().contact) << "the verdict must come from a contact";
   EXPECT_EQ(d.motion, Motion::kUnsure);
   EXPECT_EQ(d.cue, Cue::kNone);
   EXPECT_EQ(d.pattern.count, 0);
@@ -210,7 +212,11 @@ TEST(Policy, NoGuidanceDuringContact) {
   Policy policy({}, {}, Hand::kRight, 640, 480);
   std::vector<Decision> all;
   (void)RunContact(policy, 1, 0, 0, &all);  // slow drift: no verdict
-  for (const Decision& d : all) EXPECT_EQ(d.cue, Cue::kNone);
+  ASSERT_EQ(all.size(), 29u) << "no verdict: the contact runs through every frame";
+  for (const Decision& d : all) {
+    EXPECT_TRUE(d.contact) << "the tip stays on the target: in contact all along";
+    EXPECT_EQ(d.cue, Cue::kNone);
+  }
 }
 
 // Share of moving background tiles: the hand still (the target moves on its own) or moving.
