@@ -8,6 +8,7 @@
 #include "fs/drivers/libcamera_loader.h"
 #include "fs/drivers/v4l2_source.h"
 #include "fs/drivers/video_file_source.h"
+#include "fs/firmware/clock.h"
 #include "fs/firmware/loop.h"
 #include "fs/firmware/output_files.h"
 #include "fs/firmware/pulse_stats.h"
@@ -64,6 +65,20 @@ void LogStopped(std::FILE* log, const Loop& loop) {
       static_cast<unsigned long long>(c.stalls), static_cast<unsigned long long>(c.restarts),
       static_cast<double>(loop.process_ns().Quantile(0.5)) / 1e6,
       static_cast<double>(loop.process_ns().Quantile(0.99)) / 1e6);
+}
+
+// --hold-lines: the lines stay requested and off until the time is up or a stop signal comes.
+void HoldLines(const RunOptions& options, const std::atomic<bool>& stop,
+               drivers::TactorOutput& tactors) {
+  if (options.hold_lines_s <= 0 || stop.load()) return;
+  (void)tactors.AllOff(0);
+  if (options.log != nullptr) {
+    std::fprintf(options.log, "fingersight: holding every tactor line off for %.1f s\n",
+                 options.hold_lines_s);
+    std::fflush(options.log);
+  }
+  const int64_t until = MonotonicUs() + static_cast<int64_t>(options.hold_lines_s * 1e6);
+  while (!stop.load() && MonotonicUs() < until) SleepUntilUs(MonotonicUs() + 10'000);
 }
 
 }  // namespace
@@ -169,12 +184,19 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     const std::span<const FrameRecord> kept(records.data(), loop->records_written());
     FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder));
   }
+  HoldLines(options, stop, *tactors);
   return run;
 }
 
-Status SafeOff(const Config& config) {
+Status SafeOff(const Config& config, double hold_lines_s) {
   if (config.tactors.backend != TactorBackend::kGpiod) return {};
-  return drivers::GpiodTactors::SafeOff(config.tactors);
+  if (hold_lines_s <= 0) return drivers::GpiodTactors::SafeOff(config.tactors);
+  // The same request SafeOff makes (it drives the lines inactive), held a while before release.
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::GpiodTactors> lines,
+                drivers::GpiodTactors::Open(config.tactors));
+  (void)lines->AllOff(0);
+  SleepUntilUs(MonotonicUs() + static_cast<int64_t>(hold_lines_s * 1e6));
+  return {};
 }
 
 bool ListCameras(std::FILE* out) {

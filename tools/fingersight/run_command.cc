@@ -54,6 +54,10 @@ Command AddRun(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_flag("--loop", args->options.loop_video,
                 "with --video: play the clip again each time it ends (soaks; stop with --for)");
+  cmd->add_option("--hold-lines", args->options.hold_lines_s,
+                  "after a run that ended by itself, keep the tactor lines requested (off) this "
+                  "many seconds before exiting (tests read them while held)")
+      ->check(CLI::Range(0.0, 600.0));
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
   return {cmd, [args] { return RunRing(*args); }};
 }

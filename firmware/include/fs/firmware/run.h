@@ -22,6 +22,10 @@ struct RunOptions {
   std::string summary;   // JSON: counters, stage timings
   double run_for_s = 0;  // 0: until stopped
   bool loop_video = false;  // camera.source = file: start the clip again when it ends
+  // After a run that ended by itself (--for, end of file), keep the tactor lines requested, all
+  // off, this long before exiting: a test can then read them while they are still held (once
+  // released, a simulator shows its pull, whatever the ring did). A stop signal ends it early.
+  double hold_lines_s = 0;
   std::FILE* log = stderr;  // one line per fault and recovery, and the final report
 };
 
@@ -44,7 +48,8 @@ Status OpenTactors(const Config& config, size_t record_capacity, Tactors& out);
 Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& config);
 
 // `fingersight safe-off`: every configured line driven off from this process.
-Status SafeOff(const Config& config);
+// hold_lines_s: keep the lines requested, all off, this long before releasing them (tests).
+Status SafeOff(const Config& config, double hold_lines_s = 0);
 
 // `fingersight list-cameras`: one line per camera libcamera and V4L2 see, or a line saying there
 // is none and what to check. Returns false when there is none.
