@@ -4,6 +4,9 @@
 //   gpiosim_watch now                 print CLOCK_MONOTONIC in microseconds
 //   gpiosim_watch SIMDIR LINE...      poll SIMDIR/sim_gpioLINE/value every 500 us until SIGTERM;
 //                                     prints "t_us line value" for the initial state and each edge
+//   gpiosim_watch wait-on S SIMDIR LINE...   exit 0 as soon as any line reads 1 (polled every
+//                                     500 us), 1 after S seconds: a shell loop takes tens of ms
+//                                     under emulation, a pulse lasts 90
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -26,8 +29,14 @@ int main(int argc, char** argv) {
     printf("%lld\n", NowUs());
     return 0;
   }
+  long long wait_until = 0;  // wait-on: the deadline; 0 when watching
+  if (argc >= 5 && strcmp(argv[1], "wait-on") == 0) {
+    wait_until = NowUs() + atoll(argv[2]) * 1000000;
+    argv += 2;
+    argc -= 2;
+  }
   if (argc < 3 || argc > 34) {
-    fprintf(stderr, "usage: gpiosim_watch now | SIMDIR LINE...\n");
+    fprintf(stderr, "usage: gpiosim_watch now | SIMDIR LINE... | wait-on S SIMDIR LINE...\n");
     return 2;
   }
   int n = argc - 2;
@@ -55,6 +64,8 @@ int main(int argc, char** argv) {
       char c = '?';
       if (pread(fd[i], &c, 1, 0) != 1) continue;
       const int v = c == '1';
+      if (wait_until != 0 && v) return 0;
+      if (wait_until != 0) continue;
       if (v != last[i]) {
         printf("%lld %d %d\n", NowUs(), line[i], v);
         last[i] = v;
@@ -66,6 +77,7 @@ int main(int argc, char** argv) {
       ++next.tv_sec;
     }
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, NULL);
+    if (wait_until != 0 && NowUs() > wait_until) return 1;
   }
   return 0;
 }
