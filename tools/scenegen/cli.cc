@@ -1,5 +1,6 @@
 // The command line of fs_scenegen and the clip writer.
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -20,12 +21,16 @@ constexpr const char* kUsage =
     "                   [--event none|miss|bump|roll_left|roll_right] [--range near|far]\n"
     "                   [--class photo_spoon|photo_fork|photo_steel|photo_dark|photo_slow|\n"
     "                            contact_miss|contact_bump|contact_roll_left|contact_roll_right]\n"
-    "                   [--photos DIR]\n"
+    "                   [--photos DIR] [--steps X.steps.csv]\n"
+    "                   [--camera-exposure auto|lock] [--camera-wb lock|auto]\n"
+    "                   [--camera-focus mid|near|world|auto]\n"
     "Evaluation clips (640x480, 30 fps, MJPG AVI) with ground truth, for scoring only.\n"
     "--class sets tool, motion, --target, --fingers and 1-2 distractors (photo_*) or the event\n"
     "and no distractors (contact_*); flags given too win. --event implies --target and 240\n"
     "frames; --range (the tip 62-78 or 100-140 mm from the lens) defaults to one from the seed.\n"
-    "--truth defaults to the clip's name with .csv.\n";
+    "--truth defaults to the clip's name with .csv. --camera-*: the camera's settings (defaults\n"
+    "first, the clips from before the options); --steps writes the frames where an exposure or\n"
+    "white-balance step begins (frame,kind,frames,r,g,b: each channel's gain factor).\n";
 
 bool ParseInt(const std::string& text, long long lo, long long hi, long long& out) {
   const char* end = text.data() + text.size();
@@ -52,6 +57,54 @@ bool ParseEvent(const std::string& text, ContactEvent& out) {
     }
   }
   return false;
+}
+
+// The camera settings' flags: a value from a short list each.
+bool ParseCamera(const std::string& a, const std::string& v, Options& o, Status& bad) {
+  if (a == "--camera-exposure") {
+    if (v == "auto" || v == "lock") {
+      o.exposure = v == "auto" ? ExposureMode::kAuto : ExposureMode::kLock;
+    } else {
+      bad = Bad(a, "unknown setting '" + v + "' (use auto or lock)");
+    }
+  } else if (a == "--camera-wb") {
+    if (v == "auto" || v == "lock") {
+      o.white_balance = v == "auto" ? WhiteBalanceMode::kAuto : WhiteBalanceMode::kLock;
+    } else {
+      bad = Bad(a, "unknown setting '" + v + "' (use lock or auto)");
+    }
+  } else if (a == "--camera-focus") {
+    if (v == "mid") o.focus = FocusMode::kMid;
+    else if (v == "near") o.focus = FocusMode::kNear;
+    else if (v == "world") o.focus = FocusMode::kWorld;
+    else if (v == "auto") o.focus = FocusMode::kAuto;
+    else bad = Bad(a, "unknown focus '" + v + "' (use mid, near, world or auto)");
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* KindName(CameraStep::Kind kind) {
+  return kind == CameraStep::Kind::kExposure ? "exposure" : "white_balance";
+}
+
+Status WriteSteps(const std::string& path, const std::vector<CameraStep>& steps) {
+  std::ofstream csv(path);
+  if (!csv) {
+    return Status::PermissionDenied("cannot write " + path +
+                                    " (check that its folder exists and is writable)");
+  }
+  csv << kStepsCsvHeader << '\n';
+  char line[128];
+  for (const CameraStep& s : steps) {
+    std::snprintf(line, sizeof line, "%d,%s,%d,%.4f,%.4f,%.4f\n", s.frame, KindName(s.kind),
+                  s.frames, s.r, s.g, s.b);
+    csv << line;
+  }
+  csv.flush();
+  if (!csv) return Status::DataLoss("writing " + path + " failed (disk full?)");
+  return Status::Ok();
 }
 
 }  // namespace
@@ -105,14 +158,21 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
     if (a == "--fingers") { o.fingers = true; continue; }
     static const char* const kValued[] = {"--seed",  "--out",    "--truth",  "--frames",
                                           "--tool",  "--entry",  "--motion", "--distractors",
-                                          "--class", "--photos", "--event",  "--range"};
+                                          "--class", "--photos", "--event",  "--range",
+                                          "--steps", "--camera-exposure", "--camera-wb",
+                                          "--camera-focus"};
     bool valued = false;
     for (const char* k : kValued) valued = valued || a == k;
     if (!valued) return Bad(a, "unknown argument (see fs_scenegen --help)");
     if (i + 1 >= args.size()) return Bad(a, "needs a value (e.g. " + a + (a == "--out" ? " clip.avi" : " ...") + ")");
     const std::string& v = args[++i];
     long long n = 0;
-    if (a == "--seed") {
+    Status bad;
+    if (ParseCamera(a, v, o, bad)) {
+      if (!bad.ok()) return bad;
+    } else if (a == "--steps") {
+      o.steps = v;
+    } else if (a == "--seed") {
       if (!ParseSeed(v, o.seed)) return Bad(a, "'" + v + "' is not a whole number >= 0 (e.g. --seed 5001)");
       have_seed = true;
     } else if (a == "--out") {
@@ -200,6 +260,7 @@ Status WriteClip(const Options& options, ContactInfo* contact) {
   writer.release();
   csv.flush();
   if (!csv) return Status::DataLoss("writing " + options.truth + " failed (disk full?)");
+  if (!options.steps.empty()) return WriteSteps(options.steps, (*scene)->steps());
   return Status::Ok();
 }
 

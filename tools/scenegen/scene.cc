@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "camera.h"
 #include "contact.h"
 #include "fs/scenegen/scenegen.h"
 #include "scene_parts.h"
@@ -124,7 +125,11 @@ struct Scene::Impl {
   cv::Mat table;         // CV_8UC3 kTableW x kTableH
   cv::Mat target_world;  // CV_8U, the target body on the table
   std::vector<Pose> poses;
-  std::vector<double> gain;
+  std::vector<double> gain;      // the exposure's, per frame
+  std::vector<cv::Vec3f> wb;     // the white balance's channel gains (B, G, R), per frame
+  std::vector<CameraStep> steps;  // exposure and white-balance steps, by frame
+  detail::Lens lens;              // with a focus other than mid
+  detail::FocusPlan focus;        // empty with the mid focus
   std::vector<cv::Point2d> tool_wobble, finger_wobble;
   // The tool and fingers in camera coordinates, at zero wobble.
   std::vector<Poly> tool_polys, finger_polys;
@@ -145,7 +150,18 @@ struct Scene::Impl {
   void BuildTool();
   void BuildFingers();
   void PlanCamera();
+  void PlanExposure(Rng& rng);
+  void PlanControls();
   cv::Matx33d WorldMap(int i, cv::Point2d* velocity) const;
+  // The focus's part of frame i: the world's blur, the tool's placement (its wobble and the
+  // focus breathing), its masks so placed, and the blur the tool and fingers need beyond what
+  // BuildTool gave them.
+  bool Breathes(int i) const { return !focus.magnification.empty() && focus.magnification[i] != 1.0; }
+  double WorldSigma(int i) const;
+  cv::Matx23d Placement(int i, cv::Point2d wobble) const;
+  void FillPlaced(cv::Mat& mask, const std::vector<Poly>& polys, cv::Point2d wobble, int i) const;
+  void Refocus(int i, double k_colour, double k_alpha, cv::Mat& colour, cv::Mat& alpha) const;
+  cv::Vec3f ChannelGains(int i) const;
 };
 
 // --- the table --------------------------------------------------------------------------------
@@ -400,26 +416,11 @@ void Scene::Impl::PlanCamera() {
   vignette_k = rng.U(0.15, 0.35);
   jpeg_quality = rng.I(70, 90);
   tool_defocus = rng.U(0.6, 1.4);
-  // Auto exposure: a few gain steps of 10-25 % over 2-3 frames.
-  gain.assign(n, 1.0);
-  const int steps = std::max(1, n / 100 + rng.I(-1, 1));
-  std::vector<int> at;
-  for (int k = 0; k < steps; ++k) at.push_back(rng.I(5, std::max(5, n - 4)));
-  std::sort(at.begin(), at.end());
-  double g = 1.0;
-  size_t next = 0;
-  for (int i = 0; i < n;) {
-    if (next < at.size() && i >= at[next]) {
-      const double change = rng.U(0.10, 0.25);
-      const bool up = g < 0.95 ? true : g > 1.05 ? false : rng.P(0.5);
-      const double to = up ? g * (1 + change) : g * (1 - change);
-      const int ramp = rng.I(2, 3);
-      for (int k = 1; k <= ramp && i < n; ++k, ++i) gain[i] = g + (to - g) * k / ramp;
-      g = to;
-      ++next;
-      continue;
-    }
-    gain[i++] = g;
+  PlanExposure(rng);
+  if (opt.focus != FocusMode::kMid) {
+    // The tool's layers get the lens's own blur; the focus adds the rest frame by frame.
+    lens = detail::DrawLens(opt.seed);
+    tool_defocus = lens.base_sigma;
   }
   // Grip wobble: smooth, under 2 px.
   tool_wobble.assign(n, {0, 0});
@@ -439,6 +440,93 @@ void Scene::Impl::PlanCamera() {
       vignette.at<float>(y, x) = static_cast<float>(1.0 - vignette_k * r2);
     }
   }
+}
+
+// Auto exposure: a few gain steps of 10-25 % over 2-3 frames. Locked, the exposure keeps what it
+// settled on before the first frame; the steps' random numbers are drawn all the same, so that
+// what comes after them in `rng` (the grip wobble) is the same either way.
+void Scene::Impl::PlanExposure(Rng& rng) {
+  const int n = opt.frames;
+  gain.assign(n, 1.0);
+  const int count = std::max(1, n / 100 + rng.I(-1, 1));
+  std::vector<int> at;
+  for (int k = 0; k < count; ++k) at.push_back(rng.I(5, std::max(5, n - 4)));
+  std::sort(at.begin(), at.end());
+  double g = 1.0;
+  size_t next = 0;
+  for (int i = 0; i < n;) {
+    if (next < at.size() && i >= at[next]) {
+      const double change = rng.U(0.10, 0.25);
+      const bool up = g < 0.95 ? true : g > 1.05 ? false : rng.P(0.5);
+      const double to = up ? g * (1 + change) : g * (1 - change);
+      const int ramp = rng.I(2, 3);
+      steps.push_back({CameraStep::Kind::kExposure, i, ramp, to / g, to / g, to / g});
+      for (int k = 1; k <= ramp && i < n; ++k, ++i) gain[i] = g + (to - g) * k / ramp;
+      g = to;
+      ++next;
+      continue;
+    }
+    gain[i++] = g;
+  }
+  if (opt.exposure == ExposureMode::kLock) {
+    gain.assign(n, 1.0);
+    steps.clear();
+  }
+}
+
+// The white balance and the focus, which follow what the camera sees: after the table is drawn
+// and the camera path planned.
+void Scene::Impl::PlanControls() {
+  detail::WhiteBalancePlan w = detail::PlanWhiteBalance(opt, table, poses);
+  wb = std::move(w.gains);
+  steps.insert(steps.end(), w.steps.begin(), w.steps.end());
+  std::stable_sort(steps.begin(), steps.end(),
+                   [](const CameraStep& a, const CameraStep& b) { return a.frame < b.frame; });
+  if (opt.focus != FocusMode::kMid) focus = detail::PlanFocus(opt, lens, poses);
+}
+
+double Scene::Impl::WorldSigma(int i) const {
+  // Mid: a little soft, slowly breathing (the model before the focus settings).
+  if (focus.world_sigma.empty()) return std::max(0.3, defocus + 0.25 * std::sin(i * 0.05));
+  return focus.world_sigma[i];
+}
+
+cv::Matx23d Scene::Impl::Placement(int i, cv::Point2d wobble) const {
+  if (!Breathes(i)) return {1, 0, wobble.x, 0, 1, wobble.y};
+  // Scaled about the image centre, after the wobble.
+  const double k = focus.magnification[i];
+  const double cx = (kWidth - 1) / 2.0, cy = (kHeight - 1) / 2.0;
+  return {k, 0, k * wobble.x + (1 - k) * cx, 0, k, k * wobble.y + (1 - k) * cy};
+}
+
+void Scene::Impl::FillPlaced(cv::Mat& mask, const std::vector<Poly>& polys, cv::Point2d wobble,
+                             int i) const {
+  if (!Breathes(i)) {
+    FillPolys(mask, polys, cv::Scalar(255), wobble);
+    return;
+  }
+  const cv::Matx23d a = Placement(i, wobble);
+  std::vector<Poly> placed = polys;
+  for (Poly& poly : placed) {
+    for (cv::Point2d& p : poly) p = {a(0, 0) * p.x + a(0, 2), a(1, 1) * p.y + a(1, 2)};
+  }
+  FillPolys(mask, placed, cv::Scalar(255));
+}
+
+void Scene::Impl::Refocus(int i, double k_colour, double k_alpha, cv::Mat& colour,
+                          cv::Mat& alpha) const {
+  if (focus.tool_sigma.empty()) return;
+  // Gaussians compose in quadrature: what the frame's blur needs beyond the layers' own.
+  const double s = focus.tool_sigma[i], base = lens.base_sigma;
+  const double extra = std::sqrt(std::max(0.0, s * s - base * base));
+  if (extra < 0.05) return;
+  cv::GaussianBlur(colour, colour, cv::Size(0, 0), extra * k_colour);
+  if (!alpha.empty()) cv::GaussianBlur(alpha, alpha, cv::Size(0, 0), extra * k_alpha);
+}
+
+cv::Vec3f Scene::Impl::ChannelGains(int i) const {
+  const float g = static_cast<float>(gain[i]);
+  return {g * wb[i][0], g * wb[i][1], g * wb[i][2]};
 }
 
 // --- red things on the table ------------------------------------------------------------------
@@ -804,13 +892,20 @@ Result<std::unique_ptr<Scene>> Scene::Make(const Options& options) {
     impl->poses = impl->contact->poses;
   }
   impl->PlaceObjects();
+  impl->PlanControls();
   return std::unique_ptr<Scene>(new Scene(std::move(impl)));
 }
 
 void Scene::Render(int i, Frame& out) const {
   const Impl& m = *impl_;
   cv::Point2d v;
-  const cv::Matx33d h = m.WorldMap(i, &v);
+  cv::Matx33d h = m.WorldMap(i, &v);
+  if (m.Breathes(i)) {
+    // The whole image is scaled about its centre: an image point shows what was 1/k as far out.
+    const double k = m.focus.magnification[i];
+    const double cx = (kWidth - 1) / 2.0, cy = (kHeight - 1) / 2.0;
+    h = h * cv::Matx33d(1 / k, 0, cx - cx / k, 0, 1 / k, cy - cy / k, 0, 0, 1);
+  }
   const cv::Size size(kWidth, kHeight);
   cv::Mat world;
   cv::warpPerspective(m.table, world, h, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
@@ -828,9 +923,8 @@ void Scene::Render(int i, Frame& out) const {
     cv::warpPerspective(m.target_world, target, h, size, cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
                         cv::BORDER_CONSTANT);
   }
-  // Defocus (slowly breathing) and motion blur along the background's motion.
-  const double sigma = std::max(0.3, m.defocus + 0.25 * std::sin(i * 0.05));
-  cv::GaussianBlur(world, world, cv::Size(0, 0), sigma);
+  // Defocus and motion blur along the background's motion.
+  cv::GaussianBlur(world, world, cv::Size(0, 0), m.WorldSigma(i));
   const double blur_len = m.exposure * cv::norm(v);
   if (blur_len >= 1.2) {
     const int ks = 2 * static_cast<int>(std::ceil(blur_len / 2)) + 3;
@@ -853,10 +947,11 @@ void Scene::Render(int i, Frame& out) const {
   world.convertTo(img, CV_32FC3);
   // The tool, with its grip wobble.
   const cv::Point2d tw = m.tool_wobble[i];
-  const cv::Matx23d shift(1, 0, tw.x, 0, 1, tw.y);
+  const cv::Matx23d shift = m.Placement(i, tw);
   cv::Mat tool_colour, tool_alpha;
   cv::warpAffine(m.tool_colour, tool_colour, shift, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   cv::warpAffine(m.tool_alpha, tool_alpha, shift, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  m.Refocus(i, 1.0, 0.7, tool_colour, tool_alpha);  // BuildTool's ratios
   if (m.opt.tool == ToolKind::kSteel) {
     // Steel mirrors a blurred, flipped patch of the world and shines with it.
     cv::Mat small, refl;
@@ -867,6 +962,8 @@ void Scene::Render(int i, Frame& out) const {
     const double lum = cv::mean(world)[1];
     cv::Mat hl;
     cv::warpAffine(m.tool_highlight, hl, shift, size, cv::INTER_LINEAR, cv::BORDER_CONSTANT);
+    cv::Mat none;
+    m.Refocus(i, 1.0, 0.0, hl, none);
     for (int y = 0; y < kHeight; ++y) {
       auto* c = tool_colour.ptr<cv::Vec3f>(y);
       const auto* r = refl.ptr<cv::Vec3f>(y);
@@ -883,22 +980,24 @@ void Scene::Render(int i, Frame& out) const {
   }
   OverF(img, tool_colour, tool_alpha);
   out.tool_mask = cv::Mat(size, CV_8U, cv::Scalar(0));
-  FillPolys(out.tool_mask, m.tool_polys, cv::Scalar(255), tw);
+  m.FillPlaced(out.tool_mask, m.tool_polys, tw, i);
   out.finger_mask = cv::Mat(size, CV_8U, cv::Scalar(0));
   if (m.opt.fingers) {
     const cv::Point2d fw = m.finger_wobble[i];
-    const cv::Matx23d fshift(1, 0, fw.x, 0, 1, fw.y);
+    const cv::Matx23d fshift = m.Placement(i, fw);
     cv::Mat fc, fa;
     cv::warpAffine(m.finger_colour, fc, fshift, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     cv::warpAffine(m.finger_alpha, fa, fshift, size, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    m.Refocus(i, 1.3, 1.0, fc, fa);  // BuildTool's ratios
     OverF(img, fc, fa);
-    FillPolys(out.finger_mask, m.finger_polys, cv::Scalar(255), fw);
+    m.FillPlaced(out.finger_mask, m.finger_polys, fw, i);
   }
-  // Lens and sensor: vignetting, auto-exposure gain, noise (more in the bright), then JPEG.
+  // Lens and sensor: vignetting, exposure and white-balance gains, noise (more in the bright),
+  // then JPEG.
   cv::Mat noise(size, CV_32FC3);
   cv::RNG rng(m.opt.seed * 1000003ULL + static_cast<uint64_t>(i) * 7919ULL + 17ULL);
   rng.fill(noise, cv::RNG::NORMAL, 0.0, 1.0);
-  const float g = static_cast<float>(m.gain[i]);
+  const cv::Vec3f g = m.ChannelGains(i);
   const float ns = static_cast<float>(m.noise_sigma);
   for (int y = 0; y < kHeight; ++y) {
     auto* p = img.ptr<cv::Vec3f>(y);
@@ -906,7 +1005,7 @@ void Scene::Render(int i, Frame& out) const {
     const float* vg = m.vignette.ptr<float>(y);
     for (int x = 0; x < kWidth; ++x) {
       for (int k = 0; k < 3; ++k) {
-        const float val = p[x][k] * vg[x] * g;
+        const float val = p[x][k] * vg[x] * g[k];
         p[x][k] = val + nz[x][k] * ns * (0.6f + 0.4f * std::min(val, 255.f) / 128.f);
       }
     }
@@ -919,7 +1018,7 @@ void Scene::Render(int i, Frame& out) const {
   // Truth.
   out.tool_mask.setTo(cv::Scalar(0), out.finger_mask);
   cv::Mat hidden = out.finger_mask.clone();
-  FillPolys(hidden, m.tool_polys, cv::Scalar(255), tw);
+  m.FillPlaced(hidden, m.tool_polys, tw, i);
   target.setTo(cv::Scalar(0), hidden);
   out.target_mask = target;
   bench::TruthRow row;
@@ -948,6 +1047,19 @@ void Scene::Render(int i, Frame& out) const {
   row.event = EventAt(i);
   row.motion_px = cv::norm(v);
   out.truth = row;
+}
+
+const std::vector<CameraStep>& Scene::steps() const { return impl_->steps; }
+
+Scene::CameraState Scene::CameraAt(int i) const {
+  const Impl& m = *impl_;
+  CameraState c;
+  c.gain = m.gain[i];
+  c.white_balance = m.wb[i];
+  c.tool_blur = m.focus.tool_sigma.empty() ? m.tool_defocus : m.focus.tool_sigma[i];
+  c.world_blur = m.WorldSigma(i);
+  c.magnification = m.focus.magnification.empty() ? 1.0 : m.focus.magnification[i];
+  return c;
 }
 
 const ContactInfo& Scene::contact() const {

@@ -211,6 +211,10 @@ TEST(Scenegen, BadArgumentsSayWhichAndHow) {
       {{"--seed", "1", "--out", "a.avi", "--event", "bump", "--range", "mid"}, "--range"},
       {{"--seed", "1", "--out", "a.avi", "--range", "near"}, "--range"},
       {{"--seed", "1", "--out", "a.avi", "--class", "contact_kick"}, "--class"},
+      {{"--seed", "1", "--out", "a.avi", "--camera-exposure", "manual"}, "--camera-exposure"},
+      {{"--seed", "1", "--out", "a.avi", "--camera-wb", "daylight"}, "--camera-wb"},
+      {{"--seed", "1", "--out", "a.avi", "--camera-focus", "far"}, "--camera-focus"},
+      {{"--seed", "1", "--out", "a.avi", "--steps"}, "--steps"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> args = {"fs_scenegen"};
@@ -387,6 +391,220 @@ TEST(ScenegenContact, EventNoneWritesTheSameClipAsBefore) {
   EXPECT_EQ(bytes(a), bytes(b));
   EXPECT_EQ(bytes((dir / "none_a.csv").string()), bytes((dir / "none_b.csv").string()));
   EXPECT_NE(bytes((dir / "none_a.csv").string()).find(",none,none,"), std::string::npos);
+}
+
+
+// --- camera settings ---------------------------------------------------------------------------
+
+std::string FileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream all;
+  all << in.rdbuf();
+  return all.str();
+}
+
+TEST(ScenegenCamera, DefaultSettingsWriteTheSameClipAsBefore) {
+  const auto dir = std::filesystem::temp_directory_path() / "scenegen_test";
+  std::filesystem::create_directories(dir);
+  const std::string a = (dir / "cam_a.avi").string(), b = (dir / "cam_b.avi").string();
+  const std::vector<std::string> args = {"fs_scenegen", "--class", "photo_fork", "--seed", "9",
+                                         "--frames", "3"};
+  std::vector<std::string> with = args, without = args;
+  // The defaults spelt out, and a steps file: neither changes the clip or its truth.
+  with.insert(with.end(), {"--camera-exposure", "auto", "--camera-wb", "lock", "--camera-focus",
+                           "mid", "--steps", (dir / "cam_a.steps.csv").string(), "--out", a});
+  without.insert(without.end(), {"--out", b});
+  std::ostringstream out, err;
+  ASSERT_EQ(Main(with, out, err), 0) << err.str();
+  ASSERT_EQ(Main(without, out, err), 0) << err.str();
+  EXPECT_EQ(FileBytes(a), FileBytes(b));
+  EXPECT_EQ(FileBytes((dir / "cam_a.csv").string()), FileBytes((dir / "cam_b.csv").string()));
+}
+
+// Mean B, G, R over the pixels neither frame has clipped (so the ratio of two is a gain's).
+cv::Scalar UnclippedMean(const cv::Mat& bgr, const cv::Mat& other) {
+  cv::Mat ok;
+  cv::inRange(bgr, cv::Scalar(8, 8, 8), cv::Scalar(245, 245, 245), ok);
+  cv::Mat ok2;
+  cv::inRange(other, cv::Scalar(8, 8, 8), cv::Scalar(245, 245, 245), ok2);
+  return cv::mean(bgr, ok & ok2);
+}
+
+const CameraStep* FirstStep(const Scene& scene, CameraStep::Kind kind) {
+  for (const CameraStep& s : scene.steps()) {
+    if (s.kind == kind) return &s;
+  }
+  return nullptr;
+}
+
+TEST(ScenegenCamera, ExposureLockHoldsTheGainWhereAutoSteps) {
+  Options o = Short(ToolKind::kSpoon, 5001);
+  o.frames = 150;
+  auto automatic = MakeScene(o);
+  o.exposure = ExposureMode::kLock;
+  auto locked = MakeScene(o);
+  ASSERT_TRUE(automatic && locked);
+  EXPECT_EQ(FirstStep(*locked, CameraStep::Kind::kExposure), nullptr);
+  const CameraStep* step = FirstStep(*automatic, CameraStep::Kind::kExposure);
+  ASSERT_NE(step, nullptr);
+  ASSERT_LT(step->frame + step->frames, o.frames);
+  Frame a, l;
+  // Up to the step the two are the same clip: the world, motion and noise are paired.
+  automatic->Render(step->frame - 1, a);
+  locked->Render(step->frame - 1, l);
+  EXPECT_EQ(cv::norm(a.bgr, l.bgr, cv::NORM_INF), 0);
+  // After it, auto's frame is its gain change brighter or darker than lock's, in every channel.
+  automatic->Render(step->frame + step->frames, a);
+  locked->Render(step->frame + step->frames, l);
+  EXPECT_TRUE(SameRow(a.truth, l.truth));
+  const cv::Scalar ma = UnclippedMean(a.bgr, l.bgr), ml = UnclippedMean(l.bgr, a.bgr);
+  EXPECT_GE(std::abs(step->g - 1), 0.09);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(ma[c] / ml[c], step->g, 0.03) << "channel " << c;
+}
+
+TEST(ScenegenCamera, AutoWhiteBalanceTurnsTheColourAfterAStep) {
+  Options o = Short(ToolKind::kSpoon, 5004);
+  o.frames = 200;
+  o.distractors = 1;
+  o.exposure = ExposureMode::kLock;  // the colour alone
+  auto locked = MakeScene(o);
+  o.white_balance = WhiteBalanceMode::kAuto;
+  auto automatic = MakeScene(o);
+  ASSERT_TRUE(automatic && locked);
+  EXPECT_TRUE(locked->steps().empty());
+  const CameraStep* step = FirstStep(*automatic, CameraStep::Kind::kWhiteBalance);
+  ASSERT_NE(step, nullptr) << "a 200-frame clip over wood, photos and a plate should turn the AWB";
+  ASSERT_LT(step->frame + step->frames, o.frames);
+  EXPECT_EQ(step->g, 1.0);
+  EXPECT_GE(std::max(std::abs(step->r - 1), std::abs(step->b - 1)), 0.025);
+  Frame a, l;
+  automatic->Render(step->frame - 1, a);
+  locked->Render(step->frame - 1, l);
+  EXPECT_EQ(cv::norm(a.bgr, l.bgr, cv::NORM_INF), 0);
+  // After the step the R/G and B/G of the whole view have turned by the step's factors.
+  automatic->Render(step->frame + step->frames, a);
+  locked->Render(step->frame + step->frames, l);
+  const cv::Scalar ma = UnclippedMean(a.bgr, l.bgr), ml = UnclippedMean(l.bgr, a.bgr);
+  const double rg = (ma[2] / ma[1]) / (ml[2] / ml[1]), bg = (ma[0] / ma[1]) / (ml[0] / ml[1]);
+  EXPECT_NEAR(rg, step->r, 0.01);
+  EXPECT_NEAR(bg, step->b, 0.01);
+}
+
+// Mean squared Sobel gradient of the grey image over `where`.
+double GradientEnergy(const cv::Mat& bgr, const cv::Mat& where) {
+  cv::Mat grey, dx, dy;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  cv::Sobel(grey, dx, CV_32F, 1, 0);
+  cv::Sobel(grey, dy, CV_32F, 0, 1);
+  return cv::mean(dx.mul(dx) + dy.mul(dy), where)[0];
+}
+
+// A band 1-4 px inside the tool's outline (the Sobel there sees the tool's edge fall off, not
+// the world's texture beside it), and the world well away from the tool and fingers.
+std::pair<cv::Mat, cv::Mat> ToolEdgeAndWorld(const Frame& f) {
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7));
+  cv::Mat inside, deep, hand, far;
+  cv::erode(f.tool_mask, inside, cv::Mat());
+  cv::erode(inside, deep, k);
+  cv::dilate(f.tool_mask | f.finger_mask, hand, k, {-1, -1}, 5);
+  cv::bitwise_not(hand, far);
+  return {inside & ~deep, far};
+}
+
+int StillFrame(const Scene& scene) {
+  for (int i = 11; i < scene.frames(); ++i) {
+    if (scene.MotionPx(i) == 0) return i;
+  }
+  return 11;
+}
+
+TEST(ScenegenCamera, NearFocusBlursTheWorldAndWorldFocusTheTool) {
+  for (uint64_t seed : {5001, 5002, 5003, 5004, 5005}) {
+    Options o = Short(ToolKind::kSpoon, seed);
+    o.frames = 120;
+    o.focus = FocusMode::kNear;
+    auto near = MakeScene(o);
+    o.focus = FocusMode::kWorld;
+    auto world = MakeScene(o);
+    ASSERT_TRUE(near && world);
+    // In a pause (no motion blur), the world's texture away from the hand has more gradient
+    // energy focused on it than focused on the tool.
+    const int i = StillFrame(*near);
+    Frame n, w;
+    near->Render(i, n);
+    world->Render(i, w);
+    const cv::Mat far = ToolEdgeAndWorld(n).second;
+    EXPECT_GT(GradientEnergy(w.bgr, far), 1.05 * GradientEnergy(n.bgr, far)) << "seed " << seed;
+    // The tool the other way round. Its blur differs by 0.05-0.45 px only (a small lens's deep
+    // field, camera.cc), under what the edge's gradient energy resolves beside the world's
+    // texture, so this is the plan's; AutoFocusHunts renders the larger swings.
+    for (int f : {0, i, o.frames - 1}) {
+      EXPECT_LT(near->CameraAt(f).tool_blur, world->CameraAt(f).tool_blur) << seed << " " << f;
+      EXPECT_GT(near->CameraAt(f).world_blur, world->CameraAt(f).world_blur) << seed << " " << f;
+    }
+  }
+}
+
+TEST(ScenegenCamera, AutoFocusHuntsBetweenTheToolAndTheWorld) {
+  Options o = Short(ToolKind::kFork, 5002);
+  o.frames = 300;
+  o.focus = FocusMode::kNear;
+  auto near = MakeScene(o);
+  o.focus = FocusMode::kAuto;
+  auto hunting = MakeScene(o);
+  ASSERT_TRUE(near && hunting);
+  // Paired frame by frame with the fixed near focus (the same motion blur), the world's texture
+  // is as sharp while the AF is on the tool and sharper while it is on the world.
+  int on_tool = 0, on_world = 0;
+  double moved = 0, blur_lo = 1e9, blur_hi = 0;
+  Frame n, h;
+  for (int i = 5; i < o.frames; i += 5) {
+    near->Render(i, n);
+    hunting->Render(i, h);
+    const cv::Mat far = ToolEdgeAndWorld(n).second;
+    const double ratio = GradientEnergy(h.bgr, far) / GradientEnergy(n.bgr, far);
+    on_tool += ratio > 0.98 && ratio < 1.02;
+    on_world += ratio > 1.04;
+    moved = std::max(moved, std::hypot(h.truth.tip_x - n.truth.tip_x, h.truth.tip_y - n.truth.tip_y));
+    blur_lo = std::min(blur_lo, hunting->CameraAt(i).tool_blur);
+    blur_hi = std::max(blur_hi, hunting->CameraAt(i).tool_blur);
+  }
+  EXPECT_GE(on_tool, 5);
+  EXPECT_GE(on_world, 5);
+  // The tool's blur swings with it, and the image breathes: the tip moves.
+  EXPECT_GE(blur_hi - blur_lo, 0.1);
+  EXPECT_GE(moved, 1.0);
+}
+
+TEST(ScenegenCamera, StepsFileListsTheClipsSteps) {
+  const auto dir = std::filesystem::temp_directory_path() / "scenegen_test";
+  std::filesystem::create_directories(dir);
+  const std::string avi = (dir / "steps.avi").string(), steps = (dir / "steps.csv.steps").string();
+  std::ostringstream out, err;
+  ASSERT_EQ(Main({"fs_scenegen", "--seed", "5001", "--frames", "120", "--camera-wb", "auto",
+                  "--steps", steps, "--out", avi},
+                 out, err),
+            0)
+      << err.str();
+  Options o;
+  o.seed = 5001;
+  o.frames = 120;
+  o.white_balance = WhiteBalanceMode::kAuto;
+  auto scene = MakeScene(o);
+  ASSERT_TRUE(scene);
+  std::istringstream lines(FileBytes(steps));
+  std::string line;
+  ASSERT_TRUE(std::getline(lines, line));
+  EXPECT_EQ(line, kStepsCsvHeader);
+  size_t rows = 0, exposure = 0;
+  while (std::getline(lines, line)) {
+    ASSERT_LT(rows, scene->steps().size());
+    const CameraStep& s = scene->steps()[rows++];
+    EXPECT_EQ(line.substr(0, line.find(',')), std::to_string(s.frame));
+    exposure += line.find(",exposure,") != std::string::npos;
+  }
+  EXPECT_EQ(rows, scene->steps().size());
+  EXPECT_GE(exposure, 1u);
 }
 
 }  // namespace

@@ -26,6 +26,11 @@ enum class MotionMix { kMixed, kFast, kSlow };
 enum class ContactEvent { kNone, kMiss, kBump, kRollLeft, kRollRight };
 // How far the tool tip is from the lens in a contact clip: near 62-78 mm, far 100-140 mm.
 enum class ContactRange { kFromSeed, kNear, kFar };
+// The camera's control settings (README "Camera settings"). The defaults are the model from
+// before these options: auto exposure, white balance held, a focus between the tool and world.
+enum class ExposureMode { kAuto, kLock };       // auto: gain steps; lock: settled, then held
+enum class WhiteBalanceMode { kLock, kAuto };   // auto: R/G and B/G follow the scene's colour
+enum class FocusMode { kMid, kNear, kWorld, kAuto };  // auto: hunts between tool and world
 
 inline constexpr int kWidth = 640;
 inline constexpr int kHeight = 480;
@@ -42,8 +47,12 @@ struct Options {
   bool fingers = false;
   ContactEvent event = ContactEvent::kNone;  // anything else implies the target
   ContactRange range = ContactRange::kFromSeed;
+  ExposureMode exposure = ExposureMode::kAuto;
+  WhiteBalanceMode white_balance = WhiteBalanceMode::kLock;
+  FocusMode focus = FocusMode::kMid;
   std::string out;    // the AVI
   std::string truth;  // the truth CSV; empty: beside `out` with the extension .csv
+  std::string steps;  // the camera steps CSV (CameraStep); empty: not written
   std::string photos_dir = "/usr/share/doc/opencv-doc/examples/data";
   std::string clip_class;  // the --class preset, if any (for the log line)
 };
@@ -90,6 +99,18 @@ struct ContactInfo {
 };
 inline constexpr double kWorldPxPerMm = 3.2;
 
+// A step of the camera's own control loops: the first frame whose gain differs, how many frames
+// the change takes, and the factor each channel's gain is multiplied by over it (exposure: the
+// same for all three).
+struct CameraStep {
+  enum class Kind { kExposure, kWhiteBalance };
+  Kind kind = Kind::kExposure;
+  int frame = 0;
+  int frames = 0;
+  double r = 1, g = 1, b = 1;
+};
+inline constexpr const char* kStepsCsvHeader = "frame,kind,frames,r,g,b";
+
 class Scene {
  public:
   // Loads the photos, builds the table, plans the motion. kNotFound when no photo is found.
@@ -107,6 +128,17 @@ class Scene {
   const ContactInfo& contact() const;
   const char* PhaseAt(int i) const;
   const char* EventAt(int i) const;
+  // The exposure and white-balance steps the clip has, by frame (none when locked).
+  const std::vector<CameraStep>& steps() const;
+  // The camera in frame i: the exposure gain, the white balance's channel gains (B, G, R), the
+  // Gaussian blur of the tool and of the world (px; the world's before motion blur) and the
+  // image's scale about its centre from focusing (1 but with the world or auto focus).
+  struct CameraState {
+    double gain = 1;
+    cv::Vec3f white_balance{1, 1, 1};
+    double tool_blur = 0, world_blur = 0, magnification = 1;
+  };
+  CameraState CameraAt(int i) const;
   // Where table point `world` is seen in frame i (the pose, without the rolling-shutter skew).
   cv::Point2d WorldToImage(int i, cv::Point2d world) const;
 
