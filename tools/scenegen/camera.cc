@@ -49,7 +49,8 @@ std::vector<cv::Vec3d> ViewColours(const cv::Mat& table, const std::vector<Pose>
 // The AWB's aim for the (B, R) gains from a frame's colour, relative to frame 0's: a partial grey
 // world, (G/B)^s and (G/R)^s with s 0.4-0.7, since a camera leaves a warm scene somewhat warm.
 cv::Vec2d Aim(const cv::Vec3d& c, const cv::Vec3d& c0, double s) {
-  return {std::pow((c[1] / c[0]) / (c0[1] / c0[0]), s), std::pow((c[1] / c[2]) / (c0[1] / c0[2]), s)};
+  return {std::pow((c[1] / c[0]) / (c0[1] / c0[0]), s),
+          std::pow((c[1] / c[2]) / (c0[1] / c0[2]), s)};
 }
 
 double Eased(double from, double to, int k, int frames) {
@@ -124,7 +125,9 @@ WhiteBalancePlan PlanWhiteBalance(const Options& o, const cv::Mat& table,
       from = now;
     }
     if (start >= 0) {
-      for (int c = 0; c < 2; ++c) now[c] *= std::clamp(want[c] / now[c], 1.0 / (1 + rate), 1 + rate);
+      for (int c = 0; c < 2; ++c) {
+        now[c] *= std::clamp(want[c] / now[c], 1.0 / (1 + rate), 1 + rate);
+      }
       if (Off(want, now) < dead_band / 4) finish(i);
     }
     plan.gains[i] = cv::Vec3f(static_cast<float>(now[0]), 1.f, static_cast<float>(now[1]));
@@ -152,7 +155,8 @@ FocusPlan PlanFocus(const Options& o, const Lens& lens, const std::vector<Pose>&
     const double disc = kFocalPx * lens.aperture_mm * std::abs(d - d_subject);
     return std::hypot(lens.base_sigma, disc / 4.0);
   };
-  const std::vector<double> hunt = o.focus == FocusMode::kAuto ? HuntingFocus(o.seed, n) : std::vector<double>();
+  const std::vector<double> hunt =
+      o.focus == FocusMode::kAuto ? HuntingFocus(o.seed, n) : std::vector<double>();
   const double world_lock = n > 0 ? 1.0 / WorldMm(o, poses[0]) : 0.0;  // focused on it at the start
   const double d_near = 1.0 / lens.near_mm;
   FocusPlan plan;
@@ -161,7 +165,9 @@ FocusPlan PlanFocus(const Options& o, const Lens& lens, const std::vector<Pose>&
     double d = d_near;
     if (o.focus == FocusMode::kWorld) d = world_lock;
     // A search running past the world stops at infinity, one past the tool at 40 mm.
-    if (o.focus == FocusMode::kAuto) d = std::clamp(d_tool + hunt[i] * (d_world - d_tool), 0.0, 1.0 / 40);
+    if (o.focus == FocusMode::kAuto) {
+      d = std::clamp(d_tool + hunt[i] * (d_world - d_tool), 0.0, 1.0 / 40);
+    }
     plan.tool_sigma.push_back(blur(d, d_tool));
     plan.world_sigma.push_back(blur(d, d_world));
     // Image distance f / (1 - f d), relative to the near focus's.

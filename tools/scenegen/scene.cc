@@ -156,7 +156,9 @@ struct Scene::Impl {
   // The focus's part of frame i: the world's blur, the tool's placement (its wobble and the
   // focus breathing), its masks so placed, and the blur the tool and fingers need beyond what
   // BuildTool gave them.
-  bool Breathes(int i) const { return !focus.magnification.empty() && focus.magnification[i] != 1.0; }
+  bool Breathes(int i) const {
+    return !focus.magnification.empty() && focus.magnification[i] != 1.0;
+  }
   double WorldSigma(int i) const;
   cv::Matx23d Placement(int i, cv::Point2d wobble) const;
   void FillPlaced(cv::Mat& mask, const std::vector<Poly>& polys, cv::Point2d wobble, int i) const;

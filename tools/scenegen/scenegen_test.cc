@@ -565,7 +565,8 @@ TEST(ScenegenCamera, AutoFocusHuntsBetweenTheToolAndTheWorld) {
     const double ratio = GradientEnergy(h.bgr, far) / GradientEnergy(n.bgr, far);
     on_tool += ratio > 0.98 && ratio < 1.02;
     on_world += ratio > 1.04;
-    moved = std::max(moved, std::hypot(h.truth.tip_x - n.truth.tip_x, h.truth.tip_y - n.truth.tip_y));
+    moved = std::max(moved,
+                     std::hypot(h.truth.tip_x - n.truth.tip_x, h.truth.tip_y - n.truth.tip_y));
     blur_lo = std::min(blur_lo, hunting->CameraAt(i).tool_blur);
     blur_hi = std::max(blur_hi, hunting->CameraAt(i).tool_blur);
   }
