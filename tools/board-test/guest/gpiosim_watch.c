@@ -4,9 +4,10 @@
 //   gpiosim_watch now                 print CLOCK_MONOTONIC in microseconds
 //   gpiosim_watch SIMDIR LINE...      poll SIMDIR/sim_gpioLINE/value every 500 us until SIGTERM;
 //                                     prints "t_us line value" for the initial state and each edge
-//   gpiosim_watch wait-on S SIMDIR LINE...   exit 0 as soon as any line reads 1 (polled every
-//                                     500 us), 1 after S seconds: a shell loop takes tens of ms
-//                                     under emulation, a pulse lasts 90
+//   gpiosim_watch wait-on S SIMDIR LINE...   as soon as any line reads 1 (polled every 500 us)
+//                                     print the time, as `now` does, and exit 0; exit 1 after S
+//                                     seconds. A shell loop takes tens of ms under emulation, a
+//                                     pulse lasts 90
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
@@ -64,7 +65,10 @@ int main(int argc, char** argv) {
       char c = '?';
       if (pread(fd[i], &c, 1, 0) != 1) continue;
       const int v = c == '1';
-      if (wait_until != 0 && v) return 0;
+      if (wait_until != 0 && v) {
+        printf("%lld\n", NowUs());
+        return 0;
+      }
       if (wait_until != 0) continue;
       if (v != last[i]) {
         printf("%lld %d %d\n", NowUs(), line[i], v);
