@@ -33,6 +33,15 @@ if(FS_BUILD_TESTS)
     fs_add_test(NAME fs_whole_run_test SOURCES tests/whole_run_test.cc DEPS fs::bench
                 FIXTURES scoring_suite)
     target_compile_definitions(fs_whole_run_test PRIVATE FS_SUITE_DIR="${FS_SCORING_SUITE_DIR}")
+    # Many seeds per class: eight clipgen clips of scoring seeds per class, made and replayed by
+    # the test itself, pooled. Plain build only: about 70 s, too slow under the sanitizers, and
+    # it checks figures, not memory.
+    if(NOT FS_SANITIZE)
+      fs_add_test(NAME fs_many_seeds_test SOURCES tests/many_seeds_test.cc DEPS fs::bench)
+      target_compile_definitions(fs_many_seeds_test PRIVATE
+                                 FS_CLIPGEN="$<TARGET_FILE:clipgen_tool>")
+      add_dependencies(fs_many_seeds_test clipgen_tool)
+    endif()
     fs_add_test(NAME fs_bench_realtime_test SOURCES tests/bench_realtime_test.cc
                 DEPS fs::bench fs_test_support)
     # --truth extras: the contact verdicts' confusion matrix, target error, the CSV's err_px
