@@ -15,7 +15,8 @@ fs_add_library(NAME vision SOURCES
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_vision_kernels_test SOURCES tests/vision_kernels_test.cc DEPS fs_test_support)
   fs_add_test(NAME fs_exposure_test SOURCES tests/exposure_test.cc DEPS fs_test_support)
-  fs_add_test(NAME fs_target_test SOURCES tests/target_test.cc DEPS fs_test_support)
+  fs_add_test(NAME fs_target_test SOURCES tests/target_test.cc
+              DEPS fs_test_support fs_opencv_reference)
   fs_add_test(NAME fs_support_map_test SOURCES tests/support_map_test.cc DEPS fs::vision)
   fs_add_test(NAME fs_tool_tracker_test SOURCES tests/tool_tracker_test.cc
               DEPS fs_test_support fs_opencv_reference)

@@ -186,7 +186,7 @@ void BM_OpenCv_Pipeline(benchmark::State& state) {
   for (auto _ : state) {
     benchmark::DoNotOptimize(detector.Process(clip.gray[f]));
     benchmark::DoNotOptimize(detector.MovingBlocks(40));
-    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(clip.yuv[f].yuv,
+    benchmark::DoNotOptimize(testing::OpenCvTargetCentroid(clip.yuv[f].yuv,
                                                           cv::Scalar(t.y_min, t.u_min, t.v_min),
                                                           cv::Scalar(t.y_max, t.u_max, t.v_max)));
     f = (f + 1) % kFrames;
@@ -253,7 +253,7 @@ void BM_OpenCv_Target(benchmark::State& state) {
   const TargetParams t;
   int f = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(testing::OpenCvTargetMoments(clip.yuv[f].yuv,
+    benchmark::DoNotOptimize(testing::OpenCvTargetCentroid(clip.yuv[f].yuv,
                                                           cv::Scalar(t.y_min, t.u_min, t.v_min),
                                                           cv::Scalar(t.y_max, t.u_max, t.v_max)));
     f = (f + 1) % kFrames;
@@ -294,6 +294,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
 }  // namespace fs::vision
 
 int main(int argc, char** argv) {
+  // One thread for OpenCV too: ours are single-threaded, and the Pi's cores are busy elsewhere.
+  cv::setNumThreads(1);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   fs::vision::RatioReporter reporter;

@@ -71,17 +71,35 @@ int OpenCvToolDetector::MovingBlocks(int block) const {
   return moving;
 }
 
-cv::Moments OpenCvTargetMoments(const cv::Mat& i420, cv::Scalar low, cv::Scalar high) {
+OpenCvTarget OpenCvTargetCentroid(const cv::Mat& i420, cv::Scalar low, cv::Scalar high) {
   const int w = i420.cols;
   const int h = i420.rows * 2 / 3;
   const cv::Mat y = i420(cv::Rect(0, 0, w, h));
   const cv::Mat u(h / 2, w / 2, CV_8U, const_cast<uint8_t*>(i420.ptr(h)));
   const cv::Mat v(h / 2, w / 2, CV_8U, const_cast<uint8_t*>(i420.ptr(h)) + (w / 2) * (h / 2));
-  cv::Mat y_small, yuv, pass;
+  cv::Mat y_small, pass, pass_u, pass_v;
   cv::resize(y, y_small, {w / 2, h / 2}, 0, 0, cv::INTER_NEAREST);
-  cv::merge(std::vector<cv::Mat>{y_small, u, v}, yuv);
-  cv::inRange(yuv, low, high, pass);
-  return cv::moments(pass, true);
+  cv::inRange(y_small, low[0], high[0], pass);
+  cv::inRange(u, low[1], high[1], pass_u);
+  cv::inRange(v, low[2], high[2], pass_v);
+  cv::bitwise_and(pass, pass_u, pass);
+  cv::bitwise_and(pass, pass_v, pass);
+  cv::Mat per_column, per_row;  // sums of 255s
+  cv::reduce(pass, per_column, 0, cv::REDUCE_SUM, CV_32S);
+  cv::reduce(pass, per_row, 1, cv::REDUCE_SUM, CV_32S);
+  OpenCvTarget t;
+  double sx = 0, sy = 0;
+  for (int x = 0; x < per_column.cols; ++x) {
+    t.area += per_column.at<int>(0, x);
+    sx += static_cast<double>(x) * per_column.at<int>(0, x);
+  }
+  for (int r = 0; r < per_row.rows; ++r) sy += static_cast<double>(r) * per_row.at<int>(r, 0);
+  if (t.area > 0) {
+    t.cx = sx / t.area;
+    t.cy = sy / t.area;
+  }
+  t.area /= 255;
+  return t;
 }
 
 }  // namespace fs::testing

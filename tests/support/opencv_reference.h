@@ -35,8 +35,16 @@ class OpenCvToolDetector {
   cv::Mat opened_;
 };
 
-// The colour target step the OpenCV way on an I420 frame: chroma-grid YUV image, inRange,
-// moments. Returns the moments of the thresholded chroma grid.
-cv::Moments OpenCvTargetMoments(const cv::Mat& i420, cv::Scalar low, cv::Scalar high);
+// The colour target step the lean OpenCV way on an I420 frame, on the chroma grid: luma
+// subsampled (nearest), each plane thresholded with inRange, the three masks ANDed, then the
+// area and centroid from row and column sums (cv::reduce). It does the paper's step (one
+// centroid of every matching pixel); vision/target.h does more for its time: it cuts the mask
+// into pieces, leaves out the held tool's, groups and follows the target, and sums quadrants.
+struct OpenCvTarget {
+  double area = 0;  // chroma-grid pixels
+  double cx = 0;    // centroid, chroma-grid coordinates
+  double cy = 0;
+};
+OpenCvTarget OpenCvTargetCentroid(const cv::Mat& i420, cv::Scalar low, cv::Scalar high);
 
 }  // namespace fs::testing

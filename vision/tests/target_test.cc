@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "support/opencv_reference.h"
 #include "support/test_images.h"
 
 namespace fs::vision {
@@ -88,6 +89,13 @@ TEST(TargetFinder, ThePapersMomentsMatchOpenCvOnTheThresholdedChroma) {
     ASSERT_TRUE(t.found);
     EXPECT_NEAR(t.x, 2 * m.m10 / m.m00 + 0.5, 1e-9);
     EXPECT_NEAR(t.y, 2 * m.m01 / m.m00 + 0.5, 1e-9);
+    // The benchmark's lean OpenCV reference (per-plane inRange, reduce) finds the same.
+    const testing::OpenCvTarget lean = testing::OpenCvTargetCentroid(
+        frame.yuv, cv::Scalar(params.y_min, params.u_min, params.v_min),
+        cv::Scalar(params.y_max, params.u_max, params.v_max));
+    EXPECT_EQ(lean.area, m.m00);
+    EXPECT_NEAR(lean.cx, m.m10 / m.m00, 1e-9);
+    EXPECT_NEAR(lean.cy, m.m01 / m.m00, 1e-9);
   }
 }
 
