@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <array>
 #include <filesystem>
 #include <fstream>
@@ -349,6 +351,12 @@ TEST(TruthOnContactClips, EveryVerdictIsOnTheDiagonal) {
   }
 }
 
+// Two chroma-grid cells: the finder thresholds the 2x2-subsampled chroma, and the truth is the
+// target's rendered pixels before blur and JPEG, whose colour spreads beyond it. Measured on these
+// clips (2026-12-18, printed): means 2.4-2.8 px, medians 2.3-2.5 px, so the bound is today's
+// worst + 1.2 px.
+constexpr double kTargetErrorPx = 4.0;
+
 TEST(TruthOnContactClips, TheTargetCentroidIsWithinAFewPixels) {
   for (const std::string event : kContactClasses) {
     const TargetAccuracy& t = Compared("contact_" + event).target;
@@ -356,8 +364,10 @@ TEST(TruthOnContactClips, TheTargetCentroidIsWithinAFewPixels) {
     // Misses are slivers at the edge of the view, below the finder's minimum area.
     EXPECT_GE(t.detected, t.frames * 95 / 100) << event;
     EXPECT_EQ(t.false_seen, 0) << event;
-    EXPECT_LT(t.mean_px, 4.0) << event;
-    EXPECT_LT(t.median_px, 4.0) << event;
+    std::printf("  %-11s target error mean %.2f px, median %.2f px\n", event.c_str(), t.mean_px,
+                t.median_px);
+    EXPECT_LT(t.mean_px, kTargetErrorPx) << event;
+    EXPECT_LT(t.median_px, kTargetErrorPx) << event;
   }
 }
 

@@ -20,7 +20,9 @@ namespace fs::sweep {
 namespace {
 
 constexpr int kClipFrames = 90;
-constexpr double kGoodMeanPx = 30;  // h = 13, k = 11 on the wide-neck spoon, near posture
+// The paper's mean tip error at 7 cm (seed 001, h = 13, k = 11): the sweep's default cell must
+// do at least as well on the near spoon (the whole-run tests measure about 5 px there).
+constexpr double kGoodMeanPx = 23.4;
 
 namespace stdfs = std::filesystem;
 
