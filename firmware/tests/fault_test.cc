@@ -152,6 +152,11 @@ TEST(Faults, AnOverrunStormIsCountedAndPulsesKeepTheirShape) {
     pulses_in_storm += e.on && e.t_us >= r.onset_us && e.t_us < r.fault_end_us;
   }
   EXPECT_GE(pulses_in_storm, 1) << "the ring keeps guiding through the storm";
+  // The shape, without a clock: the tactor thread times pulses on its own, so a slow loop must
+  // neither cut one short (a pre-empting cue mid-pulse) nor leave one to the 250 ms cap.
+  EXPECT_EQ(r.scheduler.preempted, 0u) << "a pulse was cut short by the next cue";
+  EXPECT_EQ(r.scheduler.max_on_cutoffs, 0u) << "a pulse ran into the 250 ms cap";
+  EXPECT_EQ(r.scheduler.dropped, 0u) << "a cue was dropped";
 }
 
 TEST(Faults, AHungLoopTripsTheWatchdogAndNoLineTurnsOnUntilItRuns) {
