@@ -28,18 +28,6 @@ std::string Number(double v) {
   return text;
 }
 
-const char* ModeName(AutoMode m) {
-  switch (m) {
-    case AutoMode::kAuto:
-      return "auto";
-    case AutoMode::kLock:
-      return "lock";
-    case AutoMode::kFixed:
-      return "fixed";
-  }
-  return "?";
-}
-
 bool OffersExposureAutomatic(const lc::ControlInfoMap& offered) {
 #if FS_LIBCAMERA_AT_LEAST(0, 5)
   return Offers(offered, ctl::ExposureTimeMode) || Offers(offered, ctl::AnalogueGainMode);
@@ -72,7 +60,7 @@ void SetExposureAutomatic(bool on, const lc::ControlInfoMap& offered, lc::Contro
 
 std::string StartExposure(const CameraControls& wanted, const lc::ControlInfoMap& offered,
                           lc::ControlList& start, LibcameraLockPlan& lock) {
-  const std::string head = std::string("exposure ") + ModeName(wanted.exposure) + ": ";
+  const std::string head = std::string("exposure ") + AutoModeName(wanted.exposure) + ": ";
   const bool time = Offers(offered, ctl::ExposureTime);
   const bool gain = Offers(offered, ctl::AnalogueGain);
   if (!OffersExposureAutomatic(offered) && !time && !gain) {
@@ -98,7 +86,7 @@ std::string StartExposure(const CameraControls& wanted, const lc::ControlInfoMap
 
 std::string StartWhiteBalance(const CameraControls& wanted, const lc::ControlInfoMap& offered,
                               lc::ControlList& start, LibcameraLockPlan& lock) {
-  const std::string head = std::string("white_balance ") + ModeName(wanted.white_balance) + ": ";
+  const std::string head = std::string("white_balance ") + AutoModeName(wanted.white_balance) + ": ";
   const bool awb = Offers(offered, ctl::AwbEnable);
   const bool gains = Offers(offered, ctl::ColourGains);
   if (!awb && !gains) return head + "not offered (no AwbEnable or ColourGains)";

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <optional>
 
+#include "v4l2_ioctl.h"
+
 namespace fs::drivers {
 namespace {
 
@@ -24,14 +26,6 @@ constexpr Id kAutoWb = {V4L2_CID_AUTO_WHITE_BALANCE, "white_balance_automatic"};
 constexpr Id kWbTemperature = {V4L2_CID_WHITE_BALANCE_TEMPERATURE, "white_balance_temperature"};
 constexpr Id kAutoFocus = {V4L2_CID_FOCUS_AUTO, "focus_automatic_continuous"};
 constexpr Id kFocus = {V4L2_CID_FOCUS_ABSOLUTE, "focus_absolute"};
-
-int Xioctl(int fd, unsigned long request, void* arg) {
-  int r;
-  do {
-    r = ::ioctl(fd, request, arg);
-  } while (r < 0 && errno == EINTR);
-  return r;
-}
 
 // The control's range when the device has it and it is not disabled.
 std::optional<v4l2_queryctrl> Query(int fd, const Id& c) {
@@ -92,18 +86,6 @@ void Append(std::string& notes, const std::string& line) {
   notes += (notes.empty() ? "" : "; ") + line;
 }
 
-const char* ModeName(AutoMode m) {
-  switch (m) {
-    case AutoMode::kAuto:
-      return "auto";
-    case AutoMode::kLock:
-      return "lock";
-    case AutoMode::kFixed:
-      return "fixed";
-  }
-  return "?";
-}
-
 }  // namespace
 
 void V4l2Controls::Apply(int fd, const CameraControls& wanted, double fps) {
@@ -132,7 +114,7 @@ void V4l2Controls::ApplyExposure(int fd, const CameraControls& wanted) {
   const auto gain = Query(fd, kGain);
   std::string say;
   if (!auto_exposure && !exposure && !auto_gain && !gain) {
-    Append(notes_, std::string("exposure ") + ModeName(wanted.exposure) +
+    Append(notes_, std::string("exposure ") + AutoModeName(wanted.exposure) +
                        ": not offered (no auto_exposure, exposure_time_absolute, "
                        "gain_automatic or gain control)");
     return;
@@ -161,13 +143,13 @@ void V4l2Controls::ApplyExposure(int fd, const CameraControls& wanted) {
     has_auto_gain_ = auto_gain.has_value();
   }
   if (say.empty()) say = "no automatic to set";
-  Append(notes_, std::string("exposure ") + ModeName(wanted.exposure) + ": " + say);
+  Append(notes_, std::string("exposure ") + AutoModeName(wanted.exposure) + ": " + say);
 }
 
 void V4l2Controls::ApplyWhiteBalance(int fd, const CameraControls& wanted) {
   const auto auto_wb = Query(fd, kAutoWb);
   const auto temperature = Query(fd, kWbTemperature);
-  const std::string head = std::string("white_balance ") + ModeName(wanted.white_balance) + ": ";
+  const std::string head = std::string("white_balance ") + AutoModeName(wanted.white_balance) + ": ";
   if (!auto_wb && !temperature) {
     Append(notes_, head + "not offered (no white_balance_automatic or temperature control)");
     return;

@@ -20,6 +20,7 @@
 
 #include "fs/base/frame_size.h"
 #include "v4l2_controls.h"
+#include "v4l2_ioctl.h"
 
 namespace fs::drivers {
 namespace {
@@ -31,15 +32,6 @@ constexpr std::array<uint32_t, 4> kPreferred = {V4L2_PIX_FMT_NV12, V4L2_PIX_FMT_
                                                 V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_GREY};
 constexpr const char* kPreferredNames = "NV12, YU12, YUYV, GREY";
 constexpr uint32_t kMaxFormatsListed = 64;
-
-// ioctl that survives signals.
-int Xioctl(int fd, unsigned long request, void* arg) {
-  int r;
-  do {
-    r = ::ioctl(fd, request, arg);
-  } while (r < 0 && errno == EINTR);
-  return r;
-}
 
 std::string FromKernel(const uint8_t* text, size_t capacity) {
   const char* s = reinterpret_cast<const char*>(text);

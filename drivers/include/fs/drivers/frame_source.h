@@ -51,6 +51,19 @@ enum class AutoMode : uint8_t {
   kLock,   // the automatic runs for settle_ms from the start, then what it chose is held
   kFixed,  // the values below from the start
 };
+// "auto", "lock", "fixed": the camera.* keys' own words, for the notes the sources write.
+inline const char* AutoModeName(AutoMode m) {
+  switch (m) {
+    case AutoMode::kAuto:
+      return "auto";
+    case AutoMode::kLock:
+      return "lock";
+    case AutoMode::kFixed:
+      return "fixed";
+  }
+  return "?";
+}
+
 enum class FocusMode : uint8_t {
   kFixed,  // held at focus_dioptres (libcamera) or v4l2_focus (V4L2)
   kAuto,   // continuous autofocus
