@@ -5,6 +5,7 @@ fs_add_executable(NAME fingersight SOURCES
   common.cc
   bench_command.cc
   calibrate_command.cc
+  help_command.cc
   keys_command.cc
   list_cameras_command.cc
   run_command.cc
@@ -12,6 +13,7 @@ fs_add_executable(NAME fingersight SOURCES
   study_command.cc
   sweep_command.cc
   DEPS fs::firmware fs::bench fs::study fs::sweep fs::calibrate fs::annotate CLI11::CLI11)
+target_compile_definitions(fingersight PRIVATE FS_VERSION="${PROJECT_VERSION}")
 install(TARGETS fingersight RUNTIME DESTINATION bin)
 
 # Tests of the real binary, beside it (tools/fingersight/tests); host only (video files). The
@@ -27,6 +29,7 @@ if(FS_BUILD_TESTS AND FS_WITH_VIDEO_FILES)
   # The bad-input table against the real binary (it writes clips with OpenCV).
   fs_add_test(NAME fs_bad_input_test SOURCES tests/bad_input_test.cc DEPS ${OpenCV_LIBS})
   target_compile_definitions(fs_bad_input_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
+                             FS_VERSION="${PROJECT_VERSION}"
                              FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")
   add_dependencies(fs_bad_input_test fingersight fs_sample_clip)
 endif()

@@ -26,6 +26,12 @@ Command AddSweep(CLI::App& app);
 Command AddCalibrate(CLI::App& app);
 Command AddListCameras(CLI::App& app);
 Command AddKeys(CLI::App& app);
+Command AddHelp(CLI::App& app);
+
+// Whether `word` names one of `app`'s subcommands.
+bool IsCommand(const CLI::App& app, const std::string& word);
+// The subcommand of `app` nearest to a mistyped `word` (a few edits away), or "" when none is.
+std::string NearestCommand(const CLI::App& app, const std::string& word);
 
 // "fingersight: <message>" on stderr; returns the exit code 1.
 int Fail(const std::string& message);

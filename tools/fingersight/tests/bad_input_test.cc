@@ -29,7 +29,9 @@ struct Outcome {
   std::string err;
 };
 
-Outcome RunFingersight(std::vector<std::string> args) {
+// Runs the binary; `err` gets its stderr, or its stdout when `read_stdout` (the other goes to
+// /dev/null).
+Outcome RunFingersight(std::vector<std::string> args, bool read_stdout = false) {
   args.insert(args.begin(), FS_FINGERSIGHT);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -38,8 +40,9 @@ Outcome RunFingersight(std::vector<std::string> args) {
   EXPECT_EQ(pipe(err), 0);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, err[1], STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, err[1], read_stdout ? STDOUT_FILENO : STDERR_FILENO);
+  posix_spawn_file_actions_addopen(&actions, read_stdout ? STDERR_FILENO : STDOUT_FILENO,
+                                   "/dev/null", O_WRONLY, 0);
   posix_spawn_file_actions_addclose(&actions, err[0]);
   pid_t pid = 0;
   EXPECT_EQ(posix_spawn(&pid, FS_FINGERSIGHT, &actions, nullptr, argv.data(), environ), 0);
@@ -211,6 +214,10 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
        {"run", "--video", clip, "--edges", "e.csv", "--set", "tactors.backend=gpiod"},
        "--edges needs tactors.backend = recording",
        "needs tactors.backend = recording"},
+      {"mistyped command", {"bnech", "--video", clip}, "no command 'bnech'",
+       "(did you mean bench?)"},
+      {"help for no command", {"help", "calibarte"}, "no command 'calibarte'",
+       "(did you mean calibrate?)"},
       {"no subcommand", {}, "fingersight",
        "(see fingersight --help)"},
       {"unknown option", {"bench", "--video", clip, "--frobnicate"}, "--frobnicate",
@@ -236,6 +243,20 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
     EXPECT_NE(line.find(c.fix), std::string::npos) << c.what << ": no fix given: " << line;
   }
   std::printf("  %zu bad inputs, %d crashes\n", cases.size(), crashes);
+}
+
+TEST_F(BadInput, VersionAndHelpAnswerOnStdoutWithExitZero) {
+  const Outcome version = RunFingersight({"--version"}, /*read_stdout=*/true);
+  EXPECT_TRUE(WIFEXITED(version.status) && WEXITSTATUS(version.status) == 0);
+  EXPECT_EQ(version.err, std::string("fingersight ") + FS_VERSION + "\n");
+  const Outcome all = RunFingersight({"help"}, true);
+  EXPECT_TRUE(WIFEXITED(all.status) && WEXITSTATUS(all.status) == 0);
+  EXPECT_NE(all.err.find("Usage: fingersight [OPTIONS] SUBCOMMAND"), std::string::npos) << all.err;
+  EXPECT_NE(all.err.find("list-cameras"), std::string::npos) << all.err;
+  const Outcome bench = RunFingersight({"help", "bench"}, true);
+  EXPECT_TRUE(WIFEXITED(bench.status) && WEXITSTATUS(bench.status) == 0);
+  EXPECT_NE(bench.err.find("Usage: fingersight bench [OPTIONS]"), std::string::npos) << bench.err;
+  EXPECT_NE(bench.err.find("--truth"), std::string::npos) << bench.err;
 }
 
 }  // namespace
