@@ -48,6 +48,12 @@ Status ReadTruthFrom(std::istream& in, const std::string& path, std::vector<Trut
                                    ":1: header lacks frame, tip_x or tip_y (use the clip "
                                    "generator's format)");
   }
+  // bench/run --csv writes frame, tip_x and tip_y too: compared with itself it scores 0 px.
+  if (column("tool") >= 0 && column("cue") >= 0) {
+    return Status::InvalidArgument(path +
+                                   " is fingersight's own per-frame output (bench or run --csv), "
+                                   "not ground truth (give the clip generator's .csv)");
+  }
   const int c_tx = column("target_x");
   const int c_ty = column("target_y");
   const int c_ta = column("target_area");

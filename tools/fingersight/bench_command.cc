@@ -1,9 +1,12 @@
 // fingersight bench: replay a video in place of the camera and report what the ring would do.
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <span>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "fs/annotate/annotate.h"
@@ -42,7 +45,24 @@ Status CheckFlags(const BenchArgs& a) {
     return Status::InvalidArgument(
         "--repeat needs --preload (the hot loop repeats over frames in memory)");
   }
+  FS_TRY(CheckWritable(a.csv, "--csv"));
+  FS_TRY(CheckWritable(a.summary, "--summary"));
+  FS_TRY(CheckWritable(a.edges, "--edges"));
+  FS_TRY(CheckWritable(a.annotate, "--annotate"));
+  FS_TRY(CheckWritable(a.annotate_png, "--annotate-png"));
   return {};
+}
+
+// The truth must be this clip's: rows for every frame, and none past its end.
+Status CheckTruthCoversClip(const std::string& path, const std::vector<bench::TruthRow>& truth,
+                            int64_t clip_frames) {
+  if (truth.empty() || clip_frames <= 0) return {};
+  int64_t last = -1;
+  for (const bench::TruthRow& r : truth) last = std::max<int64_t>(last, r.frame);
+  if (last + 1 == clip_frames) return {};
+  return Status::InvalidArgument(path + " has rows for frames 0-" + std::to_string(last) +
+                                 ", the clip has " + std::to_string(clip_frames) +
+                                 " frames (the truth of another clip? give the clip's own .csv)");
 }
 
 // A second pass over the clip after the run, off the hot path.
@@ -90,6 +110,9 @@ int RunBench(const BenchArgs& args) {
   Result<std::unique_ptr<bench::Bench>> opened = bench::Bench::Open(args.options, config);
   if (!opened.ok()) return Fail(opened.status());
   std::unique_ptr<bench::Bench> b = std::move(opened).value();
+  if (Status s = CheckTruthCoversClip(args.truth, truth, b->source().frame_count); !s.ok()) {
+    return Fail(s);
+  }
   bench::ProgressBar progress(stderr, args.quiet);
   if (progress.enabled()) b->set_progress(&progress);
   if (args.realtime) {

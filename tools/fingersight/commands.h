@@ -45,6 +45,9 @@ struct ConfigFlags {
 // --config FILE and --set KEY=VALUE (repeatable) on `command`.
 void AddConfigFlags(CLI::App& command, ConfigFlags& flags, const char* config_help,
                     const char* set_help);
+// An output a flag names can be written: its folder exists and is writable, and it is no folder
+// itself. Checked before any work, so a typo costs no replay. "" (no output) is fine.
+Status CheckWritable(const std::string& path, const char* flag);
 // --edges (an edge log) only goes with the recording backend: checked before any work.
 Status CheckEdgesFlag(const std::string& edges, const firmware::Config& config);
 

@@ -1,4 +1,7 @@
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 
 #include "commands.h"
 
@@ -15,6 +18,26 @@ void AddConfigFlags(CLI::App& command, ConfigFlags& flags, const char* config_he
                     const char* set_help) {
   command.add_option("--config", flags.file, config_help);
   command.add_option("--set", flags.sets, set_help);
+}
+
+Status CheckWritable(const std::string& path, const char* flag) {
+  if (path.empty()) return {};
+  namespace fsys = std::filesystem;
+  std::error_code ec;
+  if (fsys::is_directory(path, ec)) {
+    return Status::InvalidArgument(std::string(flag) + " " + path +
+                                   " is a folder (give a file name in it)");
+  }
+  const fsys::path parent = fsys::absolute(path, ec).parent_path();
+  if (!fsys::is_directory(parent, ec)) {
+    return Status::NotFound(std::string(flag) + " " + path + ": no folder " + parent.string() +
+                            " (create it, or write somewhere else)");
+  }
+  if (::access(parent.c_str(), W_OK) != 0) {
+    return Status::PermissionDenied(std::string(flag) + " " + path + ": cannot write in " +
+                                    parent.string() + " (pick a folder you can write to)");
+  }
+  return {};
 }
 
 Status CheckEdgesFlag(const std::string& edges, const firmware::Config& config) {

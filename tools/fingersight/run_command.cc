@@ -31,6 +31,11 @@ int RunRing(RunArgs& args) {
     return Fail("--loop plays a video file again: give --video (or camera.source = file)");
   }
   if (Status s = CheckEdgesFlag(args.options.edges, *config); !s.ok()) return Fail(s);
+  for (const auto& [path, flag] : {std::pair{&args.options.csv, "--csv"},
+                                   std::pair{&args.options.summary, "--summary"},
+                                   std::pair{&args.options.edges, "--edges"}}) {
+    if (Status s = CheckWritable(*path, flag); !s.ok()) return Fail(s);
+  }
   if (args.quiet) args.options.log = nullptr;
   if (Status s = firmware::RunRing(*config, args.options, stop); !s.ok()) return Fail(s);
   return 0;

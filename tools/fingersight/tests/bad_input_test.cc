@@ -88,6 +88,14 @@ class BadInput : public ::testing::Test {
     Write("huge_frame.csv",
           "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n"
           "21474836480,1,1,1,1,1,approach,none,0\n");
+    Write("own_output.csv",
+          "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue\n"
+          "0,none,-1,-1,0,0,-1,-1,0,0,none,none\n");
+    {
+      std::string rows = "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n";
+      for (int f = 0; f < 60; ++f) rows += std::to_string(f) + ",300,200,-1,-1,0,none,none,0\n";
+      Write("short_truth.csv", rows);
+    }
     Write("bad_row.csv",
           "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n"
           "0,abc,1,1,1,1,approach,none,0\n");
@@ -192,8 +200,24 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
        "(fix the row)"},
       {"unwritable CSV",
        {"bench", "--video", clip, "--csv", "/nonexistent/dir/out.csv"},
-       "cannot write /nonexistent/dir/out.csv",
-       "(check that its directory exists and is writable)"},
+       "--csv /nonexistent/dir/out.csv: no folder /nonexistent/dir",
+       "(create it, or write somewhere else)"},
+      {"output is a folder",
+       {"bench", "--video", clip, "--summary", dir_.string()},
+       "is a folder",
+       "(give a file name in it)"},
+      {"run: unwritable summary",
+       {"run", "--video", clip, "--set", "tactors.backend=recording", "--summary", "/proc/x/s.json"},
+       "--summary /proc/x/s.json: no folder /proc/x",
+       "(create it, or write somewhere else)"},
+      {"truth: our own CSV",
+       {"bench", "--video", clip, "--truth", P("own_output.csv")},
+       "own_output.csv is fingersight's own per-frame output",
+       "(give the clip generator's .csv)"},
+      {"truth of another clip",
+       {"bench", "--video", clip, "--truth", P("short_truth.csv")},
+       "short_truth.csv has rows for frames 0-59, the clip has 300 frames",
+       "(the truth of another clip? give the clip's own .csv)"},
       {"--repeat without --preload",
        {"bench", "--video", clip, "--repeat", "3"},
        "--repeat needs --preload",
@@ -257,6 +281,15 @@ TEST_F(BadInput, VersionAndHelpAnswerOnStdoutWithExitZero) {
   EXPECT_TRUE(WIFEXITED(bench.status) && WEXITSTATUS(bench.status) == 0);
   EXPECT_NE(bench.err.find("Usage: fingersight bench [OPTIONS]"), std::string::npos) << bench.err;
   EXPECT_NE(bench.err.find("--truth"), std::string::npos) << bench.err;
+}
+
+TEST_F(BadInput, AnUnwritableOutputStopsTheRunBeforeAnyIsWritten) {
+  // --csv could be written, --summary cannot: checked first, nothing of the run is left behind.
+  const std::string csv = P("written_before_the_check.csv");
+  const Outcome o = RunFingersight(
+      {"bench", "--video", FS_SAMPLE_CLIP, "--csv", csv, "--summary", "/nonexistent/s.json"});
+  EXPECT_TRUE(WIFEXITED(o.status) && WEXITSTATUS(o.status) != 0);
+  EXPECT_FALSE(fsys::exists(csv)) << "the replay ran before the outputs were checked";
 }
 
 }  // namespace
