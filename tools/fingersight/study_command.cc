@@ -1,6 +1,7 @@
 // fingersight study: the tactor identification study (which pulse length this wearer reads best).
 #include <cstdio>
 #include <memory>
+#include <utility>
 
 #include "commands.h"
 #include "fs/firmware/output_files.h"
@@ -22,6 +23,16 @@ int RunStudy(StudyArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
   if (Status s = CheckEdgesFlag(args.edges, *config); !s.ok()) return Fail(s);
+  // The answers are minutes of the wearer's time: where they go is settled before the first one.
+  if (args.options.profile_out.empty() && args.options.results_out.empty()) {
+    return Fail(
+        "the study would save nothing: give --profile wearer.toml and/or --results study.json");
+  }
+  for (const auto& [path, flag] : {std::pair{&args.options.profile_out, "--profile"},
+                                   std::pair{&args.options.results_out, "--results"},
+                                   std::pair{&args.edges, "--edges"}}) {
+    if (Status s = CheckWritable(*path, flag); !s.ok()) return Fail(s);
+  }
   firmware::Tactors tactors;
   if (Status s = firmware::OpenTactors(*config, 4096, tactors); !s.ok()) return Fail(s);
   // The study's terminal takes SIGINT/SIGTERM while it runs; a crash still finds the lines armed.

@@ -1,5 +1,8 @@
 // fingersight sweep: the paper's h x k sweep over clips with ground truth.
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "commands.h"
@@ -16,6 +19,28 @@ struct SweepArgs {
 int RunSweep(SweepArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
+  // --out is a folder the sweep creates: it, or the folder it goes in, must be writable now.
+  if (!args.options.out_dir.empty()) {
+    std::error_code ec;
+    const bool exists = std::filesystem::exists(args.options.out_dir, ec);
+    if (exists && !std::filesystem::is_directory(args.options.out_dir, ec)) {
+      return Fail("--out " + args.options.out_dir + " is a file (give a folder for the tables)");
+    }
+    if (Status s = CheckWritable(
+            (std::filesystem::path(args.options.out_dir) / "sweep.csv").string(), "--out");
+        exists && !s.ok()) {
+      return Fail(s);
+    }
+    const std::filesystem::path parent =
+        std::filesystem::absolute(args.options.out_dir, ec).parent_path();
+    if (!exists && (!std::filesystem::is_directory(parent, ec) ||
+                    ::access(parent.c_str(), W_OK) != 0)) {
+      return Fail("--out " + args.options.out_dir + ": cannot make it in " + parent.string() +
+                  " (create the folder, or pick one you can write to)");
+    }
+  } else {
+    std::fprintf(stderr, "fingersight: sweep without --out: the tables go to stdout only\n");
+  }
   args.options.config = *config;
   args.options.sets = args.config.sets;  // for the report
   sweep::SweepResult result;
