@@ -9,6 +9,8 @@
 #include <functional>
 #include <initializer_list>
 #include <limits>
+#include <string>
+#include <type_traits>
 #include <utility>
 
 #define TOML_EXCEPTIONS 0   // errors as values, like the rest of the runtime
@@ -18,11 +20,25 @@
 namespace fs::firmware {
 namespace {
 
-// A key binds a name to a field through a setter that checks the range.
+// A key binds a name to a field through a setter that checks the range, and a getter that
+// writes the field as the setter reads it (so every value round-trips through --set).
 struct Binding {
   KeyInfo info;
   std::function<Status(Config&, std::string_view)> set;
+  std::function<std::string(const Config&)> get;
 };
+
+// The accessors take a Config& (they also set); a getter only reads through them.
+template <class Access>
+auto& Read(Access& access, const Config& c) {
+  return access(const_cast<Config&>(c));
+}
+
+std::string NumberText(double v) {
+  char text[64];
+  const auto [end, ec] = std::to_chars(text, text + sizeof text, v);  // shortest round trip
+  return ec == std::errc() ? std::string(text, end) : std::to_string(v);
+}
 
 bool ParseInt(std::string_view text, long long& out) {
   const char* end = text.data() + text.size();
@@ -56,6 +72,9 @@ Binding IntKey(std::string_view key, long long lo, long long hi, std::string_vie
             auto& field = access(c);
             field = static_cast<std::remove_reference_t<decltype(field)>>(v);
             return {};
+          },
+          [=](const Config& c) mutable {
+            return std::to_string(static_cast<long long>(Read(access, c)));
           }};
 }
 
@@ -76,7 +95,8 @@ Binding NumberKey(std::string_view key, double lo, double hi, std::string_view h
             }
             access(c) = v;
             return {};
-          }};
+          },
+          [=](const Config& c) mutable { return NumberText(Read(access, c)); }};
 }
 
 // A key with named values, e.g. "right|left".
@@ -93,6 +113,12 @@ Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view 
             }
             return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
                                            "' is not one of " + std::string(type));
+          },
+          [=](const Config& c) mutable {
+            for (const auto& [name, value] : options) {
+              if (value == Read(access, c)) return std::string(name);
+            }
+            return std::string("?");
           }};
 }
 
@@ -110,7 +136,8 @@ Binding StringKey(std::string_view key, std::string_view help,
             }
             access(c) = std::string(text);
             return {};
-          }};
+          },
+          [=](const Config& c) { return access(const_cast<Config&>(c)); }};
 }
 
 // Four comma-separated values in ring order (up, right, down, left).
@@ -138,6 +165,18 @@ Binding FourKey(std::string_view key, std::string_view type, std::string_view he
             }
             access(c) = values;
             return {};
+          },
+          [=](const Config& c) {
+            std::string text;
+            for (const T& v : access(const_cast<Config&>(c))) {
+              if (!text.empty()) text += ",";
+              if constexpr (std::is_same_v<T, bool>) {
+                text += v ? "true" : "false";
+              } else {
+                text += std::to_string(v);
+              }
+            }
+            return text;
           }};
 }
 
@@ -528,6 +567,12 @@ const std::vector<KeyInfo>& Keys() {
     return out;
   }();
   return keys;
+}
+
+std::vector<std::pair<std::string_view, std::string>> KeyValues(const Config& config) {
+  std::vector<std::pair<std::string_view, std::string>> values;
+  for (const Binding& b : Bindings()) values.emplace_back(b.info.key, b.get(config));
+  return values;
 }
 
 Status ApplySetting(Config& config, std::string_view key, std::string_view value) {

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <string>
 #include <string_view>
 
 namespace fs::firmware {
@@ -162,6 +164,76 @@ TEST(Config, TheBoardProfileLoadsAndNamesTheRealPins) {
   EXPECT_EQ(c.tactors.active_low, (std::array<bool, 4>{false, false, false, false}));
   EXPECT_EQ(c.loop.watchdog_ms, 500);
   EXPECT_EQ(c.wearer.profile, "");
+}
+
+// Values another than `current` a key of this type may take, to try in turn.
+std::vector<std::string> OtherValues(std::string_view type, const std::string& current) {
+  std::vector<std::string> out;
+  if (type.find('|') != std::string_view::npos) {
+    size_t at = 0;
+    while (at <= type.size()) {
+      const size_t bar = std::min(type.find('|', at), type.size());
+      out.emplace_back(type.substr(at, bar - at));
+      at = bar + 1;
+    }
+  } else if (type == "int") {
+    const long long v = std::stoll(current);
+    for (long long d : {1, -1, 2, -2, 10}) out.push_back(std::to_string(v + d));
+  } else if (type == "number") {
+    const double v = std::stod(current);
+    for (double x : {v + 0.5, v - 0.5, v * 2 + 1, v / 2}) out.push_back(std::to_string(x));
+  } else if (type == "string") {
+    out.push_back("other.toml");
+  } else if (type == "int,int,int,int") {
+    out.push_back("5,6,13,19");
+  } else if (type == "bool,bool,bool,bool") {
+    out.push_back("true,false,true,false");
+  }
+  return out;
+}
+
+// KeyValues reads each key's own field: set one key to another value and exactly that key's
+// value changes, and it reads back as what was set (within a number's formatting).
+TEST(Config, EachKeysValueIsItsOwnFieldAndRoundTripsThroughSet) {
+  const Config defaults;
+  const auto before = KeyValues(defaults);
+  ASSERT_EQ(before.size(), Keys().size());
+  for (size_t i = 0; i < before.size(); ++i) {
+    const std::string key(before[i].first);
+    bool changed = false;
+    for (const std::string& v : OtherValues(Keys()[i].type, before[i].second)) {
+      Config c;
+      if (!ApplyAssignment(c, key + "=" + v).ok()) continue;
+      const auto after = KeyValues(c);
+      if (after[i].second == before[i].second) continue;
+      changed = true;
+      for (size_t j = 0; j < after.size(); ++j) {
+        if (j == i) continue;
+        EXPECT_EQ(after[j].second, before[j].second) << key << " moved " << after[j].first;
+      }
+      Config again;
+      ASSERT_TRUE(ApplyAssignment(again, key + "=" + after[i].second).ok()) << key;
+      EXPECT_EQ(KeyValues(again)[i].second, after[i].second) << key;
+      break;
+    }
+    EXPECT_TRUE(changed) << key << ": no other value of type " << Keys()[i].type << " took";
+  }
+}
+
+TEST(Config, TheBoardProfilesValuesAreWhatItSays) {
+  Config c;
+  ASSERT_TRUE(LoadConfigFile(c, FS_BOARD_PROFILE).ok());
+  std::map<std::string, std::string> v;
+  for (const auto& [key, value] : KeyValues(c)) v[std::string(key)] = value;
+  EXPECT_EQ(v["tactors.pins"], "17,27,22,23");
+  EXPECT_EQ(v["tactors.active_low"], "false,false,false,false");
+  EXPECT_EQ(v["camera.source"], "libcamera");
+  EXPECT_EQ(v["camera.exposure"], "lock");
+  EXPECT_EQ(v["camera.focus_dioptres"], "12");
+  EXPECT_EQ(v["camera.fps"], "30");
+  EXPECT_EQ(v["tool.h"], "13");
+  EXPECT_EQ(v["tool.hand"], "right");
+  EXPECT_EQ(v["wearer.profile"], "");
 }
 
 TEST(Config, BoardKeysTakeTheSameTextAsSet) {

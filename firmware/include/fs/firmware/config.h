@@ -4,6 +4,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "fs/base/status.h"
@@ -67,6 +68,10 @@ struct KeyInfo {
   std::string_view help;
 };
 const std::vector<KeyInfo>& Keys();
+// Every key with its value in `config`, in Keys() order, written as --set reads it: `key=value`
+// applied to another Config gives it the same field. For `keys` (the defaults) and for recording
+// the effective configuration of a run.
+std::vector<std::pair<std::string_view, std::string>> KeyValues(const Config& config);
 
 // Every function below returns an ok Status or one whose one-line message names the key (or
 // FILE:LINE) and the fix: kInvalidArgument for text that does not parse or a rule between keys,
