@@ -22,6 +22,9 @@ fs_add_library(NAME firmware SOURCES
 
 find_package(Threads REQUIRED)
 target_link_libraries(fs_firmware PUBLIC Threads::Threads)
+# The summaries record the version that wrote them.
+set_source_files_properties(src/summary.cc PROPERTIES
+  COMPILE_DEFINITIONS FS_VERSION="${PROJECT_VERSION}")
 # sd_notify (READY, WATCHDOG) for the systemd unit; a no-op when not started by systemd.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(fs_firmware PRIVATE PkgConfig::SYSTEMD)

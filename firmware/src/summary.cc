@@ -11,10 +11,16 @@ Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, co
   Json j;
   j["schema"] = kSummarySchema;
   j["command"] = command;
+  j["version"] = FS_VERSION;
   j["source"] = {{"name", source.name},
                  {"width", source.width},
                  {"height", source.height},
                  {"fps", source.fps}};
+  if (!source.controls.empty()) j["source"]["controls"] = source.controls;
+  // Every key as --set reads it: the run can be repeated from its summary alone.
+  Json effective = Json::object();
+  for (const auto& [key, value] : KeyValues(config)) effective[std::string(key)] = value;
+  j["config"] = effective;
   j["tool"] = {{"n", p.n},
                {"h", p.h},
                {"k", p.k},

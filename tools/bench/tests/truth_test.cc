@@ -423,6 +423,11 @@ TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
   std::filesystem::remove(path);
   EXPECT_EQ(j["schema"].get<int>(), 1);
   EXPECT_EQ(j["command"], "bench");
+  EXPECT_FALSE(j["version"].get<std::string>().empty());
+  // The effective configuration, every key as --set takes it.
+  EXPECT_EQ(j["config"].size(), firmware::Keys().size());
+  EXPECT_EQ(j["config"]["tool.h"], "13");
+  EXPECT_EQ(j["config"]["camera.exposure"], "lock");
   const nlohmann::json& t = j["truth"];
   EXPECT_DOUBLE_EQ(t["tip_err_px"]["mean"].get<double>(), run.compared.tip.mean_px);
   EXPECT_DOUBLE_EQ(t["target_err_px"]["mean"].get<double>(), run.compared.target.mean_px);
