@@ -60,26 +60,25 @@ bool MenuHas(int fd, const v4l2_queryctrl& q, int index) {
 
 // S_CTRL, then G_CTRL: "name=value", with what the device reads back when it differs, or the
 // error. Returns whether the device took it.
-bool SetAndSay(int fd, const Id& c, int32_t value, std::string& say) {
+// S_CTRL alone: the lock's, on the frame path (no strings).
+bool SetQuiet(int fd, const Id& c, int32_t value) {
   v4l2_control ctrl{};
   ctrl.id = c.id;
   ctrl.value = value;
+  return Xioctl(fd, VIDIOC_S_CTRL, &ctrl) == 0;
+}
+
+// S_CTRL, then G_CTRL: "name=value", with what the device reads back when it differs, or the
+// error. Returns whether the device took it.
+bool SetAndSay(int fd, const Id& c, int32_t value, std::string& say) {
   say += std::string(say.empty() ? "" : ", ") + c.name + "=" + std::to_string(value);
-  if (Xioctl(fd, VIDIOC_S_CTRL, &ctrl) < 0) {
+  if (!SetQuiet(fd, c, value)) {
     say += " (refused: " + std::string(errno == EACCES ? "read-only" : "error") + ")";
     return false;
   }
   const std::optional<int32_t> back = Get(fd, c);
   if (back && *back != value) say += " (reads " + std::to_string(*back) + ")";
   return true;
-}
-
-// Quiet S_CTRL for the lock, on the frame path: no strings.
-bool SetQuiet(int fd, const Id& c, int32_t value) {
-  v4l2_control ctrl{};
-  ctrl.id = c.id;
-  ctrl.value = value;
-  return Xioctl(fd, VIDIOC_S_CTRL, &ctrl) == 0;
 }
 
 void Append(std::string& notes, const std::string& line) {
@@ -89,19 +88,13 @@ void Append(std::string& notes, const std::string& line) {
 }  // namespace
 
 void V4l2Controls::Apply(int fd, const CameraControls& wanted, double fps) {
-  notes_.clear();
-  lock_pending_ = locked_ = false;
-  lock_exposure_ = lock_wb_ = false;
-  has_auto_exposure_ = has_auto_gain_ = false;
-  lock_failures_ = 0;
-  locked_exposure_ = locked_gain_ = locked_wb_kelvin_ = 0;
+  *this = V4l2Controls();  // a re-open (replug) settles and locks afresh
   const double frames = std::ceil(std::max(0, wanted.settle_ms) * std::max(fps, 1.0) / 1000.0);
   lock_at_frame_ = static_cast<uint64_t>(std::max(1.0, frames));
   ApplyExposure(fd, wanted);
   ApplyWhiteBalance(fd, wanted);
   ApplyFocus(fd, wanted);
-  lock_pending_ = lock_exposure_ || lock_wb_;
-  if (lock_pending_) {
+  if (lock_wanted()) {
     Append(notes_, "lock at frame " + std::to_string(lock_at_frame_) + " (" +
                        std::to_string(wanted.settle_ms) + " ms)");
   }
@@ -192,7 +185,6 @@ void V4l2Controls::ApplyFocus(int fd, const CameraControls& wanted) {
 
 void V4l2Controls::Lock(int fd) {
   // G_CTRL of a value an automatic drives returns what the automatic chose (volatile controls).
-  lock_pending_ = false;
   if (lock_exposure_) {
     const std::optional<int32_t> exposure = Get(fd, kExposure);
     const std::optional<int32_t> gain = Get(fd, kGain);

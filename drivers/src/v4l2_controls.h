@@ -24,7 +24,7 @@ class V4l2Controls {
   void Apply(int fd, const CameraControls& wanted, double fps);
   // From Read(), every frame; does the lock's ioctls once, on the frame that ends the settling.
   void OnFrame(int fd, uint64_t frame_number) {
-    if (lock_pending_ && frame_number >= lock_at_frame_) Lock(fd);
+    if (!locked_ && lock_wanted() && frame_number >= lock_at_frame_) Lock(fd);
   }
   // What Apply() did, and the lock's outcome when it has happened; with the device's fd, also
   // what the locked controls read now.
@@ -40,13 +40,13 @@ class V4l2Controls {
   int32_t locked_wb_kelvin() const { return locked_wb_kelvin_; }
 
  private:
+  bool lock_wanted() const { return lock_exposure_ || lock_wb_; }
   void Lock(int fd);
   void ApplyExposure(int fd, const CameraControls& wanted);
   void ApplyWhiteBalance(int fd, const CameraControls& wanted);
   void ApplyFocus(int fd, const CameraControls& wanted);
 
   std::string notes_;
-  bool lock_pending_ = false;
   bool lock_exposure_ = false;
   bool lock_wb_ = false;
   bool has_auto_exposure_ = false;  // which automatics the lock turns off

@@ -30,7 +30,7 @@ struct Binding {
 
 // The accessors take a Config& (they also set); a getter only reads through them.
 template <class Access>
-auto& Read(Access& access, const Config& c) {
+auto& Read(const Access& access, const Config& c) {
   return access(const_cast<Config&>(c));
 }
 
@@ -73,7 +73,7 @@ Binding IntKey(std::string_view key, long long lo, long long hi, std::string_vie
             field = static_cast<std::remove_reference_t<decltype(field)>>(v);
             return {};
           },
-          [=](const Config& c) mutable {
+          [=](const Config& c) {
             return std::to_string(static_cast<long long>(Read(access, c)));
           }};
 }
@@ -96,7 +96,7 @@ Binding NumberKey(std::string_view key, double lo, double hi, std::string_view h
             access(c) = v;
             return {};
           },
-          [=](const Config& c) mutable { return NumberText(Read(access, c)); }};
+          [=](const Config& c) { return NumberText(Read(access, c)); }};
 }
 
 // A key with named values, e.g. "right|left".
@@ -114,7 +114,7 @@ Binding ChoiceKey(std::string_view key, std::string_view type, std::string_view 
             return Status::InvalidArgument(std::string(key) + ": '" + std::string(text) +
                                            "' is not one of " + std::string(type));
           },
-          [=](const Config& c) mutable {
+          [=](const Config& c) {
             for (const auto& [name, value] : options) {
               if (value == Read(access, c)) return std::string(name);
             }
@@ -137,7 +137,7 @@ Binding StringKey(std::string_view key, std::string_view help,
             access(c) = std::string(text);
             return {};
           },
-          [=](const Config& c) { return access(const_cast<Config&>(c)); }};
+          [=](const Config& c) { return Read(access, c); }};
 }
 
 // Four comma-separated values in ring order (up, right, down, left).
@@ -168,7 +168,7 @@ Binding FourKey(std::string_view key, std::string_view type, std::string_view he
           },
           [=](const Config& c) {
             std::string text;
-            for (const T& v : access(const_cast<Config&>(c))) {
+            for (const T& v : Read(access, c)) {
               if (!text.empty()) text += ",";
               if constexpr (std::is_same_v<T, bool>) {
                 text += v ? "true" : "false";

@@ -21,22 +21,20 @@ int RunSweep(SweepArgs& args) {
   if (!config.ok()) return Fail(config.status());
   // --out is a folder the sweep creates: it, or the folder it goes in, must be writable now.
   if (!args.options.out_dir.empty()) {
+    namespace fsys = std::filesystem;
     std::error_code ec;
-    const bool exists = std::filesystem::exists(args.options.out_dir, ec);
-    if (exists && !std::filesystem::is_directory(args.options.out_dir, ec)) {
-      return Fail("--out " + args.options.out_dir + " is a file (give a folder for the tables)");
-    }
-    if (Status s = CheckWritable(
-            (std::filesystem::path(args.options.out_dir) / "sweep.csv").string(), "--out");
-        exists && !s.ok()) {
-      return Fail(s);
-    }
-    const std::filesystem::path parent =
-        std::filesystem::absolute(args.options.out_dir, ec).parent_path();
-    if (!exists && (!std::filesystem::is_directory(parent, ec) ||
-                    ::access(parent.c_str(), W_OK) != 0)) {
-      return Fail("--out " + args.options.out_dir + ": cannot make it in " + parent.string() +
-                  " (create the folder, or pick one you can write to)");
+    if (fsys::exists(args.options.out_dir, ec)) {
+      if (!fsys::is_directory(args.options.out_dir, ec)) {
+        return Fail("--out " + args.options.out_dir + " is a file (give a folder for the tables)");
+      }
+      const std::string table = (fsys::path(args.options.out_dir) / "sweep.csv").string();
+      if (Status s = CheckWritable(table, "--out"); !s.ok()) return Fail(s);
+    } else {
+      const fsys::path parent = fsys::absolute(args.options.out_dir, ec).parent_path();
+      if (!fsys::is_directory(parent, ec) || ::access(parent.c_str(), W_OK) != 0) {
+        return Fail("--out " + args.options.out_dir + ": cannot make it in " + parent.string() +
+                    " (create the folder, or pick one you can write to)");
+      }
     }
   } else {
     std::fprintf(stderr, "fingersight: sweep without --out: the tables go to stdout only\n");

@@ -14,7 +14,6 @@
 // Plain build only (tools/bench/CMakeLists.txt): about 70 s of clips and replays.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -24,6 +23,7 @@
 
 #include "fs/bench/bench.h"
 #include "fs/bench/truth.h"
+#include "fs/firmware/pulse_stats.h"
 
 namespace fs::bench {
 namespace {
@@ -77,9 +77,7 @@ Pooled ReplayClass(const std::string& name, const std::string& clipgen_args) {
     double sum = 0;
     for (double e : pool.errors) sum += e;
     pool.mean = sum / static_cast<double>(pool.errors.size());
-    std::vector<double> sorted = pool.errors;
-    std::sort(sorted.begin(), sorted.end());
-    pool.p90 = sorted[static_cast<size_t>(0.9 * static_cast<double>(sorted.size() - 1) + 0.5)];
+    pool.p90 = firmware::SampleQuantile(pool.errors, 0.9);
   }
   std::string per_seed;
   for (double m : pool.seed_means) per_seed += " " + std::to_string(m).substr(0, 5);
