@@ -67,11 +67,10 @@ void LogStopped(std::FILE* log, const Loop& loop) {
       static_cast<double>(loop.process_ns().Quantile(0.99)) / 1e6);
 }
 
-// --hold-lines: the lines stay requested and off until the time is up or a stop signal comes.
-void HoldLines(const RunOptions& options, const std::atomic<bool>& stop,
-               drivers::TactorOutput& tactors) {
+// --hold-lines: the lines, turned off at the stop, stay requested until the time is up or a stop
+// signal comes.
+void HoldLines(const RunOptions& options, const std::atomic<bool>& stop) {
   if (options.hold_lines_s <= 0 || stop.load()) return;
-  (void)tactors.AllOff(0);
   if (options.log != nullptr) {
     std::fprintf(options.log, "fingersight: holding every tactor line off for %.1f s\n",
                  options.hold_lines_s);
@@ -184,17 +183,17 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     const std::span<const FrameRecord> kept(records.data(), loop->records_written());
     FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder));
   }
-  HoldLines(options, stop, *tactors);
+  HoldLines(options, stop);
   return run;
 }
 
 Status SafeOff(const Config& config, double hold_lines_s) {
   if (config.tactors.backend != TactorBackend::kGpiod) return {};
   if (hold_lines_s <= 0) return drivers::GpiodTactors::SafeOff(config.tactors);
-  // The same request SafeOff makes (it drives the lines inactive), held a while before release.
+  // The same request SafeOff makes (the request itself drives the lines inactive), held a while
+  // before the release.
   FS_TRY_ASSIGN(std::unique_ptr<drivers::GpiodTactors> lines,
                 drivers::GpiodTactors::Open(config.tactors));
-  (void)lines->AllOff(0);
   SleepUntilUs(MonotonicUs() + static_cast<int64_t>(hold_lines_s * 1e6));
   return {};
 }
