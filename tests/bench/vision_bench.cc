@@ -72,9 +72,8 @@ struct Memory {
 
 // ---- ours ----
 
-void BM_Pipeline(benchmark::State& state) {
+void RunPipeline(benchmark::State& state, const AnalyzerParams& params) {
   const Clip& clip = TheClip();
-  const AnalyzerParams params;
   Memory mem(FrameAnalyzer::BytesNeeded(kW, kH, params));
   FrameAnalyzer analyzer;
   if (analyzer.Init(kW, kH, params, mem.arena) != InitError::kNone) state.SkipWithError("init");
@@ -86,7 +85,20 @@ void BM_Pipeline(benchmark::State& state) {
     t += 33333;
   }
 }
+
+void BM_Pipeline(benchmark::State& state) { RunPipeline(state, {}); }
 BENCHMARK(BM_Pipeline);
+
+// The steel-tool settings: persistent edges (an edge mask, a dilation and an AND of four planes
+// per frame) and the tip support.
+void BM_PipelineSteelTool(benchmark::State& state) {
+  AnalyzerParams steel;
+  steel.tool.edge_persist = true;
+  steel.tool.min_tip_support = 0.75;
+  steel.tool.keep_surer = true;
+  RunPipeline(state, steel);
+}
+BENCHMARK(BM_PipelineSteelTool);
 
 void BM_MeanAndMask(benchmark::State& state) {
   const Clip& clip = TheClip();

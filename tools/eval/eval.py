@@ -41,9 +41,16 @@ CLASSES = [
     ("scenegen slow drift", "scenegen", ["--class", "photo_slow"]),
     ("scenegen contact", "scenegen-contact", []),  # the second contact-event model
     ("ADA real frames", "realclip", []),
+    # The same frames with the settings for a steel tool entering from the bottom centre (the
+    # ADA gripper's mount). Persistent edges were designed while looking at these frames, so
+    # this row is not a blind score; scenegen steel is (run it with the same settings).
+    ("ADA real frames, steel-tool mount", "realclip",
+     ["tool.entry=bottom", "tool.edge_persist=true", "tool.min_tip_support=0.75",
+      "tool.keep_surer=true"]),
 ]
 CONTACT_TYPES = ["contact_miss", "contact_bump", "contact_roll_left", "contact_roll_right"]
 WRONG_TIP_PX = 50.0
+NEAR_TIP_PX = 30.0  # issue 13's goal for the ADA fork: within 30 px on >= 80 % of its frames
 
 
 def tool(build, rel):
@@ -59,6 +66,7 @@ def make_jobs(build, seeds, work, repo, scoring):
     realclip = tool(build, "tools/realclip/fs_realclip")
     jobs, skipped = [], []
     for name, maker, args in CLASSES:
+        sets = args if maker == "realclip" else []  # realclip's "arguments" are bench settings
         if maker.startswith("clipgen") and clipgen is None or \
            maker.startswith("scenegen") and scenegen is None or \
            maker == "realclip" and realclip is None:
@@ -71,36 +79,37 @@ def make_jobs(build, seeds, work, repo, scoring):
             out = os.path.join(work, slug + ".avi")
             ada = os.path.join(repo, "tests/data/ada-wristcam")
             jobs.append((name, out, [realclip, "--frames", ada, "--labels",
-                                     os.path.join(ada, "tips.csv"), "--loops", "6", "--out", out]))
+                                     os.path.join(ada, "tips.csv"), "--loops", "6", "--out", out],
+                         sets))
             continue
         for seed in seeds:
             if maker == "clipgen-contact":
                 for t in CONTACT_TYPES:
                     out = os.path.join(work, f"{slug}_{t}_{seed}.avi")
                     jobs.append((name, out, [clipgen, "--type", t, "--seed", str(seed),
-                                             "--frames", "240", "--out", out]))
+                                             "--frames", "240", "--out", out], []))
                 continue
             if maker == "scenegen-contact":
                 for t in CONTACT_TYPES:
                     out = os.path.join(work, f"{slug}_{t}_{seed}.avi")
                     jobs.append((name, out, [scenegen, "--class", t, "--seed", str(seed),
-                                             "--out", out]))
+                                             "--out", out], []))
                 continue
             out = os.path.join(work, f"{slug}_{seed}.avi")
             exe = clipgen if maker == "clipgen" else scenegen
-            jobs.append((name, out, [exe, "--seed", str(seed), *args, "--out", out]))
+            jobs.append((name, out, [exe, "--seed", str(seed), *args, "--out", out], []))
     return jobs, skipped
 
 
 def run_one(job, fingersight, sets):
-    name, avi, make = job
+    name, avi, make, class_sets = job
     truth = avi[:-4] + ".csv"
     if not (os.path.exists(avi) and os.path.exists(truth)):
         subprocess.run(make, check=True, stdout=subprocess.DEVNULL)
     summary, frames = avi[:-4] + ".summary.json", avi[:-4] + ".frames.csv"
     cmd = [fingersight, "bench", "--video", avi, "--truth", truth, "--summary", summary,
            "--csv", frames]
-    for s in sets:
+    for s in [*class_sets, *sets]:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(summary) as f:
@@ -138,6 +147,7 @@ def pool(results):
                "mean_px": statistics.fmean(e) if e else None,
                "p90_px": e[min(len(e) - 1, len(e) * 9 // 10)] if e else None,
                "wrong_tips": sum(x > WRONG_TIP_PX for x in e) / c["frames"] if c["frames"] else None,
+               "near_tips": sum(x <= NEAR_TIP_PX for x in e) / c["frames"] if c["frames"] else None,
                "cues": c["cues"],
                "wrong_cue_rate": c["wrong_cues"] / c["judged"] if c["judged"] else None,
                "events": c["events"],
@@ -159,14 +169,15 @@ def markdown(rows, seed_set, seeds, sets, skipped):
              f"settings: {' '.join(sets) if sets else 'the defaults'}. Frames pooled per class; "
              "errors over frames with a true tip and a reported one (after the mean window fills).",
              "",
-             "| class | clips | frames | tool reported | tip median / mean / p90 px | wrong tips (> 50 px) "
-             "| direction cues | wrong cues | contact verdicts right | unsure | wrong sequences |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| class | clips | frames | tool reported | tip median / mean / p90 px | tips within 30 px "
+             "| wrong tips (> 50 px) | direction cues | wrong cues | contact verdicts right | unsure "
+             "| wrong sequences |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(
             f"| {r['class']} | {r['clips']} | {r['frames']} | {fmt(r['reported'], True)} | "
             f"{fmt(r['median_px'])} / {fmt(r['mean_px'])} / {fmt(r['p90_px'])} | "
-            f"{fmt(r['wrong_tips'], True)} | {r['cues']} | {fmt(r['wrong_cue_rate'], True)} | "
+            f"{fmt(r['near_tips'], True)} | {fmt(r['wrong_tips'], True)} | {r['cues']} | {fmt(r['wrong_cue_rate'], True)} | "
             + (f"{fmt(r['contact_right'], True)} of {r['events']} | {r['unsure']} | "
                f"{r['wrong_sequences']}" if r['events'] else "- | - | -") + " |")
     if skipped:
@@ -184,6 +195,7 @@ def main():
     p.add_argument("--out", help="markdown table (default: stdout)")
     p.add_argument("--json", help="the rows as JSON")
     p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--only", metavar="TEXT", help="only the classes whose name contains TEXT")
     a = p.parse_args()
     repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     fingersight = tool(a.build, "tools/fingersight/fingersight")
@@ -192,6 +204,8 @@ def main():
     work = os.path.join(a.build, "eval", a.seed_set)
     os.makedirs(work, exist_ok=True)
     jobs, skipped = make_jobs(a.build, SEEDS[a.seed_set], work, repo, a.seed_set == "scoring")
+    if a.only:
+        jobs = [j for j in jobs if a.only in j[0]]
     with ThreadPoolExecutor(max_workers=a.jobs) as pool_:
         results = list(pool_.map(lambda j: run_one(j, fingersight, a.config_set), jobs))
     rows = pool(results)

@@ -16,6 +16,8 @@
 #include <vector>
 
 #include "fs/base/status.h"
+#include "fs/bench/bench.h"
+#include "fs/bench/truth.h"
 #include "fs/bench/truth_file.h"
 
 namespace fs::realclip {
@@ -242,6 +244,52 @@ TEST_F(AdaClip, TheTruthRowsAreTheLabelsAndReadBackWithReadTruth) {
     EXPECT_EQ(truth[i].event, "none");
     EXPECT_EQ(truth[i].motion_px, kUnmeasuredMotionPx);
   }
+}
+
+// The real fork through the bench: with the defaults the ring does not find it (the tip lands on
+// the gripper); with the settings for a steel tool entering from the bottom centre it does, on
+// most frames. These settings were designed while looking at these frames (docs/eval), so this
+// guards the figures, it does not score the method blind.
+struct AdaScore {
+  int frames = 0;  // after the mean window fills
+  int within_30 = 0;
+  int over_50 = 0;
+};
+
+AdaScore ReplayAda(const ScratchDir& dir, const std::vector<std::string>& sets) {
+  firmware::Config config;
+  for (const std::string& s : sets) EXPECT_TRUE(firmware::ApplyAssignment(config, s).ok()) << s;
+  AdaScore score;
+  auto made = bench::Bench::Open({.video = dir / "ada.avi", .preload = true}, config);
+  EXPECT_TRUE(made.ok()) << made.status().message();
+  if (!made.ok()) return score;
+  std::unique_ptr<bench::Bench> run = std::move(made).value();
+  EXPECT_TRUE(run->Preload().ok());
+  run->RunPreloaded(1);
+  std::vector<bench::TruthRow> truth;
+  EXPECT_TRUE(bench::ReadTruth(dir / "ada.csv", truth).ok());
+  const int warmup = config.vision.tool.n - 1;
+  const std::vector<double> errors = bench::TipErrors(run->records(), truth, warmup);
+  for (size_t i = static_cast<size_t>(warmup); i < errors.size(); ++i) {
+    ++score.frames;
+    score.within_30 += errors[i] >= 0 && errors[i] <= 30;
+    score.over_50 += errors[i] > 50;
+  }
+  return score;
+}
+
+TEST_F(AdaClip, WithTheSteelToolMountTheForkIsFoundOnMostFramesAndRarelyFarOff) {
+  ASSERT_TRUE(report_->ok()) << report_->status().message();
+  const AdaScore defaults = ReplayAda(*dir_, {});
+  const AdaScore steel = ReplayAda(
+      *dir_, {"tool.entry=bottom", "tool.edge_persist=true", "tool.min_tip_support=0.75",
+               "tool.keep_surer=true"});
+  ASSERT_EQ(steel.frames, 93);
+  // Measured 70 of 93 within 30 px and 2 over 50 px (the fork sits 42 px higher on the first
+  // two files, 12 of the 102 frames: a held tip stays ~50 px off there).
+  EXPECT_GE(steel.within_30, 65);
+  EXPECT_LE(steel.over_50, 4);
+  EXPECT_EQ(defaults.within_30, 0) << "the defaults were not expected to find this fork";
 }
 
 // Two ADA frames in a scratch folder with the given labels.

@@ -137,34 +137,64 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
   return best;
 }
 
-Components::EdgeSupport Components::EdgeSupportOf(const Blob& blob, ImageView luma,
-                                                  int min_step) const {
+void Components::CountEnds(const Run& run, ImageView luma, int min_step, const BitImage* outline,
+                           EdgeSupport& e) const {
+  const uint8_t* row = luma.Row(run.y);
+  const auto marked = [&](int x) { return outline != nullptr && outline->Get(x, run.y); };
+  if (run.x0 >= 2 && run.x0 + 1 < width_) {
+    ++e.ends;
+    e.on_edge += std::abs(row[run.x0 - 2] - row[run.x0 + 1]) >= min_step || marked(run.x0);
+  }
+  if (run.x1 + 2 < width_ && run.x1 >= 1) {
+    ++e.ends;
+    e.on_edge += std::abs(row[run.x1 + 2] - row[run.x1 - 1]) >= min_step || marked(run.x1);
+  }
+}
+
+Components::EdgeSupport Components::EdgeSupportOf(const Blob& blob, ImageView luma, int min_step,
+                                                  const BitImage* outline) const {
   EdgeSupport e;
   if (blob.area == 0) return e;
   for (int i = blob.root; i < run_count_; ++i) {  // a component's runs start at its root
-    if (parent_[i] != blob.root) continue;
-    const Run& run = runs_[i];
-    const uint8_t* row = luma.Row(run.y);
-    if (run.x0 >= 2 && run.x0 + 1 < width_) {
-      ++e.ends;
-      e.on_edge += std::abs(row[run.x0 - 2] - row[run.x0 + 1]) >= min_step;
-    }
-    if (run.x1 + 2 < width_ && run.x1 >= 1) {
-      ++e.ends;
-      e.on_edge += std::abs(row[run.x1 + 2] - row[run.x1 - 1]) >= min_step;
-    }
+    if (parent_[i] == blob.root) CountEnds(runs_[i], luma, min_step, outline, e);
   }
   return e;
 }
 
+Components::EdgeSupport Components::EdgeSupportNear(const Joined& joined, Point at, int radius,
+                                                    ImageView luma, int min_step,
+                                                    const BitImage* outline) const {
+  EdgeSupport e;
+  if (joined.count == 0) return e;
+  int first = joined.roots[0];
+  for (int r = 1; r < joined.count; ++r) first = std::min(first, joined.roots[r]);
+  for (int i = first; i < run_count_; ++i) {
+    const Run& run = runs_[i];
+    if (std::abs(run.y - at.y) > radius || run.x1 < at.x - radius || run.x0 > at.x + radius) {
+      continue;
+    }
+    bool member = false;
+    for (int r = 0; r < joined.count; ++r) member |= joined.roots[r] == parent_[i];
+    if (member) CountEnds(run, luma, min_step, outline, e);
+  }
+  return e;
+}
+
+int64_t Components::Reach(int x, int y, ToolOrigin origin) const {
+  const int64_t dx = 2 * x - origin.TwiceX(width_);
+  const int64_t up = height_ - 1 - y;
+  // From the bottom centre: height first (a gripper or a hand as wide as the view would put a
+  // Euclidean "tip" in a bottom corner), then nearness to the centre column.
+  if (origin.entry == Entry::kBottom) return (up << 32) - std::abs(dx);
+  return dx * dx + 4 * up * up;  // quarter pixels
+}
+
 Point Components::FarthestOf(const int* roots, int count, ToolOrigin origin,
-                             int64_t* distance2) const {
+                             int64_t* reach) const {
   Point tip;
   int64_t best = -1;
   if (count > 0) {
-    // In doubled coordinates, so that the bottom centre of an even width is a whole number.
     const int cx2 = origin.TwiceX(width_);
-    const int cy = height_ - 1;
     int first = roots[0];
     for (int r = 1; r < count; ++r) first = std::min(first, roots[r]);
     for (int i = first; i < run_count_; ++i) {
@@ -173,20 +203,24 @@ Point Components::FarthestOf(const int* roots, int count, ToolOrigin origin,
       for (int r = 0; r < count; ++r) member |= roots[r] == root;
       if (!member) continue;
       const Run& run = runs_[i];
-      // Within a run the farthest pixel is an end; x0 wins a tie (it comes first in raster order).
-      const int dx0 = 2 * run.x0 - cx2;
-      const int dx1 = 2 * run.x1 - cx2;
-      const int x = dx0 * dx0 >= dx1 * dx1 ? run.x0 : run.x1;
-      const int64_t dx = 2 * x - cx2;
-      const int64_t dy = 2 * (run.y - cy);
-      const int64_t d = dx * dx + dy * dy;
+      // Within a run the farthest pixel from a corner is an end (x0 wins a tie: it comes first
+      // in raster order); from the bottom centre, the run's pixel nearest the centre column.
+      int x;
+      if (origin.entry == Entry::kBottom) {
+        x = std::clamp(cx2 / 2, static_cast<int>(run.x0), static_cast<int>(run.x1));
+      } else {
+        const int dx0 = 2 * run.x0 - cx2;
+        const int dx1 = 2 * run.x1 - cx2;
+        x = dx0 * dx0 >= dx1 * dx1 ? run.x0 : run.x1;
+      }
+      const int64_t d = Reach(x, run.y, origin);
       if (d > best) {
         best = d;
         tip = {x, run.y};
       }
     }
   }
-  if (distance2 != nullptr) *distance2 = best;
+  if (reach != nullptr) *reach = best;
   return tip;
 }
 
@@ -210,12 +244,16 @@ Blob Components::LargestAnchored(ToolOrigin origin) const {
   return best;
 }
 
-Point Components::FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int gap_px,
-                                     int min_area) const {
+Point Components::FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int gap_px, int min_area,
+                                     Joined* joined) const {
+  Joined local;
+  Joined& j = joined != nullptr ? *joined : local;
+  j.count = 0;
   if (tool.root < 0) return {};
-  int roots[kMaxJoined] = {tool.root};
-  int count = 1;
-  int64_t reach = 0;  // quarter pixels, as FarthestOf
+  int* roots = j.roots;
+  int& count = j.count;
+  roots[count++] = tool.root;
+  int64_t reach = 0;  // as Reach()
   Point tip = FarthestOf(roots, count, origin, &reach);
   if (gap_px <= 0) return tip;
   const int cx2 = origin.TwiceX(width_);
@@ -227,24 +265,29 @@ Point Components::FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int ga
     int64_t pick_gap = int64_t{gap_px} * gap_px + 1;
     for (int i = 0; i < run_count_; ++i) {
       if (parent_[i] != i || area_[i] < min_area) continue;
-      bool joined = false;
-      for (int r = 0; r < count; ++r) joined |= roots[r] == i;
-      if (joined) continue;
+      bool taken = false;
+      for (int r = 0; r < count; ++r) taken |= roots[r] == i;
+      if (taken) continue;
       const Box& b = box_[i];
       const int64_t gx = std::max({b.x - tip.x, tip.x - (b.x + b.width - 1), 0});
       const int64_t gy = std::max({b.y - tip.y, tip.y - (b.y + b.height - 1), 0});
       const int64_t g2 = gx * gx + gy * gy;
-      // It must reach farther from the hand than the tip does, or it cannot be the tool's end.
-      const int64_t far_x =
-          std::max(std::abs(2 * b.x - cx2), std::abs(2 * (b.x + b.width - 1) - cx2));
-      const int64_t far_y = 2 * std::abs(b.y - cy);
+      // It must reach farther from the hand than the tip does, or it cannot be the tool's end:
+      // its box's top row, at the x of the box farthest out (a corner) or nearest the centre
+      // column (the bottom centre).
+      const int x_out = origin.entry == Entry::kBottom
+                            ? std::clamp(cx2 / 2, b.x, b.x + b.width - 1)
+                            : (std::abs(2 * b.x - cx2) >= std::abs(2 * (b.x + b.width - 1) - cx2)
+                                   ? b.x
+                                   : b.x + b.width - 1);
+      const int64_t box_reach = Reach(x_out, b.y, origin);
       // And it must lie ahead of the tip along the tool (within ~37 degrees of the line from
       // the hand corner through the tip): a bowl beyond a cut neck does, stray specks mostly not.
       const double ax = tip.x - cx, ay = tip.y - cy;
       const double bx = b.x + b.width / 2.0 - tip.x, by = b.y + b.height / 2.0 - tip.y;
       const double dot = ax * bx + ay * by;
       const bool ahead = dot > 0 && dot * dot >= 0.64 * (ax * ax + ay * ay) * (bx * bx + by * by);
-      if (ahead && g2 < pick_gap && far_x * far_x + far_y * far_y > reach) {
+      if (ahead && g2 < pick_gap && box_reach > reach) {
         pick = i;
         pick_gap = g2;
       }

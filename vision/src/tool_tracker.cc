@@ -1,6 +1,7 @@
 #include "fs/vision/tool_tracker.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "fs/base/frame_size.h"
@@ -57,6 +58,12 @@ ToolField CheckToolParams(const ToolParams& p) {
   }
   if (p.edge_step < 1 || p.edge_step > 255) return ToolField::kEdgeStep;
   if (!(p.min_confidence >= 0.0 && p.min_confidence <= 1.0)) return ToolField::kMinConfidence;
+  if (!(p.min_tip_support >= 0.0 && p.min_tip_support <= 1.0)) return ToolField::kMinTipSupport;
+  if (!(p.edge_max_fraction >= 0.0 && p.edge_max_fraction <= 1.0)) {
+    return ToolField::kEdgeMaxFraction;
+  }
+  if (p.edge_frames < 1 || p.edge_frames > ToolParams::kMaxPersist) return ToolField::kEdgeFrames;
+  if (p.tip_radius_px < 1 || p.tip_radius_px > ToolParams::kMaxTipRadiusPx) return ToolField::kTipRadiusPx;
   return ToolField::kNone;
 }
 
@@ -98,6 +105,14 @@ const char* FieldName(ToolField field) {
       return "edge_step";
     case ToolField::kMinConfidence:
       return "min_confidence";
+    case ToolField::kMinTipSupport:
+      return "min_tip_support";
+    case ToolField::kTipRadiusPx:
+      return "tip_radius_px";
+    case ToolField::kEdgeFrames:
+      return "edge_frames";
+    case ToolField::kEdgeMaxFraction:
+      return "edge_max_fraction";
   }
   return "?";
 }
@@ -107,6 +122,9 @@ size_t ToolTracker::BytesNeeded(int width, int height, const ToolParams& params)
   return MeanWindow::BytesNeeded(width, height, params.n) + Morphology::BytesNeeded(width, height) +
          Components::BytesNeeded(width, height) +
          (4 + params.persist_frames) * Arena::Need<uint64_t>(plane) +
+         (params.edge_persist ? (2 + params.edge_frames) * Arena::Need<uint64_t>(plane) +
+                                    Arena::Need<uint8_t>(width)
+                              : 0) +
          SupportMap::BytesNeeded(width, height) +
          (params.exposure ? ExposureCompensator::BytesNeeded(width, height) : 0);
 }
@@ -132,6 +150,14 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   for (int i = 0; i < params.persist_frames; ++i) {
     recent_[i] = {arena.Take<uint64_t>(plane).data(), width, height, words};
   }
+  if (params.edge_persist) {
+    edges_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+    edge_persistent_ = {arena.Take<uint64_t>(plane).data(), width, height, words};
+    for (int i = 0; i < params.edge_frames; ++i) {
+      edge_recent_[i] = {arena.Take<uint64_t>(plane).data(), width, height, words};
+    }
+    edge_row_ = arena.Take<uint8_t>(width);
+  }
   if (arena.failed()) return InitError::kArenaTooSmall;
 
   const double scale = ReferenceScale(width);
@@ -142,6 +168,8 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   max_area_ = static_cast<int>(params.max_blob_fraction * width * height);
   merge_gap_ = static_cast<int>(std::lround(params.merge_gap_px * scale));
   merge_min_area_ = static_cast<int>(std::lround(params.merge_min_area * scale * scale));
+  tip_radius_ = std::max(1, static_cast<int>(std::lround(params.tip_radius_px * scale)));
+  max_edge_pixels_ = static_cast<int64_t>(params.edge_max_fraction * width * height);
   Reset();
   return InitError::kNone;
 }
@@ -153,6 +181,9 @@ void ToolTracker::Reset() {
   have_held_ = false;
   recent_count_ = 0;
   recent_next_ = 0;
+  edge_count_ = 0;
+  edge_next_ = 0;
+  edges_valid_ = false;
   support_.Reset();
 }
 
@@ -176,6 +207,39 @@ void ToolTracker::AddThinParts() {
   if (!ready) return;
   morphology_.Open(persistent_, thin_, params_.thin_k);
   for (size_t i = 0; i < words; ++i) opened_.words[i] |= thin_.words[i];
+}
+
+void ToolTracker::AddPersistentEdges(ImageView luma, bool moving) {
+  if (!params_.edge_persist) return;
+  if (!moving) {
+    // While the background stands still its edges stay put too: they say nothing about the
+    // tool, and must not count on the first frames after the hand moves again.
+    edge_count_ = 0;
+    edges_valid_ = false;
+    return;
+  }
+  const size_t words = static_cast<size_t>(opened_.words_per_row) * height_;
+  const int slots = params_.edge_frames;
+  const int now = edge_next_;
+  edge_next_ = (edge_next_ + 1) % slots;
+  if (edge_count_ < slots) ++edge_count_;
+  EdgeMask(luma, params_.edge_step, edges_, edge_row_);
+  // A pixel of slack: JPEG and sensor noise move an edge by one pixel from frame to frame.
+  morphology_.Dilate(edges_, edge_recent_[now], 3);
+  edges_valid_ = false;
+  if (edge_count_ < slots) return;
+  int64_t count = 0;
+  for (size_t i = 0; i < words; ++i) {
+    uint64_t still = edge_recent_[0].words[i];
+    for (int r = 1; r < slots; ++r) still &= edge_recent_[r].words[i];
+    edge_persistent_.words[i] = still;
+    count += std::popcount(still);
+  }
+  // Edges still all over the frame mean the background barely moved between these frames (a
+  // slow drift over a textured photo), not that they are the tool's: no evidence this frame.
+  if (count > max_edge_pixels_) return;
+  edges_valid_ = true;
+  for (size_t i = 0; i < words; ++i) opened_.words[i] |= edge_persistent_.words[i];
 }
 
 bool ToolTracker::IsJump(Point raw) const {
@@ -208,9 +272,23 @@ bool ToolTracker::OnFarBorder(Point tip) const {
 
 bool ToolTracker::HasOutline(ImageView luma, ToolEstimate& e) const {
   if (params_.min_edge_support <= 0) return true;
-  e.edge_support =
-      static_cast<float>(components_.EdgeSupportOf(e.blob, luma, params_.edge_step).fraction());
-  return e.edge_support >= params_.min_edge_support;
+  const BitImage* outline = edges_valid_ ? &edge_persistent_ : nullptr;
+  e.edge_support = static_cast<float>(
+      components_.EdgeSupportOf(e.blob, luma, params_.edge_step, outline).fraction());
+  if (e.edge_support >= params_.min_edge_support) return true;
+  if (params_.min_tip_support <= 0) return false;
+  e.tip_support = static_cast<float>(
+      components_.EdgeSupportNear(joined_, e.raw_tip, tip_radius_, luma, params_.edge_step, outline)
+          .fraction());
+  return e.tip_support >= params_.min_tip_support;
+}
+
+float ToolTracker::HeldConfidence(int64_t t_us) const {
+  if (!have_held_ || t_us - held_since_us_ > int64_t{params_.hold_ms} * 1000) return 0;
+  const double age = params_.hold_ms > 0
+                         ? static_cast<double>(t_us - held_since_us_) / (1000.0 * params_.hold_ms)
+                         : 0.0;
+  return static_cast<float>(held_confidence_ * (1.0 - age));
 }
 
 void ToolTracker::Remember(Point raw) {
@@ -236,6 +314,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   AddThinParts();
   e.moving_blocks = CountMovingBlocks(stationary_, block_);
   const bool moving = e.moving_blocks >= params_.min_moving_blocks * e.total_blocks;
+  AddPersistentEdges(in, moving);
   if (params_.support) {
     if (moving) support_.Update(opened_);
     support_.Apply(opened_);
@@ -243,7 +322,8 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   const Blob largest = components_.Largest(opened_);
   e.largest_area = largest.area;
   e.blob = params_.anchored ? components_.LargestAnchored(origin()) : largest;
-  e.raw_tip = components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_);
+  e.raw_tip =
+      components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_, &joined_);
 
   if (!moving) {
     e.reason = ToolReason::kStillBackground;
@@ -263,24 +343,32 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.reason = jump ? ToolReason::kTipJump : ToolReason::kOk;
   }
 
+  const float held_now = HeldConfidence(t_us);
+  const float fresh = params_.min_edge_support > 0
+                          ? std::min(1.0f, std::max(e.edge_support, e.tip_support))
+                          : 1.0f;
+  if (params_.keep_surer && e.reason == ToolReason::kOk && held_now > 0) {
+    // A new tip far from the held one and less sure of itself than the held one still is, is
+    // not taken (before the history can judge jumps, and a gripper's top is not its fork).
+    const int64_t dx = e.raw_tip.x - held_tip_.x;
+    const int64_t dy = e.raw_tip.y - held_tip_.y;
+    if (fresh < held_now && dx * dx + dy * dy > int64_t{jump_px_} * jump_px_) {
+      e.reason = ToolReason::kTipJump;
+    }
+  }
+
   if (e.reason == ToolReason::kOk) {
     e.state = ToolState::kTracking;
     e.tip = e.raw_tip;
-    e.confidence = params_.min_edge_support > 0 ? std::min(1.0f, e.edge_support) : 1.0f;
+    e.confidence = fresh;
     held_tip_ = e.raw_tip;
     held_since_us_ = t_us;
     held_confidence_ = e.confidence;
     have_held_ = true;
-  } else if (have_held_ && t_us - held_since_us_ <= int64_t{params_.hold_ms} * 1000) {
-    const double age = params_.hold_ms > 0
-                           ? static_cast<double>(t_us - held_since_us_) / (1000.0 * params_.hold_ms)
-                           : 0.0;
-    const float confidence = static_cast<float>(held_confidence_ * (1.0 - age));
-    if (confidence >= params_.min_confidence) {
-      e.state = ToolState::kHeld;
-      e.tip = held_tip_;
-      e.confidence = confidence;
-    }
+  } else if (held_now > 0 && held_now >= params_.min_confidence) {
+    e.state = ToolState::kHeld;
+    e.tip = held_tip_;
+    e.confidence = held_now;
   }
   return e;
 }

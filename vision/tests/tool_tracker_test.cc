@@ -181,6 +181,41 @@ TEST(ToolTracker, KeepsTheToolThroughAnAutoExposureStep) {
   EXPECT_LE(tips_after_step(without), 5);  // the tool fails |I - M| <= h for most of a window
 }
 
+TEST(ToolTracker, PersistentEdgesFindASteelToolThatMirrorsEachNewScene) {
+  // A steel tool mirrors what it passes over: its brightness changes every frame (here a new
+  // grey each frame), so it fails |I - M| <= h, but its outline stays where it is.
+  const testing::SceneSpec spec{.frames = 60, .tool = false};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  cv::RNG rng(3);
+  for (cv::Mat& f : frames) {
+    const int grey = rng.uniform(150, 250);
+    cv::line(f, {639, 479}, spec.tip, cv::Scalar(grey, grey, grey), 16);
+  }
+  ToolParams edges;
+  edges.edge_persist = true;
+  edges.min_tip_support = 0.75;
+  edges.keep_surer = true;
+  auto on_tip = [&](const ToolParams& p, int* far_off) {
+    const std::vector<ToolEstimate> est = Track(frames, p);
+    int right = 0;
+    *far_off = 0;
+    for (size_t i = 20; i < est.size(); ++i) {
+      if (!est[i].has_tool()) continue;
+      const double d = Distance(est[i].tip, spec.tip);
+      right += d < 14;  // the line's round cap reaches 8 px beyond spec.tip
+      *far_off += d > 30;
+    }
+    return right;
+  };
+  int far_with = 0;
+  int far_without = 0;
+  const int with = on_tip(edges, &far_with);
+  const int without = on_tip(ToolParams{}, &far_without);
+  EXPECT_GE(with, 30) << "of 40 frames";
+  EXPECT_EQ(far_with, 0);
+  EXPECT_LE(without, 5) << "the mean-frame mask alone should not see this tool";
+}
+
 // The held tool's red part is not the target: once the support map has it (a couple of seconds
 // of waving), the analyzer leaves it out; a red thing on the table is still found.
 TEST(FrameAnalyzer, ARedPartOfTheHeldToolIsNotTheTarget) {

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "fs/vision/components.h"
+#include "fs/vision/edges.h"
 #include "fs/vision/mean_window.h"
 #include "fs/vision/morphology.h"
 #include "support/test_images.h"
@@ -351,6 +352,82 @@ TEST(Components, TheTipJoinsABowlAheadAcrossACutNeckButNotASpeckToTheSide) {
       << joined.x << "," << joined.y;  // the bowl's far edge, along the tool
   EXPECT_GT(std::hypot(cut.x - joined.x, cut.y - joined.y), 20.0);
   EXPECT_EQ(cc.FarthestAcrossGaps(tool, Hand::kRight, 0, 50), cut);
+}
+
+TEST(Components, FromTheBottomCentreTheTipIsTheHighestPixelNotABottomCorner) {
+  // A gripper as wide as the view with a fork standing up from its middle: measured from the
+  // bottom centre, the gripper's bottom corners are farther than the fork's end.
+  cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
+  cv::rectangle(m, {10, 200}, {309, 239}, 1, cv::FILLED);  // the gripper
+  cv::rectangle(m, {170, 120}, {176, 199}, 1, cv::FILLED);  // the fork, up from x 170..176
+  Workspace ws(Components::BytesNeeded(320, 240));
+  Components cc;
+  ASSERT_EQ(cc.Init(320, 240, ws.arena), InitError::kNone);
+  const testing::OwnedBits bits = Pack(m);
+  const Blob tool = cc.Largest(bits.image);
+  const ToolOrigin bottom(Hand::kRight, Entry::kBottom);
+  // The top row of the fork, its pixel nearest the centre column (159.5).
+  EXPECT_EQ(cc.FarthestFromCorner(tool, bottom), (Point{170, 120}));
+  EXPECT_EQ(cc.FarthestAcrossGaps(tool, bottom, 24, 50), (Point{170, 120}));
+}
+
+TEST(Components, NearTheTipItCountsOnlyTheRunEndsOfTheJoinedComponents) {
+  // Two bars: the tool's end (on an edge of the luma) and, to the side, a plain patch.
+  cv::Mat m = cv::Mat::zeros(120, 160, CV_8U);
+  cv::rectangle(m, {80, 40}, {89, 119}, 1, cv::FILLED);
+  cv::rectangle(m, {100, 40}, {110, 60}, 1, cv::FILLED);
+  cv::Mat luma(120, 160, CV_8U, cv::Scalar(40));
+  luma(cv::Rect(80, 0, 10, 120)).setTo(200);  // the tool's outline is an edge, the patch's not
+  Workspace ws(Components::BytesNeeded(160, 120));
+  Components cc;
+  ASSERT_EQ(cc.Init(160, 120, ws.arena), InitError::kNone);
+  const testing::OwnedBits bits = Pack(m);
+  (void)cc.Largest(bits.image);
+  const Blob tool = cc.LargestAnchored(Hand::kRight);
+  Components::Joined joined;
+  const Point tip = cc.FarthestAcrossGaps(tool, Hand::kRight, 0, 50, &joined);
+  ASSERT_EQ(joined.count, 1);
+  const Components::EdgeSupport near = cc.EdgeSupportNear(joined, tip, 8, View(luma), 12);
+  EXPECT_GT(near.ends, 0);
+  EXPECT_EQ(near.on_edge, near.ends);
+  // The same place with the luma flat: nothing on an edge, unless an outline plane marks it.
+  const cv::Mat flat(120, 160, CV_8U, cv::Scalar(40));
+  EXPECT_EQ(cc.EdgeSupportNear(joined, tip, 8, View(flat), 12).on_edge, 0);
+  const testing::OwnedBits outline = Pack(m);
+  EXPECT_EQ(cc.EdgeSupportNear(joined, tip, 8, View(flat), 12, &outline.image).on_edge,
+            near.ends);
+}
+
+// ---- edges ----
+
+// The per-pixel definition: a step of at least `step` to the right or below.
+cv::Mat EdgeOracle(const cv::Mat& g, int step) {
+  cv::Mat right = cv::Mat::zeros(g.size(), CV_8U);
+  cv::Mat below = cv::Mat::zeros(g.size(), CV_8U);
+  if (g.cols > 1) {
+    cv::absdiff(g.colRange(1, g.cols), g.colRange(0, g.cols - 1), right.colRange(0, g.cols - 1));
+  }
+  if (g.rows > 1) {
+    cv::absdiff(g.rowRange(1, g.rows), g.rowRange(0, g.rows - 1), below.rowRange(0, g.rows - 1));
+  }
+  cv::Mat edge = cv::max(right, below) >= step;
+  return edge / 255;
+}
+
+TEST(EdgeMask, MatchesTheOpenCvAbsdiffOracleOnRandomImagesAndRealPhotos) {
+  cv::RNG rng(7);
+  std::vector<cv::Mat> images;
+  for (const cv::Size& size : kSizes) images.push_back(RandomGray(rng, size));
+  for (const std::string& path : RealPhotoPaths()) images.push_back(LoadRealGray(path));
+  for (const cv::Mat& g : images) {
+    for (int step : {1, 12, 40, 255}) {
+      std::vector<uint8_t> row(g.cols);
+      testing::OwnedBits out(g.cols, g.rows);
+      EdgeMask(View(g), step, out.image, row);
+      ASSERT_EQ(cv::countNonZero(Unpack(out.image) != EdgeOracle(g, step)), 0)
+          << g.cols << "x" << g.rows << " step " << step;
+    }
+  }
 }
 
 }  // namespace

@@ -27,11 +27,12 @@ TEST(HeapGuard, CountsAllocationsFromNewAndFromLibraries) {
   EXPECT_GE(testing::DisarmHeapGuard(), 4);  // new, vector storage, string, and their frees
 }
 
-TEST(HotLoop, FrameAnalyzerAllocatesNothingOverManySteadyStateFrames) {
+// The defaults, and the steel-tool settings (persistent edges, tip support, held-tip rule),
+// whose buffers are also taken at start-up.
+void ExpectNoAllocationPerFrame(const vision::AnalyzerParams& params) {
   const std::vector<cv::Mat> scene = testing::MakeScene({.frames = 40});
   std::vector<testing::I420Frame> frames;
   for (const cv::Mat& f : scene) frames.push_back(testing::ToI420(f));
-  const vision::AnalyzerParams params;
   std::vector<std::byte> memory(vision::FrameAnalyzer::BytesNeeded(640, 480, params));
   vision::Arena arena(memory);
   vision::FrameAnalyzer analyzer;
@@ -47,6 +48,18 @@ TEST(HotLoop, FrameAnalyzerAllocatesNothingOverManySteadyStateFrames) {
   }
   EXPECT_EQ(testing::DisarmHeapGuard(), 0) << "allocations in " << kFrames << " frames";
   EXPECT_GT(tracked, 0);  // the loop did real work
+}
+
+TEST(HotLoop, FrameAnalyzerAllocatesNothingOverManySteadyStateFrames) {
+  ExpectNoAllocationPerFrame({});
+}
+
+TEST(HotLoop, FrameAnalyzerWithPersistentEdgesAllocatesNothingPerFrame) {
+  vision::AnalyzerParams steel;
+  steel.tool.edge_persist = true;
+  steel.tool.min_tip_support = 0.75;
+  steel.tool.keep_surer = true;
+  ExpectNoAllocationPerFrame(steel);
 }
 
 class BenchHotLoop : public ::testing::Test {

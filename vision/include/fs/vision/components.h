@@ -32,9 +32,11 @@ class Components {
   // Labels `image` and returns its largest component.
   Blob Largest(const BitImage& image);
 
-  // The pixel of `blob` farthest (Euclidean) from the tool's origin: the bottom-right corner for a
-  // right hand, bottom-left for a left hand, the bottom centre for Entry::kBottom. The first such
-  // pixel in raster order wins a tie. Returns {-1, -1} for an empty blob. Valid until the next
+  // The pixel of `blob` farthest from the tool's origin: Euclidean from the bottom-right corner
+  // for a right hand, bottom-left for a left hand; for Entry::kBottom, the highest pixel (the
+  // one nearest the centre column among them), since a tool entering from the bottom centre
+  // points up and its base may be as wide as the view. The first such pixel in raster order
+  // wins a tie. Returns {-1, -1} for an empty blob. Valid until the next
   // Largest().
   Point FarthestFromCorner(const Blob& blob, ToolOrigin origin) const;
 
@@ -52,20 +54,33 @@ class Components {
   // whose centre lies ahead of the tip along the line from the hand corner, and that reach
   // farther from the corner are joined (up to kMaxJoined); the tip is the farthest pixel of the
   // union. gap_px = 0 gives FarthestFromCorner(tool).
+  // `joined` (optional) receives the components of the union.
   static constexpr int kMaxJoined = 4;
-  Point FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int gap_px, int min_area) const;
+  struct Joined {
+    int roots[kMaxJoined] = {};
+    int count = 0;
+  };
+  Point FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int gap_px, int min_area,
+                           Joined* joined = nullptr) const;
 
   // Evidence that a blob is a thing with an outline, not a plain region that merely did not
   // change: of its run ends away from the left and right edges of the image, how many sit on an
   // edge of `luma` (|outside - inside| >= min_step, two pixels out against one pixel in). A
   // held tool's outline is its silhouette; a plain patch of the world that joined the blob ends
-  // inside the patch, where the image is flat.
+  // inside the patch, where the image is flat. A run end on a pixel of `outline` (when given:
+  // the tracker's persistent edges, an outline that stayed put for frames) counts as on edge.
   struct EdgeSupport {
     int ends = 0;
     int on_edge = 0;
     double fraction() const { return ends > 0 ? static_cast<double>(on_edge) / ends : 0.0; }
   };
-  EdgeSupport EdgeSupportOf(const Blob& blob, ImageView luma, int min_step) const;
+  EdgeSupport EdgeSupportOf(const Blob& blob, ImageView luma, int min_step,
+                            const BitImage* outline = nullptr) const;
+  // The same over the runs of the `joined` components within `radius` (a square) of `at`: is
+  // the tip itself on an outline? A tool's end is its silhouette; a plain region that carried
+  // the tip away ends in flat image.
+  EdgeSupport EdgeSupportNear(const Joined& joined, Point at, int radius, ImageView luma,
+                              int min_step, const BitImage* outline = nullptr) const;
 
   // A component of the last Largest() with its first moments: the target's pieces.
   struct Piece {
@@ -102,9 +117,15 @@ class Components {
   };
   int Find(int i);
   void Union(int a, int b);
-  // Farthest pixel from the origin over the components named by roots[0..count); distance2 is
-  // in quarter pixels (twice the coordinates, squared).
-  Point FarthestOf(const int* roots, int count, ToolOrigin origin, int64_t* distance2) const;
+  // Adds the run's two ends (those away from the image's left and right edges) to `e`.
+  void CountEnds(const Run& run, ImageView luma, int min_step, const BitImage* outline,
+                 EdgeSupport& e) const;
+  // How far pixel (x, y) reaches from the origin; larger is farther. From a corner, the
+  // squared distance in quarter pixels; from the bottom centre, the height above the bottom
+  // row, ties to the pixel nearest the centre column.
+  int64_t Reach(int x, int y, ToolOrigin origin) const;
+  // Farthest pixel from the origin over the components named by roots[0..count), by Reach().
+  Point FarthestOf(const int* roots, int count, ToolOrigin origin, int64_t* reach) const;
 
   enum AnchorBits : uint8_t {
     kBottomLeftHalf = 1,

@@ -30,6 +30,7 @@
 #include <cstdint>
 
 #include "fs/vision/components.h"
+#include "fs/vision/edges.h"
 #include "fs/vision/exposure.h"
 #include "fs/vision/image.h"
 #include "fs/vision/mean_window.h"
@@ -53,6 +54,11 @@ struct ToolParams {
   int jump_px = 60;                 // tip distance from the recent median counted as a jump
   int history = 5;                  // raw tips in the median, 1..kMaxHistory
   int hold_ms = 2000;               // how long a held tip stays valid, >= 0
+  // While a tip is held, a new one more than jump_px away that is less sure of itself than the
+  // held one (faded) is refused as a jump. false: any believed tip replaces the held one.
+  // Off by default: no change on the tuning seeds, a little worse on scenegen's contact clips;
+  // it keeps the ADA fork's tines over the gripper's top (the steel-tool settings).
+  bool keep_surer = false;
   bool anchored = true;             // tool blob must touch the hand side (false: the largest)
   int merge_gap_px = 24;  // join components beyond the tip across this gap, 0 (off)..kMaxMergeGapPx
   int merge_min_area = 60;  // smallest component worth joining (px)
@@ -61,6 +67,17 @@ struct ToolParams {
   // mask. Persistence is what keeps background specks out. thin_k = 0: off (the paper's mask).
   int thin_k = 3;
   int persist_frames = 4;  // 1..kMaxPersist
+  // Persistent edges (edges.h): pixels that are an edge (a step of edge_step), give or take a
+  // pixel, on each of the last edge_frames frames are added to the opened mask. A steel tool
+  // mirrors each new scene and fails |I - M| <= h, but its outline stays put. false: off.
+  // Off by default: on the scoring seeds it lifts scenegen's wrong tips from 2-13 % to 15-20 %
+  // (textured photos keep edges still for a few frames); on the real ADA fork it is what finds
+  // the tines (docs/eval/scoring.md, "A steel tool on a gripper").
+  bool edge_persist = false;
+  int edge_frames = 4;  // 1..kMaxPersist
+  // More persistent-edge pixels than this share of the frame: the background hardly moved (a
+  // slow drift over texture keeps its edges too), so none of them count that frame. 0..1.
+  double edge_max_fraction = 0.05;
   // The long-term support map (support_map.h): only cells the tool has covered on most of the
   // last ~2 s of moving frames can hold the blob. false: the mean-frame mask alone.
   bool support = true;
@@ -70,6 +87,12 @@ struct ToolParams {
   // halved the frames with a tip and missed contact events.
   double min_edge_support = 0.5;
   int edge_step = 12;  // luma step that counts as an edge, 1..255
+  // Or the tip's own outline: of the run ends within tip_radius_px of the tip (the blob and
+  // the parts joined across gaps), at least this share on an edge or a persistent edge. A
+  // steel fork on a dark gripper: the gripper is plain, the tines are outline. 0: off (the
+  // default; 0.75 with edge_persist for a steel tool).
+  double min_tip_support = 0;
+  int tip_radius_px = 32;  // 1..kMaxTipRadiusPx
   // A tip below it is no tip, 0 (hold for hold_ms)..1. 0.15 keeps a held tip through the hand's
   // stop at contact on the tuning clips (0.3 lost it a frame before the event).
   double min_confidence = 0.15;
@@ -84,6 +107,7 @@ struct ToolParams {
   static constexpr int kMaxBlock = 320;
   static constexpr int kMaxMergeGapPx = 200;
   static constexpr int kMaxPersist = 8;
+  static constexpr int kMaxTipRadiusPx = 200;
 };
 
 // The ToolParams field CheckToolParams found outside what the kernels can run with.
@@ -106,6 +130,10 @@ enum class ToolField : uint8_t {
   kMinEdgeSupport,
   kEdgeStep,
   kMinConfidence,
+  kMinTipSupport,
+  kTipRadiusPx,
+  kEdgeFrames,
+  kEdgeMaxFraction,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -141,6 +169,7 @@ struct ToolEstimate {
   int moving_blocks = 0;
   int total_blocks = 0;
   float edge_support = 0;  // the blob's share of run ends on an edge of the frame (0..1)
+  float tip_support = 0;   // the same near the tip (0..1)
   float confidence = 0;    // of the reported tip (0 without one); see the top of this file
 
   bool has_tool() const { return state != ToolState::kNone; }
@@ -165,6 +194,7 @@ class ToolTracker {
   // Intermediate images of the last Process(), for drawing and tests.
   const BitImage& stationary() const { return stationary_; }
   const BitImage& opened() const { return opened_; }
+  const BitImage& persistent_edges() const { return edge_persistent_; }
   const Components& components() const { return components_; }
   const ToolParams& params() const { return params_; }
   const SupportMap& support() const { return support_; }
@@ -175,10 +205,15 @@ class ToolTracker {
   bool IsJump(Point raw) const;
   // opened_ |= thin opening of the pixels stationary on all of the last persist_frames frames.
   void AddThinParts();
+  // opened_ |= the pixels near an edge on each of the last edge_frames frames, all of them
+  // frames whose background moved.
+  void AddPersistentEdges(ImageView luma, bool moving);
   bool OnFarBorder(Point tip) const;
   // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
   void Remember(Point raw);
+  // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
+  float HeldConfidence(int64_t t_us) const;
 
   ToolParams params_;
   int width_ = 0;
@@ -190,6 +225,9 @@ class ToolTracker {
   int jump_px_ = 0;
   int merge_gap_ = 0;
   int merge_min_area_ = 0;
+  int tip_radius_ = 0;
+  int64_t max_edge_pixels_ = 0;
+  Components::Joined joined_;  // the components the tip was found across
 
   MeanWindow window_;
   Morphology morphology_;
@@ -202,6 +240,14 @@ class ToolTracker {
   int recent_next_ = 0;
   BitImage persistent_;
   BitImage thin_;
+  // This frame's edges, the last edge_frames dilated edge masks (a ring) and their AND.
+  BitImage edges_;
+  BitImage edge_recent_[ToolParams::kMaxPersist];
+  int edge_count_ = 0;
+  int edge_next_ = 0;
+  BitImage edge_persistent_;
+  bool edges_valid_ = false;  // edge_persistent_ is this frame's evidence
+  std::span<uint8_t> edge_row_;
   SupportMap support_;
   ExposureCompensator exposure_;
 
