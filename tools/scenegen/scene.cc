@@ -895,7 +895,21 @@ Result<std::unique_ptr<Scene>> Scene::Make(const Options& options) {
   }
   impl->PlaceObjects();
   impl->PlanControls();
-  return std::unique_ptr<Scene>(new Scene(std::move(impl)));
+  auto scene = std::unique_ptr<Scene>(new Scene(std::move(impl)));
+  // A planned path can run the camera near the tilted table's horizon, where the map from image
+  // to table diverges (seed 11 of contact_roll_right: 140000 px in a frame, and a blur kernel of
+  // 25 GB). No hand moves the view that fast; say so instead of rendering nonsense.
+  for (int i = 0; i < scene->frames(); ++i) {
+    const double px = scene->MotionPx(i);
+    if (!(px <= kMaxMotionPx)) {
+      return Status::InvalidArgument(
+          "seed " + std::to_string(options.seed) + ": the planned camera path moves the view " +
+          std::to_string(static_cast<long long>(px)) + " px at frame " + std::to_string(i) +
+          " (more than " + std::to_string(static_cast<int>(kMaxMotionPx)) +
+          "; the path runs near the table's horizon): choose another --seed");
+    }
+  }
+  return scene;
 }
 
 void Scene::Render(int i, Frame& out) const {

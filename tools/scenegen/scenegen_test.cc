@@ -276,6 +276,21 @@ TEST(ScenegenContact, ABumpPushesTheTargetAheadAlongTheTool) {
   }
 }
 
+TEST(ScenegenContact, APathNearTheTablesHorizonIsRefusedNotRendered) {
+  // contact_roll_right, seed 11 (the whole clip): the planned path runs where the map from image
+  // to table diverges; it used to render 5968 px of motion in a frame and abort in a 25 GB blur.
+  Options o = Contact(ContactEvent::kRollRight, 11);
+  const auto scene = Scene::Make(o);
+  ASSERT_FALSE(scene.ok());
+  EXPECT_NE(scene.status().message().find("seed 11"), std::string::npos);
+  EXPECT_NE(scene.status().message().find("choose another --seed"), std::string::npos);
+  // Every planned frame of a made scene moves the view at most kMaxMotionPx.
+  o.seed = 12;
+  const auto fine = MakeScene(o);
+  ASSERT_TRUE(fine);
+  for (int i = 0; i < fine->frames(); ++i) EXPECT_LE(fine->MotionPx(i), kMaxMotionPx) << i;
+}
+
 TEST(ScenegenContact, ARollSendsTheTargetToItsSide) {
   for (ContactEvent event : {ContactEvent::kRollLeft, ContactEvent::kRollRight}) {
     const double sign = event == ContactEvent::kRollLeft ? -1.0 : 1.0;

@@ -33,6 +33,8 @@ enum class WhiteBalanceMode { kLock, kAuto };   // auto: R/G and B/G follow the 
 enum class FocusMode { kMid, kNear, kWorld, kAuto };  // auto: hunts between tool and world
 
 inline constexpr int kWidth = 640;
+// Background motion in one frame beyond which a planned path is refused (a fast wave is ~40).
+inline constexpr double kMaxMotionPx = 120;
 inline constexpr int kHeight = 480;
 inline constexpr double kFps = 30.0;
 
