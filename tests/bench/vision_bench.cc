@@ -261,12 +261,24 @@ void BM_OpenCv_Target(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenCv_Target);
 
+// Whether a run failed or was skipped. Google Benchmark 1.8 replaced Run::error_occurred (1.7,
+// Debian 12) by Run::skipped, and 1.9 (Debian 13) dropped the old name; there is no version
+// macro, so ask the type.
+template <typename RunT>
+bool FailedOrSkipped(const RunT& r) {
+  if constexpr (requires { r.skipped; }) {
+    return static_cast<int>(r.skipped) != 0;  // internal::NotSkipped
+  } else {
+    return r.error_occurred;
+  }
+}
+
 // Prints "name: ours X us, OpenCV Y us, ratio Y/X" for every pair after the normal report.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred) {
+      if (r.run_type == Run::RT_Iteration && !FailedOrSkipped(r)) {
         // Adjusted time is in the run's unit; the multiplier is units per second.
         times_[r.benchmark_name()] =
             r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e6;
