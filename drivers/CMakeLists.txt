@@ -5,16 +5,26 @@ if(FS_WITH_VIDEO_FILES)
 else()
   set(FS_VIDEO_FILE_SOURCE src/video_file_source_stub.cc)
 endif()
+# libgpiod 1.x and 2.x are different APIs over different kernel uAPIs (v1, v2): one .cc each
+# behind the same gpiod_tactors.h, picked here from the installed libgpiod's version (Debian 12
+# and Raspberry Pi OS bookworm ship 1.6, Debian 13 and trixie 2.2).
+pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
+if(GPIOD_VERSION VERSION_LESS 2)
+  set(FS_GPIOD_V2 OFF)
+  set(FS_GPIOD_SOURCE src/gpiod_tactors.cc)
+else()
+  set(FS_GPIOD_V2 ON)
+  set(FS_GPIOD_SOURCE src/gpiod_v2_tactors.cc)
+endif()
+message(STATUS "libgpiod ${GPIOD_VERSION}: tactors through ${FS_GPIOD_SOURCE}")
 fs_add_library(NAME drivers SOURCES
   ${FS_VIDEO_FILE_SOURCE}
   src/gpio_lines.cc
-  src/gpiod_tactors.cc
+  ${FS_GPIOD_SOURCE}
   src/v4l2_source.cc
   src/v4l2_controls.cc
   PUBLIC_DEPS fs::base
   DEPS ${OpenCV_LIBS})
-# libgpiod 1.6 (Debian 12, v1 uAPI) for src/gpiod_tactors.cc; 2.x needs a different .cc.
-pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 target_link_libraries(fs_drivers PRIVATE PkgConfig::GPIOD)
 
 # libcamera camera source: a module of its own (fs_camera_libcamera.so), dlopen()ed by
@@ -58,15 +68,18 @@ if(FS_BUILD_TESTS)
     target_include_directories(fs_v4l2_source_test PRIVATE ${FS_TESTS_DIR})
   endif()
 
-  # Fakes the GPIO chardev uAPI by interposing open/ioctl/stat/... (and malloc, to prove Set
-  # never allocates) for its whole executable: a binary of its own. The firmware's Scheduler
-  # drives the lines as the tactor thread does.
+  # Fakes the GPIO chardev uAPI (v1 and v2) by interposing open/ioctl/stat/realpath/... (and
+  # malloc, to prove Set never allocates) for its whole executable: a binary of its own. The
+  # firmware's Scheduler drives the lines as the tactor thread does. The same tests run on either
+  # backend; FS_GPIOD_V2 tells them which one this build has, where the two truly differ.
   if(FS_CAN_INTERPOSE)
     fs_add_test(NAME fs_gpiod_tactors_test
                 SOURCES tests/gpiod_tactors_test.cc ${FS_TESTS_DIR}/support/fake_gpio_uapi.cc
                         ${FS_TESTS_DIR}/support/heap_guard.cc
                 DEPS fs::firmware ${CMAKE_DL_LIBS})
     target_include_directories(fs_gpiod_tactors_test PRIVATE ${FS_TESTS_DIR})
+    target_compile_definitions(fs_gpiod_tactors_test PRIVATE
+                               FS_GPIOD_V2=$<IF:$<BOOL:${FS_GPIOD_V2}>,1,0>)
   endif()
 
   # The libcamera module and its loader (no camera here: loading, errors, no libcamera in

@@ -1,7 +1,13 @@
 #include "fs/drivers/gpio_lines.h"
 
+#include <dirent.h>
+
 #include <cstddef>
+#include <cstdlib>
+#include <cstring>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace fs::drivers {
 
@@ -29,6 +35,47 @@ Status CheckGpioLines(const GpioLinesConfig& config) {
     }
   }
   return {};
+}
+
+bool IsPiHeaderChipLabel(std::string_view label) {
+  for (std::string_view known : kPiHeaderChipLabels) {
+    if (label == known) return true;
+  }
+  return false;
+}
+
+Status NoPiHeaderChip() {
+  std::string labels;
+  for (std::string_view label : kPiHeaderChipLabels) {
+    if (!labels.empty()) labels += ", ";
+    labels += label;
+  }
+  return Status::NotFound("tactors.chip = \"auto\": no Raspberry Pi header chip found (looked for "
+                          "the labels " +
+                          labels +
+                          "; run `gpiodetect` and set tactors.chip to the chip the tactors are "
+                          "wired to)");
+}
+
+namespace {
+
+int IsGpioChipEntry(const dirent* entry) {
+  return std::strncmp(entry->d_name, "gpiochip", 8) == 0 ? 1 : 0;
+}
+
+}  // namespace
+
+std::vector<std::string> GpioChipPaths() {
+  dirent** entries = nullptr;
+  // versionsort: gpiochip2 before gpiochip10.
+  const int count = scandir("/dev", &entries, IsGpioChipEntry, versionsort);
+  std::vector<std::string> paths;
+  for (int i = 0; i < count; ++i) {
+    paths.push_back(std::string("/dev/") + entries[i]->d_name);
+    std::free(entries[i]);
+  }
+  if (count >= 0) std::free(entries);
+  return paths;
 }
 
 }  // namespace fs::drivers

@@ -1,6 +1,6 @@
-// libgpiod 1.6 backend. This is the only file that includes <gpiod.h> or knows how libgpiod 1.x
-// behaves; a libgpiod 2.x build (gpiod_request_lines, line settings, ...) replaces this file and
-// keeps gpiod_tactors.h.
+// libgpiod 1.6 backend: one of the two files that include <gpiod.h> (the other,
+// gpiod_v2_tactors.cc, is libgpiod 2.x's; drivers/CMakeLists.txt builds the one that matches the
+// installed libgpiod). Both implement gpiod_tactors.h.
 //
 // What libgpiod 1.6 does underneath (v1 uAPI, linux/gpio.h), and why the code looks as it does:
 //   - gpiod_chip_open_lookup(descr): all digits -> /dev/gpiochip<N>; otherwise it first opens
@@ -21,14 +21,12 @@
 //     pull resistor decides the level.
 #include "fs/drivers/gpiod_tactors.h"
 
-#include <dirent.h>
 #include <gpiod.h>
 #include <unistd.h>
 
 #include <array>
 #include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -67,24 +65,14 @@ std::string DevicePath(const std::string& chip) {
   return "/dev/" + chip;
 }
 
-int IsGpioChipEntry(const dirent* entry) {
-  return std::strncmp(entry->d_name, "gpiochip", 8) == 0 ? 1 : 0;
-}
-
 // libgpiod 1.6 looks a label up by opening every /dev/gpiochip*; when it may not open one it
 // gives up and the errno left over is the by-name fallback's ENOENT. Finds the chip we may not
 // open, so the message says "permission denied" rather than "not found". Empty when none.
 std::string FirstChipWeMayNotOpen() {
-  dirent** entries = nullptr;
-  const int count = scandir("/dev", &entries, IsGpioChipEntry, alphasort);
-  std::string found;
-  for (int i = 0; i < count; ++i) {
-    const std::string path = std::string("/dev/") + entries[i]->d_name;
-    if (found.empty() && access(path.c_str(), R_OK | W_OK) != 0 && errno == EACCES) found = path;
-    std::free(entries[i]);
+  for (const std::string& path : GpioChipPaths()) {
+    if (access(path.c_str(), R_OK | W_OK) != 0 && errno == EACCES) return path;
   }
-  if (count >= 0) std::free(entries);
-  return found;
+  return {};
 }
 
 // The code says what the message says: a chip we may not open is kPermissionDenied even when
@@ -153,6 +141,28 @@ std::string RequestError(Request& r, const GpioLinesConfig& config, const std::s
 
 bool Write(Request& r) { return gpiod_line_set_value_bulk(&r.bulk, r.values.data()) == 0; }
 
+// tactors.chip = "auto": the first chip, in number order, whose label is a Pi header chip's
+// (gpio_lines.h). Every chip is opened to read its label, as a label lookup does; one we may not
+// open could be the one, so it is named in the error rather than "not found".
+Result<gpiod_chip*> OpenPiHeaderChip() {
+  std::string denied;
+  for (const std::string& path : GpioChipPaths()) {
+    errno = 0;
+    gpiod_chip* chip = gpiod_chip_open(path.c_str());
+    if (chip == nullptr) {
+      if ((errno == EACCES || errno == EPERM) && denied.empty()) denied = path;
+      continue;
+    }
+    if (IsPiHeaderChipLabel(gpiod_chip_label(chip))) return chip;
+    gpiod_chip_close(chip);
+  }
+  if (!denied.empty()) {
+    return Status::PermissionDenied("cannot open " + denied + ": permission denied " +
+                                    kPermissionHint);
+  }
+  return NoPiHeaderChip();
+}
+
 }  // namespace
 
 struct GpiodTactors::Impl {
@@ -181,9 +191,13 @@ Result<std::unique_ptr<GpiodTactors>> GpiodTactors::Open(const GpioLinesConfig& 
   FS_TRY(CheckGpioLines(config));
 
   auto impl = std::make_unique<Impl>();
-  errno = 0;
-  impl->chip = gpiod_chip_open_lookup(config.chip.c_str());
-  if (impl->chip == nullptr) return OpenChipError(config.chip, errno);
+  if (config.chip == kAutoChip) {
+    FS_TRY_ASSIGN(impl->chip, OpenPiHeaderChip());
+  } else {
+    errno = 0;
+    impl->chip = gpiod_chip_open_lookup(config.chip.c_str());
+    if (impl->chip == nullptr) return OpenChipError(config.chip, errno);
+  }
   impl->chip_name = gpiod_chip_name(impl->chip);
 
   const unsigned chip_lines = gpiod_chip_num_lines(impl->chip);

@@ -1,13 +1,18 @@
-// GpiodTactors through the real libgpiod 1.6 library, tested at the kernel boundary: the fake
-// GPIO character device of tests/support/fake_gpio_uapi.h records every request and every value
-// write and each change of a line's level, stamped with a fake clock; it can refuse an open
-// (EACCES), a request (EBUSY, with the holder in the line info) and a write (EIO). The firmware's
-// Scheduler drives it as the tactor thread does. heap_guard.cc interposes malloc as well, to show
-// Set() never allocates.
+// GpiodTactors through the real libgpiod library, 1.6 or 2.x (whichever this build has), tested at
+// the kernel boundary: the fake GPIO character device of tests/support/fake_gpio_uapi.h speaks
+// both halves of the uAPI and records every request and every value write and each change of a
+// line's level, stamped with a fake clock; it can refuse an open (EACCES), a request (EBUSY, with
+// the holder in the line info) and a write (EIO). The firmware's Scheduler drives it as the
+// tactor thread does. heap_guard.cc interposes malloc as well, to show Set() never allocates.
+//
+// The same tests run on both backends and assert the same behaviour at the kernel. Where the two
+// truly differ (v1 takes flags per request, so mixed polarities are two requests; v2 per line,
+// so always one), kV2 says which this build has and the test asserts what that backend must do.
 #include "fs/drivers/gpiod_tactors.h"
 
 #include <gtest/gtest.h>
 #include <linux/gpio.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <memory>
@@ -23,6 +28,10 @@
 #include "support/fake_gpio_uapi.h"
 #include "support/heap_guard.h"
 
+#ifndef FS_GPIOD_V2
+#error "drivers/CMakeLists.txt defines FS_GPIOD_V2 (0: libgpiod 1.x, 1: libgpiod 2.x)"
+#endif
+
 namespace fs::drivers {
 namespace {
 
@@ -37,8 +46,17 @@ constexpr unsigned kUpPin = 17, kRightPin = 27, kDownPin = 22, kLeftPin = 23;
 constexpr uint32_t kPulseUs = 90'000;
 constexpr uint32_t kGapUs = 50'000;
 constexpr int64_t kMaxOnUs = 250'000;
-constexpr uint32_t kOutput = GPIOHANDLE_REQUEST_OUTPUT;
-constexpr uint32_t kActiveLow = GPIOHANDLE_REQUEST_ACTIVE_LOW;
+
+// Which backend this build has, and what the kernel sees of it: the uAPI half, its request flags,
+// and how many requests a board with mixed polarities takes (v1 flags are per request, v2 per
+// line).
+constexpr bool kV2 = FS_GPIOD_V2 != 0;
+constexpr int kUapi = kV2 ? 2 : 1;
+constexpr uint64_t kOutput = kV2 ? uint64_t{GPIO_V2_LINE_FLAG_OUTPUT} : GPIOHANDLE_REQUEST_OUTPUT;
+constexpr uint64_t kActiveLow =
+    kV2 ? uint64_t{GPIO_V2_LINE_FLAG_ACTIVE_LOW} : GPIOHANDLE_REQUEST_ACTIVE_LOW;
+constexpr size_t kMixedRequests = kV2 ? 1 : 2;
+constexpr uint64_t kAllFour = 0xF;  // a write's mask: every line of a four-line request
 
 GpioLinesConfig ActiveHigh() {
   GpioLinesConfig config;
@@ -105,8 +123,9 @@ TEST_F(GpiodTactorsTest, RequestsTheFourLinesAsOutputsInOneRequestStartingInacti
   ASSERT_NE(tactors, nullptr);
   ASSERT_EQ(K().requests.size(), 1u);
   const fake::Request& r = K().requests[0];
+  EXPECT_EQ(r.uapi, kUapi);
   EXPECT_EQ(r.offsets, (std::vector<unsigned>{kUpPin, kRightPin, kDownPin, kLeftPin}));
-  EXPECT_EQ(r.flags, kOutput);
+  EXPECT_EQ(r.line_flags, std::vector<uint64_t>(4, kOutput));
   EXPECT_EQ(r.default_values, (std::vector<int>{0, 0, 0, 0}));
   EXPECT_EQ(r.consumer, "fingersight");
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 0, 0}));
@@ -117,7 +136,7 @@ TEST_F(GpiodTactorsTest, RequestsTheFourLinesAsOutputsInOneRequestStartingInacti
 TEST_F(GpiodTactorsTest, ActiveLowLinesAreRequestedWithTheKernelFlagAndStartHigh) {
   auto tactors = OpenOrDie(AllActiveLow());
   ASSERT_EQ(K().requests.size(), 1u);
-  EXPECT_EQ(K().requests[0].flags, kOutput | kActiveLow);
+  EXPECT_EQ(K().requests[0].line_flags, std::vector<uint64_t>(4, kOutput | kActiveLow));
   EXPECT_EQ(K().requests[0].default_values, (std::vector<int>{0, 0, 0, 0}));  // logical: off
   EXPECT_EQ(Levels(), (std::vector<int>{1, 1, 1, 1}));                        // physical: high
   // The pin never went low on the way: the only change per line is to high.
@@ -126,15 +145,25 @@ TEST_F(GpiodTactorsTest, ActiveLowLinesAreRequestedWithTheKernelFlagAndStartHigh
                 {0, kUpPin, 1}, {0, kRightPin, 1}, {0, kDownPin, 1}, {0, kLeftPin, 1}}));
 }
 
-TEST_F(GpiodTactorsTest, MixedPolaritiesNeedOneRequestPerPolarityBecauseV1FlagsArePerRequest) {
+TEST_F(GpiodTactorsTest, MixedPolaritiesAreOneRequestPerPolarityOnV1AndOneRequestOnV2) {
   auto tactors = OpenOrDie(DownActiveLow());
-  ASSERT_EQ(K().requests.size(), 2u);
-  EXPECT_EQ(K().requests[0].offsets, (std::vector<unsigned>{kUpPin, kRightPin, kLeftPin}));
-  EXPECT_EQ(K().requests[0].flags, kOutput);
-  EXPECT_EQ(K().requests[0].default_values, (std::vector<int>{0, 0, 0}));
-  EXPECT_EQ(K().requests[1].offsets, (std::vector<unsigned>{kDownPin}));
-  EXPECT_EQ(K().requests[1].flags, kOutput | kActiveLow);
-  EXPECT_EQ(K().requests[1].default_values, (std::vector<int>{0}));
+  ASSERT_EQ(K().requests.size(), kMixedRequests);
+  if (kV2) {
+    // v2 flags are per line: all four in ring order, the active-low flag on down's line only.
+    EXPECT_EQ(K().requests[0].offsets,
+              (std::vector<unsigned>{kUpPin, kRightPin, kDownPin, kLeftPin}));
+    EXPECT_EQ(K().requests[0].line_flags,
+              (std::vector<uint64_t>{kOutput, kOutput, kOutput | kActiveLow, kOutput}));
+    EXPECT_EQ(K().requests[0].default_values, (std::vector<int>{0, 0, 0, 0}));
+  } else {
+    // v1 flags are per request: one request per polarity.
+    EXPECT_EQ(K().requests[0].offsets, (std::vector<unsigned>{kUpPin, kRightPin, kLeftPin}));
+    EXPECT_EQ(K().requests[0].line_flags, std::vector<uint64_t>(3, kOutput));
+    EXPECT_EQ(K().requests[0].default_values, (std::vector<int>{0, 0, 0}));
+    EXPECT_EQ(K().requests[1].offsets, (std::vector<unsigned>{kDownPin}));
+    EXPECT_EQ(K().requests[1].line_flags, std::vector<uint64_t>(1, kOutput | kActiveLow));
+    EXPECT_EQ(K().requests[1].default_values, (std::vector<int>{0}));
+  }
   for (const fake::Request& r : K().requests) EXPECT_EQ(r.consumer, "fingersight");
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
   EXPECT_EQ(Line(kDownPin).consumer, "fingersight");
@@ -162,10 +191,18 @@ TEST_F(GpiodTactorsTest, ClockwiseCueDrivesEachLineOnThenOffInRingOrderAtTheKern
                                                    {511'000, kLeftPin, 0}}));
   // One write per edge, each covering its whole request, logical values.
   ASSERT_EQ(K().writes.size(), 8u);
-  EXPECT_EQ(K().writes[0].Values(), (std::vector<int>{1, 0, 0}));  // up, right, left
-  EXPECT_EQ(K().writes[4].request, 1u);
-  EXPECT_EQ(K().writes[4].Values(), (std::vector<int>{1}));  // down on, pin low
-  EXPECT_EQ(K().writes[6].Values(), (std::vector<int>{0, 0, 1}));
+  if (kV2) {
+    for (const fake::Write& w : K().writes) EXPECT_EQ(w.mask, kAllFour);
+    EXPECT_EQ(K().writes[0].Values(), (std::vector<int>{1, 0, 0, 0}));  // ring order
+    EXPECT_EQ(K().writes[4].request, 0u);
+    EXPECT_EQ(K().writes[4].Values(), (std::vector<int>{0, 0, 1, 0}));  // down on, pin low
+    EXPECT_EQ(K().writes[6].Values(), (std::vector<int>{0, 0, 0, 1}));
+  } else {
+    EXPECT_EQ(K().writes[0].Values(), (std::vector<int>{1, 0, 0}));  // up, right, left
+    EXPECT_EQ(K().writes[4].request, 1u);
+    EXPECT_EQ(K().writes[4].Values(), (std::vector<int>{1}));  // down on, pin low
+    EXPECT_EQ(K().writes[6].Values(), (std::vector<int>{0, 0, 1}));
+  }
   EXPECT_EQ(scheduler.counters().write_failures, 0u);
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
 }
@@ -213,7 +250,7 @@ TEST_F(GpiodTactorsTest, AllOffLeavesEveryLineInactiveAndIsSafeToCallTwice) {
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
   EXPECT_TRUE(tactors->AllOff(0));
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
-  EXPECT_EQ(K().writes.size(), 1u + 2u * 2u);  // Set, then both requests twice
+  EXPECT_EQ(K().writes.size(), 1u + 2u * kMixedRequests);  // Set, then every request twice
   EXPECT_EQ(K().ActiveLines(), 0);
 }
 
@@ -240,7 +277,7 @@ TEST_F(GpiodTactorsTest, SafeOffFromAFreshProcessDrivesEveryLineInactiveAndRelea
   const Status status = Tactors::SafeOff(DownActiveLow());
   ASSERT_TRUE(status.ok()) << status.message();
   EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 0}));
-  ASSERT_EQ(K().requests.size(), 2u);
+  ASSERT_EQ(K().requests.size(), kMixedRequests);
   for (const fake::Request& r : K().requests) {
     EXPECT_EQ(r.consumer, "fingersight");
     EXPECT_TRUE(r.released);
@@ -288,13 +325,14 @@ TEST_F(GpiodTactorsTest, SchedulerRetriesTheAllOffAfterAFailedKernelWriteUntilIt
       0));
   K().fail_writes = true;
   (void)scheduler.Advance(0, true);
-  EXPECT_EQ(K().write_attempts, 1 + 2);  // the edge, then AllOff tried both requests
+  const int requests = static_cast<int>(kMixedRequests);
+  EXPECT_EQ(K().write_attempts, 1 + requests);  // the edge, then AllOff tried every request
   EXPECT_EQ(scheduler.counters().write_failures, 2u);
   EXPECT_EQ(scheduler.counters().output_faults, 1u);
   EXPECT_FALSE(scheduler.output_ok());
   K().fail_writes = false;
   (void)scheduler.Advance(1'000, true);  // the next wake tries again, and the kernel takes it
-  EXPECT_EQ(K().write_attempts, 1 + 2 + 2);
+  EXPECT_EQ(K().write_attempts, 1 + requests + requests);
   EXPECT_TRUE(scheduler.output_ok());
   EXPECT_EQ(K().ActiveLines(), 0);
 }
@@ -303,7 +341,7 @@ TEST_F(GpiodTactorsTest, AllOffTriesEveryRequestEvenWhenAWriteFails) {
   auto tactors = OpenOrDie(DownActiveLow());
   K().fail_writes = true;
   EXPECT_FALSE(tactors->AllOff(0)) << "a failed write must be reported, so the caller retries";
-  EXPECT_EQ(K().write_attempts, 2);
+  EXPECT_EQ(K().write_attempts, static_cast<int>(kMixedRequests));
   K().fail_writes = false;  // the destructor's AllOff then succeeds
 }
 
@@ -320,7 +358,7 @@ TEST_F(GpiodTactorsTest, SetAndAllOffAllocateNothing) {
   const int64_t allocations = fs::testing::DisarmHeapGuard();
   EXPECT_TRUE(ok);
   EXPECT_EQ(allocations, 0);
-  EXPECT_EQ(K().writes.size(), 1u + 2000u + 2u);
+  EXPECT_EQ(K().writes.size(), 1u + 2000u + kMixedRequests);
 }
 
 TEST_F(GpiodTactorsTest, OpensTheChipByNamePathLabelOrNumber) {
@@ -344,6 +382,131 @@ TEST_F(GpiodTactorsTest, OpensTheChipByNamePathLabelOrNumber) {
   auto by_label = OpenOrDie(config);
   ASSERT_NE(by_label, nullptr);
   EXPECT_EQ(by_label->chip_name(), "gpiochip0");
+}
+
+TEST_F(GpiodTactorsTest, OpensAChipThroughAUdevSymlinkByPathOrName) {
+  K().chips.push_back({"raspberrypi-exp-gpio", std::vector<fake::Line>(8), false});
+  K().links["/dev/fingersight-gpio"] = "/dev/gpiochip1";
+  GpioLinesConfig config = ActiveHigh();
+  config.offsets = {0, 1, 2, 3};
+  for (const char* chip : {"/dev/fingersight-gpio", "fingersight-gpio"}) {
+    SCOPED_TRACE(chip);
+    K().requests.clear();
+    config.chip = chip;
+    auto tactors = OpenOrDie(config);
+    ASSERT_NE(tactors, nullptr);
+    EXPECT_EQ(tactors->chip_name(), "gpiochip1");
+    ASSERT_EQ(K().requests.size(), 1u);
+    EXPECT_EQ(K().requests[0].chip, 1u);
+  }
+}
+
+// A Pi 5 on a kernel before 6.6.45: the RP1's header chip is gpiochip4, after the SoC's own.
+void AddPi5Chips() {
+  K().chips.clear();
+  for (const char* label : {"gpio-brcmstb@107d508500", "gpio-brcmstb@107d508520",
+                            "gpio-brcmstb@107d517c00", "gpio-brcmstb@107d517c20"}) {
+    K().chips.push_back({label, std::vector<fake::Line>(32), false});
+  }
+  K().chips.push_back({"pinctrl-rp1", std::vector<fake::Line>(54), false});
+}
+
+GpioLinesConfig Auto() {
+  GpioLinesConfig config = ActiveHigh();
+  config.chip = std::string(kAutoChip);
+  return config;
+}
+
+TEST_F(GpiodTactorsTest, AutoFindsThePi5HeaderChipByItsLabel) {
+  AddPi5Chips();
+  auto tactors = OpenOrDie(Auto());
+  ASSERT_NE(tactors, nullptr);
+  EXPECT_EQ(tactors->chip_name(), "gpiochip4");
+  ASSERT_EQ(K().requests.size(), 1u);
+  EXPECT_EQ(K().requests[0].chip, 4u);
+  ASSERT_TRUE(tactors->Set(kUp, true, 0));
+  EXPECT_EQ(Line(kUpPin, 4).level, 1);
+  EXPECT_EQ(K().files.size(), 2u) << "only the chip and its request stay open";
+}
+
+TEST_F(GpiodTactorsTest, AutoFindsThePi4AndZero2WHeaderChipsBehindOtherChips) {
+  for (const char* label : {"pinctrl-bcm2711", "pinctrl-bcm2835"}) {
+    SCOPED_TRACE(label);
+    K().Reset();
+    K().chips[0].label = "raspberrypi-exp-gpio";  // the Pi 4's firmware expander, 8 lines
+    K().chips[0].lines.resize(8);
+    K().chips.push_back({label, std::vector<fake::Line>(54), false});
+    auto tactors = OpenOrDie(Auto());
+    ASSERT_NE(tactors, nullptr);
+    EXPECT_EQ(tactors->chip_name(), "gpiochip1");
+  }
+}
+
+TEST_F(GpiodTactorsTest, AutoWithoutAPiHeaderChipNamesTheLabelsLookedForAndTheFix) {
+  const std::string expected =
+      "tactors.chip = \"auto\": no Raspberry Pi header chip found (looked for the labels "
+      "pinctrl-bcm2711, pinctrl-rp1, pinctrl-bcm2835; run `gpiodetect` and set tactors.chip to "
+      "the chip the tactors are wired to)";
+  K().chips[0].label = "gpio-mockup-A";
+  Status status = OpenError(Auto());
+  EXPECT_EQ(status.code(), StatusCode::kNotFound);
+  EXPECT_EQ(status.message(), expected);
+  EXPECT_EQ(status.message(), NoPiHeaderChip().message());
+  K().chips.clear();  // no gpio chip at all
+  status = OpenError(Auto());
+  EXPECT_EQ(status.code(), StatusCode::kNotFound);
+  EXPECT_EQ(status.message(), expected);
+}
+
+TEST_F(GpiodTactorsTest, AutoNamesAChipItMayNotOpenRatherThanSayNotFound) {
+  AddPi5Chips();
+  K().chips[4].deny_open = true;
+  const Status status = OpenError(Auto());
+  EXPECT_EQ(status.code(), StatusCode::kPermissionDenied);
+  EXPECT_EQ(status.message(),
+            "cannot open /dev/gpiochip4: permission denied (add the user to group gpio and install "
+            "board/rpi4/99-fingersight.rules)");
+}
+
+TEST(GpioLines, PiHeaderChipLabelsAreThePi4Pi5AndZero2W) {
+  EXPECT_TRUE(IsPiHeaderChipLabel("pinctrl-bcm2711"));
+  EXPECT_TRUE(IsPiHeaderChipLabel("pinctrl-rp1"));
+  EXPECT_TRUE(IsPiHeaderChipLabel("pinctrl-bcm2835"));
+  EXPECT_FALSE(IsPiHeaderChipLabel("raspberrypi-exp-gpio"));
+  EXPECT_FALSE(IsPiHeaderChipLabel("pinctrl-bcm"));
+  EXPECT_TRUE(CheckGpioLines(Auto()).ok());
+}
+
+TEST_F(GpiodTactorsTest, V2EveryWriteIsOneIoctlThatSetsAllFourLinesFromTheValuesKept) {
+  if (!kV2) GTEST_SKIP() << "libgpiod 2.x only (this build has 1.x)";
+  auto tactors = OpenOrDie(DownActiveLow());
+  ASSERT_TRUE(tactors->Set(kDown, true, 0));
+  ASSERT_TRUE(tactors->Set(kLeft, true, 0));
+  ASSERT_TRUE(tactors->Set(kDown, false, 0));
+  ASSERT_EQ(K().writes.size(), 3u);
+  EXPECT_EQ(K().write_attempts, 3);
+  for (const fake::Write& w : K().writes) {
+    EXPECT_EQ(w.request, 0u);
+    EXPECT_EQ(w.mask, kAllFour);
+  }
+  EXPECT_EQ(K().writes[1].Values(), (std::vector<int>{0, 0, 1, 1}));
+  EXPECT_EQ(K().writes[2].Values(), (std::vector<int>{0, 0, 0, 1}));
+  EXPECT_EQ(Levels(), (std::vector<int>{0, 0, 1, 1}));  // down off is high
+  EXPECT_EQ(K().requests[0].reconfigurations, 0) << "values go out as values, not as config";
+}
+
+TEST_F(GpiodTactorsTest, SetReachesItsLinesPinWhateverTheOrderOfTheOffsets) {
+  // Offsets that do not rise in ring order: Set(line) must still reach that line's pin.
+  GpioLinesConfig config = AllActiveLow();
+  config.offsets = {27, 4, 17, 5};
+  auto tactors = OpenOrDie(config);
+  ASSERT_NE(tactors, nullptr);
+  EXPECT_EQ(K().requests[0].offsets, (std::vector<unsigned>{27, 4, 17, 5}));
+  ASSERT_TRUE(tactors->Set(kRight, true, 0));
+  EXPECT_EQ(Level(4), 0);  // active-low: on is low
+  EXPECT_EQ(Level(27), 1);
+  EXPECT_EQ(Level(17), 1);
+  EXPECT_EQ(Level(5), 1);
 }
 
 TEST_F(GpiodTactorsTest, ChipNotFoundNamesTheChipAndGpiodetect) {
@@ -384,10 +547,18 @@ TEST_F(GpiodTactorsTest, ABusyLineNamesTheLineAndItsHolder) {
 
 TEST_F(GpiodTactorsTest, ALineTheKernelUsesWithoutAConsumerIsReportedAsMuxed) {
   K().chips[0].lines[kDownPin].held_elsewhere = true;
-  EXPECT_EQ(OpenError(DownActiveLow()).code(), StatusCode::kUnavailable);
-  // The active-high request had succeeded; it was released and its lines left off.
-  ASSERT_EQ(K().requests.size(), 1u);
-  EXPECT_TRUE(K().requests[0].released);
+  const Status status = OpenError(DownActiveLow());
+  EXPECT_EQ(status.code(), StatusCode::kUnavailable);
+  EXPECT_EQ(status.message(),
+            "gpio line 22 (down) on gpiochip0 is busy: in use by the kernel, e.g. muxed to I2C, "
+            "SPI or UART (disable that function or pick another pin)");
+  if (kV2) {
+    EXPECT_TRUE(K().requests.empty()) << "the one request for all four was refused";
+  } else {
+    // The active-high request had succeeded; it was released and its lines left off.
+    ASSERT_EQ(K().requests.size(), 1u);
+    EXPECT_TRUE(K().requests[0].released);
+  }
   EXPECT_EQ(Level(kUpPin), 0);
 }
 
@@ -398,6 +569,11 @@ TEST_F(GpiodTactorsTest, AnOffsetBeyondTheChipNamesTheLineAndTheChipsLineCount) 
 }
 
 TEST_F(GpiodTactorsTest, ANodeThatIsNotAGpioChipIsReportedAsSuch) {
+  // libgpiod 2 asks the real sysfs which subsystem the real /dev/null is in.
+  if (kV2 && access("/sys/dev/char", F_OK) != 0) {
+    GTEST_SKIP() << "libgpiod 2 checks a node in /sys/dev/char, and there is no sysfs here (mount "
+                    "one: mount -t sysfs sysfs /sys)";
+  }
   GpioLinesConfig config = ActiveHigh();
   config.chip = "/dev/null";  // a real character device, but no /sys/bus/gpio entry
   EXPECT_EQ(OpenError(config).code(), StatusCode::kUnimplemented);

@@ -344,7 +344,7 @@ const std::vector<Binding>& Bindings() {
           "tactors.backend", "gpiod|recording",
           "real GPIO lines, or the recording backend (bench, tests)", FS_FIELD(tactors.backend),
           {{"gpiod", TactorBackend::kGpiod}, {"recording", TactorBackend::kRecording}}),
-      StringKey("tactors.chip", "GPIO chip: name, path, label or number (see gpiodetect)",
+      StringKey("tactors.chip", "GPIO chip: name, path, label, number or auto (see gpiodetect)",
                 FS_FIELD(tactors.chip)),
       FourKey<int>("tactors.pins", "int,int,int,int",
                    "line offsets for up, right, down, left (BCM numbers on a Pi)",

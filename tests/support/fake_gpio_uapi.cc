@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <climits>
 #include <cerrno>
 #include <cstdarg>
 #include <cstdint>
@@ -28,6 +29,7 @@ namespace fs::testing::fake_gpio {
 void Kernel::Reset() {
   chips.clear();
   chips.push_back({"pinctrl-bcm2711", std::vector<Line>(58), false});
+  links.clear();
   requests.clear();
   writes.clear();
   changes.clear();
@@ -83,10 +85,15 @@ using AccessFn = int (*)(const char*, int);
 using Selector = int (*)(const struct dirent*);
 using Compare = int (*)(const struct dirent**, const struct dirent**);
 using ScandirFn = int (*)(const char*, struct dirent***, Selector, Compare);
+using RealpathFn = char* (*)(const char*, char*);
 
 int Fail(int err) {
   errno = err;
   return -1;
+}
+char* FailNull(int err) {
+  errno = err;
+  return nullptr;
 }
 
 // "/dev/gpiochip<N>" -> N when chip N exists; -1 for any other /dev/gpiochip* path.
@@ -111,8 +118,32 @@ int SysfsChip(std::string_view path) {
   return DevChip(std::string("/dev/") + std::string(name));
 }
 
-bool IsDevPath(std::string_view path) { return path.starts_with("/dev/gpiochip"); }
+// A symlink of K().links resolved to its chip node; any other path as it is.
+std::string_view Resolved(std::string_view path) {
+  const auto it = K().links.find(std::string(path));
+  return it != K().links.end() ? std::string_view(it->second) : path;
+}
+
+bool IsLink(std::string_view path) { return K().links.contains(std::string(path)); }
+bool IsDevPath(std::string_view path) { return path.starts_with("/dev/gpiochip") || IsLink(path); }
 bool IsSysfsPath(std::string_view path) { return path.starts_with("/sys/bus/gpio/"); }
+
+// libgpiod 2 asks sysfs which subsystem a character device is in:
+// "/sys/dev/char/<major>:<minor>/subsystem". The fake answers for its own major; the rest is the
+// real system's.
+constexpr std::string_view kSysCharPrefix = "/sys/dev/char/";
+bool IsFakeSysChar(std::string_view path) {
+  return path.starts_with(std::string(kSysCharPrefix) + std::to_string(kGpioMajor) + ":");
+}
+// "/sys/dev/char/<kGpioMajor>:<N>/subsystem" -> N when chip N exists; -1 otherwise.
+int SysCharChip(std::string_view path) {
+  const std::string prefix = std::string(kSysCharPrefix) + std::to_string(kGpioMajor) + ":";
+  constexpr std::string_view kSuffix = "/subsystem";
+  if (!path.starts_with(prefix) || !path.ends_with(kSuffix)) return -1;
+  const std::string_view minor =
+      path.substr(prefix.size(), path.size() - prefix.size() - kSuffix.size());
+  return DevChip(std::string("/dev/gpiochip") + std::string(minor));
+}
 
 int NewFile(File file) {
   static const auto real_open = Real<OpenFn>("open");
@@ -125,7 +156,7 @@ int NewFile(File file) {
 int Open(const char* path, int flags, mode_t mode, OpenFn real) {
   const std::string_view p(path);
   if (IsDevPath(p)) {
-    const int chip = DevChip(p);
+    const int chip = DevChip(Resolved(p));
     if (chip < 0) return Fail(ENOENT);
     if (K().chips[static_cast<size_t>(chip)].deny_open) return Fail(EACCES);
     ++K().chip_opens;
@@ -140,11 +171,18 @@ int Open(const char* path, int flags, mode_t mode, OpenFn real) {
   return real(path, flags, mode);
 }
 
-// 1 when `path` is the fake's (result in *rc), 0 to forward.
-bool Stat(const char* path, struct stat* st, int* rc) {
+// 1 when `path` is the fake's (result in *rc), 0 to forward. `follow`: stat, else lstat (which
+// says a link is a link).
+bool Stat(const char* path, struct stat* st, bool follow, int* rc) {
   const std::string_view p(path);
+  if (!follow && IsLink(p) && DevChip(Resolved(p)) >= 0) {
+    std::memset(st, 0, sizeof(*st));
+    st->st_mode = S_IFLNK | 0777;
+    *rc = 0;
+    return true;
+  }
   if (IsDevPath(p)) {
-    const int chip = DevChip(p);
+    const int chip = DevChip(Resolved(p));
     if (chip < 0) {
       *rc = Fail(ENOENT);
     } else {
@@ -174,87 +212,86 @@ void ReleaseHandle(const File& file) {
   }
 }
 
-int ChipIoctl(const File& file, unsigned long request, void* arg) {
-  Chip& chip = K().chips[file.chip];
-  const auto lines = static_cast<unsigned>(chip.lines.size());
-  switch (request) {
-    case GPIO_GET_CHIPINFO_IOCTL: {
-      auto* info = static_cast<gpiochip_info*>(arg);
-      std::memset(info, 0, sizeof(*info));
-      std::snprintf(info->name, sizeof(info->name), "gpiochip%u", file.chip);
-      std::snprintf(info->label, sizeof(info->label), "%s", chip.label.c_str());
-      info->lines = lines;
-      return 0;
-    }
-    case GPIO_GET_LINEINFO_IOCTL: {
-      auto* info = static_cast<gpioline_info*>(arg);
-      const unsigned offset = info->line_offset;
-      if (offset >= lines) return Fail(EINVAL);
-      const Line& line = chip.lines[offset];
-      std::memset(info, 0, sizeof(*info));
-      info->line_offset = offset;
-      if (line.requested || line.held_elsewhere) info->flags |= GPIOLINE_FLAG_KERNEL;
-      if (line.output) info->flags |= GPIOLINE_FLAG_IS_OUT;
-      if (line.active_low) info->flags |= GPIOLINE_FLAG_ACTIVE_LOW;
-      std::snprintf(info->name, sizeof(info->name), "GPIO%u", offset);
-      const std::string& consumer = line.requested ? line.consumer : line.other_consumer;
-      std::snprintf(info->consumer, sizeof(info->consumer), "%s", consumer.c_str());
-      return 0;
-    }
-    case GPIO_GET_LINEHANDLE_IOCTL: {
-      auto* req = static_cast<gpiohandle_request*>(arg);
-      if (req->lines == 0 || req->lines > GPIOHANDLES_MAX) return Fail(EINVAL);
-      const bool out = (req->flags & GPIOHANDLE_REQUEST_OUTPUT) != 0;
-      if (out && (req->flags & GPIOHANDLE_REQUEST_INPUT) != 0) return Fail(EINVAL);
-      for (unsigned i = 0; i < req->lines; ++i) {
-        if (req->lineoffsets[i] >= lines) return Fail(EINVAL);
-        const Line& line = chip.lines[req->lineoffsets[i]];
-        if (line.requested || line.held_elsewhere) return Fail(EBUSY);
-      }
-      Request r;
-      r.chip = file.chip;
-      r.flags = req->flags;
-      r.consumer.assign(req->consumer_label,
-                        strnlen(req->consumer_label, sizeof(req->consumer_label)));
-      const bool active_low = (req->flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0;
-      for (unsigned i = 0; i < req->lines; ++i) {
-        const unsigned offset = req->lineoffsets[i];
-        r.offsets.push_back(offset);
-        r.default_values.push_back(req->default_values[i]);
-        Line& line = chip.lines[offset];
-        line.requested = true;
-        line.output = out;
-        line.active_low = active_low;
-        line.consumer = r.consumer.empty() ? "?" : r.consumer;
-        if (out) K().SetLevel(file.chip, offset, (req->default_values[i] != 0) ^ active_low);
-      }
-      K().requests.push_back(std::move(r));
-      K().max_active = std::max(K().max_active, K().ActiveLines());
-      const int fd = NewFile({Kind::kHandle, file.chip, K().requests.size() - 1, "", 0});
-      if (fd < 0) return -1;
-      req->fd = fd;
-      return 0;
-    }
-    default:
-      return Fail(ENOTTY);
+bool Busy(const Line& line) { return line.requested || line.held_elsewhere; }
+
+// A request granted: the lines are held, with their direction, polarity and (for an output)
+// starting level, and a fd for it is handed out. Returns the fd or -1.
+int Grant(Request r, std::vector<bool> output, std::vector<bool> active_low) {
+  for (size_t i = 0; i < r.offsets.size(); ++i) {
+    Line& line = K().chips[r.chip].lines[r.offsets[i]];
+    line.requested = true;
+    line.output = output[i];
+    line.active_low = active_low[i];
+    line.consumer = r.consumer.empty() ? "?" : r.consumer;
+    if (output[i]) K().SetLevel(r.chip, r.offsets[i], (r.default_values[i] != 0) ^ active_low[i]);
   }
+  const unsigned chip = r.chip;
+  K().requests.push_back(std::move(r));
+  K().max_active = std::max(K().max_active, K().ActiveLines());
+  return NewFile({Kind::kHandle, chip, K().requests.size() - 1, "", 0});
 }
 
-int HandleIoctl(const File& file, unsigned long request, void* arg) {
+std::string Consumer(const char* label, size_t size) { return {label, strnlen(label, size)}; }
+
+// ---- v1 uAPI (libgpiod 1.x) ----
+
+int V1LineInfo(const Chip& chip, gpioline_info* info) {
+  const unsigned offset = info->line_offset;
+  if (offset >= chip.lines.size()) return Fail(EINVAL);
+  const Line& line = chip.lines[offset];
+  std::memset(info, 0, sizeof(*info));
+  info->line_offset = offset;
+  if (Busy(line)) info->flags |= GPIOLINE_FLAG_KERNEL;
+  if (line.output) info->flags |= GPIOLINE_FLAG_IS_OUT;
+  if (line.active_low) info->flags |= GPIOLINE_FLAG_ACTIVE_LOW;
+  std::snprintf(info->name, sizeof(info->name), "GPIO%u", offset);
+  const std::string& consumer = line.requested ? line.consumer : line.other_consumer;
+  std::snprintf(info->consumer, sizeof(info->consumer), "%s", consumer.c_str());
+  return 0;
+}
+
+int V1Request(unsigned chip_index, gpiohandle_request* req) {
+  const Chip& chip = K().chips[chip_index];
+  if (req->lines == 0 || req->lines > GPIOHANDLES_MAX) return Fail(EINVAL);
+  const bool out = (req->flags & GPIOHANDLE_REQUEST_OUTPUT) != 0;
+  if (out && (req->flags & GPIOHANDLE_REQUEST_INPUT) != 0) return Fail(EINVAL);
+  for (unsigned i = 0; i < req->lines; ++i) {
+    if (req->lineoffsets[i] >= chip.lines.size()) return Fail(EINVAL);
+    if (Busy(chip.lines[req->lineoffsets[i]])) return Fail(EBUSY);
+  }
+  Request r;
+  r.uapi = 1;
+  r.chip = chip_index;
+  r.consumer = Consumer(req->consumer_label, sizeof(req->consumer_label));
+  const bool active_low = (req->flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0;
+  for (unsigned i = 0; i < req->lines; ++i) {
+    r.offsets.push_back(req->lineoffsets[i]);
+    r.line_flags.push_back(req->flags);
+    r.default_values.push_back(req->default_values[i] != 0 ? 1 : 0);
+  }
+  const size_t n = r.offsets.size();
+  const int fd = Grant(std::move(r), std::vector<bool>(n, out), std::vector<bool>(n, active_low));
+  if (fd < 0) return -1;
+  req->fd = fd;
+  return 0;
+}
+
+int V1HandleIoctl(const File& file, unsigned int request, void* arg) {
   const Request& r = K().requests[file.request];
-  const bool active_low = (r.flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0;
   auto* data = static_cast<gpiohandle_data*>(arg);
   switch (request) {
     case GPIOHANDLE_SET_LINE_VALUES_IOCTL: {
       ++K().write_attempts;
       if (K().fail_writes) return Fail(EIO);
-      if ((r.flags & GPIOHANDLE_REQUEST_OUTPUT) == 0) return Fail(EPERM);
+      if ((r.line_flags[0] & GPIOHANDLE_REQUEST_OUTPUT) == 0) return Fail(EPERM);
       Write w;
       w.request = file.request;
       w.count = static_cast<unsigned>(r.offsets.size());
+      w.mask = w.count == 64 ? ~uint64_t{0} : (uint64_t{1} << w.count) - 1;
       for (unsigned i = 0; i < w.count; ++i) {
+        const Line& line = K().chips[r.chip].lines[r.offsets[i]];
         w.values[i] = data->values[i] != 0 ? 1 : 0;
-        K().SetLevel(r.chip, r.offsets[i], w.values[i] ^ active_low);
+        K().SetLevel(r.chip, r.offsets[i], w.values[i] ^ line.active_low);
       }
       K().writes.push_back(w);
       K().max_active = std::max(K().max_active, K().ActiveLines());
@@ -263,14 +300,215 @@ int HandleIoctl(const File& file, unsigned long request, void* arg) {
     case GPIOHANDLE_GET_LINE_VALUES_IOCTL: {
       std::memset(data, 0, sizeof(*data));
       for (size_t i = 0; i < r.offsets.size(); ++i) {
-        data->values[i] =
-            static_cast<uint8_t>(K().chips[r.chip].lines[r.offsets[i]].level ^ active_low);
+        const Line& line = K().chips[r.chip].lines[r.offsets[i]];
+        data->values[i] = static_cast<uint8_t>(line.level ^ line.active_low);
       }
       return 0;
     }
     default:
       return Fail(EINVAL);
   }
+}
+
+// ---- v2 uAPI (libgpiod 2.x) ----
+
+constexpr uint64_t kV2Edge = GPIO_V2_LINE_FLAG_EDGE_RISING | GPIO_V2_LINE_FLAG_EDGE_FALLING;
+constexpr uint64_t kV2Drive = GPIO_V2_LINE_FLAG_OPEN_DRAIN | GPIO_V2_LINE_FLAG_OPEN_SOURCE;
+constexpr uint64_t kV2Bias = GPIO_V2_LINE_FLAG_BIAS_PULL_UP | GPIO_V2_LINE_FLAG_BIAS_PULL_DOWN |
+                             GPIO_V2_LINE_FLAG_BIAS_DISABLED;
+constexpr uint64_t kV2Direction = GPIO_V2_LINE_FLAG_INPUT | GPIO_V2_LINE_FLAG_OUTPUT;
+constexpr uint64_t kV2Valid = GPIO_V2_LINE_FLAG_ACTIVE_LOW | kV2Direction | kV2Edge | kV2Drive |
+                              kV2Bias | GPIO_V2_LINE_FLAG_EVENT_CLOCK_REALTIME |
+                              GPIO_V2_LINE_FLAG_EVENT_CLOCK_HTE;
+
+bool AllZero(const uint32_t* words, size_t n) {
+  return std::all_of(words, words + n, [](uint32_t w) { return w == 0; });
+}
+
+// The kernel's gpio_v2_line_flags_validate(): what a line may be asked for.
+bool V2FlagsValid(uint64_t flags) {
+  if ((flags & ~kV2Valid) != 0) return false;  // unknown, or USED (info only)
+  if ((flags & kV2Direction) == kV2Direction) return false;
+  if ((flags & kV2Edge) != 0 && (flags & GPIO_V2_LINE_FLAG_INPUT) == 0) return false;
+  if ((flags & kV2Drive) == kV2Drive) return false;
+  if ((flags & kV2Drive) != 0 && (flags & GPIO_V2_LINE_FLAG_OUTPUT) == 0) return false;
+  if ((flags & kV2Bias) != 0 && (flags & kV2Direction) == 0) return false;
+  const uint64_t bias = flags & kV2Bias;
+  return (bias & (bias - 1)) == 0;  // at most one bias
+}
+
+// As the kernel reads a config: a line's flags are those of the first flags attribute whose
+// mask holds it, else the config's; its output value the first output-values attribute's, else 0.
+uint64_t V2LineFlags(const gpio_v2_line_config& c, unsigned i) {
+  for (unsigned a = 0; a < c.num_attrs; ++a) {
+    if (c.attrs[a].attr.id == GPIO_V2_LINE_ATTR_ID_FLAGS && ((c.attrs[a].mask >> i) & 1) != 0) {
+      return c.attrs[a].attr.flags;
+    }
+  }
+  return c.flags;
+}
+int V2OutputValue(const gpio_v2_line_config& c, unsigned i) {
+  for (unsigned a = 0; a < c.num_attrs; ++a) {
+    if (c.attrs[a].attr.id == GPIO_V2_LINE_ATTR_ID_OUTPUT_VALUES &&
+        ((c.attrs[a].mask >> i) & 1) != 0) {
+      return static_cast<int>((c.attrs[a].attr.values >> i) & 1);
+    }
+  }
+  return 0;
+}
+
+// The kernel's gpio_v2_line_config_validate() for `lines` lines.
+bool V2ConfigValid(const gpio_v2_line_config& c, unsigned lines) {
+  if (c.num_attrs > GPIO_V2_LINE_NUM_ATTRS_MAX) return false;
+  if (!AllZero(c.padding, sizeof(c.padding) / sizeof(c.padding[0]))) return false;
+  for (unsigned i = 0; i < lines; ++i) {
+    if (!V2FlagsValid(V2LineFlags(c, i))) return false;
+  }
+  return true;
+}
+
+int V2LineInfo(const Chip& chip, gpio_v2_line_info* info) {
+  if (!AllZero(info->padding, sizeof(info->padding) / sizeof(info->padding[0]))) {
+    return Fail(EINVAL);
+  }
+  const unsigned offset = info->offset;
+  if (offset >= chip.lines.size()) return Fail(EINVAL);
+  const Line& line = chip.lines[offset];
+  std::memset(info, 0, sizeof(*info));
+  info->offset = offset;
+  if (Busy(line)) info->flags |= GPIO_V2_LINE_FLAG_USED;
+  info->flags |= line.output ? GPIO_V2_LINE_FLAG_OUTPUT : GPIO_V2_LINE_FLAG_INPUT;
+  if (line.active_low) info->flags |= GPIO_V2_LINE_FLAG_ACTIVE_LOW;
+  std::snprintf(info->name, sizeof(info->name), "GPIO%u", offset);
+  const std::string& consumer = line.requested ? line.consumer : line.other_consumer;
+  std::snprintf(info->consumer, sizeof(info->consumer), "%s", consumer.c_str());
+  return 0;
+}
+
+int V2Request(unsigned chip_index, gpio_v2_line_request* req) {
+  const Chip& chip = K().chips[chip_index];
+  if (req->num_lines == 0 || req->num_lines > GPIO_V2_LINES_MAX) return Fail(EINVAL);
+  if (!AllZero(req->padding, sizeof(req->padding) / sizeof(req->padding[0]))) return Fail(EINVAL);
+  if (!V2ConfigValid(req->config, req->num_lines)) return Fail(EINVAL);
+  for (unsigned i = 0; i < req->num_lines; ++i) {
+    if (req->offsets[i] >= chip.lines.size()) return Fail(EINVAL);
+    if (Busy(chip.lines[req->offsets[i]])) return Fail(EBUSY);
+    for (unsigned j = 0; j < i; ++j) {
+      if (req->offsets[j] == req->offsets[i]) return Fail(EBUSY);  // the kernel's second take
+    }
+  }
+  Request r;
+  r.uapi = 2;
+  r.chip = chip_index;
+  r.consumer = Consumer(req->consumer, sizeof(req->consumer));
+  std::vector<bool> output, active_low;
+  for (unsigned i = 0; i < req->num_lines; ++i) {
+    const uint64_t flags = V2LineFlags(req->config, i);
+    r.offsets.push_back(req->offsets[i]);
+    r.line_flags.push_back(flags);
+    r.default_values.push_back(V2OutputValue(req->config, i));
+    output.push_back((flags & GPIO_V2_LINE_FLAG_OUTPUT) != 0);
+    active_low.push_back((flags & GPIO_V2_LINE_FLAG_ACTIVE_LOW) != 0);
+  }
+  const int fd = Grant(std::move(r), std::move(output), std::move(active_low));
+  if (fd < 0) return -1;
+  req->fd = fd;
+  return 0;
+}
+
+int V2RequestIoctl(const File& file, unsigned int request, void* arg) {
+  Request& r = K().requests[file.request];
+  const auto count = static_cast<unsigned>(r.offsets.size());
+  switch (request) {
+    case GPIO_V2_LINE_SET_VALUES_IOCTL: {
+      const auto* values = static_cast<const gpio_v2_line_values*>(arg);
+      ++K().write_attempts;
+      if (K().fail_writes) return Fail(EIO);
+      if (values->mask == 0) return Fail(EINVAL);
+      Write w;
+      w.request = file.request;
+      w.count = count;
+      w.mask = values->mask & (count == 64 ? ~uint64_t{0} : (uint64_t{1} << count) - 1);
+      for (unsigned i = 0; i < count; ++i) {
+        const Line& line = K().chips[r.chip].lines[r.offsets[i]];
+        if (((w.mask >> i) & 1) != 0 && !line.output) return Fail(EPERM);
+      }
+      for (unsigned i = 0; i < count; ++i) {
+        const Line& line = K().chips[r.chip].lines[r.offsets[i]];
+        if (((w.mask >> i) & 1) != 0) {
+          K().SetLevel(r.chip, r.offsets[i], static_cast<int>((values->bits >> i) & 1) ^
+                                                 static_cast<int>(line.active_low));
+        }
+        w.values[i] = static_cast<uint8_t>(line.level ^ line.active_low);
+      }
+      K().writes.push_back(w);
+      K().max_active = std::max(K().max_active, K().ActiveLines());
+      return 0;
+    }
+    case GPIO_V2_LINE_GET_VALUES_IOCTL: {
+      auto* values = static_cast<gpio_v2_line_values*>(arg);
+      uint64_t bits = 0;
+      for (unsigned i = 0; i < count; ++i) {
+        const Line& line = K().chips[r.chip].lines[r.offsets[i]];
+        if (((values->mask >> i) & 1) != 0 && (line.level ^ line.active_low) != 0) {
+          bits |= uint64_t{1} << i;
+        }
+      }
+      values->bits = bits;
+      return 0;
+    }
+    case GPIO_V2_LINE_SET_CONFIG_IOCTL: {
+      // Direction, polarity and (for an output) the value, per line, as in the request.
+      const auto* config = static_cast<const gpio_v2_line_config*>(arg);
+      if (!V2ConfigValid(*config, count)) return Fail(EINVAL);
+      ++r.reconfigurations;
+      for (unsigned i = 0; i < count; ++i) {
+        const uint64_t flags = V2LineFlags(*config, i);
+        Line& line = K().chips[r.chip].lines[r.offsets[i]];
+        r.line_flags[i] = flags;
+        line.output = (flags & GPIO_V2_LINE_FLAG_OUTPUT) != 0;
+        line.active_low = (flags & GPIO_V2_LINE_FLAG_ACTIVE_LOW) != 0;
+        if (line.output) {
+          K().SetLevel(r.chip, r.offsets[i], V2OutputValue(*config, i) ^ line.active_low);
+        }
+      }
+      K().max_active = std::max(K().max_active, K().ActiveLines());
+      return 0;
+    }
+    default:
+      return Fail(ENOTTY);
+  }
+}
+
+// ---- the chip fd: both halves, as a kernel offers them ----
+
+int ChipIoctl(const File& file, unsigned int request, void* arg) {
+  Chip& chip = K().chips[file.chip];
+  switch (request) {
+    case GPIO_GET_CHIPINFO_IOCTL: {
+      auto* info = static_cast<gpiochip_info*>(arg);
+      std::memset(info, 0, sizeof(*info));
+      std::snprintf(info->name, sizeof(info->name), "gpiochip%u", file.chip);
+      std::snprintf(info->label, sizeof(info->label), "%s", chip.label.c_str());
+      info->lines = static_cast<unsigned>(chip.lines.size());
+      return 0;
+    }
+    case GPIO_GET_LINEINFO_IOCTL:
+      return V1LineInfo(chip, static_cast<gpioline_info*>(arg));
+    case GPIO_GET_LINEHANDLE_IOCTL:
+      return V1Request(file.chip, static_cast<gpiohandle_request*>(arg));
+    case GPIO_V2_GET_LINEINFO_IOCTL:
+      return V2LineInfo(chip, static_cast<gpio_v2_line_info*>(arg));
+    case GPIO_V2_GET_LINE_IOCTL:
+      return V2Request(file.chip, static_cast<gpio_v2_line_request*>(arg));
+    default:
+      return Fail(ENOTTY);
+  }
+}
+
+int HandleIoctl(const File& file, unsigned int request, void* arg) {
+  return K().requests[file.request].uapi == 2 ? V2RequestIoctl(file, request, arg)
+                                              : V1HandleIoctl(file, request, arg);
 }
 
 int DevScandir(struct dirent*** out, Selector selector, Compare compare) {
@@ -359,11 +597,14 @@ int ioctl(int fd, unsigned long request, ...) noexcept {
   va_end(ap);
   auto it = fake::K().files.find(fd);
   if (it == fake::K().files.end()) return real(fd, request, arg);
+  // The kernel takes the command as an unsigned int: libgpiod 2 passes GPIO_V2_GET_LINEINFO_IOCTL
+  // through an int, which arrives here sign-extended (0xffffffffc100b405).
+  const auto cmd = static_cast<unsigned int>(request);
   switch (it->second.kind) {
     case fake::Kind::kChip:
-      return fake::ChipIoctl(it->second, request, arg);
+      return fake::ChipIoctl(it->second, cmd, arg);
     case fake::Kind::kHandle:
-      return fake::HandleIoctl(it->second, request, arg);
+      return fake::HandleIoctl(it->second, cmd, arg);
     case fake::Kind::kSysfsDev:
       break;
   }
@@ -373,20 +614,20 @@ int ioctl(int fd, unsigned long request, ...) noexcept {
 int stat(const char* __restrict path, struct stat* __restrict st) noexcept {
   static const auto real = fake::Real<fake::StatFn>("stat");
   int rc = 0;
-  return fake::Stat(path, st, &rc) ? rc : real(path, st);
+  return fake::Stat(path, st, /*follow=*/true, &rc) ? rc : real(path, st);
 }
 
 int lstat(const char* __restrict path, struct stat* __restrict st) noexcept {
   static const auto real = fake::Real<fake::StatFn>("lstat");
   int rc = 0;
-  return fake::Stat(path, st, &rc) ? rc : real(path, st);
+  return fake::Stat(path, st, /*follow=*/false, &rc) ? rc : real(path, st);
 }
 
 int access(const char* path, int mode) noexcept {
   static const auto real = fake::Real<fake::AccessFn>("access");
   const std::string_view p(path);
   if (fake::IsDevPath(p)) {
-    const int chip = fake::DevChip(p);
+    const int chip = fake::DevChip(fake::Resolved(p));
     if (chip < 0) return fake::Fail(ENOENT);
     const bool wants_rw = (mode & (R_OK | W_OK)) != 0;
     if (wants_rw && fake::K().chips[static_cast<size_t>(chip)].deny_open) {
@@ -403,6 +644,26 @@ int scandir(const char* __restrict dir, struct dirent*** __restrict out, fake::S
   static const auto real = fake::Real<fake::ScandirFn>("scandir");
   if (std::strcmp(dir, "/dev") == 0) return fake::DevScandir(out, selector, compare);
   return real(dir, out, selector, compare);
+}
+
+// libgpiod resolves a symlinked chip node (both versions), and libgpiod 2 asks sysfs for a
+// chip's subsystem through it. The result is malloc()ed when `resolved` is null, as libc's.
+char* realpath(const char* __restrict path, char* __restrict resolved) noexcept {
+  static const auto real = fake::Real<fake::RealpathFn>("realpath");
+  const std::string_view p(path);
+  std::string answer;
+  if (fake::IsDevPath(p)) {
+    if (fake::DevChip(fake::Resolved(p)) < 0) return fake::FailNull(ENOENT);
+    answer = fake::Resolved(p);
+  } else if (fake::IsFakeSysChar(p)) {
+    if (fake::SysCharChip(p) < 0) return fake::FailNull(ENOENT);
+    answer = "/sys/bus/gpio";
+  } else {
+    return real(path, resolved);
+  }
+  if (resolved == nullptr) return strdup(answer.c_str());
+  std::snprintf(resolved, PATH_MAX, "%s", answer.c_str());
+  return resolved;
 }
 
 }  // extern "C"

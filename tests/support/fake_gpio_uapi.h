@@ -1,21 +1,31 @@
-// A fake GPIO character device (the kernel's v1 uAPI, linux/gpio.h), for testing
-// drivers/src/gpiod_tactors.cc through the real libgpiod 1.6 on a host without /dev/gpiochip*.
+// A fake GPIO character device (the kernel's GPIO uAPI, linux/gpio.h, both its v1 and its v2
+// halves, as a real kernel offers), for testing drivers/src/gpiod_tactors.cc through the real
+// libgpiod 1.6 (v1 uAPI) and drivers/src/gpiod_v2_tactors.cc through the real libgpiod 2.x (v2
+// uAPI) on a host without /dev/gpiochip*.
 //
 // What it fakes: linking fake_gpio_uapi.cc into a test executable defines open, open64, close,
-// read, ioctl, stat, lstat, access and scandir there; being in the executable, they interpose
-// over libc for libgpiod.so too (ELF symbol interposition), and forward every path and fd that is
-// not the fake's to libc (dlsym(RTLD_NEXT)). These are exactly the libc calls libgpiod 1.6 makes
-// to find, check and drive a chip (see the top of drivers/src/gpiod_tactors.cc): /dev/gpiochip<N>
-// nodes, their /sys/bus/gpio/devices/gpiochip<N>/dev entries, GPIO_GET_CHIPINFO_IOCTL,
-// GPIO_GET_LINEINFO_IOCTL, GPIO_GET_LINEHANDLE_IOCTL and the handle's SET/GET_LINE_VALUES. It
-// interposes for the whole executable, so a test that links it is a binary of its own (and
-// cannot run under a sanitizer, which intercepts the same functions).
+// read, ioctl, stat, lstat, access, scandir and realpath there; being in the executable, they
+// interpose over libc for libgpiod.so too (ELF symbol interposition), and forward every path and
+// fd that is not the fake's to libc (dlsym(RTLD_NEXT)). These are the libc calls libgpiod makes
+// to find, check and drive a chip (its undefined symbols, `nm -D --undefined-only`, and its
+// source; see the tops of drivers/src/gpiod_tactors.cc and gpiod_v2_tactors.cc):
+//   - both: /dev/gpiochip<N> nodes (lstat, stat, open, close) and symlinks to them (lstat says
+//     link, realpath resolves it), GPIO_GET_CHIPINFO_IOCTL;
+//   - libgpiod 1.6: scandir("/dev"), access + read of /sys/bus/gpio/devices/gpiochip<N>/dev,
+//     GPIO_GET_LINEINFO_IOCTL, GPIO_GET_LINEHANDLE_IOCTL and the handle's SET/GET_LINE_VALUES;
+//   - libgpiod 2.x: realpath("/sys/dev/char/<major>:<minor>/subsystem") == "/sys/bus/gpio",
+//     GPIO_V2_GET_LINEINFO_IOCTL, GPIO_V2_GET_LINE_IOCTL and the request's
+//     GPIO_V2_LINE_SET_VALUES / GET_VALUES / SET_CONFIG (its label search is ours: scandir).
+// It interposes for the whole executable, so a test that links it is a binary of its own (and
+// cannot run under a sanitizer, which intercepts the same functions). A real character device
+// that is not the fake's (/dev/null) is the real system's, sysfs included.
 //
 // How a test scripts it: K().Reset() before each test (one 58-line chip, "pinctrl-bcm2711"),
-// then add chips or set the fields below to inject faults: Chip::deny_open (EACCES), a line
-// held_elsewhere with its other_consumer (EBUSY, and the holder in the line info), fail_writes
-// (EIO). Advance now_us as the test's clock. Afterwards assert on what the kernel saw: every
-// request, every value write, and each change of a line's physical level, stamped with now_us.
+// then add chips or links or set the fields below to inject faults: Chip::deny_open (EACCES), a
+// line held_elsewhere with its other_consumer (EBUSY, and the holder in the line info),
+// fail_writes (EIO). Advance now_us as the test's clock. Afterwards assert on what the kernel
+// saw: every request (whichever uAPI made it, in that uAPI's flag vocabulary), every value
+// write, and each change of a line's physical level, stamped with now_us.
 #pragma once
 
 #include <linux/gpio.h>
@@ -31,9 +41,9 @@
 namespace fs::testing::fake_gpio {
 
 struct Line {
-  bool requested = false;  // held by a line handle of the fake
+  bool requested = false;  // held by a request (v1 line handle, v2 line request) of the fake
   bool output = false;
-  bool active_low = false;  // the handle's GPIOHANDLE_REQUEST_ACTIVE_LOW (cleared on release)
+  bool active_low = false;  // the request's active-low flag for this line (cleared on release)
   int level = 0;            // physical: 1 = pin high
   std::string consumer;
   bool held_elsewhere = false;  // another program (or the kernel) holds the line
@@ -46,20 +56,30 @@ struct Chip {
   bool deny_open = false;  // open() and access(R_OK|W_OK) fail with EACCES
 };
 
-// One GPIO_GET_LINEHANDLE_IOCTL as the kernel received it.
+// One GPIO_GET_LINEHANDLE_IOCTL (v1) or GPIO_V2_GET_LINE_IOCTL (v2) as the kernel received it.
 struct Request {
+  int uapi = 1;  // which half of the uAPI made it
   unsigned chip = 0;
   std::vector<unsigned> offsets;
-  uint32_t flags = 0;
+  // Per line, in the request's uAPI's vocabulary: v1, the request's one GPIOHANDLE_REQUEST_*
+  // word (the same for every line); v2, the GPIO_V2_LINE_FLAG_* the line got (the config's
+  // flags, or the first flags attribute whose mask holds the line).
+  std::vector<uint64_t> line_flags;
+  // Per line, the LOGICAL value it started at (v1 default_values; v2 the output-values
+  // attribute, 0 for a line outside its mask).
   std::vector<int> default_values;
   std::string consumer;
   bool released = false;
+  int reconfigurations = 0;  // v2 GPIO_V2_LINE_SET_CONFIG_IOCTL calls
 };
 
-// One GPIOHANDLE_SET_LINE_VALUES_IOCTL: the logical value for each line of the request.
+// One GPIOHANDLE_SET_LINE_VALUES_IOCTL (v1: every line of the request) or
+// GPIO_V2_LINE_SET_VALUES_IOCTL (v2: the lines in its mask): the logical value of each line of
+// the request after the write.
 struct Write {
   size_t request = 0;
   unsigned count = 0;
+  uint64_t mask = 0;  // bit i: the write set the request's line i (v1: all of them)
   std::array<uint8_t, GPIOHANDLES_MAX> values{};
   std::vector<int> Values() const { return {values.begin(), values.begin() + count}; }
 };
@@ -72,7 +92,8 @@ struct LevelChange {
   friend bool operator==(const LevelChange&, const LevelChange&) = default;
 };
 
-// An fd the fake handed out: a chip, a line handle (one request), or a sysfs dev file being read.
+// An fd the fake handed out: a chip, a v1 line handle or v2 line request (one request), or a
+// sysfs dev file being read.
 enum class Kind { kChip, kHandle, kSysfsDev };
 
 struct File {
@@ -89,13 +110,15 @@ struct Kernel {
   std::vector<Write> writes;
   std::vector<LevelChange> changes;  // chip 0 only
   std::map<int, File> files;         // fake fds (each backed by a real /dev/null fd)
+  // Symlinks in /dev to a chip node, e.g. a udev rule's "/dev/tactors" -> "/dev/gpiochip1".
+  std::map<std::string, std::string> links;
   int64_t now_us = 0;                // the fake clock the changes are stamped with
   bool fail_writes = false;          // SET_LINE_VALUES fails with EIO
   int write_attempts = 0;
   int max_active = 0;  // most lines active (motor on) at once, after any request or write
   int chip_opens = 0;
 
-  // One chip, gpiochip0 "pinctrl-bcm2711" with 58 free lines, and nothing recorded.
+  // One chip, gpiochip0 "pinctrl-bcm2711" with 58 free lines, no links, and nothing recorded.
   void Reset();
   // Sets a line's physical level; a change on chip 0 is recorded in `changes` at now_us.
   void SetLevel(unsigned chip, unsigned offset, int level);
