@@ -50,11 +50,9 @@ Status NoPiHeaderChip() {
     if (!labels.empty()) labels += ", ";
     labels += label;
   }
-  return Status::NotFound("tactors.chip = \"auto\": no Raspberry Pi header chip found (looked for "
-                          "the labels " +
-                          labels +
-                          "; run `gpiodetect` and set tactors.chip to the chip the tactors are "
-                          "wired to)");
+  return Status::NotFound("tactors.chip = \"auto\": no Raspberry Pi header chip found (looked "
+                          "for the labels " + labels + "; run `gpiodetect` and set tactors.chip "
+                          "to the chip the tactors are wired to)");
 }
 
 namespace {

@@ -110,8 +110,7 @@ Chip FindChipByLabel(Match matches, std::string* denied) {
 }
 
 Status PermissionDenied(const std::string& path) {
-  return Status::PermissionDenied("cannot open " + path + ": permission denied " +
-                                  kPermissionHint);
+  return Status::PermissionDenied("cannot open " + path + ": permission denied " + kPermissionHint);
 }
 
 // The same codes and messages as the libgpiod 1.6 backend for the same failures. `denied` is a
@@ -145,8 +144,8 @@ Result<Chip> OpenChip(const std::string& chip) {
   }
   std::string denied;
   if (!IsNumber(chip) && !IsPath(chip)) {
-    Chip found = FindChipByLabel([&chip](const std::string& label) { return label == chip; },
-                                 &denied);
+    Chip found =
+        FindChipByLabel([&chip](const std::string& label) { return label == chip; }, &denied);
     if (found != nullptr) return found;
   }
   errno = 0;
@@ -247,9 +246,8 @@ Result<std::unique_ptr<GpiodTactors>> GpiodTactors::Open(const GpioLinesConfig& 
     ChipInfo info(gpiod_chip_get_info(impl->chip));
     if (info == nullptr) {
       const int err = errno;
-      return Status::FromErrno(err, "cannot read gpio chip '" + config.chip +
-                                        "': " + std::generic_category().message(err) + " " +
-                                        kChipHint);
+      return Status::FromErrno(err, "cannot read gpio chip '" + config.chip + "': " +
+                                        std::generic_category().message(err) + " " + kChipHint);
     }
     impl->chip_name = gpiod_chip_info_get_name(info.get());
     chip_lines = static_cast<unsigned>(gpiod_chip_info_get_num_lines(info.get()));

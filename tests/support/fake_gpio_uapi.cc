@@ -12,8 +12,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <climits>
 #include <cerrno>
+#include <climits>
 #include <cstdarg>
 #include <cstdint>
 #include <cstdio>
@@ -436,8 +436,9 @@ int V2RequestIoctl(const File& file, unsigned int request, void* arg) {
       for (unsigned i = 0; i < count; ++i) {
         const Line& line = K().chips[r.chip].lines[r.offsets[i]];
         if (((w.mask >> i) & 1) != 0) {
-          K().SetLevel(r.chip, r.offsets[i], static_cast<int>((values->bits >> i) & 1) ^
-                                                 static_cast<int>(line.active_low));
+          K().SetLevel(
+              r.chip, r.offsets[i],
+              static_cast<int>((values->bits >> i) & 1) ^ static_cast<int>(line.active_low));
         }
         w.values[i] = static_cast<uint8_t>(line.level ^ line.active_low);
       }

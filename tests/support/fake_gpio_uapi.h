@@ -110,13 +110,13 @@ struct Kernel {
   std::vector<Write> writes;
   std::vector<LevelChange> changes;  // chip 0 only
   std::map<int, File> files;         // fake fds (each backed by a real /dev/null fd)
-  // Symlinks in /dev to a chip node, e.g. a udev rule's "/dev/tactors" -> "/dev/gpiochip1".
-  std::map<std::string, std::string> links;
   int64_t now_us = 0;                // the fake clock the changes are stamped with
-  bool fail_writes = false;          // SET_LINE_VALUES fails with EIO
+  bool fail_writes = false;          // SET_LINE_VALUES (v1 and v2) fails with EIO
   int write_attempts = 0;
   int max_active = 0;  // most lines active (motor on) at once, after any request or write
   int chip_opens = 0;
+  // Symlinks in /dev to a chip node, e.g. a udev rule's "/dev/tactors" -> "/dev/gpiochip1".
+  std::map<std::string, std::string> links;
 
   // One chip, gpiochip0 "pinctrl-bcm2711" with 58 free lines, no links, and nothing recorded.
   void Reset();
