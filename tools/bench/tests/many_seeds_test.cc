@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fs/bench/bench.h"
@@ -77,7 +78,10 @@ Pooled ReplayClass(const std::string& name, const std::string& clipgen_args) {
     double sum = 0;
     for (double e : pool.errors) sum += e;
     pool.mean = sum / static_cast<double>(pool.errors.size());
-    pool.p90 = firmware::SampleQuantile(pool.errors, 0.9);
+    // Copied by range, not by vector's copy constructor: GCC 14 at -O3 (Debian 13) sees a null
+    // dereference in the inlined copy constructor that cannot happen (-Wnull-dereference).
+    std::vector<double> copy(pool.errors.begin(), pool.errors.end());
+    pool.p90 = firmware::SampleQuantile(std::move(copy), 0.9);
   }
   std::string per_seed;
   for (double m : pool.seed_means) per_seed += " " + std::to_string(m).substr(0, 5);
