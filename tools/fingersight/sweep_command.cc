@@ -56,6 +56,8 @@ Command AddSweep(CLI::App& app) {
   auto args = std::make_shared<SweepArgs>();
   CLI::App* cmd = app.add_subcommand(
       "sweep", "the paper's h x k sweep over clips with ground truth: tables and a plot");
+  // Help is --help alone here: CLI11 2.4 (Debian 13) refuses --h beside the default -h.
+  cmd->set_help_flag("--help", "Print this help message and exit");
   cmd->add_option("--clips", args->options.clips, "videos (truth: the same path with .csv)")
       ->required();
   cmd->add_option("--truth", args->options.truths, "truth CSVs, one per clip, in order");
