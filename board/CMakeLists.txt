@@ -17,4 +17,5 @@ endif()
 install(FILES rpi4.toml DESTINATION /etc/fingersight RENAME fingersight.toml)
 install(FILES rpi4/fingersight.service DESTINATION lib/systemd/system)
 install(FILES rpi4/99-fingersight.rules DESTINATION lib/udev/rules.d)
-install(FILES rpi4.toml rpi4/config.txt DESTINATION share/doc/fingersight/board)
+# The Pi 5 profile beside it: on a Pi 5, copy it over /etc/fingersight/fingersight.toml.
+install(FILES rpi4.toml rpi5.toml rpi4/config.txt DESTINATION share/doc/fingersight/board)

@@ -220,6 +220,24 @@ TEST(Config, EachKeysValueIsItsOwnFieldAndRoundTripsThroughSet) {
   }
 }
 
+TEST(Config, ThePi5ProfileFindsTheHeaderChipByLabelOnTheSamePins) {
+  Config pi4;
+  Config pi5;
+  ASSERT_TRUE(LoadConfigFile(pi4, FS_BOARD_PROFILE).ok());
+  ASSERT_TRUE(LoadConfigFile(pi5, FS_BOARD_PROFILE_PI5).ok());
+  EXPECT_EQ(pi5.tactors.chip, "auto");  // pinctrl-rp1 (drivers: the auto lookup's tests)
+  EXPECT_EQ(pi5.tactors.offsets, pi4.tactors.offsets);
+  EXPECT_EQ(pi5.tactors.active_low, pi4.tactors.active_low);
+  EXPECT_EQ(pi5.camera.source, CameraSource::kLibcamera);
+  // Everything else as the Pi 4's: the two files differ in the chip alone.
+  std::map<std::string, std::string> a;
+  std::map<std::string, std::string> b;
+  for (const auto& [key, value] : KeyValues(pi4)) a[std::string(key)] = value;
+  for (const auto& [key, value] : KeyValues(pi5)) b[std::string(key)] = value;
+  b["tactors.chip"] = a["tactors.chip"];
+  EXPECT_EQ(a, b);
+}
+
 TEST(Config, TheBoardProfilesValuesAreWhatItSays) {
   Config c;
   ASSERT_TRUE(LoadConfigFile(c, FS_BOARD_PROFILE).ok());

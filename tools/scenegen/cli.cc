@@ -236,6 +236,9 @@ Status ParseArgs(const std::vector<std::string>& args, Options& out, bool& help)
 }
 
 Status WriteClip(const Options& options, ContactInfo* contact) {
+  // The scene first: a refused plan (or no photos) leaves no empty clip behind.
+  auto scene = Scene::Make(options);
+  if (!scene.ok()) return scene.status();
   std::ofstream csv(options.truth);
   if (!csv) {
     return Status::PermissionDenied("cannot write " + options.truth +
@@ -247,8 +250,6 @@ Status WriteClip(const Options& options, ContactInfo* contact) {
     return Status::PermissionDenied("cannot write " + options.out +
                                     " (check that its folder exists and is writable)");
   }
-  auto scene = Scene::Make(options);
-  if (!scene.ok()) return scene.status();
   if (contact) *contact = (*scene)->contact();
   csv << bench::kTruthCsvHeader << '\n';
   Frame frame;
