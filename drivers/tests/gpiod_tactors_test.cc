@@ -361,19 +361,28 @@ TEST_F(GpiodTactorsTest, SetAndAllOffAllocateNothing) {
   EXPECT_EQ(K().writes.size(), 1u + 2000u + kMixedRequests);
 }
 
+// Opens `config` with tactors.chip = `chip` and expects it to land on gpiochip1, in one request.
+std::unique_ptr<Tactors> OpenOnChip1(GpioLinesConfig config, const char* chip) {
+  K().requests.clear();
+  config.chip = chip;
+  auto tactors = OpenOrDie(config);
+  if (tactors == nullptr) return nullptr;
+  EXPECT_EQ(tactors->chip_name(), "gpiochip1");
+  EXPECT_EQ(K().requests.size(), 1u);
+  if (!K().requests.empty()) {
+    EXPECT_EQ(K().requests[0].chip, 1u);
+  }
+  return tactors;
+}
+
 TEST_F(GpiodTactorsTest, OpensTheChipByNamePathLabelOrNumber) {
   K().chips.push_back({"raspberrypi-exp-gpio", std::vector<fake::Line>(8), false});
   GpioLinesConfig config = ActiveHigh();
   config.offsets = {0, 1, 2, 3};
   for (const char* chip : {"gpiochip1", "/dev/gpiochip1", "raspberrypi-exp-gpio", "1"}) {
     SCOPED_TRACE(chip);
-    K().requests.clear();
-    config.chip = chip;
-    auto tactors = OpenOrDie(config);
+    auto tactors = OpenOnChip1(config, chip);
     ASSERT_NE(tactors, nullptr);
-    EXPECT_EQ(tactors->chip_name(), "gpiochip1");
-    ASSERT_EQ(K().requests.size(), 1u);
-    EXPECT_EQ(K().requests[0].chip, 1u);
     ASSERT_TRUE(tactors->Set(kDown, true, 0));
     EXPECT_EQ(Line(2, 1).level, 1);
   }
@@ -391,13 +400,7 @@ TEST_F(GpiodTactorsTest, OpensAChipThroughAUdevSymlinkByPathOrName) {
   config.offsets = {0, 1, 2, 3};
   for (const char* chip : {"/dev/fingersight-gpio", "fingersight-gpio"}) {
     SCOPED_TRACE(chip);
-    K().requests.clear();
-    config.chip = chip;
-    auto tactors = OpenOrDie(config);
-    ASSERT_NE(tactors, nullptr);
-    EXPECT_EQ(tactors->chip_name(), "gpiochip1");
-    ASSERT_EQ(K().requests.size(), 1u);
-    EXPECT_EQ(K().requests[0].chip, 1u);
+    EXPECT_NE(OpenOnChip1(config, chip), nullptr);
   }
 }
 
