@@ -63,7 +63,9 @@ ToolField CheckToolParams(const ToolParams& p) {
     return ToolField::kEdgeMaxFraction;
   }
   if (p.edge_frames < 1 || p.edge_frames > ToolParams::kMaxPersist) return ToolField::kEdgeFrames;
-  if (p.tip_radius_px < 1 || p.tip_radius_px > ToolParams::kMaxTipRadiusPx) return ToolField::kTipRadiusPx;
+  if (p.tip_radius_px < 1 || p.tip_radius_px > ToolParams::kMaxTipRadiusPx) {
+    return ToolField::kTipRadiusPx;
+  }
   return ToolField::kNone;
 }
 
