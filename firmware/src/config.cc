@@ -424,6 +424,21 @@ const std::vector<Binding>& Bindings() {
       IntKey("camera.settle_ms", 0, 10000,
              "exposure/white_balance = lock: how long the automatics run before they are held",
              FS_FIELD(camera.controls.settle_ms)),
+      IntKey("state.pulse_ms", 0, 250,
+             "each pulse of the ring's state patterns (0: twice guidance.pulse_ms, >= 200)",
+             FS_FIELD(state.pulse_ms)),
+      IntKey("state.gap_ms", 10, 1000, "gap between the pulses of a state pattern",
+             FS_FIELD(state.gap_ms)),
+      BoolKey("state.tool_events", "tool mode: play tool_found / tool_lost",
+              FS_FIELD(state.tool_events)),
+      IntKey("state.lost_after_ms", 0, 60000,
+             "camera_lost once no frame came this long (shorter: the lines are only silenced)",
+             FS_FIELD(state.lost_after_ms)),
+      IntKey("state.lost_repeat_ms", 1000, 600000,
+             "camera_lost again this often while the camera stays away",
+             FS_FIELD(state.lost_repeat_ms)),
+      IntKey("state.found_frames", 1, 300, "tool_found after the tool is seen this many frames",
+             FS_FIELD(state.found_frames)),
       IntKey("loop.watchdog_ms", 0, 10000,
              "tactors off if the loop shows no sign of life this long (0: off)",
              FS_FIELD(loop.watchdog_ms)),
@@ -649,6 +664,20 @@ Status Validate(const Config& config) {
   }
   if (config.guidance.pulse_ms > config.tactors.max_on_ms) {
     return Status::InvalidArgument("guidance.pulse_ms must not exceed tactors.max_on_ms");
+  }
+  if (config.state.pulse_ms > config.tactors.max_on_ms) {
+    return Status::InvalidArgument("state.pulse_ms must not exceed tactors.max_on_ms");
+  }
+  // A state pattern must never be taken for a cue to move: its pulses are the long ones.
+  const int state_pulse_ms =
+      Resolved(config.state, config.guidance.pulse_ms, config.tactors.max_on_ms).pulse_ms;
+  if (2 * state_pulse_ms < 3 * config.guidance.pulse_ms) {
+    return Status::InvalidArgument(
+        "state.pulse_ms (" + std::to_string(state_pulse_ms) +
+        " ms) must be at least 1.5 times guidance.pulse_ms (" +
+        std::to_string(config.guidance.pulse_ms) +
+        " ms), so the ring's own patterns feel unlike a cue to move: shorten guidance.pulse_ms "
+        "or raise state.pulse_ms and tactors.max_on_ms");
   }
   const CameraConfig& camera = config.camera;
   if (camera.width % 2 != 0 || camera.height % 2 != 0) {

@@ -60,13 +60,17 @@ Loop::Loop(const Config& config, drivers::FrameSource& source, drivers::TactorOu
     : config_(config),
       source_(source),
       scheduler_(tactors, int64_t{config.tactors.max_on_ms} * 1000),
+      ring_(Resolved(config.state, config.guidance.pulse_ms, config.tactors.max_on_ms),
+            config.guidance.mode, config.guidance.lost_ms),
       records_(records) {}
 
 Result<std::unique_ptr<Loop>> Loop::Create(const Config& config, drivers::FrameSource& source,
                                            drivers::TactorOutput& tactors,
-                                           std::span<FrameRecord> records) {
+                                           std::span<FrameRecord> records,
+                                           std::span<PatternStart> starts) {
   const drivers::SourceInfo& info = source.info();
   std::unique_ptr<Loop> loop(new Loop(config, source, tactors, records));
+  loop->scheduler_.set_start_log(starts);
   FS_TRY(loop->pipeline_.Start(info.width, info.height, config, info.name));
   loop->period_us_ = info.fps > 0 ? static_cast<int64_t>(1e6 / info.fps + 0.5) : int64_t{33'333};
   return loop;
@@ -83,18 +87,20 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
                  LoopObserver* observer) {
   LoopObserver quiet;
   if (observer == nullptr) observer = &quiet;
+  observer_ = observer;
   const drivers::SourceInfo& info = source_.info();
   const bool is_file = info.frame_count >= 0;
 
-  origin_us_ = MonotonicUs();
-  heartbeat_us_.store(0);
+  origin_us_ = options.origin_us > 0 ? options.origin_us : MonotonicUs();
+  const int64_t start_us = MonotonicUs() - origin_us_;  // > 0 after a wait for the camera
+  heartbeat_us_.store(start_us);
   TactorThread tactor_thread(
       scheduler_, origin_us_, /*poll_us=*/1000,
       TactorGuards{&stop, &heartbeat_us_, options.watchdog_us, config_.tactors.rt_priority});
   tactor_thread.Start();
   realtime_priority_ = tactor_thread.realtime_priority();
   state_ = LoopState::kStarting;
-  last_frame_us_ = 0;
+  last_frame_us_ = start_us;
   tactor_failures_seen_ = 0;
   tactor_fault_last_us_ = -1;
   observer->Ready();
@@ -105,8 +111,11 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     int64_t now = MonotonicUs() - origin_us_;
     heartbeat_us_.store(now, std::memory_order_relaxed);
     if (options.run_for_us > 0 && now >= options.run_for_us) break;
+    ServeCommands(now);
 
     if (state_ == LoopState::kRestarting) {
+      Submit(ring_.OnNoFrame(now, fault_since_us_), now);
+      observer->Idle(now);
       if (now < next_restart_us_) {
         SleepUntilUs(origin_us_ + std::min(next_restart_us_, now + 50'000));
         continue;
@@ -185,6 +194,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
   }
 
   stopped_us_ = MonotonicUs() - origin_us_;
+  observer_ = nullptr;  // nothing is played from here on
   tactor_thread.Stop();  // joins, then every line off
   tactor_counters_ = tactor_thread.counters();
   state_ = LoopState::kStopped;
@@ -197,14 +207,33 @@ int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   FrameRecord& record = records_written_ < records_.size() ? records_[records_written_++] : scratch;
   const Decision d = pipeline_.Process(ToYuvView(frame), index_++, t_us, record);
   ++counters_.frames;
-  if (d.cue != Cue::kNone) {
-    if (scheduler_.Submit(d.pattern, t_us)) {
-      ++counters_.cues;
-    } else {
+  const Outgoing out = ring_.OnFrame(d, record.tool != vision::ToolState::kNone, t_us);
+  record.state = out.state;
+  Submit(out, t_us);
+  return MonotonicUs() - start;
+}
+
+void Loop::Submit(const Outgoing& out, int64_t t_us) {
+  for (const Pattern& p : out.list()) {
+    if (!scheduler_.Submit(p, t_us)) {
       ++counters_.queue_full;
+    } else if (p.priority == CuePriority::kState) {
+      ++counters_.state_patterns;
+      if (observer_ != nullptr) observer_->StatePlayed(static_cast<Cue>(p.cue), t_us);
+    } else {
+      ++counters_.cues;
     }
   }
-  return MonotonicUs() - start;
+}
+
+void Loop::ServeCommands(int64_t now_us) {
+  Command c;
+  while (commands_.Pop(c)) {
+    ++counters_.commands;
+    const Outgoing out = ring_.OnCommand(c, now_us);
+    if (c == Command::kModeToggle) pipeline_.SetMode(ring_.mode());
+    Submit(out, now_us);
+  }
 }
 
 void Loop::HandleNoFrame(drivers::ReadResult result, std::string_view defect,
@@ -236,6 +265,9 @@ void Loop::HandleNoFrame(drivers::ReadResult result, std::string_view defect,
                                                    : source_.last_error());
     }
   }
+  // After the silence: the state pattern survives it (Scheduler::Silence).
+  Submit(ring_.OnNoFrame(now_us, fault_since_us_), now_us);
+  observer->Idle(now_us);
   if (result != drivers::ReadResult::kTimeout || now_us - last_frame_us_ >= options.restart_us) {
     state_ = LoopState::kRestarting;
     // A camera that fails again after a restart that worked (broken frames, say) is backed off
@@ -259,6 +291,7 @@ void Loop::WatchTactors(const TactorThread& tactor_thread, int64_t now_us, LoopO
   } else if (tactor_fault_last_us_ >= 0 && now_us - tactor_fault_last_us_ >= kTactorQuietUs) {
     tactor_fault_last_us_ = -1;
     observer->Recovered("tactor writes work again, guiding");
+    Submit(ring_.OnTactorsBack(now_us), now_us);
   }
 }
 

@@ -27,12 +27,16 @@ Status WriteFile(const std::string& path, Write write) {
 
 }  // namespace
 
-Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges) {
-  return WriteFile(path, [edges](std::FILE* out) {
-    std::fputs("t_us,tactor,state\n", out);
+Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges,
+                    std::span<const PatternStart> starts) {
+  return WriteFile(path, [edges, starts](std::FILE* out) {
+    std::fputs("t_us,tactor,state,pattern\n", out);
+    size_t s = 0;  // both are in time order: the pattern of an edge is the last start before it
     for (const drivers::Edge& e : edges) {
-      std::fprintf(out, "%lld,%s,%d\n", static_cast<long long>(e.t_us), TactorName(e.line),
-                   e.on ? 1 : 0);
+      while (s < starts.size() && starts[s].t_us <= e.t_us) ++s;
+      const char* pattern = s > 0 ? CueName(static_cast<Cue>(starts[s - 1].cue)) : "none";
+      std::fprintf(out, "%lld,%s,%d,%s\n", static_cast<long long>(e.t_us), TactorName(e.line),
+                   e.on ? 1 : 0, pattern);
     }
   });
 }
@@ -41,7 +45,8 @@ Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> recor
                      std::span<const double> err_px) {
   return WriteFile(path, [records, err_px](std::FILE* out) {
     std::fputs(
-        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue", out);
+        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue,state",
+        out);
     std::fputs(err_px.empty() ? "\n" : ",err_px\n", out);
     for (size_t i = 0; i < records.size(); ++i) {
       const FrameRecord& r = records[i];
@@ -54,7 +59,8 @@ Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> recor
       } else {
         std::fputs("0,-1,-1,0,", out);
       }
-      std::fprintf(out, "%d,%s,%s", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue));
+      std::fprintf(out, "%d,%s,%s,%s", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue),
+                   CueName(r.state));
       if (!err_px.empty()) {
         const double e = i < err_px.size() ? err_px[i] : -1.0;
         if (e >= 0) {

@@ -25,13 +25,18 @@ vision::InitError Pipeline::Init(int width, int height, const Config& config,
   config_ = config;
   width_ = width;
   height_ = height;
-  // Red held by the hand is a tool-mode idea: in reach mode no tool is held, and a target that
-  // the finger homes in on stays put in the frame while the world around it moves.
-  vision::AnalyzerParams vision = config.vision;
-  vision.target.exclude_held &= config.guidance.mode == Mode::kTool;
-  const vision::InitError e = analyzer_.Init(width, height, vision, arena);
-  if (e == vision::InitError::kNone) Reset();
+  const vision::InitError e = analyzer_.Init(width, height, config.vision, arena);
+  if (e == vision::InitError::kNone) SetMode(config.guidance.mode);
   return e;
+}
+
+// Red held by the hand is a tool-mode idea: in reach mode no tool is held, and a target that the
+// finger homes in on stays put in the frame while the world around it moves.
+void Pipeline::SetMode(Mode mode) {
+  config_.guidance.mode = mode;
+  analyzer_.SetExcludeHeld(config_.vision.target.exclude_held && mode == Mode::kTool);
+  policy_.emplace(config_.guidance, config_.contact,
+                  ToolOrigin{config_.vision.tool.hand, config_.vision.tool.entry}, width_, height_);
 }
 
 void Pipeline::Reset() {

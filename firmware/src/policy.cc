@@ -79,6 +79,26 @@ const char* CueName(Cue cue) {
       return "roll_left";
     case Cue::kRollRight:
       return "roll_right";
+    case Cue::kReady:
+      return "ready";
+    case Cue::kCameraLost:
+      return "camera_lost";
+    case Cue::kCameraBack:
+      return "camera_back";
+    case Cue::kToolFound:
+      return "tool_found";
+    case Cue::kToolLost:
+      return "tool_lost";
+    case Cue::kPaused:
+      return "paused";
+    case Cue::kResumed:
+      return "resumed";
+    case Cue::kModeTool:
+      return "mode_tool";
+    case Cue::kModeReach:
+      return "mode_reach";
+    case Cue::kFault:
+      return "fault";
   }
   return "none";
 }

@@ -10,8 +10,11 @@
 
 namespace fs::firmware {
 
-std::array<double, 2> NominalPulseWidthsMs(const Config& config) {
-  return {static_cast<double>(config.guidance.pulse_ms), kAlertPulseUs / 1000.0};
+std::array<double, 3> NominalPulseWidthsMs(const Config& config) {
+  const StateParams state =
+      Resolved(config.state, config.guidance.pulse_ms, config.tactors.max_on_ms);
+  return {static_cast<double>(config.guidance.pulse_ms), kAlertPulseUs / 1000.0,
+          static_cast<double>(state.pulse_ms)};
 }
 
 double SampleQuantile(std::vector<double> v, double q) {

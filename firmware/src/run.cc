@@ -15,6 +15,7 @@
 #include "fs/firmware/safety.h"
 #include "fs/firmware/service.h"
 #include "fs/firmware/summary.h"
+#include "fs/firmware/tactor_thread.h"
 #include "fs/vision/image.h"
 
 namespace fs::firmware {
@@ -65,6 +66,80 @@ void LogStopped(std::FILE* log, const Loop& loop) {
       static_cast<unsigned long long>(c.stalls), static_cast<unsigned long long>(c.restarts),
       static_cast<double>(loop.process_ns().Quantile(0.5)) / 1e6,
       static_cast<double>(loop.process_ns().Quantile(0.99)) / 1e6);
+}
+
+// A camera that failed to open but may yet come: not plugged in, not enumerated yet, held by
+// another program. Anything else (a size the camera cannot take, a module built for another
+// libcamera) is the deployer's to fix, and `run` exits with it.
+bool WorthWaitingFor(const Status& s) {
+  return s.code() == StatusCode::kNotFound || s.code() == StatusCode::kUnavailable ||
+         s.code() == StatusCode::kPermissionDenied;
+}
+
+// Camera retries back off from 250 ms, doubling to 5 s: a camera plugged in is running within
+// about 5 s, and a board without one does not spin.
+constexpr int64_t kFirstRetryUs = 250'000;
+constexpr int64_t kMaxRetryUs = 5'000'000;
+
+// No camera at start: the ring keeps looking (issue: a service that never gives up). The wearer
+// feels camera_lost at once and every state.lost_repeat_ms; the service manager gets READY (the
+// service runs and does its job, looking for the camera), a STATUS saying why it waits, and its
+// watchdog petted from this loop; the log gets one line, not one per try. Returns the camera, or
+// nullptr when a stop signal or --for ended the wait. `starts` logs the patterns played.
+Result<std::unique_ptr<drivers::FrameSource>> WaitForCamera(
+    const Config& config, Status first, drivers::TactorOutput& tactors, int64_t origin_us,
+    int64_t run_for_us, const std::atomic<bool>& stop, ServiceObserver& observer,
+    std::FILE* log, std::span<PatternStart> starts, size_t& starts_used) {
+  Scheduler scheduler(tactors, int64_t{config.tactors.max_on_ms} * 1000);
+  scheduler.set_start_log(starts);
+  TactorThread thread(scheduler, origin_us, /*poll_us=*/1000,
+                      TactorGuards{&stop, nullptr, 0, config.tactors.rt_priority});
+  thread.Start();
+  RingState ring(Resolved(config.state, config.guidance.pulse_ms, config.tactors.max_on_ms),
+                 config.guidance.mode, config.guidance.lost_ms);
+  if (log != nullptr) {
+    std::fprintf(log,
+                 "fingersight: waiting for the camera: %s (trying again every %.0f s at most; "
+                 "the wearer feels camera_lost every %.0f s)\n",
+                 first.message().c_str(), static_cast<double>(kMaxRetryUs) / 1e6,
+                 config.state.lost_repeat_ms / 1000.0);
+    std::fflush(log);
+  }
+  observer.Waiting(first.message());
+  int64_t backoff = kFirstRetryUs;
+  int64_t next_try = backoff;
+  std::unique_ptr<drivers::FrameSource> source;
+  while (!stop.load(std::memory_order_relaxed)) {
+    const int64_t now = MonotonicUs() - origin_us;
+    if (run_for_us > 0 && now >= run_for_us) break;
+    // Since "forever": the camera was never there, so camera_lost plays at once.
+    for (const Pattern& p : ring.OnNoFrame(now, now - int64_t{config.state.lost_after_ms} * 1000)
+                                .list()) {
+      if (scheduler.Submit(p, now)) observer.StatePlayed(static_cast<Cue>(p.cue), now);
+    }
+    observer.Idle(now);
+    if (now >= next_try) {
+      Result<std::unique_ptr<drivers::FrameSource>> opened = OpenCameraSource(config);
+      if (opened.ok()) {
+        source = std::move(opened.value());
+        break;
+      }
+      if (!WorthWaitingFor(opened.status())) {
+        thread.Stop();
+        starts_used = scheduler.starts().size();
+        return opened.status();
+      }
+      backoff = std::min(backoff * 2, kMaxRetryUs);
+      next_try = now + backoff;
+    }
+    SleepUntilUs(origin_us + std::min(next_try, now + 100'000));
+  }
+  thread.Stop();  // joins, then every line off: the loop's tactor thread takes over
+  starts_used = scheduler.starts().size();
+  if (source != nullptr && log != nullptr) {
+    std::fprintf(log, "fingersight: the camera is there: %s\n", source->info().name.c_str());
+  }
+  return source;
 }
 
 // --hold-lines: the lines, turned off at the stop, stay requested until the time is up or a stop
@@ -135,9 +210,35 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   drivers::RecordingTactors* recorder = t.recorder;
   EmergencyOffScope armed(*tactors);
 
-  FS_TRY_ASSIGN(std::unique_ptr<drivers::FrameSource> source, OpenCameraSource(config));
-  const drivers::SourceInfo& info = source->info();
   const bool is_file = config.camera.source == CameraSource::kFile;
+  const int64_t origin_us = MonotonicUs();
+  const int64_t run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
+  ServiceObserver observer(options.log);
+  // The edge log's pattern names, for the wait and the loop (about an hour of busy guidance).
+  std::vector<PatternStart> starts(options.edges.empty() ? 0 : size_t{1} << 16);
+  size_t starts_waiting = 0;
+
+  Result<std::unique_ptr<drivers::FrameSource>> opened = OpenCameraSource(config);
+  if (!opened.ok() && !is_file && WorthWaitingFor(opened.status())) {
+    opened = WaitForCamera(config, opened.status(), *tactors, origin_us, run_for_us, stop,
+                           observer, options.log, starts, starts_waiting);
+  }
+  if (!opened.ok()) return opened.status();
+  std::unique_ptr<drivers::FrameSource> source = std::move(opened.value());
+  if (source == nullptr) {  // a stop signal or --for ended the wait
+    observer.Stopping();
+    tactors->AllOff(0);
+    if (options.log != nullptr) {
+      std::fprintf(options.log, "fingersight: stopped while waiting for the camera; all tactors off\n");
+    }
+    if (!options.edges.empty()) {
+      FS_TRY(WriteEdgeLog(options.edges, recorder->edges(),
+                          std::span<const PatternStart>(starts).first(starts_waiting)));
+    }
+    HoldLines(options, stop);
+    return {};
+  }
+  const drivers::SourceInfo& info = source->info();
 
   std::vector<FrameRecord> records;
   if (!options.csv.empty()) {
@@ -145,15 +246,16 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     records.resize(info.frame_count > 0 ? static_cast<size_t>(info.frame_count) + 16 : 54000);
   }
   std::unique_ptr<Loop> loop;
-  FS_TRY_ASSIGN(loop, Loop::Create(config, *source, *tactors, records));
+  FS_TRY_ASSIGN(loop, Loop::Create(config, *source, *tactors, records,
+                                   std::span(starts).subspan(starts_waiting)));
 
   LoopOptions lo;
   lo.pace_at_fps = is_file;
   lo.restart_us = int64_t{config.camera.restart_ms} * 1000;
   lo.watchdog_us = int64_t{config.loop.watchdog_ms} * 1000;
-  lo.run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
+  lo.run_for_us = run_for_us;
   lo.rewind_at_end = options.loop_video;
-  ServiceObserver observer(options.log);
+  lo.origin_us = origin_us;
   if (options.log != nullptr) {
     std::fprintf(options.log, "fingersight: guiding with %s, %dx%d at %.1f fps, tactors on %s\n",
                  info.name.c_str(), info.width, info.height, info.fps, t.name.c_str());
@@ -173,7 +275,12 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
     }
   }
   if (!options.edges.empty()) {  // checked at the start: the recording backend is open
-    if (Status s = WriteEdgeLog(options.edges, recorder->edges()); !s.ok()) return s;
+    const size_t logged = starts_waiting + loop->pattern_starts().size();
+    if (Status s = WriteEdgeLog(options.edges, recorder->edges(),
+                                std::span<const PatternStart>(starts).first(logged));
+        !s.ok()) {
+      return s;
+    }
   }
   if (!options.csv.empty()) {
     const std::span<const FrameRecord> written(records.data(), loop->records_written());

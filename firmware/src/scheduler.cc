@@ -68,6 +68,7 @@ void Scheduler::DriveAllOff(int64_t t_us) {
 
 void Scheduler::Start(const Pending& p) {
   ++counters_.started;
+  if (starts_logged_ < start_log_.size()) start_log_[starts_logged_++] = {p.start_us, p.pattern.cue};
   pattern_ = p.pattern;
   active_ = pattern_.count > 0;
   step_ = 0;
@@ -137,6 +138,22 @@ int64_t Scheduler::NextDue() const {
 void Scheduler::DiscardQueued() {
   Pending discard;
   while (queue_.Pop(discard)) {
+  }
+}
+
+void Scheduler::Silence(int64_t now_us) {
+  // A state pattern already playing is no cue computed from the camera: it plays on (it may be
+  // the very "camera lost" the loop queued just before this silence was served).
+  if (!(active_ && pattern_.priority == CuePriority::kState)) {
+    active_ = false;
+    line_on_ = -1;
+    DriveAllOff(now_us);
+  }
+  Pending p;
+  while (queue_.Pop(p)) {
+    if (p.pattern.priority != CuePriority::kState || !output_ok_) continue;
+    if (active_) ++counters_.preempted;
+    Start({p.pattern, std::max(p.start_us, now_us)});
   }
 }
 

@@ -39,6 +39,20 @@ void ServiceObserver::Recovered(std::string_view what) {
   sd_notify(0, "STATUS=guiding");
 }
 
+void ServiceObserver::StatePlayed(Cue state, int64_t t_us) {
+  if (log_ != nullptr) {
+    std::fprintf(log_, "fingersight: %.2f s: the wearer felt %s\n",
+                 static_cast<double>(t_us) / 1e6, CueName(state));
+  }
+  if (state == Cue::kPaused) sd_notify(0, "STATUS=paused by the wearer");
+  if (state == Cue::kResumed) sd_notify(0, "STATUS=guiding");
+}
+
+void ServiceObserver::Waiting(std::string_view why) {
+  const std::string line(why);
+  sd_notifyf(0, "READY=1\nSTATUS=waiting for the camera: %s", line.c_str());
+}
+
 void ServiceObserver::Stopping() { sd_notify(0, "STOPPING=1"); }
 
 }  // namespace fs::firmware

@@ -29,7 +29,7 @@ void TactorThread::Run() {
   while (!stop_.load(std::memory_order_acquire)) {
     const int64_t now = MonotonicUs() - origin_us_;
     if (silence_.exchange(false, std::memory_order_acq_rel)) {
-      scheduler_.Stop(now);
+      scheduler_.Silence(now);
       ++counters_.silenced;
     }
     if (!stop_seen && guards_.stop_requested != nullptr &&

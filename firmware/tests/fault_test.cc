@@ -13,6 +13,9 @@
 namespace fs::testing {
 namespace {
 
+using firmware::Cue;
+using firmware::CueName;
+
 bool Contains(const std::string& text, const char* part) {
   return text.find(part) != std::string::npos;
 }
@@ -28,9 +31,11 @@ void ExpectSafeAndBack(const FaultResult& r) {
   EXPECT_GE(r.first_on_after_us, 0) << "guidance did not come back after the fault";
 }
 
-// Camera faults: the lines go off at once and stay off until the camera is back.
+// Camera faults: the lines go off at once and no cue turns one on until the camera is back; the
+// only pattern the wearer may feel meanwhile is the ring's own camera_lost.
 void ExpectSilentThroughout(const FaultResult& r) {
-  EXPECT_EQ(r.on_edges_in_fault, 0) << "a line turned on while the fault lasted";
+  EXPECT_EQ(r.on_edges_in_fault, 0) << "a cue turned a line on while the fault lasted";
+  for (Cue c : r.states_in_fault) EXPECT_EQ(c, Cue::kCameraLost) << CueName(c);
   EXPECT_LE(r.longest_on_us, 250'000) << "the scheduler's on-time cap";
   ASSERT_EQ(r.recoveries.size(), 1u);
   EXPECT_EQ(r.recoveries[0], "camera back, guiding again");
@@ -41,6 +46,7 @@ TEST(Faults, AShortCameraStallSilencesTheRingWithoutARestart) {
   const FaultResult r = RunFault(Fault::kStall);
   ExpectSafeAndBack(r);
   ExpectSilentThroughout(r);
+  EXPECT_TRUE(r.states_in_fault.empty()) << "a 0.5 s hiccup is silence, not camera_lost";
   EXPECT_EQ(r.loop.stalls, 1u);
   EXPECT_GE(r.loop.timeouts, 1u);
   EXPECT_EQ(r.loop.restarts, 0u);
@@ -52,6 +58,8 @@ TEST(Faults, ALongStallRestartsTheCamera) {
   const FaultResult r = RunFault(Fault::kLongStall);
   ExpectSafeAndBack(r);
   ExpectSilentThroughout(r);
+  // 1.6 s without frames: the wearer is told once (state.lost_after_ms, 1 s), then camera_back.
+  EXPECT_EQ(r.states_in_fault, std::vector<Cue>{Cue::kCameraLost});
   EXPECT_EQ(r.loop.stalls, 1u);
   EXPECT_GE(r.loop.restarts, 1u);
   ASSERT_EQ(r.faults.size(), 1u);
@@ -156,7 +164,12 @@ TEST(Faults, AnOverrunStormIsCountedAndPulsesKeepTheirShape) {
   // neither cut one short (a pre-empting cue mid-pulse) nor leave one to the 250 ms cap.
   EXPECT_EQ(r.scheduler.preempted, 0u) << "a pulse was cut short by the next cue";
   EXPECT_EQ(r.scheduler.max_on_cutoffs, 0u) << "a pulse ran into the 250 ms cap";
-  EXPECT_EQ(r.scheduler.dropped, 0u) << "a cue was dropped";
+  // One guidance cue may meet "ready" (700 ms from the first frame, before the storm).
+  EXPECT_LE(r.scheduler.dropped, 1u) << "a cue was dropped";
+  ASSERT_FALSE(r.guidance_widths_in_fault.empty());
+  for (int64_t w : r.guidance_widths_in_fault) {
+    EXPECT_NEAR(static_cast<double>(w), 90'000.0, 5'000.0) << "a storm pulse lost its shape";
+  }
 }
 
 TEST(Faults, AHungLoopTripsTheWatchdogAndNoLineTurnsOnUntilItRuns) {

@@ -290,5 +290,75 @@ TEST(Loop, ACameraThatChangesSizeIsTreatedAsFailed) {
   EXPECT_EQ(loop->counters().errors, 3u);
 }
 
+// The button's commands reach the loop through Post() from another thread (here the observer,
+// on the loop thread, after the frames it counts): what each one started, in order.
+TEST(Loop, PostedCommandsPauseResumeAndSwitchTheModeAndEachIsAnswered) {
+  class Presser final : public LoopObserver {
+   public:
+    void Alive(int64_t) override {
+      ++frames;
+      if (frames == 200 || frames == 330) ok &= loop->Post(Command::kPauseToggle);
+      if (frames == 460) ok &= loop->Post(Command::kModeToggle);
+    }
+    void StatePlayed(Cue state, int64_t) override { said.push_back(state); }
+    Loop* loop = nullptr;
+    int frames = 0;
+    bool ok = true;
+    std::vector<Cue> said;
+  } presser;
+  // 520 frames, at least 5 ms each: ready (0.7 s) has played before the pause, and the pause
+  // (130 frames, at least 0.65 s) outlasts a guidance repeat (0.5 s).
+  ScriptedCamera camera(Frames(520), 0);
+  std::vector<drivers::Edge> storage(4096);
+  drivers::RecordingTactors recorder(storage);
+  std::vector<PatternStart> starts(512);
+  auto made = Loop::Create({}, camera, recorder, {}, starts);
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  std::unique_ptr<Loop> loop = std::move(made).value();
+  presser.loop = loop.get();
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(loop->Run({.restart_us = 0}, stop, &presser).ok());
+  EXPECT_TRUE(presser.ok);
+  EXPECT_EQ(loop->counters().commands, 3u);
+  EXPECT_EQ(presser.said,
+            (std::vector<Cue>{Cue::kReady, Cue::kPaused, Cue::kResumed, Cue::kModeReach}));
+  EXPECT_EQ(loop->counters().state_patterns, 4u);
+  EXPECT_EQ(loop->ring().mode(), Mode::kReach);
+  // No cue started while paused: from the paused pattern to the resumed one, state patterns only.
+  bool paused = false;
+  int cues_while_paused = 0, cues_otherwise = 0;
+  for (const PatternStart& p : loop->pattern_starts()) {
+    const auto cue = static_cast<Cue>(p.cue);
+    if (cue == Cue::kPaused) paused = true;
+    if (cue == Cue::kResumed) paused = false;
+    if (!IsStateCue(cue)) (paused ? cues_while_paused : cues_otherwise) += 1;
+  }
+  EXPECT_EQ(cues_while_paused, 0);
+  EXPECT_GE(cues_otherwise, 1) << "the scene has a tool and a target: the ring guides";
+  EXPECT_EQ(LinesOnAtEnd(recorder.edges()), 0);
+}
+
+TEST(Loop, ACameraGoneLongerThanTheLostTimeIsSaidOnceAndItsReturnToo) {
+  Config config;
+  config.state.lost_after_ms = 50;
+  class Listener final : public LoopObserver {
+   public:
+    void StatePlayed(Cue state, int64_t) override { said.push_back(state); }
+    std::vector<Cue> said;
+  } listener;
+  // 40 timeouts of 5 ms each: 200 ms without frames, four times lost_after_ms.
+  ScriptedCamera camera(Frames(40) + std::vector<Step>(40, Step::kTimeout) + Frames(40), 0);
+  std::vector<drivers::Edge> storage(4096);
+  drivers::RecordingTactors recorder(storage);
+  auto made = Loop::Create(config, camera, recorder, {});
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  std::unique_ptr<Loop> loop = std::move(made).value();
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(loop->Run({.restart_us = 10'000'000}, stop, &listener).ok());
+  EXPECT_EQ(listener.said,
+            (std::vector<Cue>{Cue::kReady, Cue::kCameraLost, Cue::kCameraBack}));
+  EXPECT_EQ(LinesOnAtEnd(recorder.edges()), 0);
+}
+
 }  // namespace
 }  // namespace fs::firmware

@@ -339,7 +339,24 @@ class RigObserver final : public firmware::LoopObserver {
   bool hung_ = false;
 };
 
+// The pattern that drove an edge at t: the last one started at or before it.
+firmware::Cue PatternAt(const FaultResult& r, int64_t t) {
+  firmware::Cue c = firmware::Cue::kNone;
+  for (const firmware::PatternStart& s : r.starts) {
+    if (s.t_us > t) break;
+    c = static_cast<firmware::Cue>(s.cue);
+  }
+  return c;
+}
+
 void Measure(FaultResult& r) {
+  for (const firmware::PatternStart& s : r.starts) {
+    const auto cue = static_cast<firmware::Cue>(s.cue);
+    if (firmware::IsStateCue(cue) && r.onset_us >= 0 && s.t_us >= r.onset_us &&
+        (r.fault_end_us < 0 || s.t_us < r.fault_end_us)) {
+      r.states_in_fault.push_back(cue);
+    }
+  }
   std::array<int64_t, kTactorCount> on_since{-1, -1, -1, -1};
   unsigned mask = 0;
   bool met = false;
@@ -356,8 +373,9 @@ void Measure(FaultResult& r) {
       mask |= bit;
       on_since[e.line] = e.t_us;
       r.max_lines_on = std::max(r.max_lines_on, std::popcount(mask));
+      const bool state = firmware::IsStateCue(PatternAt(r, e.t_us));
       if (r.all_off_us >= 0 && e.t_us > r.all_off_us &&
-          (r.fault_end_us < 0 || e.t_us < r.fault_end_us)) {
+          (r.fault_end_us < 0 || e.t_us < r.fault_end_us) && !state) {
         ++r.on_edges_in_fault;
       }
       if (r.fault_end_us >= 0 && e.t_us >= r.fault_end_us && r.first_on_after_us < 0) {
@@ -366,7 +384,13 @@ void Measure(FaultResult& r) {
     } else {
       mask &= ~bit;
       if (on_since[e.line] >= 0) {
-        r.longest_on_us = std::max(r.longest_on_us, e.t_us - on_since[e.line]);
+        const int64_t since = on_since[e.line];
+        r.longest_on_us = std::max(r.longest_on_us, e.t_us - since);
+        const firmware::Cue cue = PatternAt(r, since);
+        if (r.onset_us >= 0 && since >= r.onset_us && since < r.fault_end_us &&
+            cue >= firmware::Cue::kUp && cue <= firmware::Cue::kLeft) {
+          r.guidance_widths_in_fault.push_back(e.t_us - since);
+        }
       }
       on_since[e.line] = -1;
       if (met && mask == 0 && r.all_off_us < 0) r.all_off_us = e.t_us;
@@ -392,7 +416,8 @@ FaultResult RunFault(Fault fault, const RigOptions& options) {
   RigObserver observer(fault, options, window, tactors, period_us, stop);
 
   std::unique_ptr<firmware::Loop> loop;
-  auto loop_made = firmware::Loop::Create(config, camera, tactors, {});
+  std::vector<firmware::PatternStart> starts(1 << 12);
+  auto loop_made = firmware::Loop::Create(config, camera, tactors, {}, starts);
   r.status = loop_made.status();
   if (loop_made.ok()) loop = std::move(loop_made).value();
   if (!r.status.ok()) return r;
@@ -413,6 +438,7 @@ FaultResult RunFault(Fault fault, const RigOptions& options) {
   r.faults = observer.faults;
   r.recoveries = observer.recoveries;
   r.edges.assign(recorder.edges().begin(), recorder.edges().end());
+  r.starts.assign(loop->pattern_starts().begin(), loop->pattern_starts().end());
   Measure(r);
   return r;
 }

@@ -51,7 +51,12 @@ struct FaultResult {
   int64_t all_off_us = -1;         // first time at or after the onset every line was off
   int64_t fault_end_us = -1;       // the device is healthy again
   int64_t first_on_after_us = -1;  // the first line on after the fault ended: guidance is back
-  int on_edges_in_fault = 0;       // lines turned on between all_off_us and fault_end_us
+  // Lines turned on between all_off_us and fault_end_us by a cue (guidance, alert, sequence),
+  // and the state patterns that started then (the ring saying camera_lost, say).
+  int on_edges_in_fault = 0;
+  std::vector<firmware::Cue> states_in_fault;
+  // Widths of the guidance pulses that started between onset_us and fault_end_us, us.
+  std::vector<int64_t> guidance_widths_in_fault;
   int max_lines_on = 0;            // at once, over the whole run
   int64_t longest_on_us = 0;       // over the whole run
   int lines_on_at_end = 0;
@@ -62,6 +67,7 @@ struct FaultResult {
   std::vector<std::string> faults;  // what the loop reported, once per episode
   std::vector<std::string> recoveries;
   std::vector<drivers::Edge> edges;  // every physical edge
+  std::vector<firmware::PatternStart> starts;  // every pattern started, in time order
   Status status;
 };
 

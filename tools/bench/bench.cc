@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <optional>
 
 #include "fs/bench/clip_time.h"
 #include "fs/firmware/clock.h"
@@ -122,6 +124,9 @@ void PrintTimeline(std::FILE* out, std::span<const FrameRecord> records, double 
       }
       last_target = r.target;
     }
+    if (r.state != Cue::kNone) {
+      std::fprintf(out, "  %6.2f s  frame %4d  state %s\n", t, r.frame, CueName(r.state));
+    }
     if (r.motion != Motion::kNone) {
       std::fprintf(out, "  %6.2f s  frame %4d  contact: %s -> %s sequence\n", t, r.frame,
                    MotionName(r.motion), CueName(r.cue));
@@ -177,9 +182,37 @@ void PrintTruth(std::FILE* out, const TruthComparison& truth) {
 
 }  // namespace
 
+Result<std::vector<Press>> ParsePresses(std::string_view text) {
+  std::vector<Press> presses;
+  while (!text.empty()) {
+    const size_t comma = text.find(',');
+    const std::string item(text.substr(0, comma));
+    text = comma == std::string_view::npos ? std::string_view{} : text.substr(comma + 1);
+    const size_t colon = item.find(':');
+    const auto bad = [&item](const std::string& why) {
+      return Status::InvalidArgument("--press " + item + ": " + why +
+                                     " (write SECONDS:short|long|double, e.g. 2.5:short)");
+    };
+    if (colon == std::string::npos) return bad("no ':'");
+    char* end = nullptr;
+    const std::string seconds = item.substr(0, colon);
+    const double t = std::strtod(seconds.c_str(), &end);
+    if (seconds.empty() || *end != '\0' || !(t >= 0) || t > 1e6) {
+      return bad("'" + seconds + "' is not a time in seconds");
+    }
+    const std::optional<firmware::Command> c = firmware::CommandForPress(item.substr(colon + 1));
+    if (!c) return bad("'" + item.substr(colon + 1) + "' is not a press");
+    presses.push_back({static_cast<int64_t>(std::llround(t * 1e6)), *c});
+  }
+  std::stable_sort(presses.begin(), presses.end(),
+                   [](const Press& a, const Press& b) { return a.t_us < b.t_us; });
+  return presses;
+}
+
 Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Config& config) {
   std::unique_ptr<Bench> bench(new Bench());
   bench->config_ = config;
+  bench->presses_ = options.presses;
   FS_TRY_ASSIGN(bench->source_, drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
                                                                vision::kMaxHeight));
   const drivers::SourceInfo& info = bench->source_->info();
@@ -190,14 +223,21 @@ Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Co
   // A cue is at most Pattern::kMaxSteps pulses (two edges each); at most one starts per frame.
   bench->edge_storage_.resize(frames_hint * 2 * Pattern::kMaxSteps + 64);
   bench->recorder_ = drivers::RecordingTactors(bench->edge_storage_);
+  bench->starts_.resize(frames_hint * 2 + options.presses.size() + 64);
   bench->BeginPass();
   return bench;
 }
 
 void Bench::BeginPass() {
   pipeline_.Reset();
+  pipeline_.SetMode(config_.guidance.mode);  // a pressed mode switch does not outlive its pass
   recorder_.Clear();
   scheduler_.emplace(recorder_, int64_t{config_.tactors.max_on_ms} * 1000);
+  scheduler_->set_start_log(starts_);
+  ring_.emplace(firmware::Resolved(config_.state, config_.guidance.pulse_ms,
+                                   config_.tactors.max_on_ms),
+                config_.guidance.mode, config_.guidance.lost_ms);
+  next_press_ = 0;
   submitted_count_ = 0;
   counters_.realtime_overruns = 0;
 }
@@ -205,14 +245,31 @@ void Bench::BeginPass() {
 void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record,
                  bool drive_scheduler) {
   const Clock::time_point start = Clock::now();
-  const Decision d = pipeline_.Process(frame, index, t_us, record);
-  if (d.cue != Cue::kNone && scheduler_->Submit(d.pattern, t_us) &&
-      submitted_count_ < submitted_us_.size()) {
-    submitted_us_[submitted_count_++] = t_us;
+  // The presses due by this frame, as the board loop serves its button at each turn.
+  Cue answered = Cue::kNone;
+  for (; next_press_ < presses_.size() && presses_[next_press_].t_us <= t_us; ++next_press_) {
+    const firmware::Command c = presses_[next_press_].command;
+    const firmware::Outgoing answer = ring_->OnCommand(c, t_us);
+    if (c == firmware::Command::kModeToggle) pipeline_.SetMode(ring_->mode());
+    if (answer.state != Cue::kNone) answered = answer.state;
+    Submit(answer, t_us);
   }
+  const Decision d = pipeline_.Process(frame, index, t_us, record);
+  const firmware::Outgoing out =
+      ring_->OnFrame(d, record.tool != vision::ToolState::kNone, t_us);
+  record.state = out.state != Cue::kNone ? out.state : answered;
+  Submit(out, t_us);
   if (drive_scheduler) (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);
   processing_.Record(
       std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count());
+}
+
+void Bench::Submit(const firmware::Outgoing& out, int64_t t_us) {
+  for (const Pattern& p : out.list()) {
+    if (scheduler_->Submit(p, t_us) && submitted_count_ < submitted_us_.size()) {
+      submitted_us_[submitted_count_++] = t_us;
+    }
+  }
 }
 
 void Bench::EndPass(int64_t t_us) {
@@ -244,7 +301,8 @@ Status Bench::Preload() {
   }
   preloaded_frames_ = frames;
   records_.assign(static_cast<size_t>(frames), FrameRecord{});
-  submitted_us_.assign(static_cast<size_t>(frames), 0);
+  // A cue and a state pattern per frame at most, and each press's answer.
+  submitted_us_.assign(static_cast<size_t>(frames) * 2 + presses_.size(), 0);
   return {};
 }
 
@@ -340,7 +398,9 @@ Status Bench::WriteCsv(const std::string& path, std::span<const double> err_px) 
   return WriteFrameCsv(path, records_, err_px);
 }
 
-Status Bench::WriteEdges(const std::string& path) const { return WriteEdgeLog(path, edges()); }
+Status Bench::WriteEdges(const std::string& path) const {
+  return WriteEdgeLog(path, edges(), scheduler_->starts());
+}
 
 void Bench::RegisterCounters(firmware::CounterRegistry& registry) const {
   (void)registry.AddAll(counters_, kCounterFields);

@@ -26,6 +26,7 @@ struct BenchArgs {
   std::string edges;
   std::string annotate;
   std::string annotate_png;
+  std::string press;
   int annotate_frame = -1;
   bool realtime = false;
   bool quiet = false;
@@ -107,7 +108,13 @@ int RunBench(const BenchArgs& args) {
   if (!args.truth.empty()) {
     if (Status s = bench::ReadTruth(args.truth, truth); !s.ok()) return Fail(s);
   }
-  Result<std::unique_ptr<bench::Bench>> opened = bench::Bench::Open(args.options, config);
+  bench::BenchOptions options = args.options;
+  if (!args.press.empty()) {
+    Result<std::vector<bench::Press>> presses = bench::ParsePresses(args.press);
+    if (!presses.ok()) return Fail(presses.status());
+    options.presses = std::move(presses).value();
+  }
+  Result<std::unique_ptr<bench::Bench>> opened = bench::Bench::Open(options, config);
   if (!opened.ok()) return Fail(opened.status());
   std::unique_ptr<bench::Bench> b = std::move(opened).value();
   if (Status s = CheckTruthCoversClip(args.truth, truth, b->source().frame_count); !s.ok()) {
@@ -170,7 +177,11 @@ Command AddBench(CLI::App& app) {
   cmd->add_option("--repeat", args->options.repeat,
                   "with --preload: run the hot loop over the clip N times")
       ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--edges", args->edges, "write every tactor edge: t_us,tactor,state");
+  cmd->add_option("--edges", args->edges,
+                  "write every tactor edge: t_us,tactor,state,pattern (which pattern drove it)");
+  cmd->add_option("--press", args->press,
+                  "script the wearer's button at clip times, e.g. 2.5:short,6:long,9:double "
+                  "(short: pause/resume, long: switch tool/reach mode, double: repeat the last cue)");
   cmd->add_option("--truth", args->truth,
                   "ground-truth CSV (clip generator format): adds tip and target error and "
                   "the contact verdicts' confusion matrix to the summary, err_px to the CSV");

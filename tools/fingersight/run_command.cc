@@ -52,7 +52,7 @@ Command AddRun(CLI::App& app) {
   cmd->add_option("--video", args->video,
                   "a video file in place of the camera (camera.source=file), played at its fps");
   cmd->add_option("--edges", args->options.edges,
-                  "with tactors.backend=recording: write every edge (t_us,tactor,state)");
+                  "with tactors.backend=recording: write every edge (t_us,tactor,state,pattern)");
   cmd->add_option("--csv", args->options.csv, "write one row per frame");
   cmd->add_option("--summary", args->options.summary, "write counters and stage timings (JSON)");
   cmd->add_option("--for", args->options.run_for_s, "stop after this many seconds")

@@ -42,7 +42,7 @@ int RunStudy(StudyArgs& args) {
   const Status status = study::RunStudyCommand(args.options, *tactors.output, stdout);
   tactors.output->AllOff(0);
   if (!args.edges.empty()) {
-    if (Status s = firmware::WriteEdgeLog(args.edges, tactors.recorder->edges()); !s.ok()) {
+    if (Status s = firmware::WriteEdgeLog(args.edges, tactors.recorder->edges(), {}); !s.ok()) {
       return Fail(s);
     }
   }
@@ -71,7 +71,7 @@ Command AddStudy(CLI::App& app) {
   cmd->add_option("--results", args->options.results_out,
                   "write the results (JSON: matrices, order, answers)");
   cmd->add_option("--edges", args->edges,
-                  "with tactors.backend=recording: write every edge (t_us,tactor,state)");
+                  "with tactors.backend=recording: write every edge (t_us,tactor,state,pattern)");
   return {cmd, [args] { return RunStudy(*args); }};
 }
 

@@ -410,7 +410,7 @@ TEST(TruthOnContactClips, TheCsvErrColumnAveragesToCompareTipsMean) {
   // Without truth, the CSV keeps its columns (design §10).
   const auto plain = std::filesystem::temp_directory_path() / "fs_truth_test_plain.csv";
   ASSERT_TRUE(run.bench->WriteCsv(plain.string()).ok());
-  EXPECT_EQ(ReadCsv(plain.string())[0].back(), "cue");
+  EXPECT_EQ(ReadCsv(plain.string())[0].back(), "state");
   std::filesystem::remove(plain);
 }
 

@@ -26,13 +26,15 @@ namespace {
 
 namespace fsys = std::filesystem;
 
-constexpr const char* kLongPulses[] = {"--set", "guidance.pulse_ms=250", "--set",
+// The longest guidance pulse whose state patterns (250 ms, the cap) still feel longer.
+constexpr const char* kLongPulses[] = {"--set", "guidance.pulse_ms=160", "--set",
                                        "guidance.repeat_ms=300"};
 
 struct Edge {
   long long t_us;
   std::string tactor;
   int state;
+  std::string pattern;  // the pattern that drove it
 };
 
 std::vector<Edge> ReadEdges(const fsys::path& path, std::string& header) {
@@ -46,6 +48,7 @@ std::vector<Edge> ReadEdges(const fsys::path& path, std::string& header) {
     std::getline(row, t, ',');
     std::getline(row, e.tactor, ',');
     std::getline(row, state, ',');
+    std::getline(row, e.pattern, ',');
     e.t_us = std::stoll(t);
     e.state = std::stoi(state);
     edges.push_back(e);
@@ -136,7 +139,7 @@ TEST_P(SignalTest, RunEndsWithEveryLineOffAndACompleteEdgeLog) {
 
   std::string header;
   const std::vector<Edge> log = ReadEdges(edges, header);
-  EXPECT_EQ(header, "t_us,tactor,state");
+  EXPECT_EQ(header, "t_us,tactor,state,pattern");
   ExpectCompleteAndAllOff(log);
 
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(summary));
@@ -157,8 +160,33 @@ TEST_P(SignalTest, RealtimeBenchEndsWithEveryLineOffAndACompleteEdgeLog) {
   EXPECT_EQ(WEXITSTATUS(status), 0);
   std::string header;
   const std::vector<Edge> log = ReadEdges(edges, header);
-  EXPECT_EQ(header, "t_us,tactor,state");
+  EXPECT_EQ(header, "t_us,tactor,state,pattern");
   ExpectCompleteAndAllOff(log);
+}
+
+// A board that boots with no camera: `run` does not exit (the service would hit its start limit
+// and the wearer would feel nothing); it waits, the wearer feels camera_lost and nothing else,
+// and a stop signal still ends it cleanly with every line off.
+TEST_P(SignalTest, RunWithoutACameraWaitsAndSaysCameraLost) {
+  const fsys::path edges = dir_ / "edges.csv";
+  const std::vector<std::string> args = {
+      "run",   "--set", "camera.source=v4l2", "--set", "camera.device=/dev/fs-signal-test-none",
+      "--set", "tactors.backend=recording",    "--set", "state.lost_repeat_ms=1000",
+      "--edges", edges.string()};
+  const int status = RunAndSignal(args, GetParam(), "waiting for the camera", 2'300'000);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+  std::string header;
+  const std::vector<Edge> log = ReadEdges(edges, header);
+  EXPECT_EQ(header, "t_us,tactor,state,pattern");
+  ExpectCompleteAndAllOff(log);
+  int on = 0;
+  for (const Edge& e : log) {
+    EXPECT_EQ(e.pattern, "camera_lost") << "at " << e.t_us << " us";
+    EXPECT_EQ(e.tactor, "down") << "at " << e.t_us << " us";
+    on += e.state;
+  }
+  EXPECT_GE(on, 3) << "camera_lost is three pulses, played at once";
 }
 
 INSTANTIATE_TEST_SUITE_P(TermAndInt, SignalTest, ::testing::Values(SIGTERM, SIGINT),

@@ -11,6 +11,7 @@
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/gpio_lines.h"
 #include "fs/firmware/policy.h"
+#include "fs/firmware/ring_state.h"
 #include "fs/vision/analyzer.h"
 
 namespace fs::firmware {
@@ -58,6 +59,7 @@ struct Config {
   CameraConfig camera;
   TactorsConfig tactors;
   LoopConfig loop;
+  StateParams state;
   WearerConfig wearer;
 };
 

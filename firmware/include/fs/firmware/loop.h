@@ -14,6 +14,12 @@
 // A frame the pipeline cannot read safely (another size, a missing plane, rows shorter than the
 // width, an unknown format) counts as a camera failure. Tactor writes that fail are handled by
 // the tactor thread (every line off, retried); the loop reports them as their own episode.
+//
+// What the wearer feels of all this (ring_state.h): ready at the first frame; camera_lost when
+// an episode starts and every state.lost_repeat_ms while it lasts, camera_back when frames come
+// again; fault when tactor writes work again. The service watchdog is petted on every turn, with
+// or without frames (Alive, Idle): it guards against a hung loop, not a missing camera. Commands posted by
+// the button thread (Post) pause, resume, switch the mode or repeat the last cue.
 #pragma once
 
 #include <array>
@@ -29,7 +35,9 @@
 #include "fs/firmware/config.h"
 #include "fs/firmware/counters.h"
 #include "fs/firmware/pipeline.h"
+#include "fs/firmware/ring_state.h"
 #include "fs/firmware/scheduler.h"
+#include "fs/firmware/spsc_queue.h"
 #include "fs/firmware/stats.h"
 #include "fs/firmware/tactor_thread.h"
 
@@ -45,6 +53,9 @@ struct LoopOptions {
   int64_t watchdog_us = 500'000;  // the tactor thread's guard on the loop heartbeat (0: off)
   int64_t run_for_us = 0;         // 0: until stopped or the source ends
   bool rewind_at_end = false;     // files: play the clip again from the start (soaks)
+  // CLOCK_MONOTONIC time that loop time (edges, heartbeats, run_for_us) counts from; 0: the
+  // start of Run(). RunRing starts it before waiting for a camera, so one edge log covers both.
+  int64_t origin_us = 0;
 };
 
 // Fixed storage, written by the loop thread; read them after Run() returns.
@@ -63,9 +74,11 @@ struct LoopCounters {
   uint64_t queue_full = 0;     // cues the scheduler's queue refused
   uint64_t tactor_faults = 0;  // episodes of tactor writes refused (the tactor thread's output)
   uint64_t rewinds = 0;        // rewind_at_end: times the clip started over
+  uint64_t commands = 0;       // wearer commands served (button, bench --press)
+  uint64_t state_patterns = 0;  // state patterns handed to the scheduler (ready, camera_lost, ...)
 };
 
-inline constexpr std::array<CounterField<LoopCounters>, 14> kLoopCounterFields{{
+inline constexpr std::array<CounterField<LoopCounters>, 16> kLoopCounterFields{{
     {"frames", &LoopCounters::frames},
     {"dropped", &LoopCounters::dropped},
     {"late_frames", &LoopCounters::late_frames},
@@ -80,6 +93,8 @@ inline constexpr std::array<CounterField<LoopCounters>, 14> kLoopCounterFields{{
     {"queue_full", &LoopCounters::queue_full},
     {"tactor_faults", &LoopCounters::tactor_faults},
     {"rewinds", &LoopCounters::rewinds},
+    {"commands", &LoopCounters::commands},
+    {"state_patterns", &LoopCounters::state_patterns},
 }};
 static_assert(NamesEveryField(kLoopCounterFields));
 
@@ -91,27 +106,41 @@ class LoopObserver {
   virtual ~LoopObserver() = default;
   virtual void Ready() {}
   virtual void Alive(int64_t /*t_us*/) {}
+  // A turn of the loop without a frame (the camera stalled or is being restarted): the loop is
+  // alive, the camera is not.
+  virtual void Idle(int64_t /*t_us*/) {}
   virtual void Fault(std::string_view /*what*/) {}
   virtual void Recovered(std::string_view /*what*/) {}
+  // A state pattern was handed to the tactors (ready, camera_lost, paused, ...): rare, like
+  // faults, never per frame.
+  virtual void StatePlayed(Cue /*state*/, int64_t /*t_us*/) {}
 };
 
 class Loop {
  public:
   // Sizes every buffer for the source's frame size. `records`, when not empty, receives frame i's
-  // record at index i until it is full (the run's CSV); it is never grown.
+  // record at index i until it is full (the run's CSV); it is never grown. `starts`, when not
+  // empty, logs each pattern that starts (the edge log's pattern names), likewise.
   static Result<std::unique_ptr<Loop>> Create(const Config& config, drivers::FrameSource& source,
                                               drivers::TactorOutput& tactors,
-                                              std::span<FrameRecord> records);
+                                              std::span<FrameRecord> records,
+                                              std::span<PatternStart> starts = {});
 
   // Runs until `stop` is set, the source ends, or run_for_us passes. The tactor thread lives
   // inside this call: every line is off when it returns, whatever the reason. Returns an error
   // only for faults it cannot ride out (none today: camera faults are retried).
   Status Run(const LoopOptions& options, const std::atomic<bool>& stop, LoopObserver* observer);
 
+  // One producer thread (the button's): a command for the loop, served at its next turn, with
+  // or without frames. Never blocks; false when the queue is full.
+  bool Post(Command command) { return commands_.Push(command); }
+
   LoopState state() const { return state_; }
+  const RingState& ring() const { return ring_; }
   const LoopCounters& counters() const { return counters_; }
   const TactorThreadCounters& tactor_counters() const { return tactor_counters_; }
   const SchedulerCounters& scheduler_counters() const { return scheduler_.counters(); }
+  std::span<const PatternStart> pattern_starts() const { return scheduler_.starts(); }
   // The loop's, the scheduler's and the tactor thread's counters, by name.
   void RegisterCounters(CounterRegistry& registry) const;
   // Per-stage timing in ns: waiting for the camera, vision + policy, frame-to-frame interval.
@@ -137,12 +166,19 @@ class Loop {
   void HandleNoFrame(drivers::ReadResult result, std::string_view defect,
                      const LoopOptions& options, int64_t now_us, TactorThread& tactor_thread,
                      LoopObserver* observer);
+  // Hands a step's patterns to the scheduler, counted.
+  void Submit(const Outgoing& out, int64_t t_us);
+  // Serves the commands posted since the last turn.
+  void ServeCommands(int64_t now_us);
   // Once per frame: reports a tactor-write episode when it starts and when it has passed.
   void WatchTactors(const TactorThread& tactor_thread, int64_t now_us, LoopObserver* observer);
 
   Config config_;
   drivers::FrameSource& source_;
   Scheduler scheduler_;
+  RingState ring_;
+  SpscQueue<Command, 8> commands_;
+  LoopObserver* observer_ = nullptr;  // during Run()
   std::span<FrameRecord> records_;
   size_t records_written_ = 0;
   Pipeline pipeline_;

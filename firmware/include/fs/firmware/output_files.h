@@ -8,13 +8,18 @@
 #include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/pipeline.h"
+#include "fs/firmware/scheduler.h"
 
 namespace fs::firmware {
 
-// `t_us,tactor,state`, one row per edge in the order given (design §10).
-Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges);
+// `t_us,tactor,state,pattern`, one row per edge in the order given (design §10): `pattern` names
+// the pattern that drove it (the last of `starts` at or before it; "none" before the first), so
+// a state pattern reads "ready" and a guidance pulse "up".
+Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges,
+                    std::span<const PatternStart> starts);
 
-// frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue
+// frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue,state
+// (state: the state pattern the ring played on that frame, or none).
 // `err_px`, when not empty (one per record), adds a last column err_px (-1: not computed).
 Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
                      std::span<const double> err_px = {});

@@ -29,6 +29,7 @@ struct FrameRecord {
   bool contact = false;
   Motion motion = Motion::kNone;
   Cue cue = Cue::kNone;
+  Cue state = Cue::kNone;  // a state pattern the ring played on this frame (ring_state.h)
 };
 
 class Pipeline {
@@ -47,6 +48,10 @@ class Pipeline {
   // Forgets the past: empty mean window, fresh policy. For a new pass, or after the camera
   // stalled (the background model no longer matches what the camera sees).
   void Reset();
+  // Guides the tool tip or the finger from the next frame on (the wearer's command): a fresh
+  // policy in that mode; the mean window is kept, so no warm-up.
+  void SetMode(Mode mode);
+  Mode mode() const { return config_.guidance.mode; }
 
   // One frame at loop time t_us. Fills `record`; the returned decision carries the pattern to
   // submit when decision.cue != Cue::kNone.

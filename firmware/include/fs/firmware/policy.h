@@ -24,7 +24,7 @@ namespace fs::firmware {
 
 enum class Mode : uint8_t { kTool, kReach };
 
-// Cue ids, as the CSV writes them.
+// Cue ids, as the CSV and the edge log write them.
 enum class Cue : uint8_t {
   kNone,
   kUp,
@@ -36,7 +36,19 @@ enum class Cue : uint8_t {
   kBump,
   kRollLeft,
   kRollRight,
+  // The ring's own states (ring_state.h), never chosen by the policy.
+  kReady,
+  kCameraLost,
+  kCameraBack,
+  kToolFound,
+  kToolLost,
+  kPaused,
+  kResumed,
+  kModeTool,
+  kModeReach,
+  kFault,
 };
+inline constexpr int kCueCount = static_cast<int>(Cue::kFault) + 1;
 const char* CueName(Cue cue);
 
 // The tactor line a direction cue drives (fs::Tactor's value); -1 for every other cue.

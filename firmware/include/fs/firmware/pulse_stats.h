@@ -22,8 +22,9 @@ struct PulseStats {
   double max_abs_error_ms = 0;
 };
 
-// The widths the policy asks for, in ms: the wearer's guidance pulse and the alert's.
-std::array<double, 2> NominalPulseWidthsMs(const Config& config);
+// The widths the ring asks for, in ms: the wearer's guidance pulse, the alert's, and the state
+// patterns'.
+std::array<double, 3> NominalPulseWidthsMs(const Config& config);
 
 // The q-quantile (0..1) of `v` by nearest rank; 0 when empty.
 double SampleQuantile(std::vector<double> v, double q);

@@ -8,10 +8,13 @@
 // Rules, in order of precedence:
 //   - at most one line is on at any time: a step turns the previous line off before the next on;
 //   - no line stays on longer than max_on_us, whatever a pattern says (cut off and counted);
-//   - an alert pre-empts everything, a corrective sequence pre-empts guidance, a new guidance cue
-//     replaces a running guidance cue; a lower-priority cue arriving during a higher one is
-//     dropped (guidance repeats anyway);
-//   - Stop() drives every line off and forgets everything;
+//   - the safety rules above and below are not patterns: they beat every pattern;
+//   - then, by priority: a state pattern (the ring saying ready, camera lost, paused, ...;
+//     ring_state.h) pre-empts everything, an alert pre-empts sequences and guidance, a corrective
+//     sequence pre-empts guidance, a new guidance cue replaces a running guidance cue; a
+//     lower-priority cue arriving during a higher one is dropped (guidance repeats anyway);
+//   - Stop() drives every line off and forgets everything; Silence() does the same but keeps the
+//     state patterns still queued (the "camera lost" that follows a stall's silence);
 //   - a write the output refuses may have left a line stuck on: the scheduler drives every line
 //     off, abandons the pattern, and until the output accepts an all-off again (retried at every
 //     Advance) plays nothing and drops what arrives.
@@ -21,6 +24,7 @@
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <span>
 
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/counters.h"
@@ -28,7 +32,7 @@
 
 namespace fs::firmware {
 
-enum class CuePriority : uint8_t { kGuidance = 0, kCorrective = 1, kAlert = 2 };
+enum class CuePriority : uint8_t { kGuidance = 0, kCorrective = 1, kAlert = 2, kState = 3 };
 
 // A pattern is a short list of steps: line `line` on for on_us, then every line off for gap_us.
 // line = -1 is a pause (no line on).
@@ -49,6 +53,13 @@ struct Pattern {
   static Pattern Sequence(std::initializer_list<int> lines, uint32_t on_us, uint32_t gap_us,
                           CuePriority priority, uint8_t cue);
   int64_t DurationUs() const;
+};
+
+// A pattern that started to play, for the edge log's `pattern` column (which pattern drove an
+// edge: the last one started at or before it).
+struct PatternStart {
+  int64_t t_us = 0;
+  uint8_t cue = 0;
 };
 
 struct SchedulerCounters {
@@ -94,8 +105,18 @@ class Scheduler {
 
   // Tactor thread (or after it has stopped). Every line off, queue and pattern forgotten.
   void Stop(int64_t now_us);
+  // Tactor thread. Every line off, the running pattern and the queued cues forgotten, except
+  // state patterns: a running one plays on, queued ones start (the camera stalled: no
+  // guidance, but "camera lost").
+  void Silence(int64_t now_us);
   // Tactor thread. Drops queued cues without touching the lines (while cues are suppressed).
   void DiscardQueued();
+  // Start-up. Each pattern that starts is logged here until it is full (then counted only).
+  void set_start_log(std::span<PatternStart> log) {
+    start_log_ = log;
+    starts_logged_ = 0;
+  }
+  std::span<const PatternStart> starts() const { return start_log_.first(starts_logged_); }
 
   bool active() const { return active_; }
   // False from a refused write until the output accepts an all-off again.
@@ -133,6 +154,8 @@ class Scheduler {
   int64_t line_on_since_ = 0;
   bool output_ok_ = true;
   SchedulerCounters counters_;
+  std::span<PatternStart> start_log_;
+  size_t starts_logged_ = 0;
 };
 
 }  // namespace fs::firmware

@@ -18,8 +18,15 @@ class ServiceObserver final : public LoopObserver {
   void Ready() override;
   // WATCHDOG=1 at half the unit's WatchdogSec, so a hung loop gets the service restarted.
   void Alive(int64_t t_us) override;
+  // The same pet without a frame: the watchdog guards the loop, not the camera.
+  void Idle(int64_t t_us) override { Alive(t_us); }
   void Fault(std::string_view what) override;
   void Recovered(std::string_view what) override;
+  // "fingersight: 1.23 s: the wearer felt camera_lost"; the status line follows the state.
+  void StatePlayed(Cue state, int64_t t_us) override;
+  // Before the loop: the camera is not there yet (RunRing keeps trying). READY=1 (the service
+  // is up and doing its job: looking for the camera) and STATUS=waiting for the camera: WHY.
+  void Waiting(std::string_view why);
   // STOPPING=1 before the loop winds down.
   void Stopping();
 

@@ -3,8 +3,9 @@
 // up new cues from the loop's queue. Times given to the scheduler are relative to `origin_us`.
 //
 // It is also the ring's last line of defence, because it is the thread that owns the lines:
-//   - Silence() (loop thread): every line off at the next wake-up, queued cues forgotten; the
-//     loop calls it when the camera stalls or fails;
+//   - Silence() (loop thread): every line off at the next wake-up, queued cues forgotten but
+//     for state patterns (Scheduler::Silence); the loop calls it when the camera stalls or fails,
+//     then queues "camera lost";
 //   - a stop request (a signal handler's flag): every line off within one poll period, and it
 //     stays off until the thread is stopped;
 //   - the loop watchdog: when the loop's heartbeat is older than watchdog_us (the loop hung or
@@ -58,7 +59,8 @@ class TactorThread {
   void Start();
   // Joins the thread, then drives every line off. Safe to call twice.
   void Stop();
-  // Any thread: every line off at the next wake-up (within poll_us), pending cues dropped.
+  // Any thread: every line off at the next wake-up (within poll_us), pending cues dropped but
+  // for state patterns.
   void Silence() { silence_.store(true, std::memory_order_release); }
 
   // Any thread, while it runs: whether the output takes writes (false from a refused write

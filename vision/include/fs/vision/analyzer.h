@@ -50,6 +50,7 @@ class FrameAnalyzer {
     tool_.Reset();
     target_.Reset();
   }
+  void SetExcludeHeld(bool on) { target_.set_exclude_held(on); }
   const ToolTracker& tool() const { return tool_; }
   const TargetFinder& target() const { return target_; }
 

@@ -106,6 +106,9 @@ class TargetFinder {
 
   // Forgets the tracked target (camera restarted, clip looped).
   void Reset() { since_seen_ = TargetParams::kTrackFrames + 1; }
+  // Whether red held with the tool is set aside (TargetParams::exclude_held), changed between
+  // frames when the wearer switches what is guided.
+  void set_exclude_held(bool on) { params_.exclude_held = on; }
 
   // Quadrant sums of the last Process() target's pixels around `center` (full-frame pixels).
   QuadrantSums Quadrants(Point center) const;

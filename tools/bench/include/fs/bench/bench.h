@@ -15,6 +15,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "fs/base/status.h"
@@ -26,6 +27,7 @@
 #include "fs/firmware/pipeline.h"
 #include "fs/firmware/policy.h"
 #include "fs/firmware/pulse_stats.h"
+#include "fs/firmware/ring_state.h"
 #include "fs/firmware/scheduler.h"
 #include "fs/firmware/stats.h"
 #include "fs/vision/analyzer.h"
@@ -39,10 +41,21 @@ using firmware::Pipeline;
 using firmware::Scheduler;
 using firmware::SchedulerCounters;
 
+// A scripted button press: the command it gives, at clip time t_us.
+struct Press {
+  int64_t t_us = 0;
+  firmware::Command command = firmware::Command::kPauseToggle;
+};
+
+// "2.5:short,6:long,9.1:double" (seconds of clip time, in any order) -> presses in time order.
+// Errors name the item and the fix.
+Result<std::vector<Press>> ParsePresses(std::string_view text);
+
 struct BenchOptions {
   std::string video;
   bool preload = false;
   int repeat = 1;  // passes over the preloaded clip
+  std::vector<Press> presses{};  // served before the first frame at or after each press
 };
 
 class Bench {
@@ -97,6 +110,8 @@ class Bench {
  private:
   Bench() = default;
   void BeginPass();
+  // Submits a step's patterns (and notes when, for the cue latency).
+  void Submit(const firmware::Outgoing& out, int64_t t_us);
   // drive_scheduler: apply due edges here (clip time); false when the tactor thread does.
   void Step(const vision::YuvView& frame, int32_t index, int64_t t_us, FrameRecord& record,
             bool drive_scheduler = true);
@@ -108,6 +123,10 @@ class Bench {
   std::vector<drivers::Edge> edge_storage_;
   drivers::RecordingTactors recorder_{{}};
   std::optional<Scheduler> scheduler_;
+  std::optional<firmware::RingState> ring_;
+  std::vector<Press> presses_;
+  size_t next_press_ = 0;
+  std::vector<firmware::PatternStart> starts_;  // the scheduler's start log (edge log names)
   std::vector<uint8_t> preloaded_;  // frames x (w * h * 3 / 2), I420
   int preloaded_frames_ = 0;
   std::vector<FrameRecord> records_;
