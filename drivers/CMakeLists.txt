@@ -11,15 +11,16 @@ endif()
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 if(GPIOD_VERSION VERSION_LESS 2)
   set(FS_GPIOD_V2 OFF)
-  set(FS_GPIOD_SOURCE src/gpiod_tactors.cc)
+  set(FS_GPIOD_SOURCE src/gpiod_tactors.cc src/gpiod_button.cc)
 else()
   set(FS_GPIOD_V2 ON)
-  set(FS_GPIOD_SOURCE src/gpiod_v2_tactors.cc)
+  set(FS_GPIOD_SOURCE src/gpiod_v2_tactors.cc src/gpiod_v2_button.cc)
 endif()
-message(STATUS "libgpiod ${GPIOD_VERSION}: tactors through ${FS_GPIOD_SOURCE}")
+message(STATUS "libgpiod ${GPIOD_VERSION}: tactors and button through ${FS_GPIOD_SOURCE}")
 fs_add_library(NAME drivers SOURCES
   ${FS_VIDEO_FILE_SOURCE}
   src/gpio_lines.cc
+  src/button.cc
   ${FS_GPIOD_SOURCE}
   src/v4l2_source.cc
   src/v4l2_controls.cc
