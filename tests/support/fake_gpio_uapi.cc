@@ -6,12 +6,14 @@
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <linux/gpio.h>
+#include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <climits>
 #include <cstdarg>
@@ -41,6 +43,8 @@ void Kernel::Reset() {
   write_attempts = 0;
   max_active = 0;
   chip_opens = 0;
+  polls = 0;
+  event_reads = 0;
 }
 
 void Kernel::SetLevel(unsigned chip, unsigned offset, int level) {
@@ -56,6 +60,51 @@ int Kernel::ActiveLines() const {
     for (const Line& l : c.lines) n += l.requested && l.output && (l.level ^ l.active_low) == 1;
   }
   return n;
+}
+
+namespace {
+
+// The line's edge as the holding request sees it: 0 when no request with edge detection holds
+// it or it did not ask for this edge; else GPIOEVENT_EVENT_* / GPIO_V2_LINE_EVENT_* (the same
+// numbers), LOGICAL, as the kernel reads the value through active-low.
+uint32_t EdgeId(const Request& r, size_t i, int old_level, int new_level, bool active_low) {
+  if (!r.edge_events || old_level == new_level) return 0;
+  const bool rising = (new_level ^ static_cast<int>(active_low)) == 1;
+  if (r.uapi == 1) {
+    const uint32_t want = rising ? GPIOEVENT_REQUEST_RISING_EDGE : GPIOEVENT_REQUEST_FALLING_EDGE;
+    if ((r.event_flags & want) == 0) return 0;
+  } else {
+    const uint64_t want = rising ? GPIO_V2_LINE_FLAG_EDGE_RISING : GPIO_V2_LINE_FLAG_EDGE_FALLING;
+    if ((r.line_flags[i] & want) == 0) return 0;
+  }
+  return rising ? GPIOEVENT_EVENT_RISING_EDGE : GPIOEVENT_EVENT_FALLING_EDGE;
+}
+
+}  // namespace
+
+void Kernel::PullInput(unsigned chip, unsigned offset, int level, int64_t t_us) {
+  Line& line = chips[chip].lines[offset];
+  const int old_level = line.level;
+  if (old_level == level) return;
+  line.level = level;
+  if (chip == 0) changes.push_back({t_us, offset, level});
+  if (!line.requested || line.output) return;
+  Request& r = requests[line.request];
+  const auto at = std::find(r.offsets.begin(), r.offsets.end(), offset);
+  if (at == r.offsets.end()) return;
+  const auto i = static_cast<size_t>(at - r.offsets.begin());
+  const uint32_t id = EdgeId(r, i, old_level, level, line.active_low);
+  if (id == 0) return;
+  uint64_t ns = static_cast<uint64_t>(t_us) * 1000;
+  if (r.uapi == 2 && (r.line_flags[i] & GPIO_V2_LINE_FLAG_EVENT_CLOCK_REALTIME) != 0) {
+    ns += kRealtimeOffsetNs;
+  }
+  r.events.push_back({ns, id, offset, static_cast<uint32_t>(r.events.size() + 1)});
+}
+
+size_t Kernel::PendingEvents(size_t request) const {
+  const Request& r = requests[request];
+  return r.events.size() - r.next_event;
 }
 
 Kernel& K() {
@@ -216,14 +265,21 @@ bool Busy(const Line& line) { return line.requested || line.held_elsewhere; }
 
 // A request granted: the lines are held, with their direction, polarity and (for an output)
 // starting level, and a fd for it is handed out. Returns the fd or -1.
-int Grant(Request r, std::vector<bool> output, std::vector<bool> active_low) {
+// `bias` per line: +1 pull-up, -1 pull-down, 0 none (an input then keeps its level).
+int Grant(Request r, std::vector<bool> output, std::vector<bool> active_low,
+          std::vector<int> bias) {
   for (size_t i = 0; i < r.offsets.size(); ++i) {
     Line& line = K().chips[r.chip].lines[r.offsets[i]];
     line.requested = true;
     line.output = output[i];
     line.active_low = active_low[i];
     line.consumer = r.consumer.empty() ? "?" : r.consumer;
-    if (output[i]) K().SetLevel(r.chip, r.offsets[i], (r.default_values[i] != 0) ^ active_low[i]);
+    line.request = K().requests.size();
+    if (output[i]) {
+      K().SetLevel(r.chip, r.offsets[i], (r.default_values[i] != 0) ^ active_low[i]);
+    } else if (bias[i] != 0) {
+      K().SetLevel(r.chip, r.offsets[i], bias[i] > 0 ? 1 : 0);  // nothing else drives the pin
+    }
   }
   const unsigned chip = r.chip;
   K().requests.push_back(std::move(r));
@@ -270,7 +326,51 @@ int V1Request(unsigned chip_index, gpiohandle_request* req) {
     r.default_values.push_back(req->default_values[i] != 0 ? 1 : 0);
   }
   const size_t n = r.offsets.size();
-  const int fd = Grant(std::move(r), std::vector<bool>(n, out), std::vector<bool>(n, active_low));
+  const int fd = Grant(std::move(r), std::vector<bool>(n, out), std::vector<bool>(n, active_low),
+                       std::vector<int>(n, 0));
+  if (fd < 0) return -1;
+  req->fd = fd;
+  return 0;
+}
+
+// What the kernel's lineevent_create() accepts (gpiolib-cdev.c's GPIOHANDLE_REQUEST_VALID).
+constexpr uint32_t kV1Bias = GPIOHANDLE_REQUEST_BIAS_PULL_UP | GPIOHANDLE_REQUEST_BIAS_PULL_DOWN |
+                             GPIOHANDLE_REQUEST_BIAS_DISABLE;
+constexpr uint32_t kV1Valid = GPIOHANDLE_REQUEST_INPUT | GPIOHANDLE_REQUEST_OUTPUT |
+                              GPIOHANDLE_REQUEST_ACTIVE_LOW | GPIOHANDLE_REQUEST_OPEN_DRAIN |
+                              GPIOHANDLE_REQUEST_OPEN_SOURCE | kV1Bias;
+
+int V1EventRequest(unsigned chip_index, gpioevent_request* req) {
+  const Chip& chip = K().chips[chip_index];
+  const uint32_t flags = req->handleflags;
+  if (req->lineoffset >= chip.lines.size()) return Fail(EINVAL);
+  if ((flags & ~kV1Valid) != 0 || (req->eventflags & ~GPIOEVENT_REQUEST_BOTH_EDGES) != 0) {
+    return Fail(EINVAL);
+  }
+  // "We don't look for events on output lines", and a bias needs a direction, at most one.
+  if ((flags & (GPIOHANDLE_REQUEST_OUTPUT | GPIOHANDLE_REQUEST_OPEN_DRAIN |
+                GPIOHANDLE_REQUEST_OPEN_SOURCE)) != 0) {
+    return Fail(EINVAL);
+  }
+  const uint32_t bias = flags & kV1Bias;
+  if ((bias & (bias - 1)) != 0) return Fail(EINVAL);
+  if (bias != 0 && (flags & GPIOHANDLE_REQUEST_INPUT) == 0) return Fail(EINVAL);
+  if (Busy(chip.lines[req->lineoffset])) return Fail(EBUSY);
+  Request r;
+  r.uapi = 1;
+  r.chip = chip_index;
+  r.consumer = Consumer(req->consumer_label, sizeof(req->consumer_label));
+  r.offsets = {req->lineoffset};
+  r.line_flags = {flags};
+  r.default_values = {0};
+  r.edge_events = true;
+  r.event_flags = req->eventflags;
+  r.debounce_us = {0};
+  const int pull = (bias & GPIOHANDLE_REQUEST_BIAS_PULL_UP) != 0     ? 1
+                   : (bias & GPIOHANDLE_REQUEST_BIAS_PULL_DOWN) != 0 ? -1
+                                                                     : 0;
+  const int fd = Grant(std::move(r), {false}, {(flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0},
+                       {pull});
   if (fd < 0) return -1;
   req->fd = fd;
   return 0;
@@ -357,6 +457,16 @@ int V2OutputValue(const gpio_v2_line_config& c, unsigned i) {
   return 0;
 }
 
+// The first debounce attribute whose mask holds line i, else 0 (not debounced).
+uint32_t V2Debounce(const gpio_v2_line_config& c, unsigned i) {
+  for (unsigned a = 0; a < c.num_attrs; ++a) {
+    if (c.attrs[a].attr.id == GPIO_V2_LINE_ATTR_ID_DEBOUNCE && ((c.attrs[a].mask >> i) & 1) != 0) {
+      return c.attrs[a].attr.debounce_period_us;
+    }
+  }
+  return 0;
+}
+
 // The kernel's gpio_v2_line_config_validate() for `lines` lines.
 bool V2ConfigValid(const gpio_v2_line_config& c, unsigned lines) {
   if (c.num_attrs > GPIO_V2_LINE_NUM_ATTRS_MAX) return false;
@@ -402,15 +512,21 @@ int V2Request(unsigned chip_index, gpio_v2_line_request* req) {
   r.chip = chip_index;
   r.consumer = Consumer(req->consumer, sizeof(req->consumer));
   std::vector<bool> output, active_low;
+  std::vector<int> bias;
   for (unsigned i = 0; i < req->num_lines; ++i) {
     const uint64_t flags = V2LineFlags(req->config, i);
     r.offsets.push_back(req->offsets[i]);
     r.line_flags.push_back(flags);
     r.default_values.push_back(V2OutputValue(req->config, i));
+    r.debounce_us.push_back(V2Debounce(req->config, i));
+    r.edge_events = r.edge_events || (flags & kV2Edge) != 0;
     output.push_back((flags & GPIO_V2_LINE_FLAG_OUTPUT) != 0);
     active_low.push_back((flags & GPIO_V2_LINE_FLAG_ACTIVE_LOW) != 0);
+    bias.push_back((flags & GPIO_V2_LINE_FLAG_BIAS_PULL_UP) != 0     ? 1
+                   : (flags & GPIO_V2_LINE_FLAG_BIAS_PULL_DOWN) != 0 ? -1
+                                                                     : 0);
   }
-  const int fd = Grant(std::move(r), std::move(output), std::move(active_low));
+  const int fd = Grant(std::move(r), std::move(output), std::move(active_low), std::move(bias));
   if (fd < 0) return -1;
   req->fd = fd;
   return 0;
@@ -498,6 +614,8 @@ int ChipIoctl(const File& file, unsigned int request, void* arg) {
       return V1LineInfo(chip, static_cast<gpioline_info*>(arg));
     case GPIO_GET_LINEHANDLE_IOCTL:
       return V1Request(file.chip, static_cast<gpiohandle_request*>(arg));
+    case GPIO_GET_LINEEVENT_IOCTL:
+      return V1EventRequest(file.chip, static_cast<gpioevent_request*>(arg));
     case GPIO_V2_GET_LINEINFO_IOCTL:
       return V2LineInfo(chip, static_cast<gpio_v2_line_info*>(arg));
     case GPIO_V2_GET_LINE_IOCTL:
@@ -510,6 +628,80 @@ int ChipIoctl(const File& file, unsigned int request, void* arg) {
 int HandleIoctl(const File& file, unsigned int request, void* arg) {
   return K().requests[file.request].uapi == 2 ? V2RequestIoctl(file, request, arg)
                                               : V1HandleIoctl(file, request, arg);
+}
+
+// read() of a request's fd: whole events, as many as fit (v1 struct gpioevent_data, v2 struct
+// gpio_v2_line_event); EINVAL for a buffer smaller than one or a request without edge events,
+// EAGAIN when none is queued (the fake cannot block: nothing else would queue one).
+ssize_t ReadEvents(const File& file, void* buf, size_t count) {
+  Request& r = K().requests[file.request];
+  const size_t size = r.uapi == 1 ? sizeof(gpioevent_data) : sizeof(gpio_v2_line_event);
+  if (!r.edge_events || count < size) return Fail(EINVAL);
+  if (r.next_event == r.events.size()) return Fail(EAGAIN);
+  size_t n = 0;
+  auto* out = static_cast<unsigned char*>(buf);
+  for (; n < count / size && r.next_event < r.events.size(); ++n) {
+    const Event& e = r.events[r.next_event++];
+    if (r.uapi == 1) {
+      gpioevent_data data{};
+      data.timestamp = e.timestamp_ns;
+      data.id = e.id;
+      std::memcpy(out + n * size, &data, size);
+    } else {
+      gpio_v2_line_event data{};
+      data.timestamp_ns = e.timestamp_ns;
+      data.id = e.id;
+      data.offset = e.offset;
+      data.seqno = e.seqno;
+      data.line_seqno = e.seqno;
+      std::memcpy(out + n * size, &data, size);
+    }
+  }
+  ++K().event_reads;
+  return static_cast<ssize_t>(n * size);
+}
+
+// poll() and ppoll() over fds some of which are the fake's: the fake's say at once whether an
+// event is queued (POLLIN | POLLRDNORM, as the kernel's linereq_poll); the rest go to the real
+// call with the fake's masked out (a negative fd is ignored), never sleeping when a fake fd is
+// ready or when there are only fake fds. No allocation: the heap test waits through here.
+// Returns -2 when no fd is the fake's (the caller forwards the whole call).
+template <typename RealCall>
+int FakePoll(pollfd* fds, nfds_t n, bool wait, RealCall real) {
+  int fake = 0, ready = 0;
+  for (nfds_t i = 0; i < n; ++i) {
+    const auto it = K().files.find(fds[i].fd);
+    if (it == K().files.end()) continue;
+    ++fake;
+    fds[i].revents = 0;
+    if (it->second.kind == Kind::kHandle && K().PendingEvents(it->second.request) > 0) {
+      fds[i].revents = static_cast<short>(fds[i].events & (POLLIN | POLLRDNORM));
+    }
+    ready += fds[i].revents != 0;
+  }
+  if (fake == 0) return -2;
+  ++K().polls;
+  if (static_cast<nfds_t>(fake) == n) return ready;
+  // The fake fds of a call with real ones too, by position (enough for any test).
+  std::array<std::pair<nfds_t, int>, 16> saved{};
+  size_t masked = 0;
+  for (nfds_t i = 0; i < n && masked < saved.size(); ++i) {
+    if (!K().files.contains(fds[i].fd)) continue;
+    saved[masked++] = {i, fds[i].fd};
+    fds[i].fd = -1;
+  }
+  const int rc = real(wait && ready == 0);
+  for (size_t m = 0; m < masked; ++m) fds[saved[m].first].fd = saved[m].second;
+  if (rc < 0) return rc;
+  // The real call zeroed the masked entries' revents: fill the fake's in again.
+  for (nfds_t i = 0; i < n; ++i) {
+    const auto it = K().files.find(fds[i].fd);
+    if (it == K().files.end() || it->second.kind != Kind::kHandle) continue;
+    if (K().PendingEvents(it->second.request) > 0) {
+      fds[i].revents = static_cast<short>(fds[i].events & (POLLIN | POLLRDNORM));
+    }
+  }
+  return rc + ready;
 }
 
 int DevScandir(struct dirent*** out, Selector selector, Compare compare) {
@@ -583,6 +775,7 @@ ssize_t read(int fd, void* buf, size_t count) {
   auto it = fake::K().files.find(fd);
   if (it == fake::K().files.end()) return real(fd, buf, count);
   fake::File& file = it->second;
+  if (file.kind == fake::Kind::kHandle) return fake::ReadEvents(file, buf, count);
   if (file.kind != fake::Kind::kSysfsDev) return fake::Fail(EINVAL);
   const size_t n = std::min(count, file.content.size() - file.pos);
   std::memcpy(buf, file.content.data() + file.pos, n);
@@ -610,6 +803,24 @@ int ioctl(int fd, unsigned long request, ...) noexcept {
       break;
   }
   return fake::Fail(ENOTTY);
+}
+
+int poll(struct pollfd* fds, nfds_t n, int timeout_ms) {
+  static const auto real = fake::Real<int (*)(pollfd*, nfds_t, int)>("poll");
+  const int rc = fake::FakePoll(fds, n, timeout_ms != 0,
+                                [&](bool wait) { return real(fds, n, wait ? timeout_ms : 0); });
+  return rc == -2 ? real(fds, n, timeout_ms) : rc;
+}
+
+int ppoll(struct pollfd* fds, nfds_t n, const struct timespec* timeout, const sigset_t* sigmask) {
+  static const auto real =
+      fake::Real<int (*)(pollfd*, nfds_t, const timespec*, const sigset_t*)>("ppoll");
+  const timespec zero{0, 0};
+  const bool blocks = timeout == nullptr || timeout->tv_sec != 0 || timeout->tv_nsec != 0;
+  const int rc = fake::FakePoll(fds, n, blocks, [&](bool wait) {
+    return real(fds, n, wait ? timeout : &zero, sigmask);
+  });
+  return rc == -2 ? real(fds, n, timeout, sigmask) : rc;
 }
 
 int stat(const char* __restrict path, struct stat* __restrict st) noexcept {

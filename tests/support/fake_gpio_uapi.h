@@ -4,7 +4,7 @@
 // uAPI) on a host without /dev/gpiochip*.
 //
 // What it fakes: linking fake_gpio_uapi.cc into a test executable defines open, open64, close,
-// read, ioctl, stat, lstat, access, scandir and realpath there; being in the executable, they
+// read, ioctl, poll, ppoll, stat, lstat, access, scandir and realpath there; being in the executable, they
 // interpose over libc for libgpiod.so too (ELF symbol interposition), and forward every path and
 // fd that is not the fake's to libc (dlsym(RTLD_NEXT)). These are the libc calls libgpiod makes
 // to find, check and drive a chip (its undefined symbols, `nm -D --undefined-only`, and its
@@ -13,9 +13,13 @@
 //     link, realpath resolves it), GPIO_GET_CHIPINFO_IOCTL;
 //   - libgpiod 1.6: scandir("/dev"), access + read of /sys/bus/gpio/devices/gpiochip<N>/dev,
 //     GPIO_GET_LINEINFO_IOCTL, GPIO_GET_LINEHANDLE_IOCTL and the handle's SET/GET_LINE_VALUES;
+//     GPIO_GET_LINEEVENT_IOCTL (an input with edge events: gpioevent_request), ppoll() and
+//     read() of struct gpioevent_data on its event fd;
 //   - libgpiod 2.x: realpath("/sys/dev/char/<major>:<minor>/subsystem") == "/sys/bus/gpio",
 //     GPIO_V2_GET_LINEINFO_IOCTL, GPIO_V2_GET_LINE_IOCTL and the request's
-//     GPIO_V2_LINE_SET_VALUES / GET_VALUES / SET_CONFIG (its label search is ours: scandir).
+//     GPIO_V2_LINE_SET_VALUES / GET_VALUES / SET_CONFIG (its label search is ours: scandir);
+//     an input requested with GPIO_V2_LINE_FLAG_EDGE_* (and a debounce attribute): ppoll() and
+//     read() of struct gpio_v2_line_event on the request fd.
 // It interposes for the whole executable, so a test that links it is a binary of its own (and
 // cannot run under a sanitizer, which intercepts the same functions). A real character device
 // that is not the fake's (/dev/null) is the real system's, sysfs included.
@@ -26,6 +30,16 @@
 // fail_writes (EIO). Advance now_us as the test's clock. Afterwards assert on what the kernel
 // saw: every request (whichever uAPI made it, in that uAPI's flag vocabulary), every value
 // write, and each change of a line's physical level, stamped with now_us.
+//
+// Inputs: PullInput(chip, offset, level, t_us) is the world moving a pin (a button pressed). When
+// a request with edge detection holds the line and asked for that edge, the kernel queues an
+// event, LOGICAL as the kernel reports it (the request's active-low inverts), stamped t_us on
+// CLOCK_MONOTONIC (v2 EVENT_CLOCK_REALTIME adds kRealtimeOffsetNs, so a test sees the wrong
+// clock). A request's bias sets a floating input's level (pull-up: high). The fake does not
+// debounce: it records the v2 debounce period and delivers every edge as pulled, which is what
+// a v1 kernel does and what the software debounce must cope with. The fake's time does not pass
+// on its own: poll/ppoll on its fds never sleep (nothing else could queue an edge), they say
+// at once which fds have events.
 #pragma once
 
 #include <linux/gpio.h>
@@ -48,12 +62,22 @@ struct Line {
   std::string consumer;
   bool held_elsewhere = false;  // another program (or the kernel) holds the line
   std::string other_consumer;   // its consumer label, "" for a kernel user without one
+  size_t request = 0;           // K().requests index of the request holding it, when requested
 };
 
 struct Chip {
   std::string label;
   std::vector<Line> lines;
   bool deny_open = false;  // open() and access(R_OK|W_OK) fail with EACCES
+};
+
+// One edge event the kernel queued for a request, as read() hands it out (either uAPI: the ids
+// are the same numbers, GPIOEVENT_EVENT_* and GPIO_V2_LINE_EVENT_*).
+struct Event {
+  uint64_t timestamp_ns = 0;
+  uint32_t id = 0;  // 1 rising, 2 falling (logical)
+  unsigned offset = 0;
+  uint32_t seqno = 0;
 };
 
 // One GPIO_GET_LINEHANDLE_IOCTL (v1) or GPIO_V2_GET_LINE_IOCTL (v2) as the kernel received it.
@@ -71,7 +95,14 @@ struct Request {
   std::string consumer;
   bool released = false;
   int reconfigurations = 0;  // v2 GPIO_V2_LINE_SET_CONFIG_IOCTL calls
+  // Edge events (v1 GPIO_GET_LINEEVENT_IOCTL, or v2 EDGE_* flags on an input line).
+  bool edge_events = false;
+  uint32_t event_flags = 0;           // v1: the request's GPIOEVENT_REQUEST_* (v2: 0)
+  std::vector<uint32_t> debounce_us;  // per line: v2's debounce attribute (v1: none, 0)
+  std::vector<Event> events;         // every event queued, [next_event, end) not yet read
+  size_t next_event = 0;
 };
+
 
 // One GPIOHANDLE_SET_LINE_VALUES_IOCTL (v1: every line of the request) or
 // GPIO_V2_LINE_SET_VALUES_IOCTL (v2: the lines in its mask): the logical value of each line of
@@ -92,8 +123,8 @@ struct LevelChange {
   friend bool operator==(const LevelChange&, const LevelChange&) = default;
 };
 
-// An fd the fake handed out: a chip, a v1 line handle or v2 line request (one request), or a
-// sysfs dev file being read.
+// An fd the fake handed out: a chip, a v1 line handle or event fd or v2 line request (one
+// request), or a sysfs dev file being read.
 enum class Kind { kChip, kHandle, kSysfsDev };
 
 struct File {
@@ -115,6 +146,8 @@ struct Kernel {
   int write_attempts = 0;
   int max_active = 0;  // most lines active (motor on) at once, after any request or write
   int chip_opens = 0;
+  int polls = 0;        // poll/ppoll calls that included a fake fd
+  int event_reads = 0;  // read() calls on a request's fd that returned events
   // Symlinks in /dev to a chip node, e.g. a udev rule's "/dev/tactors" -> "/dev/gpiochip1".
   std::map<std::string, std::string> links;
 
@@ -124,7 +157,16 @@ struct Kernel {
   void SetLevel(unsigned chip, unsigned offset, int level);
   // Lines requested as outputs whose logical value is 1 (motor on).
   int ActiveLines() const;
+  // The world drives an input pin to `level` (physical) at t_us: recorded as a level change (chip
+  // 0) and, when it is an edge the holding request asked for, queued as that request's event.
+  void PullInput(unsigned chip, unsigned offset, int level, int64_t t_us);
+  // Events queued for `request` and not yet read.
+  size_t PendingEvents(size_t request) const;
 };
+
+// What v2's EVENT_CLOCK_REALTIME adds to a timestamp (2026-01-01 in ns), so a request for the
+// wrong clock shows in the test rather than passing unnoticed.
+inline constexpr uint64_t kRealtimeOffsetNs = 1'767'225'600'000'000'000ULL;
 
 // The one fake kernel of the process (never destroyed: libc calls go on until exit).
 Kernel& K();
