@@ -83,6 +83,23 @@ if(FS_BUILD_TESTS)
                                FS_GPIOD_V2=$<IF:$<BOOL:${FS_GPIOD_V2}>,1,0>)
   endif()
 
+  # The button at the kernel boundary: the same fake GPIO uAPI (v1 event requests, v2 edge
+  # flags and debounce, poll/ppoll and the event reads), through whichever libgpiod this build
+  # has; a binary of its own for the same reason.
+  if(FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_gpio_button_test
+                SOURCES tests/gpio_button_test.cc ${FS_TESTS_DIR}/support/fake_gpio_uapi.cc
+                        ${FS_TESTS_DIR}/support/heap_guard.cc
+                DEPS fs::drivers ${CMAKE_DL_LIBS})
+    target_include_directories(fs_gpio_button_test PRIVATE ${FS_TESTS_DIR})
+    target_compile_definitions(fs_gpio_button_test PRIVATE
+                               FS_GPIOD_V2=$<IF:$<BOOL:${FS_GPIOD_V2}>,1,0>)
+  endif()
+  # The gesture decoder and the button.* checks: pure logic on a fake clock, no interposing (so
+  # it runs in the sanitizer builds too).
+  fs_add_test(NAME fs_button_gestures_test SOURCES tests/button_gestures_test.cc
+              DEPS fs::drivers)
+
   # The libcamera module and its loader (no camera here: loading, errors, no libcamera in
   # fingersight). Two stand-in modules the loader must refuse.
   add_library(fs_test_module_no_entry_points MODULE ${FS_TESTS_DIR}/support/fake_camera_module.cc)

@@ -84,6 +84,7 @@ const char* ButtonBiasName(ButtonConfig::Bias bias);
 struct ButtonEdge {
   bool pressed = false;
   int64_t t_us = 0;  // CLOCK_MONOTONIC, the kernel's timestamp of the edge
+  friend bool operator==(const ButtonEdge&, const ButtonEdge&) = default;
 };
 
 class GpioButton {
