@@ -35,10 +35,9 @@ Status CheckButton(const ButtonConfig& config) {
                                    " is not a bias " + kBiasChoices);
   }
   if (config.debounce_ms < 0 || config.debounce_ms > kMaxButtonDebounceMs) {
-    return Status::InvalidArgument("button.debounce_ms = " + std::to_string(config.debounce_ms) +
-                                   " is out of range (use 0-" +
-                                   std::to_string(kMaxButtonDebounceMs) +
-                                   "; 20 suits most switches)");
+    return Status::InvalidArgument(
+        "button.debounce_ms = " + std::to_string(config.debounce_ms) + " is out of range (use 0-" +
+        std::to_string(kMaxButtonDebounceMs) + "; 20 suits most switches)");
   }
   if (config.long_ms <= config.debounce_ms || config.long_ms > kMaxButtonLongMs) {
     return Status::InvalidArgument(
@@ -51,8 +50,8 @@ Status CheckButton(const ButtonConfig& config) {
     return Status::InvalidArgument(
         "button.double_ms = " + std::to_string(config.double_ms) +
         " is out of range (use 0 for no double press, or above button.debounce_ms = " +
-        std::to_string(config.debounce_ms) + " and at most " +
-        std::to_string(kMaxButtonDoubleMs) + "; 350 is the default)");
+        std::to_string(config.debounce_ms) + " and at most " + std::to_string(kMaxButtonDoubleMs) +
+        "; 350 is the default)");
   }
   return {};
 }

@@ -68,7 +68,9 @@ Status OpenChipError(const std::string& chip, int err) {
         !IsNumber(chip) && chip.rfind("/dev/", 0) != 0 && chip.rfind("gpiochip", 0) != 0;
     if (label_like) {
       for (const std::string& path : GpioChipPaths()) {
-        if (access(path.c_str(), R_OK | W_OK) != 0 && errno == EACCES) return PermissionDenied(path);
+        if (access(path.c_str(), R_OK | W_OK) != 0 && errno == EACCES) {
+          return PermissionDenied(path);
+        }
       }
     }
     return Status::NotFound("gpio chip '" + chip + "' not found " + kChipHint);
@@ -134,11 +136,13 @@ std::string RequestError(gpiod_line* line, int offset, const std::string& chip_n
       return name + " is busy: held by '" + consumer +
              "' (stop that program or pick another pin for button.line)";
     }
-    return name + " is busy (another program holds it; stop it or pick another pin for "
-                  "button.line)";
+    return name +
+           " is busy (another program holds it; stop it or pick another pin for "
+           "button.line)";
   }
-  return "cannot request " + name + " as an input with edge events: " +
-         std::generic_category().message(err) + " (check button.line and button.bias)";
+  return "cannot request " + name +
+         " as an input with edge events: " + std::generic_category().message(err) +
+         " (check button.line and button.bias)";
 }
 
 }  // namespace
@@ -180,10 +184,10 @@ Result<std::unique_ptr<GpioButton>> GpioButton::Open(const ButtonConfig& config)
 
   const unsigned chip_lines = gpiod_chip_num_lines(impl->chip);
   if (static_cast<unsigned>(config.line) >= chip_lines) {
-    return Status::OutOfRange(LineName(config.line, impl->chip_name) + " is out of range: " +
-                              impl->chip_name + " has " + std::to_string(chip_lines) +
-                              " lines, offsets 0-" + std::to_string(chip_lines - 1) +
-                              " (check button.line and button.chip)");
+    return Status::OutOfRange(
+        LineName(config.line, impl->chip_name) + " is out of range: " + impl->chip_name + " has " +
+        std::to_string(chip_lines) + " lines, offsets 0-" + std::to_string(chip_lines - 1) +
+        " (check button.line and button.chip)");
   }
   impl->line = gpiod_chip_get_line(impl->chip, static_cast<unsigned>(config.line));
   if (impl->line == nullptr) {
@@ -209,8 +213,8 @@ GpioButton::Wait GpioButton::WaitEvent(int timeout_ms, ButtonEdge& out) {
     timespec timeout{timeout_ms / 1000, static_cast<long>(timeout_ms % 1000) * 1'000'000};
     const int ready = gpiod_line_event_wait(s.line, timeout_ms < 0 ? nullptr : &timeout);
     if (ready == 0) return Wait::kTimeout;
-    const int n = ready < 0 ? -1 : gpiod_line_event_read_multiple(s.line, s.events.data(),
-                                                                  kEdgeBuffer);
+    const int n =
+        ready < 0 ? -1 : gpiod_line_event_read_multiple(s.line, s.events.data(), kEdgeBuffer);
     if (n <= 0) {
       ++s.errors;
       return Wait::kError;

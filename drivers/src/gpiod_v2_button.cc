@@ -170,11 +170,13 @@ std::string RequestError(gpiod_chip* chip, int offset, const std::string& chip_n
       return name + " is busy: held by '" + consumer +
              "' (stop that program or pick another pin for button.line)";
     }
-    return name + " is busy (another program holds it; stop it or pick another pin for "
-                  "button.line)";
+    return name +
+           " is busy (another program holds it; stop it or pick another pin for "
+           "button.line)";
   }
-  return "cannot request " + name + " as an input with edge events: " +
-         std::generic_category().message(err) + " (check button.line and button.bias)";
+  return "cannot request " + name +
+         " as an input with edge events: " + std::generic_category().message(err) +
+         " (check button.line and button.bias)";
 }
 
 Status OutOfMemory(const std::string& what) {
@@ -233,10 +235,10 @@ Result<std::unique_ptr<GpioButton>> GpioButton::Open(const ButtonConfig& config)
     chip_lines = static_cast<unsigned>(gpiod_chip_info_get_num_lines(info.get()));
   }
   if (static_cast<unsigned>(config.line) >= chip_lines) {
-    return Status::OutOfRange(LineName(config.line, impl->chip_name) + " is out of range: " +
-                              impl->chip_name + " has " + std::to_string(chip_lines) +
-                              " lines, offsets 0-" + std::to_string(chip_lines - 1) +
-                              " (check button.line and button.chip)");
+    return Status::OutOfRange(
+        LineName(config.line, impl->chip_name) + " is out of range: " + impl->chip_name + " has " +
+        std::to_string(chip_lines) + " lines, offsets 0-" + std::to_string(chip_lines - 1) +
+        " (check button.line and button.chip)");
   }
 
   const Settings settings(gpiod_line_settings_new());

@@ -27,9 +27,7 @@ constexpr int64_t kMs = 1000;  // us
 constexpr int64_t kLongUs = 700 * kMs;
 constexpr int64_t kDoubleUs = 350 * kMs;
 
-std::vector<ButtonGesture> All(const ButtonGestures::Out& out) {
-  return {out.begin(), out.end()};
-}
+std::vector<ButtonGesture> All(const ButtonGestures::Out& out) { return {out.begin(), out.end()}; }
 
 // Feeds and polls a decoder and keeps every gesture it decided, in order.
 class Decoder {

@@ -174,8 +174,7 @@ TEST_F(GpioButtonTest, APressAndItsReleaseArriveAsPressedThenReleasedWithTheKern
   EXPECT_EQ(button->WaitEvent(0, edge), Wait::kTimeout) << "nothing pressed yet";
   PinLow(1'000 * kMs);
   PinHigh(1'090 * kMs);
-  EXPECT_EQ(Drain(*button),
-            (std::vector<ButtonEdge>{{true, 1'000 * kMs}, {false, 1'090 * kMs}}));
+  EXPECT_EQ(Drain(*button), (std::vector<ButtonEdge>{{true, 1'000 * kMs}, {false, 1'090 * kMs}}));
   EXPECT_GE(K().polls, 1) << "waited through ppoll on the request fd";
 }
 

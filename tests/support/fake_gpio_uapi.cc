@@ -369,8 +369,8 @@ int V1EventRequest(unsigned chip_index, gpioevent_request* req) {
   const int pull = (bias & GPIOHANDLE_REQUEST_BIAS_PULL_UP) != 0     ? 1
                    : (bias & GPIOHANDLE_REQUEST_BIAS_PULL_DOWN) != 0 ? -1
                                                                      : 0;
-  const int fd = Grant(std::move(r), {false}, {(flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0},
-                       {pull});
+  const int fd =
+      Grant(std::move(r), {false}, {(flags & GPIOHANDLE_REQUEST_ACTIVE_LOW) != 0}, {pull});
   if (fd < 0) return -1;
   req->fd = fd;
   return 0;
@@ -817,9 +817,8 @@ int ppoll(struct pollfd* fds, nfds_t n, const struct timespec* timeout, const si
       fake::Real<int (*)(pollfd*, nfds_t, const timespec*, const sigset_t*)>("ppoll");
   const timespec zero{0, 0};
   const bool blocks = timeout == nullptr || timeout->tv_sec != 0 || timeout->tv_nsec != 0;
-  const int rc = fake::FakePoll(fds, n, blocks, [&](bool wait) {
-    return real(fds, n, wait ? timeout : &zero, sigmask);
-  });
+  const int rc = fake::FakePoll(
+      fds, n, blocks, [&](bool wait) { return real(fds, n, wait ? timeout : &zero, sigmask); });
   return rc == -2 ? real(fds, n, timeout, sigmask) : rc;
 }
 

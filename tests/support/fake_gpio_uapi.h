@@ -4,11 +4,12 @@
 // uAPI) on a host without /dev/gpiochip*.
 //
 // What it fakes: linking fake_gpio_uapi.cc into a test executable defines open, open64, close,
-// read, ioctl, poll, ppoll, stat, lstat, access, scandir and realpath there; being in the executable, they
-// interpose over libc for libgpiod.so too (ELF symbol interposition), and forward every path and
-// fd that is not the fake's to libc (dlsym(RTLD_NEXT)). These are the libc calls libgpiod makes
-// to find, check and drive a chip (its undefined symbols, `nm -D --undefined-only`, and its
-// source; see the tops of drivers/src/gpiod_tactors.cc and gpiod_v2_tactors.cc):
+// read, ioctl, poll, ppoll, stat, lstat, access, scandir and realpath there; being in the
+// executable, they interpose over libc for libgpiod.so too (ELF symbol interposition), and
+// forward every path and fd that is not the fake's to libc (dlsym(RTLD_NEXT)). These are the
+// libc calls libgpiod makes to find, check, drive and wait on a chip (its undefined symbols,
+// `nm -D --undefined-only`, and its source; see the tops of drivers/src/gpiod_tactors.cc,
+// gpiod_v2_tactors.cc, gpiod_button.cc and gpiod_v2_button.cc):
 //   - both: /dev/gpiochip<N> nodes (lstat, stat, open, close) and symlinks to them (lstat says
 //     link, realpath resolves it), GPIO_GET_CHIPINFO_IOCTL;
 //   - libgpiod 1.6: scandir("/dev"), access + read of /sys/bus/gpio/devices/gpiochip<N>/dev,
@@ -99,10 +100,9 @@ struct Request {
   bool edge_events = false;
   uint32_t event_flags = 0;           // v1: the request's GPIOEVENT_REQUEST_* (v2: 0)
   std::vector<uint32_t> debounce_us;  // per line: v2's debounce attribute (v1: none, 0)
-  std::vector<Event> events;         // every event queued, [next_event, end) not yet read
+  std::vector<Event> events;          // every event queued, [next_event, end) not yet read
   size_t next_event = 0;
 };
-
 
 // One GPIOHANDLE_SET_LINE_VALUES_IOCTL (v1: every line of the request) or
 // GPIO_V2_LINE_SET_VALUES_IOCTL (v2: the lines in its mask): the logical value of each line of
