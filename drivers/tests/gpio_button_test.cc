@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <linux/gpio.h>
 #include <poll.h>
+#include <unistd.h>
 
 #include <cstdint>
 #include <memory>
@@ -203,6 +204,45 @@ TEST_F(GpioButtonTest, TheFdIsReadableExactlyWhenAnEdgeIsQueued) {
   ASSERT_EQ(button->WaitEvent(0, edge), Wait::kEdge);
   pfd.revents = 0;
   EXPECT_EQ(poll(&pfd, 1, 0), 0) << "read: nothing left";
+}
+
+TEST_F(GpioButtonTest, TheFdPollsAlongsideTheLoopsOtherFds) {
+  auto button = OpenOrDie(ToGround());
+  ASSERT_NE(button, nullptr);
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  ASSERT_EQ(write(pipe_fds[1], "x", 1), 1);
+  pollfd fds[2] = {{pipe_fds[0], POLLIN, 0}, {button->fd(), POLLIN, 0}};
+  EXPECT_EQ(poll(fds, 2, 0), 1) << "only the pipe";
+  EXPECT_NE(fds[0].revents & POLLIN, 0);
+  EXPECT_EQ(fds[1].revents, 0);
+  EXPECT_EQ(fds[1].fd, button->fd()) << "the fd the fake masked for the real call is back";
+  PinLow(10 * kMs);
+  EXPECT_EQ(poll(fds, 2, 1000), 2) << "both, at once";
+  EXPECT_NE(fds[1].revents & POLLIN, 0);
+  close(pipe_fds[0]);
+  close(pipe_fds[1]);
+}
+
+TEST_F(GpioButtonTest, AFailedReadIsAnErrorAndCounted) {
+  auto button = OpenOrDie(ToGround());
+  ASSERT_NE(button, nullptr);
+  PinLow(10 * kMs);
+  K().fail_event_reads = true;
+  ButtonEdge edge;
+  EXPECT_EQ(button->WaitEvent(0, edge), Wait::kError);
+  EXPECT_EQ(button->errors(), 1);
+  K().fail_event_reads = false;
+  EXPECT_EQ(button->WaitEvent(0, edge), Wait::kEdge) << "the edge was still queued";
+  EXPECT_EQ(edge, (ButtonEdge{true, 10 * kMs}));
+}
+
+TEST_F(GpioButtonTest, OpensTheChipByLabelAsTheTactorsDo) {
+  ButtonConfig config = ToGround();
+  config.chip = "pinctrl-bcm2711";
+  auto button = OpenOrDie(config);
+  ASSERT_NE(button, nullptr);
+  EXPECT_EQ(button->chip_name(), "gpiochip0");
 }
 
 TEST_F(GpioButtonTest, ABurstOfEdgesIsOneReadHandedOutOneAtATime) {

@@ -40,6 +40,7 @@ void Kernel::Reset() {
   changes.reserve(1 << 14);
   now_us = 0;
   fail_writes = false;
+  fail_event_reads = false;
   write_attempts = 0;
   max_active = 0;
   chip_opens = 0;
@@ -637,6 +638,7 @@ ssize_t ReadEvents(const File& file, void* buf, size_t count) {
   Request& r = K().requests[file.request];
   const size_t size = r.uapi == 1 ? sizeof(gpioevent_data) : sizeof(gpio_v2_line_event);
   if (!r.edge_events || count < size) return Fail(EINVAL);
+  if (K().fail_event_reads) return Fail(EIO);
   if (r.next_event == r.events.size()) return Fail(EAGAIN);
   size_t n = 0;
   auto* out = static_cast<unsigned char*>(buf);

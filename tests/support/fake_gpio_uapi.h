@@ -143,6 +143,7 @@ struct Kernel {
   std::map<int, File> files;         // fake fds (each backed by a real /dev/null fd)
   int64_t now_us = 0;                // the fake clock the changes are stamped with
   bool fail_writes = false;          // SET_LINE_VALUES (v1 and v2) fails with EIO
+  bool fail_event_reads = false;     // read() of a request's events fails with EIO (chip gone)
   int write_attempts = 0;
   int max_active = 0;  // most lines active (motor on) at once, after any request or write
   int chip_opens = 0;
