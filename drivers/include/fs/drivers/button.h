@@ -146,7 +146,10 @@ struct ButtonGesture {
 
 // Pure logic: no clock, no I/O, no allocation, no locks. One thread (the one that reads the
 // button) feeds it edges in time order and polls it; both return the gestures decided by then,
-// in time order.
+// in time order. The loop it expects: poll() the button's fd with the timeout
+// NextDeadlineUs() - now; then Feed every queued edge (WaitEvent(0, ...) until kTimeout); then
+// read now and Poll(now). Draining before Poll matters: a release stamped just before long_ms
+// but fed after a Poll past long_ms comes too late to undo the long press Poll decided.
 class ButtonGestures {
  public:
   // One call decides few gestures: each needs a press of its own, and one call sees at most
