@@ -24,12 +24,13 @@
 //                second press + long_ms, so no press is lost. double_ms = 0: no double press,
 //                kShort at the release.
 //
-//   press ─┐         ┌─ release                        short:  ▼ at release + double_ms
-//          └─────────┘
-//   press ─┐                     ▼ long_ms (still held)   long:  ▼ while held; release = nothing
-//          └──────────────────────────────┐
-//   press ─┐   ┌──┐   ┌─ 2nd release         double: ▼ at the 2nd release (2nd press started
-//          └───┘  └───┘                             within double_ms of the 1st release)
+//   the pin (low = pressed)                   decided (^)
+//   ---\______/-------------------------      short:  release + double_ms, no 2nd press by then
+//              |<-- double_ms -->^
+//   ---\____________________________/---      long:   press + long_ms, while still held
+//      |<------- long_ms ------->^
+//   ---\______/----\______/-----------------  double: the 2nd release (the 2nd press came
+//                          ^                           within double_ms of the 1st release)
 //
 // A press already held when the decoder starts is ignored until it is released (its release
 // alone is not a gesture), so a button held at boot does nothing.
