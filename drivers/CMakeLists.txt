@@ -11,15 +11,16 @@ endif()
 pkg_check_modules(GPIOD REQUIRED IMPORTED_TARGET libgpiod)
 if(GPIOD_VERSION VERSION_LESS 2)
   set(FS_GPIOD_V2 OFF)
-  set(FS_GPIOD_SOURCE src/gpiod_tactors.cc)
+  set(FS_GPIOD_SOURCE src/gpiod_tactors.cc src/gpiod_button.cc)
 else()
   set(FS_GPIOD_V2 ON)
-  set(FS_GPIOD_SOURCE src/gpiod_v2_tactors.cc)
+  set(FS_GPIOD_SOURCE src/gpiod_v2_tactors.cc src/gpiod_v2_button.cc)
 endif()
-message(STATUS "libgpiod ${GPIOD_VERSION}: tactors through ${FS_GPIOD_SOURCE}")
+message(STATUS "libgpiod ${GPIOD_VERSION}: tactors and button through ${FS_GPIOD_SOURCE}")
 fs_add_library(NAME drivers SOURCES
   ${FS_VIDEO_FILE_SOURCE}
   src/gpio_lines.cc
+  src/button.cc
   ${FS_GPIOD_SOURCE}
   src/v4l2_source.cc
   src/v4l2_controls.cc
@@ -81,6 +82,23 @@ if(FS_BUILD_TESTS)
     target_compile_definitions(fs_gpiod_tactors_test PRIVATE
                                FS_GPIOD_V2=$<IF:$<BOOL:${FS_GPIOD_V2}>,1,0>)
   endif()
+
+  # The button at the kernel boundary: the same fake GPIO uAPI (v1 event requests, v2 edge
+  # flags and debounce, poll/ppoll and the event reads), through whichever libgpiod this build
+  # has; a binary of its own for the same reason.
+  if(FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_gpio_button_test
+                SOURCES tests/gpio_button_test.cc ${FS_TESTS_DIR}/support/fake_gpio_uapi.cc
+                        ${FS_TESTS_DIR}/support/heap_guard.cc
+                DEPS fs::drivers ${CMAKE_DL_LIBS})
+    target_include_directories(fs_gpio_button_test PRIVATE ${FS_TESTS_DIR})
+    target_compile_definitions(fs_gpio_button_test PRIVATE
+                               FS_GPIOD_V2=$<IF:$<BOOL:${FS_GPIOD_V2}>,1,0>)
+  endif()
+  # The gesture decoder and the button.* checks: pure logic on a fake clock, no interposing (so
+  # it runs in the sanitizer builds too).
+  fs_add_test(NAME fs_button_gestures_test SOURCES tests/button_gestures_test.cc
+              DEPS fs::drivers)
 
   # The libcamera module and its loader (no camera here: loading, errors, no libcamera in
   # fingersight). Two stand-in modules the loader must refuse.
