@@ -11,6 +11,7 @@ fs_add_library(NAME firmware SOURCES
   src/pipeline.cc
   src/policy.cc
   src/ring_state.cc
+  src/button_thread.cc
   src/pulse_stats.cc
   src/run.cc
   src/safety.cc
@@ -55,6 +56,15 @@ if(FS_BUILD_TESTS)
 
   # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
   fs_add_test(NAME fs_loop_test SOURCES tests/loop_test.cc DEPS fs::firmware fs_test_support)
+
+  # The button thread at the kernel boundary: the fake GPIO uAPI interposes libc, so a binary of
+  # its own and none in the sanitizer builds (drivers/CMakeLists.txt, FS_CAN_INTERPOSE).
+  if(FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_button_thread_test
+                SOURCES tests/button_thread_test.cc ${PROJECT_SOURCE_DIR}/tests/support/fake_gpio_uapi.cc
+                DEPS fs::firmware ${CMAKE_DL_LIBS})
+    target_include_directories(fs_button_thread_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  endif()
 
   # Faults injected through the driver interfaces into the real loop; the rig
   # (tests/support/fault_rig.*) is shared with the fault report (tests/bench/fault_report.cc).

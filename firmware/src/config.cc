@@ -439,6 +439,26 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(state.lost_repeat_ms)),
       IntKey("state.found_frames", 1, 300, "tool_found after the tool is seen this many frames",
              FS_FIELD(state.found_frames)),
+      StringKey("button.chip", "the button's GPIO chip: name, path, label, number or auto",
+                FS_FIELD(button.chip)),
+      IntKey("button.line", -1, 1023,
+             "the button's line offset (BCM number on a Pi; -1: no button)", FS_FIELD(button.line)),
+      ChoiceKey<drivers::ButtonConfig::Bias>(
+          "button.bias", "pull-up|pull-down|disabled|as-is",
+          "the line's bias (a switch to GND wants pull-up)", FS_FIELD(button.bias),
+          {{"pull-up", drivers::ButtonConfig::kPullUp},
+           {"pull-down", drivers::ButtonConfig::kPullDown},
+           {"disabled", drivers::ButtonConfig::kDisabled},
+           {"as-is", drivers::ButtonConfig::kAsIs}}),
+      BoolKey("button.active_low", "pressed = pin low (a switch to GND)",
+              FS_FIELD(button.active_low)),
+      IntKey("button.debounce_ms", 0, drivers::kMaxButtonDebounceMs,
+             "edges closer than this to the last are bounce", FS_FIELD(button.debounce_ms)),
+      IntKey("button.long_ms", 1, drivers::kMaxButtonLongMs,
+             "held this long: a long press (switch tool/reach mode)", FS_FIELD(button.long_ms)),
+      IntKey("button.double_ms", 0, drivers::kMaxButtonDoubleMs,
+             "a second press within this of a release: a double press (repeat the last cue)",
+             FS_FIELD(button.double_ms)),
       IntKey("loop.watchdog_ms", 0, 10000,
              "tactors off if the loop shows no sign of life this long (0: off)",
              FS_FIELD(loop.watchdog_ms)),
@@ -700,6 +720,7 @@ Status Validate(const Config& config) {
   }
   if (config.tactors.backend == TactorBackend::kGpiod)
     FS_TRY(drivers::CheckGpioLines(config.tactors));
+  if (config.button.line >= 0) FS_TRY(drivers::CheckButton(config.button));
   return {};
 }
 

@@ -8,6 +8,7 @@
 #include "fs/drivers/libcamera_loader.h"
 #include "fs/drivers/v4l2_source.h"
 #include "fs/drivers/video_file_source.h"
+#include "fs/firmware/button_thread.h"
 #include "fs/firmware/clock.h"
 #include "fs/firmware/loop.h"
 #include "fs/firmware/output_files.h"
@@ -263,7 +264,27 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
       std::fprintf(options.log, "fingersight: camera controls: %s\n", info.controls.c_str());
     }
   }
+  // The wearer's button, when the board has one: a line that cannot be had is a warning, not a
+  // reason to leave the wearer without guidance.
+  std::unique_ptr<ButtonThread> button;
+  if (config.button.line >= 0) {
+    Result<std::unique_ptr<ButtonThread>> opened_button = ButtonThread::Open(config.button, *loop);
+    if (opened_button.ok()) {
+      button = std::move(opened_button.value());
+      button->Start();
+      if (options.log != nullptr) {
+        std::fprintf(options.log,
+                     "fingersight: button on %s line %d: short press pause/resume, long press "
+                     "tool/reach mode, double press repeat\n",
+                     button->chip_name().c_str(), config.button.line);
+      }
+    } else if (options.log != nullptr) {
+      std::fprintf(options.log, "fingersight: warning: no button: %s\n",
+                   opened_button.status().message().c_str());
+    }
+  }
   const Status run = loop->Run(lo, stop, &observer);
+  if (button != nullptr) button->Stop();
   observer.Stopping();
   tactors->AllOff(0);  // the loop did already; a second time costs nothing
 

@@ -229,12 +229,15 @@ TEST(Config, ThePi5ProfileFindsTheHeaderChipByLabelOnTheSamePins) {
   EXPECT_EQ(pi5.tactors.offsets, pi4.tactors.offsets);
   EXPECT_EQ(pi5.tactors.active_low, pi4.tactors.active_low);
   EXPECT_EQ(pi5.camera.source, CameraSource::kLibcamera);
-  // Everything else as the Pi 4's: the two files differ in the chip alone.
+  EXPECT_EQ(pi5.button.chip, "auto");
+  EXPECT_EQ(pi5.button.line, pi4.button.line);
+  // Everything else as the Pi 4's: the two files differ in the chips alone.
   std::map<std::string, std::string> a;
   std::map<std::string, std::string> b;
   for (const auto& [key, value] : KeyValues(pi4)) a[std::string(key)] = value;
   for (const auto& [key, value] : KeyValues(pi5)) b[std::string(key)] = value;
   b["tactors.chip"] = a["tactors.chip"];
+  b["button.chip"] = a["button.chip"];
   EXPECT_EQ(a, b);
 }
 

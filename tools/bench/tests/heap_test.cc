@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "fs/bench/bench.h"
+#include "fs/firmware/clock.h"
 #include "fs/firmware/loop.h"
 #include "fs/vision/analyzer.h"
 #include "support/heap_guard.h"
@@ -114,6 +115,8 @@ class CountingCamera final : public drivers::FrameSource {
       allocations_ = testing::DisarmHeapGuard();
       return drivers::ReadResult::kEnd;
     }
+    // 1 ms a frame: the run outlasts "ready" (700 ms) and the cues that wait for its end play.
+    firmware::SleepUntilUs(firmware::MonotonicUs() + 1000);
     const vision::YuvView& v = frames_[n_ % frames_.size()].view;
     f = {};
     f.y = v.y.data;
@@ -151,6 +154,7 @@ TEST(HotLoop, BoardLoopAllocatesNothingPerFrameWithTactorsRunning) {
   EXPECT_EQ(camera.allocations(), 0) << "allocations in " << CountingCamera::kCounted << " frames";
   EXPECT_EQ(loop->counters().frames, CountingCamera::kWarmup + CountingCamera::kCounted);
   EXPECT_GT(loop->counters().cues, 0u);  // the policy and the tactor thread did real work
+  EXPECT_EQ(loop->counters().state_patterns, 1u);  // ready
   EXPECT_GT(recorder.edges().size(), 0u);
 }
 

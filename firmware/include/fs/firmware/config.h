@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "fs/base/status.h"
+#include "fs/drivers/button.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/gpio_lines.h"
 #include "fs/firmware/policy.h"
@@ -60,6 +61,7 @@ struct Config {
   TactorsConfig tactors;
   LoopConfig loop;
   StateParams state;
+  drivers::ButtonConfig button;  // button.*: the wearer's button (line -1: none)
   WearerConfig wearer;
 };
 

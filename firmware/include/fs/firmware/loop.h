@@ -32,6 +32,7 @@
 #include "fs/base/status.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/tactors.h"
+#include "fs/firmware/button_thread.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/counters.h"
 #include "fs/firmware/pipeline.h"
@@ -116,7 +117,7 @@ class LoopObserver {
   virtual void StatePlayed(Cue /*state*/, int64_t /*t_us*/) {}
 };
 
-class Loop {
+class Loop final : public CommandSink {
  public:
   // Sizes every buffer for the source's frame size. `records`, when not empty, receives frame i's
   // record at index i until it is full (the run's CSV); it is never grown. `starts`, when not
@@ -133,7 +134,7 @@ class Loop {
 
   // One producer thread (the button's): a command for the loop, served at its next turn, with
   // or without frames. Never blocks; false when the queue is full.
-  bool Post(Command command) { return commands_.Push(command); }
+  bool Post(Command command) override { return commands_.Push(command); }
 
   LoopState state() const { return state_; }
   const RingState& ring() const { return ring_; }
