@@ -33,11 +33,12 @@ int StallMs(const Config& config) {
 Status WriteRunSummary(const std::string& path, const Config& config,
                        const drivers::SourceInfo& info, const Loop& loop,
                        std::span<const FrameRecord> records,
-                       const drivers::RecordingTactors* recorder) {
+                       const drivers::RecordingTactors* recorder, const ButtonThread* button) {
   Json j = SummaryHead("run", info, config, loop.counters().frames);
   if (!records.empty()) j["perception"] = PerceptionJson(records);
   CounterRegistry counters;
   loop.RegisterCounters(counters);
+  if (button != nullptr) (void)counters.AddAll(button->counters(), kButtonCounterFields);
   j["counters"] = CountersJson(counters);
   j["timing_ms"] = {{"wait", DurationsMsJson(loop.wait_ns())},
                     {"process", DurationsMsJson(loop.process_ns())},
@@ -309,7 +310,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   }
   if (!options.summary.empty()) {
     const std::span<const FrameRecord> kept(records.data(), loop->records_written());
-    FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder));
+    FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder, button.get()));
   }
   HoldLines(options, stop);
   return run;

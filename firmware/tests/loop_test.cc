@@ -145,16 +145,18 @@ struct LoopRun {
 };
 
 TEST(Loop, ProcessesEveryFrameAndEndsWithEveryLineOff) {
-  LoopRun run(Frames(120));
+  // 200 frames of at least 5 ms: longer than "ready" (0.7 s), after which the cues play.
+  LoopRun run(Frames(200));
   ASSERT_TRUE(run.status.ok()) << run.status.message();
   const LoopCounters& c = run.loop->counters();
-  EXPECT_EQ(c.frames, 120u);
+  EXPECT_EQ(c.frames, 200u);
   EXPECT_EQ(c.dropped, 0u);
   EXPECT_EQ(c.stalls, 0u);
   EXPECT_GE(c.cues, 1u) << "the scene has a tool and a target: the ring should guide";
-  EXPECT_EQ(run.loop->records_written(), 120u);
+  EXPECT_EQ(run.loop->records_written(), 200u);
   EXPECT_EQ(run.observer.ready, 1);
-  EXPECT_EQ(run.observer.alive, 120);
+  EXPECT_EQ(run.observer.alive, 200);
+  EXPECT_EQ(c.state_patterns, 1u) << "ready, once";
   EXPECT_EQ(run.loop->state(), LoopState::kStopped);
   EXPECT_EQ(run.recorder.lines_on(), 0);
   EXPECT_EQ(LinesOnAtEnd(run.recorder.edges()), 0);
