@@ -28,6 +28,13 @@ fs_add_library(NAME drivers SOURCES
   DEPS ${OpenCV_LIBS})
 target_link_libraries(fs_drivers PRIVATE PkgConfig::GPIOD)
 
+# The voice channel (voice.h): espeak-ng synthesizes, ALSA plays (libespeak-ng-dev,
+# libasound2-dev; tools/dev installs both, shlibdeps adds the runtime packages).
+pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
+pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET alsa)
+target_sources(fs_drivers PRIVATE src/voice.cc)
+target_link_libraries(fs_drivers PRIVATE PkgConfig::ESPEAK_NG PkgConfig::ALSA)
+
 # libcamera camera source: a module of its own (fs_camera_libcamera.so), dlopen()ed by
 # src/libcamera_loader.cc, so that fingersight links no libcamera (its soname differs between
 # Debian and Raspberry Pi OS; on the board, rebuild just this target against its libcamera-dev).
@@ -99,6 +106,15 @@ if(FS_BUILD_TESTS)
   # it runs in the sanitizer builds too).
   fs_add_test(NAME fs_button_gestures_test SOURCES tests/button_gestures_test.cc
               DEPS fs::drivers)
+
+  # The voice channel rendered to WAV files (no sound card needed), a missing ALSA PCM, the queue,
+  # and Say() under the heap guard (interposes malloc: a binary of its own).
+  if(FS_CAN_INTERPOSE)
+    fs_add_test(NAME fs_voice_test
+                SOURCES tests/voice_test.cc ${FS_TESTS_DIR}/support/heap_guard.cc
+                DEPS fs::drivers)
+    target_include_directories(fs_voice_test PRIVATE ${FS_TESTS_DIR})
+  endif()
 
   # The libcamera module and its loader (no camera here: loading, errors, no libcamera in
   # fingersight). Two stand-in modules the loader must refuse.
