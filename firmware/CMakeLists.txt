@@ -11,6 +11,7 @@ fs_add_library(NAME firmware SOURCES
   src/pipeline.cc
   src/policy.cc
   src/ring_state.cc
+  src/speech.cc
   src/button_thread.cc
   src/pulse_stats.cc
   src/run.cc
@@ -49,6 +50,7 @@ if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_pulse_stats_test SOURCES tests/pulse_stats_test.cc DEPS fs::firmware)
   fs_add_test(NAME fs_policy_test SOURCES tests/policy_test.cc DEPS fs::firmware)
   fs_add_test(NAME fs_ring_state_test SOURCES tests/ring_state_test.cc DEPS fs::firmware)
+  fs_add_test(NAME fs_speech_test SOURCES tests/speech_test.cc DEPS fs::firmware)
   fs_add_test(NAME fs_config_test SOURCES tests/config_test.cc DEPS fs::firmware)
   target_compile_definitions(fs_config_test PRIVATE
                              FS_BOARD_PROFILE="${PROJECT_SOURCE_DIR}/board/rpi4.toml"
