@@ -405,5 +405,25 @@ TEST(Config, EveryKeyIsListedWithAType) {
   }
 }
 
+// voice.*: off by default; the [voice] table and --set reach the same fields, ranges checked.
+TEST_F(ConfigFile, VoiceKeysAreOffByDefaultAndSetFromTomlOrSet) {
+  Config c;
+  EXPECT_FALSE(c.voice.enabled);
+  EXPECT_EQ(c.voice.device, "default");
+  EXPECT_OK(LoadConfigFile(c, Write("[voice]\nenabled = true\ndevice = \"plughw:1,0\"\n"
+                                    "voice = \"en-us\"\nrate_wpm = 150\nvolume = 120\n")));
+  EXPECT_TRUE(c.voice.enabled);
+  EXPECT_EQ(c.voice.device, "plughw:1,0");
+  EXPECT_EQ(c.voice.voice, "en-us");
+  EXPECT_EQ(c.voice.rate_wpm, 150);
+  EXPECT_EQ(c.voice.volume, 120);
+  EXPECT_OK(ApplyAssignment(c, "voice.device=/tmp/ring.wav"));
+  EXPECT_EQ(c.voice.device, "/tmp/ring.wav");
+  ExpectError(ApplyAssignment(c, "voice.rate_wpm=500"), StatusCode::kOutOfRange,
+              "voice.rate_wpm: 500 is out of range (80..450)");
+  ExpectError(ApplyAssignment(c, "voice.volume=-1"), StatusCode::kOutOfRange,
+              "voice.volume: -1 is out of range (0..200)");
+}
+
 }  // namespace
 }  // namespace fs::firmware

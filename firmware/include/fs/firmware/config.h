@@ -11,6 +11,7 @@
 #include "fs/drivers/button.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/gpio_lines.h"
+#include "fs/drivers/voice.h"
 #include "fs/firmware/policy.h"
 #include "fs/firmware/ring_state.h"
 #include "fs/vision/analyzer.h"
@@ -62,6 +63,7 @@ struct Config {
   LoopConfig loop;
   StateParams state;
   drivers::ButtonConfig button;  // button.*: the wearer's button (line -1: none)
+  drivers::VoiceConfig voice;    // voice.*: the optional spoken channel (off by default)
   WearerConfig wearer;
 };
 
