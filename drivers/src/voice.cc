@@ -154,6 +154,7 @@ Result<std::unique_ptr<Voice>> Voice::Open(const VoiceConfig& config) {
     }
   }
   voice->enabled_ = true;
+  voice->accepting_.store(true, std::memory_order_release);
   return voice;
 }
 
@@ -188,6 +189,7 @@ void Voice::Start() {
 }
 
 void Voice::Stop() {
+  accepting_.store(false, std::memory_order_release);  // Say() refuses from now on
   if (thread_.joinable()) {
     stop_.store(true, std::memory_order_release);
     wake_.fetch_add(1, std::memory_order_release);
@@ -198,7 +200,7 @@ void Voice::Stop() {
 }
 
 bool Voice::Say(std::string_view text) {
-  if (!enabled_ || sink_ == Sink::kNone) return false;
+  if (!accepting_.load(std::memory_order_acquire)) return false;
   const size_t tail = tail_.load(std::memory_order_relaxed);
   if (tail - head_.load(std::memory_order_acquire) == kVoiceQueueSlots) {
     dropped_full_.fetch_add(1, std::memory_order_relaxed);
@@ -309,7 +311,6 @@ void Voice::CloseSink() {
     snd_pcm_close(pcm_);
     pcm_ = nullptr;
   }
-  if (enabled_) sink_ = Sink::kNone;  // Say() refuses from now on
 }
 
 Result<std::string> Voice::Phonemes(std::string_view text) {

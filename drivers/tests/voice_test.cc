@@ -218,6 +218,19 @@ TEST(Voice, OnlyOneVoiceAtATime) {
   EXPECT_EQ(second.status().code(), StatusCode::kFailedPrecondition);
 }
 
+TEST(Voice, SayAfterStopIsRefusedAndTheFileStaysWhole) {
+  const std::filesystem::path path = TempWav("stopped");
+  auto voice = Voice::Open(WavConfig(path));
+  ASSERT_TRUE(voice.ok()) << voice.status().message();
+  (*voice)->Start();
+  (*voice)->Stop();
+  EXPECT_FALSE((*voice)->Say("ready"));
+  (*voice)->Stop();  // twice is fine
+  const Wav w = ReadWav(path);
+  EXPECT_TRUE(w.riff_ok);
+  EXPECT_EQ(w.file_size, 44u);  // a valid, empty WAV
+}
+
 TEST(Voice, DisabledVoiceIsInertAndSaysNothing) {
   auto voice = Voice::Open(VoiceConfig{});
   ASSERT_TRUE(voice.ok());

@@ -18,8 +18,11 @@
 //
 // espeak-ng is one engine per process with global state: one Voice may be open at a time (a
 // second Open fails with kFailedPrecondition), and the engine is initialised once and kept for
-// the life of the process (espeak_Terminate in 1.51 can hang joining its event thread,
-// espeak-ng issue #572), so only the first Open's data_dir counts.
+// the life of the process (espeak_Terminate in 1.51 hung joining its event thread when tried
+// here; cf. espeak-ng issue #572), so only the first Open's data_dir counts.
+//
+// Stop() waits for the phrase being played to drain (a few seconds at most): call it at
+// shutdown, not from the loop.
 #pragma once
 
 #include <array>
@@ -132,6 +135,7 @@ class Voice {
   alignas(64) std::atomic<size_t> tail_{0};  // producer
   std::atomic<uint32_t> wake_{0};            // bumped on every Say and on Stop (atomic wait)
   std::atomic<bool> stop_{false};
+  std::atomic<bool> accepting_{false};  // Open() succeeded and Stop() not called
   std::thread thread_;
 
   // The voice thread's own (ALSA handle, WAV file).
