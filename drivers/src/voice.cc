@@ -22,7 +22,7 @@ bool EndsWith(std::string_view s, std::string_view end) {
 }
 
 bool IsFile(const std::string& path) {
-  struct stat st{};
+  struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
@@ -71,8 +71,7 @@ void WriteWavHeader(std::FILE* f, int rate_hz, uint32_t data_bytes) {
 
 struct VoiceCallback {
   // Runs on the voice thread, inside espeak_ng_Synthesize (synchronous mode).
-  static int Synth(short* wav, int count, espeak_EVENT* events) {
-    (void)events;
+  static int Synth(short* wav, int count, espeak_EVENT* /*events*/) {
     Voice* voice = g_speaking;
     if (voice == nullptr) return 1;
     if (wav == nullptr) return 0;  // the end of the utterance
@@ -244,9 +243,8 @@ void Voice::Speak(const Slot& slot) {
   }
   utterance_failed_ = false;
   g_speaking = this;
-  const espeak_ng_STATUS status =
-      espeak_ng_Synthesize(slot.text, slot.size + 1u, 0, POS_CHARACTER, 0, espeakCHARS_UTF8,
-                           nullptr, nullptr);
+  const espeak_ng_STATUS status = espeak_ng_Synthesize(slot.text, slot.size + 1u, 0, POS_CHARACTER,
+                                                       0, espeakCHARS_UTF8, nullptr, nullptr);
   g_speaking = nullptr;
   if (stop_.load(std::memory_order_acquire)) return;  // cut short by Stop(): not said, not failed
   if (status != ENS_OK || utterance_failed_) {

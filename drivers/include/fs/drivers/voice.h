@@ -59,12 +59,12 @@ inline constexpr size_t kVoiceQueueSlots = 8;
 
 // Snapshot of the counters (any thread; exact after Stop()).
 struct VoiceCounters {
-  uint64_t said = 0;          // utterances synthesized and handed to the device or file whole
-  uint64_t dropped_full = 0;  // Say() refused: every queue slot taken
+  uint64_t said = 0;               // utterances synthesized and handed to the device or file whole
+  uint64_t dropped_full = 0;       // Say() refused: every queue slot taken
   uint64_t dropped_no_device = 0;  // no audio device could be opened for an utterance
-  uint64_t failed = 0;        // synthesis or a device write failed mid-utterance
-  uint64_t truncated = 0;     // Say() text longer than kMaxSayBytes, cut
-  uint64_t samples = 0;       // 16-bit mono samples produced, at sample_rate_hz()
+  uint64_t failed = 0;             // synthesis or a device write failed mid-utterance
+  uint64_t truncated = 0;          // Say() text longer than kMaxSayBytes, cut
+  uint64_t samples = 0;            // 16-bit mono samples produced, at sample_rate_hz()
 };
 
 class Voice {
