@@ -3,7 +3,9 @@
 #include <alsa/asoundlib.h>
 #include <espeak-ng/espeak_ng.h>
 #include <espeak-ng/speak_lib.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -15,7 +17,8 @@ namespace {
 std::atomic<bool> g_engine_in_use{false};
 bool g_engine_ready = false;  // only touched by the Voice holding g_engine_in_use
 int g_engine_rate_hz = 0;
-Voice* g_speaking = nullptr;  // the Voice inside espeak_ng_Synthesize (its thread only)
+Voice* g_speaking = nullptr;
+constexpr int kVoiceNice = 10;  // the Voice inside espeak_ng_Synthesize (its thread only)
 
 bool EndsWith(std::string_view s, std::string_view end) {
   return s.size() >= end.size() && s.substr(s.size() - end.size()) == end;
@@ -223,6 +226,9 @@ bool Voice::Say(std::string_view text) {
 }
 
 void Voice::Run() {
+  // Below the loop and the tactor thread: a phrase's synthesis is a burst of CPU that must never
+  // take a core from a frame. Per-thread nice on Linux; failing to lower it changes nothing.
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(gettid()), kVoiceNice);
   while (!stop_.load(std::memory_order_acquire)) {
     const uint32_t seen = wake_.load(std::memory_order_acquire);
     const size_t head = head_.load(std::memory_order_relaxed);

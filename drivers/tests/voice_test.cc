@@ -8,6 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -229,6 +231,37 @@ TEST(Voice, SayAfterStopIsRefusedAndTheFileStaysWhole) {
   const Wav w = ReadWav(path);
   EXPECT_TRUE(w.riff_ok);
   EXPECT_EQ(w.file_size, 44u);  // a valid, empty WAV
+}
+
+// The nice value (field 19 of /proc/<pid>/task/<tid>/stat) of every thread of this process.
+std::vector<int> ThreadNiceValues() {
+  std::vector<int> nice;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    char text[1024] = {};
+    std::FILE* f = std::fopen((task.path() / "stat").c_str(), "r");
+    if (f == nullptr) continue;  // the thread ended meanwhile
+    const size_t got = std::fread(text, 1, sizeof text - 1, f);
+    std::fclose(f);
+    const std::string stat(text, got);
+    // Fields after "(comm) " start at 3 (state), separated by single spaces.
+    size_t at = stat.rfind(')') + 2;
+    for (int i = 3; i < 19 && at != std::string::npos; ++i) at = stat.find(' ', at) + 1;
+    nice.push_back(std::atoi(stat.c_str() + at));
+  }
+  return nice;
+}
+
+TEST(Voice, TheVoiceThreadRunsBelowTheLoop) {
+  auto voice = Voice::Open(WavConfig(TempWav("nice")));
+  ASSERT_TRUE(voice.ok()) << voice.status().message();
+  (*voice)->Start();
+  bool found = false;
+  for (int i = 0; i < 100 && !found; ++i) {
+    for (int n : ThreadNiceValues()) found = found || n == 10;
+    if (!found) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  (*voice)->Stop();
+  EXPECT_TRUE(found) << "no thread at nice 10";
 }
 
 TEST(Voice, DisabledVoiceIsInertAndSaysNothing) {
