@@ -112,7 +112,9 @@ Outgoing RingState::OnFrame(const Decision& decision, bool tool_seen, int64_t t_
   } else {
     tool_frames_ = 0;
   }
-  if (p_.tool_events && mode_ == Mode::kTool && !paused_ && out.count == 0) {
+  // Said only between other state patterns: an event must not cut "ready" or a command's answer.
+  if (p_.tool_events && mode_ == Mode::kTool && !paused_ && out.count == 0 &&
+      t_us >= state_until_us_) {
     if (!tool_announced_ && tool_frames_ >= p_.found_frames) {
       AddState(out, Cue::kToolFound, t_us);
       tool_announced_ = true;

@@ -199,7 +199,7 @@ TEST(RingState, ToolEventsAreOptInAndDebounced) {
     for (Cue c : CuesOf(quiet.OnFrame({}, tool, t))) said_quiet.push_back(c);
     t += 33'333;
   };
-  frame(false);                                    // ready
+  for (int i = 0; i < 22; ++i) frame(false);       // ready, and its 700 ms
   frame(true), frame(false), frame(true);          // a flicker: not found
   frame(true), frame(true), frame(true);           // three in a row: found
   for (int i = 0; i < 10; ++i) frame(false);       // 333 ms out of view: not yet lost
@@ -207,6 +207,20 @@ TEST(RingState, ToolEventsAreOptInAndDebounced) {
   for (int i = 0; i < 20; ++i) frame(false);       // 667 ms: lost
   EXPECT_EQ(said, (std::vector<Cue>{Cue::kReady, Cue::kToolFound, Cue::kToolLost}));
   EXPECT_EQ(said_quiet, std::vector<Cue>{Cue::kReady});
+  // The tool arrives while ready plays (700 ms): tool_found waits for its end, it never cuts it.
+  RingState early(Params(true), Mode::kTool, kLostMs);
+  EXPECT_EQ(CuesOf(early.OnFrame({}, true, 0)), std::vector<Cue>{Cue::kReady});
+  for (int64_t at = 33'333; at < 700'000; at += 33'333) {
+    EXPECT_TRUE(CuesOf(early.OnFrame({}, true, at)).empty()) << at;
+  }
+  EXPECT_EQ(CuesOf(early.OnFrame({}, true, 700'000)), std::vector<Cue>{Cue::kToolFound});
+  // Nor a command's answer: a mode switch with the tool in view says the mode, then the tool.
+  EXPECT_EQ(CuesOf(early.OnCommand(Command::kModeToggle, 2'000'000)),
+            std::vector<Cue>{Cue::kModeReach});
+  EXPECT_EQ(CuesOf(early.OnCommand(Command::kModeToggle, 2'100'000)),
+            std::vector<Cue>{Cue::kModeTool});
+  EXPECT_TRUE(CuesOf(early.OnFrame({}, true, 2'133'000)).empty());
+  EXPECT_EQ(CuesOf(early.OnFrame({}, true, 2'800'000)), std::vector<Cue>{Cue::kToolFound});
 }
 
 TEST(RingState, CommandsAreNamedForTheBenchAndTheButton) {
