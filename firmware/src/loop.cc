@@ -208,6 +208,9 @@ int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   const Decision d = pipeline_.Process(ToYuvView(frame), index_++, t_us, record);
   ++counters_.frames;
   const Outgoing out = ring_.OnFrame(d, record.tool != vision::ToolState::kNone, t_us);
+  // What the wearer felt start on this frame: a cue that waited for a state pattern shows where
+  // it played, a cue decided while paused not at all.
+  record.cue = out.cue;
   record.state = out.state;
   Submit(out, t_us);
   return MonotonicUs() - start;

@@ -138,9 +138,11 @@ Outgoing RingState::OnFrame(const Decision& decision, bool tool_seen, int64_t t_
     have_waiting_ = true;
   } else if (decision.cue != Cue::kNone) {
     out.patterns[static_cast<size_t>(out.count++)] = decision.pattern;
+    out.cue = decision.cue;
     have_waiting_ = false;
   } else if (have_waiting_ && out.count == 0 && t_us >= state_until_us_) {
     out.patterns[static_cast<size_t>(out.count++)] = waiting_;
+    out.cue = static_cast<Cue>(waiting_.cue);
     have_waiting_ = false;
   }
   return out;
@@ -178,6 +180,7 @@ Outgoing RingState::OnCommand(Command command, int64_t t_us) {
         AddState(out, Cue::kPaused, t_us);  // a press is always answered: still paused
       } else if (have_last_cue_) {
         out.patterns[static_cast<size_t>(out.count++)] = last_cue_;
+        out.cue = static_cast<Cue>(last_cue_.cue);
       } else {  // nothing to repeat yet: the mode, so the press is not met with silence
         AddState(out, mode_ == Mode::kTool ? Cue::kModeTool : Cue::kModeReach, t_us);
       }

@@ -257,6 +257,8 @@ void Bench::Step(const vision::YuvView& frame, int32_t index, int64_t t_us, Fram
   const Decision d = pipeline_.Process(frame, index, t_us, record);
   const firmware::Outgoing out =
       ring_->OnFrame(d, record.tool != vision::ToolState::kNone, t_us);
+  // As the board loop records it: the cue that started on this frame (ring_state.h).
+  record.cue = out.cue;
   record.state = out.state != Cue::kNone ? out.state : answered;
   Submit(out, t_us);
   if (drive_scheduler) (void)scheduler_->Advance(t_us, /*stamp_due_time=*/true);

@@ -28,6 +28,8 @@ struct FrameRecord {
   int32_t target_area = 0;
   bool contact = false;
   Motion motion = Motion::kNone;
+  // The cue that started on this frame: the policy's decision, as RingState passed it on (a
+  // cue decided while a state pattern played is recorded where it played; paused: none).
   Cue cue = Cue::kNone;
   Cue state = Cue::kNone;  // a state pattern the ring played on this frame (ring_state.h)
 };

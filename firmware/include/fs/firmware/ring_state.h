@@ -81,6 +81,7 @@ struct Outgoing {
   std::array<Pattern, 2> patterns{};
   int count = 0;
   Cue state = Cue::kNone;  // the state pattern among them, for the record
+  Cue cue = Cue::kNone;    // the cue among them (guidance, alert, sequence), for the record
   std::span<const Pattern> list() const { return std::span(patterns).first(count); }
 };
 
