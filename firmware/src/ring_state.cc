@@ -112,7 +112,9 @@ Outgoing RingState::OnFrame(const Decision& decision, bool tool_seen, int64_t t_
   } else {
     tool_frames_ = 0;
   }
-  if (p_.tool_events && mode_ == Mode::kTool && !paused_ && out.count == 0) {
+  // Said only between other state patterns: an event must not cut "ready" or a command's answer.
+  if (p_.tool_events && mode_ == Mode::kTool && !paused_ && out.count == 0 &&
+      t_us >= state_until_us_) {
     if (!tool_announced_ && tool_frames_ >= p_.found_frames) {
       AddState(out, Cue::kToolFound, t_us);
       tool_announced_ = true;
@@ -136,9 +138,11 @@ Outgoing RingState::OnFrame(const Decision& decision, bool tool_seen, int64_t t_
     have_waiting_ = true;
   } else if (decision.cue != Cue::kNone) {
     out.patterns[static_cast<size_t>(out.count++)] = decision.pattern;
+    out.cue = decision.cue;
     have_waiting_ = false;
   } else if (have_waiting_ && out.count == 0 && t_us >= state_until_us_) {
     out.patterns[static_cast<size_t>(out.count++)] = waiting_;
+    out.cue = static_cast<Cue>(waiting_.cue);
     have_waiting_ = false;
   }
   return out;
@@ -176,6 +180,7 @@ Outgoing RingState::OnCommand(Command command, int64_t t_us) {
         AddState(out, Cue::kPaused, t_us);  // a press is always answered: still paused
       } else if (have_last_cue_) {
         out.patterns[static_cast<size_t>(out.count++)] = last_cue_;
+        out.cue = static_cast<Cue>(last_cue_.cue);
       } else {  // nothing to repeat yet: the mode, so the press is not met with silence
         AddState(out, mode_ == Mode::kTool ? Cue::kModeTool : Cue::kModeReach, t_us);
       }
