@@ -5,6 +5,7 @@
 
 #include "fs/firmware/clock.h"
 #include "fs/firmware/frame_view.h"
+#include "fs/firmware/speech.h"
 
 namespace fs::firmware {
 
@@ -212,6 +213,7 @@ int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   // it played, a cue decided while paused not at all.
   record.cue = out.cue;
   record.state = out.state;
+  last_record_ = record;
   Submit(out, t_us);
   return MonotonicUs() - start;
 }
@@ -223,6 +225,9 @@ void Loop::Submit(const Outgoing& out, int64_t t_us) {
     } else if (p.priority == CuePriority::kState) {
       ++counters_.state_patterns;
       if (observer_ != nullptr) observer_->StatePlayed(static_cast<Cue>(p.cue), t_us);
+      if (voice_ != nullptr) {
+        if (const char* phrase = StatePhrase(static_cast<Cue>(p.cue))) (void)voice_->Say(phrase);
+      }
     } else {
       ++counters_.cues;
     }
@@ -236,6 +241,14 @@ void Loop::ServeCommands(int64_t now_us) {
     const Outgoing out = ring_.OnCommand(c, now_us);
     if (c == Command::kModeToggle) pipeline_.SetMode(ring_.mode());
     Submit(out, now_us);
+    if (c == Command::kRepeat && voice_ != nullptr && !ring_.paused()) {
+      // "Tell me again": the cue, and in words what the ring sees now.
+      std::array<char, kScenePhraseBytes> phrase{};
+      const drivers::SourceInfo& info = source_.info();
+      DescribeScene(last_record_, pipeline_.mode(), config_.guidance, info.width, info.height,
+                    phrase);
+      (void)voice_->Say(phrase.data());
+    }
   }
 }
 

@@ -15,6 +15,7 @@
 #include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/safety.h"
 #include "fs/firmware/service.h"
+#include "fs/firmware/speech.h"
 #include "fs/firmware/summary.h"
 #include "fs/firmware/tactor_thread.h"
 #include "fs/vision/image.h"
@@ -91,7 +92,7 @@ constexpr int64_t kMaxRetryUs = 5'000'000;
 Result<std::unique_ptr<drivers::FrameSource>> WaitForCamera(
     const Config& config, Status first, drivers::TactorOutput& tactors, int64_t origin_us,
     int64_t run_for_us, const std::atomic<bool>& stop, ServiceObserver& observer,
-    std::FILE* log, std::span<PatternStart> starts, size_t& starts_used) {
+    drivers::Voice* voice, std::FILE* log, std::span<PatternStart> starts, size_t& starts_used) {
   Scheduler scheduler(tactors, int64_t{config.tactors.max_on_ms} * 1000);
   scheduler.set_start_log(starts);
   TactorThread thread(scheduler, origin_us, /*poll_us=*/1000,
@@ -117,7 +118,9 @@ Result<std::unique_ptr<drivers::FrameSource>> WaitForCamera(
     // Since "forever": the camera was never there, so camera_lost plays at once.
     for (const Pattern& p : ring.OnNoFrame(now, now - int64_t{config.state.lost_after_ms} * 1000)
                                 .list()) {
-      if (scheduler.Submit(p, now)) observer.StatePlayed(static_cast<Cue>(p.cue), now);
+      if (!scheduler.Submit(p, now)) continue;
+      observer.StatePlayed(static_cast<Cue>(p.cue), now);
+      if (voice != nullptr) (void)voice->Say(StatePhrase(static_cast<Cue>(p.cue)));
     }
     observer.Idle(now);
     if (now >= next_try) {
@@ -212,6 +215,17 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   drivers::RecordingTactors* recorder = t.recorder;
   EmergencyOffScope armed(*tactors);
 
+  // The voice, when asked for: a missing audio device is a warning (speech dropped), not a
+  // reason to stop.
+  std::unique_ptr<drivers::Voice> voice;
+  if (config.voice.enabled) {
+    FS_TRY_ASSIGN(voice, drivers::Voice::Open(config.voice));
+    if (!voice->warning().empty() && options.log != nullptr) {
+      std::fprintf(options.log, "fingersight: warning: %s\n", voice->warning().c_str());
+    }
+    voice->Start();
+  }
+
   const bool is_file = config.camera.source == CameraSource::kFile;
   const int64_t origin_us = MonotonicUs();
   const int64_t run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
@@ -223,7 +237,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   Result<std::unique_ptr<drivers::FrameSource>> opened = OpenCameraSource(config);
   if (!opened.ok() && !is_file && WorthWaitingFor(opened.status())) {
     opened = WaitForCamera(config, opened.status(), *tactors, origin_us, run_for_us, stop,
-                           observer, options.log, starts, starts_waiting);
+                           observer, voice.get(), options.log, starts, starts_waiting);
   }
   if (!opened.ok()) return opened.status();
   std::unique_ptr<drivers::FrameSource> source = std::move(opened.value());
@@ -250,6 +264,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   std::unique_ptr<Loop> loop;
   FS_TRY_ASSIGN(loop, Loop::Create(config, *source, *tactors, records,
                                    std::span(starts).subspan(starts_waiting)));
+  loop->set_voice(voice.get());
 
   LoopOptions lo;
   lo.pace_at_fps = is_file;
@@ -286,6 +301,7 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   }
   const Status run = loop->Run(lo, stop, &observer);
   if (button != nullptr) button->Stop();
+  if (voice != nullptr) voice->Stop();  // after the loop: it waits for the phrase playing
   observer.Stopping();
   tactors->AllOff(0);  // the loop did already; a second time costs nothing
 

@@ -19,9 +19,13 @@ namespace {
 
 std::atomic<bool> g_armed{false};
 std::atomic<int64_t> g_calls{0};
+// Plain thread_locals of the executable: static TLS, no allocation to reach them.
+thread_local bool t_armed = false;
+thread_local int64_t t_calls = 0;
 
 inline void Count() {
   if (g_armed.load(std::memory_order_relaxed)) g_calls.fetch_add(1, std::memory_order_relaxed);
+  if (t_armed) ++t_calls;
 }
 
 }  // namespace
@@ -81,6 +85,20 @@ void ArmHeapGuard() {
 int64_t DisarmHeapGuard() {
   g_armed.store(false);
   return g_calls.load();
+}
+
+}  // namespace fs::testing
+
+namespace fs::testing {
+
+void ArmHeapGuardOnThisThread() {
+  t_calls = 0;
+  t_armed = true;
+}
+
+int64_t DisarmHeapGuardOnThisThread() {
+  t_armed = false;
+  return t_calls;
 }
 
 }  // namespace fs::testing

@@ -11,4 +11,9 @@ void ArmHeapGuard();
 // Disarms and returns the calls counted since ArmHeapGuard().
 int64_t DisarmHeapGuard();
 
+// The same for the calling thread only: what one thread (the loop's) allocates while others (a
+// voice thread) may. Arm and disarm on the same thread.
+void ArmHeapGuardOnThisThread();
+int64_t DisarmHeapGuardOnThisThread();
+
 }  // namespace fs::testing

@@ -1,6 +1,7 @@
 // Zero heap allocations per frame in the hot loop, counted at the malloc boundary of the whole
 // process (support/heap_guard.cc interposes every malloc-family function).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "fs/bench/bench.h"
 #include "fs/firmware/clock.h"
 #include "fs/firmware/loop.h"
+#include "fs/drivers/voice.h"
 #include "fs/vision/analyzer.h"
 #include "support/heap_guard.h"
 #include "support/synthetic.h"
@@ -110,11 +112,17 @@ class CountingCamera final : public drivers::FrameSource {
   const drivers::SourceInfo& info() const override { return info_; }
   const std::string& last_error() const override { return error_; }
   drivers::ReadResult Read(drivers::Frame& f) override {
-    if (n_ == kWarmup) testing::ArmHeapGuard();
+    if (n_ == kWarmup) thread_only ? testing::ArmHeapGuardOnThisThread() : testing::ArmHeapGuard();
     if (n_ == kWarmup + kCounted) {
-      allocations_ = testing::DisarmHeapGuard();
+      allocations_ =
+          thread_only ? testing::DisarmHeapGuardOnThisThread() : testing::DisarmHeapGuard();
       return drivers::ReadResult::kEnd;
     }
+    // The wearer's presses, posted from the loop's own thread (Read runs on it): pause, resume,
+    // then "tell me again" (a cue and, with a voice, the scene in words).
+    if (loop != nullptr && n_ == kWarmup + 100) (void)loop->Post(firmware::Command::kPauseToggle);
+    if (loop != nullptr && n_ == kWarmup + 300) (void)loop->Post(firmware::Command::kPauseToggle);
+    if (loop != nullptr && n_ == kWarmup + 500) (void)loop->Post(firmware::Command::kRepeat);
     // 1 ms a frame: the run outlasts "ready" (700 ms) and the cues that wait for its end play.
     firmware::SleepUntilUs(firmware::MonotonicUs() + 1000);
     const vision::YuvView& v = frames_[n_ % frames_.size()].view;
@@ -132,6 +140,8 @@ class CountingCamera final : public drivers::FrameSource {
   static constexpr uint64_t kWarmup = 20;
   static constexpr uint64_t kCounted = 1000;
   int64_t allocations() const { return allocations_; }
+  firmware::Loop* loop = nullptr;  // set: post the presses above
+  bool thread_only = false;        // count the loop thread's allocations only
 
  private:
   drivers::SourceInfo info_{"memory camera", 640, 480, 30, -1, ""};
@@ -156,6 +166,41 @@ TEST(HotLoop, BoardLoopAllocatesNothingPerFrameWithTactorsRunning) {
   EXPECT_GT(loop->counters().cues, 0u);  // the policy and the tactor thread did real work
   EXPECT_EQ(loop->counters().state_patterns, 1u);  // ready
   EXPECT_GT(recorder.edges().size(), 0u);
+}
+
+// With the voice on, the voice thread synthesizes (espeak-ng allocates): the guard counts the
+// loop thread alone, which builds the phrases and hands them over (Voice::Say copies into a
+// fixed queue). Paused, resumed and a double press in the counted frames: three phrases.
+TEST(HotLoop, TheLoopThreadAllocatesNothingPerFrameWithTheVoiceOn) {
+  const auto wav = std::filesystem::temp_directory_path() /
+                   ("fs_heap_test_voice_" + std::to_string(getpid()) + ".wav");
+  firmware::Config config;
+  config.voice.enabled = true;
+  config.voice.device = wav.string();
+  auto voice_made = drivers::Voice::Open(config.voice);
+  ASSERT_TRUE(voice_made.ok()) << voice_made.status().message();
+  std::unique_ptr<drivers::Voice> voice = std::move(voice_made).value();
+  voice->Start();
+  CountingCamera camera;
+  camera.thread_only = true;
+  std::vector<drivers::Edge> storage(1 << 14);
+  drivers::RecordingTactors recorder(storage);
+  auto loop_made = firmware::Loop::Create(config, camera, recorder, {});
+  ASSERT_TRUE(loop_made.ok()) << loop_made.status().message();
+  std::unique_ptr<firmware::Loop> loop = std::move(loop_made).value();
+  loop->set_voice(voice.get());
+  camera.loop = loop.get();
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(loop->Run({}, stop, nullptr).ok());
+  voice->Stop();
+  EXPECT_EQ(camera.allocations(), 0) << "loop-thread allocations in " << CountingCamera::kCounted
+                                     << " frames with the voice on";
+  EXPECT_EQ(loop->counters().commands, 3u);
+  EXPECT_EQ(loop->counters().state_patterns, 3u);  // ready, paused, resumed
+  // ready, paused, resumed and the scene: all four said (none dropped, none failed).
+  EXPECT_EQ(voice->counters().said, 4u);
+  EXPECT_GT(std::filesystem::file_size(wav), 44u) << "a WAV with speech in it";
+  std::filesystem::remove(wav);
 }
 
 }  // namespace

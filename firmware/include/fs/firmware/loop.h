@@ -32,6 +32,7 @@
 #include "fs/base/status.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/drivers/tactors.h"
+#include "fs/drivers/voice.h"
 #include "fs/firmware/button_thread.h"
 #include "fs/firmware/config.h"
 #include "fs/firmware/counters.h"
@@ -136,6 +137,11 @@ class Loop final : public CommandSink {
   // or without frames. Never blocks; false when the queue is full.
   bool Post(Command command) override { return commands_.Push(command); }
 
+  // Start-up. With a voice (voice.enabled), each state pattern is also said, and a double press
+  // (Command::kRepeat) says what the ring sees ("target up and left, near"). Say() copies into a
+  // fixed queue: nothing is allocated on the loop thread. The voice must outlive Run().
+  void set_voice(drivers::Voice* voice) { voice_ = voice; }
+
   LoopState state() const { return state_; }
   const RingState& ring() const { return ring_; }
   const LoopCounters& counters() const { return counters_; }
@@ -180,6 +186,8 @@ class Loop final : public CommandSink {
   RingState ring_;
   SpscQueue<Command, 8> commands_;
   LoopObserver* observer_ = nullptr;  // during Run()
+  drivers::Voice* voice_ = nullptr;
+  FrameRecord last_record_;  // the last frame's, for the spoken description
   std::span<FrameRecord> records_;
   size_t records_written_ = 0;
   Pipeline pipeline_;
