@@ -17,6 +17,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/fingersight
 install(PROGRAMS ${FS_PACKAGING_DIR}/build-libcamera-module DESTINATION share/fingersight
         COMPONENT fingersight)
 install(FILES ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_source.cc
+              ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_controls.cc
+              ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_controls.h
               ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.cc
               ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.h
         DESTINATION share/fingersight/libcamera-module/src COMPONENT fingersight)
