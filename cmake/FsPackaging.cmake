@@ -19,6 +19,7 @@ install(PROGRAMS ${FS_PACKAGING_DIR}/build-libcamera-module DESTINATION share/fi
 install(FILES ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_source.cc
               ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_controls.cc
               ${PROJECT_SOURCE_DIR}/drivers/src/libcamera_controls.h
+              ${PROJECT_SOURCE_DIR}/drivers/src/log_tail.h
               ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.cc
               ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.h
         DESTINATION share/fingersight/libcamera-module/src COMPONENT fingersight)

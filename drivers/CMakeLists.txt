@@ -110,4 +110,8 @@ if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_rgb_to_i420_test SOURCES tests/rgb_to_i420_test.cc src/rgb_to_i420.cc
               DEPS fs_test_support)
   target_include_directories(fs_rgb_to_i420_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+
+  # The tail the module keeps libcamera's log in, without libcamera.
+  fs_add_test(NAME fs_log_tail_test SOURCES tests/log_tail_test.cc)
+  target_include_directories(fs_log_tail_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 endif()

@@ -22,6 +22,8 @@
 #include <libcamera/formats.h>
 #include <libcamera/framebuffer.h>
 #include <libcamera/framebuffer_allocator.h>
+#include <ostream>  // before logging.h, which in 0.0.3 uses std::ostream without including it
+#include <libcamera/logging.h>
 #include <libcamera/property_ids.h>
 #include <libcamera/request.h>
 #include <libcamera/stream.h>
@@ -48,6 +50,7 @@
 #include "fs/base/status.h"
 #include "fs/drivers/libcamera_module.h"
 #include "libcamera_controls.h"
+#include "log_tail.h"
 #include "rgb_to_i420.h"
 
 namespace fs::drivers {
@@ -63,10 +66,32 @@ constexpr const char* kNoCamera =
 
 std::string Errno(int negative_errno) { return std::strerror(-negative_errno); }
 
-// libcamera logs INFO and WARN lines to stderr as it starts (version, missing IPA modules); the
-// ring's own one-line error is what the user should read. A user who set the variable wins.
-// Must run before the first CameraManager: libcamera reads it once, when it first logs.
-void QuietLibcameraLogs() { setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", /*overwrite=*/0); }
+// libcamera logs INFO and WARN lines to stderr as it starts (version, missing IPA modules), and
+// on some systems ERROR lines about things the ring does not use (0.4 without /dev/dma_heap);
+// the ring's own one-line error is what the user should read. So only ERROR lines are logged,
+// into a tail that PrintLibcameraLog() shows when opening a camera fails. A user who set
+// LIBCAMERA_LOG_LEVELS or LIBCAMERA_LOG_FILE gets libcamera's own logging, as asked.
+// Must run before the first CameraManager: libcamera reads the levels once, when it first logs.
+LogTail& LibcameraLog() {
+  static LogTail* const tail = new LogTail(4096);  // never freed: libcamera may log until exit
+  return *tail;
+}
+
+void QuietLibcameraLogs() {
+  if (std::getenv("LIBCAMERA_LOG_LEVELS") != nullptr ||
+      std::getenv("LIBCAMERA_LOG_FILE") != nullptr) {
+    return;
+  }
+  setenv("LIBCAMERA_LOG_LEVELS", "*:ERROR", /*overwrite=*/1);
+  static std::ostream* const stream = new std::ostream(&LibcameraLog());
+  lc::logSetStream(stream);
+}
+
+// What libcamera logged since the last failure, to stderr, before the ring's own error.
+void PrintLibcameraLog() {
+  const std::string text = LibcameraLog().Take();
+  if (!text.empty()) std::fprintf(stderr, "libcamera logged:\n%s", text.c_str());
+}
 
 // libcamera allows one CameraManager per process; sources and listings share it, and the last
 // user stops it.
@@ -717,7 +742,9 @@ Status LibcameraSource::Restart() {
   } else {
     first_frame_ns_ = -1;
   }
-  return StartAndQueue();
+  Status started = StartAndQueue();
+  if (!started.ok()) PrintLibcameraLog();
+  return started;
 }
 
 void CopyError(const std::string& message, char* error, size_t error_size) {
@@ -742,6 +769,7 @@ fs::drivers::CameraModuleSource* fs_camera_module_open(const fs::drivers::Camera
   }
   auto source = fs::drivers::LibcameraSource::Open(*options);
   if (!source.ok()) {
+    fs::drivers::PrintLibcameraLog();
     fs::drivers::CopyError(source.status().message(), error, error_size);
     return nullptr;
   }
@@ -754,6 +782,7 @@ int fs_camera_module_list(fs::drivers::CameraDescription* out, int capacity, cha
                           size_t error_size) {
   auto lease = fs::drivers::ManagerLease::Take();
   if (!lease.ok()) {
+    fs::drivers::PrintLibcameraLog();
     fs::drivers::CopyError(lease.status().message(), error, error_size);
     return -1;
   }
