@@ -116,8 +116,9 @@ Result<std::unique_ptr<drivers::FrameSource>> WaitForCamera(
     const int64_t now = MonotonicUs() - origin_us;
     if (run_for_us > 0 && now >= run_for_us) break;
     // Since "forever": the camera was never there, so camera_lost plays at once.
-    for (const Pattern& p : ring.OnNoFrame(now, now - int64_t{config.state.lost_after_ms} * 1000)
-                                .list()) {
+    // (Kept in a local: a span into a temporary would dangle in the range-for.)
+    const Outgoing out = ring.OnNoFrame(now, now - int64_t{config.state.lost_after_ms} * 1000);
+    for (const Pattern& p : out.list()) {
       if (!scheduler.Submit(p, now)) continue;
       observer.StatePlayed(static_cast<Cue>(p.cue), now);
       if (voice != nullptr) (void)voice->Say(StatePhrase(static_cast<Cue>(p.cue)));
