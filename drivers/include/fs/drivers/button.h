@@ -49,7 +49,8 @@ namespace fs::drivers {
 
 // The `[button]` table as plain data, like gpio_lines.h: nothing here needs libgpiod.
 struct ButtonConfig {
-  enum Bias { kAsIs, kPullUp, kPullDown, kDisabled };
+  // A fixed underlying type: a config value out of range is a value CheckButton can refuse, not UB.
+  enum Bias : int { kAsIs, kPullUp, kPullDown, kDisabled };
 
   // The chip by name, path, label or number, or "auto" (kAutoChip, gpio_lines.h): as tactors.chip.
   std::string chip = "gpiochip0";
