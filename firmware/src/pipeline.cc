@@ -41,8 +41,7 @@ void Pipeline::SetMode(Mode mode) {
 
 void Pipeline::Reset() {
   analyzer_.Reset();
-  policy_.emplace(config_.guidance, config_.contact,
-                  ToolOrigin{config_.vision.tool.hand, config_.vision.tool.entry}, width_, height_);
+  SetMode(config_.guidance.mode);  // a fresh policy in the current mode: one place makes it
 }
 
 Decision Pipeline::Process(const vision::YuvView& frame, int32_t index, int64_t t_us,
