@@ -53,6 +53,7 @@ void Scheduler::OutputFailed(int64_t t_us) {
   if (output_ok_) ++counters_.output_faults;
   output_ok_ = false;
   active_ = false;
+  have_deferred_ = false;
   line_on_ = -1;
   DriveAllOff(t_us);
 }
@@ -76,12 +77,28 @@ void Scheduler::Start(const Pending& p) {
   next_due_ = p.start_us;
 }
 
+void Scheduler::Defer(const Pending& p) {
+  if (have_deferred_ && p.pattern.priority < deferred_.pattern.priority) {
+    ++counters_.dropped;
+    return;
+  }
+  if (have_deferred_) ++counters_.dropped;  // the older one, replaced
+  ++counters_.deferred;
+  deferred_ = p;
+  have_deferred_ = true;
+}
+
 void Scheduler::RunUntil(int64_t until, int64_t now_us, bool stamp_due_time) {
   while (active_ && next_due_ <= until) {
     const int64_t t = next_due_;
     const int64_t stamp = stamp_due_time ? t : now_us;
     if (step_ == pattern_.count) {  // the last gap has passed
       active_ = false;
+      if (have_deferred_) {  // what waited for this state pattern starts where it ended
+        have_deferred_ = false;
+        Start({deferred_.pattern, std::max(deferred_.start_us, t)});
+        continue;
+      }
       break;
     }
     const Step& s = pattern_.steps[static_cast<size_t>(step_)];
@@ -112,7 +129,11 @@ int64_t Scheduler::Advance(int64_t now_us, bool stamp_due_time) {
     // The old pattern's edges that fell before the new one began still happen, in order.
     RunUntil(std::min(p.start_us, now_us), now_us, stamp_due_time);
     if (active_ && p.pattern.priority < pattern_.priority) {
-      ++counters_.dropped;
+      if (pattern_.priority == CuePriority::kState) {
+        Defer(p);
+      } else {
+        ++counters_.dropped;
+      }
       continue;
     }
     if (active_) ++counters_.preempted;
@@ -136,6 +157,7 @@ int64_t Scheduler::NextDue() const {
 }
 
 void Scheduler::DiscardQueued() {
+  have_deferred_ = false;
   Pending discard;
   while (queue_.Pop(discard)) {
   }
@@ -144,6 +166,7 @@ void Scheduler::DiscardQueued() {
 void Scheduler::Silence(int64_t now_us) {
   // A state pattern already playing is no cue computed from the camera: it plays on (it may be
   // the very "camera lost" the loop queued just before this silence was served).
+  have_deferred_ = false;
   if (!(active_ && pattern_.priority == CuePriority::kState)) {
     active_ = false;
     line_on_ = -1;

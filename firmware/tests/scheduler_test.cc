@@ -118,6 +118,64 @@ TEST(Scheduler, AlertPreemptsACorrectiveSequence) {
   EXPECT_EQ(edges.back(), (Edge{150'000 + 60'000 + 40'000, kUp, false}));
 }
 
+Pattern State(std::initializer_list<int> lines) {
+  return Pattern::Sequence(lines, 200'000, 150'000, CuePriority::kState, 10);
+}
+
+// The ring holds a cue back until it thinks a state pattern is over, but the tactor thread may
+// have started that pattern late: a cue arriving in its tail waits for its end, not dropped.
+TEST(Scheduler, ACueArrivingDuringAStatePatternStartsAtItsEnd) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(State({kUp, kUp}), 20'000));  // ends at 720 ms
+  rig.RunTo(0, 700'000);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kRight), 700'000));
+  rig.RunTo(700'000, 2'000'000);
+  const std::vector<Edge> edges = rig.Edges();
+  ASSERT_EQ(edges.size(), 6u);
+  EXPECT_EQ(edges[4], (Edge{720'000, kRight, true}));
+  EXPECT_EQ(edges[5], (Edge{810'000, kRight, false}));
+  EXPECT_EQ(rig.scheduler.counters().deferred, 1u);
+  EXPECT_EQ(rig.scheduler.counters().dropped, 0u);
+}
+
+TEST(Scheduler, OneCueWaitsForAStatePatternTheHigherPriorityThenTheNewer) {
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(State({kDown}), 0));  // ends at 350 ms
+  rig.RunTo(0, 10'000);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kUp), 10'000));
+  rig.RunTo(10'000, 20'000);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kLeft), 20'000));  // newer: replaces up
+  rig.RunTo(20'000, 30'000);
+  ASSERT_TRUE(rig.scheduler.Submit(
+                  Pattern::Sequence({kRight, kRight}, kPulseUs, kGapUs, CuePriority::kCorrective, 3),
+                  30'000));  // higher: replaces left
+  rig.RunTo(30'000, 40'000);
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kUp), 40'000));  // lower than the waiting one
+  rig.RunTo(40'000, 2'000'000);
+  const std::vector<Edge> edges = rig.Edges();
+  ASSERT_EQ(edges.size(), 6u);
+  EXPECT_EQ(edges[2], (Edge{350'000, kRight, true}));
+  EXPECT_EQ(edges[4], (Edge{350'000 + kPulseUs + kGapUs, kRight, true}));
+  EXPECT_EQ(rig.scheduler.counters().dropped, 3u);
+}
+
+TEST(Scheduler, SilenceAndDiscardForgetACueWaitingForAStatePattern) {
+  for (const bool silence : {true, false}) {
+    Rig rig;
+    ASSERT_TRUE(rig.scheduler.Submit(State({kDown}), 0));
+    rig.RunTo(0, 10'000);
+    ASSERT_TRUE(rig.scheduler.Submit(Guidance(kUp), 10'000));
+    rig.RunTo(10'000, 20'000);
+    if (silence) {
+      rig.scheduler.Silence(20'000);  // the state pattern plays on, the cue is gone
+    } else {
+      rig.scheduler.DiscardQueued();
+    }
+    rig.RunTo(20'000, 2'000'000);
+    for (const Edge& e : rig.Edges()) EXPECT_EQ(e.line, kDown) << (silence ? "silence" : "discard");
+  }
+}
+
 TEST(Scheduler, NewGuidanceReplacesStaleGuidance) {
   Rig rig;
   ASSERT_TRUE(rig.scheduler.Submit(Guidance(kUp), 0));

@@ -12,7 +12,10 @@
 //   - then, by priority: a state pattern (the ring saying ready, camera lost, paused, ...;
 //     ring_state.h) pre-empts everything, an alert pre-empts sequences and guidance, a corrective
 //     sequence pre-empts guidance, a new guidance cue replaces a running guidance cue; a
-//     lower-priority cue arriving during a higher one is dropped (guidance repeats anyway);
+//     lower-priority cue arriving during a higher one is dropped (guidance repeats anyway),
+//     except during a state pattern: there it waits for the pattern's end (one slot, the
+//     higher priority and then the newer kept). The ring holds cues back until it thinks a
+//     state pattern is over, but this thread may have started the pattern a little late;
 //   - Stop() drives every line off and forgets everything; Silence() does the same but keeps the
 //     state patterns still queued (the "camera lost" that follows a stall's silence);
 //   - a write the output refuses may have left a line stuck on: the scheduler drives every line
@@ -68,6 +71,7 @@ struct SchedulerCounters {
   uint64_t started = 0;
   uint64_t preempted = 0;       // a running pattern cut short by an equal or higher priority
   uint64_t dropped = 0;         // arrived during a higher-priority pattern or a failing output
+  uint64_t deferred = 0;        // arrived during a state pattern: started at its end
   uint64_t max_on_cutoffs = 0;  // a line forced off at max_on_us
   uint64_t write_failures = 0;  // the output refused an edge or an all-off
   uint64_t output_faults = 0;   // episodes in which the output refused writes
@@ -75,12 +79,13 @@ struct SchedulerCounters {
 };
 
 // Named apart from the loop's own `queue_full` and `dropped` (cues, not patterns).
-inline constexpr std::array<CounterField<SchedulerCounters>, 9> kSchedulerCounterFields{{
+inline constexpr std::array<CounterField<SchedulerCounters>, 10> kSchedulerCounterFields{{
     {"patterns_submitted", &SchedulerCounters::submitted},
     {"scheduler_queue_full", &SchedulerCounters::queue_full},
     {"patterns_started", &SchedulerCounters::started},
     {"preempted", &SchedulerCounters::preempted},
     {"patterns_dropped", &SchedulerCounters::dropped},
+    {"patterns_deferred", &SchedulerCounters::deferred},
     {"max_on_cutoffs", &SchedulerCounters::max_on_cutoffs},
     {"write_failures", &SchedulerCounters::write_failures},
     {"output_faults", &SchedulerCounters::output_faults},
@@ -105,11 +110,12 @@ class Scheduler {
 
   // Tactor thread (or after it has stopped). Every line off, queue and pattern forgotten.
   void Stop(int64_t now_us);
-  // Tactor thread. Every line off, the running pattern and the queued cues forgotten, except
-  // state patterns: a running one plays on, queued ones start (the camera stalled: no
-  // guidance, but "camera lost").
+  // Tactor thread. Every line off, the running pattern and the queued and waiting cues
+  // forgotten, except state patterns: a running one plays on, queued ones start (the camera
+  // stalled: no guidance, but "camera lost").
   void Silence(int64_t now_us);
-  // Tactor thread. Drops queued cues without touching the lines (while cues are suppressed).
+  // Tactor thread. Drops queued and waiting cues without touching the lines (while cues are
+  // suppressed).
   void DiscardQueued();
   // Start-up. Each pattern that starts is logged here until it is full (then counted only).
   void set_start_log(std::span<PatternStart> log) {
@@ -130,6 +136,8 @@ class Scheduler {
     int64_t start_us = 0;
   };
   void Start(const Pending& p);
+  // A cue that arrived during a state pattern, kept for the pattern's end.
+  void Defer(const Pending& p);
   // Applies the running pattern's edges due at or before `until`.
   void RunUntil(int64_t until, int64_t now_us, bool stamp_due_time);
   void SetLine(int line, bool on, int64_t t_us);
@@ -147,6 +155,8 @@ class Scheduler {
   // Tactor-thread state.
   bool active_ = false;
   Pattern pattern_;
+  bool have_deferred_ = false;
+  Pending deferred_;
   int step_ = 0;
   bool in_gap_ = false;       // false: the step's on phase is next or running
   int64_t next_due_ = kIdle;  // time of the next edge of the running pattern
