@@ -196,9 +196,24 @@ int64_t Policy::RepeatUs(int area) const {
   return base;
 }
 
+void Policy::TrackTip(const vision::FrameAnalysis& a) {
+  if (a.tool.state == vision::ToolState::kNone) {
+    tip_run_ = 0;
+    return;
+  }
+  if (a.tool.state != vision::ToolState::kTracking) return;  // held: as sure as the tip it holds
+  const double limit = kConfirmPx * scale_;
+  const bool near = last_seen_tip_.x >= 0 &&
+                    std::hypot(a.tool.tip.x - last_seen_tip_.x, a.tool.tip.y - last_seen_tip_.y) <=
+                        limit;
+  tip_run_ = near ? tip_run_ + 1 : 1;
+  last_seen_tip_ = a.tool.tip;
+}
+
 Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
                         bool have_quadrants, int64_t t_us) {
   Decision d;
+  TrackTip(a);
   if (!ever_seen_ && seen_us_ == 0) seen_us_ = t_us;  // the alert clock starts with the run
   const vision::Point ref = Reference(a);
   const bool have_ref = ref.x >= 0;
@@ -237,6 +252,10 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
       return d;
     }
     const Cue dir = Direction(ex, ey);
+    pending_run_ = dir == pending_ ? pending_run_ + 1 : 1;
+    pending_ = dir;
+    // Not sure yet (a new tip, or a direction one frame says): nothing, and no alert either.
+    if (!TipConfirmed() || (dir != current_ && pending_run_ < g_.confirm_frames)) return d;
     if (dir != current_ || t_us - last_guidance_us_ >= RepeatUs(a.target.area)) {
       d.cue = dir;
       d.pattern = Pulse(dir);
@@ -248,6 +267,7 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   }
 
   current_ = Cue::kNone;
+  pending_run_ = 0;
   if (t_us - seen_us_ >= int64_t{g_.lost_ms} * 1000 &&
       t_us - last_alert_us_ >= int64_t{g_.alert_repeat_ms} * 1000) {
     // The most alarming signal: fast alternation, distinct from any direction or sequence.

@@ -34,8 +34,16 @@ Decision Step(Policy& policy, const vision::FrameAnalysis& a, int64_t t) {
   return policy.Update(a, {}, false, t);
 }
 
+// Most cases here are about one frame's geometry: a cue at once, without the frames in a row
+// that confirm a new tip and a new direction (tested on their own below).
+GuidanceParams AtOnce() {
+  GuidanceParams g;
+  g.confirm_frames = 1;
+  return g;
+}
+
 TEST(Policy, FiresOnlyTheDominantAxis) {
-  Policy policy({}, {}, Hand::kRight, 640, 480);
+  Policy policy(AtOnce(), {}, Hand::kRight, 640, 480);
   const Decision d = Step(policy, Seen(300, 200, 400, 400), 0);  // e = (100, 200)
   EXPECT_EQ(d.cue, Cue::kDown);
   EXPECT_EQ(Lines(d.pattern), (std::vector<int>{kDown}));
@@ -49,7 +57,7 @@ TEST(Policy, EachDirectionMapsToItsTactor) {
                                                              {{0, 100}, Cue::kDown},
                                                              {{-100, 0}, Cue::kLeft}};
   for (const auto& [e, cue] : cases) {
-    Policy policy({}, {}, Hand::kRight, 640, 480);
+    Policy policy(AtOnce(), {}, Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(320, 240, 320 + e.first, 240 + e.second), 0).cue, cue);
   }
 }
@@ -59,8 +67,54 @@ TEST(Policy, InsideTheOnTargetRadiusSaysNothing) {
   EXPECT_EQ(Step(policy, Seen(320, 240, 330, 250), 0).cue, Cue::kNone);
 }
 
-TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
+TEST(Policy, ANewTipIsCuedOnlyAfterItWasSeenOnConfirmFramesInARow) {
+  Policy policy({}, {}, Hand::kRight, 640, 480);  // confirm_frames = 3
+  std::vector<Cue> cues;
+  for (int f = 0; f < 4; ++f) cues.push_back(Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue);
+  EXPECT_EQ(cues, (std::vector<Cue>{Cue::kNone, Cue::kNone, Cue::kRight, Cue::kNone}));
+}
+
+TEST(Policy, ATipSeenOnceAndThenHeldNeverCues) {
+  // A plate's edge that passes the stationary test on one frame: the tracker holds it for
+  // seconds, but it was never confirmed.
   Policy policy({}, {}, Hand::kRight, 640, 480);
+  vision::FrameAnalysis held = Seen(300, 200, 500, 200);
+  held.tool.state = vision::ToolState::kHeld;
+  int cues = Step(policy, Seen(300, 200, 500, 200), 0).cue != Cue::kNone;
+  for (int f = 1; f < 60; ++f) cues += Step(policy, held, f * kFrameUs).cue != Cue::kNone;
+  EXPECT_EQ(cues, 0);
+  // Confirmed first, then held: the held tip is as sure as the one it holds.
+  Policy other({}, {}, Hand::kRight, 640, 480);
+  cues = 0;
+  for (int f = 0; f < 3; ++f) cues += Step(other, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
+  for (int f = 3; f < 60; ++f) cues += Step(other, held, f * kFrameUs).cue != Cue::kNone;
+  EXPECT_GE(cues, 3);
+}
+
+TEST(Policy, ATipThatJumpsEveryFrameIsNeverConfirmed) {
+  Policy policy({}, {}, Hand::kRight, 640, 480);
+  int cues = 0;
+  for (int f = 0; f < 60; ++f) {
+    const int x = f % 2 == 0 ? 100 : 300;  // 200 px apart: two things, not one tip moving
+    cues += Step(policy, Seen(x, 300, 500, 100), f * kFrameUs).cue != Cue::kNone;
+  }
+  EXPECT_EQ(cues, 0);
+}
+
+TEST(Policy, ADirectionThatOneFrameSaysIsNotCued) {
+  Policy policy({}, {}, Hand::kRight, 640, 480);
+  for (int f = 0; f < 3; ++f) (void)Step(policy, Seen(300, 200, 500, 200), f * kFrameUs);  // right
+  // One frame puts the target above (a red fleck taken for it), then it is back on the right.
+  EXPECT_EQ(Step(policy, Seen(300, 200, 300, 0), 3 * kFrameUs).cue, Cue::kNone);
+  EXPECT_EQ(Step(policy, Seen(300, 200, 500, 200), 4 * kFrameUs).cue, Cue::kNone);
+  // Up on three frames in a row: now it is said.
+  std::vector<Cue> cues;
+  for (int f = 5; f < 8; ++f) cues.push_back(Step(policy, Seen(300, 200, 300, 0), f * kFrameUs).cue);
+  EXPECT_EQ(cues, (std::vector<Cue>{Cue::kNone, Cue::kNone, Cue::kUp}));
+}
+
+TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
+  Policy policy(AtOnce(), {}, Hand::kRight, 640, 480);
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 290), 0).cue, Cue::kRight);  // (100, 90)
   // (100, 110): y is larger but not 1.3 times larger: stay on x (repeat after the period).
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 310), 600'000).cue, Cue::kRight);
@@ -100,19 +154,19 @@ TEST(Policy, MountingRotationTurnsTheErrorIntoTheRingFrame) {
   const std::pair<int, Cue> cases[] = {
       {0, Cue::kRight}, {90, Cue::kDown}, {180, Cue::kLeft}, {270, Cue::kUp}};
   for (const auto& [rotation, cue] : cases) {
-    GuidanceParams g;
+    GuidanceParams g = AtOnce();
     g.rotation = rotation;
     Policy policy(g, {}, Hand::kRight, 640, 480);
     EXPECT_EQ(Step(policy, Seen(300, 240, 420, 240), 0).cue, cue) << rotation;
   }
-  GuidanceParams g;
+  GuidanceParams g = AtOnce();
   g.mirror = true;
   Policy mirrored(g, {}, Hand::kRight, 640, 480);
   EXPECT_EQ(Step(mirrored, Seen(300, 240, 420, 240), 0).cue, Cue::kLeft);
 }
 
 TEST(Policy, ReachModeGuidesTheAimPointWithTheWearersOffset) {
-  GuidanceParams g;
+  GuidanceParams g = AtOnce();
   g.mode = Mode::kReach;
   g.aim_dx = 40;
   Policy policy(g, {}, Hand::kRight, 640, 480);
@@ -123,7 +177,7 @@ TEST(Policy, ReachModeGuidesTheAimPointWithTheWearersOffset) {
 }
 
 TEST(Policy, OutOfViewAlertAfterLostMsAndThenAtItsRepeatPeriod) {
-  GuidanceParams g;
+  GuidanceParams g = AtOnce();
   g.lost_ms = 600;
   g.alert_repeat_ms = 1500;
   Policy policy(g, {}, Hand::kRight, 640, 480);
@@ -185,7 +239,7 @@ TEST(Policy, TableOneSequencesFollowTheLastSuggestedDirection) {
       {Motion::kRollLeft, -12, 0, 0, {kUp, kLeft, kDown, kRight}},  // counter-clockwise
   };
   for (const Case& c : cases) {
-    Policy policy({}, {}, Hand::kRight, 640, 480);
+    Policy policy(AtOnce(), {}, Hand::kRight, 640, 480);
     ASSERT_EQ(Step(policy, Seen(320, 300, 320, 150), 0).cue, Cue::kUp);
     std::vector<Decision> all;
     const Decision d = RunContact(policy, c.dx, c.dy, c.area_step, &all);

@@ -246,22 +246,25 @@ struct Rig {
   }
 };
 
-TEST(StatePatterns, PreemptEverySequenceAndAlertAndAreNotPreemptedByThem) {
+TEST(StatePatterns, PreemptEverySequenceAndAlertAndWhatArrivesDuringThemWaits) {
   Rig rig;
   const StateParams p = Params();
   const Pattern alert = Pattern::Sequence({kUp, kDown, kUp, kDown}, 40'000, 30'000,
                                           CuePriority::kAlert, static_cast<uint8_t>(Cue::kOutOfView));
   ASSERT_TRUE(rig.scheduler.Submit(alert, 0));
   ASSERT_TRUE(rig.scheduler.Submit(StatePattern(Cue::kCameraLost, p), 50'000));
-  ASSERT_TRUE(rig.scheduler.Submit(alert, 100'000));  // dropped: the state pattern plays on
+  ASSERT_TRUE(rig.scheduler.Submit(alert, 100'000));  // waits: the state pattern plays on
   rig.RunTo(2'000'000);
   const std::vector<drivers::Edge> e(rig.tactors.edges().begin(), rig.tactors.edges().end());
-  // up 0-40 ms of the alert, then down x3 at 200 ms each from 50 ms.
-  ASSERT_EQ(e.size(), 8u);
+  // up 0-40 ms of the alert, then down x3 at 200 ms each from 50 ms (with 150 ms gaps, the
+  // pattern ends at 1100 ms), then the second alert whole.
+  ASSERT_EQ(e.size(), 16u);
   EXPECT_EQ(e[2], (drivers::Edge{50'000, static_cast<uint8_t>(kDown), true}));
   EXPECT_EQ(e[3], (drivers::Edge{250'000, static_cast<uint8_t>(kDown), false}));
   EXPECT_EQ(e[7], (drivers::Edge{950'000, static_cast<uint8_t>(kDown), false}));
-  EXPECT_EQ(rig.scheduler.counters().dropped, 1u);
+  EXPECT_EQ(e[8], (drivers::Edge{1'100'000, static_cast<uint8_t>(kUp), true}));
+  EXPECT_EQ(rig.scheduler.counters().dropped, 0u);
+  EXPECT_EQ(rig.scheduler.counters().deferred, 1u);
   EXPECT_EQ(rig.scheduler.counters().preempted, 1u);
 }
 

@@ -196,20 +196,29 @@ def main():
     p.add_argument("--json", help="the rows as JSON")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--only", metavar="TEXT", help="only the classes whose name contains TEXT")
+    p.add_argument("--seeds", metavar="A-B",
+                   help="other seeds of the chosen set's range (tuning 1-999, scoring 5001-5999)")
     a = p.parse_args()
+    seeds = SEEDS[a.seed_set]
+    if a.seeds:
+        first, _, last = a.seeds.partition("-")
+        seeds = list(range(int(first), int(last or first) + 1))
+        low, high = (1, 999) if a.seed_set == "tuning" else (5001, 5999)
+        if seeds[0] < low or seeds[-1] > high:
+            sys.exit(f"eval: --seeds {a.seeds} is outside the {a.seed_set} range {low}-{high}")
     repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     fingersight = tool(a.build, "tools/fingersight/fingersight")
     if fingersight is None:
         sys.exit(f"eval: no fingersight in {a.build} (build it first: tools/dev build)")
     work = os.path.join(a.build, "eval", a.seed_set)
     os.makedirs(work, exist_ok=True)
-    jobs, skipped = make_jobs(a.build, SEEDS[a.seed_set], work, repo, a.seed_set == "scoring")
+    jobs, skipped = make_jobs(a.build, seeds, work, repo, a.seed_set == "scoring")
     if a.only:
         jobs = [j for j in jobs if a.only in j[0]]
     with ThreadPoolExecutor(max_workers=a.jobs) as pool_:
         results = list(pool_.map(lambda j: run_one(j, fingersight, a.config_set), jobs))
     rows = pool(results)
-    text = markdown(rows, a.seed_set, SEEDS[a.seed_set], a.config_set, skipped)
+    text = markdown(rows, a.seed_set, seeds, a.config_set, skipped)
     if a.out:
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
         with open(a.out, "w") as f:

@@ -21,7 +21,8 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   }
   if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
       params.min_area < 0 || params.group_px < 0 || params.group_px > TargetParams::kMaxGroupPx ||
-      params.gate_px < 1 || params.max_area < 0 || !(params.dominance >= 0.0)) {
+      params.gate_px < 1 || params.max_area < 0 || !(params.dominance >= 0.0) ||
+      !(params.min_fill >= 0.0 && params.min_fill <= 1.0)) {
     return InitError::kBadParameter;
   }
   params_ = params;
@@ -179,6 +180,17 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
       groups[slot] = {};
     }
     Group& g = groups[slot];
+    const Box& b = pieces_[a].box;
+    if (g.m.m00 == 0) {
+      g.box = b;
+    } else {
+      const int x1 = std::max(g.box.x + g.box.width, b.x + b.width);
+      const int y1 = std::max(g.box.y + g.box.height, b.y + b.height);
+      g.box.x = std::min(g.box.x, b.x);
+      g.box.y = std::min(g.box.y, b.y);
+      g.box.width = x1 - g.box.x;
+      g.box.height = y1 - g.box.y;
+    }
     g.m.m00 += pieces_[a].area;
     g.m.m10 += pieces_[a].sum_x;
     g.m.m01 += pieces_[a].sum_y;
@@ -191,6 +203,10 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
       ++t.too_big;
       continue;
     }
+    const int64_t box_area = int64_t{groups[g].box.width} * groups[g].box.height;
+    groups[g].ragged =
+        static_cast<double>(groups[g].m.m00) < params_.min_fill * static_cast<double>(box_area);
+    t.ragged += groups[g].ragged ? 1 : 0;
     groups[kept++] = groups[g];
   }
   return kept;
@@ -199,7 +215,7 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
 int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) const {
   t.groups = count;
   if (count == 0) return -1;
-  if (count == 1) return 0;
+  if (count == 1 && !groups[0].ragged) return 0;  // a ragged one only if followed (below)
   if (since_seen_ <= TargetParams::kTrackFrames) {
     // Follow the tracked target: the nearest group within the gate, if no other is nearly as
     // near (two within the gate at similar distances: it could be either).
@@ -222,16 +238,20 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
       return -1;
     }
   }
-  int largest = 0;
+  // Acquiring afresh: ragged groups are no candidates (a followed target may be ragged: the
+  // tool covers part of it at contact).
+  int largest = -1;
   int64_t next = 0;
-  for (int g = 1; g < count; ++g) {
-    if (groups[g].m.m00 > groups[largest].m.m00) {
-      next = groups[largest].m.m00;
+  for (int g = 0; g < count; ++g) {
+    if (groups[g].ragged) continue;
+    if (largest < 0 || groups[g].m.m00 > groups[largest].m.m00) {
+      if (largest >= 0) next = groups[largest].m.m00;
       largest = g;
     } else {
       next = std::max(next, groups[g].m.m00);
     }
   }
+  if (largest < 0) return -1;
   if (static_cast<double>(groups[largest].m.m00) >= params_.dominance * static_cast<double>(next)) {
     return largest;
   }

@@ -209,6 +209,48 @@ TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTarget) {
   EXPECT_FALSE(f.finder.Process(f.frame.view).found);
 }
 
+// Red in a photograph is ragged: letters, a stripe, the rim of a lid. A food target is a blob.
+TEST(TargetFinder, ARaggedRedRegionIsNotAcquiredButACompactOneIs) {
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::ellipse(img, {170, 170}, {60, 60}, 0, 0, 360, kRed, 6);       // a lid's rim: hollow
+  cv::line(img, {60, 420}, {170, 365}, kRed, 3);                    // a diagonal stripe
+  cv::circle(img, {470, 300}, 9, kRed, cv::FILLED);                 // a small, far strawberry
+  Finder f;
+  f.frame = testing::ToI420(img);
+  const TargetEstimate t = f.finder.Process(f.frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 470, 1.5);
+  EXPECT_NEAR(t.y, 300, 1.5);
+  EXPECT_EQ(t.ragged, 2);
+  // The same frame with the fill test off: the rim is the largest red, by far: it wins.
+  TargetParams any;
+  any.min_fill = 0;
+  Finder g(any);
+  g.frame = f.frame;
+  const TargetEstimate rim = g.finder.Process(g.frame.view);
+  ASSERT_TRUE(rim.found);
+  EXPECT_GT(std::hypot(rim.x - 470, rim.y - 300), 100);
+  EXPECT_EQ(rim.ragged, 0);
+}
+
+TEST(TargetFinder, AFollowedTargetThatTurnsRaggedUnderTheToolStaysFollowed) {
+  Finder f;
+  ASSERT_TRUE(f.See({{{300, 200}, 30}}).found);
+  // At contact the spoon covers most of it: what shows is a thin crescent.
+  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+  cv::circle(img, {300, 200}, 30, kRed, cv::FILLED);
+  cv::circle(img, {312, 188}, 30, {200, 200, 200}, cv::FILLED);
+  f.frame = testing::ToI420(img);
+  const TargetEstimate t = f.finder.Process(f.frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_EQ(t.ragged, 1);
+  EXPECT_LT(std::hypot(t.x - 300, t.y - 200), 30);
+  // Seen afresh (nothing followed), the same crescent is no target.
+  Finder fresh;
+  fresh.frame = f.frame;
+  EXPECT_FALSE(fresh.finder.Process(fresh.frame.view).found);
+}
+
 TEST(TargetFinder, ATargetTheToolCutsInTwoIsOneTarget) {
   Finder f;
   cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});

@@ -5,7 +5,11 @@
 //     point (reach mode), after rotating e by the camera's mounting on the ring. Inside the
 //     on-target radius, nothing. The axis changes only when the other axis is `hysteresis` times
 //     larger, so |ex| ~ |ey| does not flip back and forth. Repeats every repeat_ms while the error
-//     persists (faster in nearer proximity bands when proximity coding is on);
+//     persists (faster in nearer proximity bands when proximity coding is on). A new direction
+//     is cued only once it has held for confirm_frames frames in a row, and in tool mode only
+//     from a confirmed tip: one seen (not held) on confirm_frames frames in a row, each within
+//     kConfirmPx of the one before. A tip that flashes up once on a plate and is then held, or
+//     a target that one frame puts elsewhere, is "I don't know", not a cue;
 //   - out-of-view alert: the target (or, in tool mode, the tool) has been missing for lost_ms;
 //   - contact: when the target is big and close to the tip, the quadrant motion classifier runs on
 //     every pair of frames (ContactClassifier) and its verdict triggers the Table I sequence.
@@ -77,7 +81,12 @@ struct GuidanceParams {
   bool proximity = false;  // pulse-train rate by target size band
   int near_area = 12000;   // px: near band from here (repeat_ms / 4)
   int mid_area = 3000;     // px: mid band from here (repeat_ms / 2)
+  int confirm_frames = 3;  // a new direction, and a new tip, hold this many frames (1: at once)
 };
+
+// How far a seen tip may move between frames and still be the same tip being confirmed (px at
+// 640x480; the hand's fastest sweep moves the tip about 25 px a frame at 30 fps).
+inline constexpr int kConfirmPx = 40;
 
 // Reach mode's aim point in a width x height image: the centre plus the wearer's offset (given at
 // 640 px wide, scaled). The policy guides it to the target; bench --truth judges cues from it.
@@ -112,6 +121,9 @@ class Policy {
   Cue Direction(double ex, double ey);
 
  private:
+  // Tool mode: counts the frames the tip has been seen in a row at about one place.
+  void TrackTip(const vision::FrameAnalysis& a);
+  bool TipConfirmed() const { return g_.mode == Mode::kReach || tip_run_ >= g_.confirm_frames; }
   Pattern Pulse(Cue direction) const;
   Pattern Corrective(Motion motion) const;
   int64_t RepeatUs(int area) const;
@@ -130,6 +142,10 @@ class Policy {
   int64_t seen_us_ = 0;  // last time everything needed was visible
   bool ever_seen_ = false;
   int64_t busy_until_us_ = 0;  // a corrective sequence is playing
+  int tip_run_ = 0;            // frames in a row the tip was seen near the last seen one
+  vision::Point last_seen_tip_{-1, -1};
+  Cue pending_ = Cue::kNone;  // the direction of the frames in a row, not yet cued
+  int pending_run_ = 0;
 };
 
 }  // namespace fs::firmware

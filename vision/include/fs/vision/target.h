@@ -12,6 +12,11 @@
 //   - pieces within group_px of each other are one target (the tool splits a target it covers);
 //   - a group larger than max_area is no target: a bite of food at the tool's distance is a few
 //     thousand pixels; a red napkin, a plate or a picture on the table is bigger;
+//   - a group that fills less than min_fill of its bounding box is no target: a strawberry, a
+//     cherry tomato or a piece of food is a compact blob (a disc fills 0.79 of its box, half a
+//     disc too, and one cut in two by the tool's shaft still about 0.6), while the red in a
+//     photograph, a pattern or a label is ragged, thin or hollow (a target already followed
+//     stays followed when it turns ragged: the tool covers part of it at contact);
 //   - a target seen on one of the last kTrackFrames frames is followed: the nearest group within
 //     gate_px of where it was, unless a second group is almost as near;
 //   - otherwise the largest group is the target only when it is `dominance` times the next: two
@@ -49,6 +54,7 @@ struct TargetParams {
   int gate_px = 120;         // a tracked target moves at most this far between sightings
   int max_area = 12000;      // full-frame px at 640x480: a bigger red region is not a target; 0 off
   double dominance = 3.0;    // area ratio over the next group that makes the largest the target
+  double min_fill = 0.5;     // share of its bounding box a target covers at least; 0 off
   bool exclude_held = true;  // red that stays put while the background moves is held, not a target
 
   static constexpr int kMaxGroupPx = 200;
@@ -71,6 +77,7 @@ struct TargetEstimate {
   bool ambiguous = false;  // several red things of a size and none tracked: no target
   int groups = 0;          // candidate targets (groups of at least min_area, at most max_area)
   int too_big = 0;         // red groups left out as larger than max_area
+  int ragged = 0;          // red groups filling less than min_fill of their box (not acquired)
   int held_area = 0;       // full-frame pixels of red left out as held by the hand
 };
 
@@ -126,7 +133,9 @@ class TargetFinder {
   int min_samples_ = 1;
   struct Group {
     Moments m;             // of its pieces, chroma grid
+    Box box;               // of its pieces, chroma grid
     uint16_t members = 0;  // bit k: pieces_[k] belongs to it
+    bool ragged = false;   // fills less than min_fill of its box: followed, never acquired
     double cx() const { return static_cast<double>(m.m10) / static_cast<double>(m.m00); }
     double cy() const { return static_cast<double>(m.m01) / static_cast<double>(m.m00); }
   };
