@@ -238,20 +238,18 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
       return -1;
     }
   }
-  // Acquiring afresh: ragged groups are no candidates (a followed target may be ragged: the
-  // tool covers part of it at contact).
+  // Acquiring afresh: a ragged group is never the target (a followed one may be: the tool
+  // covers part of it at contact), but it is still red the target must dominate, so the rule
+  // can only turn a guess into "none", never hand the choice to another group.
   int largest = -1;
-  int64_t next = 0;
   for (int g = 0; g < count; ++g) {
-    if (groups[g].ragged) continue;
-    if (largest < 0 || groups[g].m.m00 > groups[largest].m.m00) {
-      if (largest >= 0) next = groups[largest].m.m00;
-      largest = g;
-    } else {
-      next = std::max(next, groups[g].m.m00);
-    }
+    if (!groups[g].ragged && (largest < 0 || groups[g].m.m00 > groups[largest].m.m00)) largest = g;
   }
   if (largest < 0) return -1;
+  int64_t next = 0;
+  for (int g = 0; g < count; ++g) {
+    if (g != largest) next = std::max(next, groups[g].m.m00);
+  }
   if (static_cast<double>(groups[largest].m.m00) >= params_.dominance * static_cast<double>(next)) {
     return largest;
   }

@@ -210,19 +210,23 @@ TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTarget) {
 }
 
 // Red in a photograph is ragged: letters, a stripe, the rim of a lid. A food target is a blob.
-TEST(TargetFinder, ARaggedRedRegionIsNotAcquiredButACompactOneIs) {
-  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
-  cv::ellipse(img, {170, 170}, {60, 60}, 0, 0, 360, kRed, 6);       // a lid's rim: hollow
-  cv::line(img, {60, 420}, {170, 365}, kRed, 3);                    // a diagonal stripe
-  cv::circle(img, {470, 300}, 9, kRed, cv::FILLED);                 // a small, far strawberry
+// A ragged region is never the target, but it is still red the target must dominate.
+TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget) {
+  const auto frame_with = [](int disc_radius) {
+    cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+    cv::ellipse(img, {170, 170}, {60, 60}, 0, 0, 360, kRed, 6);  // a lid's rim: hollow
+    cv::line(img, {60, 420}, {170, 365}, kRed, 3);               // a diagonal stripe
+    cv::circle(img, {470, 300}, disc_radius, kRed, cv::FILLED);  // a strawberry
+    return testing::ToI420(img);
+  };
+  // A far strawberry, smaller than the rim: the ring cannot tell, it says nothing.
   Finder f;
-  f.frame = testing::ToI420(img);
-  const TargetEstimate t = f.finder.Process(f.frame.view);
-  ASSERT_TRUE(t.found);
-  EXPECT_NEAR(t.x, 470, 1.5);
-  EXPECT_NEAR(t.y, 300, 1.5);
-  EXPECT_EQ(t.ragged, 2);
-  // The same frame with the fill test off: the rim is the largest red, by far: it wins.
+  f.frame = frame_with(9);
+  const TargetEstimate small = f.finder.Process(f.frame.view);
+  EXPECT_FALSE(small.found);
+  EXPECT_TRUE(small.ambiguous);
+  EXPECT_EQ(small.ragged, 2);
+  // With the fill test off, the rim is the largest red by far: a confident wrong target.
   TargetParams any;
   any.min_fill = 0;
   Finder g(any);
@@ -231,6 +235,13 @@ TEST(TargetFinder, ARaggedRedRegionIsNotAcquiredButACompactOneIs) {
   ASSERT_TRUE(rim.found);
   EXPECT_GT(std::hypot(rim.x - 470, rim.y - 300), 100);
   EXPECT_EQ(rim.ragged, 0);
+  // A near strawberry, three times the rim: the target.
+  Finder near;
+  near.frame = frame_with(60);
+  const TargetEstimate t = near.finder.Process(near.frame.view);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 470, 1.5);
+  EXPECT_NEAR(t.y, 300, 1.5);
 }
 
 TEST(TargetFinder, AFollowedTargetThatTurnsRaggedUnderTheToolStaysFollowed) {
