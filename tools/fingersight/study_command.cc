@@ -1,10 +1,12 @@
-// fingersight study: the tactor identification study (which pulse length this wearer reads best).
+// fingersight study: the tactor identification study (which pulse length this wearer reads best);
+// with --states, the study of the ring's state patterns (no profile: it chooses no duration).
 #include <cstdio>
 #include <memory>
 #include <utility>
 
 #include "commands.h"
 #include "fs/firmware/output_files.h"
+#include "fs/firmware/ring_state.h"
 #include "fs/firmware/run.h"
 #include "fs/firmware/safety.h"
 #include "fs/study/study.h"
@@ -17,20 +19,44 @@ struct StudyArgs {
   ConfigFlags config;
   std::string edges;
   bool no_training = false;
+  bool states = false;
+  int per_pattern = 3;
 };
+
+// The options of the direction study that say how long and how often a pattern plays; the state
+// study takes the wearer's state.* instead, from the same config the runtime loads.
+study::StateStudyOptions StateOptions(const StudyArgs& args, const firmware::Config& config) {
+  study::StateStudyOptions o;
+  o.per_pattern = args.per_pattern;
+  o.seed = args.options.seed;
+  o.gap_ms = args.options.gap_ms;
+  o.training = !args.no_training;
+  o.max_on_ms = config.tactors.max_on_ms;
+  o.state = firmware::Resolved(config.state, config.guidance.pulse_ms, config.tactors.max_on_ms);
+  o.results_out = args.options.results_out;
+  return o;
+}
 
 int RunStudy(StudyArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
   if (Status s = CheckEdgesFlag(args.edges, *config); !s.ok()) return Fail(s);
+  if (args.states && !args.options.profile_out.empty()) {
+    return Fail(
+        "--profile does not go with --states: a state study chooses no pulse duration (drop "
+        "--profile and give --results study.json)");
+  }
   // The answers are minutes of the wearer's time: where they go is settled before the first one.
+  if (args.states && args.options.results_out.empty()) {
+    return Fail("the state study would save nothing: give --results study.json");
+  }
   if (args.options.profile_out.empty() && args.options.results_out.empty()) {
     return Fail(
         "the study would save nothing: give --profile wearer.toml and/or --results study.json");
   }
-  for (const auto& [path, flag] : {std::pair{&args.options.profile_out, "--profile"},
-                                   std::pair{&args.options.results_out, "--results"},
-                                   std::pair{&args.edges, "--edges"}}) {
+  for (const auto& [path, flag] :
+       {std::pair{&args.options.profile_out, "--profile"},
+        std::pair{&args.options.results_out, "--results"}, std::pair{&args.edges, "--edges"}}) {
     if (Status s = CheckWritable(*path, flag); !s.ok()) return Fail(s);
   }
   firmware::Tactors tactors;
@@ -39,7 +65,9 @@ int RunStudy(StudyArgs& args) {
   firmware::EmergencyOffScope armed(*tactors.output);
   args.options.max_on_ms = config->tactors.max_on_ms;
   args.options.training = !args.no_training;
-  const Status status = study::RunStudyCommand(args.options, *tactors.output, stdout);
+  const Status status = args.states ? study::RunStateStudyCommand(StateOptions(args, *config),
+                                                                  *tactors.output, stdout)
+                                    : study::RunStudyCommand(args.options, *tactors.output, stdout);
   tactors.output->AllOff(0);
   if (!args.edges.empty()) {
     if (Status s = firmware::WriteEdgeLog(args.edges, tactors.recorder->edges(), {}); !s.ok()) {
@@ -55,7 +83,9 @@ int RunStudy(StudyArgs& args) {
 Command AddStudy(CLI::App& app) {
   auto args = std::make_shared<StudyArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "study", "tactor identification study: which pulse length this wearer reads best");
+      "study",
+      "tactor identification study: which pulse length this wearer reads best; with --states, "
+      "the ring's state patterns (ready .. fault)");
   AddConfigFlags(*cmd, args->config, "board profile (which tactors to drive)",
                  "override one key, e.g. --set tactors.backend=recording");
   cmd->add_option("--durations", args->options.durations_ms, "pulse lengths to test, ms")
@@ -66,8 +96,15 @@ Command AddStudy(CLI::App& app) {
   cmd->add_option("--gap-ms", args->options.gap_ms, "pause before each signal")
       ->check(CLI::Range(0, 60000));
   cmd->add_flag("--no-training", args->no_training, "skip the training sequence");
+  CLI::Option* states =
+      cmd->add_flag("--states", args->states,
+                    "train and test the ring's state patterns (state.pulse_ms, state.gap_ms of the "
+                    "config) instead of the directions; writes no wearer profile (--results only)");
+  cmd->add_option("--per-pattern", args->per_pattern, "with --states: trials per state pattern")
+      ->check(CLI::Range(1, 100))
+      ->needs(states);
   cmd->add_option("--profile", args->options.profile_out,
-                  "write the wearer profile (TOML: guidance.pulse_ms)");
+                  "write the wearer profile (TOML: guidance.pulse_ms); not with --states");
   cmd->add_option("--results", args->options.results_out,
                   "write the results (JSON: matrices, order, answers)");
   cmd->add_option("--edges", args->edges,

@@ -75,7 +75,29 @@ std::optional<int> ScriptedAnswers::Next() {
   return std::nullopt;
 }
 
+std::optional<std::string> ScriptedAnswers::NextWord() {
+  std::string word;
+  if (!(in_ >> word)) {
+    reason_ = "input ended";
+    return std::nullopt;
+  }
+  ++words_;
+  if (word == "q" || word == "quit") {
+    reason_ = "quit";
+    return std::nullopt;
+  }
+  return word;
+}
+
 Result<std::unique_ptr<TerminalAnswers>> TerminalAnswers::Open(int fd) {
+  return OpenMode(fd, false);
+}
+
+Result<std::unique_ptr<TerminalAnswers>> TerminalAnswers::OpenLines(int fd) {
+  return OpenMode(fd, true);
+}
+
+Result<std::unique_ptr<TerminalAnswers>> TerminalAnswers::OpenMode(int fd, bool lines) {
   if (g_open) return Status::Unavailable("the terminal is already taken by another study");
   if (!isatty(fd)) {
     return Status::FailedPrecondition(
@@ -91,7 +113,7 @@ Result<std::unique_ptr<TerminalAnswers>> TerminalAnswers::Open(int fd) {
     return Status::FromErrno(errno, std::string("cannot create a pipe: ") + std::strerror(errno));
   }
   // From here the destructor undoes whatever was done.
-  std::unique_ptr<TerminalAnswers> t(new TerminalAnswers(fd));
+  std::unique_ptr<TerminalAnswers> t(new TerminalAnswers(fd, lines));
   g_open = true;
   t->saved_ = saved;
   g_signal = 0;
@@ -101,6 +123,7 @@ Result<std::unique_ptr<TerminalAnswers>> TerminalAnswers::Open(int fd) {
   for (size_t i = 0; i < kSignals.size(); ++i) {
     sigaction(kSignals[i], &action, &t->saved_actions_[i]);
   }
+  if (lines) return t;  // line editing, echo and Ctrl-C as SIGINT stay as they are
   termios raw = saved;
   raw.c_lflag &= ~static_cast<tcflag_t>(ICANON | ECHO | ISIG | IEXTEN);
   raw.c_iflag &= ~static_cast<tcflag_t>(IXON | ICRNL);
@@ -169,6 +192,10 @@ std::optional<int> TerminalAnswers::Feed(unsigned char byte) {
 }
 
 std::optional<int> TerminalAnswers::Next() {
+  if (lines_) {
+    reason_ = "this terminal takes typed lines, not arrow keys (a bug: use NextWord)";
+    return std::nullopt;
+  }
   for (;;) {
     if (Stopped()) return std::nullopt;
     pollfd fds[2] = {{fd_, POLLIN, 0}, {g_wake[0], POLLIN, 0}};
@@ -195,7 +222,76 @@ std::optional<int> TerminalAnswers::Next() {
   }
 }
 
+std::optional<unsigned char> TerminalAnswers::ReadByte() {
+  for (;;) {
+    if (Stopped()) return std::nullopt;
+    pollfd fds[2] = {{fd_, POLLIN, 0}, {g_wake[0], POLLIN, 0}};
+    if (poll(fds, 2, -1) < 0) {
+      if (errno == EINTR) continue;
+      reason_ = std::string("cannot wait for the terminal: ") + std::strerror(errno);
+      return std::nullopt;
+    }
+    if (fds[1].revents != 0) continue;  // a signal: Stopped() says which
+    if ((fds[0].revents & POLLNVAL) != 0) {
+      reason_ = "the terminal was closed";
+      return std::nullopt;
+    }
+    if (fds[0].revents == 0) continue;
+    unsigned char byte = 0;
+    const ssize_t n = read(fd_, &byte, 1);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+    if (n <= 0) {
+      reason_ = n == 0 ? std::string("input ended (Ctrl-D)")
+                       : std::string("cannot read the terminal: ") + std::strerror(errno);
+      return std::nullopt;
+    }
+    return byte;
+  }
+}
+
+std::optional<std::string> TerminalAnswers::NextWord() {
+  std::string line;
+  for (;;) {
+    const std::optional<unsigned char> byte = ReadByte();
+    if (!byte) return std::nullopt;
+    if (*byte != '\n') {
+      line += static_cast<char>(*byte);
+      continue;
+    }
+    const size_t first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos) {  // an empty line: wait for the answer
+      line.clear();
+      continue;
+    }
+    line = line.substr(first, line.find_last_not_of(" \t\r") - first + 1);
+    if (line == "q" || line == "Q" || line == "quit") {
+      quit_ = true;
+      reason_ = "quit";
+      return std::nullopt;
+    }
+    return line;
+  }
+}
+
 void TerminalAnswers::DiscardTypedAhead() {
+  if (lines_) {
+    // Whole lines typed during the pattern are dropped, a "q" among them still quits; then the
+    // unfinished line goes too.
+    for (;;) {
+      pollfd fd{fd_, POLLIN, 0};
+      if (poll(&fd, 1, 0) <= 0 || (fd.revents & POLLIN) == 0) break;
+      char bytes[256];
+      const ssize_t n = read(fd_, bytes, sizeof bytes);
+      if (n <= 0) break;
+      const std::string text(bytes, static_cast<size_t>(n));
+      if (text == "q\n" || text == "Q\n" || text == "quit\n") {
+        quit_ = true;
+        reason_ = "quit";
+      }
+    }
+    tcflush(fd_, TCIFLUSH);
+    return;
+  }
   for (;;) {
     pollfd fd{fd_, POLLIN, 0};
     if (poll(&fd, 1, 0) <= 0 || (fd.revents & POLLIN) == 0) break;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "fs/firmware/output_files.h"
+#include "fs/firmware/policy.h"
 #include "fs/firmware/wearer_profile.h"
 #include "fs/study/study.h"
 
@@ -98,6 +99,69 @@ Status WriteResults(const std::string& path, const StudyResult& result) {
     durations.push_back(std::move(e));
   }
   j["durations"] = std::move(durations);
+  return firmware::WriteText(path, j.dump(2) + "\n");
+}
+
+namespace {
+
+const char* StateName(int index) {
+  return firmware::CueName(firmware::kStateCues[static_cast<size_t>(index)]);
+}
+
+std::vector<std::string> StateNames(const std::vector<int>& indexes) {
+  std::vector<std::string> names;
+  names.reserve(indexes.size());
+  for (int i : indexes) names.emplace_back(StateName(i));
+  return names;
+}
+
+}  // namespace
+
+void PrintStateConfusion(std::FILE* out, const StateStudyResult& result) {
+  std::fprintf(out, "state patterns: %d of %d wrong, error rate %.1f %%", result.errors,
+               result.trials, 100.0 * result.error_rate);
+  if (!result.unknown_answers.empty()) {
+    std::fprintf(out, " (%zu unknown answers asked again, not counted)",
+                 result.unknown_answers.size());
+  }
+  std::fprintf(out, "\n  sent \\ answered ");
+  for (int a = 0; a < kStatePatternCount; ++a) std::fprintf(out, " %3d", a + 1);
+  std::fprintf(out, "\n");
+  for (int t = 0; t < kStatePatternCount; ++t) {
+    std::fprintf(out, "  %2d %-14s", t + 1, StateName(t));
+    for (int a = 0; a < kStatePatternCount; ++a) {
+      std::fprintf(out, " %3d", result.confusion[static_cast<size_t>(t)][static_cast<size_t>(a)]);
+    }
+    std::fprintf(out, "\n");
+  }
+  std::fflush(out);
+}
+
+Status WriteStateResults(const std::string& path, const StateStudyResult& result) {
+  nlohmann::ordered_json j;
+  j["study"] = "state pattern identification (issue 15)";
+  j["seed"] = result.seed;
+  j["order_seed"] = result.order_seed;
+  j["per_pattern"] = result.per_pattern;
+  j["state_pulse_ms"] = result.pulse_ms;
+  j["state_gap_ms"] = result.gap_ms;
+  std::vector<int> all(kStatePatternCount);
+  for (int i = 0; i < kStatePatternCount; ++i) all[static_cast<size_t>(i)] = i;
+  j["patterns"] = StateNames(all);
+  j["confusion_layout"] = "confusion[sent][answered], both in patterns order";
+  j["trials"] = result.trials;
+  j["errors"] = result.errors;
+  j["error_rate"] = result.error_rate;
+  nlohmann::ordered_json confusion = nlohmann::ordered_json::array();
+  for (const auto& row : result.confusion) {
+    nlohmann::ordered_json cells = nlohmann::ordered_json::array();
+    for (int n : row) cells.push_back(n);
+    confusion.push_back(std::move(cells));
+  }
+  j["confusion"] = std::move(confusion);
+  j["order"] = StateNames(result.order);
+  j["answers"] = StateNames(result.answers);
+  j["unknown_answers"] = result.unknown_answers;
   return firmware::WriteText(path, j.dump(2) + "\n");
 }
 

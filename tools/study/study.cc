@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdarg>
 #include <cstdlib>
 #include <iostream>
@@ -14,6 +15,7 @@
 
 #include "fs/firmware/clock.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/policy.h"
 #include "fs/firmware/scheduler.h"
 
 namespace fs::study {
@@ -25,6 +27,7 @@ using firmware::Scheduler;
 
 constexpr int kDirections = kTactorCount;
 constexpr int kMaxPerDirection = 100;
+constexpr int kMaxPerPattern = 100;
 constexpr int kMaxGapMs = 60'000;
 constexpr int kPreferredMs = 90;  // the paper's minimum-error duration (design §3)
 
@@ -58,14 +61,12 @@ class AllOffOnExit {
   StudyClock& clock_;
 };
 
-// `gap_us` of quiet, then one pulse on `line`, driven to completion on the clock: sleep to each
-// deadline the scheduler names, apply the due edges, until it is idle.
-Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms, int64_t gap_us) {
-  const Pattern pattern = Pattern::Sequence({line}, static_cast<uint32_t>(duration_ms) * 1000, 0,
-                                            CuePriority::kGuidance, 0);
+// `gap_us` of quiet, then `pattern`, driven to completion on the clock: sleep to each deadline
+// the scheduler names, apply the due edges, until it is idle. Both studies play through here.
+Status Play(Scheduler& scheduler, StudyClock& clock, const Pattern& pattern, int64_t gap_us) {
   if (!scheduler.Submit(pattern, clock.NowUs() + gap_us)) {
     return Status::Internal(
-        "tactor scheduler queue full (a bug: the study sends one pulse at a time)");
+        "tactor scheduler queue full (a bug: the study sends one pattern at a time)");
   }
   // stamp_due_time = false: edges carry the clock's time, so a late wake-up shows in the log.
   for (int64_t due = scheduler.Advance(clock.NowUs(), false); due != Scheduler::kIdle;
@@ -77,6 +78,14 @@ Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms,
         "a tactor line refused an edge (check the wiring and the GPIO driver)");
   }
   return {};
+}
+
+// One guidance pulse on `line`, after `gap_us` of quiet.
+Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms, int64_t gap_us) {
+  return Play(scheduler, clock,
+              Pattern::Sequence({line}, static_cast<uint32_t>(duration_ms) * 1000, 0,
+                                CuePriority::kGuidance, 0),
+              gap_us);
 }
 
 [[gnu::format(printf, 2, 3)]] void Print(std::FILE* out, const char* format, ...) {
@@ -91,10 +100,14 @@ Status Pulse(Scheduler& scheduler, StudyClock& clock, int line, int duration_ms,
 }  // namespace
 
 std::vector<int> MakeTrialOrder(int per_direction, uint64_t seed) {
+  return MakeTrialOrder(per_direction, kDirections, seed);
+}
+
+std::vector<int> MakeTrialOrder(int per_item, int items, uint64_t seed) {
   std::vector<int> order;
-  if (per_direction <= 0) return order;
-  order.reserve(static_cast<size_t>(per_direction) * kDirections);
-  for (int i = 0; i < per_direction * kDirections; ++i) order.push_back(i % kDirections);
+  if (per_item <= 0 || items <= 0) return order;
+  order.reserve(static_cast<size_t>(per_item) * static_cast<size_t>(items));
+  for (int i = 0; i < per_item * items; ++i) order.push_back(i % items);
   std::mt19937_64 rng(seed);
   for (size_t i = order.size() - 1; i > 0; --i) {
     std::swap(order[i], order[Uniform(rng, i + 1)]);
@@ -252,6 +265,153 @@ Status RunStudyCommand(const StudyOptions& options, drivers::TactorOutput& tacto
   }
   if (!options.results_out.empty()) {
     if (Status s = WriteResults(options.results_out, result); !s.ok()) return s;
+    Print(out, "wrote the results to %s\n", options.results_out.c_str());
+  }
+  return {};
+}
+
+// ---- The state study ----
+
+namespace {
+
+using firmware::kStateCues;
+
+const char* StateName(int index) {
+  return firmware::CueName(kStateCues[static_cast<size_t>(index)]);
+}
+
+// "1 ready (up, up)": the table the wearer answers from.
+std::string StateRow(int index) {
+  std::string row = std::to_string(index + 1) + " " + StateName(index) + " (";
+  const std::span<const int8_t> lines =
+      firmware::StateLines(kStateCues[static_cast<size_t>(index)]);
+  for (size_t i = 0; i < lines.size(); ++i)
+    row += (i ? ", " : "") + std::string(TactorName(lines[i]));
+  return row + ")";
+}
+
+void PrintStateTable(std::FILE* out) {
+  Print(out, "the state patterns (answer with the name or the number):\n");
+  for (int i = 0; i < kStatePatternCount; ++i) Print(out, "  %s\n", StateRow(i).c_str());
+}
+
+}  // namespace
+
+std::optional<int> ParseStateAnswer(const std::string& word) {
+  std::string w = word;
+  for (char& c : w) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (int i = 0; i < kStatePatternCount; ++i) {
+    if (w == StateName(i) || w == std::to_string(i + 1)) return i;
+  }
+  return std::nullopt;
+}
+
+Status CheckStateOptions(const StateStudyOptions& options) {
+  if (options.per_pattern < 1 || options.per_pattern > kMaxPerPattern) {
+    return Status::OutOfRange("study signals per pattern: " + std::to_string(options.per_pattern) +
+                              " is out of range (1.." + std::to_string(kMaxPerPattern) + ")");
+  }
+  if (options.gap_ms < 0 || options.gap_ms > kMaxGapMs) {
+    return Status::OutOfRange("study gap: " + std::to_string(options.gap_ms) +
+                              " ms is out of range (0.." + std::to_string(kMaxGapMs) + ")");
+  }
+  if (options.state.pulse_ms < 1 || options.state.pulse_ms > options.max_on_ms ||
+      options.state.gap_ms < 0) {
+    return Status::OutOfRange(
+        "study state patterns: state.pulse_ms " + std::to_string(options.state.pulse_ms) +
+        ", state.gap_ms " + std::to_string(options.state.gap_ms) +
+        " (give state.pulse_ms 1..tactors.max_on_ms = " + std::to_string(options.max_on_ms) +
+        " and state.gap_ms >= 0, or pass the config through firmware::Resolved)");
+  }
+  return {};
+}
+
+Status RunStateStudy(const StateStudyOptions& options, drivers::TactorOutput& tactors,
+                     AnswerSource& answers, StudyClock& clock, std::FILE* prompt_out,
+                     StateStudyResult& out) {
+  out = StateStudyResult{};
+  out.seed = options.seed;
+  out.order_seed = BlockSeed(options.seed, 0);
+  out.per_pattern = options.per_pattern;
+  out.pulse_ms = options.state.pulse_ms;
+  out.gap_ms = options.state.gap_ms;
+  if (Status s = CheckStateOptions(options); !s.ok()) return s;
+
+  Scheduler scheduler(tactors, int64_t{options.max_on_ms} * 1000);
+  scheduler.Stop(clock.NowUs());  // lines off at start-up
+  const AllOffOnExit all_off(scheduler, clock);
+  const int64_t gap_us = int64_t{options.gap_ms} * 1000;
+  const auto pattern = [&](int index) {
+    return firmware::StatePattern(kStateCues[static_cast<size_t>(index)], options.state);
+  };
+
+  PrintStateTable(prompt_out);
+  if (options.training) {
+    Print(prompt_out, "training: each state pattern once (%d ms pulses, %d ms gaps)\n",
+          options.state.pulse_ms, options.state.gap_ms);
+    for (int i = 0; i < kStatePatternCount; ++i) {
+      Print(prompt_out, "training: %s\n", StateName(i));
+      if (Status s = Play(scheduler, clock, pattern(i), gap_us); !s.ok()) return s;
+    }
+  }
+
+  out.order = MakeTrialOrder(options.per_pattern, kStatePatternCount, out.order_seed);
+  const int total = static_cast<int>(out.order.size());
+  Print(prompt_out, "test: %d patterns; answer each with its name or number (q quits)\n", total);
+  for (int i = 0; i < total; ++i) {
+    const int truth = out.order[static_cast<size_t>(i)];
+    Print(prompt_out, "  %2d/%d ", i + 1, total);
+    if (Status s = Play(scheduler, clock, pattern(truth), gap_us); !s.ok()) return s;
+    answers.DiscardTypedAhead();
+    std::optional<int> answer;
+    while (!answer) {
+      const std::optional<std::string> word = answers.NextWord();
+      if (!word) {
+        Print(prompt_out, "\n");
+        return Status::Cancelled("study stopped after " + std::to_string(out.trials) + " of " +
+                                 std::to_string(total) + " answers (" +
+                                 std::to_string(total - out.trials) +
+                                 " missing): " + answers.StopReason() + "; all tactors are off");
+      }
+      answer = ParseStateAnswer(*word);
+      if (!answer) {
+        out.unknown_answers.push_back(*word);
+        Print(prompt_out, "unknown answer '%s': give one of\n", word->c_str());
+        PrintStateTable(prompt_out);
+        Print(prompt_out, "  %2d/%d again: ", i + 1, total);
+      }
+    }
+    out.answers.push_back(*answer);
+    ++out.confusion[static_cast<size_t>(truth)][static_cast<size_t>(*answer)];
+    ++out.trials;
+    out.errors += *answer != truth;
+    out.error_rate = static_cast<double>(out.errors) / out.trials;
+    Print(prompt_out, "%s\n", StateName(*answer));
+  }
+  out.complete = true;
+  return {};
+}
+
+Status RunStateStudyCommand(const StateStudyOptions& options, drivers::TactorOutput& tactors,
+                            std::FILE* out) {
+  if (Status s = CheckStateOptions(options); !s.ok()) return s;
+  std::unique_ptr<TerminalAnswers> terminal;
+  std::optional<ScriptedAnswers> script;
+  AnswerSource* answers = nullptr;
+  if (isatty(STDIN_FILENO)) {
+    FS_TRY_ASSIGN(terminal, TerminalAnswers::OpenLines(STDIN_FILENO));
+    answers = terminal.get();
+  } else {
+    answers = &script.emplace(std::cin);
+  }
+  RealStudyClock clock;
+  StateStudyResult result;
+  const Status run = RunStateStudy(options, tactors, *answers, clock, out, result);
+  terminal.reset();  // the terminal back to normal before the report
+  if (!run.ok()) return run;
+  PrintStateConfusion(out, result);
+  if (!options.results_out.empty()) {
+    if (Status s = WriteStateResults(options.results_out, result); !s.ok()) return s;
     Print(out, "wrote the results to %s\n", options.results_out.c_str());
   }
   return {};

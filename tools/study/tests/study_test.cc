@@ -24,6 +24,8 @@
 
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/policy.h"
+#include "fs/firmware/ring_state.h"
 
 namespace fs::study {
 namespace {
@@ -430,6 +432,244 @@ TEST_F(StudyFiles, ConfusionPrintShowsEveryRowAndTheBest) {
   EXPECT_NE(text.find("best: 90 ms"), std::string::npos) << text;
 }
 
+// ---- The state study (--states) ----
+
+using StateMatrix = std::array<std::array<int, kStatePatternCount>, kStatePatternCount>;
+constexpr int kReady = 0, kCameraLost = 1, kCameraBack = 2, kFault = 9;  // kStateCues indexes
+
+StateStudyOptions StateOptions(bool training) {
+  StateStudyOptions o;
+  o.training = training;
+  o.state = firmware::Resolved({}, /*guidance_pulse_ms=*/90, /*max_on_ms=*/250);  // 200 ms
+  return o;
+}
+
+std::string StateWord(int index) {
+  return firmware::CueName(firmware::kStateCues[static_cast<size_t>(index)]);
+}
+
+std::string StateWords(const std::vector<int>& answers) {
+  std::string s;
+  for (int a : answers) s += StateWord(a) + "\n";
+  return s;
+}
+
+std::vector<int> StateOrder(const StateStudyOptions& o) {
+  return MakeTrialOrder(o.per_pattern, kStatePatternCount, BlockSeed(o.seed, 0));
+}
+
+struct StateRig {
+  std::vector<Edge> storage = std::vector<Edge>(4096);
+  drivers::RecordingTactors tactors{storage};
+  FakeStudyClock clock;
+  StateStudyResult result;
+  std::string prompts;
+
+  Status Run(const StateStudyOptions& options, const std::string& script) {
+    std::istringstream in(script);
+    ScriptedAnswers answers(in);
+    std::FILE* f = std::tmpfile();
+    const Status s = RunStateStudy(options, tactors, answers, clock, f, result);
+    std::rewind(f);
+    for (int c; (c = std::fgetc(f)) != EOF;) prompts += static_cast<char>(c);
+    std::fclose(f);
+    return s;
+  }
+};
+
+TEST(StateOrder, TheFourDirectionOrderIsTheDirectionStudysOwn) {
+  EXPECT_EQ(MakeTrialOrder(10, 4, 1), MakeTrialOrder(10, 1));
+  EXPECT_EQ(MakeTrialOrder(3, 4, 77), MakeTrialOrder(3, 77));
+}
+
+// Pinned (and checked against an independent Python mt19937_64 + SplitMix64): a change of the
+// shuffle or the seed derivation would silently change every study.
+TEST(StateOrder, FirstTrialsOfSeedOneArePinnedAndBalanced) {
+  const std::vector<int> order = StateOrder(StateOptions(false));
+  ASSERT_EQ(order.size(), 30u);
+  const std::vector<int> first(order.begin(), order.begin() + 10);
+  EXPECT_EQ(first, (std::vector<int>{6, 3, 6, 5, 2, 0, 4, 1, 6, 3}));
+  std::array<int, kStatePatternCount> counts{};
+  for (int i : order) ++counts[static_cast<size_t>(i)];
+  for (int n : counts) EXPECT_EQ(n, 3);
+}
+
+TEST(StateAnswers, NamesAndTableNumbersNameThePatterns) {
+  EXPECT_EQ(ParseStateAnswer("ready"), kReady);
+  EXPECT_EQ(ParseStateAnswer("Camera_Lost"), kCameraLost);
+  EXPECT_EQ(ParseStateAnswer("1"), kReady);
+  EXPECT_EQ(ParseStateAnswer("10"), kFault);
+  EXPECT_EQ(ParseStateAnswer("0"), std::nullopt);
+  EXPECT_EQ(ParseStateAnswer("11"), std::nullopt);
+  EXPECT_EQ(ParseStateAnswer("up"), std::nullopt);
+}
+
+TEST(StateStudy, PerfectRunHasNoErrorsAndEachPatternPlaysStatePatternsSteps) {
+  const StateStudyOptions o = StateOptions(true);
+  StateRig rig;
+  ASSERT_TRUE(rig.Run(o, StateWords(StateOrder(o))).ok());
+  EXPECT_TRUE(rig.result.complete);
+  EXPECT_EQ(rig.result.trials, 30);
+  EXPECT_EQ(rig.result.errors, 0);
+  EXPECT_EQ(rig.result.error_rate, 0.0);
+  StateMatrix diagonal{};
+  for (int i = 0; i < kStatePatternCount; ++i)
+    diagonal[static_cast<size_t>(i)][static_cast<size_t>(i)] = 3;
+  EXPECT_EQ(rig.result.confusion, diagonal);
+
+  // Training (every pattern once, in table order), then the order: the edges are exactly
+  // StatePattern's steps, each pattern after gap_ms of quiet once the previous one ended.
+  std::vector<int> played(kStatePatternCount);
+  for (int i = 0; i < kStatePatternCount; ++i) played[static_cast<size_t>(i)] = i;
+  for (int i : StateOrder(o)) played.push_back(i);
+  const std::span<const Edge> edges = rig.tactors.edges();
+  size_t e = 0;
+  int64_t pattern_end = 0;
+  for (size_t p = 0; p < played.size(); ++p) {
+    const firmware::Pattern pattern =
+        firmware::StatePattern(firmware::kStateCues[static_cast<size_t>(played[p])], o.state);
+    int64_t step_start = pattern_end + int64_t{o.gap_ms} * 1000;
+    for (int k = 0; k < pattern.count; ++k, e += 2) {
+      SCOPED_TRACE("pattern " + std::to_string(p) + " (" + StateWord(played[p]) + "), step " +
+                   std::to_string(k));
+      ASSERT_LT(e + 1, edges.size());
+      const firmware::Step& step = pattern.steps[static_cast<size_t>(k)];
+      EXPECT_EQ(edges[e].line, step.line);
+      EXPECT_TRUE(edges[e].on);
+      EXPECT_EQ(edges[e].t_us, step_start);
+      EXPECT_EQ(edges[e + 1].line, step.line);
+      EXPECT_FALSE(edges[e + 1].on);
+      EXPECT_EQ(edges[e + 1].t_us - edges[e].t_us, int64_t{step.on_us});
+      step_start = edges[e + 1].t_us + step.gap_us;
+    }
+    pattern_end = step_start;
+  }
+  EXPECT_EQ(e, edges.size());
+  EXPECT_EQ(rig.tactors.lines_on(), 0);
+  EXPECT_NE(rig.prompts.find("training: ready\n"), std::string::npos) << rig.prompts;
+  EXPECT_NE(rig.prompts.find("  2 camera_lost (down, down, down)\n"), std::string::npos)
+      << rig.prompts;
+}
+
+TEST(StateStudy, KnownWrongAnswersGiveTheExpectedConfusionCells) {
+  const StateStudyOptions o = StateOptions(false);
+  const std::vector<int> order = StateOrder(o);
+  // Every camera_lost answered camera_back; the first ready answered "10" (fault, by number);
+  // every fault answered by its number, rightly.
+  std::string script;
+  bool first_ready = true;
+  for (int truth : order) {
+    if (truth == kCameraLost) {
+      script += "camera_back\n";
+    } else if (truth == kReady && first_ready) {
+      script += "10\n";
+      first_ready = false;
+    } else if (truth == kFault) {
+      script += "10\n";
+    } else {
+      script += StateWord(truth) + "\n";
+    }
+  }
+  StateRig rig;
+  ASSERT_TRUE(rig.Run(o, script).ok());
+  const StateMatrix& m = rig.result.confusion;
+  EXPECT_EQ(m[kCameraLost][kCameraBack], 3);
+  EXPECT_EQ(m[kCameraLost][kCameraLost], 0);
+  EXPECT_EQ(m[kReady][kFault], 1);
+  EXPECT_EQ(m[kReady][kReady], 2);
+  EXPECT_EQ(m[kFault][kFault], 3);
+  EXPECT_EQ(m[kCameraBack][kCameraBack], 3);
+  EXPECT_EQ(rig.result.errors, 4);
+  EXPECT_DOUBLE_EQ(rig.result.error_rate, 4.0 / 30);
+  EXPECT_EQ(rig.result.order, order);
+  EXPECT_EQ(rig.result.answers.size(), 30u);
+
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  PrintStateConfusion(f, rig.result);
+  std::rewind(f);
+  std::string text;
+  for (int c; (c = std::fgetc(f)) != EOF;) text += static_cast<char>(c);
+  std::fclose(f);
+  EXPECT_NE(text.find("state patterns: 4 of 30 wrong, error rate 13.3 %"), std::string::npos)
+      << text;
+  EXPECT_NE(text.find("   2 camera_lost      0   0   3   0"), std::string::npos) << text;
+}
+
+TEST(StateStudy, AnUnknownAnswerIsAskedAgainAndNotCounted) {
+  const StateStudyOptions o = StateOptions(false);
+  const std::vector<int> order = StateOrder(o);
+  const std::string script = "redy\n" + StateWords(order);  // a typo before the first answer
+  StateRig rig;
+  ASSERT_TRUE(rig.Run(o, script).ok());
+  EXPECT_EQ(rig.result.trials, 30);
+  EXPECT_EQ(rig.result.errors, 0);
+  EXPECT_EQ(rig.result.answers, order);
+  EXPECT_EQ(rig.result.unknown_answers, (std::vector<std::string>{"redy"}));
+  const size_t asked = rig.prompts.find("unknown answer 'redy': give one of\n");
+  ASSERT_NE(asked, std::string::npos) << rig.prompts;
+  EXPECT_NE(rig.prompts.find("  10 fault (up, down, down)\n", asked), std::string::npos)
+      << "the list is shown again\n"
+      << rig.prompts;
+  // The pattern is not played again for the second try: one play per trial.
+  size_t steps = 0;
+  for (int i : order)
+    steps += firmware::StateLines(firmware::kStateCues[static_cast<size_t>(i)]).size();
+  EXPECT_EQ(rig.tactors.edges().size(), 2 * steps);
+}
+
+TEST(StateStudy, QuitAndEndOfInputStopWithLinesOff) {
+  const StateStudyOptions o = StateOptions(false);
+  const std::vector<int> order = StateOrder(o);
+  StateRig rig;
+  const Status q = rig.Run(o, StateWords({order.begin(), order.begin() + 2}) + "q\n");
+  ASSERT_FALSE(q.ok());
+  EXPECT_NE(q.message().find("after 2 of 30 answers (28 missing): quit"), std::string::npos)
+      << q.message();
+  EXPECT_EQ(rig.tactors.lines_on(), 0);
+  EXPECT_FALSE(rig.result.complete);
+
+  StateRig ended;
+  const Status s = ended.Run(o, StateWords({order.begin(), order.begin() + 5}));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("after 5 of 30 answers (25 missing): input ended"), std::string::npos)
+      << s.message();
+  EXPECT_EQ(ended.tactors.lines_on(), 0);
+}
+
+TEST(StateStudy, StateParametersOutsideTheRulesAreRejectedBeforeAnyEdge) {
+  StateStudyOptions o = StateOptions(true);
+  o.state.pulse_ms = 300;  // over max_on_ms 250
+  StateRig rig;
+  const Status s = rig.Run(o, "ready");
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("state.pulse_ms 300"), std::string::npos) << s.message();
+  EXPECT_TRUE(rig.tactors.edges().empty());
+}
+
+TEST(StateStudy, ResultsHoldTheMatrixOrderAndEveryAnswer) {
+  const StateStudyOptions o = StateOptions(false);
+  StateRig rig;
+  ASSERT_TRUE(rig.Run(o, "nope\n" + StateWords(StateOrder(o))).ok());
+  const std::filesystem::path path = TempPath("state_results.json");
+  ASSERT_TRUE(WriteStateResults(path.string(), rig.result).ok());
+  const nlohmann::json j = nlohmann::json::parse(ReadAll(path));
+  std::filesystem::remove(path);
+  EXPECT_EQ(j["seed"], 1);
+  EXPECT_EQ(j["order_seed"].get<uint64_t>(), BlockSeed(1, 0));
+  EXPECT_EQ(j["state_pulse_ms"], 200);
+  EXPECT_EQ(j["patterns"].size(), 10u);
+  EXPECT_EQ(j["patterns"][1], "camera_lost");
+  EXPECT_EQ(j["errors"], 0);
+  EXPECT_EQ(j["confusion"].get<StateMatrix>(), rig.result.confusion);
+  std::vector<std::string> names;
+  for (int i : StateOrder(o)) names.push_back(StateWord(i));
+  EXPECT_EQ(j["order"].get<std::vector<std::string>>(), names);
+  EXPECT_EQ(j["answers"].get<std::vector<std::string>>(), names);
+  EXPECT_EQ(j["unknown_answers"].get<std::vector<std::string>>(),
+            (std::vector<std::string>{"nope"}));
+}
+
 TEST(ScriptedAnswers, LongAndShortWordsInAnyCase) {
   std::istringstream in("Up r\n DOWN\tl left  \n");
   ScriptedAnswers a(in);
@@ -547,6 +787,21 @@ TEST_F(Terminal, SigtermEndsTheInputThenTheOldHandlerIsBack) {
   ASSERT_EQ(sigaction(SIGTERM, nullptr, &now), 0);
   EXPECT_EQ(now.sa_handler, old.sa_handler);
   ExpectRestored();
+}
+
+TEST_F(Terminal, LineModeKeepsEchoAndGivesTypedLinesThenQQuits) {
+  std::unique_ptr<TerminalAnswers> t;
+  auto t_made = TerminalAnswers::OpenLines(slave_);
+  ASSERT_TRUE(t_made.ok()) << t_made.status().message();
+  t = std::move(t_made).value();
+  termios now{};
+  ASSERT_EQ(tcgetattr(slave_, &now), 0);
+  EXPECT_NE(now.c_lflag & ICANON, 0u);
+  Type("  camera_lost \n\n3\nq\n");
+  EXPECT_EQ(t->NextWord(), "camera_lost");
+  EXPECT_EQ(t->NextWord(), "3");  // the empty line is skipped
+  EXPECT_EQ(t->NextWord(), std::nullopt);
+  EXPECT_EQ(t->StopReason(), "quit");
 }
 
 TEST(TerminalOpen, APipeIsNotATerminal) {

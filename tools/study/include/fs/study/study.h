@@ -12,11 +12,13 @@
 #include <array>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
+#include "fs/firmware/ring_state.h"
 #include "fs/study/answers.h"
 
 namespace fs::study {
@@ -117,5 +119,78 @@ Status WriteResults(const std::string& path, const StudyResult& result);
 // from stdin; the real clock; then the confusion matrices to `out` and the profile and results
 // files the options name. Nothing is written when the study did not finish.
 Status RunStudyCommand(const StudyOptions& options, drivers::TactorOutput& tactors, std::FILE* out);
+
+// ---- The state study (`fingersight study --states`, issue 15) ----
+//
+// The same study over the ring's state patterns (ring_state.h: ready .. fault, kStateCues order):
+// training plays each pattern once with its name printed first, then per_pattern trials of
+// each in a seeded random order (MakeTrialOrder's shuffle on BlockSeed(seed, 0)); the wearer
+// answers with the pattern's name or its 1-based number in the printed table, no time limit. An
+// unknown answer is asked again and not counted. The patterns are StatePattern() with the
+// wearer's resolved state.* parameters, played through the Scheduler exactly like the pulses of
+// the direction study. No wearer profile comes out of it: it chooses no pulse duration.
+
+inline constexpr int kStatePatternCount = static_cast<int>(firmware::kStateCues.size());
+
+struct StateStudyOptions {
+  int per_pattern = 3;  // trials per pattern
+  uint64_t seed = 1;
+  int gap_ms = 1500;  // pause before each pattern
+  bool training = true;
+  int max_on_ms = 250;  // the runtime's tactors.max_on_ms
+  // The wearer's state.* as the runtime plays them: firmware::Resolved(config.state,
+  // guidance.pulse_ms, tactors.max_on_ms), so pulse_ms > 0.
+  firmware::StateParams state = firmware::Resolved({}, 90, 250);
+  std::string results_out;  // results (JSON); empty: not written
+};
+
+// Each of `items` values 0..items-1 exactly per_item times, by MakeTrialOrder's shuffle (for
+// items = 4 it is MakeTrialOrder itself).
+std::vector<int> MakeTrialOrder(int per_item, int items, uint64_t seed);
+
+// The pattern a word names: its CueName ("camera_lost", any case) or its 1-based number in the
+// table (kStateCues order). nullopt for anything else.
+std::optional<int> ParseStateAnswer(const std::string& word);
+
+struct StateStudyResult {
+  uint64_t seed = 0;        // the study seed
+  uint64_t order_seed = 0;  // BlockSeed(seed, 0), the seed of the order
+  int per_pattern = 0;
+  int pulse_ms = 0;  // the state parameters the patterns were played with
+  int gap_ms = 0;
+  // [sent][answered], both in kStateCues order.
+  std::array<std::array<int, kStatePatternCount>, kStatePatternCount> confusion{};
+  int trials = 0;  // answered patterns
+  int errors = 0;
+  double error_rate = 0;
+  std::vector<int> order;                    // the patterns sent (kStateCues indexes), in order
+  std::vector<int> answers;                  // the answer to each (as many as trials)
+  std::vector<std::string> unknown_answers;  // words asked again, not counted
+  bool complete = false;                     // every trial answered
+};
+
+// Checks per_pattern, gap_ms and the state parameters (pulse within 1..max_on_ms).
+Status CheckStateOptions(const StateStudyOptions& options);
+
+// Runs the state study: the table of patterns, training (when enabled), then the trials. Prompts
+// go to prompt_out (nullptr: none). All tactors are off when it returns, whatever the path.
+// Errors: bad options; answers ended early ("... after 13 of 30 answers (17 missing)"), with
+// `out` holding the trials so far and complete = false.
+Status RunStateStudy(const StateStudyOptions& options, drivers::TactorOutput& tactors,
+                     AnswerSource& answers, StudyClock& clock, std::FILE* prompt_out,
+                     StateStudyResult& out);
+
+// Errors, error rate and the confusion matrix over the patterns.
+void PrintStateConfusion(std::FILE* out, const StateStudyResult& result);
+
+// The results as JSON: seed, state parameters, the matrix, errors, error rate, the order sent,
+// the answers given and the unknown answers asked again.
+Status WriteStateResults(const std::string& path, const StateStudyResult& result);
+
+// What `fingersight study --states` runs: typed lines (a name or a number, then Enter) when
+// stdin is a terminal, otherwise words from stdin; the real clock; then the matrix to `out` and
+// the results file. Nothing is written when the study did not finish.
+Status RunStateStudyCommand(const StateStudyOptions& options, drivers::TactorOutput& tactors,
+                            std::FILE* out);
 
 }  // namespace fs::study
