@@ -492,6 +492,16 @@ TEST(StateOrder, FirstTrialsOfSeedOneArePinnedAndBalanced) {
   std::array<int, kStatePatternCount> counts{};
   for (int i : order) ++counts[static_cast<size_t>(i)];
   for (int n : counts) EXPECT_EQ(n, 3);
+
+  // What the study really sends, not just the helper.
+  StateRig rig;
+  ASSERT_TRUE(rig.Run(StateOptions(false), StateWords(order)).ok());
+  ASSERT_EQ(rig.result.order.size(), 30u);
+  EXPECT_EQ(std::vector<int>(rig.result.order.begin(), rig.result.order.begin() + 10),
+            (std::vector<int>{6, 3, 6, 5, 2, 0, 4, 1, 6, 3}));
+  const std::span<const Edge> edges = rig.tactors.edges();
+  ASSERT_GE(edges.size(), 2u);
+  EXPECT_EQ(edges[0].line, kLeft);  // resumed (left, up) is played first
 }
 
 TEST(StateAnswers, NamesAndTableNumbersNameThePatterns) {
