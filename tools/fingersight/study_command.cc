@@ -2,7 +2,9 @@
 // with --states, the study of the ring's state patterns (no profile: it chooses no duration).
 #include <cstdio>
 #include <memory>
+#include <span>
 #include <utility>
+#include <vector>
 
 #include "commands.h"
 #include "fs/firmware/output_files.h"
@@ -65,12 +67,20 @@ int RunStudy(StudyArgs& args) {
   firmware::EmergencyOffScope armed(*tactors.output);
   args.options.max_on_ms = config->tactors.max_on_ms;
   args.options.training = !args.no_training;
-  const Status status = args.states ? study::RunStateStudyCommand(StateOptions(args, *config),
-                                                                  *tactors.output, stdout)
-                                    : study::RunStudyCommand(args.options, *tactors.output, stdout);
+  // With --states the edge log names each pattern (the direction study's pulses have no name).
+  std::vector<firmware::PatternStart> starts(args.edges.empty() ? 0 : 4096);
+  size_t starts_logged = 0;
+  study::StateStudyOptions state_options = StateOptions(args, *config);
+  state_options.starts = starts;
+  const Status status =
+      args.states
+          ? study::RunStateStudyCommand(state_options, *tactors.output, stdout, &starts_logged)
+          : study::RunStudyCommand(args.options, *tactors.output, stdout);
   tactors.output->AllOff(0);
   if (!args.edges.empty()) {
-    if (Status s = firmware::WriteEdgeLog(args.edges, tactors.recorder->edges(), {}); !s.ok()) {
+    if (Status s = firmware::WriteEdgeLog(args.edges, tactors.recorder->edges(),
+                                          std::span(starts).first(starts_logged));
+        !s.ok()) {
       return Fail(s);
     }
   }

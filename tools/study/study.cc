@@ -338,8 +338,15 @@ Status RunStateStudy(const StateStudyOptions& options, drivers::TactorOutput& ta
   if (Status s = CheckStateOptions(options); !s.ok()) return s;
 
   Scheduler scheduler(tactors, int64_t{options.max_on_ms} * 1000);
+  scheduler.set_start_log(options.starts);
   scheduler.Stop(clock.NowUs());  // lines off at start-up
   const AllOffOnExit all_off(scheduler, clock);
+  // Kept current on every path out, so an edge log of a study stopped early names its patterns.
+  struct CountStarts {
+    const Scheduler& scheduler;
+    StateStudyResult& out;
+    ~CountStarts() { out.starts_logged = scheduler.starts().size(); }
+  } const count_starts{scheduler, out};
   const int64_t gap_us = int64_t{options.gap_ms} * 1000;
   const auto pattern = [&](int index) {
     return firmware::StatePattern(kStateCues[static_cast<size_t>(index)], options.state);
@@ -393,7 +400,7 @@ Status RunStateStudy(const StateStudyOptions& options, drivers::TactorOutput& ta
 }
 
 Status RunStateStudyCommand(const StateStudyOptions& options, drivers::TactorOutput& tactors,
-                            std::FILE* out) {
+                            std::FILE* out, size_t* starts_logged) {
   if (Status s = CheckStateOptions(options); !s.ok()) return s;
   std::unique_ptr<TerminalAnswers> terminal;
   std::optional<ScriptedAnswers> script;
@@ -407,6 +414,7 @@ Status RunStateStudyCommand(const StateStudyOptions& options, drivers::TactorOut
   RealStudyClock clock;
   StateStudyResult result;
   const Status run = RunStateStudy(options, tactors, *answers, clock, out, result);
+  if (starts_logged != nullptr) *starts_logged = result.starts_logged;
   terminal.reset();  // the terminal back to normal before the report
   if (!run.ok()) return run;
   PrintStateConfusion(out, result);

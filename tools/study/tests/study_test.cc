@@ -561,6 +561,36 @@ TEST(StateStudy, PerfectRunHasNoErrorsAndEachPatternPlaysStatePatternsSteps) {
       << rig.prompts;
 }
 
+// The edge log's pattern column: each pattern played is logged as it starts, named by its cue,
+// also when the study is stopped early.
+TEST(StateStudy, EachPatternPlayedIsLoggedAtItsStartWithItsName) {
+  StateStudyOptions o = StateOptions(true);
+  std::vector<firmware::PatternStart> starts(64);
+  o.starts = starts;
+  StateRig rig;
+  ASSERT_TRUE(rig.Run(o, StateWords(StateOrder(o))).ok());
+  std::vector<int> played(kStatePatternCount);
+  for (int i = 0; i < kStatePatternCount; ++i) played[static_cast<size_t>(i)] = i;
+  for (int i : StateOrder(o)) played.push_back(i);
+  ASSERT_EQ(rig.result.starts_logged, played.size());
+  const std::span<const Edge> edges = rig.tactors.edges();
+  size_t e = 0;
+  for (size_t p = 0; p < played.size(); ++p) {
+    const firmware::Cue cue = firmware::kStateCues[static_cast<size_t>(played[p])];
+    EXPECT_EQ(starts[p].cue, static_cast<uint8_t>(cue)) << p;
+    ASSERT_LT(e, edges.size());
+    EXPECT_EQ(starts[p].t_us, edges[e].t_us) << p;  // every state pattern starts with a pulse
+    e += 2 * static_cast<size_t>(firmware::StatePattern(cue, o.state).count);
+  }
+  // Stopped after the training and two answers: what played is still logged.
+  StateRig early;
+  std::vector<firmware::PatternStart> some(64);
+  o.starts = some;
+  const std::vector<int> order = StateOrder(o);
+  EXPECT_FALSE(early.Run(o, StateWords({order[0], order[1]})).ok());
+  EXPECT_EQ(early.result.starts_logged, static_cast<size_t>(kStatePatternCount + 3));
+}
+
 TEST(StateStudy, KnownWrongAnswersGiveTheExpectedConfusionCells) {
   const StateStudyOptions o = StateOptions(false);
   const std::vector<int> order = StateOrder(o);

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -142,6 +143,8 @@ struct StateStudyOptions {
   // guidance.pulse_ms, tactors.max_on_ms), so pulse_ms > 0.
   firmware::StateParams state = firmware::Resolved({}, 90, 250);
   std::string results_out;  // results (JSON); empty: not written
+  // Each pattern as it starts, for the edge log's pattern column (empty: not logged).
+  std::span<firmware::PatternStart> starts;
 };
 
 // Each of `items` values 0..items-1 exactly per_item times, by MakeTrialOrder's shuffle (for
@@ -167,6 +170,7 @@ struct StateStudyResult {
   std::vector<int> answers;                  // the answer to each (as many as trials)
   std::vector<std::string> unknown_answers;  // words asked again, not counted
   bool complete = false;                     // every trial answered
+  size_t starts_logged = 0;                  // entries of options.starts written
 };
 
 // Checks per_pattern, gap_ms and the state parameters (pulse within 1..max_on_ms).
@@ -190,7 +194,8 @@ Status WriteStateResults(const std::string& path, const StateStudyResult& result
 // What `fingersight study --states` runs: typed lines (a name or a number, then Enter) when
 // stdin is a terminal, otherwise words from stdin; the real clock; then the matrix to `out` and
 // the results file. Nothing is written when the study did not finish.
+// `starts_logged` (when given) is how many of options.starts were written, also on an error.
 Status RunStateStudyCommand(const StateStudyOptions& options, drivers::TactorOutput& tactors,
-                            std::FILE* out);
+                            std::FILE* out, size_t* starts_logged = nullptr);
 
 }  // namespace fs::study
