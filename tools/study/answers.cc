@@ -196,33 +196,13 @@ std::optional<int> TerminalAnswers::Next() {
     reason_ = "this terminal takes typed lines, not arrow keys (a bug: use NextWord)";
     return std::nullopt;
   }
-  for (;;) {
-    if (Stopped()) return std::nullopt;
-    pollfd fds[2] = {{fd_, POLLIN, 0}, {g_wake[0], POLLIN, 0}};
-    if (poll(fds, 2, -1) < 0) {
-      if (errno == EINTR) continue;
-      reason_ = std::string("cannot wait for the terminal: ") + std::strerror(errno);
-      return std::nullopt;
-    }
-    if (fds[1].revents != 0) continue;  // a signal: Stopped() says which
-    if ((fds[0].revents & POLLNVAL) != 0) {
-      reason_ = "the terminal was closed";
-      return std::nullopt;
-    }
-    if (fds[0].revents == 0) continue;
-    unsigned char byte = 0;
-    const ssize_t n = read(fd_, &byte, 1);
-    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-    if (n <= 0) {
-      reason_ = n == 0 ? std::string("the terminal was closed")
-                       : std::string("cannot read the terminal: ") + std::strerror(errno);
-      return std::nullopt;
-    }
-    if (std::optional<int> direction = Feed(byte)) return direction;
+  while (const std::optional<unsigned char> byte = ReadByte("the terminal was closed")) {
+    if (std::optional<int> direction = Feed(*byte)) return direction;
   }
+  return std::nullopt;
 }
 
-std::optional<unsigned char> TerminalAnswers::ReadByte() {
+std::optional<unsigned char> TerminalAnswers::ReadByte(const char* ended) {
   for (;;) {
     if (Stopped()) return std::nullopt;
     pollfd fds[2] = {{fd_, POLLIN, 0}, {g_wake[0], POLLIN, 0}};
@@ -241,7 +221,7 @@ std::optional<unsigned char> TerminalAnswers::ReadByte() {
     const ssize_t n = read(fd_, &byte, 1);
     if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (n <= 0) {
-      reason_ = n == 0 ? std::string("input ended (Ctrl-D)")
+      reason_ = n == 0 ? std::string(ended)
                        : std::string("cannot read the terminal: ") + std::strerror(errno);
       return std::nullopt;
     }
@@ -252,7 +232,7 @@ std::optional<unsigned char> TerminalAnswers::ReadByte() {
 std::optional<std::string> TerminalAnswers::NextWord() {
   std::string line;
   for (;;) {
-    const std::optional<unsigned char> byte = ReadByte();
+    const std::optional<unsigned char> byte = ReadByte("input ended (Ctrl-D)");
     if (!byte) return std::nullopt;
     if (*byte != '\n') {
       line += static_cast<char>(*byte);

@@ -76,8 +76,9 @@ class TerminalAnswers final : public AnswerSource {
   static constexpr int kSignalCount = 4;
   explicit TerminalAnswers(int fd, bool lines) : fd_(fd), lines_(lines) {}
   static Result<std::unique_ptr<TerminalAnswers>> OpenMode(int fd, bool lines);
-  // Blocks until one byte arrives; nullopt when stopped or the terminal ended (sets reason_).
-  std::optional<unsigned char> ReadByte();
+  // Blocks until one byte arrives; nullopt when stopped or the terminal ended (sets reason_;
+  // `ended` is the reason when the read finds the end of input).
+  std::optional<unsigned char> ReadByte(const char* ended);
   // One byte into the arrow-key decoder: a direction when a sequence completes.
   std::optional<int> Feed(unsigned char byte);
   bool Stopped();  // a quit key or a signal has arrived (sets reason_)
