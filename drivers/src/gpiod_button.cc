@@ -28,6 +28,7 @@
 #include <system_error>
 #include <utility>
 
+#include "button_errors.h"
 #include "fs/drivers/button.h"
 #include "fs/drivers/gpio_lines.h"
 
@@ -118,31 +119,11 @@ int BiasFlag(ButtonConfig::Bias bias) {
   return 0;
 }
 
-std::string LineName(int offset, const std::string& chip_name) {
-  return "gpio line " + std::to_string(offset) + " (button) on " + chip_name;
-}
-
 // After GPIO_GET_LINEEVENT_IOCTL failed with `err`: who holds the line, or what the kernel said.
 std::string RequestError(gpiod_line* line, int offset, const std::string& chip_name, int err) {
-  const std::string name = LineName(offset, chip_name);
-  if (err == EBUSY) {
-    if (gpiod_line_update(line) == 0 && gpiod_line_is_used(line)) {
-      const char* consumer = gpiod_line_consumer(line);
-      if (consumer == nullptr) {
-        return name +
-               " is busy: in use by the kernel, e.g. muxed to I2C, SPI or UART (disable that "
-               "function or pick another pin for button.line)";
-      }
-      return name + " is busy: held by '" + consumer +
-             "' (stop that program or pick another pin for button.line)";
-    }
-    return name +
-           " is busy (another program holds it; stop it or pick another pin for "
-           "button.line)";
-  }
-  return "cannot request " + name +
-         " as an input with edge events: " + std::generic_category().message(err) +
-         " (check button.line and button.bias)";
+  const bool used = err == EBUSY && gpiod_line_update(line) == 0 && gpiod_line_is_used(line);
+  return ButtonRequestError(offset, chip_name, err, used,
+                            used ? gpiod_line_consumer(line) : nullptr);
 }
 
 }  // namespace
@@ -185,15 +166,15 @@ Result<std::unique_ptr<GpioButton>> GpioButton::Open(const ButtonConfig& config)
   const unsigned chip_lines = gpiod_chip_num_lines(impl->chip);
   if (static_cast<unsigned>(config.line) >= chip_lines) {
     return Status::OutOfRange(
-        LineName(config.line, impl->chip_name) + " is out of range: " + impl->chip_name + " has " +
-        std::to_string(chip_lines) + " lines, offsets 0-" + std::to_string(chip_lines - 1) +
-        " (check button.line and button.chip)");
+        ButtonLineName(config.line, impl->chip_name) + " is out of range: " + impl->chip_name +
+        " has " + std::to_string(chip_lines) + " lines, offsets 0-" +
+        std::to_string(chip_lines - 1) + " (check button.line and button.chip)");
   }
   impl->line = gpiod_chip_get_line(impl->chip, static_cast<unsigned>(config.line));
   if (impl->line == nullptr) {
     const int err = errno;
-    return Status::FromErrno(err, "cannot read " + LineName(config.line, impl->chip_name) + ": " +
-                                      std::generic_category().message(err));
+    return Status::FromErrno(err, "cannot read " + ButtonLineName(config.line, impl->chip_name) +
+                                      ": " + std::generic_category().message(err));
   }
   const gpiod_line_request_config request = {
       kConsumer, GPIOD_LINE_REQUEST_EVENT_BOTH_EDGES,

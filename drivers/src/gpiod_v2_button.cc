@@ -25,6 +25,7 @@
 #include <system_error>
 #include <utility>
 
+#include "button_errors.h"
 #include "fs/drivers/button.h"
 #include "fs/drivers/gpio_lines.h"
 
@@ -152,31 +153,17 @@ gpiod_line_bias Bias(ButtonConfig::Bias bias) {
   return GPIOD_LINE_BIAS_AS_IS;
 }
 
-std::string LineName(int offset, const std::string& chip_name) {
-  return "gpio line " + std::to_string(offset) + " (button) on " + chip_name;
-}
-
+// After the request failed with `err`: who holds the line, or what the kernel said.
 std::string RequestError(gpiod_chip* chip, int offset, const std::string& chip_name, int err) {
-  const std::string name = LineName(offset, chip_name);
-  if (err == EBUSY) {
-    LineInfo info(gpiod_chip_get_line_info(chip, static_cast<unsigned>(offset)));
-    if (info != nullptr && gpiod_line_info_is_used(info.get())) {
-      const char* consumer = gpiod_line_info_get_consumer(info.get());
-      if (consumer == nullptr || consumer[0] == '\0') {
-        return name +
-               " is busy: in use by the kernel, e.g. muxed to I2C, SPI or UART (disable that "
-               "function or pick another pin for button.line)";
-      }
-      return name + " is busy: held by '" + consumer +
-             "' (stop that program or pick another pin for button.line)";
-    }
-    return name +
-           " is busy (another program holds it; stop it or pick another pin for "
-           "button.line)";
+  bool used = false;
+  const char* consumer = nullptr;
+  LineInfo info(err == EBUSY ? gpiod_chip_get_line_info(chip, static_cast<unsigned>(offset))
+                             : nullptr);
+  if (info != nullptr && gpiod_line_info_is_used(info.get())) {
+    used = true;
+    consumer = gpiod_line_info_get_consumer(info.get());
   }
-  return "cannot request " + name +
-         " as an input with edge events: " + std::generic_category().message(err) +
-         " (check button.line and button.bias)";
+  return ButtonRequestError(offset, chip_name, err, used, consumer);
 }
 
 Status OutOfMemory(const std::string& what) {
@@ -236,9 +223,9 @@ Result<std::unique_ptr<GpioButton>> GpioButton::Open(const ButtonConfig& config)
   }
   if (static_cast<unsigned>(config.line) >= chip_lines) {
     return Status::OutOfRange(
-        LineName(config.line, impl->chip_name) + " is out of range: " + impl->chip_name + " has " +
-        std::to_string(chip_lines) + " lines, offsets 0-" + std::to_string(chip_lines - 1) +
-        " (check button.line and button.chip)");
+        ButtonLineName(config.line, impl->chip_name) + " is out of range: " + impl->chip_name +
+        " has " + std::to_string(chip_lines) + " lines, offsets 0-" +
+        std::to_string(chip_lines - 1) + " (check button.line and button.chip)");
   }
 
   const Settings settings(gpiod_line_settings_new());
@@ -253,7 +240,7 @@ Result<std::unique_ptr<GpioButton>> GpioButton::Open(const ButtonConfig& config)
       gpiod_line_settings_set_bias(settings.get(), Bias(config.bias)) != 0 ||
       gpiod_line_settings_set_event_clock(settings.get(), GPIOD_LINE_CLOCK_MONOTONIC) != 0) {
     return Status::Internal("libgpiod refused the button's line settings for " +
-                            LineName(config.line, impl->chip_name));
+                            ButtonLineName(config.line, impl->chip_name));
   }
   gpiod_line_settings_set_active_low(settings.get(), config.active_low);
   gpiod_line_settings_set_debounce_period_us(settings.get(), debounce_us);
