@@ -1,5 +1,6 @@
 # fs::vision — pure, allocation-free image kernels. Depends on base and the C++ library only.
 fs_add_library(NAME vision SOURCES
+  src/colour_learn.cc
   src/components.cc
   src/edges.cc
   src/exposure.cc
@@ -16,6 +17,7 @@ fs_add_library(NAME vision SOURCES
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_vision_kernels_test SOURCES tests/vision_kernels_test.cc DEPS fs_test_support)
   fs_add_test(NAME fs_exposure_test SOURCES tests/exposure_test.cc DEPS fs_test_support)
+  fs_add_test(NAME fs_colour_learn_test SOURCES tests/colour_learn_test.cc DEPS fs_test_support)
   fs_add_test(NAME fs_target_test SOURCES tests/target_test.cc
               DEPS fs_test_support fs_opencv_reference)
   fs_add_test(NAME fs_support_map_test SOURCES tests/support_map_test.cc DEPS fs::vision)

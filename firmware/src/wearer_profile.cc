@@ -57,7 +57,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-Status UpdateWearerProfile(const std::string& path,
+Status UpdateWearerProfile(const std::string& path, std::string_view table,
                            std::span<const std::pair<std::string_view, int64_t>> values,
                            std::string_view marker, const std::string& comment_lines) {
   toml::table root;
@@ -83,13 +83,14 @@ Status UpdateWearerProfile(const std::string& path,
   } else {
     comments = "# FingerSight wearer profile (load it with wearer.profile = this file).\n";
   }
-  if (toml::node* g = root.get("guidance"); g != nullptr && !g->is_table()) {
-    return Status::InvalidArgument("cannot update wearer profile " + path +
-                                   ": `guidance` is not a table (make it a [guidance] section)");
+  if (toml::node* g = root.get(table); g != nullptr && !g->is_table()) {
+    return Status::InvalidArgument("cannot update wearer profile " + path + ": `" +
+                                   std::string(table) + "` is not a table (make it a [" +
+                                   std::string(table) + "] section)");
   }
-  if (root.get("guidance") == nullptr) root.insert("guidance", toml::table{});
-  toml::table& guidance = *root.get_as<toml::table>("guidance");
-  for (const auto& [key, value] : values) guidance.insert_or_assign(key, value);
+  if (root.get(table) == nullptr) root.insert(table, toml::table{});
+  toml::table& section = *root.get_as<toml::table>(table);
+  for (const auto& [key, value] : values) section.insert_or_assign(key, value);
 
   std::ostringstream body;
   body << root;

@@ -1,7 +1,7 @@
 # fs::calibrate: the wearer's aim calibration behind `fingersight calibrate` (see README.md).
 # The runtime's colour target finder on a clip or a camera; toml++ (header-only, as in
 # firmware/src/config.cc) updates the wearer profile. Nothing in the runtime needs it.
-fs_add_library(NAME calibrate SOURCES calibrate.cc
+fs_add_library(NAME calibrate SOURCES calibrate.cc colour.cc
   PUBLIC_DEPS fs::firmware fs::drivers fs::vision)
 
 # Tests, beside the module (tools/calibrate/tests): the aim calibration on clips made in the

@@ -67,7 +67,7 @@ Status WriteProfileWithNote(const std::string& path, int aim_dx, int aim_dy,
   const std::pair<std::string_view, int64_t> values[] = {{"aim_dx", aim_dx}, {"aim_dy", aim_dy}};
   std::string line = std::string(kMarker) + " guidance.aim_dx, aim_dy (reach mode, px at 640x480)";
   line += note.empty() ? std::string() : "; " + note;
-  return firmware::UpdateWearerProfile(path, values, kMarker, line + "\n");
+  return firmware::UpdateWearerProfile(path, "guidance", values, kMarker, line + "\n");
 }
 
 }  // namespace

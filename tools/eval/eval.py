@@ -101,7 +101,39 @@ def make_jobs(build, seeds, work, repo, scoring):
     return jobs, skipped
 
 
-def run_one(job, fingersight, sets):
+def calibration_frame(truth):
+    """The frame the person fitting the ring would calibrate the colour on: the first on which
+    the true target shows at least 60 % of the area it has at most in the clip, 30 px or more
+    inside the frame. None when the clip has no target."""
+    with open(truth) as f:
+        rows = list(csv.DictReader(f))
+    areas = [float(r["target_area"]) for r in rows]
+    if not areas or max(areas) <= 0:
+        return None
+    for i, r in enumerate(rows):
+        x, y = float(r["target_x"]), float(r["target_y"])
+        if areas[i] >= 0.6 * max(areas) and 30 <= x <= 610 and 30 <= y <= 450:
+            return i, round(x), round(y)
+    return None
+
+
+def calibrate_colour(fingersight, avi, truth, options):
+    """`fingersight calibrate --colour` on the clip's calibration frame, at the true target:
+    the profile path, or None (no target, or the calibration refused: the defaults are used)."""
+    at = calibration_frame(truth)
+    if at is None:
+        return None
+    profile = avi[:-4] + ".colour.toml"
+    if os.path.exists(profile):
+        os.remove(profile)
+    frame, x, y = at
+    r = subprocess.run([fingersight, "calibrate", "--colour", "--video", avi, "--frame",
+                        str(frame), "--at", f"{x},{y}", "--profile", profile, *options],
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return profile if r.returncode == 0 else None
+
+
+def run_one(job, fingersight, sets, colour=None):
     name, avi, make, class_sets = job
     truth = avi[:-4] + ".csv"
     if not (os.path.exists(avi) and os.path.exists(truth)):
@@ -109,11 +141,17 @@ def run_one(job, fingersight, sets):
     summary, frames = avi[:-4] + ".summary.json", avi[:-4] + ".frames.csv"
     cmd = [fingersight, "bench", "--video", avi, "--truth", truth, "--summary", summary,
            "--csv", frames]
+    calibrated = None
+    if colour is not None:
+        calibrated = calibrate_colour(fingersight, avi, truth, colour)
+        if calibrated is not None:
+            cmd += ["--set", f"wearer.profile={os.path.abspath(calibrated)}"]
     for s in [*class_sets, *sets]:
         cmd += ["--set", s]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     with open(summary) as f:
         t = json.load(f)["truth"]
+    t["colour_calibrated"] = calibrated is not None
     with open(frames) as f:
         errors = [float(r["err_px"]) for r in csv.DictReader(f) if float(r["err_px"]) >= 0]
     return name, t, errors
@@ -124,7 +162,7 @@ def pool(results):
     for name, t, errors in results:
         c = classes.setdefault(name, {"clips": 0, "frames": 0, "errors": [], "cues": 0,
                                       "judged": 0, "wrong_cues": 0, "events": 0, "correct": 0,
-                                      "unsure": 0, "wrong_sequences": 0})
+                                      "unsure": 0, "wrong_sequences": 0, "calibrated": 0})
         c["clips"] += 1
         c["frames"] += t["frames"]
         c["errors"] += errors
@@ -135,6 +173,7 @@ def pool(results):
         c["correct"] += t["motion_correct"]
         c["unsure"] += t["motion_unsure"]
         c["wrong_sequences"] += t["wrong_sequences"]
+        c["calibrated"] += t.get("colour_calibrated", False)
     rows = []
     for name, _, _ in CLASSES:
         if name not in classes:
@@ -152,7 +191,8 @@ def pool(results):
                "wrong_cue_rate": c["wrong_cues"] / c["judged"] if c["judged"] else None,
                "events": c["events"],
                "contact_right": c["correct"] / c["events"] if c["events"] else None,
-               "unsure": c["unsure"], "wrong_sequences": c["wrong_sequences"]}
+               "unsure": c["unsure"], "wrong_sequences": c["wrong_sequences"],
+               "calibrated": c["calibrated"]}
         rows.append(row)
     return rows
 
@@ -163,7 +203,7 @@ def fmt(v, pct=False):
     return f"{100 * v:.1f} %" if pct else f"{v:.1f}"
 
 
-def markdown(rows, seed_set, seeds, sets, skipped):
+def markdown(rows, seed_set, seeds, sets, skipped, colour=None):
     lines = [f"# Perception evaluation: {seed_set} seeds", "",
              f"`tools/dev eval {seed_set}` (tools/eval/eval.py); seeds {seeds}; "
              f"settings: {' '.join(sets) if sets else 'the defaults'}. Frames pooled per class; "
@@ -182,6 +222,11 @@ def markdown(rows, seed_set, seeds, sets, skipped):
                f"{r['wrong_sequences']}" if r['events'] else "- | - | -") + " |")
     if skipped:
         lines += ["", "Not built, so not evaluated: " + ", ".join(skipped) + "."]
+    if colour is not None:
+        lines += ["", "The target's colour calibrated on each clip (`fingersight calibrate --colour "
+                  + " ".join(colour) + "` at the true target on the clip's calibration frame, "
+                  "eval.py calibration_frame); clips calibrated per class: "
+                  + ", ".join(f"{r['class']} {r['calibrated']} of {r['clips']}" for r in rows) + "."]
     lines += ["", "Wrong cues: `-` where the truth labels no target (the ADA frames)."]
     return "\n".join(lines) + "\n"
 
@@ -196,6 +241,9 @@ def main():
     p.add_argument("--json", help="the rows as JSON")
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--only", metavar="TEXT", help="only the classes whose name contains TEXT")
+    p.add_argument("--calibrate-colour", nargs="?", const="", default=None, metavar="OPTIONS",
+                   help="calibrate the target's colour on each clip first (calibrate --colour "
+                        "at the true target; OPTIONS: more calibrate options, one string)")
     p.add_argument("--seeds", metavar="A-B",
                    help="other seeds of the chosen set's range (tuning 1-999, scoring 5001-5999)")
     a = p.parse_args()
@@ -216,9 +264,10 @@ def main():
     if a.only:
         jobs = [j for j in jobs if a.only in j[0]]
     with ThreadPoolExecutor(max_workers=a.jobs) as pool_:
-        results = list(pool_.map(lambda j: run_one(j, fingersight, a.config_set), jobs))
+        colour = None if a.calibrate_colour is None else a.calibrate_colour.split()
+        results = list(pool_.map(lambda j: run_one(j, fingersight, a.config_set, colour), jobs))
     rows = pool(results)
-    text = markdown(rows, a.seed_set, seeds, a.config_set, skipped)
+    text = markdown(rows, a.seed_set, seeds, a.config_set, skipped, colour)
     if a.out:
         os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
         with open(a.out, "w") as f:

@@ -66,7 +66,7 @@ Status WriteProfile(const std::string& path, const StudyResult& result) {
     text += line;
   }
   const std::pair<std::string_view, int64_t> values[] = {{"pulse_ms", result.best_duration_ms}};
-  return firmware::UpdateWearerProfile(path, values, kMarker, text);
+  return firmware::UpdateWearerProfile(path, "guidance", values, kMarker, text);
 }
 
 Status WriteResults(const std::string& path, const StudyResult& result) {

@@ -22,7 +22,7 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
       params.min_area < 0 || params.group_px < 0 || params.group_px > TargetParams::kMaxGroupPx ||
       params.gate_px < 1 || params.max_area < 0 || !(params.dominance >= 0.0) ||
-      !(params.min_fill >= 0.0 && params.min_fill <= 1.0)) {
+      !(params.min_fill >= 0.0 && params.min_fill <= 1.0) || !(params.follow_dominance >= 0.0)) {
     return InitError::kBadParameter;
   }
   params_ = params;
@@ -51,6 +51,9 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
 }
 
 namespace {
+
+// Per frame: a followed target half covered by the tool keeps the size it had for about a second.
+constexpr double kFollowedFade = 0.98;
 
 // (v - lo) <= (hi - lo) in unsigned 8-bit arithmetic is lo <= v <= hi: one subtract, one compare.
 inline uint8_t InRange(uint8_t v, uint8_t lo, uint8_t span) {
@@ -120,13 +123,18 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, cons
   const int count = Groups(piece_count_, groups, t);
   const int pick = Choose(groups, count, t);
   chosen_ = 0;
+  const bool acquired = since_seen_ > TargetParams::kTrackFrames;
   since_seen_ = std::min(since_seen_ + 1, TargetParams::kTrackFrames + 1);
   if (pick < 0) return t;
   const Group& g = groups[pick];
-  chosen_ = g.members;
   since_seen_ = 0;
   last_cx_ = g.cx();
   last_cy_ = g.cy();
+  followed_samples_ =
+      acquired ? static_cast<double>(g.m.m00)
+               : std::max(static_cast<double>(g.m.m00), kFollowedFade * followed_samples_);
+  if (t.ambiguous) return t;  // followed, not reported
+  chosen_ = g.members;
   t.found = true;
   t.moments = g.m;
   t.area = static_cast<int>(4 * g.m.m00);
@@ -233,9 +241,14 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
       }
     }
     if (d1 <= static_cast<double>(gate2_)) {
-      if (d2 >= 4.0 * d1) return nearest;  // the second at least twice as far
-      t.ambiguous = true;
-      return -1;
+      if (d2 < 4.0 * d1) {  // the second nearly as near: it could be either
+        t.ambiguous = true;
+        return -1;
+      }
+      // Another red thing as big: no target is reported, but the followed one is still
+      // followed (forgetting it would let a fleck be acquired afresh once the other has gone).
+      if (!Dominates(groups, count, nearest, followed_samples_)) t.ambiguous = true;
+      return nearest;
     }
   }
   // Acquiring afresh: a ragged group is never the target (a followed one may be: the tool
@@ -255,6 +268,17 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
   }
   t.ambiguous = true;
   return -1;
+}
+
+bool TargetFinder::Dominates(const Group* groups, int count, int followed, double size) const {
+  if (params_.follow_dominance == 0) return true;
+  size = std::max(size, static_cast<double>(groups[followed].m.m00));
+  for (int g = 0; g < count; ++g) {
+    if (g != followed && size < params_.follow_dominance * static_cast<double>(groups[g].m.m00)) {
+      return false;
+    }
+  }
+  return true;
 }
 
 QuadrantSums TargetFinder::Quadrants(Point center) const {

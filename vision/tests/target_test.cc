@@ -176,17 +176,52 @@ TEST(TargetFinder, TwoRedThingsOfASizeAreAmbiguousAndGiveNoTarget) {
   EXPECT_GT(std::hypot(p.x - 150, p.y - 350), 100);
 }
 
-TEST(TargetFinder, AFollowedTargetKeepsItsPlaceWhenABiggerRedThingComesIntoView) {
+TEST(TargetFinder, AFollowedTargetKeepsItsPlaceWhenASmallerRedThingComesIntoView) {
   Finder f;
   ASSERT_TRUE(f.See({{{300, 200}, 25}}).found);
-  // The world moved 30 px; a napkin three times the target's size entered 280 px away.
-  const TargetEstimate t = f.See({{{330, 210}, 25}, {{600, 420}, 45}});
+  // The world moved 30 px; a cherry under half the target's size entered 280 px away.
+  const TargetEstimate t = f.See({{{330, 210}, 25}, {{600, 420}, 15}});
   ASSERT_TRUE(t.found);
   EXPECT_NEAR(t.x, 330, 1.5);
   EXPECT_NEAR(t.y, 210, 1.5);
+}
+
+// A red thing as big as the followed target, or bigger, could be what the wearer wants: the ring
+// says nothing while both are in view, keeps following its own, and speaks of it again once the
+// other has gone (it does not acquire afresh, which could take a fleck).
+TEST(TargetFinder, ABiggerRedThingBesideTheFollowedTargetSilencesItWithoutLosingIt) {
+  Finder f;
+  ASSERT_TRUE(f.See({{{300, 200}, 25}}).found);
+  for (int i = 0; i <= TargetParams::kTrackFrames + 5; ++i) {  // longer than the track memory
+    const TargetEstimate both = f.See({{{330 + i, 210}, 25}, {{600, 420}, 45}});
+    ASSERT_FALSE(both.found) << i;
+    EXPECT_TRUE(both.ambiguous);
+    EXPECT_EQ(both.groups, 2);
+  }
+  // The napkin has gone; a lid 2.2 times smaller stays. Followed, the target dominates it (2x);
+  // acquired afresh it would not (3x): it was not forgotten.
+  const TargetEstimate alone = f.See({{{352, 212}, 25}, {{600, 420}, 17}});
+  ASSERT_TRUE(alone.found);
+  EXPECT_NEAR(alone.x, 352, 1.5);
+  Finder fresh;
+  EXPECT_FALSE(fresh.See({{{352, 212}, 25}, {{600, 420}, 17}}).found);
+  // Half covered by the tool, it keeps the size it had: a red thing of its full size beside it
+  // still silences it, one under half that size does not.
+  const TargetEstimate covered = f.See({{{352, 212}, 17}, {{600, 420}, 20}});
+  EXPECT_FALSE(covered.found);
+  const TargetEstimate small_other = f.See({{{352, 212}, 17}, {{600, 420}, 15}});
+  EXPECT_TRUE(small_other.found);
+  // follow_dominance = 0: the followed target is kept whatever comes into view.
+  TargetParams keep;
+  keep.follow_dominance = 0;
+  Finder g(keep);
+  ASSERT_TRUE(g.See({{{300, 200}, 25}}).found);
+  const TargetEstimate kept = g.See({{{330, 210}, 25}, {{600, 420}, 45}});
+  ASSERT_TRUE(kept.found);
+  EXPECT_NEAR(kept.x, 330, 1.5);
   // Unseen for longer than kTrackFrames, it is acquired afresh: the napkin dominates.
-  for (int i = 0; i <= TargetParams::kTrackFrames; ++i) (void)f.See({});
-  const TargetEstimate later = f.See({{{330, 210}, 25}, {{600, 420}, 45}});
+  for (int i = 0; i <= TargetParams::kTrackFrames; ++i) (void)g.See({});
+  const TargetEstimate later = g.See({{{330, 210}, 25}, {{600, 420}, 45}});
   ASSERT_TRUE(later.found);
   EXPECT_NEAR(later.x, 600, 2);
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "fs/firmware/config.h"
+#include "fs/vision/target.h"
 #include "support/test_images.h"
 
 namespace fs::calibrate {
@@ -302,6 +303,108 @@ TEST(Calibrate, BadOptionsNameTheFlagAndTheFix) {
   EXPECT_NE(RunCalibrate(o, nullptr, r).message().find("no such file"), std::string::npos);
   // A bad --set is firmware::LoadConfig's to refuse, before calibrate runs (config_test and the
   // bad-input table).
+}
+
+// A clip for the colour: a dark cherry (it fails the default broad red) at the centre and a
+// brighter red lid in a corner (it passes it), over a real photo, trembling a little.
+std::string WriteColourClip(const std::string& name, int frames) {
+  const std::string path = TempPath(name + ".avi");
+  cv::VideoWriter writer(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                         30, {640, 480});
+  EXPECT_TRUE(writer.isOpened()) << path;
+  const cv::Mat photo = testing::LoadRealBgr(testing::RealPhotoPaths().at(0), {640, 480});
+  cv::RNG rng(3);
+  for (int i = 0; i < frames; ++i) {
+    cv::Mat frame = photo.clone();
+    const cv::Point tremor(rng.uniform(-2, 3), rng.uniform(-2, 3));
+    cv::circle(frame, cv::Point(320, 240) + tremor, 26, cv::Scalar(30, 20, 90), cv::FILLED);
+    cv::circle(frame, cv::Point(520, 110) + tremor, 30, cv::Scalar(40, 70, 230), cv::FILLED);
+    cv::rectangle(frame, {40, 340}, {120, 420}, cv::Scalar(150, 150, 150), cv::FILLED);  // a mug
+    writer.write(frame);
+  }
+  return path;
+}
+
+vision::TargetEstimate FindOnFirstFrame(const std::string& clip, const firmware::Config& config) {
+  cv::VideoCapture cap(clip);
+  cv::Mat bgr;
+  EXPECT_TRUE(cap.read(bgr));
+  const testing::I420Frame f = testing::ToI420(bgr);
+  std::vector<std::byte> memory(vision::TargetFinder::BytesNeeded(640, 480));
+  vision::Arena arena(memory);
+  vision::TargetFinder finder;
+  EXPECT_EQ(finder.Init(640, 480, config.vision.target, arena), vision::InitError::kNone);
+  return finder.Process(f.view);
+}
+
+TEST(CalibrateColour, TheLearntColourGoesIntoTheProfileAndTheRingThenFindsThatFoodOnly) {
+  const std::string clip = WriteColourClip("colour", 20);
+  // The default broad red takes the lid: the cherry fails it.
+  const firmware::Config defaults;
+  const vision::TargetEstimate before = FindOnFirstFrame(clip, defaults);
+  ASSERT_TRUE(before.found);
+  EXPECT_LT(std::hypot(before.x - 520, before.y - 110), 4);
+
+  const std::string profile = TempPath("colour.toml");
+  {
+    std::ofstream f(profile);
+    f << "[guidance]\naim_dx = 5\n";
+  }
+  ColourOptions o;
+  o.video = clip;
+  o.profile_out = profile;
+  ColourResult r;
+  ASSERT_TRUE(RunColourCalibrate(o, nullptr, r).ok());
+  EXPECT_EQ(r.frames, 20);
+  EXPECT_EQ(r.used, 20);
+  EXPECT_NEAR(r.colour.area, 3.14159 * 26 * 26, 0.25 * 3.14159 * 26 * 26);
+
+  firmware::Config config;
+  ASSERT_TRUE(firmware::LoadConfigFile(config, profile).ok());
+  EXPECT_EQ(config.guidance.aim_dx, 5);  // the aim calibration's key is kept
+  EXPECT_EQ(config.vision.target.v_min, r.colour.v_min);
+  EXPECT_EQ(config.vision.target.u_max, r.colour.u_max);
+  const vision::TargetEstimate after = FindOnFirstFrame(clip, config);
+  ASSERT_TRUE(after.found);
+  EXPECT_LT(std::hypot(after.x - 320, after.y - 240), 4);
+  EXPECT_EQ(after.groups, 1);  // the lid no longer passes
+  EXPECT_NE(Slurp(profile).find("# fingersight calibrate --colour:"), std::string::npos);
+  stdfs::remove(profile);
+  stdfs::remove(clip);
+}
+
+TEST(CalibrateColour, OneFrameAtAPointAndTheRefusalsNameTheFix) {
+  const std::string clip = WriteColourClip("colour_at", 6);
+  ColourOptions o;
+  o.video = clip;
+  o.frame = 3;
+  o.at_x = 520;  // the lid this time
+  o.at_y = 110;
+  ColourResult r;
+  ASSERT_TRUE(RunColourCalibrate(o, nullptr, r).ok());
+  EXPECT_EQ(r.used, 1);
+  EXPECT_EQ(r.frames, 4);  // read up to the frame asked for, no further
+  // On a grey mug there is no food: refused, with what to do.
+  o.at_x = 80;
+  o.at_y = 380;
+  o.frame = -1;
+  const Status s = RunColourCalibrate(o, nullptr, r);
+  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(r.last_refusal, vision::ColourLearnError::kGrey);
+  EXPECT_NE(s.message().find("grey"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("hold the food where the ring looks"), std::string::npos)
+      << s.message();
+  o.at_x = 700;
+  EXPECT_NE(RunColourCalibrate(o, nullptr, r).message().find("outside the 640x480"),
+            std::string::npos);
+  o.at_x = 10;
+  o.frame = 50;
+  EXPECT_NE(RunColourCalibrate(o, nullptr, r).message().find("has only 6 frames"),
+            std::string::npos);
+  o.frame = -1;
+  o.at_y = -1;
+  EXPECT_NE(RunColourCalibrate(o, nullptr, r).message().find("--at needs both"), std::string::npos);
+  stdfs::remove(clip);
 }
 
 }  // namespace

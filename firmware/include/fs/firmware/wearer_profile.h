@@ -1,7 +1,7 @@
 // The wearer profile: a small TOML file of the wearer's own keys (the pulse length from
-// `fingersight study`, the aim offset from `fingersight calibrate`), loaded as a config file
-// after the board profile. Each tool updates its own keys and leaves the others alone, so the
-// study and the calibration can be run in either order.
+// `fingersight study`, the aim offset and the target's colour from `fingersight calibrate`), loaded
+// as a config file after the board profile. Each tool updates its own keys and leaves the others
+// alone, so the study and the calibration can be run in either order.
 #pragma once
 
 #include <cstdint>
@@ -14,12 +14,12 @@
 
 namespace fs::firmware {
 
-// Sets `values` in the profile's [guidance] table, creating the file if needed and keeping every
-// other key and the file's leading comments. The writer's comment lines are those starting with
-// `marker` (e.g. "# fingersight study:"): the old ones are dropped and `comment_lines` (each
-// already starting with the marker) appended. Written to a temporary file and renamed, so a
-// failure leaves the old profile whole. Errors name the file and the fix.
-Status UpdateWearerProfile(const std::string& path,
+// Sets `values` in the profile's `table` ([guidance], [target]), creating the file if needed and
+// keeping every other key and the file's leading comments. The writer's comment lines are those
+// starting with `marker` (e.g. "# fingersight study:"): the old ones are dropped and
+// `comment_lines` (each already starting with the marker) appended. Written to a temporary file and
+// renamed, so a failure leaves the old profile whole. Errors name the file and the fix.
+Status UpdateWearerProfile(const std::string& path, std::string_view table,
                            std::span<const std::pair<std::string_view, int64_t>> values,
                            std::string_view marker, const std::string& comment_lines);
 

@@ -50,11 +50,12 @@ struct TargetParams {
   uint8_t v_max = 255;
   int min_area = 60;  // full-frame pixels at 640x480 (scaled with the frame): below it, no target
   // Choosing among several red things (above). Pixels are for 640x480, scaled with the width.
-  int group_px = 24;         // pieces this close (box gap) are one target, 0..kMaxGroupPx
-  int gate_px = 120;         // a tracked target moves at most this far between sightings
-  int max_area = 12000;      // full-frame px at 640x480: a bigger red region is not a target; 0 off
-  double dominance = 3.0;    // area ratio over the next group that makes the largest the target
-  double min_fill = 0.5;     // share of its bounding box a target covers at least; 0 off
+  int group_px = 24;       // pieces this close (box gap) are one target, 0..kMaxGroupPx
+  int gate_px = 120;       // a tracked target moves at most this far between sightings
+  int max_area = 12000;    // full-frame px at 640x480: a bigger red region is not a target; 0 off
+  double dominance = 3.0;  // area ratio over the next group that makes the largest the target
+  double min_fill = 0.5;   // share of its bounding box a target covers at least; 0 off
+  double follow_dominance = 2.0;  // a followed target's size over any other red's, else none; 0 off
   bool exclude_held = true;  // red that stays put while the background moves is held, not a target
 
   static constexpr int kMaxGroupPx = 200;
@@ -143,6 +144,8 @@ class TargetFinder {
   int Groups(int pieces, Group* groups, TargetEstimate& t) const;
   QuadrantSums MaskQuadrants(int ci, int cj) const;  // over the whole mask (the paper's)
   int Choose(const Group* groups, int count, TargetEstimate& t) const;
+  // Whether the followed group (at its remembered `size`) is follow_dominance times every other.
+  bool Dominates(const Group* groups, int count, int followed, double size) const;
   int64_t max_samples_ = 0;  // max_area in chroma samples; 0: no limit
 
   std::span<uint8_t> mask_;
@@ -154,6 +157,7 @@ class TargetFinder {
   int group_gap_ = 0;  // chroma samples
   int64_t gate2_ = 0;  // chroma samples squared
   double last_cx_ = 0, last_cy_ = 0;
+  double followed_samples_ = 0;  // the followed target's size, fading slowly (occlusion at contact)
   int since_seen_ = TargetParams::kTrackFrames + 1;
 };
 

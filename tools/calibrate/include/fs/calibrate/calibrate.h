@@ -24,6 +24,7 @@
 #include "fs/base/status.h"
 #include "fs/drivers/frame_source.h"
 #include "fs/firmware/config.h"
+#include "fs/vision/colour_learn.h"
 
 namespace fs::calibrate {
 
@@ -79,5 +80,38 @@ void FinishAim(int deadband_px, int max_px, CalibrateResult& result);
 // Errors: a profile that does not parse or whose `guidance` is not a table, a file that cannot
 // be written (the old file stays as it was: the new one is written beside it and renamed).
 Status WriteAimProfile(const std::string& path, int aim_dx, int aim_dy);
+
+// `fingersight calibrate --colour`: the target's colour (vision/colour_learn.h). The person
+// fitting the ring holds the wearer's food where the ring looks (the image centre, or --at on a
+// recorded clip); on each frame read the colour there is learnt, and the median of each bound
+// over the frames that gave one is written into the wearer profile's [target] table (y_min ..
+// v_max), so the runtime looks for this food's colour instead of the default broad red.
+struct ColourOptions {
+  std::string video;  // the clip RunColourCalibrate(options, out, result) reads
+  int frames = 0;     // frames to read (0: to the end of a clip; a camera needs a count)
+  int frame = -1;     // a clip: learn on this frame only (-1: on every frame read)
+  int at_x = -1;      // where the target is, frame pixels (-1: the image centre)
+  int at_y = -1;
+  std::string profile_out;  // wearer profile to write or update; empty: not written
+  vision::ColourLearnParams learn;
+  firmware::Config config;  // target.min_area and max_area bound the region
+};
+
+struct ColourResult {
+  int frames = 0;  // read
+  int used = 0;    // frames the colour was learnt on
+  int width = 0;
+  int height = 0;
+  vision::LearntColour colour;  // the median bounds; area and elsewhere are the medians too
+  vision::ColourLearnError last_refusal = vision::ColourLearnError::kNone;
+};
+
+// Errors, one line naming the thing and the fix: bad options, a clip that cannot be read, no
+// frame the colour could be learnt on (with the reason of the last refusal), a profile that
+// cannot be written.
+Status RunColourCalibrate(const ColourOptions& options, std::FILE* out, ColourResult& result);
+Status RunColourCalibrate(const ColourOptions& options, drivers::FrameSource& source,
+                          std::FILE* out, ColourResult& result,
+                          const std::atomic<bool>* stop = nullptr);
 
 }  // namespace fs::calibrate
