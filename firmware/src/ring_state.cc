@@ -76,8 +76,39 @@ const char* CommandName(Command command) {
       return "switch mode";
     case Command::kRepeat:
       return "repeat";
+    case Command::kPause:
+      return "pause";
+    case Command::kResume:
+      return "resume";
+    case Command::kModeTool:
+      return "mode tool";
+    case Command::kModeReach:
+      return "mode reach";
+    case Command::kPulseUp:
+      return "pulse up";
+    case Command::kPulseRight:
+      return "pulse right";
+    case Command::kPulseDown:
+      return "pulse down";
+    case Command::kPulseLeft:
+      return "pulse left";
   }
   return "?";
+}
+
+int PulseLineOf(Command command) {
+  switch (command) {
+    case Command::kPulseUp:
+      return LineOf(Tactor::kUp);
+    case Command::kPulseRight:
+      return LineOf(Tactor::kRight);
+    case Command::kPulseDown:
+      return LineOf(Tactor::kDown);
+    case Command::kPulseLeft:
+      return LineOf(Tactor::kLeft);
+    default:
+      return -1;
+  }
 }
 
 std::optional<Command> CommandForPress(std::string_view press) {
@@ -165,16 +196,26 @@ Outgoing RingState::OnCommand(Command command, int64_t t_us) {
   Outgoing out;
   switch (command) {
     case Command::kPauseToggle:
-      paused_ = !paused_;
+    case Command::kPause:
+    case Command::kResume:
+      paused_ = command == Command::kPauseToggle ? !paused_ : command == Command::kPause;
       AddState(out, paused_ ? Cue::kPaused : Cue::kResumed, t_us);
       break;
     case Command::kModeToggle:
-      mode_ = mode_ == Mode::kTool ? Mode::kReach : Mode::kTool;
-      have_last_cue_ = false;  // a cue of the other mode means nothing now
-      have_waiting_ = false;
-      tool_announced_ = false;
+    case Command::kModeTool:
+    case Command::kModeReach: {
+      const Mode next = command == Command::kModeToggle
+                            ? (mode_ == Mode::kTool ? Mode::kReach : Mode::kTool)
+                            : (command == Command::kModeTool ? Mode::kTool : Mode::kReach);
+      if (next != mode_) {
+        mode_ = next;
+        have_last_cue_ = false;  // a cue of the other mode means nothing now
+        have_waiting_ = false;
+        tool_announced_ = false;
+      }
       AddState(out, mode_ == Mode::kTool ? Cue::kModeTool : Cue::kModeReach, t_us);
       break;
+    }
     case Command::kRepeat:
       if (paused_) {
         AddState(out, Cue::kPaused, t_us);  // a press is always answered: still paused
@@ -185,6 +226,11 @@ Outgoing RingState::OnCommand(Command command, int64_t t_us) {
         AddState(out, mode_ == Mode::kTool ? Cue::kModeTool : Cue::kModeReach, t_us);
       }
       break;
+    case Command::kPulseUp:
+    case Command::kPulseRight:
+    case Command::kPulseDown:
+    case Command::kPulseLeft:
+      break;  // the loop's (PulseLineOf)
   }
   return out;
 }

@@ -71,8 +71,25 @@ enum class Command : uint8_t {
   kPauseToggle,  // short press: pause / resume guidance
   kModeToggle,   // long press: tool mode <-> reach mode
   kRepeat,       // double press: the last cue again
+  // The setup page's (web.h): the state asked for, not a toggle (the fitter sees the page, the
+  // wearer does not); each answered like the toggles (paused, resumed, mode_*), even when
+  // already so.
+  kPause,
+  kResume,
+  kModeTool,
+  kModeReach,
+  // One guidance-length pulse on one tactor (the fitter's wiring test): played even while
+  // paused, at the state patterns' priority (guidance and alerts neither cut nor drop it), under
+  // the same caps as every pattern (scheduler.h). The loop builds it (it knows
+  // guidance.pulse_ms); OnCommand ignores it.
+  kPulseUp,
+  kPulseRight,
+  kPulseDown,
+  kPulseLeft,
 };
 const char* CommandName(Command command);
+// The tactor line a kPulse* command drives; -1 for every other command.
+int PulseLineOf(Command command);
 // The bench's and the button's words for a gesture: "short", "long", "double".
 std::optional<Command> CommandForPress(std::string_view press);
 
