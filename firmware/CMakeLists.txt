@@ -5,6 +5,7 @@
 fs_add_library(NAME firmware SOURCES
   src/config.cc
   src/contact.cc
+  src/frame_mailbox.cc
   src/frame_view.cc
   src/loop.cc
   src/output_files.cc
@@ -71,4 +72,7 @@ if(FS_BUILD_TESTS)
   # Faults injected through the driver interfaces into the real loop; the rig
   # (tests/support/fault_rig.*) is shared with the fault report (tests/bench/fault_report.cc).
   fs_add_test(NAME fs_fault_test SOURCES tests/fault_test.cc DEPS fs_fault_rig)
+
+  # The setup page's loop-to-page triple buffer.
+  fs_add_test(NAME fs_frame_mailbox_test SOURCES tests/frame_mailbox_test.cc DEPS fs::firmware)
 endif()

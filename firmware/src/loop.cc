@@ -4,6 +4,7 @@
 #include <string>
 
 #include "fs/firmware/clock.h"
+#include "fs/firmware/frame_mailbox.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/speech.h"
 
@@ -117,6 +118,7 @@ Status Loop::Run(const LoopOptions& options, const std::atomic<bool>& stop,
     if (state_ == LoopState::kRestarting) {
       Submit(ring_.OnNoFrame(now, fault_since_us_), now);
       observer->Idle(now);
+      PublishIdle(now);
       if (now < next_restart_us_) {
         SleepUntilUs(origin_us_ + std::min(next_restart_us_, now + 50'000));
         continue;
@@ -215,6 +217,11 @@ int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   record.state = out.state;
   last_record_ = record;
   Submit(out, t_us);
+  if (mailbox_ != nullptr && counters_.frames % static_cast<uint64_t>(publish_every_) == 0) {
+    LoopSnapshot snapshot;
+    FillSnapshot(snapshot, t_us);
+    mailbox_->Publish(snapshot, frame.y, frame.y_stride);
+  }
   return MonotonicUs() - start;
 }
 
@@ -230,25 +237,71 @@ void Loop::Submit(const Outgoing& out, int64_t t_us) {
       }
     } else {
       ++counters_.cues;
+      last_cue_ = static_cast<Cue>(p.cue);
+      last_cue_us_ = t_us;
     }
   }
 }
 
+void Loop::FillSnapshot(LoopSnapshot& snapshot, int64_t now_us) const {
+  snapshot.t_us = now_us;
+  snapshot.record = last_record_;
+  snapshot.has_frame = counters_.frames > 0;
+  snapshot.state = state_;
+  snapshot.mode = ring_.mode();
+  snapshot.paused = ring_.paused();
+  snapshot.camera_lost = ring_.camera_lost();
+  snapshot.counters = counters_;
+  snapshot.last_cue = last_cue_;
+  snapshot.last_cue_us = last_cue_us_;
+  snapshot.source_width = source_.info().width;
+  snapshot.source_height = source_.info().height;
+}
+
+void Loop::PublishIdle(int64_t now_us) {
+  if (mailbox_ == nullptr) return;
+  if (last_idle_publish_us_ >= 0 && now_us - last_idle_publish_us_ < 100'000) return;
+  last_idle_publish_us_ = now_us;
+  LoopSnapshot snapshot;
+  FillSnapshot(snapshot, now_us);
+  mailbox_->PublishState(snapshot);
+}
+
 void Loop::ServeCommands(int64_t now_us) {
   Command c;
-  while (commands_.Pop(c)) {
-    ++counters_.commands;
-    const Outgoing out = ring_.OnCommand(c, now_us);
-    if (c == Command::kModeToggle) pipeline_.SetMode(ring_.mode());
-    Submit(out, now_us);
-    if (c == Command::kRepeat && voice_ != nullptr && !ring_.paused()) {
-      // "Tell me again": the cue, and in words what the ring sees now.
-      std::array<char, kScenePhraseBytes> phrase{};
-      const drivers::SourceInfo& info = source_.info();
-      DescribeScene(last_record_, pipeline_.mode(), config_.guidance, info.width, info.height,
-                    phrase);
-      (void)voice_->Say(phrase.data());
+  while (commands_.Pop(c)) Serve(c, now_us);
+  while (page_sink_.queue.Pop(c)) Serve(c, now_us);
+}
+
+void Loop::Serve(Command c, int64_t now_us) {
+  ++counters_.commands;
+  if (const int line = PulseLineOf(c); line >= 0) {
+    // The fitter's tactor test: one guidance-length pulse at the priority of the ring's own
+    // patterns, so neither guidance nor the out-of-view alert cuts or drops it; the scheduler's
+    // one-line and on-time caps apply as to every pattern. Not held back by a pause.
+    const Pattern pulse = Pattern::Sequence(
+        {line}, static_cast<uint32_t>(config_.guidance.pulse_ms) * 1000u, 0, CuePriority::kState,
+        static_cast<uint8_t>(CueOf(static_cast<Tactor>(line))));
+    if (!scheduler_.Submit(pulse, now_us)) {
+      ++counters_.queue_full;
+    } else {
+      ++counters_.cues;
+      last_cue_ = static_cast<Cue>(pulse.cue);
+      last_cue_us_ = now_us;
     }
+    return;
+  }
+  const Mode mode_before = ring_.mode();
+  const Outgoing out = ring_.OnCommand(c, now_us);
+  if (ring_.mode() != mode_before) pipeline_.SetMode(ring_.mode());
+  Submit(out, now_us);
+  if (c == Command::kRepeat && voice_ != nullptr && !ring_.paused()) {
+    // "Tell me again": the cue, and in words what the ring sees now.
+    std::array<char, kScenePhraseBytes> phrase{};
+    const drivers::SourceInfo& info = source_.info();
+    DescribeScene(last_record_, pipeline_.mode(), config_.guidance, info.width, info.height,
+                  phrase);
+    (void)voice_->Say(phrase.data());
   }
 }
 
@@ -284,6 +337,7 @@ void Loop::HandleNoFrame(drivers::ReadResult result, std::string_view defect,
   // After the silence: the state pattern survives it (Scheduler::Silence).
   Submit(ring_.OnNoFrame(now_us, fault_since_us_), now_us);
   observer->Idle(now_us);
+  PublishIdle(now_us);
   if (result != drivers::ReadResult::kTimeout || now_us - last_frame_us_ >= options.restart_us) {
     state_ = LoopState::kRestarting;
     // A camera that fails again after a restart that worked (broken frames, say) is backed off

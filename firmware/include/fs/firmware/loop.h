@@ -18,8 +18,11 @@
 // What the wearer feels of all this (ring_state.h): ready at the first frame; camera_lost when
 // an episode starts and every state.lost_repeat_ms while it lasts, camera_back when frames come
 // again; fault when tactor writes work again. The service watchdog is petted on every turn, with
-// or without frames (Alive, Idle): it guards against a hung loop, not a missing camera. Commands posted by
-// the button thread (Post) pause, resume, switch the mode or repeat the last cue.
+// or without frames (Alive, Idle): it guards against a hung loop, not a missing camera. Commands
+// posted by the button thread (Post) pause, resume, switch the mode or repeat the last cue; the
+// setup page's (page_commands(), a queue of its own) also pulse one tactor. With a mailbox
+// (set_mailbox), every Nth processed frame's luma and state is published for the setup page,
+// and the state on each turn without a frame; the page reads it on its own thread.
 #pragma once
 
 #include <array>
@@ -44,6 +47,9 @@
 #include "fs/firmware/tactor_thread.h"
 
 namespace fs::firmware {
+
+class FrameMailbox;  // frame_mailbox.h
+struct LoopSnapshot;
 
 enum class LoopState : uint8_t { kStarting, kRunning, kStalled, kRestarting, kStopped };
 const char* LoopStateName(LoopState state);
@@ -136,6 +142,17 @@ class Loop final : public CommandSink {
   // One producer thread (the button's): a command for the loop, served at its next turn, with
   // or without frames. Never blocks; false when the queue is full.
   bool Post(Command command) override { return commands_.Push(command); }
+  // The setup page's commands (web.h): a second fixed SPSC queue, so the button thread stays the
+  // first one's only producer. One producer thread (the web side serializes its own); never
+  // blocks; false when full. Served at the same turn as the button's.
+  CommandSink& page_commands() { return page_sink_; }
+
+  // Start-up. Publishes every `every`th processed frame (and the state on turns without one) to
+  // `mailbox`, sized for the source's frames; nullptr: none. It must outlive Run().
+  void set_mailbox(FrameMailbox* mailbox, int every = 1) {
+    mailbox_ = mailbox;
+    publish_every_ = every < 1 ? 1 : every;
+  }
 
   // Start-up. With a voice (voice.enabled), each state pattern is also said, and a double press
   // (Command::kRepeat) says what the ring sees ("target up and left, near"). Say() copies into a
@@ -177,6 +194,11 @@ class Loop final : public CommandSink {
   void Submit(const Outgoing& out, int64_t t_us);
   // Serves the commands posted since the last turn.
   void ServeCommands(int64_t now_us);
+  void Serve(Command command, int64_t now_us);
+  // The mailbox's snapshot of the loop now (no image).
+  void FillSnapshot(LoopSnapshot& snapshot, int64_t now_us) const;
+  // A turn without a frame: the state for the setup page, at most every 100 ms.
+  void PublishIdle(int64_t now_us);
   // Once per frame: reports a tactor-write episode when it starts and when it has passed.
   void WatchTactors(const TactorThread& tactor_thread, int64_t now_us, LoopObserver* observer);
 
@@ -185,6 +207,17 @@ class Loop final : public CommandSink {
   Scheduler scheduler_;
   RingState ring_;
   SpscQueue<Command, 8> commands_;
+  class PageSink final : public CommandSink {
+   public:
+    bool Post(Command command) override { return queue.Push(command); }
+    SpscQueue<Command, 8> queue;
+  };
+  PageSink page_sink_;
+  FrameMailbox* mailbox_ = nullptr;
+  int publish_every_ = 1;
+  int64_t last_idle_publish_us_ = -1;
+  Cue last_cue_ = Cue::kNone;  // the last cue that started, for the page
+  int64_t last_cue_us_ = -1;
   LoopObserver* observer_ = nullptr;  // during Run()
   drivers::Voice* voice_ = nullptr;
   FrameRecord last_record_;  // the last frame's, for the spoken description
