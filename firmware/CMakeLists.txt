@@ -22,6 +22,9 @@ fs_add_library(NAME firmware SOURCES
   src/summary.cc
   src/tactor_thread.cc
   src/wearer_profile.cc
+  src/web_overlay.cc
+  src/web_page.cc
+  src/web_server.cc
   PUBLIC_DEPS fs::base fs::vision fs::drivers nlohmann_json::nlohmann_json)
 
 find_package(Threads REQUIRED)
@@ -32,6 +35,19 @@ set_source_files_properties(src/summary.cc PROPERTIES
 # sd_notify (READY, WATCHDOG) for the systemd unit; a no-op when not started by systemd.
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 target_link_libraries(fs_firmware PRIVATE PkgConfig::SYSTEMD)
+# The setup page (web.h): civetweb (web_server.cc says why not cpp-httplib) and libturbojpeg.
+# Required, not optional: tools/dev installs both on every machine it sets up (host, trixie
+# root, arm64 cross). civetweb's -dev ships no .pc file, only a CMake package; a plain
+# find_library works the same native and cross (CMAKE_LIBRARY_ARCHITECTURE).
+find_path(CIVETWEB_INCLUDE_DIR civetweb.h)
+find_library(CIVETWEB_LIBRARY civetweb)
+if(NOT CIVETWEB_INCLUDE_DIR OR NOT CIVETWEB_LIBRARY)
+  message(FATAL_ERROR "civetweb not found (the setup page's HTTP server): install libcivetweb-dev "
+                      "(tools/dev deps; libcivetweb-dev:arm64 for the cross build)")
+endif()
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+target_include_directories(fs_firmware SYSTEM PRIVATE ${CIVETWEB_INCLUDE_DIR})
+target_link_libraries(fs_firmware PRIVATE ${CIVETWEB_LIBRARY} PkgConfig::TURBOJPEG)
 
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_ring_geometry_test SOURCES tests/ring_geometry_test.cc DEPS fs::firmware)
@@ -73,6 +89,10 @@ if(FS_BUILD_TESTS)
   # (tests/support/fault_rig.*) is shared with the fault report (tests/bench/fault_report.cc).
   fs_add_test(NAME fs_fault_test SOURCES tests/fault_test.cc DEPS fs_fault_rig)
 
-  # The setup page's loop-to-page triple buffer.
+  # The setup page: the loop-to-page triple buffer, the server over raw sockets on an ephemeral
+  # port (fs_http_client, tests/support), and a pulse asked for over HTTP felt through the loop.
   fs_add_test(NAME fs_frame_mailbox_test SOURCES tests/frame_mailbox_test.cc DEPS fs::firmware)
+  fs_add_test(NAME fs_web_test SOURCES tests/web_test.cc
+              DEPS fs::firmware fs_http_client PkgConfig::TURBOJPEG)
+  fs_add_test(NAME fs_web_loop_test SOURCES tests/web_loop_test.cc DEPS fs::firmware fs_http_client)
 endif()

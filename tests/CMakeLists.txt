@@ -21,6 +21,10 @@ else()  # no imgcodecs: the photos (JPEG) through libjpeg
   target_link_libraries(fs_test_support PRIVATE JPEG::JPEG)
 endif()
 
+# The setup page's tests' HTTP client (raw sockets: a test sends malformed bytes as they are).
+add_library(fs_http_client STATIC support/http_client.cc)
+target_include_directories(fs_http_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(fs_http_client PRIVATE ${FS_WARNINGS})
 
 add_library(fs_opencv_reference STATIC support/opencv_reference.cc)
 target_include_directories(fs_opencv_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

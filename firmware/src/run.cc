@@ -18,6 +18,7 @@
 #include "fs/firmware/speech.h"
 #include "fs/firmware/summary.h"
 #include "fs/firmware/tactor_thread.h"
+#include "fs/firmware/web.h"
 #include "fs/vision/image.h"
 
 namespace fs::firmware {
@@ -146,6 +147,51 @@ Result<std::unique_ptr<drivers::FrameSource>> WaitForCamera(
     std::fprintf(log, "fingersight: the camera is there: %s\n", source->info().name.c_str());
   }
   return source;
+}
+
+// The setup page (web.*), when asked for: the mailbox the loop publishes to, the token (printed
+// once, written 0600), the server. A page that cannot start is a warning: the wearer keeps the
+// guidance whatever happens to the fitter's page.
+void StartWeb(const Config& config, const drivers::SourceInfo& info, Loop& loop, std::FILE* log,
+              std::unique_ptr<FrameMailbox>& mailbox, std::unique_ptr<WebServer>& server) {
+  std::FILE* out = log != nullptr ? log : stderr;
+  const auto warn = [out](const std::string& why) {
+    std::fprintf(out, "fingersight: warning: no setup page: %s\n", why.c_str());
+  };
+  const std::string path = config.web.token_file.empty() ? DefaultTokenFile(config.wearer.profile)
+                                                         : config.web.token_file;
+  if (path.empty()) {
+    warn(
+        "web.token_file: no path for the token (no $STATE_DIRECTORY and no wearer.profile to "
+        "put it beside): set web.token_file");
+    return;
+  }
+  Result<std::string> token = MakeToken();
+  if (!token.ok()) return warn(token.status().message());
+  if (Status s = WriteTokenFile(path, *token); !s.ok()) return warn(s.message());
+  mailbox = std::make_unique<FrameMailbox>(info.width, info.height);
+  WebOptions o;
+  o.address = config.web.address;
+  o.port = config.web.port;
+  o.token = *token;
+  o.view_token = config.web.view_token;
+  o.stream_fps = config.web.stream_fps;
+  o.log = log;
+  Result<std::unique_ptr<WebServer>> started = WebServer::Start(o, *mailbox, loop.page_commands());
+  if (!started.ok()) {
+    mailbox.reset();
+    return warn(started.status().message());
+  }
+  server = std::move(started.value());
+  loop.set_mailbox(mailbox.get(), config.web.publish_every);
+  const bool v6 = o.address.find(':') != std::string::npos;
+  std::fprintf(out,
+               "fingersight: setup page on http://%s%s%s:%d/ (view %s); action token %s (also in "
+               "%s, mode 0600)\n",
+               v6 ? "[" : "", o.address.c_str(), v6 ? "]" : "", server->port(),
+               o.view_token ? "needs the token: /?token=TOKEN" : "open", token->c_str(),
+               path.c_str());
+  std::fflush(out);
 }
 
 // --hold-lines: the lines, turned off at the stop, stay requested until the time is up or a stop
@@ -300,6 +346,12 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
                    opened_button.status().message().c_str());
     }
   }
+  // The server stops when it goes out of scope, after the outputs are written: civetweb's stop
+  // takes up to 2 s (its master thread's poll), and the lines are off before (Run() returns with
+  // them off). Declared after the mailbox, so it stops before the mailbox goes.
+  std::unique_ptr<FrameMailbox> mailbox;
+  std::unique_ptr<WebServer> web;
+  if (config.web.enabled) StartWeb(config, info, *loop, options.log, mailbox, web);
   const Status run = loop->Run(lo, stop, &observer);
   if (button != nullptr) button->Stop();
   if (voice != nullptr) voice->Stop();  // after the loop: it waits for the phrase playing

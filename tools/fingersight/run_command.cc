@@ -5,6 +5,7 @@
 #include "commands.h"
 #include "fs/firmware/run.h"
 #include "fs/firmware/safety.h"
+#include "fs/firmware/web.h"
 
 namespace fs::fingersight {
 namespace {
@@ -13,6 +14,7 @@ struct RunArgs {
   firmware::RunOptions options;
   ConfigFlags config;
   std::string video;
+  std::string web;  // --web [ADDR:]PORT
   bool quiet = false;
 };
 
@@ -26,6 +28,14 @@ int RunRing(RunArgs& args) {
   }
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
+  if (!args.web.empty()) {
+    // --web turns the page on at the address given (the configured web.address for a bare port).
+    if (Status s = firmware::ParseWebAddress(args.web, config->web.address, config->web.port);
+        !s.ok()) {
+      return Fail(s);
+    }
+    config->web.enabled = true;
+  }
   // The flags' own preconditions, before the camera and the lines are opened.
   if (args.options.loop_video && config->camera.source != firmware::CameraSource::kFile) {
     return Fail("--loop plays a video file again: give --video (or camera.source = file)");
@@ -63,6 +73,9 @@ Command AddRun(CLI::App& app) {
                   "after a run that ended by itself, keep the tactor lines requested (off) this "
                   "many seconds before exiting (tests read them while held)")
       ->check(CLI::Range(0.0, 600.0));
+  cmd->add_option("--web", args->web,
+                  "serve the setup page (live view, state, tactor tests) on [ADDR:]PORT; "
+                  "127.0.0.1 unless ADDR is given (web.* keys)");
   cmd->add_flag("--quiet", args->quiet, "print nothing but errors");
   return {cmd, [args] { return RunRing(*args); }};
 }

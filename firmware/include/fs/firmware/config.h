@@ -50,6 +50,19 @@ struct LoopConfig {
   int watchdog_ms = 500;  // the tactor thread turns every line off if the loop stalls
 };
 
+// web.*: the setup page (web.h), off unless asked for.
+struct WebConfig {
+  bool enabled = false;
+  std::string address = "127.0.0.1";  // the page is on this machine only unless widened
+  int port = 8080;
+  // The action token's file (mode 0600). Empty: $STATE_DIRECTORY/web-token (the unit's
+  // drop-in sets StateDirectory=), else web-token beside wearer.profile.
+  std::string token_file;
+  bool view_token = false;  // the view (/, /frame.jpg, /stream, /state.json) needs the token too
+  int publish_every = 1;    // the loop publishes every Nth processed frame to the page
+  int stream_fps = 5;       // MJPEG frames a second at most, per viewer
+};
+
 struct WearerConfig {
   std::string profile;  // TOML with the wearer's keys (pulse, aim offset), loaded after
 };
@@ -64,6 +77,7 @@ struct Config {
   StateParams state;
   drivers::ButtonConfig button;  // button.*: the wearer's button (line -1: none)
   drivers::VoiceConfig voice;    // voice.*: the optional spoken channel (off by default)
+  WebConfig web;                 // web.*: the setup page (off by default)
   WearerConfig wearer;
 };
 

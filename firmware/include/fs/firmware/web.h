@@ -1,0 +1,99 @@
+// The setup page: a small HTTP server for the person who fits the ring (issue 19). Its own
+// low-priority threads (civetweb's workers, nice 10) read what the loop published (FrameMailbox)
+// and post commands to the loop's page queue (Loop::page_commands()); the loop never waits on
+// them. Drawing, JPEG encoding (libturbojpeg), JSON and sockets all happen here.
+//
+//   GET  /            the page (HTML + plain JS, embedded; no file is ever served from disk)
+//   GET  /frame.jpg   the newest published frame, with the tip, target and cue drawn on it
+//   GET  /stream      the same as MJPEG (multipart/x-mixed-replace), newest frame only,
+//                     at most stream_fps a second; at most kMaxStreams viewers at once
+//   GET  /state.json  mode, paused, loop state, counters, the last frame and cue
+//   POST /action      action=pulse&tactor=up|right|down|left, action=pause|resume,
+//                     action=mode&mode=tool|reach; the token in X-FingerSight-Token or a
+//                     token= field
+//
+// Rules: the token (random, MakeToken) for every action, and for the view when view_token;
+// 403 without it. Bodies over kMaxBodyBytes: 413. More than action_burst actions at once, or
+// more than actions_per_s sustained: 429. Anything else malformed: 400; unknown paths 404. Each
+// refusal is one line in the log and nothing else.
+#pragma once
+
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "fs/base/status.h"
+#include "fs/firmware/button_thread.h"
+#include "fs/firmware/frame_mailbox.h"
+
+namespace fs::firmware {
+
+struct WebOptions {
+  std::string address = "127.0.0.1";
+  int port = 0;       // 0: any free port (port() says which)
+  std::string token;  // required by every action (never empty)
+  bool view_token = false;
+  int stream_fps = 5;
+  int action_burst = 10;            // actions allowed at once ...
+  int actions_per_s = 5;            // ... refilled at this rate
+  std::function<int64_t()> now_us;  // the rate limit's clock (empty: CLOCK_MONOTONIC)
+  std::FILE* log = stderr;          // one line per refused request; nullptr: none
+};
+
+inline constexpr size_t kMaxBodyBytes = 1024;
+inline constexpr int kMaxStreams = 2;
+
+struct WebCounters {
+  uint64_t requests = 0;
+  uint64_t refused = 0;  // 4xx answers
+  uint64_t actions = 0;  // commands the loop's queue took
+  uint64_t frames_encoded = 0;
+};
+
+class WebServer {
+ public:
+  // Start-up: listens on options.address:options.port and starts the worker threads. Errors
+  // (kUnavailable) name the address and the key to change. `mailbox` and `commands` must
+  // outlive the server; `commands` is posted to from the web threads one at a time.
+  static Result<std::unique_ptr<WebServer>> Start(const WebOptions& options, FrameMailbox& mailbox,
+                                                  CommandSink& commands);
+  ~WebServer();
+  WebServer(const WebServer&) = delete;
+  WebServer& operator=(const WebServer&) = delete;
+
+  // Ends open streams, joins every worker. Safe to call twice.
+  void Stop();
+  int port() const { return port_; }
+  WebCounters counters() const;
+
+  struct Impl;
+
+ private:
+  explicit WebServer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+  int port_ = 0;
+};
+
+// 32 hex digits from getrandom(2). Start-up.
+Result<std::string> MakeToken();
+// Writes `token` and a newline to `path`, created or replaced with mode 0600 (readable by the
+// service user only). Errors name the path and the fix.
+Status WriteTokenFile(const std::string& path, const std::string& token);
+// Where the token goes when web.token_file is empty: $STATE_DIRECTORY/web-token, else web-token
+// beside `profile`; empty when neither is there.
+std::string DefaultTokenFile(const std::string& profile);
+
+// "ADDR:PORT" or "PORT" (run --web): the address kept when only a port is given. Errors name
+// the flag's value and the form it takes.
+Status ParseWebAddress(const std::string& text, std::string& address, int& port);
+
+// The view's drawing, on an RGB copy of the published luma: the tip as a cross, the target as a
+// circle, the last frame's cue as an arrow from the centre. Pure; for the server and tests.
+void DrawOverlay(const LoopSnapshot& snapshot, const uint8_t* luma, uint8_t* rgb);
+// The RGB image (snapshot.width x height) as a JPEG, into `out`. False when libturbojpeg
+// fails.
+bool EncodeJpeg(const uint8_t* rgb, int width, int height, std::string& out);
+
+}  // namespace fs::firmware

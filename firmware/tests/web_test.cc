@@ -1,0 +1,322 @@
+// The setup page's server as a browser and a stranger would meet it: on 127.0.0.1 at an
+// ephemeral port, over raw sockets (tests/support/http_client.h), with a fake clock for the
+// rate limit. Commands go to a recording sink here; web_loop_test.cc takes one through the loop.
+#include "fs/firmware/web.h"
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <turbojpeg.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "support/http_client.h"
+
+namespace fs::firmware {
+namespace {
+
+using testing::Get;
+using testing::Post;
+using testing::SendRaw;
+
+constexpr char kToken[] = "0123456789abcdef0123456789abcdef";
+constexpr char kTokenHeader[] = "X-FingerSight-Token: 0123456789abcdef0123456789abcdef\r\n";
+constexpr int kGrey = 128;
+constexpr int kTipX = 200;  // camera pixels; the view is half that (640x480 -> 320x240)
+constexpr int kTipY = 100;
+
+class RecordingSink final : public CommandSink {
+ public:
+  bool Post(Command command) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (full) return false;
+    commands_.push_back(command);
+    return true;
+  }
+  std::vector<Command> commands() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return commands_;
+  }
+  bool full = false;
+
+ private:
+  std::mutex mutex_;
+  std::vector<Command> commands_;
+};
+
+class WebServerTest : public ::testing::Test {
+ protected:
+  void StartServer(bool view_token = false) {
+    WebOptions o;
+    o.port = 0;
+    o.token = kToken;
+    o.view_token = view_token;
+    o.now_us = [this] { return now_us_; };
+    o.log = log_ = std::tmpfile();
+    auto started = WebServer::Start(o, mailbox_, sink_);
+    ASSERT_TRUE(started.ok()) << started.status().message();
+    server_ = std::move(started.value());
+    port_ = server_->port();
+    ASSERT_GT(port_, 0);
+  }
+  void TearDown() override {
+    if (server_ != nullptr) server_->Stop();
+    if (log_ != nullptr) std::fclose(log_);
+  }
+  // A grey frame with the tip and a target in it, in reach mode and paused.
+  void PublishScene() {
+    std::vector<uint8_t> y(640 * 480, kGrey);
+    LoopSnapshot s;
+    s.has_frame = true;
+    s.t_us = 5'000'000;
+    s.state = LoopState::kRunning;
+    s.mode = Mode::kReach;
+    s.paused = true;
+    s.counters.frames = 42;
+    s.counters.cues = 3;
+    s.record.frame = 41;
+    s.record.tool = vision::ToolState::kTracking;
+    s.record.tip = {kTipX, kTipY};
+    s.record.target = true;
+    s.record.target_x = 500;
+    s.record.target_y = 300;
+    s.record.target_area = 2000;
+    s.last_cue = Cue::kUp;
+    s.last_cue_us = 4'900'000;
+    mailbox_.Publish(s, y.data(), 640);
+  }
+  std::string Log() {
+    std::fflush(log_);
+    std::rewind(log_);
+    std::string text;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, log_) != nullptr) text += buf;
+    return text;
+  }
+
+  FrameMailbox mailbox_{640, 480};
+  RecordingSink sink_;
+  std::unique_ptr<WebServer> server_;
+  int port_ = 0;
+  int64_t now_us_ = 0;
+  std::FILE* log_ = nullptr;
+};
+
+TEST_F(WebServerTest, ThePageLoadsFromTheBinary) {
+  StartServer();
+  const testing::HttpReply r = Get(port_, "/");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_NE(r.Header("Content-Type").find("text/html"), std::string::npos);
+  EXPECT_NE(r.body.find("<title>FingerSight setup</title>"), std::string::npos);
+  EXPECT_NE(r.body.find("/action"), std::string::npos);
+  EXPECT_NE(r.body.find("/stream"), std::string::npos);
+}
+
+TEST_F(WebServerTest, StateJsonSaysWhatTheLoopPublished) {
+  StartServer();
+  {
+    const nlohmann::json before = nlohmann::json::parse(Get(port_, "/state.json").body);
+    EXPECT_FALSE(before["published"].get<bool>());
+  }
+  PublishScene();
+  const testing::HttpReply r = Get(port_, "/state.json");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.Header("Content-Type"), "application/json");
+  const nlohmann::json j = nlohmann::json::parse(r.body);
+  EXPECT_TRUE(j["published"].get<bool>());
+  EXPECT_EQ(j["mode"], "reach");
+  EXPECT_TRUE(j["paused"].get<bool>());
+  EXPECT_EQ(j["state"], "running");
+  EXPECT_EQ(j["counters"]["frames"], 42);
+  EXPECT_EQ(j["counters"]["cues"], 3);
+  EXPECT_EQ(j["last_cue"]["cue"], CueName(Cue::kUp));
+  EXPECT_EQ(j["frame"]["tip"]["x"], kTipX);
+  EXPECT_EQ(j["frame"]["tool"], "tracking");
+  EXPECT_EQ(j["view"]["width"], 320);
+}
+
+// Decoded back to RGB: the view's size, grey where nothing is drawn, the tip's green cross
+// where the tip is.
+TEST_F(WebServerTest, FrameJpegDecodesToTheViewWithTheTipDrawn) {
+  StartServer();
+  EXPECT_EQ(Get(port_, "/frame.jpg").status, 503);  // nothing published yet
+  PublishScene();
+  const testing::HttpReply r = Get(port_, "/frame.jpg");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.Header("Content-Type"), "image/jpeg");
+  tjhandle tj = tjInitDecompress();
+  int w = 0, h = 0, sub = 0, space = 0;
+  auto* data = reinterpret_cast<const unsigned char*>(r.body.data());
+  ASSERT_EQ(tjDecompressHeader3(tj, data, r.body.size(), &w, &h, &sub, &space), 0);
+  ASSERT_EQ(w, 320);
+  ASSERT_EQ(h, 240);
+  std::vector<uint8_t> rgb(static_cast<size_t>(w) * h * 3);
+  ASSERT_EQ(tjDecompress2(tj, data, r.body.size(), rgb.data(), w, 0, h, TJPF_RGB, 0), 0);
+  tjDestroy(tj);
+  const auto at = [&](int x, int y, int c) {
+    return int{rgb[(static_cast<size_t>(y) * w + x) * 3 + c]};
+  };
+  // Far from every mark: the frame's grey (JPEG is lossy: within a few levels).
+  EXPECT_NEAR(at(20, 220, 0), kGrey, 6);
+  EXPECT_NEAR(at(20, 220, 1), kGrey, 6);
+  // On the cross, a little off its centre (the arrow from the view's centre is elsewhere).
+  const int x = kTipX / 2 + 4, y = kTipY / 2;
+  EXPECT_GT(at(x, y, 1), 200) << "green";
+  EXPECT_LT(at(x, y, 0), 90) << "not grey";
+}
+
+TEST_F(WebServerTest, StreamSendsJpegPartsOfTheNewestFrame) {
+  StartServer();
+  PublishScene();
+  // Read a little of the endless answer: the header and the first part or two.
+  const testing::HttpReply r =
+      SendRaw(port_, "GET /stream HTTP/1.1\r\nHost: x\r\n\r\n", /*max_bytes=*/8000, 2000);
+  ASSERT_EQ(r.status, 200);
+  EXPECT_NE(r.Header("Content-Type").find("multipart/x-mixed-replace; boundary="),
+            std::string::npos);
+  EXPECT_EQ(r.body.rfind("--fingersightframe\r\nContent-Type: image/jpeg\r\n", 0), 0u);
+  const size_t jpeg = r.body.find("\r\n\r\n");
+  ASSERT_NE(jpeg, std::string::npos);
+  EXPECT_EQ(static_cast<uint8_t>(r.body[jpeg + 4]), 0xff);  // SOI
+  EXPECT_EQ(static_cast<uint8_t>(r.body[jpeg + 5]), 0xd8);
+}
+
+TEST_F(WebServerTest, AnActionWithoutTheTokenIsRefusedAndPostsNothing) {
+  StartServer();
+  EXPECT_EQ(Post(port_, "/action", "action=pulse&tactor=up").status, 403);
+  EXPECT_EQ(Post(port_, "/action", "action=pulse&tactor=up&token=wrong").status, 403);
+  EXPECT_EQ(Post(port_, "/action", "action=pause", "X-FingerSight-Token: 0123\r\n").status, 403);
+  EXPECT_TRUE(sink_.commands().empty());
+  EXPECT_NE(Log().find("fingersight: web: 403 POST /action from 127.0.0.1"), std::string::npos);
+}
+
+TEST_F(WebServerTest, ActionsWithTheTokenReachTheCommandQueue) {
+  StartServer();
+  EXPECT_EQ(Post(port_, "/action", "action=pulse&tactor=left", kTokenHeader).status, 200);
+  EXPECT_EQ(Post(port_, "/action", std::string("action=pause&token=") + kToken).status, 200);
+  EXPECT_EQ(Post(port_, "/action", "action=resume", kTokenHeader).status, 200);
+  EXPECT_EQ(Post(port_, "/action", "action=mode&mode=reach", kTokenHeader).status, 200);
+  EXPECT_EQ(sink_.commands(), (std::vector<Command>{Command::kPulseLeft, Command::kPause,
+                                                    Command::kResume, Command::kModeReach}));
+  sink_.full = true;
+  EXPECT_EQ(Post(port_, "/action", "action=pause", kTokenHeader).status, 503);
+}
+
+TEST_F(WebServerTest, MalformedRequestsGet400AndOneLogLine) {
+  StartServer();
+  EXPECT_EQ(Post(port_, "/action", "action=dance", kTokenHeader).status, 400);
+  EXPECT_EQ(Post(port_, "/action", "action=pulse&tactor=middle", kTokenHeader).status, 400);
+  EXPECT_EQ(Post(port_, "/action", "action=pulse", kTokenHeader).status, 400);
+  EXPECT_EQ(Post(port_, "/action", "nothing", kTokenHeader).status, 400);
+  EXPECT_EQ(SendRaw(port_, "BLAH\r\n\r\n").status, 400);  // no request line civetweb can read
+  EXPECT_TRUE(sink_.commands().empty());
+  const std::string log = Log();
+  EXPECT_NE(log.find("400 POST /action from 127.0.0.1: action= takes"), std::string::npos) << log;
+  EXPECT_NE(log.find("fingersight: web: 400 from"), std::string::npos) << log;
+}
+
+TEST_F(WebServerTest, AnOversizedBodyGets413) {
+  StartServer();
+  const std::string big = "action=pause&pad=" + std::string(2000, 'x');
+  EXPECT_EQ(Post(port_, "/action", big, kTokenHeader).status, 413);
+  // No length given: read up to the limit, refused past it.
+  const std::string chunked = "POST /action HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: chunked\r\n" +
+                              std::string(kTokenHeader) + "\r\n7d0\r\n" + std::string(2000, 'x') +
+                              "\r\n0\r\n\r\n";
+  EXPECT_EQ(SendRaw(port_, chunked).status, 413);
+  EXPECT_TRUE(sink_.commands().empty());
+}
+
+TEST_F(WebServerTest, ABurstOfActionsIsCutOffAndTimeLetsMoreThrough) {
+  StartServer();
+  int ok = 0, limited = 0;
+  for (int i = 0; i < 15; ++i) {
+    const int status = Post(port_, "/action", "action=pulse&tactor=up", kTokenHeader).status;
+    ok += status == 200;
+    limited += status == 429;
+  }
+  EXPECT_EQ(ok, 10);  // action_burst
+  EXPECT_EQ(limited, 5);
+  now_us_ += 1'000'000;  // five a second refill
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(Post(port_, "/action", "action=pulse&tactor=up", kTokenHeader).status, 200);
+  }
+  EXPECT_EQ(Post(port_, "/action", "action=pulse&tactor=up", kTokenHeader).status, 429);
+  EXPECT_EQ(sink_.commands().size(), 15u);
+}
+
+TEST_F(WebServerTest, NoFileIsServedAndUnknownPathsGet404) {
+  StartServer();
+  EXPECT_EQ(Get(port_, "/etc/passwd").status, 404);
+  const int up = Get(port_, "/../../../../etc/passwd").status;
+  EXPECT_TRUE(up == 404 || up == 400) << up;
+  EXPECT_EQ(Get(port_, "/index.html").status, 404);
+  EXPECT_EQ(Get(port_, "/action").status, 405);
+  EXPECT_EQ(Post(port_, "/state.json", "", kTokenHeader).status, 405);
+}
+
+TEST_F(WebServerTest, WithViewTokenTheViewNeedsTheTokenToo) {
+  StartServer(/*view_token=*/true);
+  PublishScene();
+  EXPECT_EQ(Get(port_, "/state.json").status, 403);
+  EXPECT_EQ(Get(port_, "/").status, 403);
+  EXPECT_EQ(Get(port_, std::string("/state.json?token=") + kToken).status, 200);
+  EXPECT_EQ(Get(port_, "/frame.jpg", kTokenHeader).status, 200);
+}
+
+TEST(WebToken, IsThirtyTwoHexDigitsAndNewEachTime) {
+  auto a = MakeToken();
+  auto b = MakeToken();
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->size(), 32u);
+  EXPECT_EQ(a->find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_NE(*a, *b);
+}
+
+TEST(WebToken, FileIsReadableByItsOwnerOnly) {
+  const auto path =
+      std::filesystem::temp_directory_path() / ("fs_web_token_" + std::to_string(::getpid()));
+  {
+    std::ofstream wide(path);  // there before, with the umask's wider mode
+  }
+  ::chmod(path.c_str(), 0644);
+  ASSERT_TRUE(WriteTokenFile(path.string(), kToken).ok());
+  struct stat st {};
+  ASSERT_EQ(::stat(path.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, kToken);
+  std::filesystem::remove(path);
+  const Status s = WriteTokenFile("/nonexistent-dir/web-token", kToken);
+  EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+  EXPECT_NE(s.message().find("web.token_file: cannot write /nonexistent-dir/web-token"),
+            std::string::npos);
+}
+
+TEST(WebAddress, TakesAPortOrAnAddressAndAPort) {
+  std::string addr = "127.0.0.1";
+  int port = 0;
+  ASSERT_TRUE(ParseWebAddress("8080", addr, port).ok());
+  EXPECT_EQ(addr, "127.0.0.1");
+  EXPECT_EQ(port, 8080);
+  ASSERT_TRUE(ParseWebAddress("0.0.0.0:9000", addr, port).ok());
+  EXPECT_EQ(addr, "0.0.0.0");
+  EXPECT_EQ(port, 9000);
+  ASSERT_TRUE(ParseWebAddress("[::1]:81", addr, port).ok());
+  EXPECT_EQ(addr, "::1");
+  for (const char* bad : {"", "http", "99999", "1.2.3:80", "localhost:80", "1.2.3.4:"}) {
+    const Status s = ParseWebAddress(bad, addr, port);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(s.message().find("takes PORT or ADDR:PORT"), std::string::npos) << bad;
+  }
+}
+
+}  // namespace
+}  // namespace fs::firmware
