@@ -14,7 +14,7 @@ if(FS_BUILD_TESTS)
   # (FS_CAN_INTERPOSE, the top-level CMakeLists.txt: OFF under a sanitizer).
   if(FS_WITH_VIDEO_FILES AND FS_CAN_INTERPOSE)
     fs_add_test(NAME fs_heap_test SOURCES tests/heap_test.cc ${FS_TESTS_DIR}/support/heap_guard.cc
-                DEPS fs_test_support fs::bench)
+                DEPS fs_test_support fs_http_client fs::bench)
   endif()
 
   # Whole runs on the generator's standard suite (about 45 s to make, once per test run). The

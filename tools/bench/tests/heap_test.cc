@@ -8,14 +8,18 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "fs/bench/bench.h"
-#include "fs/firmware/clock.h"
-#include "fs/firmware/loop.h"
 #include "fs/drivers/voice.h"
+#include "fs/firmware/clock.h"
+#include "fs/firmware/frame_mailbox.h"
+#include "fs/firmware/loop.h"
+#include "fs/firmware/web.h"
 #include "fs/vision/analyzer.h"
 #include "support/heap_guard.h"
+#include "support/http_client.h"
 #include "support/synthetic.h"
 #include "support/test_images.h"
 
@@ -201,6 +205,59 @@ TEST(HotLoop, TheLoopThreadAllocatesNothingPerFrameWithTheVoiceOn) {
   EXPECT_EQ(voice->counters().said, 4u);
   EXPECT_GT(std::filesystem::file_size(wav), 44u) << "a WAV with speech in it";
   std::filesystem::remove(wav);
+}
+
+// The setup page open and streaming: the loop thread publishes every frame into the mailbox
+// (the plane downscaled, the state) and serves the page's pulses, and allocates nothing; the
+// web threads read, draw, encode and answer (they may allocate: the guard counts the loop's
+// thread alone).
+TEST(HotLoop, TheLoopThreadAllocatesNothingPerFrameWithThePageStreaming) {
+  CountingCamera camera;
+  camera.thread_only = true;
+  std::vector<drivers::Edge> storage(1 << 14);
+  drivers::RecordingTactors recorder(storage);
+  auto loop_made = firmware::Loop::Create({}, camera, recorder, {});
+  ASSERT_TRUE(loop_made.ok()) << loop_made.status().message();
+  std::unique_ptr<firmware::Loop> loop = std::move(loop_made).value();
+  camera.loop = loop.get();
+  firmware::FrameMailbox mailbox(640, 480);
+  loop->set_mailbox(&mailbox, 1);
+  firmware::WebOptions o;
+  o.token = "00112233445566778899aabbccddeeff";
+  o.stream_fps = 30;
+  o.log = nullptr;
+  auto started = firmware::WebServer::Start(o, mailbox, loop->page_commands());
+  ASSERT_TRUE(started.ok()) << started.status().message();
+  std::unique_ptr<firmware::WebServer> web = std::move(started.value());
+
+  std::atomic<bool> running{true};
+  size_t streamed = 0;
+  std::thread viewer([&] {  // until the server closes the stream at Stop()
+    streamed = testing::SendRaw(web->port(), "GET /stream HTTP/1.1\r\nHost: x\r\n\r\n",
+                                size_t{1} << 26, 10'000)
+                   .body.size();
+  });
+  int pulses = 0;
+  std::thread fitter([&] {  // the state and a pulse every 50 ms, as the page's buttons would
+    const std::string body = "action=pulse&tactor=right&token=" + o.token;
+    while (running.load()) {
+      (void)testing::Get(web->port(), "/state.json");
+      if (testing::Post(web->port(), "/action", body).status == 200) ++pulses;
+      firmware::SleepUntilUs(firmware::MonotonicUs() + 50'000);
+    }
+  });
+  std::atomic<bool> stop{false};
+  ASSERT_TRUE(loop->Run({}, stop, nullptr).ok());
+  running.store(false);
+  fitter.join();
+  web->Stop();
+  viewer.join();
+  EXPECT_EQ(camera.allocations(), 0) << "loop-thread allocations in " << CountingCamera::kCounted
+                                     << " frames with the page streaming";
+  EXPECT_GT(pulses, 0);
+  EXPECT_GE(loop->counters().commands, 3u + static_cast<uint64_t>(pulses) - 1u);
+  EXPECT_GE(web->counters().frames_encoded, 2u) << "the stream showed new frames";
+  EXPECT_GT(streamed, 1000u);
 }
 
 }  // namespace
