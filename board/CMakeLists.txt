@@ -9,6 +9,12 @@ if(FS_BUILD_TESTS)
              COMMAND sh -c "mkdir -p ${CMAKE_CURRENT_BINARY_DIR}/verify && sed 's#/usr/bin/fingersight#$<TARGET_FILE:fingersight>#g' ${CMAKE_CURRENT_SOURCE_DIR}/rpi4/fingersight.service > ${unit} && ${SYSTEMD_ANALYZE} verify ${unit} && echo unit verified")
     set_tests_properties(board_unit_passes_systemd_analyze_verify PROPERTIES
                          FAIL_REGULAR_EXPRESSION "[Uu]nknown|[Ii]gnoring|not executable")
+    # The setup page's drop-in, read from fingersight.service.d/ beside the unit.
+    set(web_dir ${CMAKE_CURRENT_BINARY_DIR}/verify-web)
+    add_test(NAME board_web_dropin_passes_systemd_analyze_verify
+             COMMAND sh -c "mkdir -p ${web_dir}/fingersight.service.d && sed 's#/usr/bin/fingersight#$<TARGET_FILE:fingersight>#g' ${CMAKE_CURRENT_SOURCE_DIR}/rpi4/fingersight.service > ${web_dir}/fingersight.service && cp ${CMAKE_CURRENT_SOURCE_DIR}/rpi4/fingersight-web.conf ${web_dir}/fingersight.service.d/web.conf && ${SYSTEMD_ANALYZE} verify ${web_dir}/fingersight.service && echo unit and drop-in verified")
+    set_tests_properties(board_web_dropin_passes_systemd_analyze_verify PROPERTIES
+                         FAIL_REGULAR_EXPRESSION "[Uu]nknown|[Ii]gnoring|not executable")
   endif()
 endif()
 
@@ -19,3 +25,6 @@ install(FILES rpi4/fingersight.service DESTINATION lib/systemd/system)
 install(FILES rpi4/99-fingersight.rules DESTINATION lib/udev/rules.d)
 # The Pi 5 profile beside it: on a Pi 5, copy it over /etc/fingersight/fingersight.toml.
 install(FILES rpi4.toml rpi5.toml rpi4/config.txt DESTINATION share/doc/fingersight/board)
+# The setup page's drop-in: documentation, copied to /etc/systemd/system/fingersight.service.d/
+# only while the page is wanted (README "Setup page").
+install(FILES rpi4/fingersight-web.conf DESTINATION share/doc/fingersight/board)
