@@ -251,7 +251,7 @@ int WebServer::Impl::Handle(mg_connection* conn) {
   const bool known =
       path == "/" || path == "/frame.jpg" || path == "/stream" || path == "/state.json";
   if (!known) return Refuse(conn, ri, 404, "no such page (the page is /)");
-  if (method != "GET" && method != "HEAD") return Refuse(conn, ri, 405, "this page takes GET");
+  if (method != "GET") return Refuse(conn, ri, 405, "this page takes GET");
   if (ri->content_length > 0) return Refuse(conn, ri, 400, "a GET with a body");
   if (options.view_token && !SameToken(TokenOf(conn, ri, {}), options.token)) {
     return Refuse(conn, ri, 403,
