@@ -1,7 +1,7 @@
 // The setup page's server (web.h).
 //
-// Library: civetweb (Debian 12: libcivetweb-dev 1.15, libcivetweb1), not cpp-httplib
-// (libcpp-httplib-dev 0.11.4). Debian builds cpp-httplib as a shared library with
+// Library: civetweb (Debian 12: libcivetweb-dev 1.15; Debian 13: 1.16; both libcivetweb1), not
+// cpp-httplib (libcpp-httplib-dev 0.11.4). Debian builds cpp-httplib as a shared library with
 // OpenSSL, zlib and brotli compiled in and its class layout set by macros from its .pc file, so
 // the ring would carry libssl, libbrotli and an ABI that changes with every upstream release
 // (the soname is the version: libcpp-httplib0.11); its -dev package also pulls libssl-dev and
