@@ -33,14 +33,13 @@ Status CheckColourOptions(const ColourOptions& o) {
   return {};
 }
 
-uint8_t Median(std::vector<uint8_t> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-int Median(std::vector<int> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
+// The middle value (the upper of the two middles); 0 for none.
+template <class T>
+T Median(std::vector<T> v) {
+  if (v.empty()) return T{};
+  const auto middle = v.begin() + static_cast<ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), middle, v.end());
+  return *middle;
 }
 
 }  // namespace
