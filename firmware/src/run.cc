@@ -35,7 +35,8 @@ int StallMs(const Config& config) {
 Status WriteRunSummary(const std::string& path, const Config& config,
                        const drivers::SourceInfo& info, const Loop& loop,
                        std::span<const FrameRecord> records,
-                       const drivers::RecordingTactors* recorder, const ButtonThread* button) {
+                       const drivers::RecordingTactors* recorder,
+                       std::span<const PatternStart> starts, const ButtonThread* button) {
   Json j = SummaryHead("run", info, config, loop.counters().frames);
   if (!records.empty()) j["perception"] = PerceptionJson(records);
   CounterRegistry counters;
@@ -47,7 +48,7 @@ Status WriteRunSummary(const std::string& path, const Config& config,
                     {"interval", DurationsMsJson(loop.interval_ns())}};
   if (recorder != nullptr) {
     j["pulses"] = PulsesJson(
-        MeasurePulses(recorder->edges(), NominalPulseWidthsMs(config), loop.stopped_us()));
+        MeasurePulses(recorder->edges(), starts, loop.stopped_us()));
     j["tactors"] = RecordingJson(*recorder);
   }
   j["state"] = LoopStateName(loop.state());
@@ -277,8 +278,9 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   const int64_t origin_us = MonotonicUs();
   const int64_t run_for_us = static_cast<int64_t>(options.run_for_s * 1e6);
   ServiceObserver observer(options.log);
-  // The edge log's pattern names, for the wait and the loop (about an hour of busy guidance).
-  std::vector<PatternStart> starts(options.edges.empty() ? 0 : size_t{1} << 16);
+  // The edge log's pattern names and the summary's pulse widths asked for, for the wait and the
+  // loop (about an hour of busy guidance): kept whenever the edges are recorded.
+  std::vector<PatternStart> starts(recorder == nullptr ? 0 : size_t{1} << 16);
   size_t starts_waiting = 0;
 
   Result<std::unique_ptr<drivers::FrameSource>> opened = OpenCameraSource(config);
@@ -379,7 +381,9 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
   }
   if (!options.summary.empty()) {
     const std::span<const FrameRecord> kept(records.data(), loop->records_written());
-    FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder, button.get()));
+    const size_t logged = starts_waiting + loop->pattern_starts().size();
+    FS_TRY(WriteRunSummary(options.summary, config, info, *loop, kept, recorder,
+                           std::span<const PatternStart>(starts).first(logged), button.get()));
   }
   HoldLines(options, stop);
   return run;

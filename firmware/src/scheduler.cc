@@ -69,7 +69,16 @@ void Scheduler::DriveAllOff(int64_t t_us) {
 
 void Scheduler::Start(const Pending& p) {
   ++counters_.started;
-  if (starts_logged_ < start_log_.size()) start_log_[starts_logged_++] = {p.start_us, p.pattern.cue};
+  if (starts_logged_ < start_log_.size()) {
+    PatternStart& log = start_log_[starts_logged_++];
+    log = {p.start_us, p.pattern.cue, 0, static_cast<uint32_t>(p.pattern.DurationUs())};
+    for (int i = 0; i < p.pattern.count; ++i) {
+      const Step& s = p.pattern.steps[static_cast<size_t>(i)];
+      if (s.line < 0) continue;
+      log.on_us = static_cast<uint32_t>(std::min<int64_t>(s.on_us, max_on_us_));
+      break;
+    }
+  }
   pattern_ = p.pattern;
   active_ = pattern_.count > 0;
   step_ = 0;

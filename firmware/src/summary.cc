@@ -79,6 +79,7 @@ Json PulsesJson(const PulseStats& p) {
   return {{"count", p.pulses},
           {"preempted", p.preempted},
           {"cut_at_stop", p.cut_at_stop},
+          {"unattributed", p.unattributed},
           {"median_ms", p.median_ms},
           {"abs_error_p50_ms", p.p50_abs_error_ms},
           {"abs_error_p99_ms", p.p99_abs_error_ms},

@@ -10,6 +10,7 @@
 
 #include "fs/drivers/tactors.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/pulse_stats.h"
 #include "fs/firmware/scheduler.h"
 
 namespace fs::firmware {
@@ -319,6 +320,35 @@ TEST(StatePatterns, TheStartLogNamesWhatPlayed) {
   EXPECT_EQ(static_cast<Cue>(rig.scheduler.starts()[0].cue), Cue::kReady);
   EXPECT_EQ(rig.scheduler.starts()[1].t_us, 1'000'000);
   EXPECT_EQ(static_cast<Cue>(rig.scheduler.starts()[1].cue), Cue::kUp);
+  // What each asked of the lines, for the pulse statistics: the step's on time and the length.
+  const Pattern ready = StatePattern(Cue::kReady, Params());
+  EXPECT_EQ(rig.scheduler.starts()[0].on_us, ready.steps[0].on_us);
+  EXPECT_EQ(rig.scheduler.starts()[0].duration_us, ready.DurationUs());
+  EXPECT_EQ(rig.scheduler.starts()[1].on_us, 90'000u);
+  EXPECT_EQ(rig.scheduler.starts()[1].duration_us, 140'000u);
+  const PulseStats st = MeasurePulses(rig.tactors.edges(), rig.scheduler.starts());
+  EXPECT_EQ(st.pulses, ready.count + 1);
+  EXPECT_EQ(st.unattributed, 0);
+  EXPECT_DOUBLE_EQ(st.max_abs_error_ms, 0.0);  // on the fake clock every pulse is exact
+}
+
+// A step longer than the cap is cut to it (the safety rule): the log says what was asked after
+// the cap, so the cut pulse is not an error.
+TEST(StatePatterns, TheStartLogAsksNoMoreThanTheCap) {
+  Rig rig;  // max on 250 ms
+  std::vector<PatternStart> log(2);
+  rig.scheduler.set_start_log(log);
+  ASSERT_TRUE(rig.scheduler.Submit(
+      Pattern::Sequence({kUp}, 400'000, 50'000, CuePriority::kGuidance,
+                        static_cast<uint8_t>(Cue::kUp)),
+      0));
+  rig.RunTo(1'000'000);
+  ASSERT_EQ(rig.scheduler.starts().size(), 1u);
+  EXPECT_EQ(rig.scheduler.starts()[0].on_us, 250'000u);
+  const PulseStats st = MeasurePulses(rig.tactors.edges(), rig.scheduler.starts());
+  EXPECT_EQ(st.pulses, 1);
+  EXPECT_DOUBLE_EQ(st.median_ms, 250.0);
+  EXPECT_DOUBLE_EQ(st.max_abs_error_ms, 0.0);
 }
 
 }  // namespace

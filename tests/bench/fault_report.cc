@@ -73,8 +73,7 @@ int main(int argc, char** argv) {
           inside.push_back(e);
         }
       }
-      const fs::firmware::PulseStats p = fs::firmware::MeasurePulses(
-          inside, fs::firmware::NominalPulseWidthsMs(fs::firmware::Config{}));
+      const fs::firmware::PulseStats p = fs::firmware::MeasurePulses(inside, r.starts);
       pulses_in_fault += p.pulses;
       max_error_ms = std::max(max_error_ms, p.max_abs_error_ms);
     }

@@ -29,7 +29,6 @@ using firmware::MeasurePulses;
 using firmware::MonotonicUs;
 using firmware::Motion;
 using firmware::MotionName;
-using firmware::NominalPulseWidthsMs;
 using firmware::Pattern;
 using firmware::PulseStats;
 using firmware::SampleQuantile;
@@ -359,7 +358,7 @@ Bench::RealtimeStats Bench::Realtime() const {
   RealtimeStats st;
   if (!realtime_) return st;
   st.valid = true;
-  st.pulses = MeasurePulses(edges(), NominalPulseWidthsMs(config_));
+  st.pulses = MeasurePulses(edges(), scheduler_->starts());
   std::vector<double> latencies;
   // Latency: from handing a cue over to the first edge at or after it.
   size_t e = 0;

@@ -63,6 +63,11 @@ struct Pattern {
 struct PatternStart {
   int64_t t_us = 0;
   uint8_t cue = 0;
+  // What it asked of the lines: each lit step's on time (every pattern's lit steps share one,
+  // capped at tactors.max_on_ms; 0: none lit) and the whole pattern's length. The pulse
+  // statistics measure each pulse against the width its own pattern asked for.
+  uint32_t on_us = 0;
+  uint32_t duration_us = 0;
 };
 
 struct SchedulerCounters {
