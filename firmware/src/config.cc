@@ -487,7 +487,7 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(web.port)),
       StringKey("web.token_file",
                 "where the action token is written, mode 0600 (empty: $STATE_DIRECTORY/web-token, "
-                "else beside wearer.profile)",
+                "else beside wearer.profile, else $XDG_RUNTIME_DIR)",
                 FS_FIELD(web.token_file)),
       BoolKey("web.view_token", "the view needs the token too, not only the actions",
               FS_FIELD(web.view_token)),

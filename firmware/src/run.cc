@@ -163,8 +163,9 @@ void StartWeb(const Config& config, const drivers::SourceInfo& info, Loop& loop,
                                                          : config.web.token_file;
   if (path.empty()) {
     warn(
-        "web.token_file: no path for the token (no $STATE_DIRECTORY and no wearer.profile to "
-        "put it beside): set web.token_file");
+        "web.token_file: no path for the token (no $STATE_DIRECTORY, no wearer.profile to put "
+        "it beside, no $XDG_RUNTIME_DIR): set web.token_file, e.g. --set "
+        "web.token_file=$HOME/.fingersight-web-token");
     return;
   }
   Result<std::string> token = MakeToken();

@@ -542,6 +542,11 @@ std::string DefaultTokenFile(const std::string& profile) {
     const std::filesystem::path p(profile);
     return (p.parent_path().empty() ? std::filesystem::path(".") : p.parent_path()) / "web-token";
   }
+  // A bench run from a desktop session: the user's own runtime directory (mode 0700, gone at
+  // logout), so `run --web 8080` works with nothing else set.
+  if (const char* run = std::getenv("XDG_RUNTIME_DIR"); run != nullptr && *run != '\0') {
+    return std::string(run) + "/fingersight-web-token";
+  }
   return {};
 }
 

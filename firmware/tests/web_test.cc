@@ -4,6 +4,8 @@
 #include "fs/firmware/web.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 #include <sys/stat.h>
 #include <turbojpeg.h>
 
@@ -298,6 +300,24 @@ TEST(WebToken, FileIsReadableByItsOwnerOnly) {
   EXPECT_EQ(s.code(), StatusCode::kUnavailable);
   EXPECT_NE(s.message().find("web.token_file: cannot write /nonexistent-dir/web-token"),
             std::string::npos);
+}
+
+// The service's state directory first, then beside the wearer's profile, then a desktop
+// session's runtime directory; nothing when none is there (the page says so and stays off).
+TEST(WebToken, DefaultFileIsTheStateDirectoryThenBesideTheProfileThenTheRuntimeDirectory) {
+  const char* keep_state = std::getenv("STATE_DIRECTORY");
+  const char* keep_run = std::getenv("XDG_RUNTIME_DIR");
+  const std::string state = keep_state ? keep_state : "", run = keep_run ? keep_run : "";
+  ::setenv("STATE_DIRECTORY", "/var/lib/fingersight:/var/lib/other", 1);
+  ::setenv("XDG_RUNTIME_DIR", "/run/user/1000", 1);
+  EXPECT_EQ(DefaultTokenFile("/home/w/wearer.toml"), "/var/lib/fingersight/web-token");
+  ::unsetenv("STATE_DIRECTORY");
+  EXPECT_EQ(DefaultTokenFile("/home/w/wearer.toml"), "/home/w/web-token");
+  EXPECT_EQ(DefaultTokenFile(""), "/run/user/1000/fingersight-web-token");
+  ::unsetenv("XDG_RUNTIME_DIR");
+  EXPECT_EQ(DefaultTokenFile(""), "");
+  if (keep_state) ::setenv("STATE_DIRECTORY", state.c_str(), 1);
+  if (keep_run) ::setenv("XDG_RUNTIME_DIR", run.c_str(), 1);
 }
 
 TEST(WebAddress, TakesAPortOrAnAddressAndAPort) {

@@ -82,7 +82,7 @@ Result<std::string> MakeToken();
 // service user only). Errors name the path and the fix.
 Status WriteTokenFile(const std::string& path, const std::string& token);
 // Where the token goes when web.token_file is empty: $STATE_DIRECTORY/web-token, else web-token
-// beside `profile`; empty when neither is there.
+// beside `profile`, else $XDG_RUNTIME_DIR/fingersight-web-token; empty when none is there.
 std::string DefaultTokenFile(const std::string& profile);
 
 // "ADDR:PORT" or "PORT" (run --web): the address kept when only a port is given. Errors name
