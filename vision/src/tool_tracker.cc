@@ -262,9 +262,11 @@ bool ToolTracker::IsJump(Point raw) const {
 }
 
 bool ToolTracker::OnFarBorder(Point tip) const {
-  // Within half the opening of the edge: the opening cannot keep a region's pixels closer to the
-  // border than that, so a region cut by the border ends there.
-  const int margin = params_.k / 2;
+  // Within the opening's size of the edge: the opening cannot keep a region's pixels closer to
+  // the border than half of it, so a region cut by the border ends about there; the thin parts
+  // and the joining across gaps reach a few pixels further (a plain plate running off the top of
+  // the view ended its "tip" 8 px from it on scenegen's clips, inside the old k / 2).
+  const int margin = params_.k;
   const bool left = tip.x <= margin;
   const bool right = tip.x >= width_ - 1 - margin;
   bool far_side = left || right;  // from the bottom centre, both sides are far

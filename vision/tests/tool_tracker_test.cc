@@ -383,6 +383,19 @@ TEST(ToolTracker, AStillRegionRunningOutOfTheTopOfTheViewIsNotATool) {
   int tracked = 0;
   for (size_t i = 10; i < inside.size(); ++i) tracked += inside[i].state == ToolState::kTracking;
   EXPECT_GE(tracked, 20);
+  // Ending 8 px below the top (a plain plate running off the view ends about there once opened
+  // and joined): still on the border, within the opening's size of it. 2 k below it is a tip.
+  for (const auto& [y, tip] : {std::pair{8, false}, std::pair{22, true}}) {
+    const std::vector<ToolEstimate> near =
+        Track(testing::MakeScene({.frames = 40, .tip = {372, y}}));
+    int seen = 0;
+    for (size_t i = 10; i < near.size(); ++i) seen += near[i].state == ToolState::kTracking;
+    if (tip) {
+      EXPECT_GE(seen, 20) << "tip " << y << " px below the top";
+    } else {
+      EXPECT_EQ(seen, 0) << "tip " << y << " px below the top";
+    }
+  }
 }
 
 TEST(ToolTracker, RejectsParametersOutsideTheirRanges) {
