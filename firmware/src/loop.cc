@@ -220,7 +220,7 @@ int64_t Loop::ProcessFrame(const drivers::Frame& frame, int64_t t_us) {
   if (mailbox_ != nullptr && counters_.frames % static_cast<uint64_t>(publish_every_) == 0) {
     LoopSnapshot snapshot;
     FillSnapshot(snapshot, t_us);
-    mailbox_->Publish(snapshot, frame.y, frame.y_stride);
+    mailbox_->Publish(snapshot, ToYuvView(frame));
   }
   return MonotonicUs() - start;
 }
@@ -239,6 +239,7 @@ void Loop::Submit(const Outgoing& out, int64_t t_us) {
       ++counters_.cues;
       last_cue_ = static_cast<Cue>(p.cue);
       last_cue_us_ = t_us;
+      last_cue_duration_us_ = p.DurationUs();
     }
   }
 }
@@ -254,6 +255,9 @@ void Loop::FillSnapshot(LoopSnapshot& snapshot, int64_t now_us) const {
   snapshot.counters = counters_;
   snapshot.last_cue = last_cue_;
   snapshot.last_cue_us = last_cue_us_;
+  snapshot.last_cue_duration_us = last_cue_duration_us_;
+  const vision::TargetParams& t = pipeline_.analyzer().target().params();
+  snapshot.target_colour = {t.y_min, t.y_max, t.u_min, t.u_max, t.v_min, t.v_max};
   snapshot.source_width = source_.info().width;
   snapshot.source_height = source_.info().height;
 }
@@ -270,7 +274,25 @@ void Loop::PublishIdle(int64_t now_us) {
 void Loop::ServeCommands(int64_t now_us) {
   Command c;
   while (commands_.Pop(c)) Serve(c, now_us);
-  while (page_sink_.queue.Pop(c)) Serve(c, now_us);
+  PageRequest r;
+  while (page_sink_.queue.Pop(r)) ServePage(r, now_us);
+}
+
+void Loop::ServePage(const PageRequest& r, int64_t now_us) {
+  switch (r.kind) {
+    case PageRequest::Kind::kCommand:
+      Serve(r.command, now_us);
+      return;
+    case PageRequest::Kind::kPlayState:
+      ++counters_.commands;
+      Submit(ring_.OnPlayState(r.state, now_us), now_us);
+      return;
+    case PageRequest::Kind::kTargetColour:
+      // Between frames, on the loop thread: the next frame's colour test uses the new bounds.
+      ++counters_.commands;
+      if (r.colour.valid()) pipeline_.SetTargetColour(r.colour);
+      return;
+  }
 }
 
 void Loop::Serve(Command c, int64_t now_us) {
@@ -288,6 +310,7 @@ void Loop::Serve(Command c, int64_t now_us) {
       ++counters_.cues;
       last_cue_ = static_cast<Cue>(pulse.cue);
       last_cue_us_ = now_us;
+      last_cue_duration_us_ = pulse.DurationUs();
     }
     return;
   }

@@ -39,6 +39,17 @@ void Pipeline::SetMode(Mode mode) {
                   ToolOrigin{config_.vision.tool.hand, config_.vision.tool.entry}, width_, height_);
 }
 
+void Pipeline::SetTargetColour(const vision::ColourRange& colour) {
+  analyzer_.SetTargetColour(colour);
+  vision::TargetParams& t = config_.vision.target;
+  t.y_min = colour.y_min;
+  t.y_max = colour.y_max;
+  t.u_min = colour.u_min;
+  t.u_max = colour.u_max;
+  t.v_min = colour.v_min;
+  t.v_max = colour.v_max;
+}
+
 void Pipeline::Reset() {
   analyzer_.Reset();
   SetMode(config_.guidance.mode);  // a fresh policy in the current mode: one place makes it

@@ -235,6 +235,12 @@ Outgoing RingState::OnCommand(Command command, int64_t t_us) {
   return out;
 }
 
+Outgoing RingState::OnPlayState(Cue state, int64_t t_us) {
+  Outgoing out;
+  if (IsStateCue(state)) AddState(out, state, t_us);
+  return out;
+}
+
 Outgoing RingState::OnTactorsBack(int64_t t_us) {
   Outgoing out;
   AddState(out, Cue::kFault, t_us);

@@ -179,6 +179,9 @@ void StartWeb(const Config& config, const drivers::SourceInfo& info, Loop& loop,
   o.view_token = config.web.view_token;
   o.stream_fps = config.web.stream_fps;
   o.log = log;
+  o.profile = config.wearer.profile;
+  o.target_min_area = config.vision.target.min_area;
+  o.target_max_area = config.vision.target.max_area;
   Result<std::unique_ptr<WebServer>> started = WebServer::Start(o, *mailbox, loop.page_commands());
   if (!started.ok()) {
     mailbox.reset();
@@ -349,9 +352,9 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
                    opened_button.status().message().c_str());
     }
   }
-  // The server stops when it goes out of scope, after the outputs are written: civetweb's stop
-  // takes up to 2 s (its master thread's poll), and the lines are off before (Run() returns with
-  // them off). Declared after the mailbox, so it stops before the mailbox goes.
+  // The server stops when it goes out of scope, after the outputs are written (Stop() wakes
+  // civetweb's master thread, so it takes about 0.1 s), and the lines are off before (Run()
+  // returns with them off). Declared after the mailbox, so it stops before the mailbox goes.
   std::unique_ptr<FrameMailbox> mailbox;
   std::unique_ptr<WebServer> web;
   if (config.web.enabled) StartWeb(config, info, *loop, options.log, mailbox, web);

@@ -60,6 +60,13 @@ Status WriteFileAtomically(const std::string& path, const std::string& text) {
 Status UpdateWearerProfile(const std::string& path, std::string_view table,
                            std::span<const std::pair<std::string_view, int64_t>> values,
                            std::string_view marker, const std::string& comment_lines) {
+  return UpdateWearerProfile(path, table, values, {}, marker, comment_lines);
+}
+
+Status UpdateWearerProfile(const std::string& path, std::string_view table,
+                           std::span<const std::pair<std::string_view, int64_t>> values,
+                           std::span<const std::pair<std::string_view, bool>> flags,
+                           std::string_view marker, const std::string& comment_lines) {
   toml::table root;
   std::string comments;
   std::error_code ec;
@@ -91,6 +98,7 @@ Status UpdateWearerProfile(const std::string& path, std::string_view table,
   if (root.get(table) == nullptr) root.insert(table, toml::table{});
   toml::table& section = *root.get_as<toml::table>(table);
   for (const auto& [key, value] : values) section.insert_or_assign(key, value);
+  for (const auto& [key, value] : flags) section.insert_or_assign(key, value);
 
   std::ostringstream body;
   body << root;

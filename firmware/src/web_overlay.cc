@@ -1,12 +1,14 @@
 // The setup page's drawing and JPEG encoding (web.h). Drawn by hand on the page's own RGB
-// buffer: the board build has no OpenCV imgcodecs or highgui, and the page needs only a cross, a
-// circle and an arrow.
+// buffer: the board build has no OpenCV imgcodecs or highgui, and the page needs only a tint, a
+// cross, circles and an arrow. No text: the board has no font, and the page prints the state
+// (the contact verdict, counters, cues) beside the view in the browser's own.
 #include <turbojpeg.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
+#include "fs/firmware/ring_geometry.h"
 #include "fs/firmware/web.h"
 
 namespace fs::firmware {
@@ -19,6 +21,10 @@ struct Rgb {
 constexpr Rgb kTipColour{0, 255, 0};
 constexpr Rgb kTargetColour{255, 40, 40};
 constexpr Rgb kCueColour{255, 220, 0};
+constexpr Rgb kTactorOn{255, 140, 0};
+constexpr Rgb kTactorOff{160, 160, 160};
+constexpr Rgb kMaskTint{255, 0, 0};
+constexpr int kTintShare = 45;  // % of the tint over the picture: the food stays visible
 // A cue older than this is not drawn: guidance repeats well within it (guidance.repeat_ms).
 constexpr int64_t kCueShownUs = 1'000'000;
 
@@ -44,6 +50,22 @@ class Canvas {
       Dot(x, y + 1, c);
     }
   }
+  void Disc(int cx, int cy, int r, Rgb c) {
+    for (int y = -r; y <= r; ++y) {
+      for (int x = -r; x <= r; ++x) {
+        if (x * x + y * y <= r * r) Dot(cx + x, cy + y, c);
+      }
+    }
+  }
+  void Darken(int x0, int y0, int x1, int y1) {
+    for (int y = std::max(y0, 0); y < std::min(y1, h_); ++y) {
+      for (int x = std::max(x0, 0); x < std::min(x1, w_); ++x) {
+        uint8_t* p =
+            rgb_ + (static_cast<size_t>(y) * static_cast<size_t>(w_) + static_cast<size_t>(x)) * 3;
+        for (int c = 0; c < 3; ++c) p[c] = static_cast<uint8_t>(p[c] * 2 / 5);
+      }
+    }
+  }
   void Circle(int cx, int cy, int r, Rgb c) {
     const int n = std::max(16, 8 * r);
     for (int i = 0; i < n; ++i) {
@@ -60,13 +82,66 @@ class Canvas {
   int w_, h_;
 };
 
+// The panel's side: a quarter of the view's shorter side.
+int PanelSide(const LoopSnapshot& s) { return std::max(24, std::min(s.width, s.height) / 4); }
+
+bool InRange(uint8_t value, uint8_t lo, uint8_t hi) { return value >= lo && value <= hi; }
+
 }  // namespace
 
-void DrawOverlay(const LoopSnapshot& s, const uint8_t* luma, uint8_t* rgb) {
+TactorDisc TactorDiscOf(const LoopSnapshot& s, int line) {
+  const int side = PanelSide(s);
+  const int cx = s.width - side / 2 - 2, cy = s.height - side / 2 - 2;
+  const Vec2 d = TactorVector(static_cast<Tactor>(line));  // ring order: up right down left
+  const int reach = side * 3 / 10;
+  return {cx + static_cast<int>(std::lround(d.x * reach)),
+          cy + static_cast<int>(std::lround(d.y * reach)), std::max(3, side / 9)};
+}
+
+void DrawOverlay(const LoopSnapshot& s, const uint8_t* luma, const uint8_t* u, const uint8_t* v,
+                 uint8_t* rgb) {
   const size_t pixels = static_cast<size_t>(s.width) * static_cast<size_t>(s.height);
   for (size_t i = 0; i < pixels; ++i) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = luma[i];
   if (!s.has_frame) return;
+  if (u != nullptr && v != nullptr && s.target_colour.valid()) {
+    // The colour test the loop runs (target.y_min .. v_max), on the view's own 4:2:0 planes:
+    // what would count as target, so the fitter sees whether tonight's plate passes.
+    const vision::ColourRange& t = s.target_colour;
+    const int cw = (s.width + 1) / 2;
+    for (int y = 0; y < s.height; ++y) {
+      for (int x = 0; x < s.width; ++x) {
+        const size_t i =
+            static_cast<size_t>(y) * static_cast<size_t>(s.width) + static_cast<size_t>(x);
+        const size_t c =
+            static_cast<size_t>(y / 2) * static_cast<size_t>(cw) + static_cast<size_t>(x / 2);
+        if (!InRange(luma[i], t.y_min, t.y_max) || !InRange(u[c], t.u_min, t.u_max) ||
+            !InRange(v[c], t.v_min, t.v_max)) {
+          continue;
+        }
+        uint8_t* p = rgb + 3 * i;
+        p[0] = static_cast<uint8_t>((p[0] * (100 - kTintShare) + kMaskTint.r * kTintShare) / 100);
+        p[1] = static_cast<uint8_t>((p[1] * (100 - kTintShare) + kMaskTint.g * kTintShare) / 100);
+        p[2] = static_cast<uint8_t>((p[2] * (100 - kTintShare) + kMaskTint.b * kTintShare) / 100);
+      }
+    }
+  }
   Canvas canvas(rgb, s.width, s.height);
+  {
+    // The tactor diagram: which line is on (a cue or the fitter's pulse still playing).
+    const int side = PanelSide(s);
+    canvas.Darken(s.width - side - 4, s.height - side - 4, s.width, s.height);
+    const int lit = LineOf(s.last_cue);
+    const bool playing = lit >= 0 && s.last_cue_us >= 0 &&
+                         s.t_us - s.last_cue_us < std::max<int64_t>(s.last_cue_duration_us, 1);
+    for (int line = 0; line < kTactorCount; ++line) {
+      const TactorDisc d = TactorDiscOf(s, line);
+      if (playing && line == lit) {
+        canvas.Disc(d.x, d.y, d.r, kTactorOn);
+      } else {
+        canvas.Circle(d.x, d.y, d.r, kTactorOff);
+      }
+    }
+  }
   const int scale = std::max(s.scale, 1);
   const int arm = std::max(4, s.width / 40);
   if (s.record.tool != vision::ToolState::kNone && s.record.tip.x >= 0) {

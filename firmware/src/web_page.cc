@@ -1,7 +1,8 @@
 // The setup page: plain HTML and a little JavaScript, no framework, sized for a phone. The live
 // view is /stream (MJPEG) where the browser shows it, else /frame.jpg refreshed; the state is
 // /state.json once a second; the buttons POST /action with the token typed once (kept in the
-// tab's sessionStorage, never in a cookie) or given as ?token= in the address.
+// tab's sessionStorage, never in a cookie) or given as ?token= in the address. A tap on the
+// view learns the target's colour there (action=learn at the tap, in view pixels).
 #include "web_page.h"
 
 namespace fs::firmware {
@@ -18,9 +19,11 @@ button{font-size:1.1em;padding:0.6em 0.9em;margin:0.2em;min-width:5em}
 .pad button{margin:0}
 pre{background:#f4f4f4;padding:0.5em;overflow-x:auto;font-size:0.85em}
 #msg{min-height:1.3em;font-weight:bold}
+#view{cursor:crosshair}
+select{font-size:1.1em}
 </style></head><body>
 <h1>FingerSight setup</h1>
-<img id="view" alt="live view: the camera's picture with the tip (green cross), the target (red circle) and the cue (yellow arrow)">
+<img id="view" alt="live view: the camera's picture with what passes the target's colour test tinted red, the tip (green cross), the target (red circle), the cue (yellow arrow) and the tactors (bottom right, orange while on)">
 <p id="summary">waiting for the ring...</p>
 <h2>Tactor test</h2>
 <div class="pad">
@@ -31,6 +34,16 @@ pre{background:#f4f4f4;padding:0.5em;overflow-x:auto;font-size:0.85em}
 <h2>Guidance</h2>
 <button data-action="pause">Pause</button><button data-action="resume">Resume</button>
 <button data-action="mode" data-mode="tool">Tool mode</button><button data-action="mode" data-mode="reach">Reach mode</button>
+<h2>State patterns</h2>
+<div id="states"></div>
+<h2>Target colour</h2>
+<p>Hold the wearer's food in view and tap it on the picture.</p>
+<p id="colour">no colour learnt yet</p>
+<button data-action="colour_use">Use now</button><button data-action="colour_save">Save to profile</button>
+<h2>Camera mounting</h2>
+<label>Rotation <select id="rotation"><option>0</option><option>90</option><option>180</option><option>270</option></select></label>
+<label><input type="checkbox" id="mirror"> mirrored</label>
+<button data-action="mounting">Save to profile</button>
 <p><label>Token <input id="token" size="34" autocomplete="off"></label></p>
 <p id="msg"></p>
 <details><summary>State</summary><pre id="state"></pre></details>
@@ -65,17 +78,42 @@ async function state() {
   } catch (e) { msg.textContent = "no answer from the ring"; }
 }
 setInterval(state, 1000); state();
+const states = ["ready", "camera_lost", "camera_back", "tool_found", "tool_lost", "paused",
+                "resumed", "mode_tool", "mode_reach", "fault"];
+for (const name of states) {
+  const b = document.createElement("button");
+  b.dataset.action = "state"; b.dataset.state = name; b.textContent = name.replace("_", " ");
+  document.getElementById("states").appendChild(b);
+}
+async function act(fields) {
+  const r = await fetch("/action", {method: "POST", body: new URLSearchParams(fields),
+    headers: {"X-FingerSight-Token": tokenBox.value.trim()}});
+  const text = await r.text();
+  msg.textContent = r.ok ? "done: " + JSON.parse(text).command : r.status + ": " + text;
+  state();
+  return r.ok ? JSON.parse(text) : null;
+}
 for (const b of document.querySelectorAll("button[data-action]")) {
-  b.onclick = async () => {
-    const body = new URLSearchParams({action: b.dataset.action});
-    if (b.dataset.tactor) body.set("tactor", b.dataset.tactor);
-    if (b.dataset.mode) body.set("mode", b.dataset.mode);
-    const r = await fetch("/action", {method: "POST", body: body,
-      headers: {"X-FingerSight-Token": tokenBox.value.trim()}});
-    msg.textContent = r.ok ? "sent: " + (await r.json()).command : r.status + ": " + (await r.text());
-    state();
+  b.onclick = () => {
+    const f = {action: b.dataset.action};
+    for (const k of ["tactor", "mode", "state"]) if (b.dataset[k]) f[k] = b.dataset[k];
+    if (f.action === "mounting") {
+      f.rotation = document.getElementById("rotation").value;
+      f.mirror = document.getElementById("mirror").checked ? "true" : "false";
+    }
+    act(f);
   };
 }
+img.onclick = async (e) => {
+  // The tap in the view's own pixels (the picture is scaled to the screen).
+  const x = Math.floor(e.offsetX * img.naturalWidth / img.clientWidth);
+  const y = Math.floor(e.offsetY * img.naturalHeight / img.clientHeight);
+  const c = await act({action: "learn", x: x, y: y});
+  if (c) document.getElementById("colour").textContent =
+    "learnt at (" + x + ", " + y + "): y " + c.y.join("..") + ", u " + c.u.join("..") +
+    ", v " + c.v.join("..") + "; the food " + c.area_px + " px, of its colour elsewhere " +
+    c.elsewhere_px + " px" + (c.warning ? " - " + c.warning : "");
+};
 </script></body></html>
 )html";
 

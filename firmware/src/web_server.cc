@@ -13,8 +13,10 @@
 #include <arpa/inet.h>
 #include <civetweb.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <sys/random.h>
 #include <sys/resource.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -31,7 +33,9 @@
 #include <vector>
 
 #include "fs/firmware/clock.h"
+#include "fs/firmware/wearer_profile.h"
 #include "fs/firmware/web.h"
+#include "fs/vision/colour_learn.h"
 #include "web_page.h"
 
 namespace fs::firmware {
@@ -42,6 +46,11 @@ constexpr int kWorkerThreads = kMaxStreams + 2;    // streams never starve the p
 constexpr int kWebNice = 10;                       // below the loop (the unit runs it at -5)
 constexpr int64_t kStreamKeepaliveUs = 1'000'000;  // a still scene is re-sent this often
 constexpr const char* kBoundary = "fingersightframe";
+// The profile's comment lines: the colour as `calibrate --colour` writes it (the same keys, so
+// the same writer's line), the mounting as the page's own.
+constexpr std::string_view kColourMarker = "# fingersight calibrate --colour:";
+constexpr std::string_view kMountingMarker = "# fingersight setup page (mounting):";
+constexpr int64_t kStopWakeUs = 20'000;  // Stop(): a wake-up connection this often
 
 // The message civetweb logged while mg_start ran on this thread (why it could not listen).
 thread_local std::string g_start_error;
@@ -69,16 +78,22 @@ bool SameToken(std::string_view a, std::string_view b) {
 }  // namespace
 
 struct WebServer::Impl {
-  Impl(const WebOptions& o, FrameMailbox& m, CommandSink& c)
+  Impl(const WebOptions& o, FrameMailbox& m, PageSink& c)
       : options(o), mailbox(m), commands(c), tokens(o.action_burst) {
     if (!options.now_us) options.now_us = [] { return MonotonicUs(); };
     luma.resize(mailbox.image_bytes());
+    view_u.resize(mailbox.chroma_bytes());
+    view_v.resize(mailbox.chroma_bytes());
     rgb.resize(mailbox.image_bytes() * 3);
+    learn_luma.resize(mailbox.image_bytes());
+    learn_u.resize(mailbox.chroma_bytes());
+    learn_v.resize(mailbox.chroma_bytes());
+    learn_scratch.resize(vision::ColourLearnBytesNeeded(mailbox.width(), mailbox.height()));
   }
 
   WebOptions options;
   FrameMailbox& mailbox;
-  CommandSink& commands;
+  PageSink& commands;
   mg_context* ctx = nullptr;
   std::atomic<bool> stopping{false};
   std::atomic<int> streams{0};
@@ -87,7 +102,7 @@ struct WebServer::Impl {
   // viewer of one publication shares one encode.
   std::mutex read_mutex;
   LoopSnapshot snapshot;
-  std::vector<uint8_t> luma;
+  std::vector<uint8_t> luma, view_u, view_v;
   std::vector<uint8_t> rgb;
   std::string jpeg;
   uint64_t jpeg_sequence = 0;
@@ -97,7 +112,15 @@ struct WebServer::Impl {
   double tokens;
   int64_t refilled_us = -1;
 
-  std::atomic<uint64_t> requests{0}, refused{0}, actions{0}, frames_encoded{0};
+  // The colour learner's view and scratch (start-up sized), and its last result; under
+  // action_mutex like every action.
+  std::vector<uint8_t> learn_luma, learn_u, learn_v;
+  std::vector<std::byte> learn_scratch;
+  vision::LearntColour learnt;
+  bool have_learnt = false;
+  vision::Point learnt_at;  // view pixels
+
+  std::atomic<uint64_t> requests{0}, refused{0}, actions{0}, frames_encoded{0}, stop_wakeups{0};
 
   // Handlers.
   int Handle(mg_connection* conn);
@@ -106,6 +129,14 @@ struct WebServer::Impl {
   int Stream(mg_connection* conn, const mg_request_info* ri);
   int State(mg_connection* conn);
   int Action(mg_connection* conn, const mg_request_info* ri);
+  // The colour and mounting actions (under action_mutex, the token checked).
+  int Learn(mg_connection* conn, const mg_request_info* ri, std::string_view form);
+  int ColourUse(mg_connection* conn, const mg_request_info* ri, bool save);
+  int Mounting(mg_connection* conn, const mg_request_info* ri, std::string_view form);
+  int Done(mg_connection* conn, const std::string& command, nlohmann::json extra = {});
+  // A connection to our own listening port: civetweb's master thread wakes from poll() and sees
+  // the stop flag.
+  void WakeMaster(int port);
 
   // Every answer closes its connection (enable_keep_alive no): a worker is never held by an
   // idle phone.
@@ -132,8 +163,14 @@ const char* StatusText(int status) {
       return "Method Not Allowed";
     case 413:
       return "Payload Too Large";
+    case 409:
+      return "Conflict";
+    case 422:
+      return "Unprocessable Content";
     case 429:
       return "Too Many Requests";
+    case 500:
+      return "Internal Server Error";
     case 503:
       return "Service Unavailable";
   }
@@ -213,9 +250,9 @@ std::string WebServer::Impl::TokenOf(mg_connection* conn, const mg_request_info*
 
 bool WebServer::Impl::NewestJpeg(std::string& out, uint64_t& sequence) {
   std::lock_guard<std::mutex> lock(read_mutex);
-  if (!mailbox.ReadNewest(snapshot, luma)) return false;
+  if (!mailbox.ReadNewest(snapshot, luma, view_u, view_v)) return false;
   if (snapshot.sequence != jpeg_sequence) {
-    DrawOverlay(snapshot, luma.data(), rgb.data());
+    DrawOverlay(snapshot, luma.data(), view_u.data(), view_v.data(), rgb.data());
     if (!EncodeJpeg(rgb.data(), snapshot.width, snapshot.height, jpeg)) return false;
     jpeg_sequence = snapshot.sequence;
     ++frames_encoded;
@@ -353,6 +390,9 @@ int WebServer::Impl::State(mg_connection* conn) {
   } else {
     j["frame"] = nullptr;
   }
+  const vision::ColourRange& t = s.target_colour;
+  j["target_colour"] = {
+      {"y", {t.y_min, t.y_max}}, {"u", {t.u_min, t.u_max}}, {"v", {t.v_min, t.v_max}}};
   j["camera"] = {{"width", s.source_width}, {"height", s.source_height}};
   j["view"] = {{"width", mailbox.width()}, {"height", mailbox.height()}};
   return Send(conn, 200, "application/json", j.dump());
@@ -385,9 +425,32 @@ int WebServer::Impl::Action(mg_connection* conn, const mg_request_info* ri) {
   char action[16] = {}, arg[16] = {};
   if (mg_get_var(body, got, "action", action, sizeof action) <= 0) {
     return Refuse(conn, ri, 400,
-                  "no action= (pulse, pause, resume or mode) in an x-www-form-urlencoded body");
+                  "no action= (pulse, pause, resume, mode, state, learn, colour_use, "
+                  "colour_save or mounting) in an x-www-form-urlencoded body");
   }
   const std::string_view a(action);
+  if (a == "learn") return Learn(conn, ri, form);
+  if (a == "colour_use") return ColourUse(conn, ri, /*save=*/false);
+  if (a == "colour_save") return ColourUse(conn, ri, /*save=*/true);
+  if (a == "mounting") return Mounting(conn, ri, form);
+  if (a == "state") {
+    if (mg_get_var(body, got, "state", arg, sizeof arg) <= 0) {
+      return Refuse(conn, ri, 400, "action=state needs state= (ready, camera_lost, ...)");
+    }
+    Cue state = Cue::kNone;
+    for (Cue c : kStateCues) {
+      if (std::string_view(CueName(c)) == arg) state = c;
+    }
+    if (state == Cue::kNone) {
+      return Refuse(conn, ri, 400,
+                    "state= takes ready, camera_lost, camera_back, tool_found, tool_lost, paused, "
+                    "resumed, mode_tool, mode_reach or fault");
+    }
+    if (!commands.PlayState(state)) {
+      return Refuse(conn, ri, 503, "the loop's command queue is full: try again in a moment");
+    }
+    return Done(conn, std::string("play ") + CueName(state));
+  }
   Command command;
   if (a == "pulse") {
     if (mg_get_var(body, got, "tactor", arg, sizeof arg) <= 0) {
@@ -420,35 +483,209 @@ int WebServer::Impl::Action(mg_connection* conn, const mg_request_info* ri) {
     else
       return Refuse(conn, ri, 400, "mode= takes tool or reach");
   } else {
-    return Refuse(conn, ri, 400, "action= takes pulse, pause, resume or mode");
+    return Refuse(conn, ri, 400,
+                  "action= takes pulse, pause, resume, mode, state, learn, colour_use, "
+                  "colour_save or mounting");
   }
   if (!commands.Post(command)) {
     return Refuse(conn, ri, 503, "the loop's command queue is full: try again in a moment");
   }
+  return Done(conn, CommandName(command));
+}
+
+int WebServer::Impl::Done(mg_connection* conn, const std::string& command, nlohmann::json extra) {
   ++actions;
-  return Send(conn, 200, "application/json",
-              nlohmann::json{{"ok", true}, {"command", CommandName(command)}}.dump());
+  nlohmann::json j = extra.is_object() ? std::move(extra) : nlohmann::json::object();
+  j["ok"] = true;
+  j["command"] = command;
+  return Send(conn, 200, "application/json", j.dump());
+}
+
+namespace {
+
+// A whole number form field in [lo, hi]; false when missing or not one.
+bool IntField(std::string_view form, const char* name, int lo, int hi, int& out) {
+  char text[12] = {};
+  if (mg_get_var(form.data(), form.size(), name, text, sizeof text) <= 0) return false;
+  char* end = nullptr;
+  const long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || v < lo || v > hi) return false;
+  out = static_cast<int>(v);
+  return true;
+}
+
+}  // namespace
+
+int WebServer::Impl::Learn(mg_connection* conn, const mg_request_info* ri, std::string_view form) {
+  const int w = mailbox.width(), h = mailbox.height();
+  int x = 0, y = 0;
+  if (!IntField(form, "x", 0, w - 1, x) || !IntField(form, "y", 0, h - 1, y)) {
+    return Refuse(conn, ri, 400,
+                  "action=learn needs x= and y=, a point of the " + std::to_string(w) + "x" +
+                      std::to_string(h) + " view (tap the target on the live view)");
+  }
+  LoopSnapshot s;
+  {
+    std::lock_guard<std::mutex> lock(read_mutex);
+    if (!mailbox.ReadNewest(s, learn_luma, learn_u, learn_v)) {
+      return Refuse(conn, ri, 503, "no frame published yet (is the camera delivering?)");
+    }
+  }
+  // The view is a 4:2:0 frame of its own (frame_mailbox.h): learnt on it, areas in view pixels.
+  const vision::YuvView view{
+      {learn_luma.data(), w, h, w}, learn_u.data(), learn_v.data(), mailbox.chroma_width(), 1};
+  vision::ColourLearnParams params;
+  params.min_area = options.target_min_area;
+  if (options.target_max_area > 0) params.max_area = options.target_max_area;
+  const vision::LearntColour c = vision::LearnColour(view, {x, y}, params, learn_scratch);
+  if (!c.ok()) {
+    return Refuse(conn, ri, 422,
+                  "no colour learnt at (" + std::to_string(x) + ", " + std::to_string(y) +
+                      "): " + vision::Describe(c.error) +
+                      " (tap the food itself, held close enough to fill a thumbnail, on a plate "
+                      "of another colour)");
+  }
+  learnt = c;
+  have_learnt = true;
+  learnt_at = {x, y};
+  const int px = s.scale * s.scale;  // view pixels to camera pixels
+  nlohmann::json j{{"y", {c.y_min, c.y_max}}, {"u", {c.u_min, c.u_max}},
+                   {"v", {c.v_min, c.v_max}}, {"at", {x, y}},
+                   {"area_px", c.area * px},  {"elsewhere_px", c.elsewhere * px}};
+  j["warning"] = c.elsewhere > c.area / 2
+                     ? "much else in view has this colour; the ring may take it for the target "
+                       "(learn it on a plate of another colour)"
+                     : "";
+  return Done(conn, "learn", std::move(j));
+}
+
+int WebServer::Impl::ColourUse(mg_connection* conn, const mg_request_info* ri, bool save) {
+  if (!have_learnt) {
+    return Refuse(conn, ri, 409, "no colour learnt yet: tap the target on the live view first");
+  }
+  const vision::LearntColour& c = learnt;
+  if (save) {
+    if (options.profile.empty()) {
+      return Refuse(conn, ri, 409,
+                    "no wearer profile to save into: set wearer.profile in the config (a TOML "
+                    "file the service user may write)");
+    }
+    const std::pair<std::string_view, int64_t> values[] = {{"y_min", c.y_min}, {"y_max", c.y_max},
+                                                           {"u_min", c.u_min}, {"u_max", c.u_max},
+                                                           {"v_min", c.v_min}, {"v_max", c.v_max}};
+    const std::string line =
+        std::string(kColourMarker) + " target.y_min .. v_max, learnt on the setup page at (" +
+        std::to_string(learnt_at.x) + ", " + std::to_string(learnt_at.y) + ") of the view\n";
+    if (Status st = UpdateWearerProfile(options.profile, "target", values, kColourMarker, line);
+        !st.ok()) {
+      return Refuse(conn, ri, 500, st.message());
+    }
+  }
+  const vision::ColourRange range{c.y_min, c.y_max, c.u_min, c.u_max, c.v_min, c.v_max};
+  if (!commands.SetTargetColour(range)) {
+    if (save) {
+      return Done(conn, "colour saved", {{"profile", options.profile}, {"live", false}});
+    }
+    return Refuse(conn, ri, 503, "the loop's command queue is full: try again in a moment");
+  }
+  if (save) return Done(conn, "colour saved", {{"profile", options.profile}, {"live", true}});
+  return Done(conn, "colour used", {{"live", true}});
+}
+
+int WebServer::Impl::Mounting(mg_connection* conn, const mg_request_info* ri,
+                              std::string_view form) {
+  int rotation = -1;
+  char mirror[8] = {};
+  if (!IntField(form, "rotation", 0, 270, rotation) || rotation % 90 != 0 ||
+      mg_get_var(form.data(), form.size(), "mirror", mirror, sizeof mirror) <= 0 ||
+      (std::string_view(mirror) != "true" && std::string_view(mirror) != "false")) {
+    return Refuse(conn, ri, 400,
+                  "action=mounting needs rotation=0|90|180|270 and mirror=true|false");
+  }
+  if (options.profile.empty()) {
+    return Refuse(conn, ri, 409,
+                  "no wearer profile to save into: set wearer.profile in the config (a TOML file "
+                  "the service user may write)");
+  }
+  const bool mirrored = std::string_view(mirror) == "true";
+  const std::pair<std::string_view, int64_t> values[] = {{"rotation", rotation}};
+  const std::pair<std::string_view, bool> flags[] = {{"mirror", mirrored}};
+  const std::string line = std::string(kMountingMarker) +
+                           " guidance.rotation and guidance.mirror, set on the setup page\n";
+  if (Status st =
+          UpdateWearerProfile(options.profile, "guidance", values, flags, kMountingMarker, line);
+      !st.ok()) {
+    return Refuse(conn, ri, 500, st.message());
+  }
+  return Done(conn, "mounting saved",
+              {{"profile", options.profile},
+               {"rotation", rotation},
+               {"mirror", mirrored},
+               {"note", "read at the next start of the ring"}});
 }
 
 WebServer::WebServer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 WebServer::~WebServer() { Stop(); }
 
+void WebServer::Impl::WakeMaster(int port) {
+  // The wildcard addresses are not connectable: their loopback stands in.
+  const bool v6 = options.address.find(':') != std::string::npos;
+  const std::string& a = options.address;
+  const char* host =
+      v6 ? (a == "::" ? "::1" : a.c_str()) : (a == "0.0.0.0" ? "127.0.0.1" : a.c_str());
+  sockaddr_storage addr{};
+  socklen_t len = 0;
+  if (v6) {
+    auto* a6 = reinterpret_cast<sockaddr_in6*>(&addr);
+    a6->sin6_family = AF_INET6;
+    a6->sin6_port = htons(static_cast<uint16_t>(port));
+    if (inet_pton(AF_INET6, host, &a6->sin6_addr) != 1) return;
+    len = sizeof *a6;
+  } else {
+    auto* a4 = reinterpret_cast<sockaddr_in*>(&addr);
+    a4->sin_family = AF_INET;
+    a4->sin_port = htons(static_cast<uint16_t>(port));
+    if (inet_pton(AF_INET, host, &a4->sin_addr) != 1) return;
+    len = sizeof *a4;
+  }
+  const int fd = ::socket(addr.ss_family, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+  if (fd < 0) return;
+  // Non-blocking: a connect in progress is enough to wake poll(); closed at once, so a worker
+  // that accepted it (before the flag was seen) reads the end and lets go.
+  (void)::connect(fd, reinterpret_cast<const sockaddr*>(&addr), len);
+  ::close(fd);
+  ++stop_wakeups;
+}
+
 void WebServer::Stop() {
   if (impl_ == nullptr || impl_->ctx == nullptr) return;
   impl_->stopping.store(true);
-  mg_stop(impl_->ctx);  // joins the workers (streams see `stopping` within 100 ms)
+  // mg_stop sets civetweb's stop flag and joins its master thread, which looks at the flag only
+  // between poll()s of up to 2 s (SOCKET_TIMEOUT_QUANTUM, compiled into the library; no option
+  // changes it). Wake-up connections until it returns end the poll at once; the workers are
+  // joined after them (streams see `stopping` within 100 ms).
+  std::atomic<bool> stopped{false};
+  std::thread waker([this, &stopped] {
+    while (!stopped.load()) {
+      impl_->WakeMaster(port_);
+      SleepUntilUs(MonotonicUs() + kStopWakeUs);
+    }
+  });
+  mg_stop(impl_->ctx);
+  stopped.store(true);
+  waker.join();
   impl_->ctx = nullptr;
   mg_exit_library();
 }
 
 WebCounters WebServer::counters() const {
   return {impl_->requests.load(), impl_->refused.load(), impl_->actions.load(),
-          impl_->frames_encoded.load()};
+          impl_->frames_encoded.load(), impl_->stop_wakeups.load()};
 }
 
 Result<std::unique_ptr<WebServer>> WebServer::Start(const WebOptions& options,
-                                                    FrameMailbox& mailbox, CommandSink& commands) {
+                                                    FrameMailbox& mailbox, PageSink& commands) {
   if (options.token.empty()) return Status::InvalidArgument("the setup page needs a token (a bug)");
   auto impl = std::make_unique<Impl>(options, mailbox, commands);
   const bool v6 = options.address.find(':') != std::string::npos;

@@ -50,6 +50,32 @@ TEST(FrameMailbox, KeepsEveryOtherPixelOfEveryOtherRowOfAVgaFrame) {
   EXPECT_EQ(luma[320 * 3 + 5], static_cast<uint8_t>(6 + 10));  // source row 6, column 10
 }
 
+// NV12 (the Pi camera's): U and V interleaved in one plane, chroma_step 2. The view's chroma
+// sample (i, j) is the camera's (2i, 2j) at scale 2, so it lines up with the view's luma.
+TEST(FrameMailbox, KeepsTheChromaAlignedWithTheLumaForNv12) {
+  FrameMailbox m(640, 480);
+  ASSERT_EQ(m.chroma_width(), 160);
+  ASSERT_EQ(m.chroma_height(), 120);
+  std::vector<uint8_t> y(640 * 480, 0), uv(640 * 240);
+  for (int r = 0; r < 240; ++r) {
+    for (int c = 0; c < 320; ++c) {
+      uv[static_cast<size_t>(r) * 640 + 2 * c] = static_cast<uint8_t>(c);      // U: its column
+      uv[static_cast<size_t>(r) * 640 + 2 * c + 1] = static_cast<uint8_t>(r);  // V: its row
+    }
+  }
+  const vision::YuvView frame{{y.data(), 640, 480, 640}, uv.data(), uv.data() + 1, 640, 2};
+  m.Publish(LoopSnapshot{}, frame);
+  LoopSnapshot s;
+  std::vector<uint8_t> luma(m.image_bytes()), u(m.chroma_bytes()), v(m.chroma_bytes());
+  ASSERT_TRUE(m.ReadNewest(s, luma, u, v));
+  for (int j : {0, 1, 59, 119}) {
+    for (int i : {0, 1, 80, 159}) {
+      EXPECT_EQ(u[static_cast<size_t>(j) * 160 + i], static_cast<uint8_t>(2 * i)) << i << "," << j;
+      EXPECT_EQ(v[static_cast<size_t>(j) * 160 + i], static_cast<uint8_t>(2 * j)) << i << "," << j;
+    }
+  }
+}
+
 TEST(FrameMailbox, TheReaderGetsTheNewestOfManyPublications) {
   FrameMailbox box(320, 240);
   std::vector<uint8_t> y(320 * 240);

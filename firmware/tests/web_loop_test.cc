@@ -27,11 +27,12 @@ constexpr int kLeft = 3;  // fs::Tactor::kLeft; no state pattern the loop plays 
 class GreyCamera final : public drivers::FrameSource {
  public:
   static constexpr uint64_t kFrames = 300;
-  GreyCamera() : y_(kWidth * kHeight, 120), uv_(kWidth * kHeight / 4, 128) {}
+  explicit GreyCamera(uint64_t frames = kFrames)
+      : frames_(frames), y_(kWidth * kHeight, 120), uv_(kWidth * kHeight / 4, 128) {}
   const drivers::SourceInfo& info() const override { return info_; }
   const std::string& last_error() const override { return error_; }
   drivers::ReadResult Read(drivers::Frame& f) override {
-    if (n_ == kFrames) return drivers::ReadResult::kEnd;
+    if (n_ == frames_) return drivers::ReadResult::kEnd;
     SleepUntilUs(MonotonicUs() + 10'000);
     f = {};
     f.y = y_.data();
@@ -49,6 +50,7 @@ class GreyCamera final : public drivers::FrameSource {
  private:
   drivers::SourceInfo info_{"grey camera", kWidth, kHeight, 100, -1, ""};
   std::string error_;
+  uint64_t frames_;
   std::vector<uint8_t> y_, uv_;
   uint64_t n_ = 0;
 };
@@ -122,6 +124,104 @@ TEST(WebLoop, APulseAskedForOverHttpIsFeltOnThatLine) {
     if (e.line < 4) on[static_cast<size_t>(e.line)] = e.on;
   }
   EXPECT_EQ(on, (std::array<bool, 4>{}));
+}
+
+// The loop, its mailbox and the page; `act` runs (on this thread) once the loop has published a
+// frame, and the loop is stopped a second after it (whatever a slow machine made of the start:
+// a pattern asked for plays out whole).
+template <class Act>
+void RunWithPage(drivers::RecordingTactors& recorder, std::unique_ptr<Loop>& loop,
+                 std::span<PatternStart> starts, Act act) {
+  GreyCamera camera(/*frames=*/1'000'000);
+  Config config;
+  auto made = Loop::Create(config, camera, recorder, {}, starts);
+  ASSERT_TRUE(made.ok()) << made.status().message();
+  loop = std::move(made).value();
+  FrameMailbox mailbox(kWidth, kHeight);
+  loop->set_mailbox(&mailbox);
+  WebOptions o;
+  o.token = kToken;
+  o.log = nullptr;
+  auto started = WebServer::Start(o, mailbox, loop->page_commands());
+  ASSERT_TRUE(started.ok()) << started.status().message();
+  std::unique_ptr<WebServer> web = std::move(started.value());
+  std::atomic<bool> stop{false};
+  Status run;
+  std::thread loop_thread([&] { run = loop->Run({}, stop, nullptr); });
+  int64_t frames_seen = 0;
+  for (int i = 0; i < 200 && frames_seen == 0; ++i) {
+    const testing::HttpReply r = testing::Get(web->port(), "/state.json");
+    if (r.status == 200) frames_seen = nlohmann::json::parse(r.body)["counters"]["frames"];
+    if (frames_seen == 0) SleepUntilUs(MonotonicUs() + 10'000);
+  }
+  EXPECT_GT(frames_seen, 0) << "the loop published nothing";
+  act(*web);
+  SleepUntilUs(MonotonicUs() + 1'000'000);
+  stop.store(true);
+  loop_thread.join();
+  web->Stop();
+  ASSERT_TRUE(run.ok()) << run.message();
+}
+
+// "mode_reach" is left, left: the only left pulses of this run, each the state pulse long.
+TEST(WebLoop, AStatePatternAskedForOverHttpIsFeltAsTheRingPlaysIt) {
+  std::vector<drivers::Edge> storage(1 << 12);
+  drivers::RecordingTactors recorder(storage);
+  std::unique_ptr<Loop> loop;
+  std::vector<PatternStart> starts(64);
+  RunWithPage(recorder, loop, starts, [](WebServer& web) {
+    const testing::HttpReply r = testing::Post(
+        web.port(), "/action", std::string("action=state&state=mode_reach&token=") + kToken);
+    EXPECT_EQ(r.status, 200) << r.body;
+  });
+  const Config config;
+  const StateParams p = Resolved(config.state, config.guidance.pulse_ms, config.tactors.max_on_ms);
+  std::vector<int64_t> widths;
+  int64_t on_us = -1;
+  for (const drivers::Edge& e : recorder.edges()) {
+    if (e.line != kLeft) continue;
+    if (e.on) {
+      on_us = e.t_us;
+    } else if (on_us >= 0) {
+      widths.push_back(e.t_us - on_us);
+      on_us = -1;
+    }
+  }
+  ASSERT_EQ(widths.size(), 2u) << "left, left";
+  // A step's end is planned from its planned start: a step the tactor thread began late by its
+  // wake-up slack (poll_us, 1 ms) is that much shorter on the log.
+  constexpr int64_t kSlackUs = 1000;
+  for (int64_t w : widths) {
+    EXPECT_GE(w, int64_t{p.pulse_ms} * 1000 - kSlackUs);
+    EXPECT_LE(w, int64_t{config.tactors.max_on_ms} * 1000);
+  }
+  bool played = false;
+  for (const PatternStart& s : loop->pattern_starts()) {
+    played |= s.cue == static_cast<uint8_t>(Cue::kModeReach);
+  }
+  EXPECT_TRUE(played) << "the edge log names it";
+  EXPECT_EQ(loop->ring().mode(), Mode::kTool) << "playing a mode's pattern does not switch";
+}
+
+// A colour sent to the page's queue is the loop's colour test from the next frame on: the
+// loop's own publication says so.
+TEST(WebLoop, ATargetColourFromThePageIsUsedBetweenFrames) {
+  std::vector<drivers::Edge> storage(1 << 12);
+  drivers::RecordingTactors recorder(storage);
+  std::unique_ptr<Loop> loop;
+  nlohmann::json after;
+  RunWithPage(recorder, loop, {}, [&](WebServer& web) {
+    ASSERT_TRUE(loop->page_commands().SetTargetColour({10, 200, 90, 110, 180, 220}));
+    for (int i = 0; i < 200; ++i) {
+      const testing::HttpReply r = testing::Get(web.port(), "/state.json");
+      after = nlohmann::json::parse(r.body)["target_colour"];
+      if (after["v"][0] == 180) break;
+      SleepUntilUs(MonotonicUs() + 10'000);
+    }
+  });
+  EXPECT_EQ(after["y"], (std::vector<int>{10, 200}));
+  EXPECT_EQ(after["u"], (std::vector<int>{90, 110}));
+  EXPECT_EQ(after["v"], (std::vector<int>{180, 220}));
 }
 
 }  // namespace

@@ -14,9 +14,12 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "fs/firmware/config.h"
 #include "support/http_client.h"
 
 namespace fs::firmware {
@@ -32,7 +35,11 @@ constexpr int kGrey = 128;
 constexpr int kTipX = 200;  // camera pixels; the view is half that (640x480 -> 320x240)
 constexpr int kTipY = 100;
 
-class RecordingSink final : public CommandSink {
+// A red patch (camera pixels) on the grey scene: its chroma, for learning the colour.
+constexpr int kPatchX0 = 300, kPatchY0 = 200, kPatchSide = 80;
+constexpr uint8_t kPatchU = 100, kPatchV = 200, kPatchY = 90;
+
+class RecordingSink final : public PageSink {
  public:
   bool Post(Command command) override {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -40,21 +47,51 @@ class RecordingSink final : public CommandSink {
     commands_.push_back(command);
     return true;
   }
+  bool PlayState(Cue state) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (full) return false;
+    states_.push_back(state);
+    return true;
+  }
+  bool SetTargetColour(const vision::ColourRange& colour) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (full) return false;
+    colours_.push_back(colour);
+    return true;
+  }
   std::vector<Command> commands() {
     std::lock_guard<std::mutex> lock(mutex_);
     return commands_;
+  }
+  std::vector<Cue> states() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return states_;
+  }
+  std::vector<vision::ColourRange> colours() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return colours_;
   }
   bool full = false;
 
  private:
   std::mutex mutex_;
   std::vector<Command> commands_;
+  std::vector<Cue> states_;
+  std::vector<vision::ColourRange> colours_;
 };
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 class WebServerTest : public ::testing::Test {
  protected:
-  void StartServer(bool view_token = false) {
+  void StartServer(bool view_token = false, std::string profile = {}) {
     WebOptions o;
+    o.profile = std::move(profile);
     o.port = 0;
     o.token = kToken;
     o.view_token = view_token;
@@ -91,6 +128,22 @@ class WebServerTest : public ::testing::Test {
     s.last_cue = Cue::kUp;
     s.last_cue_us = 4'900'000;
     mailbox_.Publish(s, y.data(), 640);
+  }
+  // The grey scene with a red patch, as an I420 frame (chroma and all).
+  void PublishPatch() {
+    std::vector<uint8_t> y(640 * 480, kGrey), u(320 * 240, 128), v(320 * 240, 128);
+    for (int r = kPatchY0; r < kPatchY0 + kPatchSide; ++r) {
+      for (int c = kPatchX0; c < kPatchX0 + kPatchSide; ++c) {
+        y[static_cast<size_t>(r) * 640 + c] = kPatchY;
+        u[static_cast<size_t>(r / 2) * 320 + c / 2] = kPatchU;
+        v[static_cast<size_t>(r / 2) * 320 + c / 2] = kPatchV;
+      }
+    }
+    LoopSnapshot s;
+    s.has_frame = true;
+    s.state = LoopState::kRunning;
+    const vision::YuvView frame{{y.data(), 640, 480, 640}, u.data(), v.data(), 320, 1};
+    mailbox_.Publish(s, frame);
   }
   std::string Log() {
     std::fflush(log_);
@@ -269,6 +322,164 @@ TEST_F(WebServerTest, WithViewTokenTheViewNeedsTheTokenToo) {
   EXPECT_EQ(Get(port_, "/").status, 403);
   EXPECT_EQ(Get(port_, std::string("/state.json?token=") + kToken).status, 200);
   EXPECT_EQ(Get(port_, "/frame.jpg", kTokenHeader).status, 200);
+}
+
+TEST_F(WebServerTest, AStatePatternIsAskedForByItsName) {
+  StartServer();
+  EXPECT_EQ(Post(port_, "/action", "action=state&state=camera_lost", kTokenHeader).status, 200);
+  EXPECT_EQ(Post(port_, "/action", "action=state&state=mode_reach", kTokenHeader).status, 200);
+  EXPECT_EQ(Post(port_, "/action", "action=state&state=dance", kTokenHeader).status, 400);
+  EXPECT_EQ(Post(port_, "/action", "action=state", kTokenHeader).status, 400);
+  EXPECT_EQ(Post(port_, "/action", "action=state&state=ready").status, 403);
+  EXPECT_EQ(sink_.states(), (std::vector<Cue>{Cue::kCameraLost, Cue::kModeReach}));
+  EXPECT_TRUE(sink_.commands().empty());
+}
+
+// The tap is in view pixels (the 640x480 camera is shown at 320x240): the patch's middle.
+TEST_F(WebServerTest, ATapLearnsTheColourThereFromThePublishedChroma) {
+  StartServer();
+  PublishPatch();
+  const int tap_x = (kPatchX0 + kPatchSide / 2) / 2, tap_y = (kPatchY0 + kPatchSide / 2) / 2;
+  const testing::HttpReply r =
+      Post(port_, "/action",
+           "action=learn&x=" + std::to_string(tap_x) + "&y=" + std::to_string(tap_y), kTokenHeader);
+  ASSERT_EQ(r.status, 200) << r.body;
+  const nlohmann::json j = nlohmann::json::parse(r.body);
+  EXPECT_LE(j["u"][0].get<int>(), kPatchU);
+  EXPECT_GE(j["u"][1].get<int>(), kPatchU);
+  EXPECT_LE(j["v"][0].get<int>(), kPatchV);
+  EXPECT_GE(j["v"][1].get<int>(), kPatchV);
+  EXPECT_LE(j["y"][0].get<int>(), kPatchY);
+  EXPECT_GE(j["y"][1].get<int>(), kPatchY);
+  EXPECT_GT(j["v"][0].get<int>(), 128) << "the grey around it is not in the range";
+  // In camera pixels: the patch, within the edge of one chroma sample at the view's scale.
+  EXPECT_NEAR(j["area_px"].get<int>(), kPatchSide * kPatchSide, 4 * kPatchSide * 4);
+  EXPECT_EQ(j["elsewhere_px"], 0);
+  // Used live: the same six bounds to the loop.
+  EXPECT_EQ(Post(port_, "/action", "action=colour_use", kTokenHeader).status, 200);
+  ASSERT_EQ(sink_.colours().size(), 1u);
+  EXPECT_EQ(sink_.colours()[0].v_min, j["v"][0].get<int>());
+  // On the grey: refused with the reason, and nothing new to use.
+  const testing::HttpReply grey = Post(port_, "/action", "action=learn&x=20&y=20", kTokenHeader);
+  EXPECT_EQ(grey.status, 422);
+  EXPECT_NE(grey.body.find("no colour learnt at (20, 20)"), std::string::npos) << grey.body;
+  EXPECT_EQ(Post(port_, "/action", "action=learn&x=320&y=5", kTokenHeader).status, 400);
+  EXPECT_EQ(Post(port_, "/action", "action=learn&x=1", kTokenHeader).status, 400);
+}
+
+TEST_F(WebServerTest, SavingWithoutAProfileIsAConflictThatNamesTheKey) {
+  StartServer();
+  EXPECT_EQ(Post(port_, "/action", "action=colour_save", kTokenHeader).status, 409);  // none yet
+  PublishPatch();
+  ASSERT_EQ(Post(port_, "/action", "action=learn&x=170&y=120", kTokenHeader).status, 200);
+  const testing::HttpReply r = Post(port_, "/action", "action=colour_save", kTokenHeader);
+  EXPECT_EQ(r.status, 409);
+  EXPECT_NE(r.body.find("set wearer.profile"), std::string::npos) << r.body;
+  const testing::HttpReply m =
+      Post(port_, "/action", "action=mounting&rotation=90&mirror=true", kTokenHeader);
+  EXPECT_EQ(m.status, 409);
+}
+
+// The profile as `calibrate --colour` and the runtime read it: LoadConfigFile takes the saved
+// keys, and the keys already there stay.
+TEST_F(WebServerTest, SaveWritesTheColourAndTheMountingIntoTheWearerProfile) {
+  const auto profile = std::filesystem::temp_directory_path() /
+                       ("fs_web_profile_" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream f(profile);
+    f << "# the wearer's\n[guidance]\npulse_ms = 120\n";
+  }
+  StartServer(false, profile.string());
+  PublishPatch();
+  const testing::HttpReply learnt =
+      Post(port_, "/action", "action=learn&x=170&y=120", kTokenHeader);
+  ASSERT_EQ(learnt.status, 200) << learnt.body;
+  const nlohmann::json j = nlohmann::json::parse(learnt.body);
+  ASSERT_EQ(Post(port_, "/action", "action=colour_save", kTokenHeader).status, 200);
+  ASSERT_EQ(sink_.colours().size(), 1u) << "saved and used live";
+  ASSERT_EQ(Post(port_, "/action", "action=mounting&rotation=270&mirror=true", kTokenHeader).status,
+            200);
+  EXPECT_EQ(Post(port_, "/action", "action=mounting&rotation=45&mirror=true", kTokenHeader).status,
+            400);
+  EXPECT_EQ(Post(port_, "/action", "action=mounting&rotation=90&mirror=yes", kTokenHeader).status,
+            400);
+  Config config;
+  const Status loaded = LoadConfigFile(config, profile.string());
+  ASSERT_TRUE(loaded.ok()) << loaded.message() << "\n" << ReadFile(profile);
+  EXPECT_EQ(config.vision.target.v_min, j["v"][0].get<int>());
+  EXPECT_EQ(config.vision.target.u_max, j["u"][1].get<int>());
+  EXPECT_EQ(config.guidance.rotation, 270);
+  EXPECT_TRUE(config.guidance.mirror);
+  EXPECT_EQ(config.guidance.pulse_ms, 120);
+  EXPECT_NE(ReadFile(profile).find("# the wearer's"), std::string::npos);
+  std::filesystem::remove(profile);
+}
+
+// civetweb's master thread looks at its stop flag between 2 s polls; Stop() wakes it with
+// connections to its own port. Counted, not timed: mg_stop returned within a few wake-ups (20 ms
+// apart; an unwoken poll would take about a hundred), and the open stream was ended.
+TEST_F(WebServerTest, StopEndsAnOpenStreamAfterAFewWakeUps) {
+  StartServer();
+  PublishScene();
+  testing::HttpReply stream;
+  std::thread viewer(
+      [&] { stream = SendRaw(port_, "GET /stream HTTP/1.1\r\nHost: x\r\n\r\n", 1 << 22, 20000); });
+  for (int i = 0; i < 500 && server_->counters().frames_encoded == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  server_->Stop();
+  viewer.join();
+  EXPECT_EQ(stream.status, 200);
+  EXPECT_NE(stream.body.find("--fingersightframe"), std::string::npos);
+  const uint64_t wakeups = server_->counters().stop_wakeups;
+  EXPECT_GE(wakeups, 1u);
+  EXPECT_LE(wakeups, 25u) << "mg_stop waited for its master thread's poll";
+}
+
+TEST(WebOverlay, TheTactorDiagramFillsTheLineOfAPulseStillPlaying) {
+  LoopSnapshot s;
+  s.has_frame = true;
+  s.width = 320;
+  s.height = 240;
+  s.scale = 2;
+  s.t_us = 1'000'000;
+  s.last_cue = Cue::kLeft;
+  s.last_cue_us = s.t_us - 20'000;
+  s.last_cue_duration_us = 90'000;
+  std::vector<uint8_t> luma(320 * 240, kGrey), rgb(320 * 240 * 3);
+  const auto pixel = [&](const TactorDisc& d, int c) {
+    return int{rgb[(static_cast<size_t>(d.y) * 320 + d.x) * 3 + c]};
+  };
+  DrawOverlay(s, luma.data(), nullptr, nullptr, rgb.data());
+  const TactorDisc left = TactorDiscOf(s, LineOf(Tactor::kLeft));
+  const TactorDisc up = TactorDiscOf(s, LineOf(Tactor::kUp));
+  EXPECT_LT(left.x, up.x);
+  EXPECT_GT(left.y, up.y);
+  EXPECT_EQ(pixel(left, 0), 255) << "left filled orange";
+  EXPECT_EQ(pixel(left, 2), 0);
+  EXPECT_LT(pixel(up, 0), kGrey) << "up's middle: the panel's darkened grey";
+  s.t_us = s.last_cue_us + 100'000;  // the pulse is over
+  DrawOverlay(s, luma.data(), nullptr, nullptr, rgb.data());
+  EXPECT_LT(pixel(left, 0), kGrey);
+}
+
+TEST(WebOverlay, WhatPassesTheColourTestIsTintedRed) {
+  LoopSnapshot s;
+  s.has_frame = true;
+  s.width = 320;
+  s.height = 240;
+  s.target_colour = {0, 255, 0, 120, 170, 255};
+  std::vector<uint8_t> luma(320 * 240, kGrey), u(160 * 120, 128), v(160 * 120, 128),
+      rgb(320 * 240 * 3);
+  u[60 * 160 + 40] = 100;  // view pixels (80..81, 120..121)
+  v[60 * 160 + 40] = 200;
+  DrawOverlay(s, luma.data(), u.data(), v.data(), rgb.data());
+  const auto at = [&](int x, int y, int c) {
+    return int{rgb[(static_cast<size_t>(y) * 320 + x) * 3 + c]};
+  };
+  EXPECT_GT(at(81, 121, 0), at(81, 121, 1) + 60) << "tinted";
+  EXPECT_EQ(at(10, 10, 0), kGrey) << "grey fails the test: untouched";
+  EXPECT_EQ(at(10, 10, 1), kGrey);
 }
 
 TEST(WebToken, IsThirtyTwoHexDigitsAndNewEachTime) {

@@ -238,11 +238,13 @@ TEST(HotLoop, TheLoopThreadAllocatesNothingPerFrameWithThePageStreaming) {
                    .body.size();
   });
   int pulses = 0;
-  std::thread fitter([&] {  // the state and a pulse every 50 ms, as the page's buttons would
-    const std::string body = "action=pulse&tactor=right&token=" + o.token;
-    while (running.load()) {
+  std::thread fitter([&] {  // the state and an action every 50 ms, as the page's buttons would:
+                            // a pulse, then a state pattern to play, in turn
+    const std::string bodies[] = {"action=pulse&tactor=right&token=" + o.token,
+                                  "action=state&state=ready&token=" + o.token};
+    for (size_t i = 0; running.load(); ++i) {
       (void)testing::Get(web->port(), "/state.json");
-      if (testing::Post(web->port(), "/action", body).status == 200) ++pulses;
+      if (testing::Post(web->port(), "/action", bodies[i % 2]).status == 200) ++pulses;
       firmware::SleepUntilUs(firmware::MonotonicUs() + 50'000);
     }
   });

@@ -13,7 +13,11 @@
 //
 // The luma plane is kept downscaled by a whole factor to at most kMaxWidth x kMaxHeight (every
 // factor-th pixel of every factor-th row): enough to see the scene and the mounting on a phone,
-// and a small copy on the loop thread.
+// and a small copy on the loop thread. The chroma planes are kept the same way (every
+// factor-th sample of every factor-th chroma row), so the view is itself a 4:2:0 frame of
+// width x height: the page learns the target's colour on it (vision::LearnColour at a tapped
+// point) without a second copy of the camera's frame. Cost on the loop thread at 640x480 (scale
+// 2): 76.8 kB of luma and 2 x 19.2 kB of chroma per publication, every web.publish_every frames.
 #pragma once
 
 #include <array>
@@ -25,6 +29,7 @@
 #include "fs/firmware/loop.h"
 #include "fs/firmware/pipeline.h"
 #include "fs/firmware/policy.h"
+#include "fs/vision/image.h"
 
 namespace fs::firmware {
 
@@ -41,6 +46,8 @@ struct LoopSnapshot {
   LoopCounters counters;
   Cue last_cue = Cue::kNone;  // the last cue that started (guidance, alert, sequence)
   int64_t last_cue_us = -1;
+  int64_t last_cue_duration_us = 0;   // how long its pattern plays (the view's tactor diagram)
+  vision::ColourRange target_colour;  // the colour test in use (the view's tint)
   int32_t source_width = 0;  // the camera's frame, which record's coordinates are in
   int32_t source_height = 0;
   int32_t width = 0;  // the published luma plane (source size / scale)
@@ -60,24 +67,37 @@ class FrameMailbox {
   int height() const { return height_; }
   int scale() const { return scale_; }
   size_t image_bytes() const { return static_cast<size_t>(width_) * static_cast<size_t>(height_); }
+  // One published chroma plane (U or V): (width + 1) / 2 x (height + 1) / 2.
+  int chroma_width() const { return (width_ + 1) / 2; }
+  int chroma_height() const { return (height_ + 1) / 2; }
+  size_t chroma_bytes() const {
+    return static_cast<size_t>(chroma_width()) * static_cast<size_t>(chroma_height());
+  }
 
-  // Writer (the loop thread) only. Copies `snapshot` and the luma plane `y` (source size, rows
-  // `y_stride` bytes apart), downscaled, then makes them the newest. Sets the sequence and the
-  // image size fields. Never blocks or allocates.
+  // Writer (the loop thread) only. Copies `snapshot` and the frame's planes (source size),
+  // downscaled, then makes them the newest. Sets the sequence and the image size fields. Never
+  // blocks or allocates.
+  void Publish(const LoopSnapshot& snapshot, const vision::YuvView& frame);
+  // The same with the luma plane only (chroma published as grey, 128): tests.
   void Publish(const LoopSnapshot& snapshot, const uint8_t* y, int y_stride);
   // Writer only: new state, the last published image kept (a turn without a frame).
   void PublishState(const LoopSnapshot& snapshot);
 
   // Reader (one thread at a time: the web side serializes its own threads) only. Copies the
-  // newest publication into `snapshot` and, when it is at least image_bytes(), `luma`. Returns
+  // newest publication into `snapshot` and, when it is at least image_bytes(), `luma`; `u` and
+  // `v` likewise when each is at least chroma_bytes() (rows chroma_width() apart). Returns
   // false (and touches nothing) while nothing has been published. Never blocks the writer.
-  bool ReadNewest(LoopSnapshot& snapshot, std::span<uint8_t> luma);
+  bool ReadNewest(LoopSnapshot& snapshot, std::span<uint8_t> luma, std::span<uint8_t> u = {},
+                  std::span<uint8_t> v = {});
 
  private:
   struct Slot {
     LoopSnapshot snapshot;
     std::unique_ptr<uint8_t[]> luma;
+    std::unique_ptr<uint8_t[]> u;
+    std::unique_ptr<uint8_t[]> v;
   };
+  void Finish(Slot& slot, const LoopSnapshot& snapshot);
   static constexpr uint8_t kIndexMask = 0x3;
   static constexpr uint8_t kFresh = 0x4;  // the middle holds a publication the reader has not had
 

@@ -51,6 +51,16 @@ namespace fs::firmware {
 class FrameMailbox;  // frame_mailbox.h
 struct LoopSnapshot;
 
+// What the setup page may ask of the loop (web.h): the button's commands (Post), a state pattern
+// to play (the fitter checks the wearer knows it), and the target's colour bounds to use from the
+// next frame on (a colour learnt on the page). One producer thread; no call blocks, each returns
+// false when the page's fixed queue is full.
+class PageSink : public CommandSink {
+ public:
+  virtual bool PlayState(Cue state) = 0;
+  virtual bool SetTargetColour(const vision::ColourRange& colour) = 0;
+};
+
 enum class LoopState : uint8_t { kStarting, kRunning, kStalled, kRestarting, kStopped };
 const char* LoopStateName(LoopState state);
 
@@ -145,7 +155,7 @@ class Loop final : public CommandSink {
   // The setup page's commands (web.h): a second fixed SPSC queue, so the button thread stays the
   // first one's only producer. One producer thread (the web side serializes its own); never
   // blocks; false when full. Served at the same turn as the button's.
-  CommandSink& page_commands() { return page_sink_; }
+  PageSink& page_commands() { return page_sink_; }
 
   // Start-up. Publishes every `every`th processed frame (and the state on turns without one) to
   // `mailbox`, sized for the source's frames; nullptr: none. It must outlive Run().
@@ -207,17 +217,35 @@ class Loop final : public CommandSink {
   Scheduler scheduler_;
   RingState ring_;
   SpscQueue<Command, 8> commands_;
-  class PageSink final : public CommandSink {
-   public:
-    bool Post(Command command) override { return queue.Push(command); }
-    SpscQueue<Command, 8> queue;
+  // The page's requests, fixed size: a command, a state to play, or colour bounds.
+  struct PageRequest {
+    enum class Kind : uint8_t { kCommand, kPlayState, kTargetColour };
+    Kind kind = Kind::kCommand;
+    Command command = Command::kPause;
+    Cue state = Cue::kNone;
+    vision::ColourRange colour;
   };
-  PageSink page_sink_;
+  class PageQueue final : public PageSink {
+   public:
+    bool Post(Command command) override {
+      return queue.Push({PageRequest::Kind::kCommand, command, Cue::kNone, {}});
+    }
+    bool PlayState(Cue state) override {
+      return queue.Push({PageRequest::Kind::kPlayState, Command::kPause, state, {}});
+    }
+    bool SetTargetColour(const vision::ColourRange& colour) override {
+      return queue.Push({PageRequest::Kind::kTargetColour, Command::kPause, Cue::kNone, colour});
+    }
+    SpscQueue<PageRequest, 8> queue;
+  };
+  void ServePage(const PageRequest& request, int64_t now_us);
+  PageQueue page_sink_;
   FrameMailbox* mailbox_ = nullptr;
   int publish_every_ = 1;
   int64_t last_idle_publish_us_ = -1;
   Cue last_cue_ = Cue::kNone;  // the last cue that started, for the page
   int64_t last_cue_us_ = -1;
+  int64_t last_cue_duration_us_ = 0;
   LoopObserver* observer_ = nullptr;  // during Run()
   drivers::Voice* voice_ = nullptr;
   FrameRecord last_record_;  // the last frame's, for the spoken description

@@ -54,6 +54,9 @@ class Pipeline {
   // policy in that mode; the mean window is kept, so no warm-up.
   void SetMode(Mode mode);
   Mode mode() const { return config_.guidance.mode; }
+  // The target's colour bounds from the next frame on (the setup page's learnt colour; the
+  // caller checks colour.valid()). Kept across Reset(). No allocation.
+  void SetTargetColour(const vision::ColourRange& colour);
 
   // One frame at loop time t_us. Fills `record`; the returned decision carries the pattern to
   // submit when decision.cue != Cue::kNone.

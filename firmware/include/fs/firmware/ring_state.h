@@ -119,6 +119,11 @@ class RingState {
   Outgoing OnCommand(Command command, int64_t t_us);
   // Tactor writes work again after a refused one.
   Outgoing OnTactorsBack(int64_t t_us);
+  // The setup page's "play this pattern" (the fitter checks the wearer knows it): `state`'s
+  // pattern, played even while paused, with a cue decided meanwhile waiting for its end like
+  // after any state pattern. Nothing else changes (playing "paused" does not pause). Empty for
+  // a cue that is not a state cue.
+  Outgoing OnPlayState(Cue state, int64_t t_us);
 
   bool paused() const { return paused_; }
   Mode mode() const { return mode_; }

@@ -22,5 +22,11 @@ namespace fs::firmware {
 Status UpdateWearerProfile(const std::string& path, std::string_view table,
                            std::span<const std::pair<std::string_view, int64_t>> values,
                            std::string_view marker, const std::string& comment_lines);
+// The same with boolean keys too (guidance.mirror, from the setup page), written as TOML
+// booleans after `values`.
+Status UpdateWearerProfile(const std::string& path, std::string_view table,
+                           std::span<const std::pair<std::string_view, int64_t>> values,
+                           std::span<const std::pair<std::string_view, bool>> flags,
+                           std::string_view marker, const std::string& comment_lines);
 
 }  // namespace fs::firmware

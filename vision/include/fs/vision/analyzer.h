@@ -51,6 +51,7 @@ class FrameAnalyzer {
     target_.Reset();
   }
   void SetExcludeHeld(bool on) { target_.set_exclude_held(on); }
+  void SetTargetColour(const ColourRange& colour) { target_.set_colour(colour); }
   const ToolTracker& tool() const { return tool_; }
   const TargetFinder& target() const { return target_; }
 

@@ -41,6 +41,13 @@ namespace fs::vision {
 
 // Inclusive ranges. The default is a red target (BT.601: red has high V, low-to-mid U) that
 // excludes skin, wood and the grey checkerboard.
+// The colour test's six bounds alone: what the setup page learns at a tapped point and hands to
+// the running loop (firmware/web.h), small enough for a fixed queue.
+struct ColourRange {
+  uint8_t y_min = 0, y_max = 0, u_min = 0, u_max = 0, v_min = 0, v_max = 0;
+  bool valid() const { return y_min <= y_max && u_min <= u_max && v_min <= v_max; }
+};
+
 struct TargetParams {
   uint8_t y_min = 25;
   uint8_t y_max = 235;
@@ -117,6 +124,16 @@ class TargetFinder {
   // Whether red held with the tool is set aside (TargetParams::exclude_held), changed between
   // frames when the wearer switches what is guided.
   void set_exclude_held(bool on) { params_.exclude_held = on; }
+  // The colour test's bounds, changed between frames (a colour learnt on the setup page). The
+  // test reads them per pixel, so nothing is rebuilt; the caller checks `colour.valid()`.
+  void set_colour(const ColourRange& colour) {
+    params_.y_min = colour.y_min;
+    params_.y_max = colour.y_max;
+    params_.u_min = colour.u_min;
+    params_.u_max = colour.u_max;
+    params_.v_min = colour.v_min;
+    params_.v_max = colour.v_max;
+  }
 
   // Quadrant sums of the last Process() target's pixels around `center` (full-frame pixels).
   QuadrantSums Quadrants(Point center) const;
