@@ -11,6 +11,7 @@
 #include <system_error>
 #include <utility>
 
+#include "frames.h"
 #include "fs/base/frame_size.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/frame_view.h"
@@ -100,6 +101,24 @@ Status WriteAimProfile(const std::string& path, int aim_dx, int aim_dy) {
   return WriteProfileWithNote(path, aim_dx, aim_dy, {});
 }
 
+Result<bool> ReadCalibrationFrame(drivers::FrameSource& source, int read, drivers::Frame& frame) {
+  const drivers::ReadResult r = source.Read(frame);
+  if (r == drivers::ReadResult::kEnd) return false;
+  if (r == drivers::ReadResult::kTimeout) {
+    return Status::Unavailable("no frame from " + source.info().name + " after " +
+                               std::to_string(read) + " frames (check the camera and its cable)");
+  }
+  if (r == drivers::ReadResult::kError) return Status::Unavailable(source.last_error());
+  return true;
+}
+
+Status CheckSameSize(const std::string& name, int index, const drivers::Frame& frame, int width,
+                     int height) {
+  if (frame.width == width && frame.height == height) return {};
+  return Status::InvalidArgument(name + ": frame " + std::to_string(index) +
+                                 " changes size (record the calibration at one size)");
+}
+
 Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateResult& result) {
   result = CalibrateResult{};
   if (Status s = CheckOptions(options); !s.ok()) return s;
@@ -127,14 +146,8 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
     if (options.frames > 0 && result.frames >= options.frames) break;
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     drivers::Frame frame;
-    const drivers::ReadResult r = source.Read(frame);
-    if (r == drivers::ReadResult::kEnd) break;
-    if (r == drivers::ReadResult::kTimeout) {
-      return Status::Unavailable("no frame from " + name + " after " +
-                                 std::to_string(result.frames) +
-                                 " frames (check the camera and its cable)");
-    }
-    if (r == drivers::ReadResult::kError) return Status::Unavailable(source.last_error());
+    FS_TRY_ASSIGN(const bool more, ReadCalibrationFrame(source, result.frames, frame));
+    if (!more) break;
     if (result.frames == 0) {
       result.width = frame.width;
       result.height = frame.height;
@@ -148,9 +161,8 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
       }
       xs.reserve(options.frames > 0 ? static_cast<size_t>(options.frames) : 512);
       ys.reserve(xs.capacity());
-    } else if (frame.width != result.width || frame.height != result.height) {
-      return Status::InvalidArgument(name + ": frame " + std::to_string(result.frames) +
-                                     " changes size (record the calibration at one size)");
+    } else {
+      FS_TRY(CheckSameSize(name, result.frames, frame, result.width, result.height));
     }
     ++result.frames;
     const vision::TargetEstimate t = finder.Process(firmware::ToYuvView(frame));

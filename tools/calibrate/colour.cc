@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "frames.h"
 #include "fs/calibrate/calibrate.h"
 #include "fs/drivers/video_file_source.h"
 #include "fs/firmware/frame_view.h"
@@ -74,14 +75,8 @@ Status RunColourCalibrate(const ColourOptions& options, drivers::FrameSource& so
     if (options.frame >= 0 && result.frames > options.frame) break;
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     drivers::Frame frame;
-    const drivers::ReadResult r = source.Read(frame);
-    if (r == drivers::ReadResult::kEnd) break;
-    if (r == drivers::ReadResult::kTimeout) {
-      return Status::Unavailable("no frame from " + name + " after " +
-                                 std::to_string(result.frames) +
-                                 " frames (check the camera and its cable)");
-    }
-    if (r == drivers::ReadResult::kError) return Status::Unavailable(source.last_error());
+    FS_TRY_ASSIGN(const bool more, ReadCalibrationFrame(source, result.frames, frame));
+    if (!more) break;
     if (result.frames == 0) {
       result.width = frame.width;
       result.height = frame.height;
@@ -94,9 +89,8 @@ Status RunColourCalibrate(const ColourOptions& options, drivers::FrameSource& so
                                   " (give a point inside the frame)");
       }
       scratch.resize(vision::ColourLearnBytesNeeded(frame.width, frame.height));
-    } else if (frame.width != result.width || frame.height != result.height) {
-      return Status::InvalidArgument(name + ": frame " + std::to_string(result.frames) +
-                                     " changes size (record the calibration at one size)");
+    } else {
+      FS_TRY(CheckSameSize(name, result.frames, frame, result.width, result.height));
     }
     const int index = result.frames++;
     if (options.frame >= 0 && index != options.frame) continue;
