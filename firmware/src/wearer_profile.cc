@@ -105,4 +105,15 @@ Status UpdateWearerProfile(const std::string& path, std::string_view table,
   return WriteFileAtomically(path, comments + comment_lines + body.str() + "\n");
 }
 
+Status WriteTargetColour(const std::string& path, const vision::ColourRange& c,
+                         std::string_view learnt) {
+  constexpr std::string_view kMarker = "# fingersight calibrate --colour:";
+  const std::pair<std::string_view, int64_t> values[] = {{"y_min", c.y_min}, {"y_max", c.y_max},
+                                                         {"u_min", c.u_min}, {"u_max", c.u_max},
+                                                         {"v_min", c.v_min}, {"v_max", c.v_max}};
+  const std::string line =
+      std::string(kMarker) + " target.y_min .. v_max, learnt " + std::string(learnt) + "\n";
+  return UpdateWearerProfile(path, "target", values, kMarker, line);
+}
+
 }  // namespace fs::firmware

@@ -46,9 +46,7 @@ constexpr int kWorkerThreads = kMaxStreams + 2;    // streams never starve the p
 constexpr int kWebNice = 10;                       // below the loop (the unit runs it at -5)
 constexpr int64_t kStreamKeepaliveUs = 1'000'000;  // a still scene is re-sent this often
 constexpr const char* kBoundary = "fingersightframe";
-// The profile's comment lines: the colour as `calibrate --colour` writes it (the same keys, so
-// the same writer's line), the mounting as the page's own.
-constexpr std::string_view kColourMarker = "# fingersight calibrate --colour:";
+// The profile's comment line for the mounting (the colour's is WriteTargetColour's).
 constexpr std::string_view kMountingMarker = "# fingersight setup page (mounting):";
 constexpr int64_t kStopWakeUs = 20'000;  // Stop(): a wake-up connection this often
 
@@ -570,18 +568,13 @@ int WebServer::Impl::ColourUse(mg_connection* conn, const mg_request_info* ri, b
                     "no wearer profile to save into: set wearer.profile in the config (a TOML "
                     "file the service user may write)");
     }
-    const std::pair<std::string_view, int64_t> values[] = {{"y_min", c.y_min}, {"y_max", c.y_max},
-                                                           {"u_min", c.u_min}, {"u_max", c.u_max},
-                                                           {"v_min", c.v_min}, {"v_max", c.v_max}};
-    const std::string line =
-        std::string(kColourMarker) + " target.y_min .. v_max, learnt on the setup page at (" +
-        std::to_string(learnt_at.x) + ", " + std::to_string(learnt_at.y) + ") of the view\n";
-    if (Status st = UpdateWearerProfile(options.profile, "target", values, kColourMarker, line);
-        !st.ok()) {
+    const std::string where = "on the setup page at (" + std::to_string(learnt_at.x) + ", " +
+                              std::to_string(learnt_at.y) + ") of the view";
+    if (Status st = WriteTargetColour(options.profile, c.range(), where); !st.ok()) {
       return Refuse(conn, ri, 500, st.message());
     }
   }
-  const vision::ColourRange range{c.y_min, c.y_max, c.u_min, c.u_max, c.v_min, c.v_max};
+  const vision::ColourRange range = c.range();
   if (!commands.SetTargetColour(range)) {
     if (save) {
       return Done(conn, "colour saved", {{"profile", options.profile}, {"live", false}});

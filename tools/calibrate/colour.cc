@@ -17,7 +17,6 @@ namespace fs::calibrate {
 namespace {
 
 constexpr int kMaxFrames = 100'000;
-constexpr std::string_view kMarker = "# fingersight calibrate --colour:";
 
 Status CheckColourOptions(const ColourOptions& o) {
   if (o.frames < 0 || o.frames > kMaxFrames) {
@@ -158,14 +157,8 @@ Status RunColourCalibrate(const ColourOptions& options, drivers::FrameSource& so
     }
   }
   if (!options.profile_out.empty()) {
-    const std::pair<std::string_view, int64_t> values[] = {{"y_min", c.y_min}, {"y_max", c.y_max},
-                                                           {"u_min", c.u_min}, {"u_max", c.u_max},
-                                                           {"v_min", c.v_min}, {"v_max", c.v_max}};
-    const std::string line = std::string(kMarker) + " target.y_min .. v_max, learnt on " +
-                             std::to_string(result.used) + " frames of " + name + "\n";
-    if (Status s =
-            firmware::UpdateWearerProfile(options.profile_out, "target", values, kMarker, line);
-        !s.ok()) {
+    const std::string where = "on " + std::to_string(result.used) + " frames of " + name;
+    if (Status s = firmware::WriteTargetColour(options.profile_out, c.range(), where); !s.ok()) {
       return s;
     }
     if (out != nullptr) {

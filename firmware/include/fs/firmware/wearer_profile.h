@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "fs/base/status.h"
+#include "fs/vision/target.h"
 
 namespace fs::firmware {
 
@@ -28,5 +29,11 @@ Status UpdateWearerProfile(const std::string& path, std::string_view table,
                            std::span<const std::pair<std::string_view, int64_t>> values,
                            std::span<const std::pair<std::string_view, bool>> flags,
                            std::string_view marker, const std::string& comment_lines);
+
+// The target's learnt colour into the profile's [target] (y_min .. v_max), with one comment
+// line saying where it was learnt (`learnt`, e.g. "on 30 frames of camera 0"). The one writer of
+// both `calibrate --colour` and the setup page, so either replaces the other's colour and line.
+Status WriteTargetColour(const std::string& path, const vision::ColourRange& colour,
+                         std::string_view learnt);
 
 }  // namespace fs::firmware

@@ -49,6 +49,7 @@ struct LearntColour {
   bool ok() const { return error == ColourLearnError::kNone; }
   // The learnt ranges in `params`, everything else kept.
   void ApplyTo(TargetParams& params) const;
+  ColourRange range() const { return {y_min, y_max, u_min, u_max, v_min, v_max}; }
 };
 
 // Scratch for LearnColour on a width x height frame.
