@@ -41,13 +41,7 @@ void Pipeline::SetMode(Mode mode) {
 
 void Pipeline::SetTargetColour(const vision::ColourRange& colour) {
   analyzer_.SetTargetColour(colour);
-  vision::TargetParams& t = config_.vision.target;
-  t.y_min = colour.y_min;
-  t.y_max = colour.y_max;
-  t.u_min = colour.u_min;
-  t.u_max = colour.u_max;
-  t.v_min = colour.v_min;
-  t.v_max = colour.v_max;
+  config_.vision.target.SetColour(colour);
 }
 
 void Pipeline::Reset() {

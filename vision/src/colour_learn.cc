@@ -54,14 +54,7 @@ const char* Describe(ColourLearnError e) {
   return "unknown error";
 }
 
-void LearntColour::ApplyTo(TargetParams& p) const {
-  p.y_min = y_min;
-  p.y_max = y_max;
-  p.u_min = u_min;
-  p.u_max = u_max;
-  p.v_min = v_min;
-  p.v_max = v_max;
-}
+void LearntColour::ApplyTo(TargetParams& p) const { p.SetColour(range()); }
 
 size_t ColourLearnBytesNeeded(int width, int height) {
   const size_t samples =

@@ -65,6 +65,16 @@ struct TargetParams {
   double follow_dominance = 2.0;  // a followed target's size over any other red's, else none; 0 off
   bool exclude_held = true;  // red that stays put while the background moves is held, not a target
 
+  // The six bounds of the colour test from `colour`, everything else kept.
+  void SetColour(const ColourRange& colour) {
+    y_min = colour.y_min;
+    y_max = colour.y_max;
+    u_min = colour.u_min;
+    u_max = colour.u_max;
+    v_min = colour.v_min;
+    v_max = colour.v_max;
+  }
+
   static constexpr int kMaxGroupPx = 200;
   static constexpr int kTrackFrames = 15;  // 0.5 s at 30 fps: longer unseen, acquire afresh
   static constexpr int kMaxPieces = 16;    // the largest pieces considered; the rest are specks
@@ -126,14 +136,7 @@ class TargetFinder {
   void set_exclude_held(bool on) { params_.exclude_held = on; }
   // The colour test's bounds, changed between frames (a colour learnt on the setup page). The
   // test reads them per pixel, so nothing is rebuilt; the caller checks `colour.valid()`.
-  void set_colour(const ColourRange& colour) {
-    params_.y_min = colour.y_min;
-    params_.y_max = colour.y_max;
-    params_.u_min = colour.u_min;
-    params_.u_max = colour.u_max;
-    params_.v_min = colour.v_min;
-    params_.v_max = colour.v_max;
-  }
+  void set_colour(const ColourRange& colour) { params_.SetColour(colour); }
 
   // Quadrant sums of the last Process() target's pixels around `center` (full-frame pixels).
   QuadrantSums Quadrants(Point center) const;
