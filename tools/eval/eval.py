@@ -46,7 +46,7 @@ CLASSES = [
     # this row is not a blind score; scenegen steel is (run it with the same settings).
     ("ADA real frames, steel-tool mount", "realclip",
      ["tool.entry=bottom", "tool.edge_persist=true", "tool.min_tip_support=0.75",
-      "tool.keep_surer=true"]),
+      "tool.keep_surer=true", "tool.confirm_frames=1"]),
 ]
 CONTACT_TYPES = ["contact_miss", "contact_bump", "contact_roll_left", "contact_roll_right"]
 WRONG_TIP_PX = 50.0

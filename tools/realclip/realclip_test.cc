@@ -283,7 +283,7 @@ TEST_F(AdaClip, WithTheSteelToolMountTheForkIsFoundOnMostFramesAndRarelyFarOff) 
   const AdaScore defaults = ReplayAda(*dir_, {});
   const AdaScore steel = ReplayAda(
       *dir_, {"tool.entry=bottom", "tool.edge_persist=true", "tool.min_tip_support=0.75",
-               "tool.keep_surer=true"});
+               "tool.keep_surer=true", "tool.confirm_frames=1"});
   ASSERT_EQ(steel.frames, 93);
   // Measured 70 of 93 within 30 px and 2 over 50 px (the fork sits 42 px higher on the first
   // two files, 12 of the 102 frames: a held tip stays ~50 px off there).

@@ -26,6 +26,8 @@ const char* Describe(ToolReason reason) {
       return "tip_on_border";
     case ToolReason::kWeakOutline:
       return "weak_outline";
+    case ToolReason::kUnconfirmed:
+      return "unconfirmed";
   }
   return "unknown";
 }
@@ -45,6 +47,9 @@ ToolField CheckToolParams(const ToolParams& p) {
   if (p.jump_px < 1) return ToolField::kJumpPx;
   if (p.history < 1 || p.history > ToolParams::kMaxHistory) return ToolField::kHistory;
   if (p.hold_ms < 0) return ToolField::kHoldMs;
+  if (p.confirm_frames < 1 || p.confirm_frames > ToolParams::kMaxHistory) {
+    return ToolField::kConfirmFrames;
+  }
   if (p.merge_gap_px < 0 || p.merge_gap_px > ToolParams::kMaxMergeGapPx) {
     return ToolField::kMergeGapPx;
   }
@@ -115,6 +120,8 @@ const char* FieldName(ToolField field) {
       return "edge_frames";
     case ToolField::kEdgeMaxFraction:
       return "edge_max_fraction";
+    case ToolField::kConfirmFrames:
+      return "confirm_frames";
   }
   return "?";
 }
@@ -295,6 +302,21 @@ float ToolTracker::HeldConfidence(int64_t t_us) const {
   return static_cast<float>(held_confidence_ * (1.0 - age));
 }
 
+void ToolTracker::Confirm(ToolEstimate& e) {
+  if (e.reason != ToolReason::kOk) return;
+  // The raw tips of the believable frames in the history (this one among them) that agree
+  // with this one: a place seen again and again, if not on consecutive frames.
+  int agree = 0;
+  for (int i = 0; i < history_count_; ++i) {
+    const int64_t dx = e.raw_tip.x - history_[i].x;
+    const int64_t dy = e.raw_tip.y - history_[i].y;
+    agree += dx * dx + dy * dy <= int64_t{jump_px_} * jump_px_;
+  }
+  if (agree < std::min(params_.confirm_frames, params_.history)) {
+    e.reason = ToolReason::kUnconfirmed;
+  }
+}
+
 void ToolTracker::Remember(Point raw) {
   history_[history_next_] = raw;
   history_next_ = (history_next_ + 1) % params_.history;
@@ -346,6 +368,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     Remember(e.raw_tip);
     e.reason = jump ? ToolReason::kTipJump : ToolReason::kOk;
   }
+  Confirm(e);
 
   const float held_now = HeldConfidence(t_us);
   const float fresh = params_.min_edge_support > 0

@@ -191,10 +191,14 @@ TEST(ToolTracker, PersistentEdgesFindASteelToolThatMirrorsEachNewScene) {
     const int grey = rng.uniform(150, 250);
     cv::line(f, {639, 479}, spec.tip, cv::Scalar(grey, grey, grey), 16);
   }
-  ToolParams edges;
+  ToolParams edges;  // the steel-tool settings (README, "A steel tool")
   edges.edge_persist = true;
   edges.min_tip_support = 0.75;
   edges.keep_surer = true;
+  // Here the believable frames are few and the partial outlines agree with each other more
+  // often than the whole one does: agreement would confirm a partial tip (22 of 40 frames far
+  // off with 3). keep_surer is what keeps the sure tip.
+  edges.confirm_frames = 1;
   auto on_tip = [&](const ToolParams& p, int* far_off) {
     const std::vector<ToolEstimate> est = Track(frames, p);
     int right = 0;
@@ -277,6 +281,7 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
   params.hold_ms = 1000;
   params.min_edge_support = 0;  // the hold alone: seen tips have confidence 1
   params.min_confidence = 0;    // held for all of hold_ms
+  params.confirm_frames = 1;    // tracked from the first believable frame
   const testing::SceneSpec spec{.frames = 120, .stop_after = 40};
   const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
   ASSERT_EQ(est[39].state, ToolState::kTracking);
@@ -307,11 +312,50 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
   EXPECT_EQ(est.back().reason, ToolReason::kStillBackground);
 }
 
+TEST(ToolTracker, ATipIsReportedOnceTheHistoryHasSeenItThere) {
+  ToolParams params;
+  params.min_edge_support = 0;  // every blob believable: the confirmation alone
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene({.frames = 20}), params);
+  // The window is full from frame 9; the first two believable tips wait for a third.
+  EXPECT_EQ(est[9].reason, ToolReason::kUnconfirmed);
+  EXPECT_EQ(est[9].state, ToolState::kNone);
+  EXPECT_EQ(est[10].reason, ToolReason::kUnconfirmed);
+  EXPECT_EQ(est[10].state, ToolState::kNone);
+  EXPECT_EQ(est[11].state, ToolState::kTracking);
+  params.confirm_frames = 1;
+  EXPECT_EQ(Track(testing::MakeScene({.frames = 20}), params)[9].state, ToolState::kTracking);
+}
+
+TEST(ToolTracker, WanderingTipsOfAFewFramesAreNotReportedNorHeld) {
+  // The hand stops just before the window fills: on the three frames that still pass the
+  // motion test, the still background fills the mask and the blob's "tips" are in it, 60-80 px
+  // apart and far from the tool. Without confirmation the first was held for hold_ms.
+  ToolParams params;
+  params.min_edge_support = 0;  // every blob believable: the confirmation alone
+  const testing::SceneSpec spec{.frames = 40, .stop_after = 7};
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
+  int reported = 0;
+  int unconfirmed = 0;
+  for (const ToolEstimate& e : est) {
+    reported += e.has_tool();
+    unconfirmed += e.reason == ToolReason::kUnconfirmed;
+  }
+  EXPECT_EQ(reported, 0);
+  EXPECT_GE(unconfirmed, 2);
+  params.confirm_frames = 1;  // the old rule: believed once, held for two seconds
+  int held_far = 0;
+  for (const ToolEstimate& e : Track(testing::MakeScene(spec), params)) {
+    held_far += e.state == ToolState::kHeld && Distance(e.tip, spec.tip) > 100;
+  }
+  EXPECT_GE(held_far, 25);
+}
+
 TEST(ToolTracker, AHeldTipFadingBelowMinConfidenceIsNoTip) {
   ToolParams params;
   params.hold_ms = 1000;
   params.min_edge_support = 0;
   params.min_confidence = 0.5;  // held for half of hold_ms
+  params.confirm_frames = 1;
   const std::vector<ToolEstimate> est =
       Track(testing::MakeScene({.frames = 100, .stop_after = 40}), params);
   int last_reliable = -1;

@@ -19,6 +19,7 @@
 //   - the tip must agree with the median of the last `history` raw tips within jump_px: a
 //     momentary jump is rejected (the paper's "clustering over recent tips"), a real change of
 //     grip is accepted once it persists for half the history.
+// A believed tip is reported only once the history has seen it in that place confirm_frames times.
 // When the frame is not believed, the last accepted tip is reported as held for hold_ms: the tool
 // does not move relative to the camera, so it is still where it was. After that, no tool.
 // Every reported tip carries a confidence (0..1): a seen tip its outline's edge support (1 with
@@ -54,6 +55,12 @@ struct ToolParams {
   int jump_px = 60;                 // tip distance from the recent median counted as a jump
   int history = 5;                  // raw tips in the median, 1..kMaxHistory
   int hold_ms = 2000;               // how long a held tip stays valid, >= 0
+  // A seen tip is reported (and becomes the one held) only when at least this many of the last
+  // `history` believable raw tips, its own among them, lie within jump_px of it: a plain region
+  // that passes every test on a frame or two is not a tip (without this it was held for
+  // hold_ms). Agreement, not a run of frames: on a slow hand the believable frames are sparse
+  // (a run of 3 halved the right cues on scenegen's diagnostic seeds). 1: off. 1..kMaxHistory.
+  int confirm_frames = 3;
   // While a tip is held, a new one more than jump_px away that is less sure of itself than the
   // held one (faded) is refused as a jump. false: any believed tip replaces the held one.
   // Off by default: no change on the tuning seeds, a little worse on scenegen's contact clips;
@@ -134,6 +141,7 @@ enum class ToolField : uint8_t {
   kTipRadiusPx,
   kEdgeFrames,
   kEdgeMaxFraction,
+  kConfirmFrames,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -155,6 +163,7 @@ enum class ToolReason : uint8_t {
   kTipJump,
   kTipOnBorder,  // the "tip" is on the far edge of the view: a background region running out
   kWeakOutline,  // the blob's outline is mostly not an edge of the frame: a plain region
+  kUnconfirmed,  // believable, but not yet seen in the same place on confirm_frames frames
 };
 
 const char* Describe(ToolReason reason);
@@ -212,6 +221,8 @@ class ToolTracker {
   // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
   void Remember(Point raw);
+  // An ok tip that fewer than confirm_frames history entries agree with becomes kUnconfirmed.
+  void Confirm(ToolEstimate& e);
   // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
   float HeldConfidence(int64_t t_us) const;
 
