@@ -27,6 +27,7 @@ if(FS_SANITIZE)
 else()
   set(FS_CAN_INTERPOSE ON)
 endif()
+include(FsHardening)
 
 option(FS_WITH_VIDEO_FILES "Video files in place of the camera (OpenCV videoio, imgcodecs)" ON)
 option(FS_FUZZ "libFuzzer targets in tests/fuzz (clang; preset host-fuzz, tools/dev fuzz)" OFF)
