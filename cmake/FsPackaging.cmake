@@ -122,6 +122,9 @@ if(CMAKE_CROSSCOMPILING)
 endif()" COMPONENT fingersight)
   install(DIRECTORY ${FS_MAN_DIR}/ DESTINATION share/man/man1 COMPONENT fingersight
           FILES_MATCHING PATTERN "fingersight*.1.gz")
+elseif(FS_SANITIZE)
+  # Not from a sanitizer build (host-asan, host-tsan, host-fuzz): no package is made there, and
+  # a sanitizer's report at exit would fail the build.
 else()
   find_program(FS_HELP2MAN help2man)
   if(FS_HELP2MAN)
