@@ -32,6 +32,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/README.md DESTINATION share/doc/fingersight
 file(STRINGS ${PROJECT_SOURCE_DIR}/README.md fs_readme_images REGEX "docs/[A-Za-z0-9_/.-]*[.]png")
 string(REGEX MATCHALL "docs/[A-Za-z0-9_/.-]*[.]png" fs_readme_images "${fs_readme_images}")
 list(REMOVE_DUPLICATES fs_readme_images)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md)
 foreach(image IN LISTS fs_readme_images)
   get_filename_component(dir ${image} DIRECTORY)
   install(FILES ${PROJECT_SOURCE_DIR}/${image} DESTINATION share/doc/fingersight/${dir}
