@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -55,6 +56,38 @@ TEST(LatencyHistogram, QuantilesAreWithinOneSixtyFourthOfTheSortedSamples) {
   }
   EXPECT_EQ(h.max(), *std::max_element(samples.begin(), samples.end()));
   EXPECT_EQ(h.Quantile(1.0), h.max());
+}
+
+// The figure a summary reports: the bucket's middle, so half a bucket off at most (1/128), not a
+// whole one; and never outside the durations recorded.
+TEST(LatencyHistogram, EstimatesAreWithinHalfABucketOfTheSortedSamples) {
+  std::mt19937 rng(11);
+  std::lognormal_distribution<double> dist(12.0, 1.5);
+  std::vector<int64_t> samples;
+  LatencyHistogram h;
+  for (int i = 0; i < 20'000; ++i) {
+    const auto ns = static_cast<int64_t>(dist(rng));
+    samples.push_back(ns);
+    h.Record(ns);
+  }
+  for (double q : {0.0, 0.1, 0.5, 0.9, 0.99}) {
+    const double want = static_cast<double>(SortedQuantile(samples, q));
+    const double got = static_cast<double>(h.Estimate(q));
+    EXPECT_LE(std::abs(got - want), want / 128 + 1) << "q " << q;
+  }
+  EXPECT_EQ(h.Estimate(0.0), *std::min_element(samples.begin(), samples.end()));
+  EXPECT_EQ(h.Estimate(1.0), h.max());
+}
+
+TEST(LatencyHistogram, AnEstimateOfOneRepeatedDurationIsThatDuration) {
+  // A 30 fps frame period, whose bucket's upper edge is 33.554431 ms.
+  LatencyHistogram h;
+  for (int i = 0; i < 100; ++i) h.Record(33'333'333);
+  EXPECT_EQ(h.Quantile(0.5), 33'333'333);  // clamped to the max already
+  EXPECT_EQ(h.Estimate(0.5), 33'333'333);
+  h.Record(34'000'000);  // one late frame: the median's bucket edge is no longer the max
+  EXPECT_EQ(h.Quantile(0.5), 33'554'431);
+  EXPECT_NEAR(static_cast<double>(h.Estimate(0.5)), 33'333'333.0, 33'333'333.0 / 128);
 }
 
 TEST(LatencyHistogram, NegativeAndHugeDurationsStayInRange) {

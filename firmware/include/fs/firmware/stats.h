@@ -2,6 +2,7 @@
 // never allocates, however many frames are recorded.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -16,6 +17,7 @@ class LatencyHistogram {
   void Record(int64_t ns) {
     if (ns < 0) ns = 0;
     ++counts_[Bucket(static_cast<uint64_t>(ns))];
+    if (total_ == 0 || ns < min_) min_ = ns;
     ++total_;
     if (ns > max_) max_ = ns;
   }
@@ -39,9 +41,20 @@ class LatencyHistogram {
     return max_;
   }
 
+  // The q-quantile as a figure to report: the middle of the bucket that holds it (off by at most
+  // half a bucket, 1/128 of the value, where Quantile() is off by up to a whole one), kept within
+  // the smallest and largest durations recorded; 0 when empty.
+  int64_t Estimate(double q) const {
+    if (total_ == 0) return 0;
+    const size_t b = Bucket(static_cast<uint64_t>(Quantile(q)));
+    const int64_t lower = b == 0 ? 0 : UpperEdge(b - 1) + 1;
+    return std::clamp(lower + (UpperEdge(b) - lower) / 2, min_, max_);
+  }
+
   void Reset() {
     counts_.fill(0);
     total_ = 0;
+    min_ = 0;
     max_ = 0;
   }
 
@@ -66,6 +79,7 @@ class LatencyHistogram {
 
   std::array<uint64_t, kSub * kOctaves> counts_{};
   uint64_t total_ = 0;
+  int64_t min_ = 0;
   int64_t max_ = 0;
 };
 
