@@ -1,5 +1,6 @@
 #include "fs/drivers/video_file_source.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
@@ -12,7 +13,8 @@ namespace fs::drivers {
 struct VideoFileSource::Impl {
   cv::VideoCapture capture;
   cv::Mat bgr;
-  cv::Mat i420;  // (h * 3 / 2) x w, allocated once by the first conversion
+  cv::Mat scaled;  // the fit's output, allocated once by the first resize
+  cv::Mat i420;    // (h * 3 / 2) x w, allocated once by the first conversion
   uint64_t next = 0;
   double fps = 30;
   int api = cv::CAP_ANY;
@@ -23,7 +25,8 @@ VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(i
 VideoFileSource::~VideoFileSource() = default;
 
 Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string& path,
-                                                               int max_width, int max_height) {
+                                                               int max_width, int max_height,
+                                                               int fit_width, int fit_height) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     return Status::NotFound("cannot open video " + path + ": no such file (check the path)");
@@ -60,13 +63,23 @@ Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string
                             ": no decodable frame (file truncated or "
                             "corrupt; re-record it)");
   }
-  const int w = impl->bgr.cols;
-  const int h = impl->bgr.rows;
+  const int file_w = impl->bgr.cols;
+  const int file_h = impl->bgr.rows;
+  int w = file_w;
+  int h = file_h;
+  if (fit_width > 0 && fit_height > 0 && (w > fit_width || h > fit_height)) {
+    // One factor for both axes (no stretch), rounded down to even sizes for 4:2:0.
+    const double s =
+        std::min(static_cast<double>(fit_width) / w, static_cast<double>(fit_height) / h);
+    w = std::max(2, static_cast<int>(w * s) / 2 * 2);
+    h = std::max(2, static_cast<int>(h * s) / 2 * 2);
+  }
   if (w > max_width || h > max_height) {
     return Status::OutOfRange("video " + path + " is " + std::to_string(w) + "x" +
                               std::to_string(h) + ", above the " + std::to_string(max_width) + "x" +
                               std::to_string(max_height) +
-                              " the runtime is built for (scale it down)");
+                              " the runtime is built for (scale it down on input: "
+                              "camera.fit_width and camera.fit_height)");
   }
   if (w % 2 != 0 || h % 2 != 0) {
     return Status::InvalidArgument("video " + path + " is " + std::to_string(w) + "x" +
@@ -81,6 +94,8 @@ Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string
   source->info_.width = w;
   source->info_.height = h;
   source->info_.fps = fps;
+  source->info_.file_width = file_w;
+  source->info_.file_height = file_h;
   const double count = source->impl_->capture.get(cv::CAP_PROP_FRAME_COUNT);
   source->info_.frame_count = count > 0 ? static_cast<int64_t>(count) : -1;
   return source;
@@ -91,14 +106,20 @@ ReadResult VideoFileSource::Read(Frame& frame) {
   // The first frame was decoded by Open().
   if (s.next > 0 && !s.capture.read(s.bgr)) return ReadResult::kEnd;
   if (s.bgr.empty()) return ReadResult::kEnd;
-  if (s.bgr.cols != info_.width || s.bgr.rows != info_.height) {
+  if (s.bgr.cols != info_.file_width || s.bgr.rows != info_.file_height) {
     error_ = info_.name + ": frame " + std::to_string(s.next) + " changes size to " +
              std::to_string(s.bgr.cols) + "x" + std::to_string(s.bgr.rows) +
              " (re-encode the clip at one size)";
     return ReadResult::kError;
   }
   if (s.bgr.channels() == 1) cv::cvtColor(s.bgr, s.bgr, cv::COLOR_GRAY2BGR);
-  cv::cvtColor(s.bgr, s.i420, cv::COLOR_BGR2YUV_I420);
+  const cv::Mat* bgr = &s.bgr;
+  if (info_.width != info_.file_width || info_.height != info_.file_height) {
+    // INTER_AREA: the average over each output pixel's footprint, no aliasing on a downscale.
+    cv::resize(s.bgr, s.scaled, cv::Size(info_.width, info_.height), 0, 0, cv::INTER_AREA);
+    bgr = &s.scaled;
+  }
+  cv::cvtColor(*bgr, s.i420, cv::COLOR_BGR2YUV_I420);
   const int w = info_.width;
   const int h = info_.height;
   frame.width = w;

@@ -10,7 +10,8 @@ struct VideoFileSource::Impl {};
 VideoFileSource::VideoFileSource(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 VideoFileSource::~VideoFileSource() = default;
 
-Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string& path, int, int) {
+Result<std::unique_ptr<VideoFileSource>> VideoFileSource::Open(const std::string& path, int, int,
+                                                               int, int) {
   return Status::Unimplemented(
       "cannot open video " + path +
       ": this build has no video-file support (built for the board); run the "

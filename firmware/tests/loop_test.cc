@@ -30,7 +30,7 @@ class ScriptedCamera final : public drivers::FrameSource {
  public:
   ScriptedCamera(std::vector<Step> script, int restart_failures, int64_t frame_us = 5'000)
       : script_(std::move(script)), restart_failures_(restart_failures), frame_us_(frame_us) {
-    info_ = {"scripted camera", 640, 480, 1e6 / static_cast<double>(frame_us), -1, ""};
+    info_ = {"scripted camera", 640, 480, 1e6 / static_cast<double>(frame_us), -1, 0, 0, ""};
     for (cv::Mat bgr : testing::MakeScene({.frames = 30, .target = true})) {
       cv::Mat i420;
       cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);
@@ -275,7 +275,7 @@ TEST(Loop, ACameraThatChangesSizeIsTreatedAsFailed) {
     Status Restart() override { return {}; }
 
    private:
-    drivers::SourceInfo info_{"shrinking camera", 640, 480, 30, -1, ""};
+    drivers::SourceInfo info_{"shrinking camera", 640, 480, 30, -1, 0, 0, ""};
     std::string error_;
     std::vector<uint8_t> pixels_ = std::vector<uint8_t>(320 * 240 * 2, 128);
     int reads_ = 0;

@@ -83,7 +83,7 @@ class MovingCamera final : public drivers::FrameSource {
   }
 
  private:
-  drivers::SourceInfo info_{"moving scene", kWidth, kHeight, 30, -1, ""};
+  drivers::SourceInfo info_{"moving scene", kWidth, kHeight, 30, -1, 0, 0, ""};
   std::string error_;
   std::vector<uint8_t> y_, u_, v_;
   uint64_t n_ = 0;

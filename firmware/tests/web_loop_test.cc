@@ -48,7 +48,7 @@ class GreyCamera final : public drivers::FrameSource {
   }
 
  private:
-  drivers::SourceInfo info_{"grey camera", kWidth, kHeight, 100, -1, ""};
+  drivers::SourceInfo info_{"grey camera", kWidth, kHeight, 100, -1, 0, 0, ""};
   std::string error_;
   uint64_t frames_;
   std::vector<uint8_t> y_, uv_;

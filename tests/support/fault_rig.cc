@@ -86,7 +86,7 @@ class LiveCamera final : public drivers::FrameSource {
  public:
   LiveCamera(double fps, int64_t timeout_us, FaultWindow& window)
       : period_us_(static_cast<int64_t>(1e6 / fps + 0.5)), timeout_us_(timeout_us), w_(window) {
-    info_ = {"rig camera", kWidth, kHeight, fps, -1, ""};
+    info_ = {"rig camera", kWidth, kHeight, fps, -1, 0, 0, ""};
     for (cv::Mat bgr : MakeScene({.frames = 30, .target = true})) {
       cv::Mat i420;
       cv::cvtColor(bgr, i420, cv::COLOR_BGR2YUV_I420);

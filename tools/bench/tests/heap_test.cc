@@ -148,7 +148,7 @@ class CountingCamera final : public drivers::FrameSource {
   bool thread_only = false;        // count the loop thread's allocations only
 
  private:
-  drivers::SourceInfo info_{"memory camera", 640, 480, 30, -1, ""};
+  drivers::SourceInfo info_{"memory camera", 640, 480, 30, -1, 0, 0, ""};
   std::string error_;
   std::vector<testing::I420Frame> frames_;
   uint64_t n_ = 0;

@@ -36,6 +36,10 @@ struct SourceInfo {
   int height = 0;
   double fps = 0;
   int64_t frame_count = -1;  // files only; -1 when unknown or live
+  // Files: the size the file holds. It differs from width x height when the frames are scaled
+  // down on input (VideoFileSource's fit); 0 for live cameras.
+  int file_width = 0;
+  int file_height = 0;
   // Live cameras: what each camera.* control was set to at open, or why it was not ("exposure
   // lock: ...; white_balance lock: ...; focus: not offered (...)"). Empty for files.
   std::string controls;

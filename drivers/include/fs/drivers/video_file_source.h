@@ -16,8 +16,12 @@ class VideoFileSource final : public FrameSource {
   // empty file or not a video (kInvalidArgument), no decodable frame (kDataLoss), frame size
   // above max_width x max_height (kOutOfRange; callers pass fs::kMaxFrameWidth/Height) or odd
   // (kInvalidArgument: 4:2:0 needs even sizes). Builds without video files: kUnimplemented.
+  // fit_width x fit_height, when both are > 0: frames larger than that are scaled down on input
+  // to fit inside it, aspect kept, to even sizes (info() gives the scaled size and the file's);
+  // the size limits then apply to the scaled frames.
   static Result<std::unique_ptr<VideoFileSource>> Open(const std::string& path, int max_width,
-                                                       int max_height);
+                                                       int max_height, int fit_width = 0,
+                                                       int fit_height = 0);
   ~VideoFileSource() override;
 
   const SourceInfo& info() const override { return info_; }
