@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <initializer_list>
@@ -773,13 +774,34 @@ Status ApplySettings(const ConfigSources& sources, Config& config) {
 Result<Config> LoadConfig(const ConfigSources& sources) {
   Config config;
   if (!sources.file.empty()) FS_TRY(LoadConfigFile(config, sources.file));
+  const std::string profile_in_file = config.wearer.profile;
   FS_TRY(ApplySettings(sources, config));
   if (!config.wearer.profile.empty()) {
-    // The profile may not move itself: its path stays the one that named it.
-    const std::string profile = config.wearer.profile;
+    // A relative profile named by the config file lives beside that file: the service runs in
+    // `/`, and the file is what the deployer wrote the path against. One from a setting is
+    // relative to where the command runs, as any path on a command line.
+    const bool from_file = !sources.file.empty() && config.wearer.profile == profile_in_file;
+    std::filesystem::path path(config.wearer.profile);
+    if (from_file && path.is_relative()) {
+      path = (std::filesystem::path(sources.file).parent_path() / path).lexically_normal();
+    }
+    const std::string profile = path.string();
+    const std::string named_by =
+        from_file ? "wearer.profile in " + sources.file +
+                        (std::filesystem::path(config.wearer.profile).is_relative()
+                             ? ", relative to its folder"
+                             : "")
+                  : sources.settings_origin + " wearer.profile";
+    if (std::ifstream probe(profile); !probe) {
+      return Status::FromErrno(errno, "cannot open wearer profile " + profile + " (" + named_by +
+                                          "; check the path, or write the profile with "
+                                          "calibrate or study --profile)");
+    }
     FS_TRY(LoadConfigFile(config, profile).WithPrefix("wearer profile "));
+    // The profile may not move itself: its path stays the one that named it, resolved.
     config.wearer.profile = profile;
     FS_TRY(ApplySettings(sources, config));
+    config.wearer.profile = profile;
   }
   FS_TRY(Validate(config));
   return config;

@@ -384,6 +384,42 @@ TEST_F(ConfigFile, LoadConfigLayersFileProfileAndSettingsInThatOrder) {
   std::filesystem::remove(profile);
 }
 
+// The service runs in `/`: a relative profile in the config file is the file's neighbour, and
+// the error for a missing one names the file that named it, not a flag.
+TEST(Config, ARelativeProfileInTheFileIsFoundBesideTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("fs_config_test_dir_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "board");
+  std::ofstream(dir / "board" / "ring.toml") << "[wearer]\nprofile = \"wearer.toml\"\n";
+  std::ofstream(dir / "board" / "wearer.toml") << "[guidance]\naim_dx = 17\n";
+  const std::string file = (dir / "board" / "ring.toml").string();
+  const Result<Config> c = LoadConfig({.file = file, .settings = {}});
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->guidance.aim_dx, 17);
+  EXPECT_EQ(c->wearer.profile, (dir / "board" / "wearer.toml").string());
+
+  std::filesystem::remove(dir / "board" / "wearer.toml");
+  const Result<Config> missing =
+      LoadConfig({.file = file, .settings = {}, .settings_origin = "--set"});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(missing.status().message(),
+            "cannot open wearer profile " + (dir / "board" / "wearer.toml").string() +
+                " (wearer.profile in " + file +
+                ", relative to its folder; check the path, or write the profile with calibrate "
+                "or study --profile)");
+  // Named by a setting, a relative path is the working directory's, and the error says so.
+  const Result<Config> set = LoadConfig({.file = "",
+                                         .settings = {"wearer.profile=no-such-profile.toml"},
+                                         .settings_origin = "--set"});
+  ASSERT_FALSE(set.ok());
+  EXPECT_NE(set.status().message().find("cannot open wearer profile no-such-profile.toml (--set "
+                                        "wearer.profile;"),
+            std::string::npos)
+      << set.status().message();
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Config, LoadConfigNamesTheSettingAsTheCallerCallsIt) {
   const Result<Config> c = LoadConfig(
       {.file = "", .settings = {"tool.h=7", "tool.nonsense=1"}, .settings_origin = "--set"});

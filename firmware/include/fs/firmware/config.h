@@ -116,7 +116,9 @@ Status Validate(const Config& config);
 
 // Where a configuration comes from. LoadConfig layers them the same way for every program:
 // the defaults, then `file`, then the wearer profile that the file or a setting names, then every
-// setting in order (so settings win over both files), then Validate.
+// setting in order (so settings win over both files), then Validate. A relative wearer.profile
+// the file names is found beside the file (the service runs in `/`); one a setting names, from
+// the working directory. The config's wearer.profile is the path resolved.
 struct ConfigSources {
   std::string file;                   // a TOML config file; empty: the defaults
   std::vector<std::string> settings;  // "key=value", in order
