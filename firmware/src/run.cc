@@ -63,14 +63,14 @@ void LogStopped(std::FILE* log, const Loop& loop) {
   std::fprintf(
       log,
       "fingersight: stopped%s after %llu frames: %llu cues, %llu dropped, %llu late, "
-      "%llu overruns, %llu stalls, %llu restarts; processing median %.2f ms, p99 "
-      "%.2f ms; all tactors off\n",
+      "%llu overruns, %llu stalls, %llu restarts; processing median %.3g ms, p99 "
+      "%.3g ms; all tactors off\n",
       StopSignal() != 0 ? " by signal" : "", static_cast<unsigned long long>(c.frames),
       static_cast<unsigned long long>(c.cues), static_cast<unsigned long long>(c.dropped),
       static_cast<unsigned long long>(c.late_frames), static_cast<unsigned long long>(c.overruns),
       static_cast<unsigned long long>(c.stalls), static_cast<unsigned long long>(c.restarts),
-      static_cast<double>(loop.process_ns().Quantile(0.5)) / 1e6,
-      static_cast<double>(loop.process_ns().Quantile(0.99)) / 1e6);
+      static_cast<double>(loop.process_ns().Estimate(0.5)) / 1e6,
+      static_cast<double>(loop.process_ns().Estimate(0.99)) / 1e6);
 }
 
 // A camera that failed to open but may yet come: not plugged in, not enumerated yet, held by

@@ -1,9 +1,19 @@
 #include "fs/firmware/summary.h"
 
+#include <cmath>
+
 #include "fs/firmware/contact.h"
 #include "fs/firmware/policy.h"
 
 namespace fs::firmware {
+
+const char* Version() { return FS_VERSION; }
+
+Json EffectiveConfigJson(const Config& config) {
+  Json effective = Json::object();
+  for (const auto& [key, value] : KeyValues(config)) effective[std::string(key)] = value;
+  return effective;
+}
 
 Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, const Config& config,
                  uint64_t frames) {
@@ -11,16 +21,19 @@ Json SummaryHead(std::string_view command, const drivers::SourceInfo& source, co
   Json j;
   j["schema"] = kSummarySchema;
   j["command"] = command;
-  j["version"] = FS_VERSION;
+  j["version"] = Version();
   j["source"] = {{"name", source.name},
                  {"width", source.width},
                  {"height", source.height},
                  {"fps", source.fps}};
+  if (source.file_width > 0 &&
+      (source.file_width != source.width || source.file_height != source.height)) {
+    j["source"]["scaled_from"] = {{"width", source.file_width}, {"height", source.file_height}};
+    j["source"]["scale"] = SignificantFigures(
+        static_cast<double>(source.width) / static_cast<double>(source.file_width), 4);
+  }
   if (!source.controls.empty()) j["source"]["controls"] = source.controls;
-  // Every key as --set reads it: the run can be repeated from its summary alone.
-  Json effective = Json::object();
-  for (const auto& [key, value] : KeyValues(config)) effective[std::string(key)] = value;
-  j["config"] = effective;
+  j["config"] = EffectiveConfigJson(config);
   j["tool"] = {{"n", p.n},
                {"h", p.h},
                {"k", p.k},
@@ -68,22 +81,32 @@ Json CountersJson(const CounterRegistry& registry) {
   return j;
 }
 
+double SignificantFigures(double v, int figures) {
+  if (v == 0 || !std::isfinite(v)) return v;
+  const double scale = std::pow(10.0, figures - 1 - std::floor(std::log10(std::fabs(v))));
+  return std::round(v * scale) / scale;
+}
+
+double ToMicrosecond(double ms) { return std::round(ms * 1000.0) / 1000.0; }
+
 Json DurationsMsJson(const LatencyHistogram& ns) {
-  return {{"median", static_cast<double>(ns.Quantile(0.5)) / 1e6},
-          {"p99", static_cast<double>(ns.Quantile(0.99)) / 1e6},
-          {"max", static_cast<double>(ns.max()) / 1e6},
+  const auto ms = [](int64_t v) { return static_cast<double>(v) / 1e6; };
+  return {{"median", SignificantFigures(ms(ns.Estimate(0.5)), 3)},
+          {"p99", SignificantFigures(ms(ns.Estimate(0.99)), 3)},
+          {"max", ToMicrosecond(ms(ns.max()))},
           {"samples", ns.count()}};
 }
 
 Json PulsesJson(const PulseStats& p) {
+  // Widths come from the edge log's microsecond stamps.
   return {{"count", p.pulses},
           {"preempted", p.preempted},
           {"cut_at_stop", p.cut_at_stop},
           {"unattributed", p.unattributed},
-          {"median_ms", p.median_ms},
-          {"abs_error_p50_ms", p.p50_abs_error_ms},
-          {"abs_error_p99_ms", p.p99_abs_error_ms},
-          {"abs_error_max_ms", p.max_abs_error_ms}};
+          {"median_ms", ToMicrosecond(p.median_ms)},
+          {"abs_error_p50_ms", ToMicrosecond(p.p50_abs_error_ms)},
+          {"abs_error_p99_ms", ToMicrosecond(p.p99_abs_error_ms)},
+          {"abs_error_max_ms", ToMicrosecond(p.max_abs_error_ms)}};
 }
 
 Json RecordingJson(const drivers::RecordingTactors& recorder) {

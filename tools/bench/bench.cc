@@ -417,7 +417,8 @@ Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth
   j["timing_ms"] = {{"process", firmware::DurationsMsJson(processing_)}};
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     j["pulses"] = firmware::PulsesJson(rt.pulses);
-    j["cue_latency_ms"] = {{"median", rt.latency_median_ms}, {"p99", rt.latency_p99_ms}};
+    j["cue_latency_ms"] = {{"median", firmware::ToMicrosecond(rt.latency_median_ms)},
+                           {"p99", firmware::ToMicrosecond(rt.latency_p99_ms)}};
   }
   j["tactors"] = firmware::RecordingJson(recorder_);
   if (truth != nullptr) j["truth"] = TruthJson(*truth);
@@ -435,10 +436,10 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   const firmware::PerceptionCounts seen = firmware::CountPerception(records_);
   std::fprintf(out,
                "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
-               "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
+               "per frame median %.3g ms, p99 %.3g ms (%d pass%s)\n",
                100.0 * seen.Rate(seen.tool), 100.0 * seen.Rate(seen.target), edges().size(),
-               static_cast<double>(processing_.Quantile(0.5)) / 1e6,
-               static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes(),
+               static_cast<double>(processing_.Estimate(0.5)) / 1e6,
+               static_cast<double>(processing_.Estimate(0.99)) / 1e6, passes(),
                passes() == 1 ? "" : "es");
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     std::fprintf(out,

@@ -5,6 +5,7 @@
 
 #include "fs/firmware/output_files.h"
 #include "fs/firmware/policy.h"
+#include "fs/firmware/summary.h"
 #include "fs/firmware/wearer_profile.h"
 #include "fs/study/study.h"
 
@@ -20,6 +21,12 @@ std::vector<std::string> Names(const std::vector<int>& lines) {
   names.reserve(lines.size());
   for (int line : lines) names.emplace_back(TactorName(line));
   return names;
+}
+
+// What wrote the results and with which settings, so a study can be told apart and repeated.
+void RecordVersion(nlohmann::ordered_json& j, const firmware::Config* config) {
+  j["version"] = firmware::Version();
+  if (config != nullptr) j["config"] = firmware::EffectiveConfigJson(*config);
 }
 
 }  // namespace
@@ -69,9 +76,11 @@ Status WriteProfile(const std::string& path, const StudyResult& result) {
   return firmware::UpdateWearerProfile(path, "guidance", values, kMarker, text);
 }
 
-Status WriteResults(const std::string& path, const StudyResult& result) {
+Status WriteResults(const std::string& path, const StudyResult& result,
+                    const firmware::Config* config) {
   nlohmann::ordered_json j;
   j["study"] = "tactor identification (seed 001 section 2.1)";
+  RecordVersion(j, config);
   j["seed"] = result.seed;
   j["per_direction"] = result.per_direction;
   j["best_duration_ms"] = result.best_duration_ms;
@@ -137,9 +146,11 @@ void PrintStateConfusion(std::FILE* out, const StateStudyResult& result) {
   std::fflush(out);
 }
 
-Status WriteStateResults(const std::string& path, const StateStudyResult& result) {
+Status WriteStateResults(const std::string& path, const StateStudyResult& result,
+                         const firmware::Config* config) {
   nlohmann::ordered_json j;
   j["study"] = "state pattern identification (issue 15)";
+  RecordVersion(j, config);
   j["seed"] = result.seed;
   j["order_seed"] = result.order_seed;
   j["per_pattern"] = result.per_pattern;

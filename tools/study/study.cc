@@ -264,7 +264,7 @@ Status RunStudyCommand(const StudyOptions& options, drivers::TactorOutput& tacto
     Print(out, "wrote the wearer profile to %s\n", options.profile_out.c_str());
   }
   if (!options.results_out.empty()) {
-    if (Status s = WriteResults(options.results_out, result); !s.ok()) return s;
+    if (Status s = WriteResults(options.results_out, result, options.config); !s.ok()) return s;
     Print(out, "wrote the results to %s\n", options.results_out.c_str());
   }
   return {};
@@ -419,7 +419,9 @@ Status RunStateStudyCommand(const StateStudyOptions& options, drivers::TactorOut
   if (!run.ok()) return run;
   PrintStateConfusion(out, result);
   if (!options.results_out.empty()) {
-    if (Status s = WriteStateResults(options.results_out, result); !s.ok()) return s;
+    if (Status s = WriteStateResults(options.results_out, result, options.config); !s.ok()) {
+      return s;
+    }
     Print(out, "wrote the results to %s\n", options.results_out.c_str());
   }
   return {};

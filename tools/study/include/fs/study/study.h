@@ -19,6 +19,7 @@
 
 #include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
+#include "fs/firmware/config.h"
 #include "fs/firmware/ring_state.h"
 #include "fs/study/answers.h"
 
@@ -33,6 +34,8 @@ struct StudyOptions {
   int max_on_ms = 250;      // the runtime's tactors.max_on_ms; every duration must fit under it
   std::string profile_out;  // wearer profile (TOML); empty: not written
   std::string results_out;  // results (JSON); empty: not written
+  // Recorded in the results with the version (null: not recorded); must outlive the run.
+  const firmware::Config* config = nullptr;
 };
 
 // Each direction 0..3 exactly per_direction times, shuffled by a Fisher-Yates of our own on
@@ -114,7 +117,9 @@ Status WriteProfile(const std::string& path, const StudyResult& result);
 
 // The results as JSON: seed, best duration, per duration the confusion matrix, errors, error
 // rate, the order sent and the answers given.
-Status WriteResults(const std::string& path, const StudyResult& result);
+// `config`, when given, is recorded with the program's version (what the study ran with).
+Status WriteResults(const std::string& path, const StudyResult& result,
+                    const firmware::Config* config = nullptr);
 
 // What `fingersight study` runs: arrow keys when stdin is a terminal, otherwise answers as words
 // from stdin; the real clock; then the confusion matrices to `out` and the profile and results
@@ -143,6 +148,8 @@ struct StateStudyOptions {
   // guidance.pulse_ms, tactors.max_on_ms), so pulse_ms > 0.
   firmware::StateParams state = firmware::Resolved({}, 90, 250);
   std::string results_out;  // results (JSON); empty: not written
+  // Recorded in the results with the version (null: not recorded); must outlive the run.
+  const firmware::Config* config = nullptr;
   // Each pattern as it starts, for the edge log's pattern column (empty: not logged).
   std::span<firmware::PatternStart> starts;
 };
@@ -189,7 +196,8 @@ void PrintStateConfusion(std::FILE* out, const StateStudyResult& result);
 
 // The results as JSON: seed, state parameters, the matrix, errors, error rate, the order sent,
 // the answers given and the unknown answers asked again.
-Status WriteStateResults(const std::string& path, const StateStudyResult& result);
+Status WriteStateResults(const std::string& path, const StateStudyResult& result,
+                         const firmware::Config* config = nullptr);
 
 // What `fingersight study --states` runs: typed lines (a name or a number, then Enter) when
 // stdin is a terminal, otherwise words from stdin; the real clock; then the matrix to `out` and
