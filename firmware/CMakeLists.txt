@@ -51,6 +51,9 @@ target_link_libraries(fs_firmware PRIVATE ${CIVETWEB_LIBRARY} PkgConfig::TURBOJP
 
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_ring_geometry_test SOURCES tests/ring_geometry_test.cc DEPS fs::firmware)
+  # fsync and rename wrapped at link time: the test sees what the profile writer flushes.
+  fs_add_test(NAME fs_wearer_profile_test SOURCES tests/wearer_profile_test.cc DEPS fs::firmware)
+  target_link_options(fs_wearer_profile_test PRIVATE -Wl,--wrap=fsync -Wl,--wrap=rename)
 endif()
 if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_firmware_units_test

@@ -1,9 +1,17 @@
 #include "fs/firmware/wearer_profile.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
 #include <system_error>
+
+#include "fs/firmware/summary.h"
 
 #define TOML_EXCEPTIONS 0   // errors as values, like the rest of the runtime (see config.cc)
 #define TOML_HEADER_ONLY 1  // the shared library is built with exceptions (other ABI)
@@ -29,29 +37,46 @@ std::string LeadingComments(const std::string& text, std::string_view marker) {
   return kept;
 }
 
+// Written beside the old file, flushed to the card (fsync), renamed over it, and the folder
+// flushed too: a power cut on an SD card then leaves the old profile or the new one, never an
+// empty or half-written file (rename alone orders nothing on ext4 without fsync).
 Status WriteFileAtomically(const std::string& path, const std::string& text) {
   const std::string temp = path + ".tmp";
-  {
-    std::ofstream f(temp, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      return Status::FromErrno(
-          errno, "cannot write " + temp + " (check that the directory exists and is writable)");
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(temp, ec);
-      return Status::DataLoss("cannot write " + temp + " (is the disk full?)");
-    }
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    return Status::FromErrno(
+        errno, "cannot write " + temp + " (check that the directory exists and is writable)");
   }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    return Status::FromErrno(ec.value(), "cannot replace " + path + ": " + ec.message() +
-                                             " (check that it is writable)");
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
   }
+  const bool synced = done == text.size() && ::fsync(fd) == 0;
+  if (::close(fd) != 0 || !synced) {
+    ::unlink(temp.c_str());
+    return Status::DataLoss("cannot write " + temp + " (is the disk full?)");
+  }
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(temp.c_str());
+    return Status::FromErrno(
+        err, "cannot replace " + path + ": " + std::strerror(err) + " (check that it is writable)");
+  }
+  // The rename itself lives in the folder's entry: flushed, or it may be lost with the power.
+  std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (folder.empty()) folder = ".";
+  const int dir = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir < 0 || ::fsync(dir) != 0) {
+    const int err = errno;
+    if (dir >= 0) ::close(dir);
+    return Status::FromErrno(err, "wrote " + path + " but cannot flush its folder " +
+                                      folder.string() + ": " + std::strerror(err) +
+                                      " (check the card; the profile may not survive a power cut)");
+  }
+  ::close(dir);
   return {};
 }
 
@@ -100,9 +125,17 @@ Status UpdateWearerProfile(const std::string& path, std::string_view table,
   for (const auto& [key, value] : values) section.insert_or_assign(key, value);
   for (const auto& [key, value] : flags) section.insert_or_assign(key, value);
 
+  // The writer's first line says which version wrote it (the keys' meaning can change).
+  std::string ours = comment_lines;
+  if (!ours.empty()) {
+    const size_t eol = ours.find('\n');
+    ours.insert(eol == std::string::npos ? ours.size() : eol,
+                std::string(" (fingersight ") + Version() + ")");
+    if (eol == std::string::npos) ours += "\n";
+  }
   std::ostringstream body;
   body << root;
-  return WriteFileAtomically(path, comments + comment_lines + body.str() + "\n");
+  return WriteFileAtomically(path, comments + ours + body.str() + "\n");
 }
 
 Status WriteTargetColour(const std::string& path, const vision::ColourRange& c,

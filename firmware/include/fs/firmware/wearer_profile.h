@@ -18,8 +18,10 @@ namespace fs::firmware {
 // Sets `values` in the profile's `table` ([guidance], [target]), creating the file if needed and
 // keeping every other key and the file's leading comments. The writer's comment lines are those
 // starting with `marker` (e.g. "# fingersight study:"): the old ones are dropped and
-// `comment_lines` (each already starting with the marker) appended. Written to a temporary file and
-// renamed, so a failure leaves the old profile whole. Errors name the file and the fix.
+// `comment_lines` (each already starting with the marker) appended, the first one ending with the
+// version that wrote it. Written to a temporary file, flushed to the disk, renamed over the old
+// one and the folder flushed, so neither a failure nor a power cut leaves a half-written
+// profile. Errors name the file and the fix.
 Status UpdateWearerProfile(const std::string& path, std::string_view table,
                            std::span<const std::pair<std::string_view, int64_t>> values,
                            std::string_view marker, const std::string& comment_lines);
