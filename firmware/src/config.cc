@@ -392,6 +392,14 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(camera.width)),
       IntKey("camera.height", 48, 720, "frame height asked of the camera (even)",
              FS_FIELD(camera.height)),
+      IntKey("camera.fit_width", 0, 1280,
+             "source = file: scale a larger video down on input to fit this width, aspect kept "
+             "(with fit_height; 0: off)",
+             FS_FIELD(camera.fit_width)),
+      IntKey("camera.fit_height", 0, 720,
+             "source = file: scale a larger video down on input to fit this height (with "
+             "fit_width; 0: off)",
+             FS_FIELD(camera.fit_height)),
       NumberKey("camera.fps", 1.0, 120.0, "frame rate asked of the camera", FS_FIELD(camera.fps)),
       IntKey("camera.buffers", 2, 16, "frame buffers mapped at start", FS_FIELD(camera.buffers)),
       IntKey("camera.stall_ms", 0, 10000, "no frame this long: tactors off (0: two frame periods)",
@@ -738,6 +746,11 @@ Status Validate(const Config& config) {
   const CameraConfig& camera = config.camera;
   if (camera.width % 2 != 0 || camera.height % 2 != 0) {
     return Status::InvalidArgument("camera.width and camera.height must be even (4:2:0 frames)");
+  }
+  if ((camera.fit_width > 0) != (camera.fit_height > 0)) {
+    return Status::InvalidArgument(
+        "camera.fit_width and camera.fit_height go together (give both, e.g. 640 and 480, or "
+        "neither)");
   }
   const drivers::CameraControls& controls = camera.controls;
   if (controls.exposure == drivers::AutoMode::kFixed && controls.exposure_us <= 0) {

@@ -237,7 +237,8 @@ Result<std::unique_ptr<drivers::FrameSource>> OpenCameraSource(const Config& con
     case CameraSource::kFile: {
       FS_TRY_ASSIGN(
           std::unique_ptr<drivers::FrameSource> file,
-          drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth, vision::kMaxHeight));
+          drivers::VideoFileSource::Open(camera.device, vision::kMaxWidth, vision::kMaxHeight,
+                                         config.camera.fit_width, config.camera.fit_height));
       return file;
     }
     case CameraSource::kV4l2: {

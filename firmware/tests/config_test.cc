@@ -343,7 +343,8 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
        ":2: camera.fps: expected a number, got a string (remove the quotes)"},
       {"[camera]\nsorce = \"v4l2\"\n",
        ":2: unknown key 'camera.sorce' (known: camera.source, camera.device, camera.width, "
-       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms, "
+       "camera.height, camera.fit_width, camera.fit_height, camera.fps, camera.buffers, "
+       "camera.stall_ms, camera.restart_ms, "
        "camera.exposure, camera.exposure_us, camera.gain, camera.white_balance, camera.red_gain, "
        "camera.blue_gain, camera.wb_kelvin, camera.focus, camera.focus_dioptres, "
        "camera.v4l2_focus, camera.settle_ms)",

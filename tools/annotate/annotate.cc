@@ -158,9 +158,9 @@ Status Annotate(const AnnotateOptions& options, const firmware::Config& config, 
     return Status::InvalidArgument("cannot write " + options.png +
                                    ": not a .png path (use --annotate-png " + "OUT.png)");
   }
-  FS_TRY_ASSIGN(
-      std::unique_ptr<drivers::VideoFileSource> source,
-      drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight));
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight,
+                                               config.camera.fit_width, config.camera.fit_height));
   const drivers::SourceInfo& info = source->info();
   const cv::Size size(info.width, info.height);
   res.fps = info.fps;

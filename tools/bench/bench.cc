@@ -212,8 +212,9 @@ Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Co
   std::unique_ptr<Bench> bench(new Bench());
   bench->config_ = config;
   bench->presses_ = options.presses;
-  FS_TRY_ASSIGN(bench->source_, drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                               vision::kMaxHeight));
+  FS_TRY_ASSIGN(bench->source_,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight,
+                                               config.camera.fit_width, config.camera.fit_height));
   const drivers::SourceInfo& info = bench->source_->info();
   FS_TRY(bench->pipeline_.Start(info.width, info.height, config, info.name));
   const size_t frames_hint =

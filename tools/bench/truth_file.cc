@@ -119,4 +119,33 @@ Status ReadTruthText(const std::string& text, const std::string& origin,
   return ReadTruthFrom(in, origin, out);
 }
 
+Status CheckTruthCoversClip(const std::string& path, const std::vector<TruthRow>& truth,
+                            int64_t clip_frames) {
+  if (truth.empty() || clip_frames <= 0) return {};
+  int64_t last = -1;
+  for (const TruthRow& r : truth) last = std::max<int64_t>(last, r.frame);
+  if (last + 1 == clip_frames) return {};
+  return Status::InvalidArgument(path + " has rows for frames 0-" + std::to_string(last) +
+                                 ", the clip has " + std::to_string(clip_frames) +
+                                 " frames (the truth of another clip? give the clip's own .csv)");
+}
+
+void ScaleTruth(std::vector<TruthRow>& rows, int file_width, int file_height, int width,
+                int height) {
+  if (file_width <= 0 || file_height <= 0 || (file_width == width && file_height == height)) return;
+  const double sx = static_cast<double>(width) / file_width;
+  const double sy = static_cast<double>(height) / file_height;
+  const auto scale = [](double& v, double s) {
+    if (v >= 0) v = (v + 0.5) * s - 0.5;
+  };
+  for (TruthRow& r : rows) {
+    scale(r.tip_x, sx);
+    scale(r.tip_y, sy);
+    scale(r.target_x, sx);
+    scale(r.target_y, sy);
+    r.target_area *= sx * sy;
+    if (r.motion_px > 0) r.motion_px *= std::sqrt(sx * sy);
+  }
+}
+
 }  // namespace fs::bench

@@ -125,9 +125,10 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
   if (options.video.empty()) {
     return Status::InvalidArgument("no calibration clip (pass --video CLIP)");
   }
-  FS_TRY_ASSIGN(
-      std::unique_ptr<drivers::VideoFileSource> source,
-      drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight));
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight,
+                                               options.config.camera.fit_width,
+                                               options.config.camera.fit_height));
   return RunCalibrate(options, *source, out, result);
 }
 

@@ -50,9 +50,10 @@ Status RunColourCalibrate(const ColourOptions& options, std::FILE* out, ColourRe
   if (options.video.empty()) {
     return Status::InvalidArgument("no calibration clip (pass --video CLIP)");
   }
-  FS_TRY_ASSIGN(
-      std::unique_ptr<drivers::VideoFileSource> source,
-      drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight));
+  FS_TRY_ASSIGN(std::unique_ptr<drivers::VideoFileSource> source,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight,
+                                               options.config.camera.fit_width,
+                                               options.config.camera.fit_height));
   return RunColourCalibrate(options, *source, out, result);
 }
 

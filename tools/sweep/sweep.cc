@@ -12,6 +12,8 @@
 #include <utility>
 
 #include "fs/bench/truth.h"
+#include "fs/drivers/video_file_source.h"
+#include "fs/vision/image.h"
 
 namespace fs::sweep {
 namespace {
@@ -104,6 +106,15 @@ Status ReadTruths(const SweepOptions& options, std::vector<std::vector<bench::Tr
                               ": no such file (check the --truth path)");
     }
     FS_TRY(bench::ReadTruth(truth, truths[i]));
+    // Opened once here, so a clip that cannot be read, or is too large, stops the sweep before
+    // any job; its frame count and size are what the truth must match.
+    std::unique_ptr<drivers::VideoFileSource> video;
+    FS_TRY_ASSIGN(video, drivers::VideoFileSource::Open(clip, vision::kMaxWidth, vision::kMaxHeight,
+                                                        options.config.camera.fit_width,
+                                                        options.config.camera.fit_height));
+    const drivers::SourceInfo& info = video->info();
+    FS_TRY(bench::CheckTruthCoversClip(truth, truths[i], info.frame_count));
+    bench::ScaleTruth(truths[i], info.file_width, info.file_height, info.width, info.height);
     out.clips.push_back(ClipName(clip));
     out.clip_paths.push_back(clip);
   }

@@ -35,6 +35,10 @@ struct CameraConfig : drivers::CameraOptions {  // camera.device is the path for
   CameraSource source = CameraSource::kLibcamera;
   int stall_ms = 0;       // no frame this long: tactors off (0: two frame periods)
   int restart_ms = 2000;  // no frame this long: restart the camera
+  // source = file: a video larger than fit_width x fit_height is scaled down on input to fit
+  // inside it, aspect kept (0 x 0: frames as the file holds them).
+  int fit_width = 0;
+  int fit_height = 0;
 };
 
 // tactors.*: the GPIO lines the drivers take, plus the backend and the scheduler's limits.

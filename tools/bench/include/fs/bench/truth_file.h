@@ -8,6 +8,7 @@
 // Pixel coordinates have x right, y down, origin at the centre of the top-left pixel.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -47,5 +48,16 @@ Status ReadTruth(const std::string& path, std::vector<TruthRow>& out);
 // The same for CSV text already in memory; `origin` stands for the file name in errors.
 Status ReadTruthText(const std::string& text, const std::string& origin,
                      std::vector<TruthRow>& out);
+
+// The truth must be the clip's: rows up to its last frame and none past it (`clip_frames` <= 0,
+// unknown, is not checked). The error names `path`, both counts and the fix.
+Status CheckTruthCoversClip(const std::string& path, const std::vector<TruthRow>& truth,
+                            int64_t clip_frames);
+
+// Truth labelled on a file_width x file_height clip, for its frames scaled on input to width x
+// height: coordinates scaled about pixel centres (the origin is the top-left pixel's centre),
+// areas by the ratio of the areas; -1 (none) stays -1.
+void ScaleTruth(std::vector<TruthRow>& rows, int file_width, int file_height, int width,
+                int height);
 
 }  // namespace fs::bench
