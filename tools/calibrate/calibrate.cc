@@ -41,6 +41,10 @@ Status CheckOptions(const CalibrateOptions& o) {
                               " is above --max-px " + std::to_string(o.max_px) +
                               " (every offset would be zeroed; lower the deadband)");
   }
+  if (o.max_spread_px < 1 || o.max_spread_px > kMaxOffsetPx) {
+    return Status::OutOfRange("--max-spread-px " + std::to_string(o.max_spread_px) +
+                              " is out of range (1.." + std::to_string(kMaxOffsetPx) + " px)");
+  }
   if (o.min_frames < 1 || o.min_frames > kMaxFrames) {
     return Status::OutOfRange("--min-frames " + std::to_string(o.min_frames) +
                               " is out of range (1.." + std::to_string(kMaxFrames) + ")");
@@ -80,6 +84,12 @@ double InterquartileMean(std::vector<double> values) {
   double sum = 0;
   for (size_t i = drop; i < values.size() - drop; ++i) sum += values[i];
   return sum / static_cast<double>(values.size() - 2 * drop);
+}
+
+double InterquartileRange(std::vector<double> values) {
+  if (values.size() < 4) return 0;
+  std::sort(values.begin(), values.end());
+  return values[values.size() * 3 / 4] - values[values.size() / 4];
 }
 
 void FinishAim(int deadband_px, int max_px, CalibrateResult& r) {
@@ -189,19 +199,32 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
   const double to_reference = static_cast<double>(kReferenceWidthPx) / result.width;
   result.dx = InterquartileMean(xs) * to_reference;
   result.dy = InterquartileMean(ys) * to_reference;
+  result.spread_px = std::max(InterquartileRange(xs), InterquartileRange(ys)) * to_reference;
+  if (result.spread_px > options.max_spread_px) {
+    char figure[32];
+    std::snprintf(figure, sizeof figure, "%.0f", result.spread_px);
+    return Status::FailedPrecondition(
+        "the target moved during the measurement: its offset spread over " + std::string(figure) +
+        " px (interquartile range at 640x480; at most " + std::to_string(options.max_spread_px) +
+        " px): hold the ring and the target still and "
+        "record again (or raise --max-spread-px)");
+  }
   FinishAim(options.deadband_px, options.max_px, result);
 
   char note[160];
-  std::snprintf(note, sizeof note, "target in %d of %d frames, offset (%s, %s)%s%s", result.used,
-                result.frames, Signed(result.dx).c_str(), Signed(result.dy).c_str(),
-                result.zeroed ? ", zeroed (deadband)" : "",
+  std::snprintf(note, sizeof note, "target in %d of %d frames, offset (%s, %s), spread %.1f%s%s",
+                result.used, result.frames, Signed(result.dx).c_str(), Signed(result.dy).c_str(),
+                result.spread_px, result.zeroed ? ", zeroed (deadband)" : "",
                 result.clamped ? ", clamped (max)" : "");
   if (out != nullptr) {
     std::fprintf(out, "calibrate: %s, %dx%d: target in %d of %d frames\n", name.c_str(),
                  result.width, result.height, result.used, result.frames);
     std::fprintf(
-        out, "offset: dx = %s, dy = %s px at 640x480 (interquartile mean), length %.1f px\n",
-        Signed(result.dx).c_str(), Signed(result.dy).c_str(), std::hypot(result.dx, result.dy));
+        out,
+        "offset: dx = %s, dy = %s px at 640x480 (interquartile mean), length %.1f px, spread "
+        "%.1f px\n",
+        Signed(result.dx).c_str(), Signed(result.dy).c_str(), std::hypot(result.dx, result.dy),
+        result.spread_px);
     std::fprintf(out, "aim: aim_dx = %d, aim_dy = %d", result.aim_dx, result.aim_dy);
     if (result.zeroed) {
       std::fprintf(out, " (zeroed: shorter than the %d px deadband)", options.deadband_px);

@@ -90,6 +90,10 @@ Command AddCalibrate(CLI::App& app) {
       ->check(CLI::Range(0, 640));
   cmd->add_option("--max-px", args->options.max_px, "longest offset kept")
       ->check(CLI::Range(1, 800));
+  cmd->add_option("--max-spread-px", args->options.max_spread_px,
+                  "refuse a target that moved: the offsets' interquartile range above this (px "
+                  "at 640x480)")
+      ->check(CLI::Range(1, 480));
   cmd->add_option("--min-frames", args->options.min_frames, "frames with the target needed")
       ->check(CLI::Range(1, 100000));
   cmd->add_option("--frames", args->options.frames,

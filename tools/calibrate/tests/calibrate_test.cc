@@ -42,9 +42,10 @@ struct CalibrationClip {
   cv::Point2d offset;  // disc centre - image centre, frame pixels
   int radius = 25;
   int frames = kFrames;
-  int target_frames = -1;  // the disc is in the first this many frames (-1: all)
-  int outliers = 0;        // frames (spread out) with the disc in a far corner instead
-  double tremor_px = 2;    // the view shakes by up to this much, disc and background together
+  int target_frames = -1;   // the disc is in the first this many frames (-1: all)
+  int outliers = 0;         // frames (spread out) with the disc in a far corner instead
+  double tremor_px = 2;     // the view shakes by up to this much, disc and background together
+  cv::Point2d drift{0, 0};  // the disc moves this far over the clip, steadily (a rolling target)
 };
 
 std::string WriteClip(const std::string& name, const CalibrationClip& spec) {
@@ -63,8 +64,9 @@ std::string WriteClip(const std::string& name, const CalibrationClip& spec) {
     cv::warpAffine(photo, frame, shift, spec.size, cv::INTER_LINEAR, cv::BORDER_REFLECT);
     const bool outlier = spec.outliers > 0 && i % (spec.frames / spec.outliers) == 1;
     if (spec.target_frames < 0 || i < spec.target_frames) {
-      const cv::Point2d at =
-          outlier ? cv::Point2d(spec.radius + 5, spec.radius + 5) : centre + spec.offset + tremor;
+      const cv::Point2d at = outlier ? cv::Point2d(spec.radius + 5, spec.radius + 5)
+                                     : centre + spec.offset + tremor +
+                                           spec.drift * (static_cast<double>(i) / spec.frames);
       constexpr int kShift = 4;  // sub-pixel centre: 1/16 px
       cv::circle(frame, cv::Point(cvRound(at.x * 16), cvRound(at.y * 16)), spec.radius * 16, kRed,
                  cv::FILLED, cv::LINE_AA, kShift);
@@ -155,6 +157,28 @@ TEST(Calibrate, ALongOffsetIsClampedAlongItsDirection) {
   EXPECT_NEAR(r.aim_dx, 96, kTolerancePx);
   EXPECT_NEAR(r.aim_dy, 72, kTolerancePx);
   stdfs::remove(clip);
+}
+
+TEST(Calibrate, ATargetThatMovedIsRefusedWithHowFarItSpread) {
+  // Rolling 150 px to the right over the clip: the middle half of the offsets spans ~75 px.
+  const std::string clip = WriteClip("rolling", {.offset = {-75, 0}, .drift = {150, 0}});
+  CalibrateOptions o = Options(clip);
+  o.profile_out = TempPath("rolling.toml");
+  CalibrateResult r;
+  const Status s = RunCalibrate(o, nullptr, r);
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), StatusCode::kFailedPrecondition);
+  const std::string head = "the target moved during the measurement: its offset spread over ";
+  ASSERT_EQ(s.message().rfind(head, 0), 0u) << s.message();
+  EXPECT_NEAR(std::stoi(s.message().substr(head.size())), 75, 8) << s.message();
+  EXPECT_NE(s.message().find("(or raise --max-spread-px)"), std::string::npos) << s.message();
+  EXPECT_FALSE(stdfs::exists(o.profile_out)) << "a refused measurement wrote the profile";
+  // The same clip held still: the tremor alone spreads it by a few pixels, well inside the bound.
+  const std::string still = WriteClip("still", {.offset = {-75, 0}});
+  ASSERT_TRUE(RunCalibrate(Options(still), nullptr, r).ok());
+  EXPECT_LT(r.spread_px, 5);
+  stdfs::remove(clip);
+  stdfs::remove(still);
 }
 
 TEST(Calibrate, TooFewFramesWithTheTargetIsAnErrorSayingSo) {

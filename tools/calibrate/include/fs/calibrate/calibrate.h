@@ -29,10 +29,14 @@
 namespace fs::calibrate {
 
 struct CalibrateOptions {
-  std::string video;        // the clip RunCalibrate(options, out, result) reads
-  int deadband_px = 8;      // offsets shorter than this become 0 (px at 640x480)
-  int max_px = 120;         // longer offsets are shortened to this, direction kept
-  int min_frames = 15;      // frames with the target needed for a result
+  std::string video;    // the clip RunCalibrate(options, out, result) reads
+  int deadband_px = 8;  // offsets shorter than this become 0 (px at 640x480)
+  int max_px = 120;     // longer offsets are shortened to this, direction kept
+  int min_frames = 15;  // frames with the target needed for a result
+  // The target must hold still: an offset whose interquartile range (the larger axis, px at
+  // 640x480) is above this is refused, not averaged (a target rolling away gives a mean of
+  // nowhere in particular). The hand's tremor spreads it by a few pixels.
+  int max_spread_px = 16;
   std::string profile_out;  // wearer profile (TOML) to write or update; empty: not written
   int frames = 0;  // frames to read: 0 reads to the end of the source (a clip); a live camera
                    // needs a count (90 is 3 s at 30 fps)
@@ -47,7 +51,8 @@ struct CalibrateResult {
   int height = 0;
   double dx = 0;  // raw offset: interquartile mean of target - centre, px at 640x480
   double dy = 0;
-  int aim_dx = 0;  // what goes into the profile, after the deadband and the clamp
+  double spread_px = 0;  // interquartile range of the offsets, the larger axis, px at 640x480
+  int aim_dx = 0;        // what goes into the profile, after the deadband and the clamp
   int aim_dy = 0;
   bool zeroed = false;   // |(dx, dy)| < deadband_px
   bool clamped = false;  // |(dx, dy)| > max_px
@@ -56,8 +61,9 @@ struct CalibrateResult {
 // Calibrates from options.video (the bench: a recorded calibration gesture), prints a summary
 // to `out` (nullptr: quiet) and writes the profile when options.profile_out is set.
 // Errors, one line naming the thing and the fix: bad options or --set, a video that cannot be
-// opened or decoded, the target found in fewer than min_frames frames, a profile that cannot be
-// parsed or written.
+// opened or decoded, the target found in fewer than min_frames frames, a target that moved (its
+// spread above max_spread_px, the figure in the message; nothing is written), a profile that
+// cannot be parsed or written.
 Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateResult& result);
 
 // The same on any frame source (a live camera; options.video is ignored). Reads options.frames
@@ -69,6 +75,9 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
 // The mean of the middle half of `values` (after sorting, the first and last quarter dropped,
 // rounded down; all of them when fewer than 4). 0 for none.
 double InterquartileMean(std::vector<double> values);
+// The third quartile minus the first (the elements at size / 4 and size * 3 / 4 once sorted);
+// 0 for fewer than 4 values.
+double InterquartileRange(std::vector<double> values);
 
 // Applies the deadband and the clamp to result.dx / dy and fills aim_dx, aim_dy, zeroed and
 // clamped.
