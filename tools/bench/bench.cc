@@ -59,13 +59,16 @@ using firmware::Json;
 Json TruthJson(const TruthComparison& truth) {
   Json j;
   const TipAccuracy& tip = truth.tip;
-  j["tip_err_px"] = {
-      {"mean", tip.mean_px}, {"median", tip.median_px}, {"std", tip.std_px}, {"p90", tip.p90_px}};
+  // Tips are whole pixels: two decimals of a pixel are all a mean over frames can mean.
+  const auto px = [](double v) { return std::round(v * 100.0) / 100.0; };
+  j["tip_err_px"] = {{"mean", px(tip.mean_px)}, {"median", px(tip.median_px)},
+                     {"std", px(tip.std_px)},   {"q1", px(tip.q1_px)},
+                     {"q3", px(tip.q3_px)},     {"p90", px(tip.p90_px)}};
   j["frames"] = tip.frames;
   j["detect_rate"] = tip.frames > 0 ? static_cast<double>(tip.detected) / tip.frames : 0.0;
   j["wrong_tip_rate"] = tip.frames > 0 ? static_cast<double>(tip.wrong) / tip.frames : 0.0;
   const TargetAccuracy& ta = truth.target;
-  j["target_err_px"] = {{"mean", ta.mean_px}, {"median", ta.median_px}};
+  j["target_err_px"] = {{"mean", px(ta.mean_px)}, {"median", px(ta.median_px)}};
   j["target_frames"] = ta.frames;
   j["target_detect_rate"] = ta.frames > 0 ? static_cast<double>(ta.detected) / ta.frames : 0.0;
   j["target_false_frames"] = ta.false_seen;

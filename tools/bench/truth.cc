@@ -49,8 +49,16 @@ TipAccuracy CompareTips(const std::vector<FrameRecord>& records, const std::vect
   for (double e : errors) var += (e - acc.mean_px) * (e - acc.mean_px);
   acc.std_px = std::sqrt(var / static_cast<double>(errors.size()));
   std::sort(errors.begin(), errors.end());
-  acc.median_px = errors[errors.size() / 2];
-  acc.p90_px = errors[std::min(errors.size() - 1, errors.size() * 9 / 10)];
+  // Order statistics as the median takes them (the element at rank size * q), so p10 <= q1 <=
+  // median <= q3 <= p90 always holds.
+  const auto at = [&errors](size_t num, size_t den) {
+    return errors[std::min(errors.size() - 1, errors.size() * num / den)];
+  };
+  acc.median_px = at(1, 2);
+  acc.p10_px = at(1, 10);
+  acc.q1_px = at(1, 4);
+  acc.q3_px = at(3, 4);
+  acc.p90_px = at(9, 10);
   return acc;
 }
 

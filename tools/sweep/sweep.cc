@@ -215,7 +215,8 @@ Status RunJobs(const SweepOptions& options, const std::vector<Job>& jobs,
   return {};
 }
 
-Status WriteReports(const std::string& out_dir, const SweepResult& out) {
+Status WriteReports(const std::string& out_dir, const SweepResult& out,
+                    const firmware::Config& config) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
@@ -225,7 +226,9 @@ Status WriteReports(const std::string& out_dir, const SweepResult& out) {
   const std::filesystem::path dir(out_dir);
   FS_TRY(WriteSweepCsv((dir / "sweep.csv").string(), out));
   FS_TRY(WriteSweepMarkdown((dir / "sweep.md").string(), out));
-  return WriteSweepPlot((dir / "sweep.png").string(), out);
+  FS_TRY(WriteSweepJson((dir / "sweep.json").string(), out, config));
+  FS_TRY(WriteSweepPlot((dir / "sweep.png").string(), out));
+  return WriteSweepSvg((dir / "sweep.svg").string(), out);
 }
 
 }  // namespace
@@ -252,7 +255,7 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
   std::vector<Job> jobs;
   FS_TRY(MakeJobs(options, jobs, out));
   FS_TRY(RunJobs(options, jobs, truths, progress, out));
-  if (!options.out_dir.empty()) FS_TRY(WriteReports(options.out_dir, out));
+  if (!options.out_dir.empty()) FS_TRY(WriteReports(options.out_dir, out, options.config));
   return {};
 }
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include <array>
@@ -75,6 +76,68 @@ Scripted CueScene() {
     t.target_area = 900;
   }
   return s;
+}
+
+// A 1920x1080 clip scaled to 640x360 (a third): each output pixel covers a 3x3 block, so the
+// centre of block k (source pixel 3k + 1) is output pixel k, and areas shrink ninefold.
+TEST(TruthScale, CoordinatesScaleAboutPixelCentresAndAreasByTheAreaRatio) {
+  TruthRow row;
+  row.tip_x = 3 * 100 + 1;
+  row.tip_y = 3 * 50 + 1;
+  row.target_x = 3 * 200 + 1;
+  row.target_y = 1;
+  row.target_area = 900;
+  row.motion_px = 6;
+  TruthRow none;  // no tip, no target: stays so
+  std::vector<TruthRow> rows = {row, none};
+  ScaleTruth(rows, 1920, 1080, 640, 360);
+  EXPECT_DOUBLE_EQ(rows[0].tip_x, 100);
+  EXPECT_DOUBLE_EQ(rows[0].tip_y, 50);
+  EXPECT_DOUBLE_EQ(rows[0].target_x, 200);
+  EXPECT_DOUBLE_EQ(rows[0].target_y, 0);
+  EXPECT_DOUBLE_EQ(rows[0].target_area, 100);
+  EXPECT_DOUBLE_EQ(rows[0].motion_px, 2);
+  EXPECT_EQ(rows[1].tip_x, -1);
+  EXPECT_EQ(rows[1].target_x, -1);
+  EXPECT_EQ(rows[1].target_area, 0);
+  // Not scaled: untouched.
+  std::vector<TruthRow> same = {row};
+  ScaleTruth(same, 640, 480, 640, 480);
+  EXPECT_EQ(same[0].tip_x, row.tip_x);
+}
+
+TEST(TruthScale, ATruthMustCoverTheClipsFramesExactly) {
+  std::vector<TruthRow> rows(60);
+  for (int i = 0; i < 60; ++i) rows[static_cast<size_t>(i)].frame = i;
+  EXPECT_TRUE(CheckTruthCoversClip("t.csv", rows, 60).ok());
+  EXPECT_TRUE(CheckTruthCoversClip("t.csv", rows, -1).ok());  // a count the file does not say
+  const Status s = CheckTruthCoversClip("t.csv", rows, 300);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(s.message(),
+            "t.csv has rows for frames 0-59, the clip has 300 frames (the truth of another "
+            "clip? give the clip's own .csv)");
+}
+
+TEST(TruthTips, TheQuartilesAreOrderedOrderStatisticsOfTheErrors) {
+  // Tips 0..99 px off to the right of a truth at x = 100, one frame each, no warm-up.
+  std::vector<FrameRecord> records(100);
+  std::vector<TruthRow> truth(100);
+  for (int i = 0; i < 100; ++i) {
+    FrameRecord& r = records[static_cast<size_t>(i)];
+    r.frame = i;
+    r.tool = vision::ToolState::kTracking;
+    r.tip = {100 + i, 200};
+    truth[static_cast<size_t>(i)].frame = i;
+    truth[static_cast<size_t>(i)].tip_x = 100;
+    truth[static_cast<size_t>(i)].tip_y = 200;
+  }
+  const TipAccuracy a = CompareTips(records, truth, 0);
+  EXPECT_EQ(a.detected, 100);
+  EXPECT_DOUBLE_EQ(a.p10_px, 10);
+  EXPECT_DOUBLE_EQ(a.q1_px, 25);
+  EXPECT_DOUBLE_EQ(a.median_px, 50);
+  EXPECT_DOUBLE_EQ(a.q3_px, 75);
+  EXPECT_DOUBLE_EQ(a.p90_px, 90);
 }
 
 TEST(TruthCues, ACueTowardTheTargetOnItsLargerAxisIsRight) {
@@ -429,9 +492,13 @@ TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
   EXPECT_EQ(j["config"]["tool.h"], "13");
   EXPECT_EQ(j["config"]["camera.exposure"], "lock");
   const nlohmann::json& t = j["truth"];
-  EXPECT_DOUBLE_EQ(t["tip_err_px"]["mean"].get<double>(), run.compared.tip.mean_px);
-  EXPECT_DOUBLE_EQ(t["target_err_px"]["mean"].get<double>(), run.compared.target.mean_px);
-  EXPECT_DOUBLE_EQ(t["target_err_px"]["median"].get<double>(), run.compared.target.median_px);
+  // Pixel figures to 0.01 px: what a mean of whole-pixel tips can mean.
+  const auto px = [](double v) { return std::round(v * 100.0) / 100.0; };
+  EXPECT_DOUBLE_EQ(t["tip_err_px"]["mean"].get<double>(), px(run.compared.tip.mean_px));
+  EXPECT_DOUBLE_EQ(t["tip_err_px"]["q1"].get<double>(), px(run.compared.tip.q1_px));
+  EXPECT_DOUBLE_EQ(t["tip_err_px"]["q3"].get<double>(), px(run.compared.tip.q3_px));
+  EXPECT_DOUBLE_EQ(t["target_err_px"]["mean"].get<double>(), px(run.compared.target.mean_px));
+  EXPECT_DOUBLE_EQ(t["target_err_px"]["median"].get<double>(), px(run.compared.target.median_px));
   EXPECT_EQ(t["target_frames"].get<int>(), run.compared.target.frames);
   EXPECT_GT(t["target_detect_rate"].get<double>(), 0.9);
   EXPECT_EQ(t["motion_confusion"]["window_frames"].get<int>(), MotionConfusion::kWindowFrames);

@@ -8,6 +8,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 #include <string>
@@ -15,6 +16,8 @@
 
 #include "fs/base/status.h"
 #include "fs/clipgen/clipgen.h"
+#include "fs/firmware/config.h"
+#include "fs/firmware/summary.h"
 
 namespace fs::sweep {
 namespace {
@@ -113,7 +116,9 @@ TEST_F(SweepTest, WritesTheCsvTablesAndPlotWithOneRowPerClipAndSetting) {
   const stdfs::path out = Dir() / "out";
   const std::vector<std::string> csv = Lines(out / "sweep.csv");
   ASSERT_EQ(csv.size(), 1u + 2 * 2 * 2);
-  EXPECT_EQ(csv[0], "clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues");
+  EXPECT_EQ(csv[0],
+            "clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues,p10_px,"
+            "q1_px,q3_px,p90_px");
   EXPECT_EQ(csv[1].rfind("checker_spoon_near,1,11,", 0), 0u) << csv[1];
   EXPECT_EQ(csv[8].rfind("photo_spoon_near,13,17,", 0), 0u) << csv[8];
 
@@ -127,6 +132,65 @@ TEST_F(SweepTest, WritesTheCsvTablesAndPlotWithOneRowPerClipAndSetting) {
   ASSERT_FALSE(png.empty());
   EXPECT_EQ(png.cols, 1000);
   EXPECT_EQ(png.rows, 600);
+}
+
+// The spread beside the mean, in every output a person or a script reads.
+TEST_F(SweepTest, TheJsonSvgAndTablesCarryTheQuartilesAndWhatMadeThem) {
+  const SweepResult& r = TwoThreads();
+  ASSERT_EQ(r.cells.size(), 8u);
+  const stdfs::path out = Dir() / "out";
+  const nlohmann::json j = nlohmann::json::parse(Slurp(out / "sweep.json"));
+  EXPECT_EQ(j["version"], firmware::Version());
+  EXPECT_EQ(j["config"]["tool.n"], "10");  // every key the runs started from
+  EXPECT_EQ(j["config"].size(), firmware::Keys().size());
+  ASSERT_EQ(j["cells"].size(), 8u);
+  int with_tips = 0;
+  for (const nlohmann::json& c : j["cells"]) {
+    if (c["detections"] == 0) continue;
+    ++with_tips;
+    EXPECT_LE(c["p10_px"], c["q1_px"]);
+    EXPECT_LE(c["q1_px"], c["median_px"]);
+    EXPECT_LE(c["median_px"], c["q3_px"]);
+    EXPECT_LE(c["q3_px"], c["p90_px"]);
+    EXPECT_LT(c["q1_px"], c["q3_px"]) << "a real error spreads";
+  }
+  EXPECT_EQ(with_tips, 4);  // h = 13 on both clips at both k
+
+  const std::string svg = Slurp(out / "sweep.svg");
+  EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"1000\" height=\"600\"", 0),
+            0u);
+  EXPECT_EQ(svg.substr(svg.size() - 7), "</svg>\n");
+  // Per cell with tips: the box (fill and outline) and the mean's dot.
+  size_t rects = 0;
+  size_t dots = 0;
+  for (size_t at = 0; (at = svg.find("<rect", at)) != std::string::npos; ++at) ++rects;
+  for (size_t at = 0; (at = svg.find("<circle", at)) != std::string::npos; ++at) ++dots;
+  EXPECT_GE(rects, 2u * with_tips);
+  EXPECT_EQ(dots, static_cast<size_t>(with_tips));
+  EXPECT_NE(svg.find(">photo_spoon_near</text>"), std::string::npos);
+
+  const std::string md = Slurp(out / "sweep.md");
+  EXPECT_NE(md.find(", median "), std::string::npos) << md;
+  EXPECT_NE(md.find(firmware::Version()), std::string::npos);
+}
+
+TEST_F(SweepTest, TheTruthOfAnotherClipIsRefusedBeforeAnyJob) {
+  // The first 30 rows of a 90-frame clip's truth.
+  const std::vector<std::string> rows = Lines(stdfs::path(Clips()[0]).replace_extension(".csv"));
+  ASSERT_GT(rows.size(), 31u);
+  const stdfs::path short_truth = Dir() / "short.csv";
+  {
+    std::ofstream f(short_truth);
+    for (size_t i = 0; i <= 30; ++i) f << rows[i] << "\n";
+  }
+  SweepOptions o = Grid(1);
+  o.clips = {Clips()[0]};
+  o.truths = {short_truth.string()};
+  SweepResult r;
+  const Status s = RunSweep(o, nullptr, r);
+  EXPECT_EQ(s.message(), short_truth.string() +
+                             " has rows for frames 0-29, the clip has 90 frames (the truth of "
+                             "another clip? give the clip's own .csv)");
 }
 
 TEST_F(SweepTest, ThresholdOneFindsNothingAndThirteenElevenFindsTheTip) {

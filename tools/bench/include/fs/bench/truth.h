@@ -27,6 +27,11 @@ struct TipAccuracy {
   double mean_px = 0;
   double median_px = 0;
   double std_px = 0;
+  // The spread a mean and std hide on a two-humped error (the sweep's box plot): 10th, 25th,
+  // 75th and 90th percentiles.
+  double p10_px = 0;
+  double q1_px = 0;
+  double q3_px = 0;
   double p90_px = 0;
   static constexpr double kWrongTipPx = 50;
 };

@@ -29,7 +29,7 @@ struct SweepOptions {
   // The settings `config` was built with ("key=value"), for the report; not applied here.
   std::vector<std::string> sets;
   int threads = 0;      // 0: std::thread::hardware_concurrency()
-  std::string out_dir;  // sweep.csv, sweep.md and sweep.png go here (made if missing); empty: none
+  std::string out_dir;  // the tables and plots go here (made if missing); empty: none
   // What every run starts from, built by firmware::LoadConfig; each run sets tool.h and tool.k.
   firmware::Config config;
 };
@@ -56,30 +56,41 @@ struct SweepResult {
   }
 };
 
-// Runs the sweep and, when out_dir is set, writes sweep.csv, sweep.md and sweep.png there.
+// Runs the sweep and, when out_dir is set, writes sweep.csv, sweep.md, sweep.json, sweep.png and
+// sweep.svg there.
 // `progress` (nullptr: quiet) gets one line per finished job, in the order jobs finish:
 //   "[ 7/45] checker_spoon_near h=13 k=11: 7.2 ± 5.0 px, 240/240 detected".
 // Errors (one line naming the thing and the fix), all found before any job starts except the
 // bench's own (a clip OpenCV cannot decode): no clips, a missing clip or truth file, a truth
 // count that does not match the clips, an empty or repeated h/k list, an h or k the runtime
-// refuses (ApplySetting's message), a bad --set. On an error `out` is unspecified.
+// refuses (ApplySetting's message), a bad --set, a truth whose rows are not the clip's frames
+// (the truth of another clip). A clip scaled on input (camera.fit_*) has its truth scaled alike.
+// On an error `out` is unspecified.
 // Call from one thread; it starts and joins its own workers.
 Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& out);
 
 // The files RunSweep writes, for callers that build a SweepResult themselves. Errors name the
-// file and the fix.
+// file and the fix. Each path may be "-" (stdout).
 //
-// sweep.csv: clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues (one row
-// per cell, in order; the cue columns count direction cues judged against the truth's target and
-// the wrong ones, as bench --truth's wrong_cue_rate: 0,0 on a clip whose truth has no target).
+// sweep.csv: clip,h,k,frames,detections,mean_px,std_px,median_px,cues_judged,wrong_cues,p10_px,
+// q1_px,q3_px,p90_px (one row per cell, in order; the cue columns count direction cues judged
+// against the truth's target and the wrong ones, as bench --truth's wrong_cue_rate: 0,0 on a clip
+// whose truth has no target; the last four the spread of S).
 Status WriteSweepCsv(const std::string& path, const SweepResult& result);
-// sweep.md: per clip a table (rows h, columns k, cells "mean ± std (N)"), the best setting, and
-// the paper's figures for comparison.
+// sweep.md: per clip a table (rows h, columns k, cells "mean ± std, median [q1–q3] (N)"), the
+// best setting, the paper's figures for comparison, and the version that made it.
+std::string SweepMarkdown(const SweepResult& result);
 Status WriteSweepMarkdown(const std::string& path, const SweepResult& result);
-// sweep.png (1000x600): Fig. 4's layout. One group of bars per (h, k), one colour per clip, bar
-// height mean S with a +-std error bar, N above each bar; a setting with N = 0 has no bar, only
-// an "N=0" label.
+// sweep.json: the version, the effective config every run started from, the settings, the grid
+// and every cell with its figures (px to 0.01).
+Status WriteSweepJson(const std::string& path, const SweepResult& result,
+                      const firmware::Config& config);
+// sweep.png (1000x600) and sweep.svg (the same drawing): Fig. 4's layout. One group per (h, k),
+// one colour per clip; per clip a box plot of S (quartiles, the median, whiskers at the 10th and
+// 90th percentiles) beside the mean with a +-std bar, N above; a setting with N = 0 has only an
+// "N=0" label.
 Status WriteSweepPlot(const std::string& path, const SweepResult& result);
+Status WriteSweepSvg(const std::string& path, const SweepResult& result);
 
 // The name a clip goes by in tables and plots: the file name without its extension.
 std::string ClipName(const std::string& path);
