@@ -17,6 +17,7 @@ Layout HudLayout(cv::Size frame, Hand hand) {
   const auto px = [s](double v) { return static_cast<int>(std::lround(v * s)); };
   Layout l;
   l.top_bar = {0, 0, frame.width, px(22)};
+  l.legend = {0, l.top_bar.height, frame.width, px(18)};
   const int w = px(84);
   const int h = px(100);
   const int margin = px(6);

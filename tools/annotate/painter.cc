@@ -122,6 +122,7 @@ void Painter::Draw(cv::Mat& img, const FrameRecord* record, const FrameExtras& x
     if (x.recent_motion != Motion::kNone) DrawMotion(img, x.recent_motion);
   }
   DrawTopBar(img, record, x);
+  DrawLegend(img);
   DrawTactors(img, x);
 }
 
@@ -161,7 +162,7 @@ void Painter::DrawVision(cv::Mat& img, const FrameExtras& x) {
 void Painter::DrawQuadrants(cv::Mat& img, vision::Point ref, const vision::TargetFinder& target) {
   const cv::Point c = Pt(ref);
   cv::line(img, {0, c.y}, {size_.width - 1, c.y}, kQuadrantColour, 1, cv::LINE_AA);
-  cv::line(img, {c.x, layout_.top_bar.br().y}, {c.x, size_.height - 1}, kQuadrantColour, 1,
+  cv::line(img, {c.x, layout_.legend.br().y}, {c.x, size_.height - 1}, kQuadrantColour, 1,
            cv::LINE_AA);
   const vision::QuadrantSums q = target.Quadrants(ref);
   const int64_t total = q.Total();
@@ -236,7 +237,7 @@ void Painter::DrawMotion(cv::Mat& img, Motion m) {
   const double s = 0.7 * scale_;
   int baseline = 0;
   const cv::Size ts = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, s, 2, &baseline);
-  const cv::Point org((size_.width - ts.width) / 2, layout_.top_bar.br().y + Px(12) + ts.height);
+  const cv::Point org((size_.width - ts.width) / 2, layout_.legend.br().y + Px(12) + ts.height);
   Darken(img, {org.x - Px(6), org.y - ts.height - Px(6), ts.width + Px(12), ts.height + Px(14)},
          0.4);
   Text(img, text, org, s, kMotionColour, 2);
@@ -270,6 +271,50 @@ void Painter::DrawTopBar(cv::Mat& img, const FrameRecord* r, const FrameExtras& 
   if (width > room) s *= static_cast<double>(room) / width;
   Text(img, text, {layout_.top_bar.x + Px(6), layout_.top_bar.y + layout_.top_bar.height - Px(7)},
        s, kWhite);
+}
+
+void Painter::DrawLegend(cv::Mat& img) {
+  const cv::Rect band = layout_.legend & cv::Rect(0, 0, img.cols, img.rows);
+  if (band.area() <= 0) return;
+  Darken(img, band, 0.35);
+  // Drawn on the band alone: outlines and descenders are clipped to it, the picture kept.
+  cv::Mat strip = img(band);
+  const double s = 0.36 * scale_;
+  const int mid_y = band.height / 2;
+  const int r = Px(4);
+  int x = Px(6);
+  // A mark drawn at (x + r, mid_y), then its name; items spaced by what they take.
+  const auto item = [&](const char* name, auto&& mark) {
+    mark(cv::Point(x + r, mid_y));
+    x += 2 * r + Px(4);
+    int baseline = 0;
+    const cv::Size ts = cv::getTextSize(name, cv::FONT_HERSHEY_SIMPLEX, s, 1, &baseline);
+    Text(strip, name, {x, mid_y + ts.height / 2}, s, kWhite);
+    x += ts.width + Px(10);
+  };
+  item("still", [&](cv::Point c) {
+    cv::Mat swatch =
+        strip(cv::Rect(c.x - r, c.y - r, 2 * r, 2 * r) & cv::Rect(0, 0, strip.cols, strip.rows));
+    swatch = swatch * (1 - kTintAlpha) + kStationaryTint * kTintAlpha;
+  });
+  item("tool", [&](cv::Point c) {
+    cv::rectangle(strip, {c.x - r, c.y - r}, {c.x + r, c.y + r}, kBlobBelieved, Px(2));
+  });
+  item("rejected", [&](cv::Point c) {
+    cv::rectangle(strip, {c.x - r, c.y - r}, {c.x + r, c.y + r}, kBlobRejected, Px(2));
+  });
+  item("tip", [&](cv::Point c) { cv::circle(strip, c, r, kTipColour, cv::FILLED, cv::LINE_AA); });
+  item("held", [&](cv::Point c) { cv::circle(strip, c, r, kTipColour, 1, cv::LINE_AA); });
+  item("target", [&](cv::Point c) { cv::circle(strip, c, r, kTargetColour, Px(2), cv::LINE_AA); });
+  item("cue", [&](cv::Point c) {
+    Arrow(strip, cv::Point2d(c.x - r, c.y), cv::Point2d(c.x + r, c.y), kCueColour, 1);
+  });
+  item("quadrants", [&](cv::Point c) {
+    cv::line(strip, {c.x - r, c.y}, {c.x + r, c.y}, kQuadrantColour, 1, cv::LINE_AA);
+    cv::line(strip, {c.x, c.y - r}, {c.x, c.y + r}, kQuadrantColour, 1, cv::LINE_AA);
+  });
+  item("tactor on",
+       [&](cv::Point c) { cv::circle(strip, c, r, kTactorOn, cv::FILLED, cv::LINE_8); });
 }
 
 void Painter::DrawTactors(cv::Mat& img, const FrameExtras& x) {

@@ -57,6 +57,9 @@ class Painter {
 
   void DrawTactors(cv::Mat& img, const FrameExtras& x);
 
+  // The legend strip: each mark the frame may carry, drawn as it is drawn, and its name.
+  void DrawLegend(cv::Mat& img);
+
   cv::Size size_;
   double scale_;
   Layout layout_;

@@ -195,7 +195,9 @@ TEST(Annotate, WhereTheRingSawNothingOnlyTheHudIsDrawn) {
     cv::reduce(differs.reshape(1, plain.rows * plain.cols), any, 1, cv::REDUCE_MAX);
     any = any.reshape(1, plain.rows);
     EXPECT_GT(cv::countNonZero(any(hud.top_bar)), 100) << "the HUD text, frame " << i;
+    EXPECT_GT(cv::countNonZero(any(hud.legend)), 100) << "the legend, frame " << i;
     any(hud.top_bar).setTo(0);
+    any(hud.legend).setTo(0);
     any(hud.tactor_panel).setTo(0);
     EXPECT_EQ(cv::countNonZero(any), 0) << "drawn outside the HUD on frame " << i;
   };
@@ -311,7 +313,8 @@ TEST(Annotate, AtContactTheQuadrantsAndTheVerdictAreDrawn) {
   }
   ASSERT_GE(verdict, 0) << "the ring gave no verdict";
   const Layout hud = HudLayout({640, 480});
-  const cv::Rect label_band(0, hud.top_bar.br().y, 640, 45);
+  // Under the legend (whose tip swatch is the verdict's yellow too).
+  const cv::Rect label_band(0, hud.legend.br().y, 640, 45);
   const int fade = static_cast<int>(2 * kFps);  // the label is gone 2 s later
   int checked = 0;
   AnnotateOptions options{.video = clip};

@@ -71,6 +71,7 @@ int InterestingFrame(std::span<const firmware::FrameRecord> records);
 // bottom corner away from the hand, where the tool is not.
 struct Layout {
   cv::Rect top_bar;         // frame number, clip time, tool / target / cue state (every frame)
+  cv::Rect legend;          // under the top bar: what each colour and mark means (every frame)
   cv::Rect tactor_panel;    // the four tactors, lit while on; the active cue (every frame)
   cv::Rect quadrant_panel;  // the quadrant sums as shares, laid out as the quadrants (contact)
 };
