@@ -27,6 +27,11 @@ Command AddCalibrate(CLI::App& app);
 Command AddListCameras(CLI::App& app);
 Command AddKeys(CLI::App& app);
 Command AddHelp(CLI::App& app);
+Command AddVersion(CLI::App& app);
+
+// Every subcommand's option that has a default says it in its help text, "(default: 90)". Call
+// once every option is declared, before parsing (the defaults are the variables' values then).
+void ShowDefaults(CLI::App& app);
 
 // Whether `word` names one of `app`'s subcommands.
 bool IsCommand(const CLI::App& app, const std::string& word);

@@ -1,4 +1,5 @@
-// fingersight help [COMMAND], --version, and the nearest command to a mistyped one.
+// fingersight help [COMMAND], version, the defaults in --help, and the nearest command to a
+// mistyped one.
 #include <algorithm>
 #include <cstdio>
 #include <memory>
@@ -46,6 +47,35 @@ std::string NearestCommand(const CLI::App& app, const std::string& word) {
     }
   }
   return best;
+}
+
+void ShowDefaults(CLI::App& app) {
+  for (CLI::App* command : app.get_subcommands({})) {
+    for (CLI::Option* opt : command->get_options()) {
+      if (opt->get_type_size() == 0) continue;  // a flag: off unless given
+      opt->capture_default_str();
+      std::string value = opt->get_default_str();
+      opt->default_str("");  // CLI11 would print it as "INT=1" after the type: moved to the text
+      // "" is "not given", and -1 this program's "not given" for numbers; a text that speaks
+      // of its default already says it better.
+      if (value.empty() || value == "[]" || value == "-1" ||
+          opt->get_description().find("default") != std::string::npos) {
+        continue;
+      }
+      if (value.size() >= 2 && value.front() == '[' && value.back() == ']') {
+        value = value.substr(1, value.size() - 2);  // a list: 1,7,13
+      }
+      opt->description(opt->get_description() + " (default: " + value + ")");
+    }
+  }
+}
+
+Command AddVersion(CLI::App& app) {
+  CLI::App* cmd = app.add_subcommand("version", "print the version (as --version)");
+  return {cmd, [] {
+            std::printf("fingersight %s\n", FS_VERSION);
+            return 0;
+          }};
 }
 
 Command AddHelp(CLI::App& app) {

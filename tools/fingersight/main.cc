@@ -12,9 +12,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("fingersight ") + FS_VERSION);
   using namespace fs::fingersight;
-  const std::array commands = {AddBench(app), AddRun(app),          AddSafeOff(app),
-                               AddStudy(app), AddSweep(app),        AddCalibrate(app),
-                               AddListCameras(app), AddKeys(app),   AddHelp(app)};
+  const std::array commands = {AddBench(app),       AddRun(app),  AddSafeOff(app),
+                               AddStudy(app),       AddSweep(app), AddCalibrate(app),
+                               AddListCameras(app), AddKeys(app), AddHelp(app),
+                               AddVersion(app)};
+  ShowDefaults(app);
   // A first word that is no command and no flag: say which command it is likely to be.
   if (argc > 1 && argv[1][0] != '-' && !IsCommand(app, argv[1])) {
     const std::string near = NearestCommand(app, argv[1]);
