@@ -7,10 +7,17 @@
 namespace fs::firmware {
 namespace {
 
-// Opens `path`, lets `write` fill it, and reports open and write failures the same way for
-// every output file.
+// Opens `path` ("-": stdout), lets `write` fill it, and reports open and write failures the same
+// way for every output file.
 template <class Write>
 Status WriteFile(const std::string& path, Write write) {
+  if (path == kStdoutPath) {
+    write(stdout);
+    if (std::fflush(stdout) != 0 || std::ferror(stdout) != 0) {
+      return Status::DataLoss("cannot write to stdout: write failed (is the pipe closed?)");
+    }
+    return {};
+  }
   std::FILE* out = std::fopen(path.c_str(), "w");
   if (out == nullptr) {
     const int err = errno;

@@ -27,7 +27,8 @@ if(FS_BUILD_TESTS AND FS_WITH_VIDEO_FILES)
   add_dependencies(fs_signal_test fingersight fs_sample_clip)
 
   # The bad-input table against the real binary (it writes clips with OpenCV).
-  fs_add_test(NAME fs_bad_input_test SOURCES tests/bad_input_test.cc DEPS ${OpenCV_LIBS})
+  fs_add_test(NAME fs_bad_input_test SOURCES tests/bad_input_test.cc
+              DEPS ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
   target_compile_definitions(fs_bad_input_test PRIVATE FS_FINGERSIGHT="$<TARGET_FILE:fingersight>"
                              FS_VERSION="${PROJECT_VERSION}"
                              FS_SAMPLE_CLIP="${CMAKE_BINARY_DIR}/clips/sample.avi")

@@ -27,6 +27,7 @@ struct BenchArgs {
   std::string annotate;
   std::string annotate_png;
   std::string press;
+  std::string fit;  // --fit WxH
   int annotate_frame = -1;
   bool realtime = false;
   bool quiet = false;
@@ -46,29 +47,16 @@ Status CheckFlags(const BenchArgs& a) {
     return Status::InvalidArgument(
         "--repeat needs --preload (the hot loop repeats over frames in memory)");
   }
-  FS_TRY(CheckWritable(a.csv, "--csv"));
-  FS_TRY(CheckWritable(a.summary, "--summary"));
-  FS_TRY(CheckWritable(a.edges, "--edges"));
-  FS_TRY(CheckWritable(a.annotate, "--annotate"));
-  FS_TRY(CheckWritable(a.annotate_png, "--annotate-png"));
-  return {};
-}
-
-// The truth must be this clip's: rows for every frame, and none past its end.
-Status CheckTruthCoversClip(const std::string& path, const std::vector<bench::TruthRow>& truth,
-                            int64_t clip_frames) {
-  if (truth.empty() || clip_frames <= 0) return {};
-  int64_t last = -1;
-  for (const bench::TruthRow& r : truth) last = std::max<int64_t>(last, r.frame);
-  if (last + 1 == clip_frames) return {};
-  return Status::InvalidArgument(path + " has rows for frames 0-" + std::to_string(last) +
-                                 ", the clip has " + std::to_string(clip_frames) +
-                                 " frames (the truth of another clip? give the clip's own .csv)");
+  return CheckOutputs({{a.csv, "--csv", true},
+                       {a.summary, "--summary", true},
+                       {a.edges, "--edges", true},
+                       {a.annotate, "--annotate"},
+                       {a.annotate_png, "--annotate-png"}});
 }
 
 // A second pass over the clip after the run, off the hot path.
 int Annotate(const BenchArgs& args, const firmware::Config& config, const bench::Bench& b,
-             bench::ProgressBar& progress, const std::atomic<bool>& stop) {
+             bench::ProgressBar& progress, const std::atomic<bool>& stop, std::FILE* report) {
   annotate::AnnotateOptions a;
   a.video = args.options.video;
   a.out = args.annotate;
@@ -83,25 +71,31 @@ int Annotate(const BenchArgs& args, const firmware::Config& config, const bench:
   if (!done.note.empty()) std::fprintf(stderr, "fingersight: %s\n", done.note.c_str());
   if (args.quiet) return 0;
   if (!done.video.empty()) {
-    std::printf("annotated: %s (%d frames, %s)\n", done.video.c_str(), done.frames,
-                done.codec.c_str());
+    std::fprintf(report, "annotated: %s (%d frames, %s)\n", done.video.c_str(), done.frames,
+                 done.codec.c_str());
   }
   if (done.mismatched_frames > 0) {
-    std::printf(
+    std::fprintf(
+        report,
         "annotated: the masks come from a second pass whose tip differs from the "
         "run's on %d frames (a real-time run holds tips on the real clock)\n",
         done.mismatched_frames);
   }
   if (!args.annotate_png.empty()) {
-    std::printf("annotated: %s (frame %d)\n", args.annotate_png.c_str(), done.png_frame);
+    std::fprintf(report, "annotated: %s (frame %d)\n", args.annotate_png.c_str(),
+                 done.png_frame);
   }
   return 0;
 }
 
 int RunBench(const BenchArgs& args) {
   if (Status s = CheckFlags(args); !s.ok()) return Fail(s);
+  // With an output on stdout (`--csv -`), the report goes to stderr: stdout holds the data only.
+  std::FILE* report = AnyStdout({&args.csv, &args.summary, &args.edges}) ? stderr : stdout;
   const std::atomic<bool>& stop = firmware::InstallStopSignals();
-  Result<firmware::Config> loaded = LoadConfig(args.config);
+  ConfigFlags config_flags = args.config;
+  if (Status s = AddFitSettings(args.fit, config_flags); !s.ok()) return Fail(s);
+  Result<firmware::Config> loaded = LoadConfig(config_flags);
   if (!loaded.ok()) return Fail(loaded.status());
   const firmware::Config& config = *loaded;
   std::vector<bench::TruthRow> truth;
@@ -115,11 +109,15 @@ int RunBench(const BenchArgs& args) {
     options.presses = std::move(presses).value();
   }
   Result<std::unique_ptr<bench::Bench>> opened = bench::Bench::Open(options, config);
-  if (!opened.ok()) return Fail(opened.status());
+  if (!opened.ok()) return Fail(NameFitFlag(opened.status()));
   std::unique_ptr<bench::Bench> b = std::move(opened).value();
-  if (Status s = CheckTruthCoversClip(args.truth, truth, b->source().frame_count); !s.ok()) {
+  if (Status s = bench::CheckTruthCoversClip(args.truth, truth, b->source().frame_count);
+      !s.ok()) {
     return Fail(s);
   }
+  // Labelled on the file's frames: scaled as the frames are (--fit).
+  bench::ScaleTruth(truth, b->source().file_width, b->source().file_height, b->source().width,
+                    b->source().height);
   bench::ProgressBar progress(stderr, args.quiet);
   if (progress.enabled()) b->set_progress(&progress);
   if (args.realtime) {
@@ -155,9 +153,11 @@ int RunBench(const BenchArgs& args) {
     if (Status s = b->WriteSummary(args.summary, against); !s.ok()) return Fail(s);
   }
   if (!args.annotate.empty() || !args.annotate_png.empty()) {
-    if (const int code = Annotate(args, config, *b, progress, stop); code != 0) return code;
+    if (const int code = Annotate(args, config, *b, progress, stop, report); code != 0) {
+      return code;
+    }
   }
-  if (!args.quiet) b->PrintReport(stdout, against);
+  if (!args.quiet) b->PrintReport(report, against);
   return 0;
 }
 
@@ -170,15 +170,19 @@ Command AddBench(CLI::App& app) {
   cmd->add_option("--video", args->options.video, "video file to replay")->required();
   AddConfigFlags(*cmd, args->config, "TOML config file (same keys as --set)",
                  "override one key, e.g. --set tool.h=13");
-  cmd->add_option("--csv", args->csv, "write one row per frame");
-  cmd->add_option("--summary", args->summary, "write a JSON summary");
+  cmd->add_option("--fit", args->fit,
+                  "scale a larger video down on input to fit WxH, aspect kept, e.g. 640x480 "
+                  "(--truth is scaled alike; camera.fit_width, camera.fit_height)");
+  cmd->add_option("--csv", args->csv, "write one row per frame (- for stdout)");
+  cmd->add_option("--summary", args->summary, "write a JSON summary (- for stdout)");
   cmd->add_flag("--preload", args->options.preload,
                 "decode the whole clip into memory first, then run the hot loop");
   cmd->add_option("--repeat", args->options.repeat,
                   "with --preload: run the hot loop over the clip N times")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--edges", args->edges,
-                  "write every tactor edge: t_us,tactor,state,pattern (which pattern drove it)");
+                  "write every tactor edge: t_us,tactor,state,pattern (which pattern drove it; - for "
+                  "stdout)");
   cmd->add_option("--press", args->press,
                   "script the wearer's button at clip times, e.g. 2.5:short,6:long,9:double "
                   "(short: pause/resume, long: switch tool/reach mode, double: repeat the last cue)");

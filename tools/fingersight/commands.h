@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -50,11 +51,32 @@ struct ConfigFlags {
 // --config FILE and --set KEY=VALUE (repeatable) on `command`.
 void AddConfigFlags(CLI::App& command, ConfigFlags& flags, const char* config_help,
                     const char* set_help);
-// An output a flag names can be written: its folder exists and is writable, and it is no folder
-// itself. Checked before any work, so a typo costs no replay. "" (no output) is fine.
-Status CheckWritable(const std::string& path, const char* flag);
+// An output a flag names can be written: its folder exists and a file can be made in it (tried,
+// so root is refused /proc too), and it is no folder itself. Checked before any work, so a typo
+// costs no replay. "" (no output) is fine; "-" (stdout) only where `stdout_ok`.
+Status CheckWritable(const std::string& path, const char* flag, bool stdout_ok = false);
+// Each of `outputs` through CheckWritable, and at most one of them "-" (stdout).
+struct Output {
+  const std::string& path;
+  const char* flag;
+  bool stdout_ok = false;  // CSV and JSON: "-" writes them to stdout
+};
+Status CheckOutputs(std::initializer_list<Output> outputs);
+// Whether any of `paths` is "-": the report for the person then goes to stderr, so stdout holds
+// only the data.
+bool AnyStdout(std::initializer_list<const std::string*> paths);
 // --edges (an edge log) only goes with the recording backend: checked before any work.
 Status CheckEdgesFlag(const std::string& edges, const firmware::Config& config);
+
+// --fit WxH (bench, run): camera.fit_width and camera.fit_height, before the --set ones so a
+// --set still wins. Errors name the flag and an example.
+Status AddFitSettings(const std::string& fit, ConfigFlags& flags);
+// A video too large for the runtime (kOutOfRange from opening it) names --fit as its fix, in
+// the commands that have the flag; any other status is returned as it is.
+Status NameFitFlag(Status status);
+// A GPIO backend that failed on a machine with no GPIO chip at all: the fix is the recording
+// backend, so the message says how to pick it. Any other status is returned as it is.
+Status NameRecordingBackend(Status status, const firmware::Config& config);
 
 // The configuration those flags name, through firmware::LoadConfig (errors name "--set").
 Result<firmware::Config> LoadConfig(const ConfigFlags& flags);

@@ -15,6 +15,7 @@ struct RunArgs {
   ConfigFlags config;
   std::string video;
   std::string web;  // --web [ADDR:]PORT
+  std::string fit;  // --fit WxH
   bool quiet = false;
 };
 
@@ -26,6 +27,7 @@ int RunRing(RunArgs& args) {
     args.config.sets.insert(args.config.sets.begin(), "camera.device=" + args.video);
     args.config.sets.insert(args.config.sets.begin(), "camera.source=file");
   }
+  if (Status s = AddFitSettings(args.fit, args.config); !s.ok()) return Fail(s);
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
   if (!args.web.empty()) {
@@ -41,13 +43,16 @@ int RunRing(RunArgs& args) {
     return Fail("--loop plays a video file again: give --video (or camera.source = file)");
   }
   if (Status s = CheckEdgesFlag(args.options.edges, *config); !s.ok()) return Fail(s);
-  for (const auto& [path, flag] : {std::pair{&args.options.csv, "--csv"},
-                                   std::pair{&args.options.summary, "--summary"},
-                                   std::pair{&args.options.edges, "--edges"}}) {
-    if (Status s = CheckWritable(*path, flag); !s.ok()) return Fail(s);
+  if (Status s = CheckOutputs({{args.options.csv, "--csv", true},
+                               {args.options.summary, "--summary", true},
+                               {args.options.edges, "--edges", true}});
+      !s.ok()) {
+    return Fail(s);
   }
   if (args.quiet) args.options.log = nullptr;
-  if (Status s = firmware::RunRing(*config, args.options, stop); !s.ok()) return Fail(s);
+  if (Status s = firmware::RunRing(*config, args.options, stop); !s.ok()) {
+    return Fail(NameFitFlag(NameRecordingBackend(s, *config)));
+  }
   return 0;
 }
 
@@ -61,11 +66,16 @@ Command AddRun(CLI::App& app) {
                  "override one key, e.g. --set camera.fps=30");
   cmd->add_option("--video", args->video,
                   "a video file in place of the camera (camera.source=file), played at its fps");
+  cmd->add_option("--fit", args->fit,
+                  "with --video: scale a larger video down on input to fit WxH, aspect kept, e.g. "
+                  "640x480 (camera.fit_width, camera.fit_height)");
   cmd->add_option("--edges", args->options.edges,
-                  "with tactors.backend=recording: write every edge (t_us,tactor,state,pattern)");
-  cmd->add_option("--csv", args->options.csv, "write one row per frame");
-  cmd->add_option("--summary", args->options.summary, "write counters and stage timings (JSON)");
-  cmd->add_option("--for", args->options.run_for_s, "stop after this many seconds")
+                  "with tactors.backend=recording: write every edge (t_us,tactor,state,pattern; - for "
+                  "stdout)");
+  cmd->add_option("--csv", args->options.csv, "write one row per frame (- for stdout)");
+  cmd->add_option("--summary", args->options.summary,
+                  "write counters and stage timings (JSON; - for stdout)");
+  cmd->add_option("--for", args->options.run_for_s, "stop after this many seconds (0: when stopped, or at the end of --video)")
       ->check(CLI::Range(0.0, 1e7));
   cmd->add_flag("--loop", args->options.loop_video,
                 "with --video: play the clip again each time it ends (soaks; stop with --for)");

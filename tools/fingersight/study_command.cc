@@ -62,16 +62,20 @@ int RunStudy(StudyArgs& args) {
     if (Status s = CheckWritable(*path, flag); !s.ok()) return Fail(s);
   }
   firmware::Tactors tactors;
-  if (Status s = firmware::OpenTactors(*config, 4096, tactors); !s.ok()) return Fail(s);
+  if (Status s = firmware::OpenTactors(*config, 4096, tactors); !s.ok()) {
+    return Fail(NameRecordingBackend(s, *config));
+  }
   // The study's terminal takes SIGINT/SIGTERM while it runs; a crash still finds the lines armed.
   firmware::EmergencyOffScope armed(*tactors.output);
   args.options.max_on_ms = config->tactors.max_on_ms;
+  args.options.config = &*config;
   args.options.training = !args.no_training;
   // With --states the edge log names each pattern (the direction study's pulses have no name).
   std::vector<firmware::PatternStart> starts(args.edges.empty() ? 0 : 4096);
   size_t starts_logged = 0;
   study::StateStudyOptions state_options = StateOptions(args, *config);
   state_options.starts = starts;
+  state_options.config = &*config;
   const Status status =
       args.states
           ? study::RunStateStudyCommand(state_options, *tactors.output, stdout, &starts_logged)

@@ -1,6 +1,4 @@
 // fingersight sweep: the paper's h x k sweep over clips with ground truth.
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -19,33 +17,39 @@ struct SweepArgs {
 int RunSweep(SweepArgs& args) {
   Result<firmware::Config> config = LoadConfig(args.config);
   if (!config.ok()) return Fail(config.status());
-  // --out is a folder the sweep creates: it, or the folder it goes in, must be writable now.
-  if (!args.options.out_dir.empty()) {
+  // --out is a folder the sweep makes: made now, and a file tried in it, so a typo or a folder
+  // nobody may write costs no sweep.
+  const std::string& out = args.options.out_dir;
+  if (!out.empty()) {
     namespace fsys = std::filesystem;
     std::error_code ec;
-    if (fsys::exists(args.options.out_dir, ec)) {
-      if (!fsys::is_directory(args.options.out_dir, ec)) {
-        return Fail("--out " + args.options.out_dir + " is a file (give a folder for the tables)");
-      }
-      const std::string table = (fsys::path(args.options.out_dir) / "sweep.csv").string();
-      if (Status s = CheckWritable(table, "--out"); !s.ok()) return Fail(s);
-    } else {
-      const fsys::path parent = fsys::absolute(args.options.out_dir, ec).parent_path();
-      if (!fsys::is_directory(parent, ec) || ::access(parent.c_str(), W_OK) != 0) {
-        return Fail("--out " + args.options.out_dir + ": cannot make it in " + parent.string() +
-                    " (create the folder, or pick one you can write to)");
-      }
+    if (fsys::exists(out, ec) && !fsys::is_directory(out, ec)) {
+      return Fail("--out " + out + " is a file (give a folder for the tables)");
+    }
+    if (!fsys::create_directories(out, ec) && ec) {
+      return Fail("--out " + out + ": cannot make it in " +
+                  fsys::absolute(out, ec).parent_path().string() + ": " + ec.message() +
+                  " (create the folder, or pick one you can write to)");
+    }
+    if (Status s = CheckWritable((fsys::path(out) / "sweep.csv").string(), "--out"); !s.ok()) {
+      return Fail(s);
     }
   } else {
-    std::fprintf(stderr, "fingersight: sweep without --out: the tables go to stdout only\n");
+    // Warned, not refused: a sweep costs machine time, not the wearer's, and without --out its
+    // tables go to stdout, so a quick look at one setting stays one command.
+    std::fprintf(stderr,
+                 "fingersight: sweep without --out saves nothing: the tables go to stdout only "
+                 "(give --out DIR to keep them and the plot)\n");
   }
   args.options.config = *config;
   args.options.sets = args.config.sets;  // for the report
   sweep::SweepResult result;
   if (Status s = sweep::RunSweep(args.options, stdout, result); !s.ok()) return Fail(s);
-  if (!args.options.out_dir.empty()) {
-    std::printf("sweep: wrote %s/sweep.csv, sweep.md and sweep.png\n",
-                args.options.out_dir.c_str());
+  if (out.empty()) {
+    std::fputs(sweep::SweepMarkdown(result).c_str(), stdout);
+  } else {
+    std::printf("sweep: wrote %s/sweep.csv, sweep.md, sweep.json, sweep.png and sweep.svg\n",
+                out.c_str());
   }
   return 0;
 }
@@ -67,7 +71,9 @@ Command AddSweep(CLI::App& app) {
                  "override one key for every run");
   cmd->add_option("--threads", args->options.threads, "parallel runs (0: one per core)")
       ->check(CLI::Range(0, 64));
-  cmd->add_option("--out", args->options.out_dir, "write sweep.csv, sweep.md, sweep.png here");
+  cmd->add_option("--out", args->options.out_dir,
+                  "write sweep.csv, sweep.md, sweep.json, sweep.png and sweep.svg in this folder "
+                  "(made if missing; without it the tables go to stdout)");
   return {cmd, [args] { return RunSweep(*args); }};
 }
 

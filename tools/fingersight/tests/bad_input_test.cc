@@ -8,9 +8,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/videoio.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -96,6 +102,9 @@ class BadInput : public ::testing::Test {
       for (int f = 0; f < 60; ++f) rows += std::to_string(f) + ",300,200,-1,-1,0,none,none,0\n";
       Write("short_truth.csv", rows);
     }
+    // A config whose relative wearer.profile is missing beside it.
+    fsys::create_directories(dir_ / "prof");
+    Write("prof/ring.toml", "[wearer]\nprofile = \"wearer.toml\"\n");
     Write("bad_row.csv",
           "frame,tip_x,tip_y,target_x,target_y,target_area,phase,event,motion_px\n"
           "0,abc,1,1,1,1,approach,none,0\n");
@@ -129,7 +138,26 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
       {"directory as video", {"bench", "--video", dir_.string()}, dir_.string(),
        "(give a video file)"},
       {"huge resolution", {"bench", "--video", P("huge.avi")}, "1920x1080",
-       "(scale it down)"},
+       "(add --fit 640x480 to scale it down on input)"},
+      {"run: huge resolution",
+       {"run", "--video", P("huge.avi"), "--set", "tactors.backend=recording"},
+       "1920x1080",
+       "(add --fit 640x480 to scale it down on input)"},
+      {"--fit not WxH", {"bench", "--video", clip, "--fit", "640"}, "--fit 640: expected WIDTHxHEIGHT",
+       "(e.g. --fit 640x480)"},
+      {"two outputs on stdout",
+       {"bench", "--video", clip, "--csv", "-", "--summary", "-"},
+       "--csv - and --summary - both write to stdout",
+       "(give one of them a file name)"},
+      {"a video on stdout",
+       {"bench", "--video", clip, "--annotate", "-"},
+       "--annotate -: this output cannot go to stdout",
+       "(give a file name)"},
+      {"profile missing beside the config",
+       {"bench", "--video", clip, "--config", P("prof/ring.toml")},
+       "cannot open wearer profile " + P("prof/wearer.toml") + " (wearer.profile in " +
+           P("prof/ring.toml") + ", relative to its folder",
+       "check the path"},
       {"run: missing video",
        {"run", "--video", P("nope.avi"), "--set", "tactors.backend=recording"},
        "no such file",
@@ -223,6 +251,10 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
        {"study", "--states", "--set", "tactors.backend=recording"},
        "the state study would save nothing",
        "give --results study.json"},
+      {"sweep: --out in /proc",
+       {"sweep", "--clips", clip, "--out", "/proc/nope"},
+       "--out /proc/nope: cannot make it in /proc",
+       "(create the folder, or pick one you can write to)"},
       {"sweep: unwritable --out",
        {"sweep", "--clips", clip, "--out", "/proc/nope/sweep"},
        "--out /proc/nope/sweep: cannot make it in /proc/nope",
@@ -254,9 +286,10 @@ TEST_F(BadInput, EveryBadInputGivesOneLineAndANonZeroExit) {
       {"run --edges with GPIO",
        {"run", "--video", clip, "--edges", "e.csv", "--set", "tactors.backend=gpiod"},
        "--edges needs tactors.backend = recording",
-       "needs tactors.backend = recording"},
+       "add --set tactors.backend=recording"},
       {"mistyped command", {"bnech", "--video", clip}, "no command 'bnech'",
        "(did you mean bench?)"},
+      {"mistyped version", {"verison"}, "no command 'verison'", "(did you mean version?)"},
       {"help for no command", {"help", "calibarte"}, "no command 'calibarte'",
        "(did you mean calibrate?)"},
       {"no subcommand", {}, "fingersight",
@@ -298,6 +331,131 @@ TEST_F(BadInput, VersionAndHelpAnswerOnStdoutWithExitZero) {
   EXPECT_TRUE(WIFEXITED(bench.status) && WEXITSTATUS(bench.status) == 0);
   EXPECT_NE(bench.err.find("Usage: fingersight bench [OPTIONS]"), std::string::npos) << bench.err;
   EXPECT_NE(bench.err.find("--truth"), std::string::npos) << bench.err;
+}
+
+TEST_F(BadInput, VersionIsACommandToo) {
+  const Outcome version = RunFingersight({"version"}, /*read_stdout=*/true);
+  EXPECT_TRUE(WIFEXITED(version.status) && WEXITSTATUS(version.status) == 0);
+  EXPECT_EQ(version.err, std::string("fingersight ") + FS_VERSION + "\n");
+}
+
+TEST_F(BadInput, HelpShowsEachOptionsDefault) {
+  const Outcome bench = RunFingersight({"help", "bench"}, true);
+  EXPECT_NE(bench.err.find("run the hot loop over the clip N times (default: 1)"),
+            std::string::npos)
+      << bench.err;
+  const Outcome sweep = RunFingersight({"sweep", "--help"}, true);
+  EXPECT_NE(sweep.err.find("tool.h values (default: 1,7,13)"), std::string::npos) << sweep.err;
+  EXPECT_NE(sweep.err.find("tool.k values (default: 11,17,23)"), std::string::npos) << sweep.err;
+  // CLI11's own "INT=1" after the type is gone: the default is said once, in words.
+  EXPECT_EQ(bench.err.find("]=1"), std::string::npos) << bench.err;
+}
+
+TEST_F(BadInput, KeysKeepEveryColumnInItsPlace) {
+  const Outcome keys = RunFingersight({"keys"}, true);
+  ASSERT_TRUE(WIFEXITED(keys.status) && WEXITSTATUS(keys.status) == 0);
+  std::istringstream in(keys.err);
+  std::string header;
+  std::getline(in, header);
+  const size_t type_at = header.find("type");
+  const size_t default_at = header.find("default");
+  const size_t meaning_at = header.find("meaning");
+  ASSERT_NE(meaning_at, std::string::npos) << header;
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) {
+    EXPECT_LE(line.size(), 120u) << line;
+    if (line[0] == ' ') {  // the meaning, wrapped: it starts where the meaning column does
+      EXPECT_EQ(line.find_first_not_of(' '), meaning_at) << line;
+      continue;
+    }
+    ++rows;
+    // Each column starts after a space, so no type or default runs into the next column.
+    for (size_t at : {type_at, default_at, meaning_at}) {
+      if (line.size() <= at) continue;
+      EXPECT_EQ(line[at - 1], ' ') << line;
+      EXPECT_NE(line[at], ' ') << "column at " << at << " is empty: " << line;
+    }
+  }
+  EXPECT_GT(rows, 100);
+}
+
+TEST_F(BadInput, DashWritesTheCsvToStdoutAndTheReportToStderr) {
+  fsys::remove("-");
+  const Outcome csv = RunFingersight({"bench", "--video", FS_SAMPLE_CLIP, "--csv", "-"}, true);
+  ASSERT_TRUE(WIFEXITED(csv.status) && WEXITSTATUS(csv.status) == 0);
+  EXPECT_EQ(csv.err.rfind("frame,tool,tip_x,tip_y,", 0), 0u) << csv.err.substr(0, 200);
+  EXPECT_EQ(std::count(csv.err.begin(), csv.err.end(), '\n'), 301);  // header + 300 frames
+  EXPECT_EQ(csv.err.find("bench:"), std::string::npos) << "the report is not data";
+  EXPECT_FALSE(fsys::exists("-")) << "a file named '-' was written";
+}
+
+// The summary of a scaled clip says so; its figures are rounded to what they can mean.
+TEST_F(BadInput, FitScalesALargeVideoAndTheSummarySaysSo) {
+  const Outcome o = RunFingersight(
+      {"bench", "--video", P("huge.avi"), "--fit", "640x480", "--summary", "-", "--quiet"}, true);
+  ASSERT_TRUE(WIFEXITED(o.status) && WEXITSTATUS(o.status) == 0) << o.err;
+  const nlohmann::json j = nlohmann::json::parse(o.err);
+  EXPECT_EQ(j["version"], FS_VERSION);
+  EXPECT_EQ(j["source"]["width"], 640);
+  EXPECT_EQ(j["source"]["height"], 360);  // 1920x1080 into 640x480, aspect kept
+  EXPECT_EQ(j["source"]["scaled_from"]["width"], 1920);
+  EXPECT_EQ(j["source"]["scaled_from"]["height"], 1080);
+  EXPECT_EQ(j["config"]["camera.fit_width"], "640");
+  EXPECT_EQ(j["config"]["camera.fit_height"], "480");
+}
+
+// At most three significant figures from the histogram, whole microseconds from the edge log:
+// "33.4", never a bucket edge to the nanosecond (33.554431).
+TEST_F(BadInput, RunSummaryTimesAreRoundedToTheirResolution) {
+  const Outcome o =
+      RunFingersight({"run", "--video", FS_SAMPLE_CLIP, "--set", "tactors.backend=recording",
+                      "--summary", "-", "--quiet", "--for", "3"},
+                     true);
+  ASSERT_TRUE(WIFEXITED(o.status) && WEXITSTATUS(o.status) == 0) << o.err;
+  const nlohmann::json j = nlohmann::json::parse(o.err);
+  const auto three_figures = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3g", v);
+    return std::strtod(text, nullptr) == v;
+  };
+  int checked = 0;
+  for (const char* stage : {"wait", "process", "interval"}) {
+    for (const char* q : {"median", "p99"}) {
+      const double v = j["timing_ms"][stage][q].get<double>();
+      EXPECT_TRUE(three_figures(v)) << stage << " " << q << " = " << v;
+      ++checked;
+    }
+    const double max_ms = j["timing_ms"][stage]["max"].get<double>();
+    EXPECT_EQ(std::round(max_ms * 1000) / 1000, max_ms) << stage << " max";
+  }
+  // A 30 fps clip is paced at 33.3 ms: the estimate is within its bucket, 1/64 of it.
+  EXPECT_NEAR(j["timing_ms"]["interval"]["median"].get<double>(), 1000.0 / 30, 1000.0 / 30 / 64);
+  for (const char* key : {"median_ms", "abs_error_p50_ms", "abs_error_p99_ms"}) {
+    const double v = j["pulses"][key].get<double>();
+    EXPECT_EQ(std::round(v * 1000) / 1000, v) << key;
+  }
+  EXPECT_EQ(checked, 6);
+}
+
+// No GPIO chip at all (a laptop, a container): the fix is the recording backend, and it says so.
+TEST_F(BadInput, WithoutAGpioChipTheErrorNamesTheRecordingBackend) {
+  for (const auto& e : fsys::directory_iterator("/dev")) {
+    if (e.path().filename().string().rfind("gpiochip", 0) == 0) {
+      GTEST_SKIP() << "this machine has " << e.path() << " (the hint is for machines without)";
+    }
+  }
+  const Outcome o = RunFingersight({"run", "--video", FS_SAMPLE_CLIP, "--for", "1"});
+  EXPECT_TRUE(WIFEXITED(o.status) && WEXITSTATUS(o.status) != 0);
+  EXPECT_NE(o.err.find("add --set tactors.backend=recording"), std::string::npos) << o.err;
+  EXPECT_EQ(std::count(o.err.begin(), o.err.end(), '\n'), 1) << o.err;
+}
+
+TEST_F(BadInput, AnUnwritableSweepFolderStopsTheSweepBeforeTheFirstJob) {
+  const Outcome o = RunFingersight(
+      {"sweep", "--clips", FS_SAMPLE_CLIP, "--h", "13", "--k", "11", "--out", "/proc/nope"},
+      /*read_stdout=*/true);
+  EXPECT_TRUE(WIFEXITED(o.status) && WEXITSTATUS(o.status) != 0);
+  EXPECT_EQ(o.err, "") << "a job ran before --out was checked";
 }
 
 TEST_F(BadInput, AnUnwritableOutputStopsTheRunBeforeAnyIsWritten) {

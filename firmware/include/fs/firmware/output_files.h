@@ -4,6 +4,7 @@
 
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "fs/base/status.h"
 #include "fs/drivers/tactors.h"
@@ -11,6 +12,9 @@
 #include "fs/firmware/scheduler.h"
 
 namespace fs::firmware {
+
+// The path that means stdout: every writer below takes it (`--csv -`, `--summary -`).
+inline constexpr std::string_view kStdoutPath = "-";
 
 // `t_us,tactor,state,pattern`, one row per edge in the order given (design §10): `pattern` names
 // the pattern that drove it (the last of `starts` at or before it; "none" before the first), so
