@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <initializer_list>
@@ -394,6 +395,14 @@ const std::vector<Binding>& Bindings() {
              FS_FIELD(camera.width)),
       IntKey("camera.height", 48, 720, "frame height asked of the camera (even)",
              FS_FIELD(camera.height)),
+      IntKey("camera.fit_width", 0, 1280,
+             "source = file: scale a larger video down on input to fit this width, aspect kept "
+             "(with fit_height; 0: off)",
+             FS_FIELD(camera.fit_width)),
+      IntKey("camera.fit_height", 0, 720,
+             "source = file: scale a larger video down on input to fit this height (with "
+             "fit_width; 0: off)",
+             FS_FIELD(camera.fit_height)),
       NumberKey("camera.fps", 1.0, 120.0, "frame rate asked of the camera", FS_FIELD(camera.fps)),
       IntKey("camera.buffers", 2, 16, "frame buffers mapped at start", FS_FIELD(camera.buffers)),
       IntKey("camera.stall_ms", 0, 10000, "no frame this long: tactors off (0: two frame periods)",
@@ -741,6 +750,11 @@ Status Validate(const Config& config) {
   if (camera.width % 2 != 0 || camera.height % 2 != 0) {
     return Status::InvalidArgument("camera.width and camera.height must be even (4:2:0 frames)");
   }
+  if ((camera.fit_width > 0) != (camera.fit_height > 0)) {
+    return Status::InvalidArgument(
+        "camera.fit_width and camera.fit_height go together (give both, e.g. 640 and 480, or "
+        "neither)");
+  }
   const drivers::CameraControls& controls = camera.controls;
   if (controls.exposure == drivers::AutoMode::kFixed && controls.exposure_us <= 0) {
     return Status::InvalidArgument(
@@ -776,13 +790,34 @@ Status ApplySettings(const ConfigSources& sources, Config& config) {
 Result<Config> LoadConfig(const ConfigSources& sources) {
   Config config;
   if (!sources.file.empty()) FS_TRY(LoadConfigFile(config, sources.file));
+  const std::string profile_in_file = config.wearer.profile;
   FS_TRY(ApplySettings(sources, config));
   if (!config.wearer.profile.empty()) {
-    // The profile may not move itself: its path stays the one that named it.
-    const std::string profile = config.wearer.profile;
+    // A relative profile named by the config file lives beside that file: the service runs in
+    // `/`, and the file is what the deployer wrote the path against. One from a setting is
+    // relative to where the command runs, as any path on a command line.
+    const bool from_file = !sources.file.empty() && config.wearer.profile == profile_in_file;
+    std::filesystem::path path(config.wearer.profile);
+    if (from_file && path.is_relative()) {
+      path = (std::filesystem::path(sources.file).parent_path() / path).lexically_normal();
+    }
+    const std::string profile = path.string();
+    const std::string named_by =
+        from_file ? "wearer.profile in " + sources.file +
+                        (std::filesystem::path(config.wearer.profile).is_relative()
+                             ? ", relative to its folder"
+                             : "")
+                  : sources.settings_origin + " wearer.profile";
+    if (std::ifstream probe(profile); !probe) {
+      return Status::FromErrno(errno, "cannot open wearer profile " + profile + " (" + named_by +
+                                          "; check the path, or write the profile with "
+                                          "calibrate or study --profile)");
+    }
     FS_TRY(LoadConfigFile(config, profile).WithPrefix("wearer profile "));
+    // The profile may not move itself: its path stays the one that named it, resolved.
     config.wearer.profile = profile;
     FS_TRY(ApplySettings(sources, config));
+    config.wearer.profile = profile;
   }
   FS_TRY(Validate(config));
   return config;

@@ -343,7 +343,8 @@ TEST_F(ConfigFile, EveryBoardErrorNamesTheKeyAndTheFix) {
        ":2: camera.fps: expected a number, got a string (remove the quotes)"},
       {"[camera]\nsorce = \"v4l2\"\n",
        ":2: unknown key 'camera.sorce' (known: camera.source, camera.device, camera.width, "
-       "camera.height, camera.fps, camera.buffers, camera.stall_ms, camera.restart_ms, "
+       "camera.height, camera.fit_width, camera.fit_height, camera.fps, camera.buffers, "
+       "camera.stall_ms, camera.restart_ms, "
        "camera.exposure, camera.exposure_us, camera.gain, camera.white_balance, camera.red_gain, "
        "camera.blue_gain, camera.wb_kelvin, camera.focus, camera.focus_dioptres, "
        "camera.v4l2_focus, camera.settle_ms)",
@@ -382,6 +383,42 @@ TEST_F(ConfigFile, LoadConfigLayersFileProfileAndSettingsInThatOrder) {
   EXPECT_EQ(bad.status().message().rfind("wearer profile " + profile + ":2: guidance.pulse_ms", 0),
             0u);
   std::filesystem::remove(profile);
+}
+
+// The service runs in `/`: a relative profile in the config file is the file's neighbour, and
+// the error for a missing one names the file that named it, not a flag.
+TEST(Config, ARelativeProfileInTheFileIsFoundBesideTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("fs_config_test_dir_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "board");
+  std::ofstream(dir / "board" / "ring.toml") << "[wearer]\nprofile = \"wearer.toml\"\n";
+  std::ofstream(dir / "board" / "wearer.toml") << "[guidance]\naim_dx = 17\n";
+  const std::string file = (dir / "board" / "ring.toml").string();
+  const Result<Config> c = LoadConfig({.file = file, .settings = {}});
+  ASSERT_TRUE(c.ok()) << c.status().message();
+  EXPECT_EQ(c->guidance.aim_dx, 17);
+  EXPECT_EQ(c->wearer.profile, (dir / "board" / "wearer.toml").string());
+
+  std::filesystem::remove(dir / "board" / "wearer.toml");
+  const Result<Config> missing =
+      LoadConfig({.file = file, .settings = {}, .settings_origin = "--set"});
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kNotFound);
+  EXPECT_EQ(missing.status().message(),
+            "cannot open wearer profile " + (dir / "board" / "wearer.toml").string() +
+                " (wearer.profile in " + file +
+                ", relative to its folder; check the path, or write the profile with calibrate "
+                "or study --profile)");
+  // Named by a setting, a relative path is the working directory's, and the error says so.
+  const Result<Config> set = LoadConfig({.file = "",
+                                         .settings = {"wearer.profile=no-such-profile.toml"},
+                                         .settings_origin = "--set"});
+  ASSERT_FALSE(set.ok());
+  EXPECT_NE(set.status().message().find("cannot open wearer profile no-such-profile.toml (--set "
+                                        "wearer.profile;"),
+            std::string::npos)
+      << set.status().message();
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Config, LoadConfigNamesTheSettingAsTheCallerCallsIt) {

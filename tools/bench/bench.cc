@@ -59,13 +59,16 @@ using firmware::Json;
 Json TruthJson(const TruthComparison& truth) {
   Json j;
   const TipAccuracy& tip = truth.tip;
-  j["tip_err_px"] = {
-      {"mean", tip.mean_px}, {"median", tip.median_px}, {"std", tip.std_px}, {"p90", tip.p90_px}};
+  // Tips are whole pixels: two decimals of a pixel are all a mean over frames can mean.
+  const auto px = [](double v) { return std::round(v * 100.0) / 100.0; };
+  j["tip_err_px"] = {{"mean", px(tip.mean_px)}, {"median", px(tip.median_px)},
+                     {"std", px(tip.std_px)},   {"q1", px(tip.q1_px)},
+                     {"q3", px(tip.q3_px)},     {"p90", px(tip.p90_px)}};
   j["frames"] = tip.frames;
   j["detect_rate"] = tip.frames > 0 ? static_cast<double>(tip.detected) / tip.frames : 0.0;
   j["wrong_tip_rate"] = tip.frames > 0 ? static_cast<double>(tip.wrong) / tip.frames : 0.0;
   const TargetAccuracy& ta = truth.target;
-  j["target_err_px"] = {{"mean", ta.mean_px}, {"median", ta.median_px}};
+  j["target_err_px"] = {{"mean", px(ta.mean_px)}, {"median", px(ta.median_px)}};
   j["target_frames"] = ta.frames;
   j["target_detect_rate"] = ta.frames > 0 ? static_cast<double>(ta.detected) / ta.frames : 0.0;
   j["target_false_frames"] = ta.false_seen;
@@ -212,8 +215,9 @@ Result<std::unique_ptr<Bench>> Bench::Open(const BenchOptions& options, const Co
   std::unique_ptr<Bench> bench(new Bench());
   bench->config_ = config;
   bench->presses_ = options.presses;
-  FS_TRY_ASSIGN(bench->source_, drivers::VideoFileSource::Open(options.video, vision::kMaxWidth,
-                                                               vision::kMaxHeight));
+  FS_TRY_ASSIGN(bench->source_,
+                drivers::VideoFileSource::Open(options.video, vision::kMaxWidth, vision::kMaxHeight,
+                                               config.camera.fit_width, config.camera.fit_height));
   const drivers::SourceInfo& info = bench->source_->info();
   FS_TRY(bench->pipeline_.Start(info.width, info.height, config, info.name));
   const size_t frames_hint =
@@ -417,7 +421,8 @@ Status Bench::WriteSummary(const std::string& path, const TruthComparison* truth
   j["timing_ms"] = {{"process", firmware::DurationsMsJson(processing_)}};
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     j["pulses"] = firmware::PulsesJson(rt.pulses);
-    j["cue_latency_ms"] = {{"median", rt.latency_median_ms}, {"p99", rt.latency_p99_ms}};
+    j["cue_latency_ms"] = {{"median", firmware::ToMicrosecond(rt.latency_median_ms)},
+                           {"p99", firmware::ToMicrosecond(rt.latency_p99_ms)}};
   }
   j["tactors"] = firmware::RecordingJson(recorder_);
   if (truth != nullptr) j["truth"] = TruthJson(*truth);
@@ -435,10 +440,10 @@ void Bench::PrintReport(std::FILE* out, const TruthComparison* truth) const {
   const firmware::PerceptionCounts seen = firmware::CountPerception(records_);
   std::fprintf(out,
                "summary: tool on %.0f%% of frames, target on %.0f%%; %zu tactor edges; processing "
-               "per frame median %.3f ms, p99 %.3f ms (%d pass%s)\n",
+               "per frame median %.3g ms, p99 %.3g ms (%d pass%s)\n",
                100.0 * seen.Rate(seen.tool), 100.0 * seen.Rate(seen.target), edges().size(),
-               static_cast<double>(processing_.Quantile(0.5)) / 1e6,
-               static_cast<double>(processing_.Quantile(0.99)) / 1e6, passes(),
+               static_cast<double>(processing_.Estimate(0.5)) / 1e6,
+               static_cast<double>(processing_.Estimate(0.99)) / 1e6, passes(),
                passes() == 1 ? "" : "es");
   if (const RealtimeStats rt = Realtime(); rt.valid) {
     std::fprintf(out,

@@ -12,6 +12,8 @@
 #include <utility>
 
 #include "fs/bench/truth.h"
+#include "fs/drivers/video_file_source.h"
+#include "fs/vision/image.h"
 
 namespace fs::sweep {
 namespace {
@@ -104,6 +106,15 @@ Status ReadTruths(const SweepOptions& options, std::vector<std::vector<bench::Tr
                               ": no such file (check the --truth path)");
     }
     FS_TRY(bench::ReadTruth(truth, truths[i]));
+    // Opened once here, so a clip that cannot be read, or is too large, stops the sweep before
+    // any job; its frame count and size are what the truth must match.
+    std::unique_ptr<drivers::VideoFileSource> video;
+    FS_TRY_ASSIGN(video, drivers::VideoFileSource::Open(clip, vision::kMaxWidth, vision::kMaxHeight,
+                                                        options.config.camera.fit_width,
+                                                        options.config.camera.fit_height));
+    const drivers::SourceInfo& info = video->info();
+    FS_TRY(bench::CheckTruthCoversClip(truth, truths[i], info.frame_count));
+    bench::ScaleTruth(truths[i], info.file_width, info.file_height, info.width, info.height);
     out.clips.push_back(ClipName(clip));
     out.clip_paths.push_back(clip);
   }
@@ -204,7 +215,8 @@ Status RunJobs(const SweepOptions& options, const std::vector<Job>& jobs,
   return {};
 }
 
-Status WriteReports(const std::string& out_dir, const SweepResult& out) {
+Status WriteReports(const std::string& out_dir, const SweepResult& out,
+                    const firmware::Config& config) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) {
@@ -214,7 +226,9 @@ Status WriteReports(const std::string& out_dir, const SweepResult& out) {
   const std::filesystem::path dir(out_dir);
   FS_TRY(WriteSweepCsv((dir / "sweep.csv").string(), out));
   FS_TRY(WriteSweepMarkdown((dir / "sweep.md").string(), out));
-  return WriteSweepPlot((dir / "sweep.png").string(), out);
+  FS_TRY(WriteSweepJson((dir / "sweep.json").string(), out, config));
+  FS_TRY(WriteSweepPlot((dir / "sweep.png").string(), out));
+  return WriteSweepSvg((dir / "sweep.svg").string(), out);
 }
 
 }  // namespace
@@ -241,7 +255,7 @@ Status RunSweep(const SweepOptions& options, std::FILE* progress, SweepResult& o
   std::vector<Job> jobs;
   FS_TRY(MakeJobs(options, jobs, out));
   FS_TRY(RunJobs(options, jobs, truths, progress, out));
-  if (!options.out_dir.empty()) FS_TRY(WriteReports(options.out_dir, out));
+  if (!options.out_dir.empty()) FS_TRY(WriteReports(options.out_dir, out, options.config));
   return {};
 }
 
