@@ -5,8 +5,8 @@
 // mean the DevTools protocol; instead the test sends the request the page's script sends for
 // "Up" (tested as JavaScript would send it) and finds the pulse in the edge log.
 //
-// Skipped, with the reason, where chromium is not installed (it is not in tools/dev's deps: 400
-// MB). FS_SCREENSHOT_DIR, when set, keeps the two screenshots there (docs/setup_page_*.png).
+// Skipped, with the reason, where chromium is not installed (`tools/dev test` installs it; a
+// build run by hand may not have it). FS_SCREENSHOT_DIR, when set, keeps the two screenshots there (docs/setup_page_*.png).
 #include <gtest/gtest.h>
 #include <png.h>
 #include <unistd.h>
