@@ -3,6 +3,7 @@
 # toml++ is used header-only (see config.cc).
 
 fs_add_library(NAME firmware SOURCES
+  src/aim.cc
   src/config.cc
   src/contact.cc
   src/frame_mailbox.cc

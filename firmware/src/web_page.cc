@@ -2,7 +2,8 @@
 // view is /stream (MJPEG) where the browser shows it, else /frame.jpg refreshed; the state is
 // /state.json once a second; the buttons POST /action with the token typed once (kept in the
 // tab's sessionStorage, never in a cookie) or given as ?token= in the address. A tap on the
-// view learns the target's colour there (action=learn at the tap, in view pixels).
+// view learns the target's colour there (action=learn at the tap, in view pixels); Measure runs
+// the aim calibration on the running loop (action=aim, about 3 s).
 #include "web_page.h"
 
 namespace fs::firmware {
@@ -40,6 +41,10 @@ select{font-size:1.1em}
 <p>Hold the wearer's food in view and tap it on the picture.</p>
 <p id="colour">no colour learnt yet</p>
 <button data-action="colour_use">Use now</button><button data-action="colour_save">Save to profile</button>
+<h2>Aim (reach mode)</h2>
+<p>The wearer points the ring at the red target straight ahead and holds still for 3 s.</p>
+<p id="aim">no aim measured yet</p>
+<button data-action="aim">Measure</button><button data-action="aim_save">Save to profile</button>
 <h2>Camera mounting</h2>
 <label>Rotation <select id="rotation"><option>0</option><option>90</option><option>180</option><option>270</option></select></label>
 <label><input type="checkbox" id="mirror"> mirrored</label>
@@ -101,7 +106,12 @@ for (const b of document.querySelectorAll("button[data-action]")) {
       f.rotation = document.getElementById("rotation").value;
       f.mirror = document.getElementById("mirror").checked ? "true" : "false";
     }
-    act(f);
+    act(f).then((r) => {
+      if (r && f.action === "aim") document.getElementById("aim").textContent =
+        "offset (" + r.dx + ", " + r.dy + ") px, spread " + r.spread_px + " px, target in " +
+        r.used + " of " + r.frames + " frames: aim_dx " + r.aim_dx + ", aim_dy " + r.aim_dy +
+        (r.zeroed ? " (within the deadband: zero)" : "") + (r.clamped ? " (clamped)" : "");
+    });
   };
 }
 img.onclick = async (e) => {

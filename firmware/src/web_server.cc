@@ -23,6 +23,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -35,6 +36,7 @@
 #include "fs/firmware/clock.h"
 #include "fs/firmware/wearer_profile.h"
 #include "fs/firmware/web.h"
+#include "fs/firmware/aim.h"
 #include "fs/vision/colour_learn.h"
 #include "web_page.h"
 
@@ -118,6 +120,11 @@ struct WebServer::Impl {
   bool have_learnt = false;
   vision::Point learnt_at;  // view pixels
 
+  // The last aim measurement (action=aim), for action=aim_save; under action_mutex.
+  AimMeasure aim;
+  int aim_frames = 0;  // publications looked at
+  bool have_aim = false;
+
   std::atomic<uint64_t> requests{0}, refused{0}, actions{0}, frames_encoded{0}, stop_wakeups{0};
 
   // Handlers.
@@ -131,6 +138,9 @@ struct WebServer::Impl {
   int Learn(mg_connection* conn, const mg_request_info* ri, std::string_view form);
   int ColourUse(mg_connection* conn, const mg_request_info* ri, bool save);
   int Mounting(mg_connection* conn, const mg_request_info* ri, std::string_view form);
+  // The aim calibration on the running loop's publications (aim.h), and saving its result.
+  int Aim(mg_connection* conn, const mg_request_info* ri);
+  int AimSave(mg_connection* conn, const mg_request_info* ri);
   int Done(mg_connection* conn, const std::string& command, nlohmann::json extra = {});
   // A connection to our own listening port: civetweb's master thread wakes from poll() and sees
   // the stop flag.
@@ -424,13 +434,15 @@ int WebServer::Impl::Action(mg_connection* conn, const mg_request_info* ri) {
   if (mg_get_var(body, got, "action", action, sizeof action) <= 0) {
     return Refuse(conn, ri, 400,
                   "no action= (pulse, pause, resume, mode, state, learn, colour_use, "
-                  "colour_save or mounting) in an x-www-form-urlencoded body");
+                  "colour_save, mounting, aim or aim_save) in an x-www-form-urlencoded body");
   }
   const std::string_view a(action);
   if (a == "learn") return Learn(conn, ri, form);
   if (a == "colour_use") return ColourUse(conn, ri, /*save=*/false);
   if (a == "colour_save") return ColourUse(conn, ri, /*save=*/true);
   if (a == "mounting") return Mounting(conn, ri, form);
+  if (a == "aim") return Aim(conn, ri);
+  if (a == "aim_save") return AimSave(conn, ri);
   if (a == "state") {
     if (mg_get_var(body, got, "state", arg, sizeof arg) <= 0) {
       return Refuse(conn, ri, 400, "action=state needs state= (ready, camera_lost, ...)");
@@ -483,7 +495,7 @@ int WebServer::Impl::Action(mg_connection* conn, const mg_request_info* ri) {
   } else {
     return Refuse(conn, ri, 400,
                   "action= takes pulse, pause, resume, mode, state, learn, colour_use, "
-                  "colour_save or mounting");
+                  "colour_save, mounting, aim or aim_save");
   }
   if (!commands.Post(command)) {
     return Refuse(conn, ri, 503, "the loop's command queue is full: try again in a moment");
@@ -583,6 +595,87 @@ int WebServer::Impl::ColourUse(mg_connection* conn, const mg_request_info* ri, b
   }
   if (save) return Done(conn, "colour saved", {{"profile", options.profile}, {"live", true}});
   return Done(conn, "colour used", {{"live", true}});
+}
+
+int WebServer::Impl::Aim(mg_connection* conn, const mg_request_info* ri) {
+  // The target's offset from the image centre on each new publication for aim_ms, as
+  // `fingersight calibrate` takes it on each frame (the loop publishes every publish_every-th
+  // frame: fewer samples, the same arithmetic). This worker waits; the loop does not.
+  std::vector<double> xs, ys;
+  xs.reserve(512);
+  ys.reserve(512);
+  uint64_t seen = 0;
+  int frames = 0, width = 0;
+  const int64_t end_us = MonotonicUs() + int64_t{options.aim_ms} * 1000;
+  while (!stopping.load() && MonotonicUs() < end_us) {
+    LoopSnapshot s;
+    bool got = false;
+    {
+      std::lock_guard<std::mutex> lock(read_mutex);
+      got = mailbox.ReadNewest(s, {});
+    }
+    if (got && s.has_frame && s.sequence != seen) {
+      seen = s.sequence;
+      ++frames;
+      width = s.source_width;
+      if (s.record.target && xs.size() < xs.capacity()) {
+        xs.push_back(s.record.target_x - s.source_width / 2);
+        ys.push_back(s.record.target_y - s.source_height / 2);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (frames == 0) return Refuse(conn, ri, 503, "no frame published (is the camera delivering?)");
+  const AimMeasure m = MeasureAim(xs, ys, width, options.aim);
+  char figures[96];
+  std::snprintf(figures, sizeof figures, "target in %d of %d frames, spread %.0f px", m.used,
+                frames, m.spread_px);
+  if (m.too_few) {
+    return Refuse(conn, ri, 422,
+                  std::string("too few frames with the target: ") + figures + " (need " +
+                      std::to_string(options.aim.min_frames) +
+                      "; the wearer points the ring at the red target straight ahead and keeps "
+                      "it in view, then measure again)");
+  }
+  if (m.moved) {
+    return Refuse(conn, ri, 422,
+                  std::string("the target moved during the measurement: ") + figures +
+                      " at 640x480, at most " + std::to_string(options.aim.max_spread_px) +
+                      " (hold the ring and the target still, then measure again)");
+  }
+  aim = m;
+  aim_frames = frames;
+  have_aim = true;
+  return Done(conn, "aim", {{"used", m.used},
+                            {"frames", frames},
+                            {"dx", std::round(m.dx * 10) / 10},
+                            {"dy", std::round(m.dy * 10) / 10},
+                            {"spread_px", std::round(m.spread_px * 10) / 10},
+                            {"aim_dx", m.aim_dx},
+                            {"aim_dy", m.aim_dy},
+                            {"zeroed", m.zeroed},
+                            {"clamped", m.clamped}});
+}
+
+int WebServer::Impl::AimSave(mg_connection* conn, const mg_request_info* ri) {
+  if (!have_aim) return Refuse(conn, ri, 409, "no aim measured yet: press Measure first");
+  if (options.profile.empty()) {
+    return Refuse(conn, ri, 409,
+                  "no wearer profile to save into: set wearer.profile in the config (a TOML file "
+                  "the service user may write)");
+  }
+  char note[128];
+  std::snprintf(note, sizeof note, "on the setup page: target in %d of %d frames, spread %.1f%s%s",
+                aim.used, aim_frames, aim.spread_px, aim.zeroed ? ", zeroed (deadband)" : "",
+                aim.clamped ? ", clamped (max)" : "");
+  if (Status st = WriteAimProfile(options.profile, aim.aim_dx, aim.aim_dy, note); !st.ok()) {
+    return Refuse(conn, ri, 500, st.message());
+  }
+  // guidance.aim_* are read at start, like the mounting: the running loop keeps its own.
+  return Done(conn, "aim saved", {{"profile", options.profile},
+                                  {"aim_dx", aim.aim_dx},
+                                  {"aim_dy", aim.aim_dy},
+                                  {"live", false}});
 }
 
 int WebServer::Impl::Mounting(mg_connection* conn, const mg_request_info* ri,

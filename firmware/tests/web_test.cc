@@ -9,6 +9,8 @@
 #include <sys/stat.h>
 #include <turbojpeg.h>
 
+#include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +97,7 @@ class WebServerTest : public ::testing::Test {
     o.port = 0;
     o.token = kToken;
     o.view_token = view_token;
+    o.aim_ms = aim_ms_;
     o.now_us = [this] { return now_us_; };
     o.log = log_ = std::tmpfile();
     auto started = WebServer::Start(o, mailbox_, sink_);
@@ -159,7 +162,39 @@ class WebServerTest : public ::testing::Test {
   std::unique_ptr<WebServer> server_;
   int port_ = 0;
   int64_t now_us_ = 0;
+  int aim_ms_ = 300;  // action=aim watches the publications this long
   std::FILE* log_ = nullptr;
+};
+
+// Publishes a frame every 2 ms until destroyed: the target at (cx + dx, cy + dy) of a 640x480
+// camera, moved by `drift` px on each publication (0: still, as the wearer holds it).
+class AimPublisher {
+ public:
+  AimPublisher(FrameMailbox& mailbox, double dx, double dy, double drift, bool target = true)
+      : thread_([this, &mailbox, dx, dy, drift, target] {
+          std::vector<uint8_t> y(640 * 480, kGrey);
+          LoopSnapshot s;
+          s.has_frame = true;
+          s.state = LoopState::kRunning;
+          s.source_width = 640;
+          s.source_height = 480;
+          s.record.target = target;
+          for (int i = 0; !stop_.load(); ++i) {
+            // A tremor of +-1 px around the point, and the drift.
+            s.record.target_x = static_cast<float>(320 + dx + (i % 3 - 1) + drift * i);
+            s.record.target_y = static_cast<float>(240 + dy + ((i / 3) % 3 - 1));
+            mailbox.Publish(s, y.data(), 640);
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+          }
+        }) {}
+  ~AimPublisher() {
+    stop_.store(true);
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
 };
 
 TEST_F(WebServerTest, ThePageLoadsFromTheBinary) {
@@ -413,6 +448,59 @@ TEST_F(WebServerTest, SaveWritesTheColourAndTheMountingIntoTheWearerProfile) {
   EXPECT_EQ(config.guidance.pulse_ms, 120);
   EXPECT_NE(ReadFile(profile).find("# the wearer's"), std::string::npos);
   std::filesystem::remove(profile);
+}
+
+TEST_F(WebServerTest, AimMeasuresTheTargetsOffsetOnThePublicationsAndSavesIt) {
+  const auto profile = std::filesystem::temp_directory_path() /
+                       ("fs_web_aim_" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream f(profile);
+    f << "# the wearer's\n[guidance]\npulse_ms = 120\n";
+  }
+  StartServer(false, profile.string());
+  EXPECT_EQ(Post(port_, "/action", "action=aim_save", kTokenHeader).status, 409)
+      << "nothing measured yet";
+  nlohmann::json j;
+  {
+    const AimPublisher still(mailbox_, 24, -16, 0);
+    const testing::HttpReply r = Post(port_, "/action", "action=aim", kTokenHeader);
+    ASSERT_EQ(r.status, 200) << r.body;
+    j = nlohmann::json::parse(r.body);
+  }
+  EXPECT_EQ(j["aim_dx"].get<int>(), 24);
+  EXPECT_EQ(j["aim_dy"].get<int>(), -16);
+  EXPECT_LE(j["spread_px"].get<double>(), 2.0);
+  EXPECT_GE(j["used"].get<int>(), 15);
+  EXPECT_EQ(j["used"].get<int>(), j["frames"].get<int>());
+  ASSERT_EQ(Post(port_, "/action", "action=aim_save", kTokenHeader).status, 200);
+  Config config;
+  const Status loaded = LoadConfigFile(config, profile.string());
+  ASSERT_TRUE(loaded.ok()) << loaded.message() << "\n" << ReadFile(profile);
+  EXPECT_EQ(config.guidance.aim_dx, 24);
+  EXPECT_EQ(config.guidance.aim_dy, -16);
+  EXPECT_EQ(config.guidance.pulse_ms, 120);
+  EXPECT_NE(ReadFile(profile).find("on the setup page: target in"), std::string::npos);
+  std::filesystem::remove(profile);
+}
+
+TEST_F(WebServerTest, AimRefusesAMovingTargetAndOneNotInView) {
+  StartServer();
+  {
+    const AimPublisher rolling(mailbox_, 0, 0, 0.5);  // rolls 0.5 px a publication
+    const testing::HttpReply r = Post(port_, "/action", "action=aim", kTokenHeader);
+    EXPECT_EQ(r.status, 422) << r.body;
+    EXPECT_NE(r.body.find("the target moved during the measurement"), std::string::npos) << r.body;
+    EXPECT_NE(r.body.find("hold the ring and the target still"), std::string::npos) << r.body;
+  }
+  {
+    const AimPublisher none(mailbox_, 0, 0, 0, /*target=*/false);
+    const testing::HttpReply r = Post(port_, "/action", "action=aim", kTokenHeader);
+    EXPECT_EQ(r.status, 422) << r.body;
+    EXPECT_NE(r.body.find("too few frames with the target: target in 0 of"), std::string::npos)
+        << r.body;
+  }
+  EXPECT_EQ(Post(port_, "/action", "action=aim_save", kTokenHeader).status, 409)
+      << "a refused measurement is not kept";
 }
 
 // civetweb's master thread looks at its stop flag between 2 s polls; Stop() wakes it with

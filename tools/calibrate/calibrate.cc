@@ -14,6 +14,7 @@
 #include "frames.h"
 #include "fs/base/frame_size.h"
 #include "fs/drivers/video_file_source.h"
+#include "fs/firmware/aim.h"
 #include "fs/firmware/frame_view.h"
 #include "fs/firmware/wearer_profile.h"
 #include "fs/vision/image.h"
@@ -24,8 +25,6 @@ namespace {
 
 constexpr int kMaxOffsetPx = 480;  // guidance.aim_dy's range; aim_dx's is 640
 constexpr int kMaxFrames = 100'000;
-// Our line in the profile's leading comments; replaced, not repeated, on every run.
-constexpr std::string_view kMarker = "# fingersight calibrate:";
 
 Status CheckOptions(const CalibrateOptions& o) {
   if (o.deadband_px < 0 || o.deadband_px > kMaxOffsetPx) {
@@ -67,49 +66,7 @@ std::string Signed(double v) {
   return buf;
 }
 
-Status WriteProfileWithNote(const std::string& path, int aim_dx, int aim_dy,
-                            const std::string& note) {
-  const std::pair<std::string_view, int64_t> values[] = {{"aim_dx", aim_dx}, {"aim_dy", aim_dy}};
-  std::string line = std::string(kMarker) + " guidance.aim_dx, aim_dy (reach mode, px at 640x480)";
-  line += note.empty() ? std::string() : "; " + note;
-  return firmware::UpdateWearerProfile(path, "guidance", values, kMarker, line + "\n");
-}
-
 }  // namespace
-
-double InterquartileMean(std::vector<double> values) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const size_t drop = values.size() >= 4 ? values.size() / 4 : 0;
-  double sum = 0;
-  for (size_t i = drop; i < values.size() - drop; ++i) sum += values[i];
-  return sum / static_cast<double>(values.size() - 2 * drop);
-}
-
-double InterquartileRange(std::vector<double> values) {
-  if (values.size() < 4) return 0;
-  std::sort(values.begin(), values.end());
-  return values[values.size() * 3 / 4] - values[values.size() / 4];
-}
-
-void FinishAim(int deadband_px, int max_px, CalibrateResult& r) {
-  const double length = std::hypot(r.dx, r.dy);
-  r.zeroed = length < deadband_px;
-  r.clamped = !r.zeroed && length > max_px;
-  if (r.zeroed) {
-    r.aim_dx = 0;
-    r.aim_dy = 0;
-    return;
-  }
-  // Shortened along the same direction; rounding may leave it up to half a pixel longer.
-  const double scale = r.clamped ? max_px / length : 1.0;
-  r.aim_dx = static_cast<int>(std::lround(r.dx * scale));
-  r.aim_dy = static_cast<int>(std::lround(r.dy * scale));
-}
-
-Status WriteAimProfile(const std::string& path, int aim_dx, int aim_dy) {
-  return WriteProfileWithNote(path, aim_dx, aim_dy, {});
-}
 
 Result<bool> ReadCalibrationFrame(drivers::FrameSource& source, int read, drivers::Frame& frame) {
   const drivers::ReadResult r = source.Read(frame);
@@ -195,12 +152,13 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
         "): point the ring at the red target straight ahead, keep it in view, "
         "and record again (or adjust target.* with --set)");
   }
-  // The guidance keys are px at 640x480.
-  const double to_reference = static_cast<double>(kReferenceWidthPx) / result.width;
-  result.dx = InterquartileMean(xs) * to_reference;
-  result.dy = InterquartileMean(ys) * to_reference;
-  result.spread_px = std::max(InterquartileRange(xs), InterquartileRange(ys)) * to_reference;
-  if (result.spread_px > options.max_spread_px) {
+  const firmware::AimParams params{options.deadband_px, options.max_px, options.min_frames,
+                                   options.max_spread_px};
+  const firmware::AimMeasure m = firmware::MeasureAim(xs, ys, result.width, params);
+  result.dx = m.dx;
+  result.dy = m.dy;
+  result.spread_px = m.spread_px;
+  if (m.moved) {
     char figure[32];
     std::snprintf(figure, sizeof figure, "%.0f", result.spread_px);
     return Status::FailedPrecondition(
@@ -209,7 +167,10 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
         " px): hold the ring and the target still and "
         "record again (or raise --max-spread-px)");
   }
-  FinishAim(options.deadband_px, options.max_px, result);
+  result.aim_dx = m.aim_dx;
+  result.aim_dy = m.aim_dy;
+  result.zeroed = m.zeroed;
+  result.clamped = m.clamped;
 
   char note[160];
   std::snprintf(note, sizeof note, "target in %d of %d frames, offset (%s, %s), spread %.1f%s%s",
@@ -233,7 +194,7 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
     std::fprintf(out, "\n");
   }
   if (!options.profile_out.empty()) {
-    if (Status s = WriteProfileWithNote(options.profile_out, result.aim_dx, result.aim_dy, note);
+    if (Status s = firmware::WriteAimProfile(options.profile_out, result.aim_dx, result.aim_dy, note);
         !s.ok()) {
       return s;
     }

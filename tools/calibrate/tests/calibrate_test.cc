@@ -4,6 +4,7 @@
 // along their direction; too few target frames is an error; the profile keeps the study's keys
 // and loads as a runtime config.
 #include "fs/calibrate/calibrate.h"
+#include "fs/firmware/aim.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -195,24 +196,24 @@ TEST(Calibrate, TooFewFramesWithTheTargetIsAnErrorSayingSo) {
 }
 
 TEST(Calibrate, DeadbandAndClampFollowTheLengthNotEachAxis) {
-  CalibrateResult r;
+  firmware::AimMeasure r;
   r.dx = 6;
   r.dy = 6;  // 8.49 px: each axis is under 8, the length is not
-  FinishAim(8, 120, r);
+  firmware::FinishAim(8, 120, r);
   EXPECT_FALSE(r.zeroed);
   EXPECT_EQ(r.aim_dx, 6);
   r.dx = 300;
   r.dy = -400;  // 500 px -> 120 px: (72, -96) exactly
-  FinishAim(8, 120, r);
+  firmware::FinishAim(8, 120, r);
   EXPECT_TRUE(r.clamped);
   EXPECT_EQ(r.aim_dx, 72);
   EXPECT_EQ(r.aim_dy, -96);
 }
 
 TEST(Calibrate, InterquartileMeanDropsTheOuterQuarters) {
-  EXPECT_DOUBLE_EQ(InterquartileMean({}), 0);
-  EXPECT_DOUBLE_EQ(InterquartileMean({5, 7}), 6);
-  EXPECT_DOUBLE_EQ(InterquartileMean({-500, 10, 11, 12, 13, 14, 15, 900}), 12.5);
+  EXPECT_DOUBLE_EQ(firmware::InterquartileMean({}), 0);
+  EXPECT_DOUBLE_EQ(firmware::InterquartileMean({5, 7}), 6);
+  EXPECT_DOUBLE_EQ(firmware::InterquartileMean({-500, 10, 11, 12, 13, 14, 15, 900}), 12.5);
 }
 
 TEST(Calibrate, TheProfileKeepsTheStudysKeysAndLoadsAsARuntimeConfig) {
@@ -250,7 +251,7 @@ TEST(Calibrate, TheProfileKeepsTheStudysKeysAndLoadsAsARuntimeConfig) {
 TEST(Calibrate, ANewProfileIsCreatedAndABrokenOneIsLeftAlone) {
   const std::string profile = TempPath("new.toml");
   stdfs::remove(profile);
-  ASSERT_TRUE(WriteAimProfile(profile, -12, 7).ok());
+  ASSERT_TRUE(firmware::WriteAimProfile(profile, -12, 7).ok());
   firmware::Config config;
   ASSERT_TRUE(firmware::LoadConfigFile(config, profile).ok());
   EXPECT_EQ(config.guidance.aim_dx, -12);
@@ -260,7 +261,7 @@ TEST(Calibrate, ANewProfileIsCreatedAndABrokenOneIsLeftAlone) {
     std::ofstream f(profile);
     f << "[guidance\npulse_ms = 90\n";
   }
-  const Status s = WriteAimProfile(profile, 1, 1);
+  const Status s = firmware::WriteAimProfile(profile, 1, 1);
   EXPECT_EQ(s.message().rfind("cannot update wearer profile " + profile + ":1: ", 0), 0u)
       << s.message();
   EXPECT_EQ(Slurp(profile), "[guidance\npulse_ms = 90\n");

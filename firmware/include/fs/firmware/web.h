@@ -16,6 +16,9 @@
 //                     the running loop), action=colour_save (into the wearer profile's
 //                     [target], and to the loop), action=mounting&rotation=0|90|180|270&
 //                     mirror=true|false (into the profile's [guidance]; read at the next
+//                     start), action=aim (the aim calibration, aim.h, on the publications of
+//                     the next aim_ms: the offsets in the JSON answer), action=aim_save (the
+//                     last one into the profile's [guidance] aim_dx, aim_dy; read at the next
 //                     start); the token in X-FingerSight-Token or a token= field
 //
 // Learning runs on the web thread (vision::LearnColour on the newest published view: the
@@ -35,6 +38,7 @@
 #include <string>
 
 #include "fs/base/status.h"
+#include "fs/firmware/aim.h"
 #include "fs/firmware/button_thread.h"
 #include "fs/firmware/frame_mailbox.h"
 
@@ -53,6 +57,8 @@ struct WebOptions {
   std::string profile;              // wearer.profile: where colour_save and mounting write
   int target_min_area = 60;         // target.min_area / max_area: bound a learnt region
   int target_max_area = 12000;      // (px at 640x480; 0: the learner's default)
+  int aim_ms = 3000;                // how long action=aim watches (the action's worker waits)
+  AimParams aim;                    // its deadband, clamp, frames needed and spread bound
 };
 
 inline constexpr size_t kMaxBodyBytes = 1024;

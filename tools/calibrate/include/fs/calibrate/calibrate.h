@@ -72,23 +72,8 @@ Status RunCalibrate(const CalibrateOptions& options, std::FILE* out, CalibrateRe
 Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& source, std::FILE* out,
                     CalibrateResult& result, const std::atomic<bool>* stop = nullptr);
 
-// The mean of the middle half of `values` (after sorting, the first and last quarter dropped,
-// rounded down; all of them when fewer than 4). 0 for none.
-double InterquartileMean(std::vector<double> values);
-// The third quartile minus the first (the elements at size / 4 and size * 3 / 4 once sorted);
-// 0 for fewer than 4 values.
-double InterquartileRange(std::vector<double> values);
-
-// Applies the deadband and the clamp to result.dx / dy and fills aim_dx, aim_dy, zeroed and
-// clamped.
-void FinishAim(int deadband_px, int max_px, CalibrateResult& result);
-
-// Writes [guidance] aim_dx and aim_dy into the TOML profile at `path`. An existing profile keeps
-// every other key and its leading comment block (toml++ does not keep comments elsewhere; the
-// file is rewritten from the parsed table). The result loads with firmware::LoadConfigFile.
-// Errors: a profile that does not parse or whose `guidance` is not a table, a file that cannot
-// be written (the old file stays as it was: the new one is written beside it and renamed).
-Status WriteAimProfile(const std::string& path, int aim_dx, int aim_dy);
+// The arithmetic (interquartile mean and range, deadband, clamp) and the profile writer are
+// firmware/aim.h's, shared with the setup page.
 
 // `fingersight calibrate --colour`: the target's colour (vision/colour_learn.h). The person
 // fitting the ring holds the wearer's food where the ring looks (the image centre, or --at on a
