@@ -97,8 +97,9 @@ double Reported(const Pooled& p) {
 }
 
 // Each class: its clipgen arguments, the paper's ceiling, today's pooled figures (measured
-// 2026-12-18 on these clips: mean, p90, px) from which the regression bounds follow, and the
-// share of frames with a reported tip it must keep (today 99.7-100 %; photo 99.7 %).
+// 2026-12-24 on these clips, tools/dev figures: mean, p90, px) from which the regression bounds
+// follow, and the share of frames with a reported tip it must keep (today 99.2 %, photo 98.0 %:
+// a tip is reported once seen three times, tool.confirm_frames; 99.7-100 % before).
 struct Class {
   const char* name;
   const char* clipgen_args;
@@ -110,12 +111,12 @@ struct Class {
 
 constexpr Class kClasses[] = {
     {"spoon_near", "--type checker --tool spoon --distance near", kPaperNearMeanPx,
-     4.9, 10.0, 0.99},
-    {"spoon_far", "--type checker --tool spoon --distance far", kPaperFarMeanPx, 3.4, 7.2, 0.99},
+     4.8, 10.0, 0.985},
+    {"spoon_far", "--type checker --tool spoon --distance far", kPaperFarMeanPx, 3.4, 7.1, 0.985},
     {"photo_spoon", "--type photo --tool spoon --distance near", kPaperNearMeanPx,
-     6.6, 12.8, 0.98},
+     6.1, 12.5, 0.97},
     {"fork_near", "--type checker --tool fork --distance near", kPaperNearMeanPx,
-     17.2, 38.3, 0.99},
+     16.9, 37.6, 0.985},
 };
 
 void PrintTo(const Class& c, std::ostream* os) { *os << c.name; }
