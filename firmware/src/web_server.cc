@@ -604,7 +604,13 @@ int WebServer::Impl::Aim(mg_connection* conn, const mg_request_info* ri) {
   std::vector<double> xs, ys;
   xs.reserve(512);
   ys.reserve(512);
+  // Only what is published after the press counts: the newest publication now may be older.
   uint64_t seen = 0;
+  {
+    LoopSnapshot s;
+    std::lock_guard<std::mutex> lock(read_mutex);
+    if (mailbox.ReadNewest(s, {})) seen = s.sequence;
+  }
   int frames = 0, width = 0;
   const int64_t end_us = MonotonicUs() + int64_t{options.aim_ms} * 1000;
   while (!stopping.load() && MonotonicUs() < end_us) {

@@ -89,6 +89,15 @@ std::string ReadFile(const std::filesystem::path& path) {
   return text.str();
 }
 
+// A wearer profile with a comment and a key of its own (which saving must keep), in /tmp.
+std::filesystem::path WearersProfile(const std::string& prefix) {
+  const auto profile =
+      std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()) + ".toml");
+  std::ofstream f(profile);
+  f << "# the wearer's\n[guidance]\npulse_ms = 120\n";
+  return profile;
+}
+
 class WebServerTest : public ::testing::Test {
  protected:
   void StartServer(bool view_token = false, std::string profile = {}) {
@@ -418,12 +427,7 @@ TEST_F(WebServerTest, SavingWithoutAProfileIsAConflictThatNamesTheKey) {
 // The profile as `calibrate --colour` and the runtime read it: LoadConfigFile takes the saved
 // keys, and the keys already there stay.
 TEST_F(WebServerTest, SaveWritesTheColourAndTheMountingIntoTheWearerProfile) {
-  const auto profile = std::filesystem::temp_directory_path() /
-                       ("fs_web_profile_" + std::to_string(::getpid()) + ".toml");
-  {
-    std::ofstream f(profile);
-    f << "# the wearer's\n[guidance]\npulse_ms = 120\n";
-  }
+  const auto profile = WearersProfile("fs_web_profile_");
   StartServer(false, profile.string());
   PublishPatch();
   const testing::HttpReply learnt =
@@ -451,12 +455,7 @@ TEST_F(WebServerTest, SaveWritesTheColourAndTheMountingIntoTheWearerProfile) {
 }
 
 TEST_F(WebServerTest, AimMeasuresTheTargetsOffsetOnThePublicationsAndSavesIt) {
-  const auto profile = std::filesystem::temp_directory_path() /
-                       ("fs_web_aim_" + std::to_string(::getpid()) + ".toml");
-  {
-    std::ofstream f(profile);
-    f << "# the wearer's\n[guidance]\npulse_ms = 120\n";
-  }
+  const auto profile = WearersProfile("fs_web_aim_");
   StartServer(false, profile.string());
   EXPECT_EQ(Post(port_, "/action", "action=aim_save", kTokenHeader).status, 409)
       << "nothing measured yet";
