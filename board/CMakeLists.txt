@@ -34,8 +34,10 @@ endif()
 install(FILES rpi4.toml DESTINATION /etc/fingersight RENAME fingersight.toml)
 install(FILES rpi4/fingersight.service DESTINATION lib/systemd/system)
 install(FILES rpi4/99-fingersight.rules DESTINATION lib/udev/rules.d)
-# The Pi 5 profile beside it: on a Pi 5, copy it over /etc/fingersight/fingersight.toml.
-install(FILES rpi4.toml rpi5.toml rpi4/config.txt DESTINATION share/doc/fingersight/board)
+# The Pi 5 and Zero 2 W profiles beside it: on those boards, copy one over
+# /etc/fingersight/fingersight.toml.
+install(FILES rpi4.toml rpi5.toml zero2w.toml rpi4/config.txt
+        DESTINATION share/doc/fingersight/board)
 # The setup page's and the voice's drop-ins: documentation, copied to
 # /etc/systemd/system/fingersight.service.d/ only while the page or the voice is wanted (README
 # "Setup page", "On the board").

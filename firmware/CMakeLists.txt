@@ -75,7 +75,8 @@ if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_config_test SOURCES tests/config_test.cc DEPS fs::firmware)
   target_compile_definitions(fs_config_test PRIVATE
                              FS_BOARD_PROFILE="${PROJECT_SOURCE_DIR}/board/rpi4.toml"
-                             FS_BOARD_PROFILE_PI5="${PROJECT_SOURCE_DIR}/board/rpi5.toml")
+                             FS_BOARD_PROFILE_PI5="${PROJECT_SOURCE_DIR}/board/rpi5.toml"
+                             FS_BOARD_PROFILE_ZERO2W="${PROJECT_SOURCE_DIR}/board/zero2w.toml")
 
   # The board loop on a scripted camera (stalls, errors, restarts, stop requests).
   fs_add_test(NAME fs_loop_test SOURCES tests/loop_test.cc DEPS fs::firmware fs_test_support)

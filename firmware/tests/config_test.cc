@@ -241,6 +241,23 @@ TEST(Config, ThePi5ProfileFindsTheHeaderChipByLabelOnTheSamePins) {
   EXPECT_EQ(a, b);
 }
 
+TEST(Config, TheZero2WProfileIsThePi5sWithItsOwnHeaderChip) {
+  // Both find the header chip by its label ("auto": pinctrl-bcm2835 on a Zero 2 W, the
+  // drivers' auto lookup tests that), on the same pins: the two files differ in comments only.
+  Config pi5;
+  Config zero;
+  ASSERT_TRUE(LoadConfigFile(pi5, FS_BOARD_PROFILE_PI5).ok());
+  ASSERT_TRUE(LoadConfigFile(zero, FS_BOARD_PROFILE_ZERO2W).ok());
+  EXPECT_EQ(zero.tactors.chip, "auto");
+  EXPECT_EQ(zero.button.chip, "auto");
+  EXPECT_EQ(zero.camera.source, CameraSource::kLibcamera);
+  std::map<std::string, std::string> a;
+  std::map<std::string, std::string> b;
+  for (const auto& [key, value] : KeyValues(pi5)) a[std::string(key)] = value;
+  for (const auto& [key, value] : KeyValues(zero)) b[std::string(key)] = value;
+  EXPECT_EQ(a, b);
+}
+
 TEST(Config, TheBoardProfilesValuesAreWhatItSays) {
   Config c;
   ASSERT_TRUE(LoadConfigFile(c, FS_BOARD_PROFILE).ok());
