@@ -89,6 +89,8 @@ double SignificantFigures(double v, int figures) {
 
 double ToMicrosecond(double ms) { return std::round(ms * 1000.0) / 1000.0; }
 
+double ToHundredthPx(double px) { return std::round(px * 100.0) / 100.0; }
+
 Json DurationsMsJson(const LatencyHistogram& ns) {
   const auto ms = [](int64_t v) { return static_cast<double>(v) / 1e6; };
   return {{"median", SignificantFigures(ms(ns.Estimate(0.5)), 3)},

@@ -59,8 +59,7 @@ using firmware::Json;
 Json TruthJson(const TruthComparison& truth) {
   Json j;
   const TipAccuracy& tip = truth.tip;
-  // Tips are whole pixels: two decimals of a pixel are all a mean over frames can mean.
-  const auto px = [](double v) { return std::round(v * 100.0) / 100.0; };
+  const auto px = firmware::ToHundredthPx;
   j["tip_err_px"] = {{"mean", px(tip.mean_px)}, {"median", px(tip.median_px)},
                      {"std", px(tip.std_px)},   {"q1", px(tip.q1_px)},
                      {"q3", px(tip.q3_px)},     {"p90", px(tip.p90_px)}};

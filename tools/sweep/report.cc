@@ -496,7 +496,7 @@ Status WriteSweepJson(const std::string& path, const SweepResult& r,
   j["k"] = r.k;
   j["clips"] = r.clip_paths;
   firmware::Json cells = firmware::Json::array();
-  const auto px = [](double v) { return std::round(v * 100.0) / 100.0; };
+  const auto px = firmware::ToHundredthPx;
   for (const SweepCell& c : r.cells) {
     const bench::TipAccuracy& a = c.accuracy;
     cells.push_back({{"clip", r.clips[static_cast<size_t>(c.clip)]},

@@ -68,6 +68,8 @@ double SignificantFigures(double v, int figures);
 // A time in ms measured on a microsecond clock (edge logs), to the microsecond: 0.016, not
 // 0.016000000000005343.
 double ToMicrosecond(double ms);
+// A pixel error averaged over frames of whole-pixel tips, to 0.01 px: what such a mean can mean.
+double ToHundredthPx(double px);
 Json PulsesJson(const PulseStats& pulses);
 Json RecordingJson(const drivers::RecordingTactors& recorder);
 
