@@ -19,6 +19,20 @@ int64_t SortedQuantile(std::vector<int64_t> v, double q) {
   return v[rank];
 }
 
+// 20 000 lognormal durations (~160 us median, a long tail) recorded into `h`; returned as well,
+// for the sorted oracle.
+template <class Rng>
+std::vector<int64_t> RecordLognormal(Rng rng, LatencyHistogram& h) {
+  std::lognormal_distribution<double> dist(12.0, 1.5);
+  std::vector<int64_t> samples;
+  for (int i = 0; i < 20'000; ++i) {
+    const auto ns = static_cast<int64_t>(dist(rng));
+    samples.push_back(ns);
+    h.Record(ns);
+  }
+  return samples;
+}
+
 TEST(LatencyHistogram, EmptyReportsZero) {
   const LatencyHistogram h;
   EXPECT_EQ(h.count(), 0u);
@@ -37,15 +51,8 @@ TEST(LatencyHistogram, SmallDurationsAreExact) {
 }
 
 TEST(LatencyHistogram, QuantilesAreWithinOneSixtyFourthOfTheSortedSamples) {
-  std::mt19937_64 rng(7);
-  std::lognormal_distribution<double> dist(12.0, 1.5);  // ~160 us median, long tail
-  std::vector<int64_t> samples;
   LatencyHistogram h;
-  for (int i = 0; i < 20'000; ++i) {
-    const auto ns = static_cast<int64_t>(dist(rng));
-    samples.push_back(ns);
-    h.Record(ns);
-  }
+  const std::vector<int64_t> samples = RecordLognormal(std::mt19937_64(7), h);
   for (double q : {0.0, 0.1, 0.5, 0.9, 0.99, 0.999, 1.0}) {
     const int64_t want = SortedQuantile(samples, q);
     const int64_t got = h.Quantile(q);
@@ -61,15 +68,8 @@ TEST(LatencyHistogram, QuantilesAreWithinOneSixtyFourthOfTheSortedSamples) {
 // The figure a summary reports: the bucket's middle, so half a bucket off at most (1/128), not a
 // whole one; and never outside the durations recorded.
 TEST(LatencyHistogram, EstimatesAreWithinHalfABucketOfTheSortedSamples) {
-  std::mt19937 rng(11);
-  std::lognormal_distribution<double> dist(12.0, 1.5);
-  std::vector<int64_t> samples;
   LatencyHistogram h;
-  for (int i = 0; i < 20'000; ++i) {
-    const auto ns = static_cast<int64_t>(dist(rng));
-    samples.push_back(ns);
-    h.Record(ns);
-  }
+  const std::vector<int64_t> samples = RecordLognormal(std::mt19937(11), h);
   for (double q : {0.0, 0.1, 0.5, 0.9, 0.99}) {
     const double want = static_cast<double>(SortedQuantile(samples, q));
     const double got = static_cast<double>(h.Estimate(q));
