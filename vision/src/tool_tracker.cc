@@ -263,9 +263,13 @@ bool ToolTracker::IsJump(Point raw) const {
   const int mid = history_count_ / 2;
   std::nth_element(xs, xs + mid, xs + history_count_);
   std::nth_element(ys, ys + mid, ys + history_count_);
-  const int64_t dx = raw.x - xs[mid];
-  const int64_t dy = raw.y - ys[mid];
-  return dx * dx + dy * dy > static_cast<int64_t>(jump_px_) * jump_px_;
+  return !WithinJump(raw, {xs[mid], ys[mid]});
+}
+
+bool ToolTracker::WithinJump(Point a, Point b) const {
+  const int64_t dx = a.x - b.x;
+  const int64_t dy = a.y - b.y;
+  return dx * dx + dy * dy <= int64_t{jump_px_} * jump_px_;
 }
 
 bool ToolTracker::OnFarBorder(Point tip) const {
@@ -302,19 +306,12 @@ float ToolTracker::HeldConfidence(int64_t t_us) const {
   return static_cast<float>(held_confidence_ * (1.0 - age));
 }
 
-void ToolTracker::Confirm(ToolEstimate& e) {
-  if (e.reason != ToolReason::kOk) return;
+bool ToolTracker::Confirmed(Point raw) const {
   // The raw tips of the believable frames in the history (this one among them) that agree
   // with this one: a place seen again and again, if not on consecutive frames.
   int agree = 0;
-  for (int i = 0; i < history_count_; ++i) {
-    const int64_t dx = e.raw_tip.x - history_[i].x;
-    const int64_t dy = e.raw_tip.y - history_[i].y;
-    agree += dx * dx + dy * dy <= int64_t{jump_px_} * jump_px_;
-  }
-  if (agree < std::min(params_.confirm_frames, params_.history)) {
-    e.reason = ToolReason::kUnconfirmed;
-  }
+  for (int i = 0; i < history_count_; ++i) agree += WithinJump(raw, history_[i]);
+  return agree >= std::min(params_.confirm_frames, params_.history);
 }
 
 void ToolTracker::Remember(Point raw) {
@@ -366,9 +363,12 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     // stays at its new place wins the median after history/2 frames.
     const bool jump = IsJump(e.raw_tip);
     Remember(e.raw_tip);
-    e.reason = jump ? ToolReason::kTipJump : ToolReason::kOk;
+    if (jump) {
+      e.reason = ToolReason::kTipJump;
+    } else {
+      e.reason = Confirmed(e.raw_tip) ? ToolReason::kOk : ToolReason::kUnconfirmed;
+    }
   }
-  Confirm(e);
 
   const float held_now = HeldConfidence(t_us);
   const float fresh = params_.min_edge_support > 0
@@ -377,9 +377,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   if (params_.keep_surer && e.reason == ToolReason::kOk && held_now > 0) {
     // A new tip far from the held one and less sure of itself than the held one still is, is
     // not taken (before the history can judge jumps, and a gripper's top is not its fork).
-    const int64_t dx = e.raw_tip.x - held_tip_.x;
-    const int64_t dy = e.raw_tip.y - held_tip_.y;
-    if (fresh < held_now && dx * dx + dy * dy > int64_t{jump_px_} * jump_px_) {
+    if (fresh < held_now && !WithinJump(e.raw_tip, held_tip_)) {
       e.reason = ToolReason::kTipJump;
     }
   }

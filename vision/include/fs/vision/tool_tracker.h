@@ -212,6 +212,8 @@ class ToolTracker {
 
  private:
   bool IsJump(Point raw) const;
+  // |a - b| <= jump_px (scaled): the same place, as the jump, confirmation and keep_surer see it.
+  bool WithinJump(Point a, Point b) const;
   // opened_ |= thin opening of the pixels stationary on all of the last persist_frames frames.
   void AddThinParts();
   // opened_ |= the pixels near an edge on each of the last edge_frames frames, all of them
@@ -221,8 +223,8 @@ class ToolTracker {
   // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
   void Remember(Point raw);
-  // An ok tip that fewer than confirm_frames history entries agree with becomes kUnconfirmed.
-  void Confirm(ToolEstimate& e);
+  // At least confirm_frames history entries (this frame's among them) agree with `raw`.
+  bool Confirmed(Point raw) const;
   // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
   float HeldConfidence(int64_t t_us) const;
 
