@@ -144,7 +144,10 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
     return Status::FailedPrecondition(name +
                                       " gave no frames (record the calibration gesture again)");
   }
-  if (result.used < options.min_frames) {
+  const firmware::AimParams params{options.deadband_px, options.max_px, options.min_frames,
+                                   options.max_spread_px};
+  const firmware::AimMeasure m = firmware::MeasureAim(xs, ys, result.width, params);
+  if (m.too_few) {
     return Status::FailedPrecondition(
         "the target was found in only " + std::to_string(result.used) + " of " +
         std::to_string(result.frames) + " frames of " + name + " (need " +
@@ -152,9 +155,6 @@ Status RunCalibrate(const CalibrateOptions& options, drivers::FrameSource& sourc
         "): point the ring at the red target straight ahead, keep it in view, "
         "and record again (or adjust target.* with --set)");
   }
-  const firmware::AimParams params{options.deadband_px, options.max_px, options.min_frames,
-                                   options.max_spread_px};
-  const firmware::AimMeasure m = firmware::MeasureAim(xs, ys, result.width, params);
   result.dx = m.dx;
   result.dy = m.dy;
   result.spread_px = m.spread_px;
