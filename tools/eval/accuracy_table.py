@@ -56,18 +56,16 @@ def main():
           "gate, confirmation | the paper's method | paper (seed 001) |")
     print("|---|---|---|---|---|---|---|")
     for row, clip, sets, paper in CLIPS:
-        rate, err, wrong = replay(fingersight, suite, clip, sets)
+        # The defaults, then without the additions, then the paper's method.
+        (rate, err, wrong), *others = [replay(fingersight, suite, clip, sets + extra)
+                                       for extra in ([], WITHOUT, PAPER)]
         if rate == 0:
-            print(f"| {row} | 0 % (no tip made up) | | | "
-                  f"{replay(fingersight, suite, clip, sets + WITHOUT)[0] * 100:.0f} % | "
-                  f"{replay(fingersight, suite, clip, sets + PAPER)[0] * 100:.0f} % | {paper} |")
+            rates = " | ".join(f"{r * 100:.0f} %" for r, _, _ in others)
+            print(f"| {row} | 0 % (no tip made up) | | | {rates} | {paper} |")
             continue
-        cols = []
-        for extra in (WITHOUT, PAPER):
-            _, e, w = replay(fingersight, suite, clip, sets + extra)
-            cols.append(f"{e['mean']:.1f} / {e['median']:.1f}, {w}")
+        cols = " | ".join(f"{e['mean']:.1f} / {e['median']:.1f}, {w}" for _, e, w in others)
         print(f"| {row} | {rate * 100:.0f} % | {err['mean']:.1f} / {err['median']:.1f} | {wrong} | "
-              f"{cols[0]} | {cols[1]} | {paper} |")
+              f"{cols} | {paper} |")
 
 
 if __name__ == "__main__":
