@@ -26,6 +26,12 @@ add_library(fs_http_client STATIC support/http_client.cc)
 target_include_directories(fs_http_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(fs_http_client PRIVATE ${FS_WARNINGS})
 
+# The browser test's DevTools client: Chromium on --remote-debugging-pipe, forked by the test.
+add_library(fs_cdp_client STATIC support/cdp_client.cc)
+target_include_directories(fs_cdp_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(fs_cdp_client PRIVATE ${FS_WARNINGS})
+target_link_libraries(fs_cdp_client PUBLIC fs::base nlohmann_json::nlohmann_json)
+
 add_library(fs_opencv_reference STATIC support/opencv_reference.cc)
 target_include_directories(fs_opencv_reference PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(fs_opencv_reference PRIVATE ${FS_WARNINGS})
