@@ -100,12 +100,13 @@ if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_web_test SOURCES tests/web_test.cc
               DEPS fs::firmware fs_http_client PkgConfig::TURBOJPEG)
   fs_add_test(NAME fs_web_loop_test SOURCES tests/web_loop_test.cc DEPS fs::firmware fs_http_client)
-  # The page in Debian's headless Chromium; skipped where chromium is not installed. libpng
+  # The page in Debian's headless Chromium, clicked over the DevTools pipe (fs_cdp_client,
+  # tests/support); skipped where chromium is not installed. libpng
   # (OpenCV's dependency on the host) reads the screenshots back; a build root without it (the
   # arm64 cross root, where no browser runs either) does without the test.
   pkg_check_modules(PNG IMPORTED_TARGET libpng)
   if(PNG_FOUND)
     fs_add_test(NAME fs_web_chromium_test SOURCES tests/web_chromium_test.cc
-                DEPS fs::firmware fs_http_client PkgConfig::PNG)
+                DEPS fs::firmware fs_cdp_client PkgConfig::PNG)
   endif()
 endif()
