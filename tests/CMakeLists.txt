@@ -34,7 +34,9 @@ target_link_libraries(fs_opencv_reference PUBLIC ${OpenCV_LIBS})
 # Benchmarks: built with the tests, run by `tools/dev bench` (timing is never a unit test).
 if(FS_WITH_VIDEO_FILES)
 find_package(benchmark REQUIRED)
-add_executable(fs_vision_bench bench/vision_bench.cc)
+# The libcamera module's RGB to I420 conversion from its source, as its test takes it.
+add_executable(fs_vision_bench bench/vision_bench.cc ${PROJECT_SOURCE_DIR}/drivers/src/rgb_to_i420.cc)
+target_include_directories(fs_vision_bench PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
 target_compile_options(fs_vision_bench PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_vision_bench PRIVATE fs_test_support fs_opencv_reference benchmark::benchmark)
 endif()

@@ -3,7 +3,9 @@
 // gives OpenCV time / our time for each pair (higher is better for us).
 //
 // Input: a real photo (opencv-doc's left01.jpg) panned across the frame like a waving hand, with
-// a light "spoon" fixed in the image and a red target on the desk.
+// a light "spoon" fixed in the image and a red target on the desk. The same frames as packed BGR
+// time the libcamera module's RGB888 to I420 conversion (drivers/src/rgb_to_i420.h) against
+// cv::cvtColor.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "fs/vision/analyzer.h"
+#include "rgb_to_i420.h"
 #include "support/opencv_reference.h"
 #include "support/test_images.h"
 
@@ -187,6 +190,22 @@ void BM_Target(benchmark::State& state) {
 }
 BENCHMARK(BM_Target);
 
+void BM_RgbToI420(benchmark::State& state) {
+  const Clip& clip = TheClip();
+  std::vector<uint8_t> i420(kW * kH * 3 / 2);
+  uint8_t* y = i420.data();
+  int f = 0;
+  for (auto _ : state) {
+    const cv::Mat& bgr = clip.bgr[f];
+    drivers::RgbToI420(bgr.data, static_cast<int>(bgr.step[0]), kW, kH, drivers::RgbOrder::kBgr, y,
+                       kW, y + kW * kH, y + kW * kH * 5 / 4, kW / 2);
+    benchmark::DoNotOptimize(i420.data());
+    benchmark::ClobberMemory();
+    f = (f + 1) % kFrames;
+  }
+}
+BENCHMARK(BM_RgbToI420);
+
 // ---- OpenCV, the obvious way ----
 
 void BM_OpenCv_Pipeline(benchmark::State& state) {
@@ -272,6 +291,19 @@ void BM_OpenCv_Target(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_OpenCv_Target);
+
+void BM_OpenCv_RgbToI420(benchmark::State& state) {
+  const Clip& clip = TheClip();
+  cv::Mat i420(kH * 3 / 2, kW, CV_8U);  // the right size already: cvtColor allocates nothing
+  int f = 0;
+  for (auto _ : state) {
+    cv::cvtColor(clip.bgr[f], i420, cv::COLOR_BGR2YUV_I420);
+    benchmark::DoNotOptimize(i420.data);
+    benchmark::ClobberMemory();
+    f = (f + 1) % kFrames;
+  }
+}
+BENCHMARK(BM_OpenCv_RgbToI420);
 
 // Whether a run failed or was skipped. Google Benchmark 1.8 replaced Run::error_occurred (1.7,
 // Debian 12) by Run::skipped, and 1.9 (Debian 13) dropped the old name; there is no version

@@ -13,6 +13,8 @@
 //   2 the firmware Pipeline::Process (the analyzer, the quadrant sums near contact, the policy)
 //   3-7 the analyzer's stages on their own: mean window + stationary mask, opening (k = 11),
 //     components + tip, block motion test, colour target
+//   8 the libcamera module's RGB888 to I420 conversion (drivers/src/rgb_to_i420.h) of the same
+//     frame as packed BGR, which a camera without 4:2:0 costs before bucket 1 (not in 3-7)
 // Making the frames is outside every marker (bucket 0). Everything runs on one thread.
 #include <chrono>
 #include <cmath>
@@ -30,6 +32,7 @@
 #include "fs/firmware/pipeline.h"
 #include "fs/vision/analyzer.h"
 #include "insn_markers.h"
+#include "rgb_to_i420.h"
 
 extern "C" {
 #include <jpeglib.h>  // after <cstdio>: it uses FILE
@@ -51,11 +54,12 @@ enum Bucket : int {
   kComponents = 5,
   kBlockMotion = 6,
   kTarget = 7,
-  kBuckets = 8,
+  kRgbToI420 = 8,
+  kBuckets = 9,
 };
 constexpr const char* kBucketNames[kBuckets] = {
-    "outside",     "vision_pipeline", "firmware_pipeline", "mean_window_mask",
-    "opening_k11", "components_tip",  "block_motion",      "colour_target"};
+    "outside",        "vision_pipeline", "firmware_pipeline", "mean_window_mask", "opening_k11",
+    "components_tip", "block_motion",    "colour_target",     "rgb888_to_i420"};
 
 cv::Mat DecodeJpeg(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
@@ -121,6 +125,9 @@ class Scene {
     cv::add(frame_, noise_, frame_, cv::noArray(), CV_8UC3);
     cv::cvtColor(frame_, i420, cv::COLOR_BGR2YUV_I420);
   }
+
+  // The last frame before its conversion: what an RGB888 camera would have handed over.
+  const cv::Mat& bgr() const { return frame_; }
 
  private:
   cv::Mat photo_;
@@ -203,6 +210,7 @@ int Run(int frames, const std::string& photo) {
   int cues = 0;
   uint64_t checksum = 0;
   cv::Mat i420;
+  std::vector<uint8_t> converted(kW * kH * 3 / 2);  // the module's one I420 buffer
   for (int f = 0; f < frames; ++f) {
     scene.Make(f, i420);
     const vision::YuvView yuv = View(i420);
@@ -227,13 +235,20 @@ int Run(int frames, const std::string& photo) {
                         [&] { moving = vision::CountMovingBlocks(stationary, params.tool.block); });
     vision::TargetEstimate te;
     Stage<kTarget>(spent, [&] { te = target.Process(yuv); });
+    Stage<kRgbToI420>(spent, [&] {
+      const cv::Mat& bgr = scene.bgr();
+      uint8_t* y = converted.data();
+      drivers::RgbToI420(bgr.data, static_cast<int>(bgr.step[0]), kW, kH, drivers::RgbOrder::kBgr,
+                         y, kW, y + kW * kH, y + kW * kH * 5 / 4, kW / 2);
+    });
 
     tracking += a.tool.state == vision::ToolState::kTracking;
     targets += a.target.found;
     cues += d.cue != firmware::Cue::kNone;
     checksum = checksum * 1000003u + static_cast<uint64_t>(a.tool.tip.x * 1000 + a.tool.tip.y) +
                static_cast<uint64_t>(largest.area + tip.x + moving + te.area) +
-               static_cast<uint64_t>(record.tip.x);
+               static_cast<uint64_t>(record.tip.x) +
+               converted[static_cast<size_t>(f) % converted.size()];
   }
 
   std::printf("frames %d, %dx%d: tool tracked on %d, target on %d, cues %d, checksum %016llx\n",

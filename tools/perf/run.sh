@@ -104,10 +104,10 @@ report=$out/insn-count.txt
     file == 1 && $1 == "bucket" { sub(":", "", $3); name[$2] = $3 }
     file >= 2 && $1 == "insn" && $2 == "bucket" { count[file, $3] = $4 }
     END {
-      for (k = 1; k <= 7; k++) {
+      for (k = 1; k <= 8; k++) {
         per[k] = (count[3, k] - count[2, k]) / n
         if (k in name) row(name[k], per[k])
-        if (k >= 3) stages += per[k]
+        if (k >= 3 && k <= 7) stages += per[k]  # 8 (RGB888 to I420) is no pipeline stage
       }
       row("sum_of_stages_3-7", stages)
     }' "$out/run-$n.txt" "$out/count-$n.txt" "$out/count-$((2 * n)).txt"
