@@ -2,10 +2,14 @@
 // libcamera 0.0.3 offers only RGB888 / BGR888). Kept apart from libcamera_source.cc so the host
 // tests can check it against OpenCV without libcamera; shipped beside it in the module kit.
 //
-// The numbers are OpenCV's COLOR_BGR2YUV_I420 (BT.601, limited range: Y 16..235, U and V
-// 16..240, 20-bit fixed point, rounded): luma is the same to the bit. Chroma differs on purpose:
-// OpenCV takes the top-left pixel of each 2x2 block; here it is the 2x2 block's mean (no
-// aliasing on fine texture), computed from the summed R, G, B with one rounding.
+// The matrix is OpenCV's COLOR_BGR2YUV_I420 (BT.601, limited range: Y 16..235, U and V 16..240)
+// in 8-bit fixed point instead of its 20-bit, so that the compiler vectorises it in 16-bit lanes
+// (NEON on aarch64, SSSE3 on x86-64 where the CPU has it): luma is within 1 level of OpenCV's
+// (about 1 sample in 15 is off by one). Chroma differs on purpose: OpenCV takes the top-left
+// pixel of each 2x2 block; here it is the 2x2 block's mean (no aliasing on fine texture), as two
+// halving averages of R, G, B (within half a level of the exact mean, not always rounded the
+// same way), then the matrix: within 1 level of OpenCV's conversion of the mean.
+// drivers/tests/rgb_to_i420_test.cc holds it to these.
 #pragma once
 
 #include <cstdint>
