@@ -144,7 +144,7 @@ TEST(TargetFinder, ThePapersQuadrantSumsMatchABruteForceSplitOfTheMask) {
 // The chosen target's moments are those of its connected component, as OpenCV labels it.
 TEST(TargetFinder, TheTargetsMomentsAreItsComponentsAsOpenCvLabelsIt) {
   Finder f;
-  const TargetEstimate t = f.See({{{420, 150}, 40}, {{150, 350}, 18}});
+  const TargetEstimate t = f.See({{{420, 150}, 40}, {{150, 350}, 12}});
   ASSERT_TRUE(t.found);
   const cv::Mat mask(240, 320, CV_8U, const_cast<uint8_t*>(f.finder.mask().data));
   cv::Mat labels, stats, centroids;
@@ -179,11 +179,16 @@ TEST(TargetFinder, TwoRedThingsOfASizeAreAmbiguousAndGiveNoTarget) {
 TEST(TargetFinder, AFollowedTargetKeepsItsPlaceWhenASmallerRedThingComesIntoView) {
   Finder f;
   ASSERT_TRUE(f.See({{{300, 200}, 25}}).found);
-  // The world moved 30 px; a cherry under half the target's size entered 280 px away.
-  const TargetEstimate t = f.See({{{330, 210}, 25}, {{600, 420}, 15}});
+  // The world moved 30 px; a speck of red under an eighth of the target's size entered 280 px
+  // away.
+  const TargetEstimate t = f.See({{{330, 210}, 25}, {{600, 420}, 8}});
   ASSERT_TRUE(t.found);
   EXPECT_NEAR(t.x, 330, 1.5);
   EXPECT_NEAR(t.y, 210, 1.5);
+  // A cherry a third of its size is as likely what the wearer wants: no target.
+  const TargetEstimate cherry = f.See({{{335, 212}, 25}, {{600, 420}, 15}});
+  EXPECT_FALSE(cherry.found);
+  EXPECT_TRUE(cherry.ambiguous);
 }
 
 // A red thing as big as the followed target, or bigger, could be what the wearer wants: the ring
@@ -198,19 +203,32 @@ TEST(TargetFinder, ABiggerRedThingBesideTheFollowedTargetSilencesItWithoutLosing
     EXPECT_TRUE(both.ambiguous);
     EXPECT_EQ(both.groups, 2);
   }
-  // The napkin has gone; a lid 2.2 times smaller stays. Followed, the target dominates it (2x);
-  // acquired afresh it would not (3x): it was not forgotten.
-  const TargetEstimate alone = f.See({{{352, 212}, 25}, {{600, 420}, 17}});
+  // The napkin has gone; a speck of red stays: the target is spoken of again.
+  const TargetEstimate alone = f.See({{{352, 212}, 25}, {{600, 420}, 8}});
   ASSERT_TRUE(alone.found);
   EXPECT_NEAR(alone.x, 352, 1.5);
-  Finder fresh;
-  EXPECT_FALSE(fresh.See({{{352, 212}, 25}, {{600, 420}, 17}}).found);
-  // Half covered by the tool, it keeps the size it had: a red thing of its full size beside it
-  // still silences it, one under half that size does not.
+  // Half covered by the tool, it keeps the size it had: red of its full size beside it still
+  // silences it; a speck under an eighth of the full size does not, though it is more than an
+  // eighth of what is left in view.
   const TargetEstimate covered = f.See({{{352, 212}, 17}, {{600, 420}, 20}});
   EXPECT_FALSE(covered.found);
-  const TargetEstimate small_other = f.See({{{352, 212}, 17}, {{600, 420}, 15}});
+  const TargetEstimate small_other = f.See({{{352, 212}, 17}, {{600, 420}, 8}});
   EXPECT_TRUE(small_other.found);
+  // It was not forgotten while silenced: where following is laxer than acquiring (2x against
+  // 3x), a lid 2.2 times smaller lets the followed target through, and not a fresh one.
+  TargetParams lax;
+  lax.dominance = 3;
+  lax.follow_dominance = 2;
+  Finder h(lax);
+  ASSERT_TRUE(h.See({{{300, 200}, 25}}).found);
+  for (int i = 0; i <= TargetParams::kTrackFrames + 5; ++i) {
+    ASSERT_FALSE(h.See({{{330 + i, 210}, 25}, {{600, 420}, 45}}).found) << i;
+  }
+  const TargetEstimate lid = h.See({{{352, 212}, 25}, {{600, 420}, 17}});
+  ASSERT_TRUE(lid.found);
+  EXPECT_NEAR(lid.x, 352, 1.5);
+  Finder fresh(lax);
+  EXPECT_FALSE(fresh.See({{{352, 212}, 25}, {{600, 420}, 17}}).found);
   // follow_dominance = 0: the followed target is kept whatever comes into view.
   TargetParams keep;
   keep.follow_dominance = 0;
@@ -219,11 +237,12 @@ TEST(TargetFinder, ABiggerRedThingBesideTheFollowedTargetSilencesItWithoutLosing
   const TargetEstimate kept = g.See({{{330, 210}, 25}, {{600, 420}, 45}});
   ASSERT_TRUE(kept.found);
   EXPECT_NEAR(kept.x, 330, 1.5);
-  // Unseen for longer than kTrackFrames, it is acquired afresh: the napkin dominates.
+  // Unseen for longer than kTrackFrames, it is forgotten: seen afresh beside the napkin, neither
+  // is the target.
   for (int i = 0; i <= TargetParams::kTrackFrames; ++i) (void)g.See({});
   const TargetEstimate later = g.See({{{330, 210}, 25}, {{600, 420}, 45}});
-  ASSERT_TRUE(later.found);
-  EXPECT_NEAR(later.x, 600, 2);
+  EXPECT_FALSE(later.found);
+  EXPECT_TRUE(later.ambiguous);
 }
 
 TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTarget) {
@@ -247,32 +266,38 @@ TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTarget) {
 // Red in a photograph is ragged: letters, a stripe, the rim of a lid. A food target is a blob.
 // A ragged region is never the target, but it is still red the target must dominate.
 TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget) {
-  const auto frame_with = [](int disc_radius) {
+  // disc_radius 0: no strawberry.
+  const auto frame_with = [](int disc_radius, bool stripe) {
     cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
-    cv::ellipse(img, {170, 170}, {60, 60}, 0, 0, 360, kRed, 6);  // a lid's rim: hollow
-    cv::line(img, {60, 420}, {170, 365}, kRed, 3);               // a diagonal stripe
-    cv::circle(img, {470, 300}, disc_radius, kRed, cv::FILLED);  // a strawberry
+    cv::ellipse(img, {170, 170}, {50, 50}, 0, 0, 360, kRed, 2);  // a lid's rim: hollow
+    if (stripe) cv::line(img, {60, 420}, {100, 400}, kRed, 2);   // a diagonal stripe
+    if (disc_radius > 0) cv::circle(img, {470, 300}, disc_radius, kRed, cv::FILLED);
     return testing::ToI420(img);
   };
   // A far strawberry, smaller than the rim: the ring cannot tell, it says nothing.
   Finder f;
-  f.frame = frame_with(9);
+  f.frame = frame_with(6, true);
   const TargetEstimate small = f.finder.Process(f.frame.view);
   EXPECT_FALSE(small.found);
   EXPECT_TRUE(small.ambiguous);
   EXPECT_EQ(small.ragged, 2);
-  // With the fill test off, the rim is the largest red by far: a confident wrong target.
+  // The rim alone in view is no target; with the fill test off it is, a confident wrong one.
+  Finder alone;
+  alone.frame = frame_with(0, false);
+  const TargetEstimate none = alone.finder.Process(alone.frame.view);
+  EXPECT_FALSE(none.found);
+  EXPECT_EQ(none.ragged, 1);
   TargetParams any;
   any.min_fill = 0;
   Finder g(any);
-  g.frame = f.frame;
+  g.frame = alone.frame;
   const TargetEstimate rim = g.finder.Process(g.frame.view);
   ASSERT_TRUE(rim.found);
-  EXPECT_GT(std::hypot(rim.x - 470, rim.y - 300), 100);
+  EXPECT_LT(std::hypot(rim.x - 170, rim.y - 170), 5);
   EXPECT_EQ(rim.ragged, 0);
-  // A near strawberry, three times the rim: the target.
+  // A near strawberry, more than eight times the rim: the target.
   Finder near;
-  near.frame = frame_with(60);
+  near.frame = frame_with(57, true);
   const TargetEstimate t = near.finder.Process(near.frame.view);
   ASSERT_TRUE(t.found);
   EXPECT_NEAR(t.x, 470, 1.5);
@@ -321,14 +346,14 @@ TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
   cv::Mat tool = cv::Mat::zeros(480, 640, CV_8U);
   cv::line(tool, {639, 479}, {480, 360}, 1, 50);
   const testing::OwnedBits held = testing::Pack(tool);
-  const TargetEstimate t = f.See({{{500, 380}, 26}, {{200, 150}, 12}}, &held.image);
+  const TargetEstimate t = f.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image);
   ASSERT_TRUE(t.found);
   EXPECT_NEAR(t.x, 200, 1.5);
   EXPECT_NEAR(t.y, 150, 1.5);
   EXPECT_GT(t.held_area, 1000);
   // Without the held mask (a still frame, or reach mode) the bigger red part wins.
   Finder still;
-  const TargetEstimate unheld = still.See({{{500, 380}, 26}, {{200, 150}, 12}});
+  const TargetEstimate unheld = still.See({{{500, 380}, 26}, {{200, 150}, 8}});
   ASSERT_TRUE(unheld.found);
   EXPECT_NEAR(unheld.x, 500, 2);
   EXPECT_EQ(unheld.held_area, 0);
@@ -336,7 +361,7 @@ TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
   TargetParams off;
   off.exclude_held = false;
   Finder g(off);
-  EXPECT_NEAR(g.See({{{500, 380}, 26}, {{200, 150}, 12}}, &held.image).x, 500, 2);
+  EXPECT_NEAR(g.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image).x, 500, 2);
 }
 
 }  // namespace

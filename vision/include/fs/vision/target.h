@@ -20,7 +20,8 @@
 //   - a target seen on one of the last kTrackFrames frames is followed: the nearest group within
 //     gate_px of where it was, unless a second group is almost as near;
 //   - otherwise the largest group is the target only when it is `dominance` times the next: two
-//     red things of a size are ambiguous, and the ring reports no target rather than guess.
+//     red things, unless one is a speck beside the other, are ambiguous, and the ring reports no
+//     target rather than guess.
 //     dominance = 0 is the paper's rule: the centroid of every pixel of the colour, no pieces.
 //
 // The test runs on the 4:2:0 chroma grid (one sample per 2x2 luma pixels, luma taken at the
@@ -57,12 +58,15 @@ struct TargetParams {
   uint8_t v_max = 255;
   int min_area = 60;  // full-frame pixels at 640x480 (scaled with the frame): below it, no target
   // Choosing among several red things (above). Pixels are for 640x480, scaled with the width.
-  int group_px = 24;       // pieces this close (box gap) are one target, 0..kMaxGroupPx
-  int gate_px = 120;       // a tracked target moves at most this far between sightings
-  int max_area = 12000;    // full-frame px at 640x480: a bigger red region is not a target; 0 off
-  double dominance = 3.0;  // area ratio over the next group that makes the largest the target
+  int group_px = 24;     // pieces this close (box gap) are one target, 0..kMaxGroupPx
+  int gate_px = 120;     // a tracked target moves at most this far between sightings
+  int max_area = 12000;  // full-frame px at 640x480: a bigger red region is not a target; 0 off
+  // Area ratios, acquired and followed. 8, not 3 and 2: a cherry beside a strawberry, a tomato
+  // a third of the target's size, is as likely what the wearer wants (README, How the target is
+  // found).
+  double dominance = 8.0;  // area ratio over the next group that makes the largest the target
   double min_fill = 0.5;   // share of its bounding box a target covers at least; 0 off
-  double follow_dominance = 2.0;  // a followed target's size over any other red's, else none; 0 off
+  double follow_dominance = 8.0;  // a followed target's size over any other red's, else none; 0 off
   bool exclude_held = true;  // red that stays put while the background moves is held, not a target
 
   // The six bounds of the colour test from `colour`, everything else kept.
