@@ -52,7 +52,8 @@ Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> recor
                      std::span<const double> err_px) {
   return WriteFile(path, [records, err_px](std::FILE* out) {
     std::fputs(
-        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue,state",
+        "frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue,state,"
+        "reason",
         out);
     std::fputs(err_px.empty() ? "\n" : ",err_px\n", out);
     for (size_t i = 0; i < records.size(); ++i) {
@@ -66,8 +67,8 @@ Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> recor
       } else {
         std::fputs("0,-1,-1,0,", out);
       }
-      std::fprintf(out, "%d,%s,%s,%s", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue),
-                   CueName(r.state));
+      std::fprintf(out, "%d,%s,%s,%s,%s", r.contact ? 1 : 0, MotionName(r.motion), CueName(r.cue),
+                   CueName(r.state), vision::Describe(r.reason));
       if (!err_px.empty()) {
         const double e = i < err_px.size() ? err_px[i] : -1.0;
         if (e >= 0) {

@@ -6,10 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
-
-#include <array>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -473,8 +472,18 @@ TEST(TruthOnContactClips, TheCsvErrColumnAveragesToCompareTipsMean) {
   // Without truth, the CSV keeps its columns (design §10).
   const auto plain = std::filesystem::temp_directory_path() / "fs_truth_test_plain.csv";
   ASSERT_TRUE(run.bench->WriteCsv(plain.string()).ok());
-  EXPECT_EQ(ReadCsv(plain.string())[0].back(), "state");
+  const auto rows_plain = ReadCsv(plain.string());
   std::filesystem::remove(plain);
+  ASSERT_EQ(rows_plain[0].back(), "reason");
+  // The reason goes with the state: "ok" exactly on the frames whose tip was seen.
+  int seen = 0;
+  for (size_t i = 1; i < rows_plain.size(); ++i) {
+    const bool tracking = rows_plain[i][1] == "1" && rows_plain[i][4] == "0";
+    EXPECT_EQ(rows_plain[i].back() == "ok", tracking)
+        << "row " << i << ": " << rows_plain[i].back();
+    seen += tracking;
+  }
+  EXPECT_GT(seen, 100);
 }
 
 TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {

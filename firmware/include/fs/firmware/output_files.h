@@ -22,8 +22,9 @@ inline constexpr std::string_view kStdoutPath = "-";
 Status WriteEdgeLog(const std::string& path, std::span<const drivers::Edge> edges,
                     std::span<const PatternStart> starts);
 
-// frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue,state
-// (state: the state pattern the ring played on that frame, or none).
+// frame,tool,tip_x,tip_y,held,target,target_x,target_y,target_area,contact,motion,cue,state,reason
+// (state: the state pattern the ring played on that frame, or none; reason: the tool tracker's
+// vision::Describe(ToolReason), why the frame was or was not believed).
 // `err_px`, when not empty (one per record), adds a last column err_px (-1: not computed).
 Status WriteFrameCsv(const std::string& path, std::span<const FrameRecord> records,
                      std::span<const double> err_px = {});
