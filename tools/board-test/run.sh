@@ -90,14 +90,14 @@ if [ ! -f "$kmod/vimc.ko" ] || [ ! -f "$kmod/gpio-sim.ko" ] || [ ! -f "$kmod/irq
   step "building gpio-sim, irq_sim and vimc for $release (out of tree)"
   src=$out/src
   mkdir -p "$src" "$kmod"
-  ls=linux-source-$series
-  tarball=$src/usr/src/$ls.tar.xz
-  [ -f "$tarball" ] || dpkg-deb --fsys-tarfile "$debs"/"$ls"_*.deb |
-    tar -x -C "$src" ./usr/src/"$ls".tar.xz
-  tar -xJf "$tarball" -C "$src" --wildcards "$ls"/drivers/gpio/gpio-sim.c \
-    "$ls"/drivers/gpio/gpiolib.h "$ls"/kernel/irq/irq_sim.c \
-    "$ls/drivers/media/test-drivers/vimc/*"
-  s=$src/$ls
+  source_name=linux-source-$series
+  tarball=$src/usr/src/$source_name.tar.xz
+  [ -f "$tarball" ] || dpkg-deb --fsys-tarfile "$debs"/"$source_name"_*.deb |
+    tar -x -C "$src" ./usr/src/"$source_name".tar.xz
+  tar -xJf "$tarball" -C "$src" --wildcards "$source_name"/drivers/gpio/gpio-sim.c \
+    "$source_name"/drivers/gpio/gpiolib.h "$source_name"/kernel/irq/irq_sim.c \
+    "$source_name/drivers/media/test-drivers/vimc/*"
+  s=$src/$source_name
   cp "$s"/drivers/gpio/gpio-sim.c "$s"/drivers/gpio/gpiolib.h "$s"/kernel/irq/irq_sim.c \
      "$s"/drivers/media/test-drivers/vimc/*.[ch] "$kmod"/
   # Debian's kernel has no CONFIG_IRQ_SIM: build it as a module. irq_to_desc() is not exported
@@ -113,7 +113,7 @@ if [ ! -f "$kmod/vimc.ko" ] || [ ! -f "$kmod/gpio-sim.ko" ] || [ ! -f "$kmod/irq
   for m in irq_sim gpio-sim vimc; do
     [ -f "$kmod/$m.ko" ] || { echo "board-test: building $m.ko failed" >&2; exit 1; }
   done
-  rm -rf "$src/$ls"
+  rm -rf "$src/$source_name"
 fi
 
 # --- 4. The guest's root file system, every run ---------------------------------------------------
