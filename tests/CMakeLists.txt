@@ -45,6 +45,16 @@ add_executable(fs_vision_bench bench/vision_bench.cc ${PROJECT_SOURCE_DIR}/drive
 target_include_directories(fs_vision_bench PRIVATE ${PROJECT_SOURCE_DIR}/drivers/src)
 target_compile_options(fs_vision_bench PRIVATE ${FS_WARNINGS})
 target_link_libraries(fs_vision_bench PRIVATE fs_test_support fs_opencv_reference benchmark::benchmark)
+# The same OpenCV steps as a whole program over a clip, for the ratio timed from outside both
+# programs (tools/perf/whole_program.sh). It reads the clip through videoio: host only.
+add_executable(fs_opencv_pipeline bench/opencv_pipeline.cc)
+target_compile_options(fs_opencv_pipeline PRIVATE ${FS_WARNINGS})
+target_link_libraries(fs_opencv_pipeline PRIVATE fs_opencv_reference fs::firmware)
+# That it runs every frame of every pass of the sample clip (300 frames, 640x480); no time.
+add_test(NAME fs_opencv_pipeline_runs
+         COMMAND fs_opencv_pipeline --video ${CMAKE_BINARY_DIR}/clips/sample.avi --repeat 2)
+set_tests_properties(fs_opencv_pipeline_runs PROPERTIES
+                     PASS_REGULAR_EXPRESSION "frames processed 600 \\(2 x 300 frames, 640x480\\)")
 endif()
 
 # The drivers' tests (V4L2, GPIO, libcamera, RGB to I420) are registered from
