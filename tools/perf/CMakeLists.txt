@@ -9,3 +9,13 @@ fs_add_executable(NAME fs_pipeline_count
                   DEPS fs::firmware ${OpenCV_LIBS} JPEG::JPEG)
 target_include_directories(fs_pipeline_count PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
                            ${PROJECT_SOURCE_DIR}/drivers/src)
+
+# --video: the bench's per-frame path on the sample clip (host builds only: it reads a video
+# file). The test checks that the opened-up path decides what Pipeline::Process decides, frame by
+# frame, so the profile's rows time the bench's real work; it asserts no time.
+if(FS_BUILD_TESTS AND FS_WITH_VIDEO_FILES)
+  add_test(NAME fs_pipeline_count_clip
+           COMMAND fs_pipeline_count --video ${CMAKE_BINARY_DIR}/clips/sample.avi --repeat 1)
+  set_tests_properties(fs_pipeline_count_clip PROPERTIES
+                       PASS_REGULAR_EXPRESSION "300 frames, 640x480, .*opened up: the same records")
+endif()

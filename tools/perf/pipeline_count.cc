@@ -16,6 +16,16 @@
 //   8 the libcamera module's RGB888 to I420 conversion (drivers/src/rgb_to_i420.h) of the same
 //     frame as packed BGR, which a camera without 4:2:0 costs before bucket 1 (not in 3-7)
 // Making the frames is outside every marker (bucket 0). Everything runs on one thread.
+//
+//   fs_pipeline_count --video CLIP [--repeat PASSES]
+//
+// times the bench's own per-frame path on a clip instead (host builds; the board build has no
+// video files): the clip preloaded as I420 as `fingersight bench --preload` does, then each
+// pass (fresh window, policy, ring state and scheduler, as the bench's) once through the real
+// calls with one clock around the pass, once with the same calls opened up and a clock between
+// each, and once through the tracker's stages on their own. Prints a Markdown table of the
+// medians over the passes: microseconds per frame and share of the path. No markers.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -25,11 +35,19 @@
 #include <opencv2/core.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "fs/drivers/tactors.h"
+#include "fs/drivers/video_file_source.h"
 #include "fs/firmware/config.h"
+#include "fs/firmware/frame_view.h"
 #include "fs/firmware/pipeline.h"
+#include "fs/firmware/ring_state.h"
+#include "fs/firmware/scheduler.h"
+#include "fs/firmware/stats.h"
 #include "fs/vision/analyzer.h"
 #include "insn_markers.h"
 #include "rgb_to_i420.h"
@@ -261,22 +279,336 @@ int Run(int frames, const std::string& photo) {
   return 0;
 }
 
+
+// ---- --video: the bench's per-frame path on a real clip, timed call by call (x86 or a board) ----
+
+// The rows of the clip profile. The first eight are, in order, the calls Bench::Step makes on a
+// frame (tools/bench/bench.cc; Pipeline::Process and FrameAnalyzer::Process opened up into
+// their calls), so they add up to the whole path; the last four are the tool tracker's stages
+// on their own on the same frames, in passes of their own (a breakdown of the first row).
+enum ClipRow : int {
+  kToolTracker,    // ToolTracker::Process: window, mask, opening, components, tip, gates
+  kColourTarget,   // TargetFinder::Process, with the held-red exclusion as the analyzer asks it
+  kQuadrants,      // Policy::WantsQuadrants, TargetFinder::Quadrants when contact may be near
+  kPolicy,         // Policy::Update
+  kRecordFill,     // FrameRecord from the analysis and decision, as Pipeline::Process fills it
+  kRingState,      // RingState::OnFrame and the record's cue/state
+  kSchedulerHand,  // Scheduler::Submit of the patterns, Scheduler::Advance on clip time
+  kProcessingStat, // Bench::Step's two clock reads and LatencyHistogram::Record
+  kPathRows,
+  kSubMeanMask = kPathRows,
+  kSubOpening,
+  kSubComponents,
+  kSubBlockMotion,
+  kClipRows,
+};
+constexpr const char* kClipRowNames[kClipRows] = {
+    "tool tracker (`ToolTracker::Process`)",
+    "colour target (`TargetFinder::Process`)",
+    "quadrant sums (near contact only)",
+    "policy (`Policy::Update`)",
+    "frame record",
+    "ring state (`RingState::OnFrame`)",
+    "scheduler hand-off (`Submit`, `Advance`)",
+    "processing time (clock, histogram)",
+    "  of the tracker: mean window + stationary mask",
+    "  of the tracker: opening, k = 11",
+    "  of the tracker: components + tip",
+    "  of the tracker: block motion test",
+};
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+double Us(Clock::duration d) { return std::chrono::duration<double, std::micro>(d).count(); }
+
+int RunClip(const std::string& video, int repeat) {
+  cv::setNumThreads(0);
+  const firmware::Config config;  // what `fingersight bench` runs with no --config or --set
+  Result<std::unique_ptr<drivers::VideoFileSource>> opened = drivers::VideoFileSource::Open(
+      video, vision::kMaxWidth, vision::kMaxHeight, config.camera.fit_width,
+      config.camera.fit_height);
+  if (!opened.ok()) {
+    std::fprintf(stderr, "fs_pipeline_count: %s\n", opened.status().message().c_str());
+    return 1;
+  }
+  drivers::VideoFileSource& source = **opened;
+  const drivers::SourceInfo info = source.info();
+  const int w = info.width;
+  const int h = info.height;
+  const size_t frame_bytes = static_cast<size_t>(w) * h * 3 / 2;
+  // Preloaded as Bench::Preload does: every frame as I420 in one buffer.
+  std::vector<uint8_t> frames_i420;
+  int frames = 0;
+  for (drivers::Frame f; source.Read(f) == drivers::ReadResult::kFrame; ++frames) {
+    frames_i420.resize(frame_bytes * static_cast<size_t>(frames + 1));
+    firmware::CopyToI420(f, frames_i420.data() + frame_bytes * static_cast<size_t>(frames));
+  }
+  if (frames == 0) {
+    std::fprintf(stderr, "fs_pipeline_count: no frame decoded from %s\n", video.c_str());
+    return 1;
+  }
+  const auto frame_at = [&](int i) {
+    const uint8_t* base = frames_i420.data() + frame_bytes * static_cast<size_t>(i);
+    vision::YuvView v;
+    v.y = {base, w, h, w};
+    v.u = base + static_cast<size_t>(w) * h;
+    v.v = v.u + static_cast<size_t>(w / 2) * (h / 2);
+    v.chroma_stride = w / 2;
+    v.chroma_step = 1;
+    return v;
+  };
+  const auto clip_us = [&](int i) {  // fs::bench::ClipTimeUs
+    return static_cast<int64_t>(static_cast<double>(i) * 1e6 / info.fps + 0.5);
+  };
+
+  const vision::AnalyzerParams& params = config.vision;
+  // The whole path as the bench calls it.
+  firmware::Pipeline pipeline;
+  // The same path opened up: the analyzer's two parts and the pipeline's policy, made as
+  // FrameAnalyzer::Init and Pipeline::SetMode make them.
+  vision::ToolTracker tool;
+  vision::TargetFinder target;
+  std::optional<firmware::Policy> policy;
+  // The tracker's stages on their own.
+  vision::MeanWindow window;
+  vision::Morphology morphology;
+  vision::Components components;
+  const int words = vision::BitImage::WordsPerRow(w);
+  const size_t plane = static_cast<size_t>(words) * h;
+  Memory memory(firmware::Pipeline::BytesNeeded(w, h, config) +
+                vision::FrameAnalyzer::BytesNeeded(w, h, params) +
+                vision::MeanWindow::BytesNeeded(w, h, params.tool.n) +
+                vision::Morphology::BytesNeeded(w, h) + vision::Components::BytesNeeded(w, h) +
+                2 * vision::Arena::Need<uint64_t>(plane));
+  if (pipeline.Init(w, h, config, memory.arena) != vision::InitError::kNone ||
+      tool.Init(w, h, params.tool, memory.arena) != vision::InitError::kNone ||
+      target.Init(w, h, params.target, memory.arena) != vision::InitError::kNone ||
+      window.Init(w, h, params.tool.n, memory.arena) != vision::InitError::kNone ||
+      morphology.Init(w, h, memory.arena) != vision::InitError::kNone ||
+      components.Init(w, h, memory.arena) != vision::InitError::kNone) {
+    std::fprintf(stderr, "fs_pipeline_count: cannot set up the pipeline at %dx%d\n", w, h);
+    return 1;
+  }
+  const vision::BitImage stationary{memory.arena.Take<uint64_t>(plane).data(), w, h, words};
+  const vision::BitImage opened_mask{memory.arena.Take<uint64_t>(plane).data(), w, h, words};
+  if (memory.arena.failed()) return 1;
+  const firmware::Mode mode = config.guidance.mode;
+  target.set_exclude_held(params.target.exclude_held && mode == firmware::Mode::kTool);
+
+  // The bench's tactor side: a recording backend, the scheduler, the ring's state machine.
+  std::vector<drivers::Edge> edges(static_cast<size_t>(frames) * 2 *
+                                       firmware::Pattern::kMaxSteps + 64);
+  drivers::RecordingTactors recorder(edges);
+  std::vector<firmware::PatternStart> starts(static_cast<size_t>(frames) * 2 + 64);
+  std::optional<firmware::Scheduler> scheduler;
+  std::optional<firmware::RingState> ring;
+  firmware::LatencyHistogram processing;
+  std::vector<firmware::FrameRecord> records(static_cast<size_t>(frames));
+  std::vector<firmware::FrameRecord> records_whole(static_cast<size_t>(frames));
+  const auto begin_pass = [&] {  // Bench::BeginPass, and the opened-up copies' Reset()
+    pipeline.Reset();
+    pipeline.SetMode(mode);
+    tool.Reset();
+    target.Reset();
+    policy.emplace(config.guidance, config.contact,
+                   ToolOrigin{params.tool.hand, params.tool.entry}, w, h);
+    window.Reset();
+    recorder.Clear();
+    scheduler.emplace(recorder, int64_t{config.tactors.max_on_ms} * 1000);
+    scheduler->set_start_log(starts);
+    ring.emplace(firmware::Resolved(config.state, config.guidance.pulse_ms,
+                                    config.tactors.max_on_ms),
+                 mode, config.guidance.lost_ms);
+  };
+  const auto end_pass = [&](int64_t t_us) {  // Bench::EndPass
+    for (int64_t next = scheduler->Advance(t_us, true); next != firmware::Scheduler::kIdle;) {
+      t_us = next;
+      next = scheduler->Advance(t_us, true);
+    }
+    scheduler->Stop(t_us);
+  };
+  const auto submit = [&](const firmware::Outgoing& out, int64_t t_us) {
+    for (const firmware::Pattern& p : out.list()) (void)scheduler->Submit(p, t_us);
+  };
+
+  std::vector<double> whole_us;                      // per pass, per frame
+  std::vector<double> row_us[kClipRows];             // per pass, per frame
+  int edges_whole = 0;
+  int edges_staged = 0;
+  uint64_t checksum = 0;
+  for (int pass = 0; pass < repeat; ++pass) {
+    // The real calls, one clock around the pass: the figure the rows are checked against.
+    begin_pass();
+    const Clock::time_point t0 = Clock::now();
+    for (int i = 0; i < frames; ++i) {
+      const int64_t t_us = clip_us(i);
+      const Clock::time_point start = Clock::now();
+      firmware::FrameRecord& record = records_whole[static_cast<size_t>(i)];
+      const firmware::Decision d = pipeline.Process(frame_at(i), i, t_us, record);
+      const firmware::Outgoing out =
+          ring->OnFrame(d, record.tool != vision::ToolState::kNone, t_us);
+      record.cue = out.cue;
+      record.state = out.state;
+      submit(out, t_us);
+      (void)scheduler->Advance(t_us, true);
+      processing.Record(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count());
+    }
+    end_pass(clip_us(frames));
+    whole_us.push_back(Us(Clock::now() - t0) / frames);
+    edges_whole += static_cast<int>(recorder.edges().size());
+
+    // The same calls opened up, a clock around each.
+    begin_pass();
+    Clock::duration spent[kClipRows] = {};
+    for (int i = 0; i < frames; ++i) {
+      const vision::YuvView yuv = frame_at(i);
+      const int64_t t_us = clip_us(i);
+      const Clock::time_point start = Clock::now();  // Bench::Step's first clock read
+      Clock::time_point c0 = start;
+      const auto lap = [&](int row) {
+        const Clock::time_point c1 = Clock::now();
+        spent[row] += c1 - c0;
+        c0 = c1;
+      };
+      vision::FrameAnalysis a;
+      a.tool = tool.Process(yuv.y, t_us);
+      lap(kToolTracker);
+      const bool moving = a.tool.reason != vision::ToolReason::kWarmingUp &&
+                          a.tool.reason != vision::ToolReason::kStillBackground;
+      a.target = target.Process(yuv, moving ? &tool.opened() : nullptr);
+      lap(kColourTarget);
+      vision::QuadrantSums q;
+      const bool have_q = policy->WantsQuadrants(a);
+      if (have_q) q = target.Quadrants(policy->Reference(a));
+      lap(kQuadrants);
+      const firmware::Decision d = policy->Update(a, q, have_q, t_us);
+      lap(kPolicy);
+      firmware::FrameRecord& record = records[static_cast<size_t>(i)];
+      record.frame = i;
+      record.tool = a.tool.state;
+      record.reason = a.tool.reason;
+      record.tip = a.tool.tip;
+      record.target = a.target.found;
+      record.target_x = static_cast<float>(a.target.x);
+      record.target_y = static_cast<float>(a.target.y);
+      record.target_area = a.target.found ? a.target.area : 0;
+      record.contact = d.contact;
+      record.motion = d.motion;
+      record.cue = d.cue;
+      lap(kRecordFill);
+      const firmware::Outgoing out =
+          ring->OnFrame(d, record.tool != vision::ToolState::kNone, t_us);
+      record.cue = out.cue;
+      record.state = out.state;
+      lap(kRingState);
+      submit(out, t_us);
+      (void)scheduler->Advance(t_us, true);
+      lap(kSchedulerHand);
+      processing.Record(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count());
+      lap(kProcessingStat);
+    }
+    end_pass(clip_us(frames));
+    edges_staged += static_cast<int>(recorder.edges().size());
+
+    // The tracker's stages on their own.
+    begin_pass();
+    for (int i = 0; i < frames; ++i) {
+      const vision::YuvView yuv = frame_at(i);
+      Clock::time_point c0 = Clock::now();
+      const auto lap = [&](int row) {
+        const Clock::time_point c1 = Clock::now();
+        spent[row] += c1 - c0;
+        c0 = c1;
+      };
+      window.PushAndMask(yuv.y, params.tool.h, stationary);
+      lap(kSubMeanMask);
+      morphology.Open(stationary, opened_mask, params.tool.k);
+      lap(kSubOpening);
+      (void)components.Largest(opened_mask);
+      const vision::Blob blob = components.LargestAnchored(params.tool.hand);
+      const vision::Point tip = components.FarthestAcrossGaps(
+          blob, params.tool.hand, params.tool.merge_gap_px, params.tool.merge_min_area);
+      lap(kSubComponents);
+      const int moving = vision::CountMovingBlocks(stationary, params.tool.block);
+      lap(kSubBlockMotion);
+      checksum = checksum * 31 + static_cast<uint64_t>(tip.x + tip.y + moving);
+    }
+    for (int r = 0; r < kClipRows; ++r) row_us[r].push_back(Us(spent[r]) / frames);
+  }
+  // The rows time the bench's path only if opening it up changed nothing it decides.
+  for (int i = 0; i < frames; ++i) {
+    const firmware::FrameRecord& x = records_whole[static_cast<size_t>(i)];
+    const firmware::FrameRecord& y = records[static_cast<size_t>(i)];
+    if (x.tool != y.tool || x.reason != y.reason || x.tip.x != y.tip.x || x.tip.y != y.tip.y ||
+        x.target != y.target || x.target_area != y.target_area || x.contact != y.contact ||
+        x.motion != y.motion || x.cue != y.cue || x.state != y.state) {
+      std::fprintf(stderr,
+                   "fs_pipeline_count: frame %d: the opened-up path's record differs from "
+                   "Pipeline::Process's (copy its changes into RunClip)\n",
+                   i);
+      return 1;
+    }
+  }
+  if (edges_whole != edges_staged) {
+    std::fprintf(stderr, "fs_pipeline_count: the opened-up path drove %d tactor edges, the real "
+                 "calls %d\n", edges_staged, edges_whole);
+    return 1;
+  }
+
+  std::printf("clip %s: %d frames, %dx%d, passes of each kind %d; opened up: the same records "
+              "and %d tactor edges as the real calls; checksum %016llx\n",
+              info.name.c_str(), frames, w, h, repeat, edges_whole / repeat,
+              static_cast<unsigned long long>(checksum));
+  double path = 0;
+  for (int r = 0; r < kPathRows; ++r) path += Median(row_us[r]);
+  std::printf("\n| stage (medians of %d passes) | us / frame | share of the path |\n|---|---|---|\n",
+              repeat);
+  for (int r = 0; r < kClipRows; ++r) {
+    const double us = Median(row_us[r]);
+    std::printf("| %s | %.2f | %.1f %% |\n", kClipRowNames[r], us, 100 * us / path);
+  }
+  std::printf("| sum of the path's rows | %.1f | 100 %% |\n", path);
+  std::printf("| the real calls, one clock per pass | %.1f | |\n", Median(whole_us));
+  return 0;
+}
+
 }  // namespace
 }  // namespace fs::perf
 
 int main(int argc, char** argv) {
   int frames = 100;
+  int repeat = 5;
   std::string photo = fs::perf::kDefaultPhoto;
+  std::string video;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--frames" && i + 1 < argc) {
       frames = std::atoi(argv[++i]);
     } else if (arg == "--photo" && i + 1 < argc) {
       photo = argv[++i];
+    } else if (arg == "--video" && i + 1 < argc) {
+      video = argv[++i];
+    } else if (arg == "--repeat" && i + 1 < argc) {
+      repeat = std::atoi(argv[++i]);
     } else {
-      std::fprintf(stderr, "usage: fs_pipeline_count [--frames N] [--photo FILE.jpg]\n");
+      std::fprintf(stderr,
+                   "usage: fs_pipeline_count [--frames N] [--photo FILE.jpg]\n"
+                   "       fs_pipeline_count --video CLIP [--repeat PASSES]\n");
       return 2;
     }
+  }
+  if (!video.empty()) {
+    if (repeat < 1) {
+      std::fprintf(stderr, "fs_pipeline_count: --repeat must be at least 1\n");
+      return 2;
+    }
+    return fs::perf::RunClip(video, repeat);
   }
   if (frames < 1) {
     std::fprintf(stderr, "fs_pipeline_count: --frames must be at least 1\n");
