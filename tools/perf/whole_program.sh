@@ -7,6 +7,7 @@
 # ROUNDS (3) alternations, the two programs' order swapped each round; medians and the spread.
 # Wall time on a shared machine is noisy: run it on a quiet one and compare rounds.
 set -euo pipefail
+shopt -s inherit_errexit  # a program that fails inside $(...) ends the run, not a wrong time
 build=${1:?usage: whole_program.sh BUILD_DIR [CLIP] [ROUNDS]}
 clip=${2:-$build/clips/sample.avi}
 rounds=${3:-3}
