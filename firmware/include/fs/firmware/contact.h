@@ -15,6 +15,11 @@ namespace fs::firmware {
 enum class Motion : uint8_t { kNone, kMiss, kBump, kRollLeft, kRollRight, kUnsure };
 const char* MotionName(Motion motion);
 
+// Checked on clipgen's tuning seeds 30-60 (124 events; the whole-run tests assert on the suite
+// from scoring seeds 5101-5116), one at a time: these values name all 124 with no "unsure" and
+// no wrong sequence, and each neighbour tried does no better (move_px 24 / 40, hand_moving 0.10
+// / 0.30, window_frames 4: 122-123 right, 1-2 wrong sequences; bump_shrink 0.10 / 0.20 and
+// window_frames 6: the same 124).
 struct ContactParams {
   // Pixel values are for 640x480 and scale with the frame.
   int area = 1000;            // px: target at least this big ...
