@@ -61,7 +61,11 @@ Json PerceptionJson(std::span<const FrameRecord> records) {
        {Motion::kMiss, Motion::kBump, Motion::kRollLeft, Motion::kRollRight, Motion::kUnsure}) {
     motions[MotionName(m)] = 0;
   }
+  // Why the tracker did or did not believe the frames, by reason: what kept the ring silent.
+  Json reasons = Json::object();
   for (const FrameRecord& r : records) {
+    const char* reason = vision::Describe(r.reason);
+    reasons[reason] = reasons.value(reason, 0) + 1;
     if (r.cue != Cue::kNone) cues[CueName(r.cue)] = cues.value(CueName(r.cue), 0) + 1;
     if (r.motion != Motion::kNone) {
       motions[MotionName(r.motion)] = motions[MotionName(r.motion)].get<int>() + 1;
@@ -71,6 +75,7 @@ Json PerceptionJson(std::span<const FrameRecord> records) {
   return {{"tool_detect_rate", c.Rate(c.tool)},
           {"tool_held_rate", c.Rate(c.held)},
           {"target_detect_rate", c.Rate(c.target)},
+          {"tool_reasons", reasons},
           {"cues", cues},
           {"motions", motions}};
 }

@@ -500,6 +500,17 @@ TEST(TruthOnContactClips, TheSummaryCarriesTheTruthFields) {
   EXPECT_EQ(j["config"].size(), firmware::Keys().size());
   EXPECT_EQ(j["config"]["tool.h"], "13");
   EXPECT_EQ(j["config"]["camera.exposure"], "lock");
+  // The tracker's reasons count every frame once; "ok" is the frames whose tip was seen.
+  const nlohmann::json& reasons = j["perception"]["tool_reasons"];
+  int64_t all = 0, seen = 0;
+  for (const firmware::FrameRecord& r : run.bench->records()) {
+    seen += r.tool == vision::ToolState::kTracking;
+  }
+  for (const auto& [reason, count] : reasons.items()) all += count.get<int64_t>();
+  EXPECT_EQ(all, static_cast<int64_t>(run.bench->records().size()));
+  EXPECT_EQ(reasons.value("ok", 0), seen);
+  EXPECT_GT(seen, 20);
+  EXPECT_GT(reasons.value("warming_up", 0), 0);
   const nlohmann::json& t = j["truth"];
   // Pixel figures to 0.01 px: what a mean of whole-pixel tips can mean.
   const auto px = [](double v) { return std::round(v * 100.0) / 100.0; };

@@ -8,7 +8,8 @@
 //                            when a larger video was scaled down on input (camera.fit_*)
 //   tool                     n, h, k, hand (the mean-frame parameters in force)
 //   frames                   frames processed
-//   perception               tool/held/target rates, cues and motions by class (when the frames'
+//   perception               tool/held/target rates, the tracker's reasons by frame count
+//                            (tool_reasons), cues and motions by class (when the frames'
 //                            records were kept: bench always, run with --csv)
 //   counters                 every registered counter by name (counters.h)
 //   timing_ms                {stage: {median, p99, max, samples}}: per-frame stages, in ms (every
