@@ -57,7 +57,12 @@ Decision Pipeline::Process(const vision::YuvView& frame, int32_t index, int64_t 
   const bool have_q = policy_->WantsQuadrants(a);
   if (have_q) q = analyzer_.target().Quadrants(policy_->Reference(a));
   const Decision d = policy_->Update(a, q, have_q, t_us);
+  FillRecord(record, index, a, d);
+  return d;
+}
 
+void FillRecord(FrameRecord& record, int32_t index, const vision::FrameAnalysis& a,
+                const Decision& d) {
   record.frame = index;
   record.tool = a.tool.state;
   record.reason = a.tool.reason;
@@ -69,7 +74,6 @@ Decision Pipeline::Process(const vision::YuvView& frame, int32_t index, int64_t 
   record.contact = d.contact;
   record.motion = d.motion;
   record.cue = d.cue;
-  return d;
 }
 
 }  // namespace fs::firmware

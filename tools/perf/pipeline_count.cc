@@ -489,17 +489,7 @@ int RunClip(const std::string& video, int repeat) {
       const firmware::Decision d = policy->Update(a, q, have_q, t_us);
       lap(kPolicy);
       firmware::FrameRecord& record = records[static_cast<size_t>(i)];
-      record.frame = i;
-      record.tool = a.tool.state;
-      record.reason = a.tool.reason;
-      record.tip = a.tool.tip;
-      record.target = a.target.found;
-      record.target_x = static_cast<float>(a.target.x);
-      record.target_y = static_cast<float>(a.target.y);
-      record.target_area = a.target.found ? a.target.area : 0;
-      record.contact = d.contact;
-      record.motion = d.motion;
-      record.cue = d.cue;
+      firmware::FillRecord(record, i, a, d);
       lap(kRecordFill);
       const firmware::Outgoing out =
           ring->OnFrame(d, record.tool != vision::ToolState::kNone, t_us);

@@ -34,6 +34,11 @@ struct FrameRecord {
   Cue state = Cue::kNone;  // a state pattern the ring played on this frame (ring_state.h)
 };
 
+// The frame's record from what vision saw and the policy decided (Pipeline::Process's last step;
+// the stage profile, tools/perf, makes the same calls one by one).
+void FillRecord(FrameRecord& record, int32_t index, const vision::FrameAnalysis& a,
+                const Decision& d);
+
 class Pipeline {
  public:
   // Arena bytes Init() needs for this frame size.
