@@ -131,7 +131,7 @@ void Painter::Draw(cv::Mat& img, const FrameRecord* record, const FrameExtras& x
 // the top bar says so instead of tinting the whole picture.
 void Painter::DrawVision(cv::Mat& img, const FrameExtras& x) {
   const vision::ToolEstimate& e = *x.tool;
-  if (e.reason == ToolReason::kWarmingUp || e.reason == ToolReason::kStillBackground) return;
+  if (!vision::BackgroundMoved(e)) return;
   const vision::BitImage& mask = x.tracker->stationary();
   const double a = kTintAlpha;
   const cv::Vec3d tint(kStationaryTint[0], kStationaryTint[1], kStationaryTint[2]);

@@ -42,16 +42,6 @@ using firmware::WriteText;
 
 size_t I420Bytes(int w, int h) { return static_cast<size_t>(w) * h * 3 / 2; }
 
-vision::YuvView PreloadedView(const uint8_t* base, int w, int h) {
-  vision::YuvView v;
-  v.y = {base, w, h, w};
-  v.u = base + static_cast<size_t>(w) * h;
-  v.v = v.u + static_cast<size_t>(w / 2) * (h / 2);
-  v.chroma_stride = w / 2;
-  v.chroma_step = 1;
-  return v;
-}
-
 using firmware::Json;
 
 // The summary's `truth` section: tip and target error against ground truth, and the contact
@@ -316,7 +306,7 @@ void Bench::RunPreloaded(int repeat) {
   for (int pass = 0; pass < repeat; ++pass) {
     if (pass > 0 || counters_.passes > 0) BeginPass();
     for (int32_t i = 0; i < preloaded_frames_; ++i) {
-      const vision::YuvView view = PreloadedView(
+      const vision::YuvView view = firmware::PackedI420View(
           preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
       Step(view, i, ClipTimeUs(i, info.fps), records_[static_cast<size_t>(i)]);
       if (progress_ != nullptr) {
@@ -343,7 +333,7 @@ void Bench::RunRealtime(const std::atomic<bool>* stop) {
   for (; i < preloaded_frames_ && !stopped(); ++i) {
     const int64_t due = ClipTimeUs(i, info.fps);
     SleepUntilUs(origin + due);
-    const vision::YuvView view = PreloadedView(
+    const vision::YuvView view = firmware::PackedI420View(
         preloaded_.data() + frame_bytes * static_cast<size_t>(i), info.width, info.height);
     Step(view, i, MonotonicUs() - origin, records_[static_cast<size_t>(i)],
          /*drive_scheduler=*/false);

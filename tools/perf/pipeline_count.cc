@@ -352,14 +352,8 @@ int RunClip(const std::string& video, int repeat) {
     return 1;
   }
   const auto frame_at = [&](int i) {
-    const uint8_t* base = frames_i420.data() + frame_bytes * static_cast<size_t>(i);
-    vision::YuvView v;
-    v.y = {base, w, h, w};
-    v.u = base + static_cast<size_t>(w) * h;
-    v.v = v.u + static_cast<size_t>(w / 2) * (h / 2);
-    v.chroma_stride = w / 2;
-    v.chroma_step = 1;
-    return v;
+    return firmware::PackedI420View(frames_i420.data() + frame_bytes * static_cast<size_t>(i), w,
+                                    h);
   };
   const auto clip_us = [&](int i) {  // fs::bench::ClipTimeUs
     return static_cast<int64_t>(static_cast<double>(i) * 1e6 / info.fps + 0.5);
@@ -478,9 +472,7 @@ int RunClip(const std::string& video, int repeat) {
       vision::FrameAnalysis a;
       a.tool = tool.Process(yuv.y, t_us);
       lap(kToolTracker);
-      const bool moving = a.tool.reason != vision::ToolReason::kWarmingUp &&
-                          a.tool.reason != vision::ToolReason::kStillBackground;
-      a.target = target.Process(yuv, moving ? &tool.opened() : nullptr);
+      a.target = target.Process(yuv, tool.Held(a.tool));
       lap(kColourTarget);
       vision::QuadrantSums q;
       const bool have_q = policy->WantsQuadrants(a);

@@ -38,11 +38,7 @@ class FrameAnalyzer {
   FrameAnalysis Process(const YuvView& frame, int64_t t_us) {
     FrameAnalysis a;
     a.tool = tool_.Process(frame.y, t_us);
-    // Held red is told from the world by the background moving past it (target.h); on a still
-    // frame everything is stationary, and during warm-up there is no opened mask yet.
-    const bool moving =
-        a.tool.reason != ToolReason::kWarmingUp && a.tool.reason != ToolReason::kStillBackground;
-    a.target = target_.Process(frame, moving ? &tool_.opened() : nullptr);
+    a.target = target_.Process(frame, tool_.Held(a.tool));
     return a;
   }
 

@@ -184,6 +184,12 @@ struct ToolEstimate {
   bool has_tool() const { return state != ToolState::kNone; }
 };
 
+// Whether the frame's stationary mask tells the tool from the world: not during warm-up (no
+// mask yet), not on a still frame (everything is "stationary" then).
+inline bool BackgroundMoved(const ToolEstimate& e) {
+  return e.reason != ToolReason::kWarmingUp && e.reason != ToolReason::kStillBackground;
+}
+
 // Checks every range documented on ToolParams; returns kNone when all are valid, else the first
 // bad field. Vision names fields, not config keys: the caller knows which key set it.
 ToolField CheckToolParams(const ToolParams& params);
@@ -203,6 +209,11 @@ class ToolTracker {
   // Intermediate images of the last Process(), for drawing and tests.
   const BitImage& stationary() const { return stationary_; }
   const BitImage& opened() const { return opened_; }
+  // What the hand holds, for the target's held-red test (target.h), given the last Process()'s
+  // estimate: the opened mask when the background moved past it, else nullptr.
+  const BitImage* Held(const ToolEstimate& e) const {
+    return BackgroundMoved(e) ? &opened_ : nullptr;
+  }
   const BitImage& persistent_edges() const { return edge_persistent_; }
   const Components& components() const { return components_; }
   const ToolParams& params() const { return params_; }
