@@ -117,13 +117,6 @@ std::vector<Step> operator+(std::vector<Step> a, const std::vector<Step>& b) {
   return a;
 }
 
-// Lines on after the last edge, per the log.
-int LinesOnAtEnd(std::span<const drivers::Edge> edges) {
-  std::array<bool, 4> on{};
-  for (const drivers::Edge& e : edges) on[e.line] = e.on;
-  return on[0] + on[1] + on[2] + on[3];
-}
-
 struct LoopRun {
   explicit LoopRun(std::vector<Step> script, int restart_failures = 0,
                    LoopOptions options = {.restart_us = 0})
@@ -159,7 +152,7 @@ TEST(Loop, ProcessesEveryFrameAndEndsWithEveryLineOff) {
   EXPECT_EQ(c.state_patterns, 1u) << "ready, once";
   EXPECT_EQ(run.loop->state(), LoopState::kStopped);
   EXPECT_EQ(run.recorder.lines_on(), 0);
-  EXPECT_EQ(LinesOnAtEnd(run.recorder.edges()), 0);
+  EXPECT_EQ(drivers::LinesOnAfter(run.recorder.edges()), 0);
 }
 
 TEST(Loop, CountsFramesTheCameraDeliveredButTheLoopNeverSaw) {
@@ -228,7 +221,7 @@ TEST(Loop, NoLineTurnsOnWhileTheCameraIsStalled) {
   EXPECT_GE(on_before, 1) << "the scene should give guidance before the stall";
   EXPECT_GE(on_after, 1) << "and again after it";
   EXPECT_EQ(run.loop->tactor_counters().silenced, 1u);
-  EXPECT_EQ(LinesOnAtEnd(run.recorder.edges()), 0);
+  EXPECT_EQ(drivers::LinesOnAfter(run.recorder.edges()), 0);
 }
 
 TEST(Loop, AStopRequestEndsTheRunWithEveryLineOff) {
@@ -253,7 +246,7 @@ TEST(Loop, AStopRequestEndsTheRunWithEveryLineOff) {
   // 0 when the loop saw the flag and stopped the tactor thread before its next poll did.
   EXPECT_LE(loop->tactor_counters().stop_requests, 1u);
   EXPECT_EQ(recorder.lines_on(), 0);
-  EXPECT_EQ(LinesOnAtEnd(recorder.edges()), 0);
+  EXPECT_EQ(drivers::LinesOnAfter(recorder.edges()), 0);
 }
 
 TEST(Loop, ACameraThatChangesSizeIsTreatedAsFailed) {
@@ -337,7 +330,7 @@ TEST(Loop, PostedCommandsPauseResumeAndSwitchTheModeAndEachIsAnswered) {
   }
   EXPECT_EQ(cues_while_paused, 0);
   EXPECT_GE(cues_otherwise, 1) << "the scene has a tool and a target: the ring guides";
-  EXPECT_EQ(LinesOnAtEnd(recorder.edges()), 0);
+  EXPECT_EQ(drivers::LinesOnAfter(recorder.edges()), 0);
 }
 
 TEST(Loop, ACameraGoneLongerThanTheLostTimeIsSaidOnceAndItsReturnToo) {
@@ -359,7 +352,7 @@ TEST(Loop, ACameraGoneLongerThanTheLostTimeIsSaidOnceAndItsReturnToo) {
   ASSERT_TRUE(loop->Run({.restart_us = 10'000'000}, stop, &listener).ok());
   EXPECT_EQ(listener.said,
             (std::vector<Cue>{Cue::kReady, Cue::kCameraLost, Cue::kCameraBack}));
-  EXPECT_EQ(LinesOnAtEnd(recorder.edges()), 0);
+  EXPECT_EQ(drivers::LinesOnAfter(recorder.edges()), 0);
 }
 
 }  // namespace

@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
@@ -141,13 +140,7 @@ int UpOns(const std::vector<drivers::Edge>& edges) {
       edges.begin(), edges.end(), [](const drivers::Edge& e) { return e.line == kUp && e.on; }));
 }
 
-bool AllOff(const std::vector<drivers::Edge>& edges) {
-  std::array<bool, 4> on{};
-  for (const drivers::Edge& e : edges) {
-    if (e.line < on.size()) on[e.line] = e.on;
-  }
-  return std::none_of(on.begin(), on.end(), [](bool b) { return b; });
-}
+bool AllOff(const std::vector<drivers::Edge>& edges) { return drivers::LinesOnAfter(edges) == 0; }
 
 // The edge log once `done` holds of it, or as it is after timeout_us.
 template <class Done>

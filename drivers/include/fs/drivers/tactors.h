@@ -30,6 +30,17 @@ struct Edge {
   friend bool operator==(const Edge&, const Edge&) = default;
 };
 
+// Lines on after the last edge of a log (a recorder's edges(), or a copy taken while it runs).
+inline int LinesOnAfter(std::span<const Edge> edges) {
+  std::array<bool, kTactorCount> on{};
+  for (const Edge& e : edges) {
+    if (e.line < on.size()) on[e.line] = e.on;
+  }
+  int n = 0;
+  for (bool l : on) n += l;
+  return n;
+}
+
 // Records every edge into storage the owner sized at start-up; when it is full, further edges
 // are counted in dropped() (never reallocated). Keeps the current level of each line.
 class RecordingTactors final : public TactorOutput {
