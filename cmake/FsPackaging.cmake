@@ -55,6 +55,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/drivers/include/fs/drivers/libcamera_module.
         DESTINATION share/fingersight/libcamera-module/include/fs/drivers COMPONENT fingersight)
 install(FILES ${PROJECT_SOURCE_DIR}/base/include/fs/base/status.h
               ${PROJECT_SOURCE_DIR}/base/include/fs/base/frame_size.h
+              ${PROJECT_SOURCE_DIR}/base/include/fs/base/vector_clones.h
         DESTINATION share/fingersight/libcamera-module/include/fs/base COMPONENT fingersight)
 
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")

@@ -2,6 +2,8 @@
 
 #include <cstddef>
 
+#include "fs/base/vector_clones.h"
+
 namespace fs::drivers {
 namespace {
 
@@ -98,31 +100,17 @@ template <int R, int B>
   }
 }
 
-[[gnu::always_inline]] inline void ConvertEither(const uint8_t* src, size_t ss, size_t w, size_t h,
-                                                 RgbOrder order, uint8_t* y, size_t ys, uint8_t* u,
-                                                 uint8_t* v, size_t cs) {
+// x86-64's SSE2 baseline has no byte shuffle, so there the stride-3 loads of the packed pixels
+// stay scalar and only the chroma pass is vectorised; the x86-64-v3 copy (pshufb, AVX2) does both.
+FS_VECTOR_CLONES void ConvertAny(const uint8_t* src, size_t ss, size_t w, size_t h,
+                                 RgbOrder order, uint8_t* y, size_t ys, uint8_t* u, uint8_t* v,
+                                 size_t cs) {
   if (order == RgbOrder::kBgr) {
     Convert<2, 0>(src, ss, w, h, y, ys, u, v, cs);
   } else {
     Convert<0, 2>(src, ss, w, h, y, ys, u, v, cs);
   }
 }
-
-void ConvertAny(const uint8_t* src, size_t ss, size_t w, size_t h, RgbOrder order, uint8_t* y,
-                size_t ys, uint8_t* u, uint8_t* v, size_t cs) {
-  ConvertEither(src, ss, w, h, order, y, ys, u, v, cs);
-}
-
-#if defined(__x86_64__)
-// The same code for SSSE3: x86-64's baseline (SSE2) has no byte shuffle, so there the stride-3
-// loads of the packed pixels stay scalar and only the chroma pass is vectorised; with pshufb
-// both are. Debian's amd64 baseline has no SSSE3 (AMD K10), so it is chosen at run time.
-[[gnu::target("ssse3")]] void ConvertSsse3(const uint8_t* src, size_t ss, size_t w, size_t h,
-                                           RgbOrder order, uint8_t* y, size_t ys, uint8_t* u,
-                                           uint8_t* v, size_t cs) {
-  ConvertEither(src, ss, w, h, order, y, ys, u, v, cs);
-}
-#endif
 
 }  // namespace
 
@@ -133,12 +121,6 @@ void RgbToI420(const uint8_t* src, int src_stride, int width, int height, RgbOrd
   const auto h = static_cast<size_t>(height);
   const auto ys = static_cast<size_t>(y_stride);
   const auto cs = static_cast<size_t>(chroma_stride);
-#if defined(__x86_64__)
-  if (__builtin_cpu_supports("ssse3")) {
-    ConvertSsse3(src, ss, w, h, order, y, ys, u, v, cs);
-    return;
-  }
-#endif
   ConvertAny(src, ss, w, h, order, y, ys, u, v, cs);
 }
 

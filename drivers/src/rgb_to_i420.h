@@ -4,7 +4,7 @@
 //
 // The matrix is OpenCV's COLOR_BGR2YUV_I420 (BT.601, limited range: Y 16..235, U and V 16..240)
 // in 8-bit fixed point instead of its 20-bit, so that the compiler vectorises it in 16-bit lanes
-// (NEON on aarch64, SSSE3 on x86-64 where the CPU has it): luma is within 1 level of OpenCV's
+// (NEON on aarch64, AVX2 on x86-64 where the CPU has it): luma is within 1 level of OpenCV's
 // (about 1 sample in 15 is off by one). Chroma differs on purpose: OpenCV takes the top-left
 // pixel of each 2x2 block; here it is the 2x2 block's mean (no aliasing on fine texture), as two
 // halving averages of R, G, B (within half a level of the exact mean, not always rounded the

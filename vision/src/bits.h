@@ -9,16 +9,6 @@ namespace fs::vision {
 
 static_assert(std::endian::native == std::endian::little, "bit packing assumes little endian");
 
-// Hot loops are written to auto-vectorise. On x86-64 the baseline is SSE2, so they are also
-// compiled for x86-64-v3 (AVX2, BMI, POPCNT) and the loader picks the clone the CPU runs (as OpenCV
-// dispatches at run time). On aarch64 NEON is the baseline and there is one version.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-#define FS_VECTOR_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define FS_VECTOR_CLONES
-#endif
-
 // Packs `width` 0/1 bytes into LSB-first words. The multiply gathers the low bit of 8 bytes into
 // one byte without carries (each byte lands on a distinct bit of the top byte).
 inline void PackRow(const uint8_t* flags, int width, uint64_t* out) {

@@ -1,6 +1,7 @@
 #include "fs/vision/edges.h"
 
 #include "bits.h"
+#include "fs/base/vector_clones.h"
 
 namespace fs::vision {
 

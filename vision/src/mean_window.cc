@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "bits.h"
+#include "fs/base/vector_clones.h"
 
 namespace fs::vision {
 

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "bits.h"
+#include "fs/base/vector_clones.h"
 
 namespace fs::vision {
 namespace {

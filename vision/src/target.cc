@@ -4,6 +4,7 @@
 
 #include "bits.h"
 #include "fs/base/frame_size.h"
+#include "fs/base/vector_clones.h"
 
 namespace fs::vision {
 
