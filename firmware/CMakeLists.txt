@@ -12,6 +12,7 @@ fs_add_library(NAME firmware SOURCES
   src/output_files.cc
   src/pipeline.cc
   src/policy.cc
+  src/preemption.cc
   src/ring_state.cc
   src/speech.cc
   src/button_thread.cc
@@ -60,6 +61,7 @@ if(FS_BUILD_TESTS)
   fs_add_test(NAME fs_firmware_units_test
               SOURCES tests/spsc_queue_test.cc tests/latency_histogram_test.cc
                       tests/tactor_thread_test.cc tests/counters_test.cc
+                      tests/preemption_test.cc
               DEPS fs::firmware)
 endif()
 

@@ -12,8 +12,7 @@
 // backlog). Read() takes the newest, re-queues the one it lent last time and returns a Frame that
 // points into the mapped buffer.
 //
-// Cameras that offer no 4:2:0 (Debian 0.0.3's vimc gives only RGB888 / BGR888) are taken in
-// packed RGB: Read() converts each frame into one I420 buffer allocated at configure time
+// Cameras that offer no 4:2:0 (vimc gives only BGR888 / RGB888) are taken in packed RGB: Read() converts each frame into one I420 buffer allocated at configure time
 // (rgb_to_i420.h), re-queues the camera's buffer at once and lends the I420 one.
 #include <libcamera/camera.h>
 #include <libcamera/camera_manager.h>
@@ -230,7 +229,7 @@ class LibcameraSource final : public CameraModuleSource {
  private:
   LibcameraSource() = default;
   Status Configure(const CameraOptions& options);
-  // Configure()'s steps: the first of YUV420, NV12, RGB888, BGR888 the camera takes at the size
+  // Configure()'s steps: the first of YUV420, NV12, BGR888, RGB888 the camera takes at the size
   // asked (sets format_, convert_, rgb_order_), and the controls for start(): the frame rate
   // and camera.* (libcamera_controls.h).
   Status ChooseFormat(lc::StreamConfiguration& stream, const CameraOptions& options);
@@ -390,9 +389,12 @@ Status LibcameraSource::ChooseFormat(lc::StreamConfiguration& stream,
   const std::string camera = "libcamera camera " + id_;
   const std::string wanted = SizeText(options.width, options.height);
   lc::CameraConfiguration::Status status = lc::CameraConfiguration::Invalid;
-  // 4:2:0 as it comes (the Pi camera); packed RGB, converted, only when there is none.
+  // 4:2:0 as it comes (the Pi camera); packed RGB, converted, only when there is none. BGR888
+  // before RGB888: it is vimc's own default and streams on every kernel, while libcamera 0.4
+  // validates RGB888 on Debian 13's kernel 6.12 and then fails to start it ("Broken pipe": the
+  // debayer there gives RGB888_1X24 only, and RGB888 asks it for BGR888_1X24).
   for (const lc::PixelFormat& format :
-       {lc::formats::YUV420, lc::formats::NV12, lc::formats::RGB888, lc::formats::BGR888}) {
+       {lc::formats::YUV420, lc::formats::NV12, lc::formats::BGR888, lc::formats::RGB888}) {
     stream.pixelFormat = format;
     stream.size =
         lc::Size(static_cast<unsigned>(options.width), static_cast<unsigned>(options.height));
@@ -403,7 +405,7 @@ Status LibcameraSource::ChooseFormat(lc::StreamConfiguration& stream,
   }
   if (status == lc::CameraConfiguration::Invalid) {
     return Error(camera + " rejects " + wanted +
-                 " in YUV420, NV12, RGB888 and BGR888 (set camera.width and camera.height to a "
+                 " in YUV420, NV12, BGR888 and RGB888 (set camera.width and camera.height to a "
                  "size it offers, e.g. 640x480)");
   }
   // Adjusted: validate() may have changed the format, the size or the buffer count; re-read all.
@@ -420,7 +422,7 @@ Status LibcameraSource::ChooseFormat(lc::StreamConfiguration& stream,
     rgb_order_ = stream.pixelFormat == lc::formats::RGB888 ? RgbOrder::kBgr : RgbOrder::kRgb;
   } else {
     return Error(camera + " offers " + stream.pixelFormat.toString() + " at " + wanted +
-                 ", none of YUV420, NV12, RGB888 and BGR888 (use camera.source = \"v4l2\")");
+                 ", none of YUV420, NV12, BGR888 and RGB888 (use camera.source = \"v4l2\")");
   }
   return {};
 }

@@ -13,6 +13,7 @@
 #include "fs/firmware/loop.h"
 #include "fs/firmware/output_files.h"
 #include "fs/firmware/pulse_stats.h"
+#include "fs/firmware/preemption.h"
 #include "fs/firmware/safety.h"
 #include "fs/firmware/service.h"
 #include "fs/firmware/speech.h"
@@ -332,6 +333,12 @@ Status RunRing(const Config& config, const RunOptions& options, const std::atomi
                  info.name.c_str(), info.width, info.height, info.fps, t.name.c_str());
     if (!info.controls.empty()) {
       std::fprintf(options.log, "fingersight: camera controls: %s\n", info.controls.c_str());
+    }
+    // Only where real lines are driven: a replay on a desktop kernel needs no such warning.
+    if (config.tactors.backend == TactorBackend::kGpiod) {
+      if (const std::string kernel = RunningKernelPreemptionWarning(); !kernel.empty()) {
+        std::fprintf(options.log, "fingersight: warning: %s\n", kernel.c_str());
+      }
     }
   }
   // The wearer's button, when the board has one: a line that cannot be had is a warning, not a
