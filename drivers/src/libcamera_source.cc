@@ -12,8 +12,9 @@
 // backlog). Read() takes the newest, re-queues the one it lent last time and returns a Frame that
 // points into the mapped buffer.
 //
-// Cameras that offer no 4:2:0 (vimc gives only BGR888 / RGB888) are taken in packed RGB: Read() converts each frame into one I420 buffer allocated at configure time
-// (rgb_to_i420.h), re-queues the camera's buffer at once and lends the I420 one.
+// Cameras that offer no 4:2:0 (vimc gives only BGR888 / RGB888) are taken in packed RGB: Read()
+// converts each frame into one I420 buffer allocated at configure time (rgb_to_i420.h),
+// re-queues the camera's buffer at once and lends the I420 one.
 #include <libcamera/camera.h>
 #include <libcamera/camera_manager.h>
 #include <libcamera/control_ids.h>

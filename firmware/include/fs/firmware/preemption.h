@@ -17,8 +17,8 @@ namespace fs::firmware {
 // fully. `uname_version` is uname(2)'s version field (`uname -v`: "#1 SMP PREEMPT_DYNAMIC
 // Debian ..."), `cmdline` the kernel command line (/proc/cmdline):
 //   - PREEMPT_RT, or PREEMPT without _DYNAMIC: full preemption, "";
-//   - PREEMPT_DYNAMIC: full only with preempt=full on the command line (Debian's kernels boot
-//     voluntary without it, and which default a kernel was built with is not visible here);
+//   - PREEMPT_DYNAMIC: full only with preempt=full on the command line (the mode such a kernel
+//     boots in without it is its build's choice, readable only through debugfs, so not here);
 //   - neither: built without preemption.
 std::string PreemptionWarning(std::string_view uname_version, std::string_view cmdline);
 
