@@ -73,6 +73,10 @@ Motion ContactClassifier::Vote(vision::Point tip) const {
     // was pushed (bump); one that went back with the view was passed (miss). Across the tool
     // it is neither clearly.
     const double along = ux * fx + uy * fy;
+    // Still the approach: the target comes back with the view, but its centre is still ahead
+    // of the tip along the tool. The tool has passed nothing yet.
+    const double ahead = (b.cx - tip.x) * fx + (b.cy - tip.y) * fy;
+    if (along < 0 && ahead > 0) return Motion::kNone;
     if (std::abs(along) < params_.unsure_along) return Motion::kUnsure;
     return along > 0 ? Motion::kBump : Motion::kMiss;
   }

@@ -224,6 +224,10 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
   const double area_scale = scale_ * scale_;
   const bool imminent = visible && have_quadrants && a.target.area >= contact_.area * area_scale &&
                         std::hypot(ex, ey) <= contact_.radius_px * scale_;
+  // The target still in view but no tip to read its motion against (the tracker lost the tool
+  // or is not sure of it): the contact cannot be judged. That is not the target leaving the view
+  // (the classifier's rule 2), so the contact ends with no verdict.
+  if (a.target.found && !have_ref) classifier_.Abandon();
   const Motion motion = classifier_.Update(
       imminent, visible, ref, q, a.target.x, a.target.y, a.target.area,
       a.tool.total_blocks > 0 ? static_cast<double>(a.tool.moving_blocks) / a.tool.total_blocks

@@ -273,6 +273,32 @@ TEST(Policy, NoGuidanceDuringContact) {
   }
 }
 
+TEST(Policy, ATipLostDuringAContactEndsItWithoutAVerdict) {
+  // In contact, the target growing as the camera closes in; then the tracker loses the tool
+  // while the target stays in view. Nothing can be read against a tip that is not there: no
+  // verdict, no sequence (it is not the target leaving the view, which would be a miss here).
+  Policy policy({}, {}, Hand::kRight, 640, 480);
+  vision::FrameAnalysis a = Seen(320, 300, 322, 298, 3000);
+  const vision::QuadrantSums centred{100, 100, 100, 100};
+  int f = 1;
+  Decision d;
+  for (; f <= 4; ++f) {
+    a.target.area += 400;
+    d = policy.Update(a, centred, true, f * kFrameUs);
+    ASSERT_EQ(d.motion, Motion::kNone) << "frame " << f;
+  }
+  ASSERT_TRUE(d.contact);
+  a.tool.state = vision::ToolState::kNone;
+  for (; f < 30; ++f) {
+    a.target.area += 400;
+    d = policy.Update(a, centred, true, f * kFrameUs);
+    EXPECT_EQ(d.motion, Motion::kNone) << "frame " << f;
+    // (The out-of-view alert may play once the tool has been gone for lost_ms.)
+    EXPECT_NE(d.pattern.priority, CuePriority::kCorrective) << "frame " << f;
+    EXPECT_FALSE(d.contact) << "frame " << f;
+  }
+}
+
 // Share of moving background tiles: the hand still (the target moves on its own) or moving.
 constexpr double kStill = 0.02;
 constexpr double kHandMoving = 0.5;
@@ -296,6 +322,30 @@ TEST(ContactClassifier, ATargetMovingWithTheWholeViewWasPassedNotRolled) {
   EXPECT_EQ(verdict(kHandMoving, -10, -7), Motion::kBump);
   EXPECT_EQ(verdict(kStill, -10, -7), Motion::kBump);
   EXPECT_EQ(verdict(kStill, -12, 0), Motion::kRollLeft);
+}
+
+TEST(ContactClassifier, ATargetComingBackWithTheViewButStillAheadOfTheTipIsTheApproach) {
+  // The hand carries the tool toward a target ahead of its tip: in the image the target comes
+  // back along the tool at 12 px a frame. Nothing has been passed while it is still ahead of the
+  // tip; once it has gone past, the tool passed it: a miss.
+  const vision::QuadrantSums q{10, 10, 10, 10};
+  const vision::Point tip{320, 300};
+  const double n = std::hypot(319.0, 179.0);
+  const double fx = (320 - 639) / n, fy = (300 - 479) / n;  // the tool's direction, up-left
+  ContactClassifier c({}, Hand::kRight, 640, 480);
+  Motion m = Motion::kNone;
+  int f = 0;
+  for (; f < 30 && m == Motion::kNone; ++f) {
+    const double ahead = 150 - 12.0 * f;
+    m = c.Update(true, true, tip, q, tip.x + ahead * fx, tip.y + ahead * fy, 3000, kHandMoving,
+                 f * kFrameUs);
+    if (ahead > 0) {
+      EXPECT_EQ(m, Motion::kNone) << "still ahead of the tip by " << ahead << " px";
+      EXPECT_TRUE(c.in_contact()) << "frame " << f;
+    }
+  }
+  EXPECT_EQ(m, Motion::kMiss);
+  EXPECT_GT(f - 1, 12) << "the verdict comes once the target is behind the tip";
 }
 
 TEST(ContactClassifier, IsUnsureWhenTwoClassesFitAlikeOrTheMotionRunsAcrossTheTool) {

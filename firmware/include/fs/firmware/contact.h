@@ -50,7 +50,10 @@ struct ContactParams {
 //      move on some frame of it), the target's image motion is the hand's: the tool went past it
 //      (miss), unless it moved ahead of the tool, against the view (bump, pushed on the way).
 //      On generated clips the split is wide: 0.38-0.73 at a miss, at most 0.06 at the others,
-//      where the hand stops at contact and only the target moves;
+//      where the hand stops at contact and only the target moves. A target that comes back
+//      with the view while its centre is still ahead of the tip (along the tool) has not been
+//      passed: that is the approach, and no verdict yet (scenegen's hands arrive faster than
+//      clipgen's, so their approach alone moves the target move_px in a window);
 //   1. otherwise (the hand still, the target moving on its own) the verdict is the class
 //      whose direction is nearest to dc, among four prototypes in image coordinates:
 //        miss        (0, +1)  the target slid down past the tip, behind it;
@@ -69,7 +72,8 @@ struct ContactParams {
 // shrinking target may be passing behind the tip, not pushed ahead.
 // Contact starts when the contact test passes and lasts while the target stays visible within
 // twice the contact radius (it may be partly hidden by the tool as it moves). One verdict per
-// contact, then refractory_ms of quiet.
+// contact, then refractory_ms of quiet. A contact whose tip is lost while the target is still
+// in view is abandoned (Abandon(): the policy calls it), with no verdict.
 class ContactClassifier {
  public:
   ContactClassifier(const ContactParams& params, ToolOrigin origin, int width, int height);
@@ -81,6 +85,9 @@ class ContactClassifier {
                 double cx, double cy, int area, double hand_motion, int64_t t_us);
   // Radius within which a started contact lasts (px, scaled): twice the contact radius.
   double hold_radius() const { return hold_radius_; }
+
+  // Ends a contact without a verdict (no refractory time: nothing was said).
+  void Abandon() { in_contact_ = false; }
 
   bool in_contact() const { return in_contact_; }
   // The latest location vector (for drawing and logs).
