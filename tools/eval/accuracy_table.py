@@ -26,10 +26,11 @@ CLIPS = [  # (row, clip, settings every column adds)
     ("still camera", "static_spoon_near", [], ""),
 ]
 WITHOUT = ["tool.thin_k=0", "tool.support=false", "tool.min_edge_support=0",
-           "tool.confirm_frames=1"]
+           "tool.confirm_frames=1", "tool.min_tip_persist=0"]
 # README, "How the tool is found": these keys off are the paper's method exactly.
 PAPER = ["tool.anchored=false", "tool.merge_gap_px=0", "tool.thin_k=0", "tool.support=false",
-         "tool.min_edge_support=0", "tool.exposure=false", "tool.confirm_frames=1"]
+         "tool.min_edge_support=0", "tool.exposure=false", "tool.confirm_frames=1",
+         "tool.min_tip_persist=0"]
 
 
 def replay(fingersight, suite, clip, sets):

@@ -166,18 +166,8 @@ Components::EdgeSupport Components::EdgeSupportNear(const Joined& joined, Point 
                                                     ImageView luma, int min_step,
                                                     const BitImage* outline) const {
   EdgeSupport e;
-  if (joined.count == 0) return e;
-  int first = joined.roots[0];
-  for (int r = 1; r < joined.count; ++r) first = std::min(first, joined.roots[r]);
-  for (int i = first; i < run_count_; ++i) {
-    const Run& run = runs_[i];
-    if (std::abs(run.y - at.y) > radius || run.x1 < at.x - radius || run.x0 > at.x + radius) {
-      continue;
-    }
-    bool member = false;
-    for (int r = 0; r < joined.count; ++r) member |= joined.roots[r] == parent_[i];
-    if (member) CountEnds(run, luma, min_step, outline, e);
-  }
+  ForEachRunNear(joined, at, radius,
+                 [&](const Run& run) { CountEnds(run, luma, min_step, outline, e); });
   return e;
 }
 

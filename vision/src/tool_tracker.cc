@@ -26,6 +26,8 @@ const char* Describe(ToolReason reason) {
       return "tip_on_border";
     case ToolReason::kWeakOutline:
       return "weak_outline";
+    case ToolReason::kLooseTip:
+      return "loose_tip";
     case ToolReason::kUnconfirmed:
       return "unconfirmed";
   }
@@ -68,6 +70,7 @@ ToolField CheckToolParams(const ToolParams& p) {
     return ToolField::kEdgeMaxFraction;
   }
   if (p.edge_frames < 1 || p.edge_frames > ToolParams::kMaxPersist) return ToolField::kEdgeFrames;
+  if (!(p.min_tip_persist >= 0.0 && p.min_tip_persist <= 1.0)) return ToolField::kMinTipPersist;
   if (p.tip_radius_px < 1 || p.tip_radius_px > ToolParams::kMaxTipRadiusPx) {
     return ToolField::kTipRadiusPx;
   }
@@ -122,6 +125,8 @@ const char* FieldName(ToolField field) {
       return "edge_max_fraction";
     case ToolField::kConfirmFrames:
       return "confirm_frames";
+    case ToolField::kMinTipPersist:
+      return "min_tip_persist";
   }
   return "?";
 }
@@ -285,6 +290,26 @@ bool ToolTracker::OnFarBorder(Point tip) const {
   return tip.y <= margin || far_side;
 }
 
+bool ToolTracker::TipOutlineStill(ToolEstimate& e) const {
+  if (params_.min_tip_persist <= 0) return true;
+  // The window holds the frames as they entered it (exposure divided out), the newest first.
+  const int frames = std::min(params_.edge_frames, window_.count());
+  const int step = params_.edge_step;
+  // Two pixels of slack: the opened mask's border sits a pixel or two inside a blurred
+  // silhouette, and JPEG and sensor noise move both. One pixel lost clipgen's roll_right event
+  // (the tip's outline is an edge only where the background behind it contrasts).
+  constexpr int kSlack = 2;
+  const auto still_edge = [&](int x, int y) {
+    for (int age = 0; age < frames; ++age) {
+      if (!EdgeNear(window_.Frame(age), x, y, step, kSlack)) return false;
+    }
+    return true;
+  };
+  e.tip_persist = static_cast<float>(
+      components_.EndsNear(joined_, e.raw_tip, tip_radius_, still_edge).fraction());
+  return e.tip_persist >= params_.min_tip_persist;
+}
+
 bool ToolTracker::HasOutline(ImageView luma, ToolEstimate& e) const {
   if (params_.min_edge_support <= 0) return true;
   const BitImage* outline = edges_valid_ ? &edge_persistent_ : nullptr;
@@ -358,6 +383,8 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.reason = ToolReason::kTipOnBorder;
   } else if (!HasOutline(in, e)) {  // at the exposure edge_step was chosen at
     e.reason = ToolReason::kWeakOutline;
+  } else if (!TipOutlineStill(e)) {
+    e.reason = ToolReason::kLooseTip;
   } else {
     // A believable blob: it enters the history whether or not it is a jump, so that a tip that
     // stays at its new place wins the median after history/2 frames.

@@ -95,6 +95,7 @@ TEST(ToolTracker, InThePapersModeAgreesWithTheOpenCvPipelineOnTheRawTip) {
   paper.support = false;
   paper.min_edge_support = 0;
   paper.exposure = false;
+  paper.min_tip_persist = 0;
   Tracker t(paper);
   testing::OpenCvToolDetector reference(10, 13, 11, /*right_hand=*/true);
   int compared = 0;
@@ -158,6 +159,57 @@ TEST(ToolTracker, APlainRegionThatStaysStillForASecondDoesNotCarryTheTipAway) {
   }
   EXPECT_EQ(away, 0);
   EXPECT_GT(away_without, 5) << "the scene should fool the mean-frame mask alone";
+}
+
+TEST(ToolTracker, ATipOnAPlainRegionWhoseBorderMovesWithTheWorldIsNotBelieved) {
+  // A plain grey cloth under the tool, drifting 1 px a frame up and left (the world under a
+  // slow hand): its inside passes |I - M| <= h, joins the blob and puts the "tip" on its far
+  // corner, which moves from frame to frame. The tool's own end is the same edge on every
+  // frame. The outline and support gates are off, so this gate alone decides.
+  const testing::SceneSpec spec{.frames = 90};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  testing::SceneSpec world = spec;
+  world.tool = false;
+  const std::vector<cv::Mat> no_tool = testing::MakeScene(world);
+  for (int i = 20; i < spec.frames; ++i) {
+    cv::Mat& frame = frames[static_cast<size_t>(i)];
+    cv::Mat tool;  // the pixels the drawn tool changed: the cloth goes under them
+    cv::cvtColor(cv::abs(frame - no_tool[static_cast<size_t>(i)]) +
+                     cv::abs(no_tool[static_cast<size_t>(i)] - frame),
+                 tool, cv::COLOR_BGR2GRAY);
+    cv::Mat cloth(frame.size(), CV_8U, cv::Scalar(0));
+    const cv::Point drift(i - 20, i - 20);
+    cv::rectangle(cloth, spec.tip + cv::Point(-150, -120) - drift,
+                  spec.tip + cv::Point(140, 140) - drift, cv::Scalar(255), cv::FILLED);
+    frame.setTo(cv::Scalar(200, 200, 200), cloth & (tool == 0));
+  }
+  ToolParams without;
+  without.support = false;
+  without.min_edge_support = 0;
+  without.min_tip_persist = 0;
+  ToolParams with = without;
+  with.min_tip_persist = ToolParams{}.min_tip_persist;
+  int away = 0;
+  int away_without = 0;
+  int loose = 0;
+  const std::vector<ToolEstimate> gated = Track(frames, with);
+  const std::vector<ToolEstimate> plain = Track(frames, without);
+  for (size_t i = 30; i < frames.size(); ++i) {
+    away += gated[i].has_tool() && Distance(gated[i].tip, spec.tip) > 30;
+    away_without += plain[i].has_tool() && Distance(plain[i].tip, spec.tip) > 30;
+    loose += gated[i].reason == ToolReason::kLooseTip;
+  }
+  EXPECT_EQ(away, 0);
+  EXPECT_GT(loose, 20);
+  EXPECT_GT(away_without, 20) << "the scene should fool the mask without the gate";
+  // Before the cloth, the tool's own end passes the gate.
+  int seen_before = 0;
+  for (size_t i = 10; i < 20; ++i) {
+    if (gated[i].state != ToolState::kTracking) continue;
+    ++seen_before;
+    EXPECT_GE(gated[i].tip_persist, 0.15f) << "frame " << i;
+  }
+  EXPECT_GE(seen_before, 5);
 }
 
 TEST(ToolTracker, KeepsTheToolThroughAnAutoExposureStep) {

@@ -36,7 +36,7 @@ struct Workspace {
 
 // ---- mean window and stationary mask ----
 
-TEST(MeanWindow, SumMatchesTheLastNFramesAfterWrapping) {
+TEST(MeanWindow, SumAndFramesMatchTheLastNFramesAfterWrapping) {
   cv::RNG rng(1);
   const cv::Size size(97, 61);
   const int n = 4;
@@ -61,6 +61,13 @@ TEST(MeanWindow, SumMatchesTheLastNFramesAfterWrapping) {
       }
     }
     EXPECT_EQ(window.count(), std::min(f + 1, n));
+    for (int age = 0; age < window.count(); ++age) {  // the frames held, newest first
+      const ImageView held = window.Frame(age);
+      const cv::Mat as_mat(held.height, held.width, CV_8U, const_cast<uint8_t*>(held.data),
+                           static_cast<size_t>(held.stride));
+      ASSERT_EQ(cv::countNonZero(as_mat != frames[static_cast<size_t>(f - age)]), 0)
+          << "frame " << f << " age " << age;
+    }
   }
 }
 
@@ -426,6 +433,30 @@ TEST(EdgeMask, MatchesTheOpenCvAbsdiffOracleOnRandomImagesAndRealPhotos) {
       EdgeMask(View(g), step, out.image, row);
       ASSERT_EQ(cv::countNonZero(Unpack(out.image) != EdgeOracle(g, step)), 0)
           << g.cols << "x" << g.rows << " step " << step;
+    }
+  }
+}
+
+TEST(EdgeMask, EdgeNearIsTheMaskDilatedOnRealPhotos) {
+  // The tracker asks single pixels (the tip's outline) instead of making whole masks: each
+  // pixel's answer is the mask's bit dilated by a (2 slack + 1) square, borders included.
+  cv::RNG rng(8);
+  std::vector<cv::Mat> images{RandomGray(rng, {61, 37})};
+  for (const std::string& path : RealPhotoPaths()) images.push_back(LoadRealGray(path));
+  for (const cv::Mat& g : images) {
+    const cv::Mat mask = EdgeOracle(g, 12);
+    for (int slack : {0, 1, 2}) {
+      cv::Mat dilated;
+      cv::dilate(mask, dilated, cv::Mat::ones(2 * slack + 1, 2 * slack + 1, CV_8U), {-1, -1}, 1,
+                 cv::BORDER_CONSTANT, cv::Scalar(0));
+      int differ = 0;
+      for (int y = 0; y < g.rows; ++y) {
+        for (int x = 0; x < g.cols; ++x) {
+          differ += EdgeNear(View(g), x, y, 12, slack) != (dilated.at<uint8_t>(y, x) != 0);
+          if (slack == 0) differ += EdgeAt(View(g), x, y, 12) != (mask.at<uint8_t>(y, x) != 0);
+        }
+      }
+      EXPECT_EQ(differ, 0) << g.cols << "x" << g.rows << " slack " << slack;
     }
   }
 }

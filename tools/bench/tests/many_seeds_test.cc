@@ -98,7 +98,7 @@ double Reported(const Pooled& p) {
 
 // Each class: its clipgen arguments, the paper's ceiling, today's pooled figures (measured
 // 2026-12-24 on these clips, tools/dev figures: mean, p90, px) from which the regression bounds
-// follow, and the share of frames with a reported tip it must keep (today 99.2 %, photo 98.0 %:
+// follow, and the share of frames with a reported tip it must keep (today 99.2 %, photo 97.9 %:
 // a tip is reported once seen three times, tool.confirm_frames; 99.7-100 % before).
 struct Class {
   const char* name;
@@ -111,10 +111,10 @@ struct Class {
 
 constexpr Class kClasses[] = {
     {"spoon_near", "--type checker --tool spoon --distance near", kPaperNearMeanPx,
-     4.8, 10.0, 0.985},
+     4.9, 10.0, 0.985},
     {"spoon_far", "--type checker --tool spoon --distance far", kPaperFarMeanPx, 3.4, 7.1, 0.985},
     {"photo_spoon", "--type photo --tool spoon --distance near", kPaperNearMeanPx,
-     6.1, 12.5, 0.97},
+     5.8, 12.0, 0.97},
     {"fork_near", "--type checker --tool fork --distance near", kPaperNearMeanPx,
      16.9, 37.6, 0.985},
 };

@@ -6,8 +6,10 @@
 // their first pixel, as cv::connectedComponents numbers them; ties in area go to the earlier one.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 
 #include "fs/base/ring.h"
@@ -81,6 +83,23 @@ class Components {
   // the tip away ends in flat image.
   EdgeSupport EdgeSupportNear(const Joined& joined, Point at, int radius, ImageView luma,
                               int min_step, const BitImage* outline = nullptr) const;
+  // Of the same run ends, how many `on_edge(x, y)` says are on an outline (the tracker asks
+  // whether an end was an edge on each of the last few frames).
+  template <class OnEdge>
+  EdgeSupport EndsNear(const Joined& joined, Point at, int radius, OnEdge&& on_edge) const {
+    EdgeSupport e;
+    ForEachRunNear(joined, at, radius, [&](const Run& run) {
+      if (run.x0 >= 2 && run.x0 + 1 < width_) {
+        ++e.ends;
+        e.on_edge += on_edge(int{run.x0}, int{run.y});
+      }
+      if (run.x1 + 2 < width_ && run.x1 >= 1) {
+        ++e.ends;
+        e.on_edge += on_edge(int{run.x1}, int{run.y});
+      }
+    });
+    return e;
+  }
 
   // A component of the last Largest() with its first moments: the target's pieces.
   struct Piece {
@@ -117,6 +136,22 @@ class Components {
   };
   int Find(int i);
   void Union(int a, int b);
+  // f(run) for the runs of the `joined` components within `radius` (a square) of `at`.
+  template <class F>
+  void ForEachRunNear(const Joined& joined, Point at, int radius, F&& f) const {
+    if (joined.count == 0) return;
+    int first = joined.roots[0];
+    for (int r = 1; r < joined.count; ++r) first = std::min(first, joined.roots[r]);
+    for (int i = first; i < run_count_; ++i) {
+      const Run& run = runs_[i];
+      if (std::abs(run.y - at.y) > radius || run.x1 < at.x - radius || run.x0 > at.x + radius) {
+        continue;
+      }
+      bool member = false;
+      for (int r = 0; r < joined.count; ++r) member |= joined.roots[r] == parent_[i];
+      if (member) f(run);
+    }
+  }
   // Adds the run's two ends (those away from the image's left and right edges) to `e`.
   void CountEnds(const Run& run, ImageView luma, int min_step, const BitImage* outline,
                  EdgeSupport& e) const;

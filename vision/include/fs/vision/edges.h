@@ -8,7 +8,9 @@
 // new scene, so its pixels change, but its outline does not move).
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <span>
 
 #include "fs/vision/image.h"
@@ -17,5 +19,23 @@ namespace fs::vision {
 
 // `row` is scratch of at least luma.width bytes; `out` is luma's size.
 void EdgeMask(ImageView luma, int step, const BitImage& out, std::span<uint8_t> row);
+
+// EdgeMask's bit at one pixel, for a few pixels where a whole mask would be waste.
+inline bool EdgeAt(ImageView luma, int x, int y, int step) {
+  const uint8_t* here = luma.Row(y);
+  const uint8_t* below = y + 1 < luma.height ? luma.Row(y + 1) : here;
+  const int right = x + 1 < luma.width ? here[x + 1] : here[x];
+  return std::abs(right - here[x]) >= step || std::abs(below[x] - here[x]) >= step;
+}
+
+// An edge within `slack` pixels of (x, y) (EdgeMask's bit dilated by a 2 * slack + 1 square).
+inline bool EdgeNear(ImageView luma, int x, int y, int step, int slack) {
+  for (int yy = std::max(0, y - slack); yy <= std::min(luma.height - 1, y + slack); ++yy) {
+    for (int xx = std::max(0, x - slack); xx <= std::min(luma.width - 1, x + slack); ++xx) {
+      if (EdgeAt(luma, xx, yy, step)) return true;
+    }
+  }
+  return false;
+}
 
 }  // namespace fs::vision

@@ -38,6 +38,11 @@ class MeanWindow {
   int count() const { return count_; }
   bool full() const { return count_ == n_; }
   int n() const { return n_; }
+  // The frame pushed `age` pushes ago (0: the newest), 0 <= age < count().
+  ImageView Frame(int age) const {
+    const int slot = (head_ - 1 - age + 2 * n_) % n_;
+    return {ring_.data() + static_cast<size_t>(slot) * width_ * height_, width_, height_, width_};
+  }
   // Per-pixel sum of the frames in the window (for tests and drawing, not the hot path).
   uint16_t Sum(int x, int y) const { return sum_[static_cast<size_t>(y) * width_ + x]; }
 

@@ -16,6 +16,8 @@
 //   - the tip must lie inside the view: a "tip" on the top row or on the column away from the
 //     hand belongs to a low-texture patch of background that runs out of the frame (a wooden
 //     desk top looks stationary while it slides), not to a tool whose end the camera sees;
+//   - the tip's own outline must stay put over the last frames (min_tip_persist): a plain
+//     region that joined the blob has a border that moves with the world;
 //   - the tip must agree with the median of the last `history` raw tips within jump_px: a
 //     momentary jump is rejected (the paper's "clustering over recent tips"), a real change of
 //     grip is accepted once it persists for half the history.
@@ -100,6 +102,16 @@ struct ToolParams {
   // default; 0.75 with edge_persist for a steel tool).
   double min_tip_support = 0;
   int tip_radius_px = 32;  // 1..kMaxTipRadiusPx
+  // And the tip must be where the tool's outline stays put: of those run ends near the tip, at
+  // least this share an edge (give or take 2 px) on each of the last edge_frames frames of
+  // the window. The held tool's silhouette is the same edge frame after frame; the border of a
+  // plain cloth or plate that joined the blob while the hand drifted moves with the world. Read
+  // from the frames the mean window keeps, at the tip only (no full-frame pass). 0: off. 0.15
+  // from clipgen's tuning seeds and scenegen's 23-30 (docs/eval/scoring.md, "Stop 31"): 0.15
+  // to 0.3 leave no wrong tip on scenegen's spoon, fork and dark tuning clips, but 0.2 and up
+  // lose the tuning suite's roll_right event (a tool's outline is an edge only where the world
+  // behind it contrasts, so a frame's refresh of the held tip is missed before the contact).
+  double min_tip_persist = 0.15;
   // A tip below it is no tip, 0 (hold for hold_ms)..1. 0.15 keeps a held tip through the hand's
   // stop at contact on the tuning clips (0.3 lost it a frame before the event).
   double min_confidence = 0.15;
@@ -142,6 +154,7 @@ enum class ToolField : uint8_t {
   kEdgeFrames,
   kEdgeMaxFraction,
   kConfirmFrames,
+  kMinTipPersist,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -163,6 +176,7 @@ enum class ToolReason : uint8_t {
   kTipJump,
   kTipOnBorder,  // the "tip" is on the far edge of the view: a background region running out
   kWeakOutline,  // the blob's outline is mostly not an edge of the frame: a plain region
+  kLooseTip,     // the outline near the tip moved over the last frames: the world's, not the tool's
   kUnconfirmed,  // believable, but not yet seen in the same place on confirm_frames frames
 };
 
@@ -179,6 +193,7 @@ struct ToolEstimate {
   int total_blocks = 0;
   float edge_support = 0;  // the blob's share of run ends on an edge of the frame (0..1)
   float tip_support = 0;   // the same near the tip (0..1)
+  float tip_persist = 0;   // the tip's run ends on an edge on each of the last frames (0..1)
   float confidence = 0;    // of the reported tip (0 without one); see the top of this file
 
   bool has_tool() const { return state != ToolState::kNone; }
@@ -233,6 +248,8 @@ class ToolTracker {
   bool OnFarBorder(Point tip) const;
   // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
+  // Sets e.tip_persist; false when too little of the tip's outline stayed put (min_tip_persist).
+  bool TipOutlineStill(ToolEstimate& e) const;
   void Remember(Point raw);
   // At least confirm_frames history entries (this frame's among them) agree with `raw`.
   bool Confirmed(Point raw) const;
