@@ -104,7 +104,7 @@ struct ToolParams {
   int tip_radius_px = 32;  // 1..kMaxTipRadiusPx
   // And the tip must be where the tool's outline stays put: of those run ends near the tip, at
   // least this share an edge (give or take 2 px) on each of the last edge_frames frames of
-  // the window. The held tool's silhouette is the same edge frame after frame; the border of a
+  // the window (n of them if n is fewer). The held tool's silhouette is the same edge frame after frame; the border of a
   // plain cloth or plate that joined the blob while the hand drifted moves with the world. Read
   // from the frames the mean window keeps, at the tip only (no full-frame pass). 0: off. 0.15
   // from clipgen's tuning seeds and scenegen's 23-30 (docs/eval/scoring.md, "Stop 31"): 0.15
