@@ -109,9 +109,9 @@ struct ToolParams {
   // with the world. Read from the frames the mean window keeps, at the tip only (no full-frame
   // pass). 0: off. 0.15 from clipgen's tuning seeds and scenegen's photo seeds 23-38
   // (docs/eval/scoring.md, "Stop 31"): 0.15 to 0.3 leave no wrong tip on scenegen's spoon, fork and
-  // dark clips of seeds 23-30, but 0.2 and up lose the tuning suite's roll_right event (a tool's outline is
-  // an edge only where the world behind it contrasts, so a frame's refresh of the held tip is
-  // missed before the contact).
+  // dark clips of seeds 23-30, but 0.2 and up lose the tuning suite's roll_right event (a tool's
+  // outline is an edge only where the world behind it contrasts, so a frame's refresh of the held
+  // tip is missed before the contact).
   double min_tip_persist = 0.15;
   // A tip below it is no tip, 0 (hold for hold_ms)..1. 0.15 keeps a held tip through the hand's
   // stop at contact on the tuning clips (0.3 lost it a frame before the event).
