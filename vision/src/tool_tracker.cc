@@ -296,8 +296,9 @@ bool ToolTracker::TipOutlineStill(ToolEstimate& e) const {
   const int frames = std::min(params_.edge_frames, window_.count());
   const int step = params_.edge_step;
   // Two pixels of slack: the opened mask's border sits a pixel or two inside a blurred
-  // silhouette, and JPEG and sensor noise move both. One pixel lost clipgen's roll_right event
-  // (the tip's outline is an edge only where the background behind it contrasts).
+  // silhouette, and JPEG and sensor noise move both. With one (at 0.3), clipgen's photo spoon
+  // tuning clips had a tip on 65.6 % of frames against 76.5 % without the check; with two (at
+  // 0.15-0.2), 75.8-75.9 %.
   constexpr int kSlack = 2;
   const auto still_edge = [&](int x, int y) {
     for (int age = 0; age < frames; ++age) {
