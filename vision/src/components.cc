@@ -141,15 +141,11 @@ FS_VECTOR_CLONES Blob Components::Largest(const BitImage& image) {
 void Components::CountEnds(const Run& run, ImageView luma, int min_step, const BitImage* outline,
                            EdgeSupport& e) const {
   const uint8_t* row = luma.Row(run.y);
-  const auto marked = [&](int x) { return outline != nullptr && outline->Get(x, run.y); };
-  if (run.x0 >= 2 && run.x0 + 1 < width_) {
+  ForEachEnd(run, [&](int x, int outside, int inside) {
     ++e.ends;
-    e.on_edge += std::abs(row[run.x0 - 2] - row[run.x0 + 1]) >= min_step || marked(run.x0);
-  }
-  if (run.x1 + 2 < width_ && run.x1 >= 1) {
-    ++e.ends;
-    e.on_edge += std::abs(row[run.x1 + 2] - row[run.x1 - 1]) >= min_step || marked(run.x1);
-  }
+    e.on_edge += std::abs(row[outside] - row[inside]) >= min_step ||
+                 (outline != nullptr && outline->Get(x, run.y));
+  });
 }
 
 Components::EdgeSupport Components::EdgeSupportOf(const Blob& blob, ImageView luma, int min_step,

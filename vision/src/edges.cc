@@ -8,7 +8,8 @@ namespace fs::vision {
 namespace {
 
 // Byte flags for one row: 1 where a step to the right or below reaches `step`. Written on bytes
-// with max - min so that it vectorises (no widening to int).
+// with max - min so that it vectorises (no widening to int). EdgeAt (edges.h) is the same test
+// at one pixel; EdgeMask.EdgeNearIsTheMaskDilatedOnRealPhotos keeps the two alike.
 FS_VECTOR_CLONES void FlagRow(const uint8_t* here, const uint8_t* below, int width, int step,
                               uint8_t* flags) {
   const uint8_t s = static_cast<uint8_t>(step);

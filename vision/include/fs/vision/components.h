@@ -89,14 +89,10 @@ class Components {
   EdgeSupport EndsNear(const Joined& joined, Point at, int radius, OnEdge&& on_edge) const {
     EdgeSupport e;
     ForEachRunNear(joined, at, radius, [&](const Run& run) {
-      if (run.x0 >= 2 && run.x0 + 1 < width_) {
+      ForEachEnd(run, [&](int x, int, int) {
         ++e.ends;
-        e.on_edge += on_edge(int{run.x0}, int{run.y});
-      }
-      if (run.x1 + 2 < width_ && run.x1 >= 1) {
-        ++e.ends;
-        e.on_edge += on_edge(int{run.x1}, int{run.y});
-      }
+        e.on_edge += on_edge(x, int{run.y});
+      });
     });
     return e;
   }
@@ -151,6 +147,13 @@ class Components {
       for (int r = 0; r < joined.count; ++r) member |= joined.roots[r] == parent_[i];
       if (member) f(run);
     }
+  }
+  // f(end, outside, inside) for the run's two ends away from the image's left and right edges:
+  // the end pixel, the pixel two beyond it and the one just inside (the step across the border).
+  template <class F>
+  void ForEachEnd(const Run& run, F&& f) const {
+    if (run.x0 >= 2 && run.x0 + 1 < width_) f(int{run.x0}, run.x0 - 2, run.x0 + 1);
+    if (run.x1 + 2 < width_ && run.x1 >= 1) f(int{run.x1}, run.x1 + 2, run.x1 - 1);
   }
   // Adds the run's two ends (those away from the image's left and right edges) to `e`.
   void CountEnds(const Run& run, ImageView luma, int min_step, const BitImage* outline,
