@@ -11,8 +11,9 @@ namespace fs::vision {
 size_t TargetFinder::BytesNeeded(int width, int height) {
   const int cw = (width + 1) / 2;
   const int ch = (height + 1) / 2;
+  const size_t plane = static_cast<size_t>(BitImage::WordsPerRow(cw)) * ch;
   return Arena::Need<uint8_t>(static_cast<size_t>(cw) * ch) +
-         Arena::Need<uint64_t>(static_cast<size_t>(BitImage::WordsPerRow(cw)) * ch) +
+         (1 + TargetParams::kSnapshots) * Arena::Need<uint64_t>(plane) +
          Components::BytesNeeded(cw, ch);
 }
 
@@ -23,7 +24,9 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
       params.min_area < 0 || params.group_px < 0 || params.group_px > TargetParams::kMaxGroupPx ||
       params.gate_px < 1 || params.max_area < 0 || !(params.dominance >= 0.0) ||
-      !(params.min_fill >= 0.0 && params.min_fill <= 1.0) || !(params.follow_dominance >= 0.0)) {
+      !(params.min_fill >= 0.0 && params.min_fill <= 1.0) || !(params.follow_dominance >= 0.0) ||
+      params.held_frames < 0 || params.held_frames > TargetParams::kMaxHeldFrames ||
+      !(params.min_held_outline >= 0.0 && params.min_held_outline <= 1.0)) {
     return InitError::kBadParameter;
   }
   params_ = params;
@@ -42,8 +45,11 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   gate2_ = static_cast<int64_t>(gate * gate + 0.5);
   mask_ = arena.Take<uint8_t>(static_cast<size_t>(chroma_width_) * chroma_height_);
   const int words = BitImage::WordsPerRow(chroma_width_);
-  bits_ = {arena.Take<uint64_t>(static_cast<size_t>(words) * chroma_height_).data(), chroma_width_,
-           chroma_height_, words};
+  const size_t plane = static_cast<size_t>(words) * chroma_height_;
+  bits_ = {arena.Take<uint64_t>(plane).data(), chroma_width_, chroma_height_, words};
+  for (BitImage& old : snapshots_) {
+    old = {arena.Take<uint64_t>(plane).data(), chroma_width_, chroma_height_, words};
+  }
   if (InitError e = components_.Init(chroma_width_, chroma_height_, arena); e != InitError::kNone) {
     return e;
   }
@@ -113,16 +119,28 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, cons
   components_.Largest(bits_);
   // Specks of a few samples (noise, a red fleck in a photo) are no piece.
   piece_count_ = components_.Pieces(std::max(2, min_samples_ / 8), pieces_);
+  int64_t rival = 0;  // red that is no target but may hide one (below), in samples
   if (held != nullptr && p.exclude_held) {
     for (int k = 0; k < piece_count_; ++k) {
       if (2 * components_.OverlapOf(pieces_[k].root, *held, 2) < pieces_[k].area) continue;
-      t.held_area += 4 * pieces_[k].area;
+      if (p.held_frames > 0 && !OutlineKept(pieces_[k].root)) {
+        // Stationary over the window, but its outline was elsewhere a second ago: a plain red
+        // napkin the hand drifts slowly over passes the mean-frame test as well as held red
+        // does. Neither held nor a target: red a new target must dominate.
+        t.unsure_area += 4 * pieces_[k].area;
+        rival = std::max<int64_t>(rival, pieces_[k].area);
+      } else {
+        t.held_area += 4 * pieces_[k].area;
+      }
       pieces_[k].area = 0;  // out of every group
     }
   }
+  Remember();
   Group groups[TargetParams::kMaxPieces];
   const int count = Groups(piece_count_, groups, t);
-  const int pick = Choose(groups, count, t);
+  // Red too big to be the target may still hold it (a strawberry on a napkin is one piece).
+  if (p.big_competes) rival = std::max<int64_t>(rival, t.too_big_area / 4);
+  const int pick = Choose(groups, count, rival, t);
   chosen_ = 0;
   const bool acquired = since_seen_ > TargetParams::kTrackFrames;
   since_seen_ = std::min(since_seen_ + 1, TargetParams::kTrackFrames + 1);
@@ -210,6 +228,7 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
     if (groups[g].m.m00 < min_samples_) continue;
     if (max_samples_ > 0 && groups[g].m.m00 > max_samples_) {
       ++t.too_big;
+      t.too_big_area = std::max(t.too_big_area, static_cast<int>(4 * groups[g].m.m00));
       continue;
     }
     const int64_t box_area = int64_t{groups[g].box.width} * groups[g].box.height;
@@ -221,10 +240,60 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
   return kept;
 }
 
-int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) const {
+void TargetFinder::Remember() {
+  const int64_t index = frames_seen_++;
+  if (index % TargetParams::kSnapEvery != 0) return;
+  const auto slot = static_cast<size_t>(index / TargetParams::kSnapEvery % TargetParams::kSnapshots);
+  std::copy_n(bits_.words, static_cast<size_t>(bits_.words_per_row) * bits_.height,
+              snapshots_[slot].words);
+  snapshot_frame_[slot] = index + 1;
+}
+
+bool TargetFinder::OutlineKept(int root) const {
+  // On every snapshot of the last held_frames (and the one just older), not one alone: the
+  // waving hand brings the world back to where it was, about once a swing.
+  const int64_t span = params_.held_frames + TargetParams::kSnapEvery;
+  bool old_enough = false;
+  for (int s = 0; s < TargetParams::kSnapshots; ++s) {
+    const int64_t age = frames_seen_ - (snapshot_frame_[s] - 1);
+    if (snapshot_frame_[s] == 0 || age >= span) continue;
+    if (OutlineShare(root, snapshots_[s]) < params_.min_held_outline) return false;
+    old_enough = old_enough || age >= params_.held_frames;
+  }
+  return old_enough;
+}
+
+double TargetFinder::OutlineShare(int root, const BitImage& old) const {
+  // A run end is kept when the old mask changes (set beside clear) within one sample of it.
+  int ends = 0;
+  int kept = 0;
+  const auto boundary_near = [&](int x, int y) {
+    bool set = false;
+    bool clear = false;
+    for (int yy = std::max(0, y - 1); yy <= std::min(old.height - 1, y + 1); ++yy) {
+      for (int xx = std::max(0, x - 1); xx <= std::min(old.width - 1, x + 1); ++xx) {
+        (old.Get(xx, yy) ? set : clear) = true;
+      }
+    }
+    return set && clear;
+  };
+  components_.ForEachRun(root, [&](int x0, int x1, int y) {
+    // Ends on the image's left and right borders are the frame's, not the piece's.
+    if (x0 > 0) {
+      ++ends;
+      kept += boundary_near(x0, y);
+    }
+    if (x1 < chroma_width_ - 1) {
+      ++ends;
+      kept += boundary_near(x1, y);
+    }
+  });
+  return ends > 0 ? static_cast<double>(kept) / ends : 0.0;
+}
+
+int TargetFinder::Choose(const Group* groups, int count, int64_t rival, TargetEstimate& t) const {
   t.groups = count;
   if (count == 0) return -1;
-  if (count == 1 && !groups[0].ragged) return 0;  // a ragged one only if followed (below)
   if (since_seen_ <= TargetParams::kTrackFrames) {
     // Follow the tracked target: the nearest group within the gate, if no other is nearly as
     // near (two within the gate at similar distances: it could be either).
@@ -260,7 +329,9 @@ int TargetFinder::Choose(const Group* groups, int count, TargetEstimate& t) cons
     if (!groups[g].ragged && (largest < 0 || groups[g].m.m00 > groups[largest].m.m00)) largest = g;
   }
   if (largest < 0) return -1;
-  int64_t next = 0;
+  // Red that is no target but may hide one (`rival`) must be dominated too, or the ring would
+  // guide to a lesser red thing.
+  int64_t next = rival;
   for (int g = 0; g < count; ++g) {
     if (g != largest) next = std::max(next, groups[g].m.m00);
   }

@@ -245,22 +245,41 @@ TEST(TargetFinder, ABiggerRedThingBesideTheFollowedTargetSilencesItWithoutLosing
   EXPECT_TRUE(later.ambiguous);
 }
 
-TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTarget) {
+// A napkin is no target, but it may hide one (a strawberry on it is one red piece), so a
+// strawberry beside it is not acquired; one followed before the napkin came into view is still
+// followed.
+TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTargetButMayHideOne) {
+  const auto frame_with = [](bool napkin, bool strawberry) {
+    cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
+    if (napkin) cv::rectangle(img, {60, 60}, {220, 220}, kRed, cv::FILLED);  // 160 x 160 px
+    if (strawberry) cv::circle(img, {450, 300}, 20, kRed, cv::FILLED);
+    return testing::ToI420(img);
+  };
   Finder f;
-  cv::Mat img = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
-  cv::rectangle(img, {60, 60}, {220, 220}, kRed, cv::FILLED);  // a napkin, 160 x 160 px
-  cv::circle(img, {450, 300}, 20, kRed, cv::FILLED);           // a strawberry
-  f.frame = testing::ToI420(img);
+  f.frame = frame_with(true, true);
   const TargetEstimate t = f.finder.Process(f.frame.view);
-  ASSERT_TRUE(t.found);
-  EXPECT_NEAR(t.x, 450, 1.5);
-  EXPECT_NEAR(t.y, 300, 1.5);
+  EXPECT_FALSE(t.found);
+  EXPECT_TRUE(t.ambiguous);
   EXPECT_EQ(t.too_big, 1);
+  EXPECT_NEAR(t.too_big_area, 161 * 161, 2 * 2 * 161);  // a 2 px row or column either way
   // The napkin alone is no target either.
-  cv::Mat napkin = LoadRealBgr(RealPhotoPaths().front(), {640, 480});
-  cv::rectangle(napkin, {60, 60}, {220, 220}, kRed, cv::FILLED);
-  f.frame = testing::ToI420(napkin);
+  f.frame = frame_with(true, false);
   EXPECT_FALSE(f.finder.Process(f.frame.view).found);
+  // The strawberry first, then the napkin: still followed.
+  Finder g;
+  g.frame = frame_with(false, true);
+  ASSERT_TRUE(g.finder.Process(g.frame.view).found);
+  g.frame = frame_with(true, true);
+  const TargetEstimate followed = g.finder.Process(g.frame.view);
+  ASSERT_TRUE(followed.found);
+  EXPECT_NEAR(followed.x, 450, 1.5);
+  EXPECT_NEAR(followed.y, 300, 1.5);
+  // With big_competes off, the napkin is ignored from the start (the rule before stop 32).
+  TargetParams off;
+  off.big_competes = false;
+  Finder h(off);
+  h.frame = frame_with(true, true);
+  EXPECT_TRUE(h.finder.Process(h.frame.view).found);
 }
 
 // Red in a photograph is ragged: letters, a stripe, the rim of a lid. A food target is a blob.
@@ -346,7 +365,18 @@ TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
   cv::Mat tool = cv::Mat::zeros(480, 640, CV_8U);
   cv::line(tool, {639, 479}, {480, 360}, 1, 50);
   const testing::OwnedBits held = testing::Pack(tool);
-  const TargetEstimate t = f.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image);
+  // Held red must have kept its outline for held_frames: until then it is unsure, red the
+  // small strawberry cannot dominate.
+  const TargetParams defaults;
+  TargetEstimate t;
+  for (int i = 0; i <= defaults.held_frames; ++i) {
+    t = f.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image);
+    if (i < defaults.held_frames) {
+      EXPECT_FALSE(t.found) << "frame " << i;
+      EXPECT_GT(t.unsure_area, 1000) << "frame " << i;
+    }
+  }
+  EXPECT_EQ(t.unsure_area, 0);
   ASSERT_TRUE(t.found);
   EXPECT_NEAR(t.x, 200, 1.5);
   EXPECT_NEAR(t.y, 150, 1.5);
@@ -362,6 +392,38 @@ TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
   off.exclude_held = false;
   Finder g(off);
   EXPECT_NEAR(g.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image).x, 500, 2);
+  // With held_frames 0, the opened mask alone makes red held (the rule before stop 32).
+  TargetParams mask_alone;
+  mask_alone.held_frames = 0;
+  Finder m(mask_alone);
+  EXPECT_NEAR(m.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image).x, 200, 1.5);
+}
+
+// A plain red napkin under a slowly drifting camera passes the mean-frame test, so it lies in
+// the opened mask like held red; but its outline moves with the world. It is never held, so a
+// red ball elsewhere is not acquired beside it.
+TEST(TargetFinder, StationaryRedWhoseOutlineMovesIsNotHeld) {
+  Finder f;
+  cv::Mat right = cv::Mat::zeros(480, 640, CV_8U);  // the opened mask: the napkin's side
+  right(cv::Rect(200, 0, 440, 480)).setTo(1);
+  const testing::OwnedBits held = testing::Pack(right);
+  TargetEstimate t;
+  int found = 0;
+  for (int i = 0; i < 60; ++i) {
+    // 0.5 px a frame: 16 px over two snapshots, while 5 px over the ten-frame window.
+    const int x = 300 + i / 2;
+    t = f.See({{{x, 260}, 45}, {{100, 100}, 15}}, &held.image);
+    found += t.found;
+    EXPECT_EQ(t.held_area, 0) << "frame " << i;
+    EXPECT_GT(t.unsure_area, 5000) << "frame " << i;
+  }
+  EXPECT_EQ(found, 0);
+  // The same napkin held still in the frame becomes held once its outline stayed put.
+  Finder still;
+  for (int i = 0; i < 60; ++i) t = still.See({{{300, 260}, 45}, {{100, 100}, 15}}, &held.image);
+  EXPECT_GT(t.held_area, 5000);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.x, 100, 1.5);
 }
 
 }  // namespace

@@ -30,8 +30,10 @@
 // area is 4 pixels per sample.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <span>
 
 #include "fs/vision/components.h"
@@ -67,7 +69,12 @@ struct TargetParams {
   double dominance = 8.0;  // area ratio over the next group that makes the largest the target
   double min_fill = 0.5;   // share of its bounding box a target covers at least; 0 off
   double follow_dominance = 8.0;  // a followed target's size over any other red's, else none; 0 off
+  bool big_competes = true;  // red over max_area is red a newly acquired target must dominate
   bool exclude_held = true;  // red that stays put while the background moves is held, not a target
+  // Held red also kept its outline from held_frames ago: share of its run ends on the old mask's
+  // border. Red in the opened mask that did not is unsure (a rival, above). 0 frames: off.
+  int held_frames = 24;
+  double min_held_outline = 0.5;
 
   // The six bounds of the colour test from `colour`, everything else kept.
   void SetColour(const ColourRange& colour) {
@@ -82,6 +89,10 @@ struct TargetParams {
   static constexpr int kMaxGroupPx = 200;
   static constexpr int kTrackFrames = 15;  // 0.5 s at 30 fps: longer unseen, acquire afresh
   static constexpr int kMaxPieces = 16;    // the largest pieces considered; the rest are specks
+  // The red masks kept for held_frames: one every kSnapEvery frames, the last kSnapshots.
+  static constexpr int kSnapEvery = 8;
+  static constexpr int kSnapshots = 5;
+  static constexpr int kMaxHeldFrames = kSnapEvery * (kSnapshots - 1);
 };
 
 struct Moments {
@@ -99,8 +110,10 @@ struct TargetEstimate {
   bool ambiguous = false;  // several red things of a size and none tracked: no target
   int groups = 0;          // candidate targets (groups of at least min_area, at most max_area)
   int too_big = 0;         // red groups left out as larger than max_area
+  int too_big_area = 0;    // full-frame pixels of the largest of them
   int ragged = 0;          // red groups filling less than min_fill of their box (not acquired)
   int held_area = 0;       // full-frame pixels of red left out as held by the hand
+  int unsure_area = 0;     // ... as stationary, but with an outline that moved (a rival)
 };
 
 // Sums of c(x, y) over the four quadrants around a point (seed 001 §2.2.2), in chroma samples:
@@ -134,7 +147,11 @@ class TargetFinder {
   TargetEstimate Process(const YuvView& frame, const BitImage* held = nullptr);
 
   // Forgets the tracked target (camera restarted, clip looped).
-  void Reset() { since_seen_ = TargetParams::kTrackFrames + 1; }
+  void Reset() {
+    since_seen_ = TargetParams::kTrackFrames + 1;
+    frames_seen_ = 0;
+    std::fill(std::begin(snapshot_frame_), std::end(snapshot_frame_), 0);
+  }
   // Whether red held with the tool is set aside (TargetParams::exclude_held), changed between
   // frames when the wearer switches what is guided.
   void set_exclude_held(bool on) { params_.exclude_held = on; }
@@ -167,13 +184,22 @@ class TargetFinder {
   TargetEstimate PaperCentroid(const Moments& all);
   int Groups(int pieces, Group* groups, TargetEstimate& t) const;
   QuadrantSums MaskQuadrants(int ci, int cj) const;  // over the whole mask (the paper's)
-  int Choose(const Group* groups, int count, TargetEstimate& t) const;
+  // `rival`: the largest red (samples) that is no target but may hide one.
+  int Choose(const Group* groups, int count, int64_t rival, TargetEstimate& t) const;
+  void Remember();  // keeps this frame's mask in the ring every kSnapEvery frames
+  // Whether component `root` kept its outline over the last held_frames (min_held_outline).
+  bool OutlineKept(int root) const;
+  // Share of component `root`'s run ends that lie on `old`'s border.
+  double OutlineShare(int root, const BitImage& old) const;
   // Whether the followed group (at its remembered `size`) is follow_dominance times every other.
   bool Dominates(const Group* groups, int count, int followed, double size) const;
   int64_t max_samples_ = 0;  // max_area in chroma samples; 0: no limit
 
   std::span<uint8_t> mask_;
   BitImage bits_;  // mask_ packed, for the labelling
+  BitImage snapshots_[TargetParams::kSnapshots];
+  int64_t snapshot_frame_[TargetParams::kSnapshots] = {};  // its frame's index + 1; 0: empty
+  int64_t frames_seen_ = 0;
   Components components_;
   Components::Piece pieces_[TargetParams::kMaxPieces];
   uint16_t chosen_ = 0;  // pieces_ of the last target (bit k)
