@@ -38,6 +38,8 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   const double scale = static_cast<double>(width) * height /
                        (static_cast<double>(kReferenceWidthPx) * kReferenceHeightPx);
   min_samples_ = std::max(1, static_cast<int>(params.min_area * scale / 4.0 + 0.5));
+  acquire_samples_ =
+      std::max(min_samples_, static_cast<int>(params.acquire_area * scale / 4.0 + 0.5));
   max_samples_ = static_cast<int64_t>(params.max_area * scale / 4.0 + 0.5);
   const double half_scale = ReferenceScale(width) / 2.0;  // full-frame px at 640 to samples
   group_gap_ = static_cast<int>(params.group_px * half_scale + 0.5);
@@ -336,7 +338,8 @@ int TargetFinder::Choose(const Group* groups, int count, int64_t rival, TargetEs
     if (g != largest) next = std::max(next, groups[g].m.m00);
   }
   if (static_cast<double>(groups[largest].m.m00) >= params_.dominance * static_cast<double>(next)) {
-    return largest;
+    // A speck of a photo's red is no new target (one followed may shrink to min_area).
+    return groups[largest].m.m00 >= acquire_samples_ ? largest : -1;
   }
   t.ambiguous = true;
   return -1;

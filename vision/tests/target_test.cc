@@ -284,6 +284,25 @@ TEST(TargetFinder, ARedRegionBiggerThanABiteIsNoTargetButMayHideOne) {
 
 // Red in a photograph is ragged: letters, a stripe, the rim of a lid. A food target is a blob.
 // A ragged region is never the target, but it is still red the target must dominate.
+// A red speck in a photograph (a few hundred pixels) is not taken for a new target; a target
+// followed while it shrinks (moving away, covered by the tool) stays followed down to min_area.
+TEST(TargetFinder, ASmallRedThingIsFollowedButNeverAcquired) {
+  const TargetParams defaults;
+  ASSERT_EQ(defaults.acquire_area, 400);
+  Finder f;
+  // radius 10: about 314 px; radius 16: about 800 px.
+  EXPECT_FALSE(f.See({{{300, 200}, 10}}).found);
+  ASSERT_TRUE(f.See({{{300, 200}, 16}}).found);
+  const TargetEstimate shrunk = f.See({{{302, 200}, 10}});
+  ASSERT_TRUE(shrunk.found);
+  EXPECT_NEAR(shrunk.x, 302, 1.5);
+  // acquire_area 0: the old rule, any group of min_area.
+  TargetParams any;
+  any.acquire_area = 0;
+  Finder g(any);
+  EXPECT_TRUE(g.See({{{300, 200}, 10}}).found);
+}
+
 TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget) {
   // disc_radius 0: no strawberry.
   const auto frame_with = [](int disc_radius, bool stripe) {
@@ -360,7 +379,9 @@ TEST(TargetFinder, ATargetTheToolCutsInTwoIsOneTarget) {
 }
 
 TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
-  Finder f;
+  TargetParams params;
+  params.acquire_area = 0;  // the strawberry here is a speck (200 px): this test is held red's
+  Finder f(params);
   // The tracker's opened mask: the tool, with a red part near its end at (500, 380).
   cv::Mat tool = cv::Mat::zeros(480, 640, CV_8U);
   cv::line(tool, {639, 479}, {480, 360}, 1, 50);
@@ -388,12 +409,12 @@ TEST(TargetFinder, RedOnTheHeldToolIsNotATarget) {
   EXPECT_NEAR(unheld.x, 500, 2);
   EXPECT_EQ(unheld.held_area, 0);
   // And with exclude_held off, the mask is ignored.
-  TargetParams off;
+  TargetParams off = params;
   off.exclude_held = false;
   Finder g(off);
   EXPECT_NEAR(g.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image).x, 500, 2);
   // With held_frames 0, the opened mask alone makes red held (the rule before stop 32).
-  TargetParams mask_alone;
+  TargetParams mask_alone = params;
   mask_alone.held_frames = 0;
   Finder m(mask_alone);
   EXPECT_NEAR(m.See({{{500, 380}, 26}, {{200, 150}, 8}}, &held.image).x, 200, 1.5);

@@ -423,11 +423,13 @@ TEST(TruthOnContactClips, TheTargetCentroidIsWithinAFewPixels) {
   for (const std::string event : kContactClasses) {
     const TargetAccuracy& t = Compared("contact_" + event).target;
     EXPECT_GT(t.frames, 150) << event;  // the miss leaves the view
-    // Misses are slivers at the edge of the view, below the finder's minimum area.
-    EXPECT_GE(t.detected, t.frames * 95 / 100) << event;
+    // Misses are slivers at the edge of the view, below the finder's minimum area, and a
+    // target coming into view is acquired once target.acquire_area (400 px) of it is in (stop
+    // 32: roll_right's target enters from the edge, 193 of 213 frames; 95 % before).
+    EXPECT_GE(t.detected, t.frames * 88 / 100) << event;
     EXPECT_EQ(t.false_seen, 0) << event;
-    std::printf("  %-11s target error mean %.2f px, median %.2f px\n", event.c_str(), t.mean_px,
-                t.median_px);
+    std::printf("  %-11s target seen on %d of %d frames, error mean %.2f px, median %.2f px\n",
+                event.c_str(), t.detected, t.frames, t.mean_px, t.median_px);
     EXPECT_LT(t.mean_px, kTargetErrorPx) << event;
     EXPECT_LT(t.median_px, kTargetErrorPx) << event;
   }

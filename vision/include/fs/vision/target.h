@@ -59,6 +59,7 @@ struct TargetParams {
   uint8_t v_min = 165;
   uint8_t v_max = 255;
   int min_area = 60;  // full-frame pixels at 640x480 (scaled with the frame): below it, no target
+  int acquire_area = 400;  // ... below it, a red group is followed but never acquired
   // Choosing among several red things (above). Pixels are for 640x480, scaled with the width.
   int group_px = 24;     // pieces this close (box gap) are one target, 0..kMaxGroupPx
   int gate_px = 120;     // a tracked target moves at most this far between sightings
@@ -173,6 +174,7 @@ class TargetFinder {
   int chroma_width_ = 0;
   int chroma_height_ = 0;
   int min_samples_ = 1;
+  int acquire_samples_ = 1;
   struct Group {
     Moments m;             // of its pieces, chroma grid
     Box box;               // of its pieces, chroma grid
