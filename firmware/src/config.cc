@@ -239,6 +239,8 @@ const std::vector<Binding>& Bindings() {
       IntKey("tool.confirm_frames", 1, vision::ToolParams::kMaxHistory,
              "believable frames in one place before a tip is reported (1: at once)",
              FS_FIELD(vision.tool.confirm_frames)),
+      BoolKey("tool.hold_still", "a still background does not age the held tip",
+              FS_FIELD(vision.tool.hold_still)),
       BoolKey("tool.keep_surer",
               "a held tip is not replaced by a far one that is less sure of itself",
               FS_FIELD(vision.tool.keep_surer)),

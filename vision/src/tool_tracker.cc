@@ -193,6 +193,7 @@ void ToolTracker::Reset() {
   history_count_ = 0;
   history_next_ = 0;
   have_held_ = false;
+  last_t_us_ = -1;
   recent_count_ = 0;
   recent_next_ = 0;
   edge_count_ = 0;
@@ -398,6 +399,12 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     }
   }
 
+  // A still background says nothing of the tool, and the tool held in the hand stays where it
+  // was in the finger camera's frame: a still frame does not age the held tip.
+  if (params_.hold_still && !moving && have_held_ && last_t_us_ >= 0) {
+    held_since_us_ += t_us - last_t_us_;
+  }
+  last_t_us_ = t_us;
   const float held_now = HeldConfidence(t_us);
   const float fresh = params_.min_edge_support > 0
                           ? std::min(1.0f, std::max(e.edge_support, e.tip_support))

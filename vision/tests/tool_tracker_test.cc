@@ -364,6 +364,40 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
   EXPECT_EQ(est.back().reason, ToolReason::kStillBackground);
 }
 
+// tool.hold_still: while the background is still, the held tip does not age, so it is held
+// through a pause of any length and fades only over frames whose background moved.
+TEST(ToolTracker, WithHoldStillAStillBackgroundDoesNotAgeTheHeldTip) {
+  ToolParams params;
+  params.hold_ms = 1000;
+  params.min_edge_support = 0;
+  params.min_confidence = 0;
+  params.confirm_frames = 1;
+  params.hold_still = true;
+  const testing::SceneSpec spec{.frames = 150, .stop_after = 40};  // 3.7 s still
+  const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
+  int last_reliable = -1;
+  for (int i = 10; i < 150; ++i) {
+    if (est[i].state == ToolState::kTracking) last_reliable = i;
+  }
+  ASSERT_GT(last_reliable, 30);
+  ASSERT_LT(last_reliable, 70);
+  // Past hold_ms of still frames after the last reliable one: held, at its tip, no fainter than
+  // the frames that aged it (the first frames after it, while the window still saw motion).
+  const float first_still = est[last_reliable + 1].confidence;
+  for (int i = last_reliable + 1; i < 150; ++i) {
+    EXPECT_EQ(est[i].state, ToolState::kHeld) << "frame " << i;
+    EXPECT_EQ(est[i].tip, est[last_reliable].tip) << "frame " << i;
+    if (est[i].reason == ToolReason::kStillBackground) {
+      EXPECT_GE(est[i].confidence, 0.5f) << "frame " << i;
+      EXPECT_LE(est[i].confidence, first_still) << "frame " << i;
+    }
+  }
+  EXPECT_EQ(est.back().reason, ToolReason::kStillBackground);
+  // Off (the default), the same clip has lost the tip by its end.
+  params.hold_still = false;
+  EXPECT_EQ(Track(testing::MakeScene(spec), params).back().state, ToolState::kNone);
+}
+
 TEST(ToolTracker, ATipIsReportedOnceTheHistoryHasSeenItThere) {
   ToolParams params;
   params.min_edge_support = 0;  // every blob believable: the confirmation alone

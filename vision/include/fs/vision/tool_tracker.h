@@ -68,6 +68,7 @@ struct ToolParams {
   // Off by default: no change on the tuning seeds, a little worse on scenegen's contact clips;
   // it keeps the ADA fork's tines over the gripper's top (the steel-tool settings).
   bool keep_surer = false;
+  bool hold_still = false;  // a frame with a still background does not age the held tip
   bool anchored = true;             // tool blob must touch the hand side (false: the largest)
   int merge_gap_px = 24;  // join components beyond the tip across this gap, 0 (off)..kMaxMergeGapPx
   int merge_min_area = 60;  // smallest component worth joining (px)
@@ -256,6 +257,7 @@ class ToolTracker {
   bool Confirmed(Point raw) const;
   // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
   float HeldConfidence(int64_t t_us) const;
+  int64_t last_t_us_ = -1;  // the last full-window frame's time (hold_still)
 
   ToolParams params_;
   int width_ = 0;
