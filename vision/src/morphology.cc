@@ -1,19 +1,24 @@
 #include "fs/vision/morphology.h"
 
 #include <algorithm>
-#include <array>
+#include <bit>
+#include <cstring>
 #include <utility>
 
 #include "bits.h"
 #include "fs/base/vector_clones.h"
+
+#if defined(__aarch64__)
+#include <arm_neon.h>
+#endif
 
 namespace fs::vision {
 namespace {
 
 constexpr uint64_t kOnes = ~uint64_t{0};
 
-template <bool kErode>
-inline uint64_t Op(uint64_t a, uint64_t b) {
+template <bool kErode, class T>
+inline T Op(T a, T b) {
   if constexpr (kErode) {
     return a & b;
   } else {
@@ -21,14 +26,86 @@ inline uint64_t Op(uint64_t a, uint64_t b) {
   }
 }
 
+// Two words, 128 pixels: GCC and Clang vector extensions, which compile to SSE2 (AVX in the
+// x86-64-v3 clone) and to NEON from this one source (on aarch64 the NEON type itself, so the one
+// intrinsic below takes it). Loads and stores go through memcpy, so rows need no alignment.
+#if defined(__aarch64__)
+using Pair = uint64x2_t;
+#else
+using Pair = uint64_t __attribute__((vector_size(16)));
+#endif
+
+inline Pair Splat(uint64_t w) { return Pair{w, w}; }
+inline Pair LoadPair(const uint64_t* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void StorePair(uint64_t* p, Pair v) { std::memcpy(p, &v, sizeof v); }
+// {a[1], b[0]}: for each lane of b, the word before it when a is the pair before b; for each lane
+// of a, the word after it.
+inline Pair WordBefore(Pair a, Pair b) { return __builtin_shufflevector(a, b, 1, 2); }
+
+// Each lane shifted left by kS pixels, the top kS bits of the word before it coming in at the
+// bottom. On aarch64 a shift-left-and-insert does the shift and the OR in one instruction.
+template <int kS>
+inline Pair ShiftIn(Pair before, Pair a) {
+#if defined(__aarch64__)
+  return vsliq_n_u64(vshrq_n_u64(before, 64 - kS), a, kS);
+#else
+  return (a << kS) | (before >> (64 - kS));
+#endif
+}
+
+// The row pass, streaming left to right with one pair of words in flight per step. Step s turns
+// the op of pixels [x - len + 1, x] into that of [x - 2 len + 1, x] with one shift by s = len
+// (doubling: kDoublings steps of 1, 2, 4, ... as shift immediates), then one step of `rem` reaches
+// k, and the result is read r pixels to the right to centre it, which needs the next pair: the
+// output lags the input by one pair. Pixels left of the row and right of it are `fill`, which
+// never constrains the op (the border rule in the header).
+template <bool kErode, int kDoublings>
+struct RowStream {
+  Pair before[kDoublings + 1];  // each step's input of the previous pair
+  Pair last;                    // the last step's output of the previous pair
+  int rem;
+  int r;
+
+  RowStream(uint64_t fill, int rem_px, int r_px) : rem(rem_px), r(r_px) {
+    for (Pair& b : before) b = Splat(fill);
+    last = Splat(fill);
+  }
+
+  // Feeds the pair at index j; returns the centred result of pair j - 1 ({last[1], a[0]} is the
+  // word after each lane of `last`).
+  inline Pair Step(Pair a) {
+    [&]<int... kD>(std::integer_sequence<int, kD...>) { ((a = Shifted<(1 << kD)>(a, kD)), ...); }
+    (std::make_integer_sequence<int, kDoublings>{});
+    const Pair prev = before[kDoublings];
+    before[kDoublings] = a;
+    a = Op<kErode>(a, (a << rem) | (WordBefore(prev, a) >> (64 - rem)));
+    const Pair out = (last >> r) | (WordBefore(last, a) << (64 - r));
+    last = a;
+    return out;
+  }
+
+  template <int kS>
+  inline Pair Shifted(Pair a, int d) {
+    const Pair prev = before[d];
+    before[d] = a;
+    return Op<kErode>(a, ShiftIn<kS>(WordBefore(prev, a), a));
+  }
+};
+
 }  // namespace
 
+// The planes keep rows of whole pairs (an odd last word is padded) so every load and store of the
+// two passes is a pair.
 size_t Morphology::BytesNeeded(int width, int height) {
+  const size_t pair_words = 2 * static_cast<size_t>((BitImage::WordsPerRow(width) + 1) / 2);
   const size_t words = BitImage::WordsPerRow(width);
   const size_t rows = static_cast<size_t>(height);
-  return 2 * Arena::Need<uint64_t>(1 + (words + 1) * rows) +
-         2 * Arena::Need<uint64_t>(words * rows) +
-         3 * Arena::Need<uint64_t>(words * (rows + kMaxK));
+  return 2 * Arena::Need<uint64_t>(words * rows) +
+         2 * Arena::Need<uint64_t>(pair_words * (rows + kMaxK)) + Arena::Need<uint64_t>(pair_words);
 }
 
 InitError Morphology::Init(int width, int height, Arena& arena) {
@@ -38,101 +115,125 @@ InitError Morphology::Init(int width, int height, Arena& arena) {
   width_ = width;
   height_ = height;
   words_ = BitImage::WordsPerRow(width);
+  pair_words_ = 2 * ((words_ + 1) / 2);
   const size_t plane = static_cast<size_t>(words_) * height;
-  plane_a_ = arena.Take<uint64_t>(1 + static_cast<size_t>(words_ + 1) * height);
-  plane_b_ = arena.Take<uint64_t>(1 + static_cast<size_t>(words_ + 1) * height);
+  const size_t padded = static_cast<size_t>(pair_words_) * (height + kMaxK);
   between_ = arena.Take<uint64_t>(plane);
   opened_ = arena.Take<uint64_t>(plane);
-  padded_ = arena.Take<uint64_t>(static_cast<size_t>(words_) * (height + kMaxK));
-  prefix_ = arena.Take<uint64_t>(static_cast<size_t>(words_) * (height + kMaxK));
-  suffix_ = arena.Take<uint64_t>(static_cast<size_t>(words_) * (height + kMaxK));
+  rows_ = arena.Take<uint64_t>(padded);
+  prefix_ = arena.Take<uint64_t>(padded);
+  fill_row_ = arena.Take<uint64_t>(static_cast<size_t>(pair_words_));
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
 }
 
-// One doubling step over the whole padded plane: out(x) = in(x) op in(x + s), 0 < s < 64.
-template <bool kErode>
-inline void ShiftOp(const uint64_t* __restrict in, uint64_t* __restrict out, int count, int s,
-                    uint64_t fill) {
-  for (int i = 0; i + 1 < count; ++i) {
-    out[i] = Op<kErode>(in[i], (in[i] >> s) | (in[i + 1] << (64 - s)));
-  }
-  out[count - 1] = fill;  // the right border past the last row stays outside the image
-}
-
-template <bool kErode>
-FS_VECTOR_CLONES void Morphology::Rows(const BitImage& in, const BitImage& out, int k) {
-  // The rows are laid end to end in one plane with a border word before each row (shared with
-  // the previous row's right side). A window is at most 63 pixels, so no window reaches from one
-  // row into the next, and every pass is one long loop over the plane that vectorises.
+template <bool kErode, int kDoublings>
+FS_VECTOR_CLONES void Morphology::RowsAndPrefix(const BitImage& in, int k) {
+  // Rows of the image padded with r rows of `fill` above and below (padded row i is image row
+  // i - r). Each row goes through the row pass into rows_, and the van Herk / Gil-Werman prefix
+  // runs down the columns (restarting every k padded rows) go into prefix_ in the same sweep.
   const uint64_t fill = kErode ? kOnes : 0;
   const uint64_t last_mask = LastWordMask(width_);
-  const int stride = words_ + 1;
-  const int count = 1 + height_ * stride;
-  uint64_t* a = plane_a_.data();
-  uint64_t* b = plane_b_.data();
-  a[0] = fill;
-  for (int y = 0; y < height_; ++y) {
-    uint64_t* dst = a + 1 + y * stride;
-    const uint64_t* src = in.Row(y);
-    for (int w = 0; w < words_; ++w) dst[w] = src[w];
-    dst[words_ - 1] = (dst[words_ - 1] & last_mask) | (fill & ~last_mask);
-    dst[words_] = fill;
-  }
-  // a(x) becomes the op of pixels [x, x + len): doubling, then one overlapping step to reach k.
-  int len = 1;
-  while (2 * len <= k) {
-    ShiftOp<kErode>(a, b, count, len, fill);
-    std::swap(a, b);
-    len *= 2;
-  }
-  if (len < k) {
-    ShiftOp<kErode>(a, b, count, k - len, fill);
-    std::swap(a, b);
-  }
-  // Centre the window: out(x) = a(x - r); the word before each row is its left border.
+  const int n = words_;
+  const int pairs = pair_words_ / 2;
   const int r = k / 2;
-  for (int y = 0; y < height_; ++y) {
-    const uint64_t* row = a + 1 + y * stride;
-    uint64_t* dst = out.Row(y);
-    if (r == 0) {
-      for (int w = 0; w < words_; ++w) dst[w] = row[w];
-    } else {
-      for (int w = 0; w < words_; ++w) dst[w] = (row[w] << r) | (row[w - 1] >> (64 - r));
+  const int rem = k - (1 << kDoublings);
+  const int padded = height_ + 2 * r;
+  uint64_t* fill_row = fill_row_.data();
+  for (int w = 0; w < pair_words_; ++w) fill_row[w] = fill;
+  const Pair fill2 = Splat(fill);
+  for (int i = 0, phase = 0; i < padded; ++i, phase = phase + 1 == k ? 0 : phase + 1) {
+    uint64_t* row = rows_.data() + static_cast<ptrdiff_t>(i) * pair_words_;
+    uint64_t* prefix = prefix_.data() + static_cast<ptrdiff_t>(i) * pair_words_;
+    const uint64_t* above = phase == 0 ? fill_row : prefix - pair_words_;
+    const int y = i - r;
+    if (y < 0 || y >= height_) {
+      for (int j = 0; j < pairs; ++j) {
+        StorePair(row + 2 * j, fill2);
+        StorePair(prefix + 2 * j, LoadPair(above + 2 * j));  // op(above, fill) = above
+      }
+      continue;
     }
-    dst[words_ - 1] &= last_mask;
+    const uint64_t* src = in.Row(y);
+    // The last pair: its last pixel word's bits past the width, and a missing second word, are
+    // fill.
+    const uint64_t tail = (src[n - 1] & last_mask) | (fill & ~last_mask);
+    const Pair last_pair = n % 2 == 0 ? Pair{src[n - 2], tail} : Pair{tail, fill};
+    RowStream<kErode, kDoublings> stream(fill, rem, r);
+    const auto emit = [&](int j, Pair v) {
+      StorePair(row + 2 * j, v);
+      StorePair(prefix + 2 * j, Op<kErode>(LoadPair(above + 2 * j), v));
+    };
+    if (pairs > 1) {
+      (void)stream.Step(LoadPair(src));  // its result is the pair left of the row
+      for (int j = 1; j + 1 < pairs; ++j) emit(j - 1, stream.Step(LoadPair(src + 2 * j)));
+      emit(pairs - 2, stream.Step(last_pair));
+    } else {
+      (void)stream.Step(last_pair);
+    }
+    emit(pairs - 1, stream.Step(fill2));
   }
 }
 
+namespace {
+
+// Up kPairs columns of pairs at once (their loads and stores pair up): the suffix runs (ending
+// every k padded rows) in registers, and any k consecutive padded rows y .. y + k - 1 are one
+// suffix (from y) op one prefix (to y + k - 1; `prefix` points k - 1 rows down). kHalf: one
+// column of a single word, the odd last one.
+template <bool kErode, int kPairs, bool kHalf>
+inline void ColumnSweep(const uint64_t* rows, const uint64_t* prefix, int stride, uint64_t* dst,
+                        int out_stride, int height, int padded, int k, uint64_t fill) {
+  for (int b0 = (padded - 1) / k * k, b1 = padded; b0 >= 0; b1 = b0, b0 -= k) {
+    Pair s[kPairs];
+    for (Pair& v : s) v = Splat(fill);
+    int i = b1 - 1;
+    for (; i >= height && i >= b0; --i) {  // border rows: no output of their own
+      for (int p = 0; p < kPairs; ++p) s[p] = Op<kErode>(s[p], LoadPair(rows + i * stride + 2 * p));
+    }
+    for (; i >= b0; --i) {
+      for (int p = 0; p < kPairs; ++p) {
+        s[p] = Op<kErode>(s[p], LoadPair(rows + i * stride + 2 * p));
+        const Pair v = Op<kErode>(s[p], LoadPair(prefix + i * stride + 2 * p));
+        if constexpr (kHalf) {
+          dst[i * out_stride] = v[0];
+        } else {
+          StorePair(dst + i * out_stride + 2 * p, v);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
 template <bool kErode>
-FS_VECTOR_CLONES void Morphology::Columns(const BitImage& in, const BitImage& out, int k) {
-  // Van Herk / Gil-Werman down the columns of the image padded with r border rows above and
-  // below: prefix runs restart every k rows, suffix runs end every k rows, and any k consecutive
-  // rows are one suffix (from the window's first row) op one prefix (to its last row). Rows are
-  // contiguous, so each run is one flat loop over words (row i's word w is i * words + w).
+FS_VECTOR_CLONES void Morphology::SuffixAndCombine(const BitImage& out, int k) {
   const uint64_t fill = kErode ? kOnes : 0;
   const int n = words_;
-  const int r = k / 2;
-  const int padded = height_ + 2 * r;
-  uint64_t* __restrict x = padded_.data();
-  uint64_t* __restrict p = prefix_.data();
-  uint64_t* __restrict s = suffix_.data();
-  for (int i = 0; i < r * n; ++i) x[i] = fill;
-  for (int y = 0; y < height_; ++y) {
-    const uint64_t* src = in.Row(y);
-    for (int w = 0; w < n; ++w) x[(y + r) * n + w] = src[w];
+  const int stride = pair_words_;
+  const int padded = height_ + 2 * (k / 2);
+  const uint64_t* rows = rows_.data();
+  const uint64_t* prefix = prefix_.data() + static_cast<ptrdiff_t>(k - 1) * stride;
+  const int out_stride = out.words_per_row;
+  int w = 0;
+  for (; w + 4 <= n; w += 4) {
+    ColumnSweep<kErode, 2, false>(rows + w, prefix + w, stride, out.words + w, out_stride, height_,
+                                  padded, k, fill);
   }
-  for (int i = (height_ + r) * n; i < padded * n; ++i) x[i] = fill;
-
-  for (int b0 = 0; b0 < padded; b0 += k) {
-    const int b1 = std::min(b0 + k, padded);
-    for (int i = b0 * n; i < (b0 + 1) * n; ++i) p[i] = x[i];
-    for (int i = (b0 + 1) * n; i < b1 * n; ++i) p[i] = Op<kErode>(p[i - n], x[i]);
-    for (int i = (b1 - 1) * n; i < b1 * n; ++i) s[i] = x[i];
-    for (int i = (b1 - 1) * n - 1; i >= b0 * n; --i) s[i] = Op<kErode>(s[i + n], x[i]);
+  if (w + 2 <= n) {
+    ColumnSweep<kErode, 1, false>(rows + w, prefix + w, stride, out.words + w, out_stride, height_,
+                                  padded, k, fill);
+    w += 2;
   }
-  uint64_t* __restrict dst = out.words;  // out rows are contiguous too
-  const uint64_t* __restrict last = p + (k - 1) * n;
-  for (int i = 0; i < height_ * n; ++i) dst[i] = Op<kErode>(s[i], last[i]);
+  if (w < n) {
+    ColumnSweep<kErode, 1, true>(rows + w, prefix + w, stride, out.words + w, out_stride, height_,
+                                 padded, k, fill);
+  }
+  // The row pass let the bits past the width take part (fill, or spread into by a dilation).
+  const uint64_t last_mask = LastWordMask(width_);
+  if (last_mask != kOnes) {
+    for (int y = 0; y < height_; ++y) out.Row(y)[n - 1] &= last_mask;
+  }
 }
 
 template <bool kErode>
@@ -177,13 +278,34 @@ FS_VECTOR_CLONES void Morphology::Apply3(const BitImage& in, const BitImage& out
 
 template <bool kErode>
 void Morphology::Apply(const BitImage& in, const BitImage& out, int k) {
+  if (k == 1) {
+    const uint64_t last_mask = LastWordMask(width_);
+    for (int y = 0; y < height_; ++y) {
+      for (int w = 0; w < words_; ++w) out.Row(y)[w] = in.Row(y)[w];
+      out.Row(y)[words_ - 1] &= last_mask;
+    }
+    return;
+  }
   if (k == 3) {
     Apply3<kErode>(in, out);
     return;
   }
-  const BitImage between{between_.data(), width_, height_, words_};
-  Rows<kErode>(in, between, k);
-  Columns<kErode>(between, out, k);
+  // The doubling steps of the row pass are shift immediates: one copy per count of them.
+  switch (std::bit_width(static_cast<unsigned>(k)) - 1) {
+    case 2:
+      RowsAndPrefix<kErode, 2>(in, k);
+      break;
+    case 3:
+      RowsAndPrefix<kErode, 3>(in, k);
+      break;
+    case 4:
+      RowsAndPrefix<kErode, 4>(in, k);
+      break;
+    default:
+      RowsAndPrefix<kErode, 5>(in, k);
+      break;
+  }
+  SuffixAndCombine<kErode>(out, k);
 }
 
 void Morphology::Erode(const BitImage& in, const BitImage& out, int k) { Apply<true>(in, out, k); }

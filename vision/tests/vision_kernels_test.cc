@@ -2,6 +2,7 @@
 // on random images and on real photos.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -130,6 +131,59 @@ TEST(StationaryMask, MatchesOpenCvOnRealPhotosPannedAcrossTheFrame) {
     std::vector<cv::Mat> frames;
     for (int f = 0; f < 12; ++f) frames.push_back(photo(cv::Rect(6 * f, 3 * f, 560, 400)).clone());
     ExpectMasksEqualOnSequence(frames, 10, 13, /*fused=*/true);
+  }
+}
+
+// PushAndMask has a vector path (NEON on aarch64) for whole 64-pixel runs and finishes odd widths
+// with the plain rows; Push + Mask are the plain rows. Every n the window takes, frames of 0, 255
+// and random bytes (sums up to n * 255, differences up to the 16-bit limit), thresholds from 0
+// to 255: the two must agree bit for bit and in every sum, filling, full and wrapping.
+TEST(StationaryMask, FusedEqualsSeparateCallsForEveryNAndOddWidths) {
+  cv::RNG rng(5);
+  for (const cv::Size size : {cv::Size(641, 3), cv::Size(127, 2), cv::Size(64, 1)}) {
+    for (int n = 1; n <= MeanWindow::kMaxN; ++n) {
+      Workspace fused_ws(MeanWindow::BytesNeeded(size.width, size.height, n));
+      Workspace plain_ws(MeanWindow::BytesNeeded(size.width, size.height, n));
+      MeanWindow fused;
+      MeanWindow plain;
+      ASSERT_EQ(fused.Init(size.width, size.height, n, fused_ws.arena), InitError::kNone);
+      ASSERT_EQ(plain.Init(size.width, size.height, n, plain_ws.arena), InitError::kNone);
+      testing::OwnedBits fused_bits(size.width, size.height);
+      testing::OwnedBits plain_bits(size.width, size.height);
+      const int h = std::array{0, 1, 2, 13, 255}[static_cast<size_t>(n % 5)];
+      for (int f = 0; f < n + 3; ++f) {
+        cv::Mat frame = RandomGray(rng, size);
+        const int kind = f % 4;  // all dark, all bright, random, random with extremes
+        if (kind == 0) frame.setTo(0);
+        if (kind == 1) frame.setTo(255);
+        if (kind == 3) frame.setTo(255, RandomBinary(rng, size, 0.5));
+        fused.PushAndMask(View(frame), h, fused_bits.image);
+        plain.Push(View(frame));
+        plain.Mask(View(frame), h, plain_bits.image);
+        ASSERT_EQ(fused_bits.words, plain_bits.words)
+            << "frame " << f << " size " << size << " n " << n << " h " << h;
+        for (int y = 0; y < size.height; ++y) {
+          for (int x = 0; x < size.width; ++x) {
+            ASSERT_EQ(fused.Sum(x, y), plain.Sum(x, y)) << x << "," << y << " n " << n;
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(StationaryMask, MatchesOpenCvAtOddWidthsAndTheSmallestAndLargestN) {
+  cv::RNG rng(6);
+  for (const cv::Size size : {cv::Size(641, 3), cv::Size(703, 2)}) {
+    std::vector<cv::Mat> frames;
+    for (int f = 0; f < 131; ++f) {
+      cv::Mat frame = RandomGray(rng, size);
+      if (f % 7 == 0) frame.setTo(255);
+      frames.push_back(frame);
+    }
+    for (int n : {1, 2, MeanWindow::kMaxN - 1, MeanWindow::kMaxN}) {
+      for (int h : {0, 13, 255}) ExpectMasksEqualOnSequence(frames, n, h, /*fused=*/true);
+    }
   }
 }
 
@@ -365,7 +419,7 @@ TEST(Components, FromTheBottomCentreTheTipIsTheHighestPixelNotABottomCorner) {
   // A gripper as wide as the view with a fork standing up from its middle: measured from the
   // bottom centre, the gripper's bottom corners are farther than the fork's end.
   cv::Mat m = cv::Mat::zeros(240, 320, CV_8U);
-  cv::rectangle(m, {10, 200}, {309, 239}, 1, cv::FILLED);  // the gripper
+  cv::rectangle(m, {10, 200}, {309, 239}, 1, cv::FILLED);   // the gripper
   cv::rectangle(m, {170, 120}, {176, 199}, 1, cv::FILLED);  // the fork, up from x 170..176
   Workspace ws(Components::BytesNeeded(320, 240));
   Components cc;
@@ -401,8 +455,7 @@ TEST(Components, NearTheTipItCountsOnlyTheRunEndsOfTheJoinedComponents) {
   const cv::Mat flat(120, 160, CV_8U, cv::Scalar(40));
   EXPECT_EQ(cc.EdgeSupportNear(joined, tip, 8, View(flat), 12).on_edge, 0);
   const testing::OwnedBits outline = Pack(m);
-  EXPECT_EQ(cc.EdgeSupportNear(joined, tip, 8, View(flat), 12, &outline.image).on_edge,
-            near.ends);
+  EXPECT_EQ(cc.EdgeSupportNear(joined, tip, 8, View(flat), 12, &outline.image).on_edge, near.ends);
 }
 
 // ---- edges ----

@@ -47,8 +47,9 @@ class MeanWindow {
   uint16_t Sum(int x, int y) const { return sum_[static_cast<size_t>(y) * width_ + x]; }
 
  private:
-  void PushRow(int y, const uint8_t* __restrict in);
-  void MaskRow(int y, const uint8_t* __restrict in, int n, int h, uint64_t* out) const;
+  // Pixels [x0, width) of row y; x0 is a multiple of 64 (where a vector path stopped).
+  void PushRow(int y, const uint8_t* __restrict in, int x0 = 0);
+  void MaskRow(int y, const uint8_t* __restrict in, int n, int h, uint64_t* out, int x0 = 0) const;
 
   int width_ = 0;
   int height_ = 0;

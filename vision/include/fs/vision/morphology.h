@@ -5,9 +5,10 @@
 // opening here equals cv::morphologyEx(MORPH_OPEN, getStructuringElement(MORPH_RECT, {k, k})).
 //
 // Cost: the square is separable. Along a row, 64 pixels sit in one word and the k-wide window is
-// built by doubling (ceil(log2 k) word shifts, at most 6 for k <= 63, on 64 pixels at a time).
-// Down the columns, van Herk / Gil-Werman prefix and suffix runs give 3 word operations per
-// 64 pixels for any k. Measured flat in k by the benchmarks (fs_vision_bench, BM_Open).
+// built by doubling (floor(log2 k) + 1 word shifts, at most 6 for k <= 63, on 128 pixels at a
+// time), in the same sweep as the van Herk / Gil-Werman prefix runs down the columns; one more
+// sweep up the columns does the suffix runs and combines them, 3 word operations per 64 pixels
+// for any k. Measured flat in k by the benchmarks (fs_vision_bench, BM_Open).
 #pragma once
 
 #include <cstddef>
@@ -36,10 +37,12 @@ class Morphology {
  private:
   template <bool kErode>
   void Apply(const BitImage& in, const BitImage& out, int k);
+  // k >= 5: the row pass and the prefix runs down into rows_ and prefix_, then the suffix runs
+  // up each column and the combination into `out`.
+  template <bool kErode, int kDoublings>
+  void RowsAndPrefix(const BitImage& in, int k);
   template <bool kErode>
-  void Rows(const BitImage& in, const BitImage& out, int k);
-  template <bool kErode>
-  void Columns(const BitImage& in, const BitImage& out, int k);
+  void SuffixAndCombine(const BitImage& out, int k);
   // k = 3 in one pass each way with neighbour shifts (the tracker's thin-part opening).
   template <bool kErode>
   void Apply3(const BitImage& in, const BitImage& out);
@@ -47,13 +50,12 @@ class Morphology {
   int width_ = 0;
   int height_ = 0;
   int words_ = 0;
-  std::span<uint64_t> plane_a_;  // the row pass: rows end to end with border words between
-  std::span<uint64_t> plane_b_;
-  std::span<uint64_t> between_;  // result of the row pass
-  std::span<uint64_t> padded_;   // the column pass's input with border rows, height + kMaxK rows
-  std::span<uint64_t> prefix_;   // van Herk runs over the same rows
-  std::span<uint64_t> suffix_;
-  std::span<uint64_t> opened_;  // erosion result inside Open()
+  int pair_words_ = 0;            // words_ rounded up to even: the planes' row stride
+  std::span<uint64_t> between_;   // the k = 3 row pass
+  std::span<uint64_t> opened_;    // erosion result inside Open()
+  std::span<uint64_t> rows_;      // row pass of the image padded with r border rows each side
+  std::span<uint64_t> prefix_;    // van Herk prefix runs over the same rows
+  std::span<uint64_t> fill_row_;  // what a prefix run restarts from
 };
 
 }  // namespace fs::vision
