@@ -8,6 +8,8 @@
 
 #if defined(__aarch64__)
 #include <arm_neon.h>
+#elif defined(__x86_64__)
+#include <emmintrin.h>
 #endif
 
 namespace fs::vision {
@@ -86,13 +88,14 @@ void MeanWindow::Mask(ImageView frame, int h, const BitImage& out) const {
   for (int y = 0; y < height_; ++y) MaskRow(y, frame.Row(y), n, h, out.Row(y));
 }
 
-#if defined(__aarch64__)
+#if defined(__aarch64__) || defined(__x86_64__)
 namespace {
 
 // What a row's push does to the sum: the window was empty, is still filling, or is full (the
 // slot holds the oldest frame, which leaves the sum).
 enum class Fill { kFirst, kGrowing, kFull };
 
+#if defined(__aarch64__)
 // PushRow and MaskRow of one row in one pass, 64 pixels a step, in NEON: the new sum stays in
 // registers for the mask test, and the 0/1 flags become bits without a byte array. The rule is
 // MaskRow's: 16-bit lanes, d = |n*I - S| <= 32640, so the unsigned difference read as signed is
@@ -101,9 +104,9 @@ enum class Fill { kFirst, kGrowing, kFull };
 // giving the LSB-first word of bits.h. Returns the pixels done (a multiple of 64); the caller
 // does the rest with the scalar rows.
 template <Fill kFill>
-int PushAndMaskRowNeon(const uint8_t* __restrict in, uint8_t* __restrict slot,
-                       uint16_t* __restrict sum, int width, int n, int16_t nh,
-                       uint64_t* __restrict out) {
+int PushAndMaskRowVector(const uint8_t* __restrict in, uint8_t* __restrict slot,
+                         uint16_t* __restrict sum, int width, int n, int16_t nh,
+                         uint64_t* __restrict out) {
   static constexpr uint8_t kWeights[16] = {1, 2, 4, 8, 16, 32, 64, 128,
                                            1, 2, 4, 8, 16, 32, 64, 128};
   const uint8x16_t weights = vld1q_u8(kWeights);
@@ -145,6 +148,54 @@ int PushAndMaskRowNeon(const uint8_t* __restrict in, uint8_t* __restrict slot,
   }
   return x;
 }
+#else
+// The same pass in SSE2 (the x86-64-v3 clone takes the same intrinsics, VEX-encoded): signed
+// 16-bit max - min is d (both sides are in [0, 32640]), and a byte move-mask packs 16 flags.
+template <Fill kFill>
+FS_VECTOR_CLONES int PushAndMaskRowVector(const uint8_t* __restrict in, uint8_t* __restrict slot,
+                                          uint16_t* __restrict sum, int width, int n, int16_t nh,
+                                          uint64_t* __restrict out) {
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i n16 = _mm_set1_epi16(static_cast<int16_t>(n));
+  const __m128i limit = _mm_set1_epi16(nh);
+  const auto load = [](const void* p) { return _mm_loadu_si128(static_cast<const __m128i*>(p)); };
+  const auto store = [](void* p, __m128i v) { _mm_storeu_si128(static_cast<__m128i*>(p), v); };
+  int x = 0;
+  for (; x + 64 <= width; x += 64) {
+    uint64_t word = 0;
+    for (int j = 0; j < 4; ++j) {
+      const int at = x + 16 * j;
+      const __m128i pixels = load(in + at);
+      const __m128i p_lo = _mm_unpacklo_epi8(pixels, zero);
+      const __m128i p_hi = _mm_unpackhi_epi8(pixels, zero);
+      __m128i lo = p_lo;
+      __m128i hi = p_hi;
+      if constexpr (kFill != Fill::kFirst) {
+        lo = _mm_add_epi16(load(sum + at), p_lo);
+        hi = _mm_add_epi16(load(sum + at + 8), p_hi);
+        if constexpr (kFill == Fill::kFull) {
+          const __m128i oldest = load(slot + at);
+          lo = _mm_sub_epi16(lo, _mm_unpacklo_epi8(oldest, zero));
+          hi = _mm_sub_epi16(hi, _mm_unpackhi_epi8(oldest, zero));
+        }
+      }
+      store(sum + at, lo);
+      store(sum + at + 8, hi);
+      store(slot + at, pixels);
+      const __m128i a_lo = _mm_mullo_epi16(p_lo, n16);
+      const __m128i a_hi = _mm_mullo_epi16(p_hi, n16);
+      const __m128i d_lo = _mm_sub_epi16(_mm_max_epi16(a_lo, lo), _mm_min_epi16(a_lo, lo));
+      const __m128i d_hi = _mm_sub_epi16(_mm_max_epi16(a_hi, hi), _mm_min_epi16(a_hi, hi));
+      const __m128i moving =
+          _mm_packs_epi16(_mm_cmpgt_epi16(d_lo, limit), _mm_cmpgt_epi16(d_hi, limit));
+      const auto still = static_cast<uint64_t>(~_mm_movemask_epi8(moving) & 0xFFFF);
+      word |= still << (16 * j);
+    }
+    out[x / 64] = word;
+  }
+  return x;
+}
+#endif
 
 }  // namespace
 #endif
@@ -152,7 +203,7 @@ int PushAndMaskRowNeon(const uint8_t* __restrict in, uint8_t* __restrict slot,
 void MeanWindow::PushAndMask(ImageView frame, int h, const BitImage& out) {
   // The mask compares against the window that already includes this frame.
   const int after = count_ < n_ ? count_ + 1 : n_;
-#if defined(__aarch64__)
+#if defined(__aarch64__) || defined(__x86_64__)
   // The auto-vectorised rows cost about 3.7 aarch64 instructions a pixel (two passes, a flag
   // byte array, multiply packing); this one pass about 1.2. The pixels past the last whole 64
   // (odd widths) go through the scalar rows, which read the sum this pass left.
@@ -166,11 +217,11 @@ void MeanWindow::PushAndMask(ImageView frame, int h, const BitImage& out) {
     uint64_t* bits = out.Row(y);
     int done = 0;
     if (count_ == 0) {
-      done = PushAndMaskRowNeon<Fill::kFirst>(in, slot, sum, width_, after, nh, bits);
+      done = PushAndMaskRowVector<Fill::kFirst>(in, slot, sum, width_, after, nh, bits);
     } else if (count_ < n_) {
-      done = PushAndMaskRowNeon<Fill::kGrowing>(in, slot, sum, width_, after, nh, bits);
+      done = PushAndMaskRowVector<Fill::kGrowing>(in, slot, sum, width_, after, nh, bits);
     } else {
-      done = PushAndMaskRowNeon<Fill::kFull>(in, slot, sum, width_, after, nh, bits);
+      done = PushAndMaskRowVector<Fill::kFull>(in, slot, sum, width_, after, nh, bits);
     }
     if (done < width_) {
       PushRow(y, in, done);
