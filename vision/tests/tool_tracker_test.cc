@@ -328,12 +328,20 @@ TEST(ToolTracker, NeverMakesUpATipOnAPlainSurface) {
   }
 }
 
-TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
+// The hold alone, over one second: seen tips have confidence 1 (no outline gate), a held tip is
+// kept for all of hold_ms (no confidence floor), and a tip is tracked from the first believable
+// frame (no confirmation).
+ToolParams HoldAlone() {
   ToolParams params;
   params.hold_ms = 1000;
-  params.min_edge_support = 0;  // the hold alone: seen tips have confidence 1
-  params.min_confidence = 0;    // held for all of hold_ms
-  params.confirm_frames = 1;    // tracked from the first believable frame
+  params.min_edge_support = 0;
+  params.min_confidence = 0;
+  params.confirm_frames = 1;
+  return params;
+}
+
+TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
+  const ToolParams params = HoldAlone();
   const testing::SceneSpec spec{.frames = 120, .stop_after = 40};
   const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);
   ASSERT_EQ(est[39].state, ToolState::kTracking);
@@ -367,11 +375,7 @@ TEST(ToolTracker, HoldsTheLastTipWhenTheHandStopsThenGivesUpAfterHoldMs) {
 // tool.hold_still: while the background is still, the held tip does not age, so it is held
 // through a pause of any length and fades only over frames whose background moved.
 TEST(ToolTracker, WithHoldStillAStillBackgroundDoesNotAgeTheHeldTip) {
-  ToolParams params;
-  params.hold_ms = 1000;
-  params.min_edge_support = 0;
-  params.min_confidence = 0;
-  params.confirm_frames = 1;
+  ToolParams params = HoldAlone();
   params.hold_still = true;
   const testing::SceneSpec spec{.frames = 150, .stop_after = 40};  // 3.7 s still
   const std::vector<ToolEstimate> est = Track(testing::MakeScene(spec), params);

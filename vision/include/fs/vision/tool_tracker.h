@@ -257,7 +257,6 @@ class ToolTracker {
   bool Confirmed(Point raw) const;
   // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
   float HeldConfidence(int64_t t_us) const;
-  int64_t last_t_us_ = -1;  // the last full-window frame's time (hold_still)
 
   ToolParams params_;
   int width_ = 0;
@@ -302,6 +301,7 @@ class ToolTracker {
   int64_t held_since_us_ = 0;
   float held_confidence_ = 0;
   bool have_held_ = false;
+  int64_t last_t_us_ = -1;  // the last full-window frame's time (hold_still)
 };
 
 }  // namespace fs::vision
