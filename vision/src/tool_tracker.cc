@@ -7,6 +7,15 @@
 #include "fs/base/frame_size.h"
 
 namespace fs::vision {
+namespace {
+
+// AlongTines' fixed choices (tuned with tine_px and tine_h, docs/eval/scoring.md "Stop 33").
+constexpr int kMaxTineHalf = 64;  // the cross-section's half width at most, px
+constexpr int kMinTineRuns = 2;   // a fork has 3-4 tines; one run alone is a speck or a rim
+constexpr int kTineDrift = 2;     // px the span's centre (and half its width) may move a step
+constexpr int kTineMisses = 3;    // steps without tines before the walk ends
+
+}  // namespace
 
 const char* Describe(ToolReason reason) {
   switch (reason) {
@@ -71,6 +80,8 @@ ToolField CheckToolParams(const ToolParams& p) {
   }
   if (p.edge_frames < 1 || p.edge_frames > ToolParams::kMaxPersist) return ToolField::kEdgeFrames;
   if (!(p.min_tip_persist >= 0.0 && p.min_tip_persist <= 1.0)) return ToolField::kMinTipPersist;
+  if (p.tine_px < 0 || p.tine_px > ToolParams::kMaxTinePx) return ToolField::kTinePx;
+  if (p.tine_h < 0 || p.tine_h > 255) return ToolField::kTineH;
   if (p.tip_radius_px < 1 || p.tip_radius_px > ToolParams::kMaxTipRadiusPx) {
     return ToolField::kTipRadiusPx;
   }
@@ -127,6 +138,10 @@ const char* FieldName(ToolField field) {
       return "confirm_frames";
     case ToolField::kMinTipPersist:
       return "min_tip_persist";
+    case ToolField::kTinePx:
+      return "tine_px";
+    case ToolField::kTineH:
+      return "tine_h";
   }
   return "?";
 }
@@ -183,6 +198,11 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   merge_gap_ = static_cast<int>(std::lround(params.merge_gap_px * scale));
   merge_min_area_ = static_cast<int>(std::lround(params.merge_min_area * scale * scale));
   tip_radius_ = std::max(1, static_cast<int>(std::lround(params.tip_radius_px * scale)));
+  tine_px_ = static_cast<int>(std::lround(params.tine_px * scale));
+  tine_half_ = std::min(kMaxTineHalf, std::max(2, static_cast<int>(std::lround(14 * scale))));
+  tine_run_ = std::max(1, static_cast<int>(std::lround(6 * scale)));
+  tine_axis_ = std::max(4, static_cast<int>(std::lround(60 * scale)));
+  tine_gain_ = std::max(1, static_cast<int>(std::lround(8 * scale)));
   max_edge_pixels_ = static_cast<int64_t>(params.edge_max_fraction * width * height);
   Reset();
   return InitError::kNone;
@@ -276,6 +296,136 @@ bool ToolTracker::WithinJump(Point a, Point b) const {
   const int64_t dx = a.x - b.x;
   const int64_t dy = a.y - b.y;
   return dx * dx + dy * dy <= int64_t{jump_px_} * jump_px_;
+}
+
+bool ToolTracker::TineStill(int x, int y) const {
+  // |I - S/n| <= tine_h as n*|I| against S, the mean window's own test, on each recent frame
+  // against today's mean: a pixel that kept near it throughout, not one that passed once.
+  const int n = window_.n();
+  const int sum = window_.Sum(x, y);
+  const int limit = n * params_.tine_h;
+  const int frames = std::min(params_.persist_frames, window_.count());
+  for (int age = 0; age < frames; ++age) {
+    if (std::abs(n * window_.Frame(age).Row(y)[x] - sum) > limit) return false;
+  }
+  return true;
+}
+
+Point ToolTracker::AlongTines(Point tip) const {
+  if (tine_px_ <= 0 || tip.x < 0) return tip;
+  // The tool's axis near the tip: the principal direction of the blob's pixels within
+  // tine_axis_ of it (second moments), pointed from their centroid toward the tip. The line
+  // from the hand's corner is not it: a tool crosses the view at any angle.
+  double m0 = 0, mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
+  for (int r = 0; r < joined_.count; ++r) {
+    components_.ForEachRun(joined_.roots[r], [&](int x0, int x1, int y) {
+      if (y < tip.y - tine_axis_ || y > tip.y + tine_axis_) return;
+      const double dy = y - tip.y;
+      for (int x = std::max(x0, tip.x - tine_axis_); x <= std::min(x1, tip.x + tine_axis_); ++x) {
+        const double dx = x - tip.x;
+        m0 += 1;
+        mx += dx;
+        my += dy;
+        mxx += dx * dx;
+        myy += dy * dy;
+        mxy += dx * dy;
+      }
+    });
+  }
+  if (m0 < 2.0 * tine_axis_) return tip;  // too little blob near the tip to have an axis
+  mx /= m0;
+  my /= m0;
+  const double theta = 0.5 * std::atan2(2 * (mxy / m0 - mx * my), mxx / m0 - mx * mx - (myy / m0 - my * my));
+  double ax = std::cos(theta);
+  double ay = std::sin(theta);
+  const double along = -(mx * ax + my * ay);  // the tip's distance ahead of the centroid
+  if (along < 0) {
+    ax = -ax;
+    ay = -ay;
+  }
+  const double nx = -ay;
+  const double ny = ax;
+  // The walk starts on the axis level with the tip (a corner of a wide head is not on it).
+  const double ox = tip.x + mx + std::abs(along) * ax;
+  const double oy = tip.y + my + std::abs(along) * ay;
+
+  const int half = tine_half_;
+  const int64_t tip_reach = components_.Reach(tip.x, tip.y, origin());
+  int64_t best_reach = tip_reach;
+  Point best = tip;
+  int lo = -half;  // the span of the last step's tine runs, across the axis
+  int hi = half;
+  int first_span = 0;
+  double last_mid = 0;
+  bool found = false;
+  int misses = 0;
+  bool still[2 * kMaxTineHalf + 1];
+  for (int d = 1; d <= tine_px_; ++d) {
+    const double cx = ox + d * ax;
+    const double cy = oy + d * ay;
+    const auto at = [&](int o) {
+      return Point{static_cast<int>(std::lround(cx + o * nx)),
+                   static_cast<int>(std::lround(cy + o * ny))};
+    };
+    for (int o = -half; o <= half; ++o) {
+      const Point p = at(o);
+      still[o + half] =
+          p.x >= 0 && p.y >= 0 && p.x < width_ && p.y < height_ && TineStill(p.x, p.y);
+    }
+    int runs = 0;
+    int step_lo = half + 1;
+    int step_hi = -half - 1;
+    int64_t step_reach = -1;
+    Point step_best;
+    for (int o = -half; o <= half;) {
+      if (!still[o + half]) {
+        ++o;
+        continue;
+      }
+      int e = o;
+      while (e < half && still[e + 1 + half]) ++e;
+      // A tine: a narrow run with moving world on both sides, near last step's runs.
+      const bool tine = e - o + 1 <= tine_run_ && o > -half && e < half;
+      if (tine && e >= lo - 2 && o <= hi + 2) {
+        ++runs;
+        step_lo = std::min(step_lo, o);
+        step_hi = std::max(step_hi, e);
+        for (const int q : {o, e}) {
+          const Point p = at(q);
+          if (const int64_t r = components_.Reach(p.x, p.y, origin()); r > step_reach) {
+            step_reach = r;
+            step_best = p;
+          }
+        }
+      }
+      o = e + 1;
+    }
+    // Tines run parallel: the span keeps its centre and its width from step to step.
+    const double mid = (step_lo + step_hi) / 2.0;
+    const bool in_line = !found || (std::abs(mid - last_mid) <= kTineDrift &&
+                                    step_hi - step_lo >= first_span - 2 * kTineDrift);
+    if (runs < kMinTineRuns || !in_line) {
+      if (++misses > kTineMisses) break;  // a few steps of noise, or the tines' end
+      continue;
+    }
+    misses = 0;
+    lo = step_lo;
+    hi = step_hi;
+    if (!found) first_span = hi - lo;
+    found = true;
+    last_mid = mid;
+    if (step_reach > best_reach) {
+      best_reach = step_reach;
+      best = step_best;
+    }
+  }
+  if (!found) return tip;
+  // Reach is squared distance in quarter pixels from a corner, height from the bottom centre.
+  const double gain =
+      origin().entry == Entry::kBottom
+          ? static_cast<double>(tip.y - best.y)
+          : (std::sqrt(static_cast<double>(best_reach)) - std::sqrt(static_cast<double>(tip_reach))) / 2;
+  return gain >= tine_gain_ ? best : tip;
 }
 
 bool ToolTracker::OnFarBorder(Point tip) const {
@@ -374,6 +524,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   e.blob = params_.anchored ? components_.LargestAnchored(origin()) : largest;
   e.raw_tip =
       components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_, &joined_);
+  e.raw_tip = AlongTines(e.raw_tip);
 
   if (!moving) {
     e.reason = ToolReason::kStillBackground;

@@ -137,6 +137,65 @@ TEST(ToolTracker, FindsTheEndOfATineThatTheOpeningErases) {
   EXPECT_EQ(at_end_without, 0);
 }
 
+TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
+  // Three 4 px tines, 36 px long, that wobble a pixel across their length from frame to frame
+  // (the grip): each keeps a still core of 2 px, which the thin parts' k = 3 opening erases. The
+  // walk along the axis finds their ends; without it the tip stays at the head.
+  const testing::SceneSpec spec{.frames = 60};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  const cv::Point2d corner(spec.size.width + 10, spec.size.height + 10);
+  const cv::Point2d axis = (cv::Point2d(spec.tip) - corner) / cv::norm(cv::Point2d(spec.tip) - corner);
+  const cv::Point2d across(-axis.y, axis.x);
+  const cv::Point2d end = cv::Point2d(spec.tip) + 36 * axis;  // the middle tine's end
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const int wobble[] = {0, 1, 0, -1};
+    for (int t = -1; t <= 1; ++t) {
+      const cv::Point2d o = (7.0 * t + wobble[i % 4]) * across;
+      const cv::Point2d from = cv::Point2d(spec.tip) - 4 * axis + o;
+      cv::line(frames[i], cv::Point(from), cv::Point(end + o), cv::Scalar(235, 235, 235), 4);
+    }
+  }
+  ToolParams with;
+  with.min_edge_support = 0;  // the walk alone (the outline gates are tested above)
+  with.min_tip_persist = 0;
+  ToolParams without = with;
+  without.tine_px = 0;
+  const std::vector<ToolEstimate> walked = Track(frames, with);
+  const std::vector<ToolEstimate> plain = Track(frames, without);
+  const cv::Point at_end(end);
+  int near_end = 0;
+  int near_end_without = 0;
+  for (size_t i = 30; i < frames.size(); ++i) {
+    // Any of the three ends is the tool's end; they lie 7 px either side of the middle one.
+    near_end += walked[i].state == ToolState::kTracking && Distance(walked[i].tip, at_end) < 12;
+    near_end_without += plain[i].state == ToolState::kTracking && Distance(plain[i].tip, at_end) < 12;
+    // Elsewhere the walk stops on the tines (the outer ones 7 px, +1 of wobble, +2 of line, off
+    // the axis), or does not move the tip at all.
+    const cv::Point2d p(walked[i].raw_tip.x, walked[i].raw_tip.y);
+    const double t = std::clamp((p - cv::Point2d(spec.tip)).dot(axis), 0.0, 36.0);
+    const double off_tines = cv::norm(p - (cv::Point2d(spec.tip) + t * axis));
+    EXPECT_TRUE(walked[i].raw_tip == plain[i].raw_tip || off_tines < 12) << "frame " << i;
+  }
+  EXPECT_GE(near_end, 20) << "of 30 frames";
+  EXPECT_EQ(near_end_without, 0);
+}
+
+TEST(ToolTracker, TheTineWalkLeavesAToolWithoutTinesAlone) {
+  // The drawn spoon ends in a round bowl: nothing ahead of it is a tine, so the tip is the
+  // same with the walk as without, frame for frame.
+  const std::vector<cv::Mat> frames = testing::MakeScene({.frames = 60});
+  ToolParams without;
+  without.tine_px = 0;
+  const std::vector<ToolEstimate> walked = Track(frames);
+  const std::vector<ToolEstimate> plain = Track(frames, without);
+  int compared = 0;
+  for (size_t i = 10; i < frames.size(); ++i) {
+    EXPECT_EQ(walked[i].raw_tip, plain[i].raw_tip) << "frame " << i;
+    compared += plain[i].raw_tip.x >= 0;
+  }
+  EXPECT_GE(compared, 40);
+}
+
 TEST(ToolTracker, APlainRegionThatStaysStillForASecondDoesNotCarryTheTipAway) {
   // A plain grey region against the tool's end for 24 frames (a white plate under a slowly
   // drifting hand): after the window fills it is "stationary" for 15 frames. Without the
@@ -541,7 +600,9 @@ TEST(ToolTracker, RejectsParametersOutsideTheirRanges) {
       {ToolParams{.block = ToolParams::kMinBlock - 1}, ToolField::kBlock},
       {ToolParams{.min_moving_blocks = 1.5}, ToolField::kMinMovingBlocks},
       {ToolParams{.history = 0}, ToolField::kHistory},
-      {ToolParams{.hold_ms = -1}, ToolField::kHoldMs}};
+      {ToolParams{.hold_ms = -1}, ToolField::kHoldMs},
+      {ToolParams{.tine_px = ToolParams::kMaxTinePx + 1}, ToolField::kTinePx},
+      {ToolParams{.tine_h = 256}, ToolField::kTineH}};
   for (const auto& [bad, field] : cases) {
     EXPECT_EQ(CheckToolParams(bad), field) << FieldName(field);
     std::vector<std::byte> memory(ToolTracker::BytesNeeded(64, 48, ToolParams{}));

@@ -121,6 +121,11 @@ class Components {
     }
   }
 
+  // How far pixel (x, y) reaches from the origin; larger is farther. From a corner, the
+  // squared distance in quarter pixels; from the bottom centre, the height above the bottom
+  // row, ties to the pixel nearest the centre column.
+  int64_t Reach(int x, int y, ToolOrigin origin) const;
+
   int run_count() const { return run_count_; }
   int component_count() const { return component_count_; }
 
@@ -158,10 +163,6 @@ class Components {
   // Adds the run's two ends (those away from the image's left and right edges) to `e`.
   void CountEnds(const Run& run, ImageView luma, int min_step, const BitImage* outline,
                  EdgeSupport& e) const;
-  // How far pixel (x, y) reaches from the origin; larger is farther. From a corner, the
-  // squared distance in quarter pixels; from the bottom centre, the height above the bottom
-  // row, ties to the pixel nearest the centre column.
-  int64_t Reach(int x, int y, ToolOrigin origin) const;
   // Farthest pixel from the origin over the components named by roots[0..count), by Reach().
   Point FarthestOf(const int* roots, int count, ToolOrigin origin, int64_t* reach) const;
 

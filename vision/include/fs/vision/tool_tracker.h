@@ -77,6 +77,17 @@ struct ToolParams {
   // mask. Persistence is what keeps background specks out. thin_k = 0: off (the paper's mask).
   int thin_k = 3;
   int persist_frames = 4;  // 1..kMaxPersist
+  // Tines the wobble of the grip keeps out of the thin parts (a 1-2 px wobble of a 3-4 px tine
+  // leaves a core of a pixel or two, which the thin_k opening erases). From the tip, the tracker
+  // walks ahead along the tool's axis, one cross-section a pixel, while the cross-section holds at
+  // least two thin runs of pixels that stayed within tine_h of the mean on each of the last
+  // persist_frames frames, in line with the runs before (a fork's tines over a moving world); a
+  // plain region is all still across and ends the walk, and so does a lone run (a speck, the
+  // rim of a plain patch). The tip moves to the walked run end farthest from the hand if that is
+  // at least 8 px farther out. At most tine_px (0: off, ..kMaxTinePx). Chosen on scenegen's photo
+  // seeds 39-54 and clipgen's tuning seeds (docs/eval/scoring.md, "Stop 33").
+  int tine_px = 50;
+  int tine_h = 26;  // 0..255, looser than h: a tine's core mixes with the world behind it
   // Persistent edges (edges.h): pixels that are an edge (a step of edge_step), give or take a
   // pixel, on each of the last edge_frames frames are added to the opened mask. A steel tool
   // mirrors each new scene and fails |I - M| <= h, but its outline stays put. false: off.
@@ -129,6 +140,7 @@ struct ToolParams {
   static constexpr int kMaxMergeGapPx = 200;
   static constexpr int kMaxPersist = 8;
   static constexpr int kMaxTipRadiusPx = 200;
+  static constexpr int kMaxTinePx = 200;
 };
 
 // The ToolParams field CheckToolParams found outside what the kernels can run with.
@@ -157,6 +169,8 @@ enum class ToolField : uint8_t {
   kEdgeMaxFraction,
   kConfirmFrames,
   kMinTipPersist,
+  kTinePx,
+  kTineH,
 };
 
 // The field's name as in ToolParams ("n", "merge_gap_px"); "" for kNone.
@@ -248,6 +262,10 @@ class ToolTracker {
   // frames whose background moved.
   void AddPersistentEdges(ImageView luma, bool moving);
   bool OnFarBorder(Point tip) const;
+  // The tip moved out along the tines the mask lost (ToolParams::tine_px), or `tip` as it is.
+  Point AlongTines(Point tip) const;
+  // Pixel (x, y) within tine_h of the window's mean on each of the last persist_frames frames.
+  bool TineStill(int x, int y) const;
   // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
   // Sets e.tip_persist; false when too little of the tip's outline stayed put (min_tip_persist).
@@ -269,6 +287,13 @@ class ToolTracker {
   int merge_gap_ = 0;
   int merge_min_area_ = 0;
   int tip_radius_ = 0;
+  // AlongTines' lengths, scaled: the walk, the cross-section's half width, the widest run
+  // that is a tine, the reach of the axis fit and the least gain that moves the tip.
+  int tine_px_ = 0;
+  int tine_half_ = 0;
+  int tine_run_ = 0;
+  int tine_axis_ = 0;
+  int tine_gain_ = 0;
   int64_t max_edge_pixels_ = 0;
   Components::Joined joined_;  // the components the tip was found across
 
