@@ -114,9 +114,9 @@ constexpr Class kClasses[] = {
      4.9, 10.0, 0.985},
     {"spoon_far", "--type checker --tool spoon --distance far", kPaperFarMeanPx, 3.4, 7.1, 0.985},
     {"photo_spoon", "--type photo --tool spoon --distance near", kPaperNearMeanPx,
-     5.8, 12.0, 0.97},
+     5.9, 12.2, 0.97},
     {"fork_near", "--type checker --tool fork --distance near", kPaperNearMeanPx,
-     16.9, 37.6, 0.985},
+     16.5, 36.1, 0.985},
 };
 
 void PrintTo(const Class& c, std::ostream* os) { *os << c.name; }
