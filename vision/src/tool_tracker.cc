@@ -320,16 +320,20 @@ Point ToolTracker::AlongTines(Point tip) const {
   for (int r = 0; r < joined_.count; ++r) {
     components_.ForEachRun(joined_.roots[r], [&](int x0, int x1, int y) {
       if (y < tip.y - tine_axis_ || y > tip.y + tine_axis_) return;
-      const double dy = y - tip.y;
-      for (int x = std::max(x0, tip.x - tine_axis_); x <= std::min(x1, tip.x + tine_axis_); ++x) {
-        const double dx = x - tip.x;
-        m0 += 1;
-        mx += dx;
-        my += dy;
-        mxx += dx * dx;
-        myy += dy * dy;
-        mxy += dx * dy;
-      }
+      // The run's pixels a..b (relative to the tip) in closed form: a run is one row.
+      const int64_t a = std::max(x0, tip.x - tine_axis_) - tip.x;
+      const int64_t b = std::min(x1, tip.x + tine_axis_) - tip.x;
+      if (a > b) return;
+      const int64_t count = b - a + 1;
+      const int64_t sum = (a + b) * count / 2;
+      const int64_t sum_sq = (b * (b + 1) * (2 * b + 1) - (a - 1) * a * (2 * a - 1)) / 6;
+      const int64_t dy = y - tip.y;
+      m0 += static_cast<double>(count);
+      mx += static_cast<double>(sum);
+      my += static_cast<double>(dy * count);
+      mxx += static_cast<double>(sum_sq);
+      myy += static_cast<double>(dy * dy * count);
+      mxy += static_cast<double>(dy * sum);
     });
   }
   if (m0 < 2.0 * tine_axis_) return tip;  // too little blob near the tip to have an axis
@@ -524,7 +528,8 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   e.blob = params_.anchored ? components_.LargestAnchored(origin()) : largest;
   e.raw_tip =
       components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_, &joined_);
-  e.raw_tip = AlongTines(e.raw_tip);
+  // On a still frame everything is still across: the walk would stop at once.
+  if (moving) e.raw_tip = AlongTines(e.raw_tip);
 
   if (!moving) {
     e.reason = ToolReason::kStillBackground;
