@@ -6,7 +6,7 @@
  *
  * Counting: each translated block adds its instruction count to `total` inline (no call per
  * block or per instruction). Markers: `hint #(96 + b)` (an unallocated hint, a NOP on every
- * Armv8 CPU) switches the count to bucket b (0..15); bucket 0 is everything outside a marked
+ * Armv8 CPU) switches the count to bucket b (0..31); bucket 0 is everything outside a marked
  * region. A marker gets an execution callback that works out how many instructions ran up to it
  * (the inline add counted its whole block at the block's start) and charges them to the bucket
  * that was current. Exact for a single-threaded guest whose blocks run to their end (a fault in
@@ -27,7 +27,7 @@
 
 QEMU_PLUGIN_EXPORT int qemu_plugin_version = QEMU_PLUGIN_VERSION;
 
-enum { kBuckets = 16, kMarkerBase = 96 };
+enum { kBuckets = 32, kMarkerBase = 96 };
 /* HINT #imm: 0xd503201f | imm << 5 (HINT #0 is NOP). */
 #define MARKER_INSN(b) (0xd503201fu | ((uint32_t)(kMarkerBase + (b)) << 5))
 
@@ -38,16 +38,16 @@ static uint64_t bucket[kBuckets];
 static uint64_t marks[kBuckets];
 static char out_path[4096];
 
-/* udata: bucket in the low 4 bits, the number of instructions of the block from the marker to
+/* udata: bucket in the low 5 bits, the number of instructions of the block from the marker to
  * the block's end (the marker included) above them. */
 static void on_marker(unsigned int vcpu_index, void *udata)
 {
     (void)vcpu_index;
     const uintptr_t v = (uintptr_t)udata;
-    const uint64_t now = total - (uint64_t)(v >> 4);
+    const uint64_t now = total - (uint64_t)(v >> 5);
     bucket[current] += now - at_last_marker;
     at_last_marker = now;
-    current = (unsigned)(v & 15u);
+    current = (unsigned)(v & 31u);
     marks[current]++;
 }
 
@@ -61,10 +61,11 @@ static void on_translate(qemu_plugin_id_t id, struct qemu_plugin_tb *tb)
         if (qemu_plugin_insn_size(insn) != 4) continue;
         uint32_t word;
         memcpy(&word, qemu_plugin_insn_data(insn), sizeof word);
-        if ((word & ~(0xfu << 5)) != MARKER_INSN(0)) continue;
-        const uintptr_t b = (word >> 5) & 0xfu;
+        /* 96 is a multiple of 32: hint #96..#127 differ from #96 in the low 5 bits of imm. */
+        if ((word & ~(0x1fu << 5)) != MARKER_INSN(0)) continue;
+        const uintptr_t b = (word >> 5) & 0x1fu;
         qemu_plugin_register_vcpu_insn_exec_cb(insn, on_marker, QEMU_PLUGIN_CB_NO_REGS,
-                                               (void *)(b | (uintptr_t)(n - i) << 4));
+                                               (void *)(b | (uintptr_t)(n - i) << 5));
     }
 }
 
@@ -74,7 +75,7 @@ static void report(qemu_plugin_id_t id, void *p)
     (void)p;
     bucket[current] += total - at_last_marker;
     at_last_marker = total;
-    char text[2048];
+    char text[4096];
     int len = snprintf(text, sizeof text, "insn total %" PRIu64 "\n", total);
     for (unsigned b = 0; b < kBuckets && len > 0 && (size_t)len < sizeof text; b++) {
         if (bucket[b] == 0 && marks[b] == 0) continue;

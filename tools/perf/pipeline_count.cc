@@ -15,6 +15,12 @@
 //     components + tip, block motion test, colour target
 //   8 the libcamera module's RGB888 to I420 conversion (drivers/src/rgb_to_i420.h) of the same
 //     frame as packed BGR, which a camera without 4:2:0 costs before bucket 1 (not in 3-7)
+//   9-19 a second tool tracker fed the same frames, its stages marked from inside
+//     ToolTracker::Process by its stage probe (tool_tracker.h): exposure, mean window + mask,
+//     opening, thin parts, block motion, persistent edges, support map, components + tip, the
+//     outline gate, the tip-outline gate, the decision; together the tracker's part of bucket 1
+//   20 a second colour target fed the same frames as the analyzer calls it, with the held-red
+//     exclusion (bucket 7 has none); 9-20 give the same results as bucket 1 (checked)
 // Making the frames is outside every marker (bucket 0). Everything runs on one thread.
 //
 //   fs_pipeline_count --video CLIP [--repeat PASSES]
@@ -73,11 +79,48 @@ enum Bucket : int {
   kBlockMotion = 6,
   kTarget = 7,
   kRgbToI420 = 8,
-  kBuckets = 9,
+  kTrackExposure = 9,  // 9-19 in the order of ToolTracker::Stage
+  kTrackMeanMask,
+  kTrackOpening,
+  kTrackThinParts,
+  kTrackBlockMotion,
+  kTrackEdges,
+  kTrackSupport,
+  kTrackComponents,
+  kTrackOutline,
+  kTrackTipOutline,
+  kTrackDecision,
+  kHeldTarget = 20,
+  kBuckets = 21,  // at most 32 (insn_markers.h)
 };
 constexpr const char* kBucketNames[kBuckets] = {
-    "outside",        "vision_pipeline", "firmware_pipeline", "mean_window_mask", "opening_k11",
-    "components_tip", "block_motion",    "colour_target",     "rgb888_to_i420"};
+    "outside",           "vision_pipeline",     "firmware_pipeline",   "mean_window_mask",
+    "opening_k11",       "components_tip",      "block_motion",        "colour_target",
+    "rgb888_to_i420",    "tracker_exposure",    "tracker_mean_mask",   "tracker_opening",
+    "tracker_thin_parts", "tracker_block_motion", "tracker_edges",      "tracker_support_map",
+    "tracker_components", "tracker_outline_gate", "tracker_tip_outline", "tracker_decision",
+    "target_held_red"};
+
+// ToolTracker's stage probe: each stage's instructions into its bucket (9-19), the rest outside.
+void MarkTrackerStage(vision::ToolTracker::Stage stage) {
+  using S = vision::ToolTracker::Stage;
+  switch (stage) {  // FS_INSN_MARK takes a constant
+    case S::kExposure: FS_INSN_MARK(kTrackExposure); return;
+    case S::kMeanMask: FS_INSN_MARK(kTrackMeanMask); return;
+    case S::kOpening: FS_INSN_MARK(kTrackOpening); return;
+    case S::kThinParts: FS_INSN_MARK(kTrackThinParts); return;
+    case S::kBlockMotion: FS_INSN_MARK(kTrackBlockMotion); return;
+    case S::kEdges: FS_INSN_MARK(kTrackEdges); return;
+    case S::kSupport: FS_INSN_MARK(kTrackSupport); return;
+    case S::kComponents: FS_INSN_MARK(kTrackComponents); return;
+    case S::kOutline: FS_INSN_MARK(kTrackOutline); return;
+    case S::kTipOutline: FS_INSN_MARK(kTrackTipOutline); return;
+    case S::kDecision: FS_INSN_MARK(kTrackDecision); return;
+    case S::kDone: FS_INSN_MARK(kOutside); return;
+  }
+}
+static_assert(static_cast<int>(vision::ToolTracker::Stage::kDecision) ==
+              kTrackDecision - kTrackExposure);
 
 cv::Mat DecodeJpeg(const std::string& path) {
   std::FILE* file = std::fopen(path.c_str(), "rb");
@@ -218,6 +261,17 @@ int Run(int frames, const std::string& photo) {
   const vision::BitImage stationary{stage_memory.arena.Take<uint64_t>(plane).data(), kW, kH, words};
   const vision::BitImage opened{stage_memory.arena.Take<uint64_t>(plane).data(), kW, kH, words};
   if (stage_memory.arena.failed()) return 1;
+  // The analyzer's two parts again, the tracker's stages marked (9-20).
+  Memory probed_memory(vision::ToolTracker::BytesNeeded(kW, kH, params.tool) +
+                       vision::TargetFinder::BytesNeeded(kW, kH));
+  vision::ToolTracker probed_tool;
+  vision::TargetFinder probed_target;
+  if (probed_tool.Init(kW, kH, params.tool, probed_memory.arena) != vision::InitError::kNone ||
+      probed_target.Init(kW, kH, params.target, probed_memory.arena) != vision::InitError::kNone) {
+    std::fprintf(stderr, "fs_pipeline_count: cannot set up the probed tracker at %dx%d\n", kW, kH);
+    return 1;
+  }
+  probed_tool.set_stage_probe(MarkTrackerStage);
   const Hand hand = params.tool.hand;
   const int merge_gap = params.tool.merge_gap_px;  // 640 wide: no scaling
   const int merge_min_area = params.tool.merge_min_area;
@@ -259,6 +313,15 @@ int Run(int frames, const std::string& photo) {
       drivers::RgbToI420(bgr.data, static_cast<int>(bgr.step[0]), kW, kH, drivers::RgbOrder::kBgr,
                          y, kW, y + kW * kH, y + kW * kH * 5 / 4, kW / 2);
     });
+    const vision::ToolEstimate pe = probed_tool.Process(yuv.y, t_us);  // marks 9-19 itself
+    vision::TargetEstimate pt;
+    Stage<kHeldTarget>(spent, [&] { pt = probed_target.Process(yuv, probed_tool.Held(pe)); });
+    if (pe.tip.x != a.tool.tip.x || pe.tip.y != a.tool.tip.y || pe.reason != a.tool.reason ||
+        pt.area != a.target.area || pt.held_area != a.target.held_area) {
+      std::fprintf(stderr, "fs_pipeline_count: frame %d: the probed tracker and target differ "
+                   "from FrameAnalyzer::Process\n", f);
+      return 1;
+    }
 
     tracking += a.tool.state == vision::ToolState::kTracking;
     targets += a.target.found;
@@ -272,6 +335,11 @@ int Run(int frames, const std::string& photo) {
   std::printf("frames %d, %dx%d: tool tracked on %d, target on %d, cues %d, checksum %016llx\n",
               frames, kW, kH, tracking, targets, cues, static_cast<unsigned long long>(checksum));
   for (int b = 1; b < kBuckets; ++b) {
+    if (b >= kTrackExposure && b <= kTrackDecision) {
+      std::printf("bucket %d %s: marked inside ToolTracker::Process (no clock)\n", b,
+                  kBucketNames[b]);
+      continue;
+    }
     const double us = std::chrono::duration<double, std::micro>(spent[b]).count() / frames;
     std::printf("bucket %d %s: %.1f us/frame (wall clock; meaningless under emulation)\n", b,
                 kBucketNames[b], us);

@@ -62,19 +62,22 @@ if [ ! -f "$plugin" ] || [ "$here/insn_plugin.c" -nt "$plugin" ] || [ "$hdr" -nt
   cc -std=c11 -O2 -shared -fPIC -Wall -Wextra -Werror -I"$(dirname "$hdr")" \
     -o "$plugin" "$here/insn_plugin.c"
 fi
-# Bucket 1: the marker, the mov and 1000 x (subs, b.ne) = 2002 instructions.
+# Bucket 1: the marker, the mov and 1000 x (subs, b.ne) = 2002 instructions; bucket 31 (the
+# last marker, hint #127): the marker and a mov.
 cat > "$out/check.c" <<'EOF'
 int main(void) {
   __asm__ volatile("hint #97\n mov x0, #1000\n 1: subs x0, x0, #1\n b.ne 1b\n hint #96"
                    ::: "x0", "cc", "memory");
+  __asm__ volatile("hint #127\n mov x0, #1\n hint #96" ::: "x0", "memory");
   return 0;
 }
 EOF
 aarch64-linux-gnu-gcc -O2 -static -o "$out/check" "$out/check.c"
 qemu-aarch64 -plugin "$plugin,out=$out/check.txt" "$out/check"
-grep -qx 'insn bucket 1 2002 marks 1' "$out/check.txt" || {
+grep -qx 'insn bucket 1 2002 marks 1' "$out/check.txt" &&
+  grep -qx 'insn bucket 31 2 marks 1' "$out/check.txt" || {
   echo "insn-count: the plugin miscounts a known loop:" >&2; cat "$out/check.txt" >&2; exit 1; }
-step "plugin check passed (a 2002-instruction loop counted exactly)"
+step "plugin check passed (a 2002-instruction loop and the last bucket counted exactly)"
 
 # --- 3. N and 2N frames ----------------------------------------------------------------------------
 for frames in "$n" $((2 * n)); do
@@ -94,22 +97,24 @@ report=$out/insn-count.txt
   echo "Raspberry Pi 4 time they suggest: Cortex-A72 at $ghz GHz, IPC 1.0 to 1.5 assumed (an"
   echo "estimate, not a measurement; 33.3 ms is the frame period at 30 fps)"
   echo
-  printf '%-20s %14s %12s %12s %9s\n' stage insn/frame "ms IPC 1.0" "ms IPC 1.5" "%33ms@1.0"
+  printf '%-22s %14s %12s %12s %9s\n' stage insn/frame "ms IPC 1.0" "ms IPC 1.5" "%33ms@1.0"
   awk -v n="$n" -v ghz="$ghz" '
     function row(label, per) {
       ms = per / (ghz * 1e9) * 1e3
-      printf "%-20s %14.0f %12.2f %12.2f %8.1f%%\n", label, per, ms, ms / 1.5, ms / 33.333 * 100
+      printf "%-22s %14.0f %12.2f %12.2f %8.1f%%\n", label, per, ms, ms / 1.5, ms / 33.333 * 100
     }
     FNR == 1 { file++ }
     file == 1 && $1 == "bucket" { sub(":", "", $3); name[$2] = $3 }
     file >= 2 && $1 == "insn" && $2 == "bucket" { count[file, $3] = $4 }
     END {
-      for (k = 1; k <= 8; k++) {
+      for (k = 1; k <= 31; k++) {
         per[k] = (count[3, k] - count[2, k]) / n
         if (k in name) row(name[k], per[k])
         if (k >= 3 && k <= 7) stages += per[k]  # 8 (RGB888 to I420) is no pipeline stage
+        if (k >= 9 && k <= 20) tracker += per[k]
       }
       row("sum_of_stages_3-7", stages)
+      row("sum_of_9-20", tracker)  # the analyzer (bucket 1) but its glue
     }' "$out/run-$n.txt" "$out/count-$n.txt" "$out/count-$((2 * n)).txt"
 } | tee "$report"
 echo "insn-count: written to ${report#"$repo"/}"

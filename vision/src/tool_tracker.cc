@@ -352,28 +352,38 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
   // The previous frame's opened mask is the tool to measure the exposure change on; it was made
   // if and only if the window was already full (the window never empties but by Reset).
   const bool have_tool = window_.full();
+  Enter(Stage::kExposure);
   const ImageView in =
       params_.exposure ? exposure_.Apply(luma, window_, have_tool ? &opened_ : nullptr) : luma;
+  Enter(Stage::kMeanMask);
   window_.PushAndMask(in, params_.h, stationary_);
   e.total_blocks = BlockCount(width_, height_, block_);
   if (!window_.full()) {
     e.reason = ToolReason::kWarmingUp;
+    Enter(Stage::kDone);
     return e;
   }
+  Enter(Stage::kOpening);
   morphology_.Open(stationary_, opened_, params_.k);
+  Enter(Stage::kThinParts);
   AddThinParts();
+  Enter(Stage::kBlockMotion);
   e.moving_blocks = CountMovingBlocks(stationary_, block_);
   const bool moving = e.moving_blocks >= params_.min_moving_blocks * e.total_blocks;
+  Enter(Stage::kEdges);
   AddPersistentEdges(in, moving);
+  Enter(Stage::kSupport);
   if (params_.support) {
     if (moving) support_.Update(opened_);
     support_.Apply(opened_);
   }
+  Enter(Stage::kComponents);
   const Blob largest = components_.Largest(opened_);
   e.largest_area = largest.area;
   e.blob = params_.anchored ? components_.LargestAnchored(origin()) : largest;
   e.raw_tip =
       components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_, &joined_);
+  Enter(Stage::kDecision);
 
   if (!moving) {
     e.reason = ToolReason::kStillBackground;
@@ -383,9 +393,9 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.reason = ToolReason::kNoBlob;
   } else if (OnFarBorder(e.raw_tip)) {
     e.reason = ToolReason::kTipOnBorder;
-  } else if (!HasOutline(in, e)) {  // at the exposure edge_step was chosen at
-    e.reason = ToolReason::kWeakOutline;
-  } else if (!TipOutlineStill(e)) {
+  } else if (!Gate(Stage::kOutline, [&] { return HasOutline(in, e); })) {
+    e.reason = ToolReason::kWeakOutline;  // (on `in`: at the exposure edge_step was chosen at)
+  } else if (!Gate(Stage::kTipOutline, [&] { return TipOutlineStill(e); })) {
     e.reason = ToolReason::kLooseTip;
   } else {
     // A believable blob: it enters the history whether or not it is a jump, so that a tip that
@@ -430,6 +440,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.tip = held_tip_;
     e.confidence = held_now;
   }
+  Enter(Stage::kDone);
   return e;
 }
 

@@ -223,6 +223,26 @@ class ToolTracker {
   // Forgets the window, the history and the held tip (camera restarted, clip looped).
   void Reset();
 
+  // The stages of Process(), in the order it enters them, for a profiler: the probe, when set,
+  // is called as each stage begins and with kDone as Process() returns (tools/perf puts an
+  // instruction-counting marker in it). The default, nullptr, costs a test and a branch a stage.
+  enum class Stage : uint8_t {
+    kExposure,     // ExposureCompensator::Apply
+    kMeanMask,     // the mean window and stationary mask
+    kOpening,      // the opening
+    kThinParts,    // the persistent mask and its thin opening
+    kBlockMotion,  // the moving-tile count
+    kEdges,        // the persistent edges (edge_persist)
+    kSupport,      // the support map's update and mask
+    kComponents,   // labelling, the anchored blob, the tip across gaps
+    kOutline,      // the blob's and the tip's edge support (the outline gate)
+    kTipOutline,   // the tip's outline over the last frames (the loose-tip gate)
+    kDecision,     // the history, the held tip, the confidence
+    kDone,
+  };
+  using StageProbe = void (*)(Stage);
+  void set_stage_probe(StageProbe probe) { probe_ = probe; }
+
   // Intermediate images of the last Process(), for drawing and tests.
   const BitImage& stationary() const { return stationary_; }
   const BitImage& opened() const { return opened_; }
@@ -257,6 +277,17 @@ class ToolTracker {
   bool Confirmed(Point raw) const;
   // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
   float HeldConfidence(int64_t t_us) const;
+  void Enter(Stage stage) const {
+    if (probe_ != nullptr) probe_(stage);
+  }
+  // check() as stage `stage` of the probe; the decision's stage follows it.
+  template <class Check>
+  bool Gate(Stage stage, Check&& check) const {
+    Enter(stage);
+    const bool pass = check();
+    Enter(Stage::kDecision);
+    return pass;
+  }
 
   ToolParams params_;
   int width_ = 0;
@@ -302,6 +333,7 @@ class ToolTracker {
   float held_confidence_ = 0;
   bool have_held_ = false;
   int64_t last_t_us_ = -1;  // the last full-window frame's time (hold_still)
+  StageProbe probe_ = nullptr;
 };
 
 }  // namespace fs::vision
