@@ -8,10 +8,6 @@
 #include "bits.h"
 #include "fs/base/vector_clones.h"
 
-#if defined(__aarch64__)
-#include <arm_neon.h>
-#endif
-
 namespace fs::vision {
 namespace {
 
@@ -24,37 +20,6 @@ inline T Op(T a, T b) {
   } else {
     return a | b;
   }
-}
-
-// Two words, 128 pixels: GCC and Clang vector extensions, which compile to SSE2 (AVX in the
-// x86-64-v3 clone) and to NEON from this one source (on aarch64 the NEON type itself, so the one
-// intrinsic below takes it). Loads and stores go through memcpy, so rows need no alignment.
-#if defined(__aarch64__)
-using Pair = uint64x2_t;
-#else
-using Pair = uint64_t __attribute__((vector_size(16)));
-#endif
-
-inline Pair Splat(uint64_t w) { return Pair{w, w}; }
-inline Pair LoadPair(const uint64_t* p) {
-  Pair v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void StorePair(uint64_t* p, Pair v) { std::memcpy(p, &v, sizeof v); }
-// {a[1], b[0]}: for each lane of b, the word before it when a is the pair before b; for each lane
-// of a, the word after it.
-inline Pair WordBefore(Pair a, Pair b) { return __builtin_shufflevector(a, b, 1, 2); }
-
-// Each lane shifted left by kS pixels, the top kS bits of the word before it coming in at the
-// bottom. On aarch64 a shift-left-and-insert does the shift and the OR in one instruction.
-template <int kS>
-inline Pair ShiftIn(Pair before, Pair a) {
-#if defined(__aarch64__)
-  return vsliq_n_u64(vshrq_n_u64(before, 64 - kS), a, kS);
-#else
-  return (a << kS) | (before >> (64 - kS));
-#endif
 }
 
 // The row pass, streaming left to right with one pair of words in flight per step. Step s turns
@@ -104,7 +69,7 @@ size_t Morphology::BytesNeeded(int width, int height) {
   const size_t pair_words = 2 * static_cast<size_t>((BitImage::WordsPerRow(width) + 1) / 2);
   const size_t words = BitImage::WordsPerRow(width);
   const size_t rows = static_cast<size_t>(height);
-  return 2 * Arena::Need<uint64_t>(words * rows) +
+  return Arena::Need<uint64_t>(words * rows) +
          2 * Arena::Need<uint64_t>(pair_words * (rows + kMaxK)) + Arena::Need<uint64_t>(pair_words);
 }
 
@@ -118,7 +83,6 @@ InitError Morphology::Init(int width, int height, Arena& arena) {
   pair_words_ = 2 * ((words_ + 1) / 2);
   const size_t plane = static_cast<size_t>(words_) * height;
   const size_t padded = static_cast<size_t>(pair_words_) * (height + kMaxK);
-  between_ = arena.Take<uint64_t>(plane);
   opened_ = arena.Take<uint64_t>(plane);
   rows_ = arena.Take<uint64_t>(padded);
   prefix_ = arena.Take<uint64_t>(padded);
@@ -238,41 +202,165 @@ FS_VECTOR_CLONES void Morphology::SuffixAndCombine(const BitImage& out, int k) {
 
 template <bool kErode>
 FS_VECTOR_CLONES void Morphology::Apply3(const BitImage& in, const BitImage& out) {
-  // Rows: h(x) = op(in(x - 1), in(x), in(x + 1)); pixels outside the row are `fill` (the
-  // padding bits of the last word too). Then columns: out(y) = op(h(y - 1), h(y), h(y + 1)).
+  // Rows: h(x) = op(in(x - 1), in(x), in(x + 1)) into rows_, whole pairs a row; pixels outside
+  // the row (the padding bits of the last word too) are `fill`. Then columns: out(y) =
+  // op(h(y - 1), h(y), h(y + 1)), `fill` above and below. Each row is first copied between
+  // words of `fill`, so the words before and after each pair are plain unaligned loads and the
+  // loop has no branch (about 12 aarch64 instructions a word for both passes, 19 by single
+  // words).
   const uint64_t fill = kErode ? kOnes : 0;
   const uint64_t last_mask = LastWordMask(width_);
   const int n = words_;
-  uint64_t* __restrict h = between_.data();
-  const auto word_at = [&](const uint64_t* row, int w) {
-    if (w >= n) return fill;
-    return w == n - 1 ? (row[w] & last_mask) | (fill & ~last_mask) : row[w];
-  };
+  const int stride = pair_words_;
+  uint64_t* h = rows_.data();
+  uint64_t* fill_row = fill_row_.data();
+  for (int w = 0; w < pair_words_; ++w) fill_row[w] = fill;
+  // padded[1 + w] is word w of the row; padded[0] and the words from padded[1 + n] on are fill.
+  uint64_t padded[BitImage::WordsPerRow(kMaxWidth) + 4];
+  for (uint64_t& w : padded) w = fill;
   for (int y = 0; y < height_; ++y) {
     const uint64_t* src = in.Row(y);
-    uint64_t* dst = h + static_cast<ptrdiff_t>(y) * n;
-    uint64_t prev = fill;
-    uint64_t cur = word_at(src, 0);
-    for (int w = 0; w < n; ++w) {
-      const uint64_t next = word_at(src, w + 1);
-      const uint64_t left = (cur << 1) | (prev >> 63);
-      const uint64_t right = (cur >> 1) | (next << 63);
-      dst[w] = Op<kErode>(Op<kErode>(cur, left), right);
-      prev = cur;
-      cur = next;
+    // A copy by pairs (a memcpy of a run-time size is a call, checked under _FORTIFY_SOURCE).
+    int c = 0;
+    for (; c + 2 <= n - 1; c += 2) StorePair(padded + 1 + c, LoadPair(src + c));
+    if (c < n - 1) padded[1 + c] = src[c];
+    padded[n] = (src[n - 1] & last_mask) | (fill & ~last_mask);
+    uint64_t* dst = h + static_cast<ptrdiff_t>(y) * stride;
+    for (int w = 0; w < stride; w += 2) {
+      const Pair cur = LoadPair(padded + 1 + w);
+      const Pair left = ShiftIn<1>(LoadPair(padded + w), cur);  // in(x - 1) at x
+      const Pair right = (cur >> 1) | (LoadPair(padded + 2 + w) << 63);  // in(x + 1) at x
+      StorePair(dst + w, Op<kErode>(Op<kErode>(cur, left), right));
     }
   }
   for (int y = 0; y < height_; ++y) {
-    const uint64_t* mid = h + static_cast<ptrdiff_t>(y) * n;
-    const uint64_t* up = y > 0 ? mid - n : nullptr;
-    const uint64_t* down = y + 1 < height_ ? mid + n : nullptr;
+    const uint64_t* mid = h + static_cast<ptrdiff_t>(y) * stride;
+    const uint64_t* up = y > 0 ? mid - stride : fill_row;
+    const uint64_t* down = y + 1 < height_ ? mid + stride : fill_row;
     uint64_t* dst = out.Row(y);
-    for (int w = 0; w < n; ++w) {
-      const uint64_t a = up != nullptr ? up[w] : fill;
-      const uint64_t b = down != nullptr ? down[w] : fill;
-      dst[w] = Op<kErode>(Op<kErode>(a, mid[w]), b);
+    int w = 0;
+    for (; w + 2 <= n; w += 2) {
+      StorePair(dst + w, Op<kErode>(Op<kErode>(LoadPair(up + w), LoadPair(mid + w)),
+                                    LoadPair(down + w)));
     }
+    if (w < n) dst[w] = Op<kErode>(Op<kErode>(up[w], mid[w]), down[w]);
     dst[n - 1] &= last_mask;
+  }
+}
+
+namespace {
+
+// One row of a 3 x 3 operation: dst(x) = op(row(x - 1), row(x), row(x + 1)) for the pairs of
+// words of dst (`pairs` of them), where padded[1 + w] is word w of the row and the words around it
+// are the fill.
+template <bool kErode>
+inline void RowOp3(const uint64_t* padded, uint64_t* dst, int pairs) {
+  for (int w = 0; w < 2 * pairs; w += 2) {
+    const Pair cur = LoadPair(padded + 1 + w);
+    const Pair left = ShiftIn<1>(LoadPair(padded + w), cur);           // row(x - 1) at x
+    const Pair right = (cur >> 1) | (LoadPair(padded + 2 + w) << 63);  // row(x + 1) at x
+    StorePair(dst + w, Op<kErode>(Op<kErode>(cur, left), right));
+  }
+}
+
+}  // namespace
+
+template <int kCount>
+FS_VECTOR_CLONES void Morphology::OrOpen3OfAndOf(const uint64_t* const* planes,
+                                                  const BitImage& out) {
+  // Row by row, each stage two rows behind the one before it: the AND of the planes (a), the
+  // erosion's row pass (3 rows kept, in rows_), its column pass (e, one row behind), the
+  // dilation's row pass (3 rows kept, in prefix_), and its column pass ORed into `out` (two rows
+  // behind). Border rules as Apply3: outside the image the erosion's fill is ones and the
+  // dilation's zero, and the padding bits past the width are cleared after each column pass.
+  constexpr int kMaxWords = BitImage::WordsPerRow(kMaxWidth);
+  const uint64_t last_mask = LastWordMask(width_);
+  const int n = words_;
+  const int pairs = pair_words_ / 2;
+  const int stride = out.words_per_row;
+  const int height = height_;
+  // a and e between words of fill (ones before the erosion, zeros before the dilation).
+  uint64_t a[kMaxWords + 4];
+  uint64_t e[kMaxWords + 4];
+  uint64_t ones[kMaxWords + 2];
+  uint64_t zeros[kMaxWords + 2];
+  for (uint64_t& w : a) w = kOnes;
+  for (uint64_t& w : e) w = 0;
+  for (uint64_t& w : ones) w = kOnes;
+  for (uint64_t& w : zeros) w = 0;
+  // The row passes' last three rows, in turn in three slots each; rows off the image are fill.
+  uint64_t* const eroded_slot[3] = {rows_.data(), rows_.data() + pair_words_,
+                                    rows_.data() + 2 * pair_words_};
+  uint64_t* const dilated_slot[3] = {prefix_.data(), prefix_.data() + pair_words_,
+                                     prefix_.data() + 2 * pair_words_};
+  const uint64_t* eroded_up = ones;  // rows y - 2 and y - 1
+  const uint64_t* eroded_mid = ones;
+  const uint64_t* dilated_up = zeros;  // rows y - 3 and y - 2
+  const uint64_t* dilated_mid = zeros;
+  int eroded_next = 0;
+  int dilated_next = 0;
+  for (int y = 0; y < height + 2; ++y) {
+    const uint64_t* eroded_down = ones;  // row y
+    if (y < height) {
+      const ptrdiff_t row = static_cast<ptrdiff_t>(y) * stride;
+      int w = 0;
+      for (; w + 2 <= n; w += 2) {
+        Pair v = LoadPair(planes[0] + row + w);
+        for (int r = 1; r < kCount; ++r) v &= LoadPair(planes[r] + row + w);
+        StorePair(a + 1 + w, v);
+      }
+      if (w < n) {
+        uint64_t v = planes[0][row + w];
+        for (int r = 1; r < kCount; ++r) v &= planes[r][row + w];
+        a[1 + w] = v;
+      }
+      a[n] |= ~last_mask;  // the padding bits are fill
+      uint64_t* slot = eroded_slot[eroded_next];
+      eroded_next = eroded_next == 2 ? 0 : eroded_next + 1;
+      RowOp3<true>(a, slot, pairs);
+      eroded_down = slot;
+    }
+    const uint64_t* dilated_down = zeros;  // row y - 1
+    if (y >= 1 && y <= height) {  // e = the erosion of row y - 1
+      int w = 0;
+      for (; w + 2 <= n; w += 2) {
+        StorePair(e + 1 + w, LoadPair(eroded_up + w) & LoadPair(eroded_mid + w) &
+                                 LoadPair(eroded_down + w));
+      }
+      if (w < n) e[1 + w] = eroded_up[w] & eroded_mid[w] & eroded_down[w];
+      e[n] &= last_mask;
+      uint64_t* slot = dilated_slot[dilated_next];
+      dilated_next = dilated_next == 2 ? 0 : dilated_next + 1;
+      RowOp3<false>(e, slot, pairs);
+      dilated_down = slot;
+    }
+    if (y >= 2) {  // the dilation of row y - 2, ORed in
+      uint64_t* dst = out.words + static_cast<ptrdiff_t>(y - 2) * stride;
+      int w = 0;
+      for (; w + 2 <= n - 1; w += 2) {
+        StorePair(dst + w, LoadPair(dst + w) | LoadPair(dilated_up + w) |
+                               LoadPair(dilated_mid + w) | LoadPair(dilated_down + w));
+      }
+      for (; w < n - 1; ++w) dst[w] |= dilated_up[w] | dilated_mid[w] | dilated_down[w];
+      dst[n - 1] |= (dilated_up[n - 1] | dilated_mid[n - 1] | dilated_down[n - 1]) & last_mask;
+    }
+    eroded_up = eroded_mid;
+    eroded_mid = eroded_down;
+    dilated_up = dilated_mid;
+    dilated_mid = dilated_down;
+  }
+}
+
+void Morphology::OrOpen3OfAnd(const uint64_t* const* planes, int count, const BitImage& out) {
+  switch (count) {  // the count a constant in the loop: the planes' loads unrolled
+    case 1: OrOpen3OfAndOf<1>(planes, out); break;
+    case 2: OrOpen3OfAndOf<2>(planes, out); break;
+    case 3: OrOpen3OfAndOf<3>(planes, out); break;
+    case 4: OrOpen3OfAndOf<4>(planes, out); break;
+    case 5: OrOpen3OfAndOf<5>(planes, out); break;
+    case 6: OrOpen3OfAndOf<6>(planes, out); break;
+    case 7: OrOpen3OfAndOf<7>(planes, out); break;
+    default: OrOpen3OfAndOf<8>(planes, out); break;
   }
 }
 

@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 
+#include "bits.h"
 #include "fs/base/frame_size.h"
 
 namespace fs::vision {
@@ -210,18 +211,17 @@ void ToolTracker::AddThinParts() {
   recent_next_ = (recent_next_ + 1) % slots;
   if (recent_count_ < slots) ++recent_count_;
   const bool ready = recent_count_ == slots;
-  // One pass: keep this frame's mask in the ring and AND it with the other slots.
-  for (size_t i = 0; i < words; ++i) {
-    uint64_t still = stationary_.words[i];
-    recent_[now].words[i] = still;
-    for (int r = 0; r < slots; ++r) {
-      if (r != now) still &= recent_[r].words[i];
-    }
-    persistent_.words[i] = still;
-  }
+  std::copy_n(stationary_.words, words, recent_[now].words);  // this frame's mask into the ring
   if (!ready) return;
+  const uint64_t* planes[ToolParams::kMaxPersist];
+  for (int r = 0; r < slots; ++r) planes[r] = recent_[r].words;
+  if (params_.thin_k == 3) {  // the default: the AND, the opening and the OR in one pass
+    morphology_.OrOpen3OfAnd(planes, slots, opened_);
+    return;
+  }
+  AndPlanes(planes, slots, persistent_.words, words);
   morphology_.Open(persistent_, thin_, params_.thin_k);
-  for (size_t i = 0; i < words; ++i) opened_.words[i] |= thin_.words[i];
+  OrInto(opened_.words, thin_.words, words);
 }
 
 void ToolTracker::AddPersistentEdges(ImageView luma, bool moving) {

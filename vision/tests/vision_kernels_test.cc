@@ -244,6 +244,34 @@ TEST(Morphology, ErodeDilateOpenMatchOpenCvOnRandomMasksForEveryK) {
   }
 }
 
+TEST(Morphology, OrOpen3OfAndIsTheOpenedAndOfThePlanesOredIn) {
+  cv::RNG rng(14);
+  for (const cv::Size& size : kSizes) {
+    for (int count : {1, 2, 4, 5, 8}) {
+      Workspace ws(Morphology::BytesNeeded(size.width, size.height));
+      Morphology morph;
+      ASSERT_EQ(morph.Init(size.width, size.height, ws.arena), InitError::kNone);
+      std::vector<testing::OwnedBits> planes;
+      planes.reserve(static_cast<size_t>(count));  // their images point into their words
+      std::vector<const uint64_t*> words;
+      cv::Mat all = cv::Mat::ones(size, CV_8U);
+      for (int i = 0; i < count; ++i) {
+        const cv::Mat plane = RandomBinary(rng, size, 0.93);
+        all &= plane;
+        planes.push_back(Pack(plane));
+      }
+      for (const testing::OwnedBits& p : planes) words.push_back(p.image.words);
+      const cv::Mat before = RandomBinary(rng, size, 0.1);
+      testing::OwnedBits out = Pack(before);
+      morph.OrOpen3OfAnd(words.data(), count, out.image);
+      cv::Mat opened;
+      cv::morphologyEx(all, opened, cv::MORPH_OPEN, Square(3));
+      const cv::Mat expected = before | opened;
+      ASSERT_EQ(cv::countNonZero(Unpack(out.image) != expected), 0) << size << " count " << count;
+    }
+  }
+}
+
 TEST(Morphology, OpenMatchesOpenCvOnThresholdedRealPhotos) {
   for (const std::string& path : RealPhotoPaths()) {
     const cv::Mat gray = LoadRealGray(path);

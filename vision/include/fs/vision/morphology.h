@@ -32,6 +32,11 @@ class Morphology {
   void Dilate(const BitImage& in, const BitImage& out, int k);
   void Open(const BitImage& in, const BitImage& out, int k);
 
+  // out |= Open(planes[0] & ... & planes[count - 1], 3) in one streaming pass (the tracker's thin
+  // parts, count 1..8): the planes are images of this size with `out`'s row stride. The same
+  // bits as an AND into a scratch image, Open(scratch, thin, 3) and out |= thin.
+  void OrOpen3OfAnd(const uint64_t* const* planes, int count, const BitImage& out);
+
   static bool ValidK(int k) { return k >= 1 && k <= kMaxK && (k & 1) == 1; }
 
  private:
@@ -43,19 +48,22 @@ class Morphology {
   void RowsAndPrefix(const BitImage& in, int k);
   template <bool kErode>
   void SuffixAndCombine(const BitImage& out, int k);
-  // k = 3 in one pass each way with neighbour shifts (the tracker's thin-part opening).
+  // k = 3 in one pass each way with neighbour shifts, a pair of words a step, the row pass into
+  // rows_ (the tracker's thin-part opening).
   template <bool kErode>
   void Apply3(const BitImage& in, const BitImage& out);
+  template <int kCount>
+  void OrOpen3OfAndOf(const uint64_t* const* planes, const BitImage& out);
 
   int width_ = 0;
   int height_ = 0;
   int words_ = 0;
   int pair_words_ = 0;            // words_ rounded up to even: the planes' row stride
-  std::span<uint64_t> between_;   // the k = 3 row pass
   std::span<uint64_t> opened_;    // erosion result inside Open()
   std::span<uint64_t> rows_;      // row pass of the image padded with r border rows each side
+                                  // (k = 3: of the image, unpadded)
   std::span<uint64_t> prefix_;    // van Herk prefix runs over the same rows
-  std::span<uint64_t> fill_row_;  // what a prefix run restarts from
+  std::span<uint64_t> fill_row_;  // what a prefix run restarts from; k = 3: the rows off the image
 };
 
 }  // namespace fs::vision
