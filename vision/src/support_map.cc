@@ -1,6 +1,10 @@
 #include "fs/vision/support_map.h"
 
 #include <algorithm>
+#include <cstring>
+
+#include "bits.h"
+#include "fs/base/vector_clones.h"
 
 namespace fs::vision {
 
@@ -31,61 +35,70 @@ void SupportMap::Reset() {
 
 namespace {
 
-// Eight byte-wise pixel counts of a 64-pixel word (each byte 0..8), SWAR: the cells of a row
-// are its bytes, so one word gives eight cells' counts without a popcount per byte.
-inline uint64_t ByteCounts(uint64_t x) {
-  x = x - ((x >> 1) & 0x5555555555555555ull);
-  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-  return (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
-}
+// Cells per row at most, rounded up to whole pairs of words.
+constexpr int kMaxCellsX = (BitImage::WordsPerRow(kMaxWidth) + 1) / 2 * 16;
 
 }  // namespace
 
-void SupportMap::Update(const BitImage& mask) {
+FS_VECTOR_CLONES void SupportMap::Update(const BitImage& mask) {
   if (frames_ < kTauFrames) ++frames_;
   // A cumulative mean until kTauFrames, then the average: a step of (target - s) / frames_,
-  // by a multiply with the reciprocal (Q16) rather than a divide per cell.
-  const int64_t reciprocal = (int64_t{1} << 16) / frames_;
+  // by a multiply with the reciprocal (Q16) rather than a divide per cell. From the second frame
+  // on the reciprocal is at most 2^15, so the product fits 32 bits and the cell loop vectorises;
+  // on the first the step is the whole way, s = target.
+  const int32_t reciprocal = (int32_t{1} << 16) / frames_;
+  const int n = mask.words_per_row;
+  const int cells_x = cells_x_;  // locals: the stores could alias the members
+  // The cells' pixel counts of a cell row, cell c at byte c (a byte of a packed row is a cell's
+  // row); zeroed once so the compiler sees every byte written.
+  alignas(16) uint8_t counts[kMaxCellsX] = {};
   for (int cy = 0; cy < cells_y_; ++cy) {
     const int y0 = cy * kCell;
     const int y1 = std::min(height_, y0 + kCell);
-    uint16_t* row = support_.data() + static_cast<size_t>(cy) * cells_x_;
-    for (int word = 0; word < mask.words_per_row; ++word) {
-      uint64_t counts = 0;  // eight cells, at most 64 each: no carry between bytes
-      for (int y = y0; y < y1; ++y) counts += ByteCounts(mask.Row(y)[word]);
-      const int cells = std::min(8, cells_x_ - word * 8);
-      for (int b = 0; b < cells; ++b) {
-        const int covered = static_cast<int>((counts >> (b * 8)) & 0xff);
-        const int32_t target = covered >= kMinCellPixels ? kFull : 0;
-        uint16_t& s = row[word * 8 + b];
-        s = static_cast<uint16_t>(s + ((target - s) * reciprocal) / (int64_t{1} << 16));
-      }
+    int word = 0;
+    for (; word + 2 <= n; word += 2) {
+      Pair sum = Splat(0);  // at most 64 a byte: no carry between bytes
+      for (int y = y0; y < y1; ++y) sum += ByteCounts(LoadPair(mask.Row(y) + word));
+      std::memcpy(counts + 8 * word, &sum, sizeof sum);
+    }
+    if (word < n) {
+      uint64_t sum = 0;
+      for (int y = y0; y < y1; ++y) sum += ByteCounts(mask.Row(y)[word]);
+      std::memcpy(counts + 8 * word, &sum, sizeof sum);
+    }
+    uint16_t* __restrict row = support_.data() + static_cast<size_t>(cy) * cells_x;
+    if (frames_ == 1) {
+      for (int c = 0; c < cells_x; ++c) row[c] = counts[c] >= kMinCellPixels ? kFull : 0;
+      continue;
+    }
+    for (int c = 0; c < cells_x; ++c) {
+      const int32_t target = counts[c] >= kMinCellPixels ? kFull : 0;
+      const int32_t s = row[c];
+      row[c] = static_cast<uint16_t>(s + (target - s) * reciprocal / (int32_t{1} << 16));
     }
   }
 }
 
-void SupportMap::Apply(const BitImage& mask) const {
+FS_VECTOR_CLONES void SupportMap::Apply(const BitImage& mask) const {
   // Locals, not members: a store through the mask's uint64_t words may otherwise alias the
   // span's size and force reloads on every pixel word.
   const int n = mask.words_per_row;
   uint64_t* const words = mask.words;
   const uint16_t* const support = support_.data();
+  const int cells_x = cells_x_;
+  // Per cell row, a byte per cell: 0xff where supported; the bytes past the last cell are 0.
+  alignas(16) uint8_t keep_bytes[kMaxCellsX] = {};
   uint64_t keep[BitImage::WordsPerRow(kMaxWidth)];
   for (int cy = 0; cy < cells_y_; ++cy) {
-    const uint16_t* row = support + static_cast<size_t>(cy) * cells_x_;
-    for (int word = 0; word < n; ++word) {
-      uint64_t k = 0;
-      const int cells = std::min(8, cells_x_ - word * 8);
-      for (int b = 0; b < cells; ++b) {
-        const uint64_t on = row[word * 8 + b] >= kSupported ? 0xff : 0;
-        k |= on << (b * 8);
-      }
-      keep[word] = k;
-    }
+    const uint16_t* __restrict row = support + static_cast<size_t>(cy) * cells_x;
+    for (int c = 0; c < cells_x; ++c) keep_bytes[c] = row[c] >= kSupported ? 0xff : 0;
+    std::memcpy(keep, keep_bytes, sizeof(uint64_t) * static_cast<size_t>(n));
     const int y1 = std::min(height_, (cy + 1) * kCell);
     for (int y = cy * kCell; y < y1; ++y) {
       uint64_t* r = words + static_cast<ptrdiff_t>(y) * n;
-      for (int word = 0; word < n; ++word) r[word] &= keep[word];
+      int w = 0;
+      for (; w + 2 <= n; w += 2) StorePair(r + w, LoadPair(r + w) & LoadPair(keep + w));
+      if (w < n) r[w] &= keep[w];
     }
   }
 }
