@@ -1,6 +1,7 @@
 # fs::vision — pure, allocation-free image kernels. Depends on base and the C++ library only.
 fs_add_library(NAME vision SOURCES
   src/colour_learn.cc
+  src/colour_row.cc
   src/components.cc
   src/edges.cc
   src/exposure.cc

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "bits.h"
+#include "colour_row.h"
 #include "fs/base/frame_size.h"
 #include "fs/base/vector_clones.h"
 
@@ -81,6 +82,7 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, cons
   const int last_x = width_ - 1;  // locals: byte stores could alias members
   const int width_even = width_ & ~1;
   const bool paper = p.dominance == 0;
+  const ColourBounds bounds{p.y_min, y_span, p.u_min, u_span, p.v_min, v_span};
   Moments all;
   alignas(64) uint8_t luma[kMaxWidth / 2 + 64];
   for (int j = 0; j < chroma_height_; ++j) {
@@ -88,11 +90,15 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, cons
     const uint8_t* __restrict u = frame.u + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
     const uint8_t* __restrict v = frame.v + static_cast<ptrdiff_t>(j) * frame.chroma_stride;
     uint8_t* __restrict c = mask_.data() + static_cast<size_t>(j) * cw;
+    // Planar I420 with pieces: samples [0, done) in one vector pass (colour_row.h).
+    const int done = step == 1 && !paper
+                         ? ColourRowVector(y_row, u, v, width_even / 2, bounds, c, bits_.Row(j))
+                         : 0;
     // The luma of each 2x2 block is its top-left pixel (the last column repeats on odd widths).
-    for (int i = 0; i < width_even / 2; ++i) luma[i] = y_row[2 * i];
+    for (int i = done; i < width_even / 2; ++i) luma[i] = y_row[2 * i];
     if (width_even != width_) luma[cw - 1] = y_row[last_x];
     if (step == 1) {  // planar I420: the common case gets a loop the compiler can vectorise
-      for (int i = 0; i < cw; ++i) {
+      for (int i = done; i < cw; ++i) {
         c[i] = InRange(luma[i], p.y_min, y_span) & InRange(u[i], p.u_min, u_span) &
                InRange(v[i], p.v_min, v_span);
       }
@@ -113,7 +119,7 @@ FS_VECTOR_CLONES TargetEstimate TargetFinder::Process(const YuvView& frame, cons
       all.m10 += row_x;
       all.m01 += static_cast<int64_t>(row_count) * j;
     } else {
-      PackRow(c, cw, bits_.Row(j));
+      PackRow(c + done, cw - done, bits_.Row(j) + done / 64);
     }
   }
   TargetEstimate t;
