@@ -29,13 +29,6 @@ inline bool EdgeAt(ImageView luma, int x, int y, int step) {
 }
 
 // An edge within `slack` pixels of (x, y) (EdgeMask's bit dilated by a 2 * slack + 1 square).
-inline bool EdgeNear(ImageView luma, int x, int y, int step, int slack) {
-  for (int yy = std::max(0, y - slack); yy <= std::min(luma.height - 1, y + slack); ++yy) {
-    for (int xx = std::max(0, x - slack); xx <= std::min(luma.width - 1, x + slack); ++xx) {
-      if (EdgeAt(luma, xx, yy, step)) return true;
-    }
-  }
-  return false;
-}
+bool EdgeNear(ImageView luma, int x, int y, int step, int slack);
 
 }  // namespace fs::vision
