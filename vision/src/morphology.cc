@@ -90,25 +90,26 @@ InitError Morphology::Init(int width, int height, Arena& arena) {
   return arena.failed() ? InitError::kArenaTooSmall : InitError::kNone;
 }
 
-template <bool kErode, int kDoublings>
+template <bool kErode, int kDoublings, int kWords>
 FS_VECTOR_CLONES void Morphology::RowsAndPrefix(const BitImage& in, int k) {
   // Rows of the image padded with r rows of `fill` above and below (padded row i is image row
   // i - r). Each row goes through the row pass into rows_, and the van Herk / Gil-Werman prefix
   // runs down the columns (restarting every k padded rows) go into prefix_ in the same sweep.
   const uint64_t fill = kErode ? kOnes : 0;
   const uint64_t last_mask = LastWordMask(width_);
-  const int n = words_;
-  const int pairs = pair_words_ / 2;
+  const int n = kWords > 0 ? kWords : words_;  // a constant for the reference width
+  const int pairs = (n + 1) / 2;
+  const int stride = 2 * pairs;  // pair_words_
   const int r = k / 2;
   const int rem = k - (1 << kDoublings);
   const int padded = height_ + 2 * r;
   uint64_t* fill_row = fill_row_.data();
-  for (int w = 0; w < pair_words_; ++w) fill_row[w] = fill;
+  for (int w = 0; w < stride; ++w) fill_row[w] = fill;
   const Pair fill2 = Splat(fill);
   for (int i = 0, phase = 0; i < padded; ++i, phase = phase + 1 == k ? 0 : phase + 1) {
-    uint64_t* row = rows_.data() + static_cast<ptrdiff_t>(i) * pair_words_;
-    uint64_t* prefix = prefix_.data() + static_cast<ptrdiff_t>(i) * pair_words_;
-    const uint64_t* above = phase == 0 ? fill_row : prefix - pair_words_;
+    uint64_t* row = rows_.data() + static_cast<ptrdiff_t>(i) * stride;
+    uint64_t* prefix = prefix_.data() + static_cast<ptrdiff_t>(i) * stride;
+    const uint64_t* above = phase == 0 ? fill_row : prefix - stride;
     const int y = i - r;
     if (y < 0 || y >= height_) {
       for (int j = 0; j < pairs; ++j) {
@@ -170,11 +171,11 @@ inline void ColumnSweep(const uint64_t* rows, const uint64_t* prefix, int stride
 
 }  // namespace
 
-template <bool kErode>
+template <bool kErode, int kWords>
 FS_VECTOR_CLONES void Morphology::SuffixAndCombine(const BitImage& out, int k) {
   const uint64_t fill = kErode ? kOnes : 0;
-  const int n = words_;
-  const int stride = pair_words_;
+  const int n = kWords > 0 ? kWords : words_;
+  const int stride = 2 * ((n + 1) / 2);  // pair_words_
   const int padded = height_ + 2 * (k / 2);
   const uint64_t* rows = rows_.data();
   const uint64_t* prefix = prefix_.data() + static_cast<ptrdiff_t>(k - 1) * stride;
@@ -265,7 +266,7 @@ inline void RowOp3(const uint64_t* padded, uint64_t* dst, int pairs) {
 
 }  // namespace
 
-template <int kCount>
+template <int kCount, int kWords>
 FS_VECTOR_CLONES void Morphology::OrOpen3OfAndOf(const uint64_t* const* planes,
                                                   const BitImage& out) {
   // Row by row, each stage two rows behind the one before it: the AND of the planes (a), the
@@ -275,8 +276,8 @@ FS_VECTOR_CLONES void Morphology::OrOpen3OfAndOf(const uint64_t* const* planes,
   // dilation's zero, and the padding bits past the width are cleared after each column pass.
   constexpr int kMaxWords = BitImage::WordsPerRow(kMaxWidth);
   const uint64_t last_mask = LastWordMask(width_);
-  const int n = words_;
-  const int pairs = pair_words_ / 2;
+  const int n = kWords > 0 ? kWords : words_;
+  const int pairs = (n + 1) / 2;
   const int stride = out.words_per_row;
   const int height = height_;
   // a and e between words of fill (ones before the erosion, zeros before the dilation).
@@ -351,17 +352,48 @@ FS_VECTOR_CLONES void Morphology::OrOpen3OfAndOf(const uint64_t* const* planes,
   }
 }
 
-void Morphology::OrOpen3OfAnd(const uint64_t* const* planes, int count, const BitImage& out) {
+template <int kWords>
+void Morphology::OrOpen3OfAndFor(const uint64_t* const* planes, int count, const BitImage& out) {
   switch (count) {  // the count a constant in the loop: the planes' loads unrolled
-    case 1: OrOpen3OfAndOf<1>(planes, out); break;
-    case 2: OrOpen3OfAndOf<2>(planes, out); break;
-    case 3: OrOpen3OfAndOf<3>(planes, out); break;
-    case 4: OrOpen3OfAndOf<4>(planes, out); break;
-    case 5: OrOpen3OfAndOf<5>(planes, out); break;
-    case 6: OrOpen3OfAndOf<6>(planes, out); break;
-    case 7: OrOpen3OfAndOf<7>(planes, out); break;
-    default: OrOpen3OfAndOf<8>(planes, out); break;
+    case 1: OrOpen3OfAndOf<1, kWords>(planes, out); break;
+    case 2: OrOpen3OfAndOf<2, kWords>(planes, out); break;
+    case 3: OrOpen3OfAndOf<3, kWords>(planes, out); break;
+    case 4: OrOpen3OfAndOf<4, kWords>(planes, out); break;
+    case 5: OrOpen3OfAndOf<5, kWords>(planes, out); break;
+    case 6: OrOpen3OfAndOf<6, kWords>(planes, out); break;
+    case 7: OrOpen3OfAndOf<7, kWords>(planes, out); break;
+    default: OrOpen3OfAndOf<8, kWords>(planes, out); break;
   }
+}
+
+void Morphology::OrOpen3OfAnd(const uint64_t* const* planes, int count, const BitImage& out) {
+  // 640 pixels (the reference width) are 10 words: a copy whose loops unroll, about a third
+  // fewer instructions.
+  if (words_ == 10) {
+    OrOpen3OfAndFor<10>(planes, count, out);
+  } else {
+    OrOpen3OfAndFor<0>(planes, count, out);
+  }
+}
+
+template <bool kErode, int kWords>
+void Morphology::ApplyRowsAndColumns(const BitImage& in, const BitImage& out, int k) {
+  // The doubling steps of the row pass are shift immediates: one copy per count of them.
+  switch (std::bit_width(static_cast<unsigned>(k)) - 1) {
+    case 2:
+      RowsAndPrefix<kErode, 2, kWords>(in, k);
+      break;
+    case 3:
+      RowsAndPrefix<kErode, 3, kWords>(in, k);
+      break;
+    case 4:
+      RowsAndPrefix<kErode, 4, kWords>(in, k);
+      break;
+    default:
+      RowsAndPrefix<kErode, 5, kWords>(in, k);
+      break;
+  }
+  SuffixAndCombine<kErode, kWords>(out, k);
 }
 
 template <bool kErode>
@@ -378,22 +410,12 @@ void Morphology::Apply(const BitImage& in, const BitImage& out, int k) {
     Apply3<kErode>(in, out);
     return;
   }
-  // The doubling steps of the row pass are shift immediates: one copy per count of them.
-  switch (std::bit_width(static_cast<unsigned>(k)) - 1) {
-    case 2:
-      RowsAndPrefix<kErode, 2>(in, k);
-      break;
-    case 3:
-      RowsAndPrefix<kErode, 3>(in, k);
-      break;
-    case 4:
-      RowsAndPrefix<kErode, 4>(in, k);
-      break;
-    default:
-      RowsAndPrefix<kErode, 5>(in, k);
-      break;
+  // 640 pixels (the reference width, 10 words) get copies whose row loops unroll.
+  if (words_ == 10) {
+    ApplyRowsAndColumns<kErode, 10>(in, out, k);
+  } else {
+    ApplyRowsAndColumns<kErode, 0>(in, out, k);
   }
-  SuffixAndCombine<kErode>(out, k);
 }
 
 void Morphology::Erode(const BitImage& in, const BitImage& out, int k) { Apply<true>(in, out, k); }

@@ -44,16 +44,23 @@ class Morphology {
   void Apply(const BitImage& in, const BitImage& out, int k);
   // k >= 5: the row pass and the prefix runs down into rows_ and prefix_, then the suffix runs
   // up each column and the combination into `out`.
-  template <bool kErode, int kDoublings>
+  // kWords: the words of a row when known at compile time (0: words_), so that the row loops
+  // unroll for the reference width.
+  template <bool kErode, int kWords>
+  void ApplyRowsAndColumns(const BitImage& in, const BitImage& out, int k);
+  template <bool kErode, int kDoublings, int kWords>
   void RowsAndPrefix(const BitImage& in, int k);
-  template <bool kErode>
+  template <bool kErode, int kWords>
   void SuffixAndCombine(const BitImage& out, int k);
   // k = 3 in one pass each way with neighbour shifts, a pair of words a step, the row pass into
   // rows_ (the tracker's thin-part opening).
   template <bool kErode>
   void Apply3(const BitImage& in, const BitImage& out);
-  template <int kCount>
+  // kWords as above.
+  template <int kCount, int kWords>
   void OrOpen3OfAndOf(const uint64_t* const* planes, const BitImage& out);
+  template <int kWords>
+  void OrOpen3OfAndFor(const uint64_t* const* planes, int count, const BitImage& out);
 
   int width_ = 0;
   int height_ = 0;
