@@ -48,7 +48,7 @@ bool EdgeNear(ImageView luma, int x, int y, int step, int slack) {
   const int y1 = std::min(luma.height - 1, y + slack);
 #if defined(__aarch64__) || defined(__x86_64__)
   // Away from the left and right borders, each row's 2 * slack + 1 pixels in one 8-byte vector
-  // test (the pixel, its right neighbour, the one below), about a tenth of the per-pixel tests.
+  // test (the pixels, their right neighbours, the ones below) instead of a test per pixel.
   const int x0 = x - slack;
   if (slack <= 3 && x0 >= 0 && x0 + 9 <= luma.width && step >= 1 && step <= 255) {
     const int lanes = 2 * slack + 1;

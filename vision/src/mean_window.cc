@@ -243,8 +243,8 @@ namespace {
 // Tiles of a width that is a multiple of 8 start on byte boundaries of the packed rows. Then the
 // count goes per byte column: still pixels of each byte of a row (a NEON byte popcount, or SWAR
 // per-byte popcounts in 16-bit lanes elsewhere), accumulated down the band a pair of words at a
-// time, then summed per tile at the end of the band. About 2.5 aarch64 instructions a word
-// (13 by single words with SWAR).
+// time, then summed per tile at the end of the band. About 7 aarch64 instructions a word all
+// told on a 640x480 mask (14 by single words with SWAR).
 inline void StillOfWord(uint64_t even, uint64_t odd, uint16_t* count) {
   for (int b = 0; b < 8; ++b) {
     count[b] = static_cast<uint16_t>(((b & 1 ? odd : even) >> (16 * (b >> 1))) & 0xFFFF);

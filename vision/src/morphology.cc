@@ -207,8 +207,7 @@ FS_VECTOR_CLONES void Morphology::Apply3(const BitImage& in, const BitImage& out
   // the row (the padding bits of the last word too) are `fill`. Then columns: out(y) =
   // op(h(y - 1), h(y), h(y + 1)), `fill` above and below. Each row is first copied between
   // words of `fill`, so the words before and after each pair are plain unaligned loads and the
-  // loop has no branch (about 12 aarch64 instructions a word for both passes, 19 by single
-  // words).
+  // loop has no branch. (The tracker's thin parts take OrOpen3OfAnd below.)
   const uint64_t fill = kErode ? kOnes : 0;
   const uint64_t last_mask = LastWordMask(width_);
   const int n = words_;
@@ -367,8 +366,8 @@ void Morphology::OrOpen3OfAndFor(const uint64_t* const* planes, int count, const
 }
 
 void Morphology::OrOpen3OfAnd(const uint64_t* const* planes, int count, const BitImage& out) {
-  // 640 pixels (the reference width) are 10 words: a copy whose loops unroll, about a third
-  // fewer instructions.
+  // 640 pixels (the reference width) are 10 words: a copy whose loops unroll (on aarch64 the
+  // thin parts went from 196 k to 122 k instructions a frame with it).
   if (words_ == 10) {
     OrOpen3OfAndFor<10>(planes, count, out);
   } else {
