@@ -241,10 +241,12 @@ void MeanWindow::PushAndMask(ImageView frame, int h, const BitImage& out) {
 namespace {
 
 // Tiles of a width that is a multiple of 8 start on byte boundaries of the packed rows. Then the
-// count goes per byte column: still pixels of each byte of a row (a NEON byte popcount, or SWAR
-// per-byte popcounts in 16-bit lanes elsewhere), accumulated down the band a pair of words at a
-// time, then summed per tile at the end of the band. About 7 aarch64 instructions a word all
-// told on a 640x480 mask (14 by single words with SWAR).
+// count goes per byte column: still pixels of each byte of a row, accumulated down the band,
+// then summed per tile at the end of the band.
+#if defined(__aarch64__)
+// NEON: a byte popcount of a pair of words and two widening adds a row, down the band a pair of
+// words at a time. About 7 aarch64 instructions a word all told on a 640x480 mask (14 by single
+// words with SWAR, as below).
 inline void StillOfWord(uint64_t even, uint64_t odd, uint16_t* count) {
   for (int b = 0; b < 8; ++b) {
     count[b] = static_cast<uint16_t>(((b & 1 ? odd : even) >> (16 * (b >> 1))) & 0xFFFF);
@@ -263,7 +265,6 @@ FS_VECTOR_CLONES int CountMovingBlocksByteAligned(const BitImage& stationary, in
     const int y1 = std::min(y0 + block, stationary.height);
     int w = 0;
     for (; w + 2 <= words; w += 2) {
-#if defined(__aarch64__)
       uint16x8_t lo = vdupq_n_u16(0);
       uint16x8_t hi = lo;
       for (int y = y0; y < y1; ++y) {
@@ -273,17 +274,6 @@ FS_VECTOR_CLONES int CountMovingBlocksByteAligned(const BitImage& stationary, in
       }
       vst1q_u16(count + 8 * w, lo);
       vst1q_u16(count + 8 * w + 8, hi);
-#else
-      Pair even = Splat(0);  // 16-bit lanes: bytes 0, 2, 4, 6 of each word
-      Pair odd = Splat(0);   // bytes 1, 3, 5, 7
-      for (int y = y0; y < y1; ++y) {
-        const Pair x = ByteCounts(LoadPair(stationary.Row(y) + w));
-        even += x & kLanes;
-        odd += (x >> 8) & kLanes;
-      }
-      StillOfWord(even[0], odd[0], count + 8 * w);
-      StillOfWord(even[1], odd[1], count + 8 * w + 8);
-#endif
     }
     if (w < words) {  // an odd last word
       uint64_t even = 0;
@@ -305,6 +295,45 @@ FS_VECTOR_CLONES int CountMovingBlocksByteAligned(const BitImage& stationary, in
   }
   return moving;
 }
+#else
+// SWAR: per-byte popcounts of a word (8 lanes), accumulated down the band in 16-bit lanes a row
+// at a time (a loop over the words that vectorises, AVX2 in the x86-64-v3 copy), and summed per
+// tile at the end of the band. About 13 word operations per 64 pixels.
+FS_VECTOR_CLONES int CountMovingBlocksByteAligned(const BitImage& stationary, int block) {
+  const int words = stationary.words_per_row;
+  const int bytes_per_row = (stationary.width + 7) / 8;
+  const int bytes_per_tile = block / 8;
+  uint64_t even[kMaxWidth / 64 + 1];  // 16-bit lanes: still pixels of bytes 0, 2, 4, 6
+  uint64_t odd[kMaxWidth / 64 + 1];   // bytes 1, 3, 5, 7
+  int moving = 0;
+  for (int y0 = 0; y0 < stationary.height; y0 += block) {
+    const int y1 = std::min(y0 + block, stationary.height);
+    for (int w = 0; w < words; ++w) even[w] = odd[w] = 0;
+    for (int y = y0; y < y1; ++y) {
+      const uint64_t* row = stationary.Row(y);
+      for (int w = 0; w < words; ++w) {
+        uint64_t x = row[w];
+        x = x - ((x >> 1) & 0x5555555555555555ULL);
+        x = (x & 0x3333333333333333ULL) + ((x >> 2) & 0x3333333333333333ULL);
+        x = (x + (x >> 4)) & 0x0F0F0F0F0F0F0F0FULL;  // popcount of each byte
+        even[w] += x & 0x00FF00FF00FF00FFULL;
+        odd[w] += (x >> 8) & 0x00FF00FF00FF00FFULL;
+      }
+    }
+    for (int x0 = 0, byte = 0; x0 < stationary.width; x0 += block) {
+      const int x1 = std::min(x0 + block, stationary.width);
+      int still = 0;
+      for (int b = 0; b < bytes_per_tile && byte < bytes_per_row; ++b, ++byte) {
+        const uint64_t lanes = (byte & 1) ? odd[byte >> 3] : even[byte >> 3];
+        still += static_cast<int>((lanes >> (16 * ((byte & 7) >> 1))) & 0xFFFF);
+      }
+      const int pixels = (x1 - x0) * (y1 - y0);
+      if (2 * (pixels - still) > pixels) ++moving;
+    }
+  }
+  return moving;
+}
+#endif
 
 }  // namespace
 
