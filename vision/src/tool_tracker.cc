@@ -339,7 +339,10 @@ Point ToolTracker::AlongTines(Point tip) const {
   if (m0 < 2.0 * tine_axis_) return tip;  // too little blob near the tip to have an axis
   mx /= m0;
   my /= m0;
-  const double theta = 0.5 * std::atan2(2 * (mxy / m0 - mx * my), mxx / m0 - mx * mx - (myy / m0 - my * my));
+  const double cxx = mxx / m0 - mx * mx;  // the covariance of the pixels
+  const double cyy = myy / m0 - my * my;
+  const double cxy = mxy / m0 - mx * my;
+  const double theta = 0.5 * std::atan2(2 * cxy, cxx - cyy);
   double ax = std::cos(theta);
   double ay = std::sin(theta);
   const double along = -(mx * ax + my * ay);  // the tip's distance ahead of the centroid
@@ -425,10 +428,10 @@ Point ToolTracker::AlongTines(Point tip) const {
   }
   if (!found) return tip;
   // Reach is squared distance in quarter pixels from a corner, height from the bottom centre.
-  const double gain =
-      origin().entry == Entry::kBottom
-          ? static_cast<double>(tip.y - best.y)
-          : (std::sqrt(static_cast<double>(best_reach)) - std::sqrt(static_cast<double>(tip_reach))) / 2;
+  const double gain = origin().entry == Entry::kBottom
+                          ? static_cast<double>(tip.y - best.y)
+                          : (std::sqrt(static_cast<double>(best_reach)) -
+                             std::sqrt(static_cast<double>(tip_reach))) / 2;
   return gain >= tine_gain_ ? best : tip;
 }
 

@@ -144,7 +144,8 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
   const testing::SceneSpec spec{.frames = 60};
   std::vector<cv::Mat> frames = testing::MakeScene(spec);
   const cv::Point2d corner(spec.size.width + 10, spec.size.height + 10);
-  const cv::Point2d axis = (cv::Point2d(spec.tip) - corner) / cv::norm(cv::Point2d(spec.tip) - corner);
+  const cv::Point2d to_tip = cv::Point2d(spec.tip) - corner;
+  const cv::Point2d axis = to_tip / cv::norm(to_tip);
   const cv::Point2d across(-axis.y, axis.x);
   const cv::Point2d end = cv::Point2d(spec.tip) + 36 * axis;  // the middle tine's end
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -168,7 +169,8 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
   for (size_t i = 30; i < frames.size(); ++i) {
     // Any of the three ends is the tool's end; they lie 7 px either side of the middle one.
     near_end += walked[i].state == ToolState::kTracking && Distance(walked[i].tip, at_end) < 12;
-    near_end_without += plain[i].state == ToolState::kTracking && Distance(plain[i].tip, at_end) < 12;
+    near_end_without +=
+        plain[i].state == ToolState::kTracking && Distance(plain[i].tip, at_end) < 12;
     // Elsewhere the walk stops on the tines (the outer ones 7 px, +1 of wobble, +2 of line, off
     // the axis), or does not move the tip at all.
     const cv::Point2d p(walked[i].raw_tip.x, walked[i].raw_tip.y);
