@@ -267,6 +267,9 @@ class ToolTracker {
     return BackgroundMoved(e) ? &opened_ : nullptr;
   }
   const BitImage& persistent_edges() const { return edge_persistent_; }
+  // The luma pushed `age` frames ago (0: this one), as the mean window keeps it; age < frames().
+  ImageView Frame(int age) const { return window_.Frame(age); }
+  int frames() const { return window_.count(); }
   const Components& components() const { return components_; }
   const ToolParams& params() const { return params_; }
   const SupportMap& support() const { return support_; }
