@@ -55,8 +55,13 @@ Decision Pipeline::Process(const vision::YuvView& frame, int32_t index, int64_t 
   // The quadrant sums are a full pass over the target mask: only when contact may be near.
   vision::QuadrantSums q;
   const bool have_q = policy_->WantsQuadrants(a);
-  if (have_q) q = analyzer_.target().Quadrants(policy_->Reference(a));
-  const Decision d = policy_->Update(a, q, have_q, t_us);
+  // So is the world's shift around the target (the contact classifier's hand-moving rule).
+  vision::WorldShift world;
+  if (have_q) {
+    q = analyzer_.target().Quadrants(policy_->Reference(a));
+    world = analyzer_.WorldShiftAroundTarget(a);
+  }
+  const Decision d = policy_->Update(a, q, have_q, t_us, world);
   FillRecord(record, index, a, d);
   return d;
 }

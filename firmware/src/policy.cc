@@ -203,15 +203,14 @@ void Policy::TrackTip(const vision::FrameAnalysis& a) {
   }
   if (a.tool.state != vision::ToolState::kTracking) return;  // held: as sure as the tip it holds
   const double limit = kConfirmPx * scale_;
-  const bool near = last_seen_tip_.x >= 0 &&
-                    std::hypot(a.tool.tip.x - last_seen_tip_.x, a.tool.tip.y - last_seen_tip_.y) <=
-                        limit;
+  const bool near = last_seen_tip_.x >= 0 && std::hypot(a.tool.tip.x - last_seen_tip_.x,
+                                                        a.tool.tip.y - last_seen_tip_.y) <= limit;
   tip_run_ = near ? tip_run_ + 1 : 1;
   last_seen_tip_ = a.tool.tip;
 }
 
 Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
-                        bool have_quadrants, int64_t t_us) {
+                        bool have_quadrants, int64_t t_us, const vision::WorldShift& world) {
   Decision d;
   TrackTip(a);
   if (!ever_seen_ && seen_us_ == 0) seen_us_ = t_us;  // the alert clock starts with the run
@@ -232,7 +231,7 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
       imminent, visible, ref, q, a.target.x, a.target.y, a.target.area,
       a.tool.total_blocks > 0 ? static_cast<double>(a.tool.moving_blocks) / a.tool.total_blocks
                               : 0.0,
-      t_us);
+      t_us, world);
   d.contact = classifier_.in_contact() || motion != Motion::kNone;
   if (motion == Motion::kUnsure) {
     d.motion = motion;  // recorded; no sequence, and guidance resumes after the contact

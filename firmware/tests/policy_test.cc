@@ -70,7 +70,8 @@ TEST(Policy, InsideTheOnTargetRadiusSaysNothing) {
 TEST(Policy, ANewTipIsCuedOnlyAfterItWasSeenOnConfirmFramesInARow) {
   Policy policy({}, {}, Hand::kRight, 640, 480);  // confirm_frames = 3
   std::vector<Cue> cues;
-  for (int f = 0; f < 4; ++f) cues.push_back(Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue);
+  for (int f = 0; f < 4; ++f)
+    cues.push_back(Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).cue);
   EXPECT_EQ(cues, (std::vector<Cue>{Cue::kNone, Cue::kNone, Cue::kRight, Cue::kNone}));
 }
 
@@ -86,7 +87,8 @@ TEST(Policy, ATipSeenOnceAndThenHeldNeverCues) {
   // Confirmed first, then held: the held tip is as sure as the one it holds.
   Policy other({}, {}, Hand::kRight, 640, 480);
   cues = 0;
-  for (int f = 0; f < 3; ++f) cues += Step(other, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
+  for (int f = 0; f < 3; ++f)
+    cues += Step(other, Seen(300, 200, 500, 200), f * kFrameUs).cue != Cue::kNone;
   for (int f = 3; f < 60; ++f) cues += Step(other, held, f * kFrameUs).cue != Cue::kNone;
   EXPECT_GE(cues, 3);
 }
@@ -109,7 +111,8 @@ TEST(Policy, ADirectionThatOneFrameSaysIsNotCued) {
   EXPECT_EQ(Step(policy, Seen(300, 200, 500, 200), 4 * kFrameUs).cue, Cue::kNone);
   // Up on three frames in a row: now it is said.
   std::vector<Cue> cues;
-  for (int f = 5; f < 8; ++f) cues.push_back(Step(policy, Seen(300, 200, 300, 0), f * kFrameUs).cue);
+  for (int f = 5; f < 8; ++f)
+    cues.push_back(Step(policy, Seen(300, 200, 300, 0), f * kFrameUs).cue);
   EXPECT_EQ(cues, (std::vector<Cue>{Cue::kNone, Cue::kNone, Cue::kUp}));
 }
 
@@ -348,6 +351,67 @@ TEST(ContactClassifier, ATargetComingBackWithTheViewButStillAheadOfTheTipIsTheAp
   EXPECT_GT(f - 1, 12) << "the verdict comes once the target is behind the tip";
 }
 
+// A world shift measured around the target (vision/world_shift.h): the world moved (dx, dy).
+vision::WorldShift Shifted(double dx, double dy) {
+  vision::WorldShift w;
+  w.dx = dx;
+  w.dy = dy;
+  w.known = true;
+  return w;
+}
+
+// The hand travels up the image at 8 px a frame (the world flows down), reaches a ball 60 px
+// ahead of the tip and goes on for 12 frames; the ball's own motion on the table from the first
+// contact frame is (own_x, own_y) px a frame. Returns the verdict and the frame it came on.
+std::pair<Motion, int> HandGoesOn(const ContactParams& p, double own_x, double own_y,
+                                  bool shift_known = true) {
+  ContactClassifier c(p, Hand::kRight, 640, 480);
+  const vision::QuadrantSums q{10, 10, 10, 10};
+  const vision::Point tip{320, 300};
+  const vision::WorldShift flow = shift_known ? Shifted(0, 8) : vision::WorldShift{};
+  // The approach, seen from afar: the ball comes down the image with the world.
+  double x = 320, y = 300 - 60 - 8 * 10;
+  int f = 0;
+  for (; f < 10; ++f, y += 8) {
+    (void)c.Update(false, true, tip, q, x, y, 400, kHandMoving, f * kFrameUs, flow);
+  }
+  for (; f < 22; ++f) {
+    const bool pushed = f >= 10 + 7;  // the tool reaches it 7 frames on
+    x += pushed ? own_x : 0;
+    y += 8 + (pushed ? own_y : 0);
+    const Motion m = c.Update(true, true, tip, q, x, y, 3000, kHandMoving, f * kFrameUs, flow);
+    if (m != Motion::kNone) return {m, f};
+  }
+  return {Motion::kNone, f};
+}
+
+TEST(ContactClassifier, WhileTheHandGoesOnTheTargetsOwnMotionOnTheTableDecides) {
+  const ContactParams p;  // world_px 20
+  // Pushed ahead at the hand's speed: it stays put in the image, and only the world's shift
+  // shows that it moved. Before the world shift was used: nothing.
+  EXPECT_EQ(HandGoesOn(p, 0, -8).first, Motion::kBump);
+  // Knocked off to the right or the left while the hand goes on.
+  EXPECT_EQ(HandGoesOn(p, 6, -1).first, Motion::kRollRight);
+  EXPECT_EQ(HandGoesOn(p, -6, -1).first, Motion::kRollLeft);
+  // Left where it lay: the hand passes it. A miss, once all of it (31 px across) is behind the
+  // tip, not before.
+  const auto [m, f] = HandGoesOn(p, 0, 0);
+  EXPECT_EQ(m, Motion::kMiss);
+  EXPECT_GE(f, 10 + 11) << "the ball is 52 px ahead at frame 10 and comes 8 px a frame";
+}
+
+TEST(ContactClassifier, WithoutTheWorldsShiftTheHandMovingRuleReadsTheImageMotion) {
+  ContactParams off;
+  off.world_px = 0;
+  // The push that stays put in the image is no event to the image-motion rule ...
+  EXPECT_EQ(HandGoesOn(off, 0, -8).first, Motion::kNone);
+  // ... and neither when the world showed nothing (plain table), with the rule on.
+  EXPECT_EQ(HandGoesOn(ContactParams{}, 0, -8, false).first, Motion::kNone);
+  // A ball the hand passes is a miss either way.
+  EXPECT_EQ(HandGoesOn(off, 0, 0).first, Motion::kMiss);
+  EXPECT_EQ(HandGoesOn(ContactParams{}, 0, 0, false).first, Motion::kMiss);
+}
+
 TEST(ContactClassifier, IsUnsureWhenTwoClassesFitAlikeOrTheMotionRunsAcrossTheTool) {
   const vision::QuadrantSums q{10, 10, 10, 10};
   const vision::Point tip{320, 300};
@@ -407,6 +471,16 @@ TEST(ContactClassifier, ATargetThatLeavesWhileGrowingIsAMiss) {
   EXPECT_EQ(c.Update(true, true, {320, 300}, q, 320, 300, 3000, kStill, 0), Motion::kNone);
   EXPECT_EQ(c.Update(true, true, {320, 300}, q, 321, 301, 3400, kStill, kFrameUs), Motion::kNone);
   EXPECT_EQ(c.Update(false, false, {320, 300}, {}, -1, -1, 0, kStill, 2 * kFrameUs), Motion::kMiss);
+  // Beyond the contact radius from the tip (still within the contact's hold), the target that
+  // grew as it left was the hand turning: it passed nothing.
+  ContactClassifier far({}, Hand::kRight, 640, 480);
+  EXPECT_EQ(far.Update(true, true, {320, 300}, q, 320, 192, 3000, kStill, 0), Motion::kNone);
+  EXPECT_EQ(far.Update(true, true, {320, 300}, q, 320, 188, 3000, kStill, kFrameUs), Motion::kNone);
+  EXPECT_EQ(far.Update(true, true, {320, 300}, q, 321, 185, 3400, kStill, 2 * kFrameUs),
+            Motion::kNone);
+  EXPECT_TRUE(far.in_contact());
+  EXPECT_EQ(far.Update(false, false, {320, 300}, {}, -1, -1, 0, kStill, 3 * kFrameUs),
+            Motion::kNone);
 }
 
 TEST(ContactClassifier, KeepsTheLocationVectorOfTheQuadrants) {

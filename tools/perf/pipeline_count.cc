@@ -360,7 +360,7 @@ int Run(int frames, const std::string& photo) {
 enum ClipRow : int {
   kToolTracker,    // ToolTracker::Process: window, mask, opening, components, tip, gates
   kColourTarget,   // TargetFinder::Process, with the held-red exclusion as the analyzer asks it
-  kQuadrants,      // Policy::WantsQuadrants, TargetFinder::Quadrants when contact may be near
+  kQuadrants,      // Policy::WantsQuadrants; near contact, TargetFinder::Quadrants, the world shift
   kPolicy,         // Policy::Update
   kRecordFill,     // FrameRecord from the analysis and decision, as Pipeline::Process fills it
   kRingState,      // RingState::OnFrame and the record's cue/state
@@ -376,7 +376,7 @@ enum ClipRow : int {
 constexpr const char* kClipRowNames[kClipRows] = {
     "tool tracker (`ToolTracker::Process`)",
     "colour target (`TargetFinder::Process`)",
-    "quadrant sums (near contact only)",
+    "quadrant sums, world shift (near contact only)",
     "policy (`Policy::Update`)",
     "frame record",
     "ring state (`RingState::OnFrame`)",
@@ -547,9 +547,13 @@ int RunClip(const std::string& video, int repeat) {
       lap(kColourTarget);
       vision::QuadrantSums q;
       const bool have_q = policy->WantsQuadrants(a);
-      if (have_q) q = target.Quadrants(policy->Reference(a));
+      vision::WorldShift world;
+      if (have_q) {
+        q = target.Quadrants(policy->Reference(a));
+        world = vision::WorldShiftAroundTarget(tool, a);
+      }
       lap(kQuadrants);
-      const firmware::Decision d = policy->Update(a, q, have_q, t_us);
+      const firmware::Decision d = policy->Update(a, q, have_q, t_us, world);
       lap(kPolicy);
       firmware::FrameRecord& record = records[static_cast<size_t>(i)];
       firmware::FillRecord(record, i, a, d);

@@ -7,6 +7,7 @@
 #include "fs/vision/components.h"
 #include "fs/vision/image.h"
 #include "fs/vision/target.h"
+#include "fs/vision/world_shift.h"
 
 namespace fs::firmware {
 
@@ -33,6 +34,10 @@ struct ContactParams {
   double unsure_score = 0.4;    // best prototype score (a cosine, plus the area bonus)
   double unsure_margin = 0.05;  // best minus second best (both from clipgen tuning seeds)
   double unsure_along = 0.25;   // |cos| of the motion to the tool when the hand moved
+  // The target's own motion on the table over the window (its image motion less the world's
+  // shift around it) that makes a hand-moving window an event of the target's own; 0: off (the
+  // hand-moving rule then reads the image motion only, as before).
+  int world_px = 20;
 
   static constexpr int kMaxWindow = 16;
 };
@@ -45,10 +50,22 @@ struct ContactParams {
 // L saturates at +-1 once the target is off the tip, so the motion is read from c: over the last
 // window_frames pairs of frames, dc = c_now - c_then and s = A_now / A_then.
 // The rule (thresholds in ContactParams):
-//   0. |dc| >= move_px is an event (slower drift is the hand still approaching). If the hand
-//      moved during the window (the block test saw at least hand_moving of the background tiles
-//      move on some frame of it), the target's image motion is the hand's: the tool went past it
-//      (miss), unless it moved ahead of the tool, against the view (bump, pushed on the way).
+//   0. |dc| >= move_px is an event (slower drift is the hand still approaching), and so is the
+//      target's own motion on the table (0a) reaching move_px. If the hand moved during the
+//      window (the block test saw at least hand_moving of the background tiles move on some
+//      frame of it), the camera's motion is in dc:
+//      a. with the world's shift around the target known on every frame of the window
+//         (vision/world_shift.h; a frame the block test saw still counts as no shift), the
+//         target's own motion is w = dc - the world's shifts summed over the window. Under
+//         world_px, the target lay where it was and the hand went on: a miss once its centre is
+//         no longer ahead of the tip, else still the approach (no verdict). From world_px on, it
+//         moved on its own: rule 1's vote on w, "ahead" being the way the hand travelled as it
+//         came (the world's shift reversed, averaged over the frames before contact; the tool's
+//         direction if the hand did not move then). A tool that meets a ball pushes it along
+//         the hand's travel or off to a side; the tool pointing elsewhere does not change that;
+//      b. otherwise (some shift unknown: plain world, or world_px 0) the image motion is read as
+//         the hand's: the tool went past the target (miss), unless it moved ahead of the tool,
+//         against the view (bump, pushed on the way).
 //      On generated clips the split is wide: 0.38-0.73 at a miss, at most 0.06 at the others,
 //      where the hand stops at contact and only the target moves. A target that comes back
 //      with the view while its centre is still ahead of the tip (along the tool) has not been
@@ -81,8 +98,11 @@ class ContactClassifier {
   // One frame. `imminent`: the contact test passed. `visible`: the target was found.
   // `tip`: the reference point; `q`: quadrant sums around it (valid when visible).
   // `hand_motion`: the share of background tiles that moved this frame (the block test, 0..1).
+  // `world`: the world's shift around the target since the last frame (unknown when not
+  // measured).
   Motion Update(bool imminent, bool visible, vision::Point tip, const vision::QuadrantSums& q,
-                double cx, double cy, int area, double hand_motion, int64_t t_us);
+                double cx, double cy, int area, double hand_motion, int64_t t_us,
+                const vision::WorldShift& world = {});
   // Radius within which a started contact lasts (px, scaled): twice the contact radius.
   double hold_radius() const { return hold_radius_; }
 
@@ -99,18 +119,29 @@ class ContactClassifier {
     double lx = 0, ly = 0, cx = 0, cy = 0;
     int area = 0;
     double hand_motion = 0;
+    vision::WorldShift world;
   };
   size_t Last() const {
     return (next_ + ContactParams::kMaxWindow - 1) % ContactParams::kMaxWindow;
   }
-  // The vote of rule 1 on the last window; kNone when the target moved less than move_px.
+  // The vote on the last window; kNone when the target moved less than move_px.
   Motion Vote(vision::Point tip) const;
+  // Rule 1's vote on a unit motion (ux, uy): bump along (fx, fy), miss along (bx, by).
+  Motion Prototypes(double ux, double uy, double fx, double fy, double bx, double by,
+                    double shrink) const;
+  // Rule 0a: the target's own motion on the table over samples (then, now], or false when the
+  // world's shift is unknown on one of them.
+  bool OwnMotion(size_t then, size_t now, double& wx, double& wy) const;
 
   ContactParams params_;
   double corner_x_ = 0;  // the tool's origin (base/ring.h)
   double corner_y_ = 0;
   double move_px_ = 0;
+  double world_px_ = 0;
   double hold_radius_ = 0;
+  // The hand's travel before contact, px a frame (the world's shift reversed, averaged).
+  double approach_x_ = 0;
+  double approach_y_ = 0;
   bool in_contact_ = false;
   std::array<Sample, ContactParams::kMaxWindow> samples_{};
   size_t next_ = 0;

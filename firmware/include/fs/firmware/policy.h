@@ -105,9 +105,10 @@ class Policy {
          int height);
 
   // One frame. `q` is the quadrant sums around the tip (tool mode) or aim point (reach mode),
-  // valid when `have_quadrants`.
+  // valid when `have_quadrants`; `world`, the world's shift around the target since the last
+  // frame (measured when `have_quadrants`, else unknown), for the contact classifier.
   Decision Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
-                  bool have_quadrants, int64_t t_us);
+                  bool have_quadrants, int64_t t_us, const vision::WorldShift& world = {});
 
   // Whether this frame may be near contact, so the loop should compute the quadrant sums
   // around Reference() (a full pass over the target mask; skipped when the target is small).

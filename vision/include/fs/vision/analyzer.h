@@ -2,6 +2,7 @@
 // Not thread-safe; the loop thread owns it. Process() never allocates.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 
@@ -9,6 +10,7 @@
 #include "fs/vision/status.h"
 #include "fs/vision/target.h"
 #include "fs/vision/tool_tracker.h"
+#include "fs/vision/world_shift.h"
 
 namespace fs::vision {
 
@@ -42,6 +44,9 @@ class FrameAnalyzer {
     return a;
   }
 
+  // WorldShiftAroundTarget(tool(), a), below.
+  WorldShift WorldShiftAroundTarget(const FrameAnalysis& a) const;
+
   void Reset() {
     tool_.Reset();
     target_.Reset();
@@ -55,5 +60,27 @@ class FrameAnalyzer {
   ToolTracker tool_;
   TargetFinder target_;
 };
+
+// The world's shift around the target since the last frame (world_shift.h), leaving out the
+// target and, when the background moved, what stayed put in the image (the tool, the fingers).
+// Unknown without a target or two frames. About 0.3 M sample differences: the caller asks only
+// near contact.
+inline WorldShift WorldShiftAroundTarget(const ToolTracker& tool, const FrameAnalysis& a) {
+  if (!a.target.found || tool.frames() < 2) return {};
+  const ImageView now = tool.Frame(0);
+  const double scale = now.width / 640.0;
+  WorldShiftParams params;
+  params.outer_px = static_cast<int>(params.outer_px * scale + 0.5);
+  params.max_px = static_cast<int>(params.max_px * scale + 0.5);
+  // The target's radius from its area, and a margin for its shadow and blur.
+  const int inner = static_cast<int>(1.5 * std::sqrt(a.target.area / 3.14159) + 4 * scale);
+  return MeasureWorldShift(
+      tool.Frame(1), now, BackgroundMoved(a.tool) ? &tool.stationary() : nullptr,
+      {static_cast<int>(a.target.x), static_cast<int>(a.target.y)}, inner, params);
+}
+
+inline WorldShift FrameAnalyzer::WorldShiftAroundTarget(const FrameAnalysis& a) const {
+  return vision::WorldShiftAroundTarget(tool_, a);
+}
 
 }  // namespace fs::vision
