@@ -45,8 +45,9 @@ ContactClassifier::ContactClassifier(const ContactParams& params, ToolOrigin ori
 namespace {
 // The hand's travel before contact is known once it averages this much a frame (px).
 constexpr double kMinApproachPx = 0.5;
-// The weight of each frame in that average: about the last 5 frames.
-constexpr double kApproachWeight = 0.2;
+// The weight of each measured frame in that average (one in Policy::kApproachEvery is): about
+// the last two, 8 frames.
+constexpr double kApproachWeight = 0.5;
 }  // namespace
 
 bool ContactClassifier::OwnMotion(size_t then, size_t now, double& wx, double& wy) const {

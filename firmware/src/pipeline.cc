@@ -59,7 +59,7 @@ Decision Pipeline::Process(const vision::YuvView& frame, int32_t index, int64_t 
   vision::WorldShift world;
   if (have_q) {
     q = analyzer_.target().Quadrants(policy_->Reference(a));
-    world = analyzer_.WorldShiftAroundTarget(a);
+    if (policy_->WantsWorldShift(a)) world = analyzer_.WorldShiftAroundTarget(a);
   }
   const Decision d = policy_->Update(a, q, have_q, t_us, world);
   FillRecord(record, index, a, d);

@@ -153,6 +153,15 @@ bool Policy::WantsQuadrants(const vision::FrameAnalysis& a) const {
          a.target.area >= contact_.area * scale_ * scale_ / 2;
 }
 
+bool Policy::WantsWorldShift(const vision::FrameAnalysis& a) const {
+  if (contact_.world_px <= 0 || !WantsQuadrants(a)) return false;
+  if (classifier_.in_contact()) return true;  // every frame of a contact's window
+  const vision::Point ref = Reference(a);
+  // Before a contact only the hand's travel is wanted: one frame in kApproachEvery does.
+  return frames_ % kApproachEvery == 0 &&
+         std::hypot(a.target.x - ref.x, a.target.y - ref.y) <= classifier_.hold_radius();
+}
+
 Pattern Policy::Corrective(Motion motion) const {
   const uint32_t on = static_cast<uint32_t>(g_.pulse_ms) * 1000;
   const uint32_t gap = static_cast<uint32_t>(g_.gap_ms) * 1000;
@@ -212,6 +221,7 @@ void Policy::TrackTip(const vision::FrameAnalysis& a) {
 Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSums& q,
                         bool have_quadrants, int64_t t_us, const vision::WorldShift& world) {
   Decision d;
+  ++frames_;
   TrackTip(a);
   if (!ever_seen_ && seen_us_ == 0) seen_us_ = t_us;  // the alert clock starts with the run
   const vision::Point ref = Reference(a);

@@ -550,7 +550,7 @@ int RunClip(const std::string& video, int repeat) {
       vision::WorldShift world;
       if (have_q) {
         q = target.Quadrants(policy->Reference(a));
-        world = vision::WorldShiftAroundTarget(tool, a);
+        if (policy->WantsWorldShift(a)) world = vision::WorldShiftAroundTarget(tool, a);
       }
       lap(kQuadrants);
       const firmware::Decision d = policy->Update(a, q, have_q, t_us, world);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
@@ -13,19 +14,23 @@ namespace {
 // more sparsely rather than more densely.
 constexpr int kMaxSamples = 4096;
 constexpr int kMaxSearch = 24;  // the coarse grid is (kMaxSearch + 1)^2 offsets at most
+// The coarse search reads every kCoarseStride-th sample: a few hundred find the valley, and the
+// fine search reads them all.
+constexpr int kCoarseStride = 4;
 constexpr int kCoarse = kMaxSearch + 1;
 
+// A sample: its place in `now` (y * stride + x) and its grey level in `then`.
 struct Sample {
-  int16_t x, y;
-  uint8_t v;
+  int32_t at;
+  int32_t v;
 };
 
 // Sum of |now(p + d) - then(p)| over every `stride`-th sample.
 uint32_t Sad(ImageView now, const Sample* s, int n, int stride, int dx, int dy) {
+  const uint8_t* base = now.data + static_cast<ptrdiff_t>(dy) * now.stride + dx;
   uint32_t sum = 0;
   for (int i = 0; i < n; i += stride) {
-    const int v = now.Row(s[i].y + dy)[s[i].x + dx];
-    sum += static_cast<uint32_t>(std::abs(v - s[i].v));
+    sum += static_cast<uint32_t>(std::abs(base[s[i].at] - s[i].v));
   }
   return sum;
 }
@@ -67,13 +72,13 @@ WorldShift MeasureWorldShift(ImageView then, ImageView now, const BitImage* skip
       if (skip != nullptr && skip->Get(x, y)) continue;
       const int g = std::abs(row[x + 1] - row[x]) + std::abs(below[x] - row[x]);
       if (g < params.min_gradient) continue;
-      samples[n++] = {static_cast<int16_t>(x), static_cast<int16_t>(y), row[x]};
+      samples[n++] = {y * now.stride + x, row[x]};
     }
   }
   out.samples = n;
   if (n < params.min_samples) return out;
 
-  // Coarse: every other sample at every other offset.
+  // Coarse: every kCoarseStride-th sample at every other offset.
   std::array<uint32_t, kCoarse * kCoarse> coarse;
   const int cells = max + 1;  // offsets -max, -max + 2, ..., up to max
   int best = 0;
@@ -81,7 +86,7 @@ WorldShift MeasureWorldShift(ImageView then, ImageView now, const BitImage* skip
     for (int i = 0; i < cells; ++i) {
       const int k = j * cells + i;
       const int dx = std::min(-max + 2 * i, max), dy = std::min(-max + 2 * j, max);
-      coarse[k] = Sad(now, samples.data(), n, 2, dx, dy);
+      coarse[k] = Sad(now, samples.data(), n, kCoarseStride, dx, dy);
       if (coarse[k] < coarse[best]) best = k;
     }
   }

@@ -32,7 +32,7 @@ TEST(WorldShift, FindsAKnownShiftOfARealPhotoAsWellAsOpenCvsPhaseCorrelation) {
   const std::vector<std::string> photos = RealPhotoPaths();
   ASSERT_FALSE(photos.empty());
   const double shifts[][2] = {{0, 0},     {3.25, -1.5},  {-7.5, 4.75}, {11, 0.5},
-                              {-0.4, 17}, {21.3, -20.6}, {-14.2, -9.8}};
+                              {-0.4, 17}, {18.3, -17.6}, {-14.2, -9.8}};
   int compared = 0;
   double ours = 0, theirs = 0;  // summed errors (px)
   for (size_t p = 0; p < photos.size() && p < 4; ++p) {
@@ -144,9 +144,9 @@ TEST(WorldShift, AFewTexturedPixelsAreNotEnough) {
 
 TEST(WorldShift, AShiftBeyondTheSearchIsUnknownNotShortened) {
   const cv::Mat then = LoadRealGray(RealPhotoPaths().front(), {640, 480});
-  const cv::Mat now = Moved(then, 25.5, -3);  // just past the 24 px searched
+  const cv::Mat now = Moved(then, 21.5, -3);  // just past the 20 px searched
   WorldShiftParams params;
-  params.max_px = 24;
+  params.max_px = 20;
   const WorldShift w = MeasureWorldShift(View(then), View(now), nullptr, kCentre, 20, params);
   EXPECT_FALSE(w.known) << w.dx << "," << w.dy;
 }

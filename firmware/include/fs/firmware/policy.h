@@ -113,6 +113,12 @@ class Policy {
   // Whether this frame may be near contact, so the loop should compute the quadrant sums
   // around Reference() (a full pass over the target mask; skipped when the target is small).
   bool WantsQuadrants(const vision::FrameAnalysis& a) const;
+  // Whether the contact classifier uses the world's shift around the target this frame
+  // (vision::WorldShiftAroundTarget, ~0.3 M sample differences): as for the quadrants, then
+  // every frame of a contact and, before one, every kApproachEvery-th frame with the target
+  // within twice the contact radius of the tip (the hand's travel as it comes).
+  bool WantsWorldShift(const vision::FrameAnalysis& a) const;
+  static constexpr int kApproachEvery = 8;
   // The point the error is measured from this frame (tip or aim point), {-1,-1} if none.
   vision::Point Reference(const vision::FrameAnalysis& a) const;
   Cue last_direction() const { return last_direction_; }
@@ -131,6 +137,7 @@ class Policy {
 
   GuidanceParams g_;
   ContactClassifier classifier_;
+  uint32_t frames_ = 0;  // Update() calls, for WantsWorldShift's turn
   ContactParams contact_;
   double scale_ = 1.0;
   int width_ = kReferenceWidthPx;

@@ -6,7 +6,7 @@
 // the older frame is at q + (dx, dy) in the newer one. Measured by block matching (least sum of
 // absolute differences) over sample points in a square around the target, leaving out a disc
 // on the target itself (it moves on its own) and the pixels `skip` marks (the tool and fingers,
-// which ride with the camera). First every other sample at every other offset, then all samples
+// which ride with the camera). First every fourth sample at every other offset, then all samples
 // around the best one, then a parabola through the neighbours for the fraction of a pixel.
 //
 // Plain world shows no motion, so it is no evidence: without enough texture, or when the best
@@ -22,7 +22,7 @@ namespace fs::vision {
 
 struct WorldShiftParams {
   int outer_px = 64;     // half side of the square sampled around the centre (px, scaled by caller)
-  int max_px = 24;       // largest shift searched, each axis (px)
+  int max_px = 20;       // largest shift searched, each axis (px)
   int min_samples = 48;  // textured samples needed for an answer
   int min_gradient = 6;  // |dx| + |dy| of a sample's grey level that counts as texture
   // The best match must beat the best one at least 3 px from it by this factor (SAD ratio).
