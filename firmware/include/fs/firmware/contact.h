@@ -56,13 +56,17 @@ struct ContactParams {
 //      frame of it), the camera's motion is in dc:
 //      a. with the world's shift around the target known on every frame of the window
 //         (vision/world_shift.h; a frame the block test saw still counts as no shift), the
-//         target's own motion is w = dc - the world's shifts summed over the window. Under
-//         world_px, the target lay where it was and the hand went on: a miss once its centre is
-//         no longer ahead of the tip, else still the approach (no verdict). From world_px on, it
-//         moved on its own: rule 1's vote on w, "ahead" being the way the hand travelled as it
-//         came (the world's shift reversed, averaged over the frames before contact; the tool's
-//         direction if the hand did not move then). A tool that meets a ball pushes it along
-//         the hand's travel or off to a side; the tool pointing elsewhere does not change that;
+//         target's own motion is w = dc - the world's shifts summed over the window. (A world
+//         drift of half of world_px or more in the window counts as the hand moving here, even
+//         with few tiles moving: a slow drift moves too few of them.) From world_px on, it moved
+//         on its own: rule 1's vote on w, "ahead" being the way the hand travelled as it came
+//         (the world's shift reversed, averaged over the frames before contact; the tool's
+//         direction if the hand did not move then), and "behind" its opposite. A tool that
+//         meets a ball pushes it along the hand's travel or off to a side; the tool pointing
+//         elsewhere does not change that. Under world_px, the target lay where it was and the
+//         hand went on: a miss once all of it is behind the tip (its centre past the tip, along
+//         the hand's travel, by its radius from its area: a ball knocked aside falls behind the
+//         tip too, but moves on its own meanwhile), else still the approach (no verdict);
 //      b. otherwise (some shift unknown: plain world, or world_px 0) the image motion is read as
 //         the hand's: the tool went past the target (miss), unless it moved ahead of the tool,
 //         against the view (bump, pushed on the way).
@@ -79,8 +83,8 @@ struct ContactParams {
 //        bump        the tool's pointing direction (hand corner to tip): pushed ahead.
 //      Score = cos(dc, prototype), plus 0.3 for bump when s <= 1 - bump_shrink (pushed away, it
 //      shrinks) and plus 0.2 for miss when s >= 1 (passing over it, it grows);
-//   2. the target left the view while moving fast, or while growing: the same vote on the last
-//      window, else miss.
+//   2. the target left the view while moving fast, or while growing within the contact radius
+//      of the tip: the same vote on the last window, else miss.
 // "Not sure" instead of a verdict: in rule 1 when the best score is below unsure_score (the
 // motion is more than ~60 degrees from every prototype) or within unsure_margin of the second
 // (two classes fit alike); in rule 0 when the motion runs across the tool (|cos| < unsure_along).
