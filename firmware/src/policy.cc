@@ -212,8 +212,9 @@ void Policy::TrackTip(const vision::FrameAnalysis& a) {
   }
   if (a.tool.state != vision::ToolState::kTracking) return;  // held: as sure as the tip it holds
   const double limit = kConfirmPx * scale_;
-  const bool near = last_seen_tip_.x >= 0 && std::hypot(a.tool.tip.x - last_seen_tip_.x,
-                                                        a.tool.tip.y - last_seen_tip_.y) <= limit;
+  const bool near = last_seen_tip_.x >= 0 &&
+                    std::hypot(a.tool.tip.x - last_seen_tip_.x, a.tool.tip.y - last_seen_tip_.y) <=
+                        limit;
   tip_run_ = near ? tip_run_ + 1 : 1;
   last_seen_tip_ = a.tool.tip;
 }

@@ -10,8 +10,8 @@
 namespace fs::vision {
 namespace {
 
-// Samples kept on the stack: a 128 x 128 square at every other pixel. A larger square is sampled
-// more sparsely rather than more densely.
+// Samples kept on the stack: at most kMaxSamples sample points, every second pixel or sparser
+// (the default 128 x 128 square is sampled at every third: 43 x 43 points).
 constexpr int kMaxSamples = 4096;
 constexpr int kMaxSearch = 24;  // the coarse grid is (kMaxSearch + 1)^2 offsets at most
 // The coarse search reads every kCoarseStride-th sample: a few hundred find the valley, and the

@@ -114,7 +114,7 @@ class Policy {
   // around Reference() (a full pass over the target mask; skipped when the target is small).
   bool WantsQuadrants(const vision::FrameAnalysis& a) const;
   // Whether the contact classifier uses the world's shift around the target this frame
-  // (vision::WorldShiftAroundTarget, ~0.3 M sample differences): as for the quadrants, then
+  // (vision::WorldShiftAroundTarget, up to ~0.25 M sample differences): as for the quadrants, then
   // every frame of a contact and, before one, every kApproachEvery-th frame with the target
   // within twice the contact radius of the tip (the hand's travel as it comes).
   bool WantsWorldShift(const vision::FrameAnalysis& a) const;

@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <numbers>
 
+#include "fs/base/frame_size.h"
 #include "fs/vision/image.h"
 #include "fs/vision/status.h"
 #include "fs/vision/target.h"
@@ -63,17 +65,17 @@ class FrameAnalyzer {
 
 // The world's shift around the target since the last frame (world_shift.h), leaving out the
 // target and, when the background moved, what stayed put in the image (the tool, the fingers).
-// Unknown without a target or two frames. About 0.3 M sample differences: the caller asks only
-// near contact.
+// Unknown without a target or two frames. Up to about 0.25 M sample differences: the caller asks
+// only near contact.
 inline WorldShift WorldShiftAroundTarget(const ToolTracker& tool, const FrameAnalysis& a) {
   if (!a.target.found || tool.frames() < 2) return {};
   const ImageView now = tool.Frame(0);
-  const double scale = now.width / 640.0;
+  const double scale = ReferenceScale(now.width);
   WorldShiftParams params;
   params.outer_px = static_cast<int>(params.outer_px * scale + 0.5);
   params.max_px = static_cast<int>(params.max_px * scale + 0.5);
   // The target's radius from its area, and a margin for its shadow and blur.
-  const int inner = static_cast<int>(1.5 * std::sqrt(a.target.area / 3.14159) + 4 * scale);
+  const int inner = static_cast<int>(1.5 * std::sqrt(a.target.area / std::numbers::pi) + 4 * scale);
   return MeasureWorldShift(
       tool.Frame(1), now, BackgroundMoved(a.tool) ? &tool.stationary() : nullptr,
       {static_cast<int>(a.target.x), static_cast<int>(a.target.y)}, inner, params);

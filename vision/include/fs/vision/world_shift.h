@@ -13,7 +13,7 @@
 // match is not clearly better than the best one away from it, the shift is unknown rather than
 // zero. A region whose usable samples are mostly skipped (the hand still: everything is
 // stationary) is unknown too; the caller knows from the block test whether the hand moved.
-// Allocation-free; about 0.3 M sample differences at the default sizes.
+// Allocation-free; at most about 0.25 M sample differences at the default sizes.
 #pragma once
 
 #include "fs/vision/image.h"
