@@ -69,6 +69,29 @@ TEST(HotLoop, FrameAnalyzerWithPersistentEdgesAllocatesNothingPerFrame) {
   ExpectNoAllocationPerFrame(steel);
 }
 
+// The world's shift around the target, which the pipeline measures near contact: stack only.
+TEST(HotLoop, TheWorldShiftAroundTheTargetAllocatesNothing) {
+  const std::vector<cv::Mat> scene =
+      testing::MakeScene({.frames = 40, .target = true, .target_at = {300, 160}});
+  std::vector<testing::I420Frame> frames;
+  for (const cv::Mat& f : scene) frames.push_back(testing::ToI420(f));
+  std::vector<std::byte> memory(vision::FrameAnalyzer::BytesNeeded(640, 480, {}));
+  vision::Arena arena(memory);
+  vision::FrameAnalyzer analyzer;
+  ASSERT_EQ(analyzer.Init(640, 480, {}, arena), vision::InitError::kNone);
+  for (int i = 0; i < 20; ++i) (void)analyzer.Process(frames[i].view, i * 33333);
+
+  constexpr int kFrames = 200;
+  int known = 0;
+  testing::ArmHeapGuard();
+  for (int i = 0; i < kFrames; ++i) {
+    const vision::FrameAnalysis a = analyzer.Process(frames[i % frames.size()].view, i * 33333);
+    known += analyzer.WorldShiftAroundTarget(a).known;
+  }
+  EXPECT_EQ(testing::DisarmHeapGuard(), 0) << "allocations in " << kFrames << " frames";
+  EXPECT_GT(known, 0);  // measured, not skipped
+}
+
 class BenchHotLoop : public ::testing::Test {
  protected:
   void SetUp() override {
