@@ -115,7 +115,9 @@ void Scheduler::RunUntil(int64_t until, int64_t now_us, bool stamp_due_time) {
       const int64_t on = std::min<int64_t>(s.on_us, max_on_us_);
       if (s.line >= 0 && s.line < kTactorCount && on > 0) SetLine(s.line, true, stamp);
       in_gap_ = true;
-      next_due_ = t + on;
+      // On the real clock the pulse runs its full width from when the line really rose: a
+      // thread woken late (a busy kernel) would otherwise cut it short, or to nothing at all.
+      next_due_ = stamp + on;
     } else {
       if (line_on_ >= 0) SetLine(line_on_, false, stamp);
       in_gap_ = false;

@@ -56,6 +56,35 @@ TEST(Scheduler, PulseEndsAfterNinetyMilliseconds) {
   EXPECT_FALSE(rig.scheduler.active());
 }
 
+// The real clock (edges stamped when written): a tactor thread woken late, as a busy kernel
+// without preemption does, still gives the full 90 ms from when the line rose. The board test
+// saw 48 ms pulses while the off stayed due 90 ms after the planned start.
+TEST(Scheduler, APulseStartedLateOnTheRealClockKeepsItsFullWidth) {
+  // The cue is taken at 0 for 10 ms later; the thread, asleep until then, wakes at 50 ms.
+  Rig rig;
+  ASSERT_TRUE(rig.scheduler.Submit(Guidance(kDown), 10'000));
+  EXPECT_EQ(rig.scheduler.Advance(0, /*stamp_due_time=*/false), 10'000);
+  EXPECT_EQ(rig.scheduler.Advance(50'000, false), 140'000);
+  EXPECT_EQ(rig.scheduler.Advance(100'000, false), 140'000);  // an early wake-up: still on
+  (void)rig.scheduler.Advance(140'000, false);
+  EXPECT_EQ(rig.Edges(), (std::vector<Edge>{{50'000, kDown, true}, {140'000, kDown, false}}));
+
+  // Woken after the whole pulse was due: it is felt all the same, not on and off at once; the
+  // second pulse of a sequence keeps its gap after the first's real end.
+  Rig late;
+  const Pattern two = Pattern::Sequence({kUp, kLeft}, kPulseUs, kGapUs, CuePriority::kCorrective, 2);
+  ASSERT_TRUE(late.scheduler.Submit(two, 10'000));
+  EXPECT_EQ(late.scheduler.Advance(0, false), 10'000);
+  EXPECT_EQ(late.scheduler.Advance(200'000, false), 290'000);
+  EXPECT_EQ(late.scheduler.Advance(290'000, false), 340'000);
+  EXPECT_EQ(late.scheduler.Advance(340'000, false), 430'000);
+  (void)late.scheduler.Advance(430'000, false);
+  EXPECT_EQ(late.Edges(), (std::vector<Edge>{{200'000, kUp, true},
+                                             {290'000, kUp, false},
+                                             {340'000, kLeft, true},
+                                             {430'000, kLeft, false}}));
+}
+
 TEST(Scheduler, ClockwiseSequenceHasExactEdgeTimes) {
   Rig rig;
   const Pattern cw =
