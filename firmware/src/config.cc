@@ -308,6 +308,10 @@ const std::vector<Binding>& Bindings() {
       IntKey("target.max_area", 0, 1 << 20,
              "largest target: bigger red is a napkin or plate (0: off)",
              FS_FIELD(vision.target.max_area)),
+      IntKey("target.acquire_max_area", 0, 1 << 20,
+             "largest red group taken as a new target (px at 640x480); bigger ones only followed "
+             "(0: max_area)",
+             FS_FIELD(vision.target.acquire_max_area)),
       IntKey("target.held_frames", 0, vision::TargetParams::kMaxHeldFrames,
              "held red kept its outline this many frames (0: the opened mask alone)",
              FS_FIELD(vision.target.held_frames)),

@@ -137,7 +137,12 @@ def run_one(job, fingersight, sets, colour=None):
     name, avi, make, class_sets = job
     truth = avi[:-4] + ".csv"
     if not (os.path.exists(avi) and os.path.exists(truth)):
-        subprocess.run(make, check=True, stdout=subprocess.DEVNULL)
+        made = subprocess.run(make, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        if made.returncode != 0:
+            # A generator may refuse a seed (scenegen: a camera path off the table); the run
+            # goes on without that clip and says so.
+            sys.stderr.write(f"eval: {name}: no clip: {made.stderr.strip()}\n")
+            return name, None, None
     summary, frames = avi[:-4] + ".summary.json", avi[:-4] + ".frames.csv"
     cmd = [fingersight, "bench", "--video", avi, "--truth", truth, "--summary", summary,
            "--csv", frames]
@@ -160,6 +165,8 @@ def run_one(job, fingersight, sets, colour=None):
 def pool(results):
     classes = {}
     for name, t, errors in results:
+        if t is None:  # its clip could not be made (run_one said why)
+            continue
         c = classes.setdefault(name, {"clips": 0, "frames": 0, "errors": [], "cues": 0,
                                       "judged": 0, "wrong_cues": 0, "events": 0, "correct": 0,
                                       "unsure": 0, "wrong_sequences": 0, "calibrated": 0})

@@ -303,6 +303,31 @@ TEST(TargetFinder, ASmallRedThingIsFollowedButNeverAcquired) {
   EXPECT_TRUE(g.See({{{300, 200}, 10}}).found);
 }
 
+// A big red region (a photograph's, a napkin under max_area) is not taken as a new target: on
+// clipgen's photo tuning clips it drew 34 of 727 cues the wrong way. A target acquired smaller
+// and growing as the hand comes near stays followed up to max_area; a big region beside a
+// small red thing makes that thing no target either (it must dominate the big one).
+TEST(TargetFinder, ABigRedRegionIsFollowedButNeverAcquired) {
+  const TargetParams defaults;
+  ASSERT_EQ(defaults.acquire_max_area, 6000);
+  ASSERT_EQ(defaults.max_area, 12000);
+  // radius 50: about 7850 px; 30: about 2830 px; 58: about 10 600 px.
+  Finder f;
+  for (int i = 0; i < 3; ++i) EXPECT_FALSE(f.See({{{300, 220}, 50}}).found);
+  EXPECT_FALSE(f.See({{{300, 220}, 50}, {{100, 100}, 16}}).found);
+  ASSERT_TRUE(f.See({{{300, 220}, 30}}).found);
+  for (int r = 34; r <= 58; r += 4) {
+    const TargetEstimate grown = f.See({{{300, 220}, r}});
+    ASSERT_TRUE(grown.found) << "radius " << r;
+    EXPECT_NEAR(grown.x, 300, 1.5);
+  }
+  // acquire_max_area 0: the old rule, any group up to max_area.
+  TargetParams any;
+  any.acquire_max_area = 0;
+  Finder g(any);
+  EXPECT_TRUE(g.See({{{300, 220}, 50}}).found);
+}
+
 TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget) {
   // disc_radius 0: no strawberry.
   const auto frame_with = [](int disc_radius, bool stripe) {
@@ -333,8 +358,11 @@ TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget
   ASSERT_TRUE(rim.found);
   EXPECT_LT(std::hypot(rim.x - 170, rim.y - 170), 5);
   EXPECT_EQ(rim.ragged, 0);
-  // A near strawberry, more than eight times the rim: the target.
-  Finder near;
+  // A near strawberry, more than eight times the rim: the target (its 10 000 px over
+  // acquire_max_area, which ABigRedRegionIsFollowedButNeverAcquired checks).
+  TargetParams big;
+  big.acquire_max_area = 0;
+  Finder near(big);
   near.frame = frame_with(57, true);
   const TargetEstimate t = near.finder.Process(near.frame.view);
   ASSERT_TRUE(t.found);

@@ -64,6 +64,9 @@ struct TargetParams {
   int group_px = 24;     // pieces this close (box gap) are one target, 0..kMaxGroupPx
   int gate_px = 120;     // a tracked target moves at most this far between sightings
   int max_area = 12000;  // full-frame px at 640x480: a bigger red region is not a target; 0 off
+  // ... and a bigger one is not taken as a new target: a region of a photograph's red more
+  // often than food, which is acquired smaller and followed as it grows. 0: max_area.
+  int acquire_max_area = 6000;
   // Area ratios, acquired and followed. 8, not 3 and 2: a cherry beside a strawberry, a tomato
   // a third of the target's size, is as likely what the wearer wants (README, How the target is
   // found).
@@ -175,11 +178,13 @@ class TargetFinder {
   int chroma_height_ = 0;
   int min_samples_ = 1;
   int acquire_samples_ = 1;
+  int64_t acquire_max_samples_ = 0;  // 0: no bound
   struct Group {
     Moments m;             // of its pieces, chroma grid
     Box box;               // of its pieces, chroma grid
     uint16_t members = 0;  // bit k: pieces_[k] belongs to it
     bool ragged = false;   // fills less than min_fill of its box: followed, never acquired
+    bool too_big_to_acquire = false;  // over acquire_max_area: followed, never acquired
     double cx() const { return static_cast<double>(m.m10) / static_cast<double>(m.m00); }
     double cy() const { return static_cast<double>(m.m01) / static_cast<double>(m.m00); }
   };
