@@ -304,7 +304,8 @@ TEST(TargetFinder, ASmallRedThingIsFollowedButNeverAcquired) {
 }
 
 // A big red region (a photograph's, a napkin under max_area) is not taken as a new target: on
-// clipgen's photo tuning clips it drew 34 of 727 cues the wrong way. A target acquired smaller
+// clipgen's photo tuning clips most wrong cues came from one (34 of 727 cues wrong, 15 of 690
+// with the rule). A target acquired smaller
 // and growing as the hand comes near stays followed up to max_area; a big region beside a
 // small red thing makes that thing no target either (it must dominate the big one).
 TEST(TargetFinder, ABigRedRegionIsFollowedButNeverAcquired) {
