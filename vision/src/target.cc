@@ -245,7 +245,6 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
     groups[g].ragged =
         static_cast<double>(groups[g].m.m00) < params_.min_fill * static_cast<double>(box_area);
     t.ragged += groups[g].ragged ? 1 : 0;
-    groups[g].too_big_to_acquire = acquire_max_samples_ > 0 && groups[g].m.m00 > acquire_max_samples_;
     groups[kept++] = groups[g];
   }
   return kept;
@@ -338,7 +337,8 @@ int TargetFinder::Choose(const Group* groups, int count, int64_t rival, TargetEs
   // into "none", never hand the choice to another group.
   int largest = -1;
   for (int g = 0; g < count; ++g) {
-    if (groups[g].ragged || groups[g].too_big_to_acquire) continue;
+    const bool too_big = acquire_max_samples_ > 0 && groups[g].m.m00 > acquire_max_samples_;
+    if (groups[g].ragged || too_big) continue;
     if (largest < 0 || groups[g].m.m00 > groups[largest].m.m00) largest = g;
   }
   if (largest < 0) return -1;

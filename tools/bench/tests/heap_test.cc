@@ -34,25 +34,36 @@ TEST(HeapGuard, CountsAllocationsFromNewAndFromLibraries) {
   EXPECT_GE(testing::DisarmHeapGuard(), 4);  // new, vector storage, string, and their frees
 }
 
+// A frame analyzer on a generated scene, past its warm-up (the window full), for the hot loops
+// below. The analyzer's buffers are spans into `memory`.
+struct WarmAnalyzer {
+  std::vector<testing::I420Frame> frames;
+  std::vector<std::byte> memory;
+  vision::FrameAnalyzer analyzer;
+
+  [[nodiscard]] bool Start(const testing::SceneSpec& spec, const vision::AnalyzerParams& params) {
+    for (const cv::Mat& f : testing::MakeScene(spec)) frames.push_back(testing::ToI420(f));
+    memory.resize(vision::FrameAnalyzer::BytesNeeded(640, 480, params));
+    vision::Arena arena(memory);
+    if (analyzer.Init(640, 480, params, arena) != vision::InitError::kNone) return false;
+    for (int i = 0; i < 20; ++i) (void)analyzer.Process(frames[i].view, i * 33333);
+    return true;
+  }
+  vision::FrameAnalysis Process(int i) {
+    return analyzer.Process(frames[i % frames.size()].view, i * 33333);
+  }
+};
+
 // The defaults, and the steel-tool settings (persistent edges, tip support, held-tip rule),
 // whose buffers are also taken at start-up.
 void ExpectNoAllocationPerFrame(const vision::AnalyzerParams& params) {
-  const std::vector<cv::Mat> scene = testing::MakeScene({.frames = 40});
-  std::vector<testing::I420Frame> frames;
-  for (const cv::Mat& f : scene) frames.push_back(testing::ToI420(f));
-  std::vector<std::byte> memory(vision::FrameAnalyzer::BytesNeeded(640, 480, params));
-  vision::Arena arena(memory);
-  vision::FrameAnalyzer analyzer;
-  ASSERT_EQ(analyzer.Init(640, 480, params, arena), vision::InitError::kNone);
-  for (int i = 0; i < 20; ++i) (void)analyzer.Process(frames[i].view, i * 33333);
+  WarmAnalyzer w;
+  ASSERT_TRUE(w.Start({.frames = 40}, params));
 
   constexpr int kFrames = 2000;
   int tracked = 0;
   testing::ArmHeapGuard();
-  for (int i = 0; i < kFrames; ++i) {
-    const vision::FrameAnalysis a = analyzer.Process(frames[i % frames.size()].view, i * 33333);
-    tracked += a.tool.has_tool();
-  }
+  for (int i = 0; i < kFrames; ++i) tracked += w.Process(i).tool.has_tool();
   EXPECT_EQ(testing::DisarmHeapGuard(), 0) << "allocations in " << kFrames << " frames";
   EXPECT_GT(tracked, 0);  // the loop did real work
 }
@@ -71,22 +82,15 @@ TEST(HotLoop, FrameAnalyzerWithPersistentEdgesAllocatesNothingPerFrame) {
 
 // The world's shift around the target, which the pipeline measures near contact: stack only.
 TEST(HotLoop, TheWorldShiftAroundTheTargetAllocatesNothing) {
-  const std::vector<cv::Mat> scene =
-      testing::MakeScene({.frames = 40, .target = true, .target_at = {300, 160}});
-  std::vector<testing::I420Frame> frames;
-  for (const cv::Mat& f : scene) frames.push_back(testing::ToI420(f));
-  std::vector<std::byte> memory(vision::FrameAnalyzer::BytesNeeded(640, 480, {}));
-  vision::Arena arena(memory);
-  vision::FrameAnalyzer analyzer;
-  ASSERT_EQ(analyzer.Init(640, 480, {}, arena), vision::InitError::kNone);
-  for (int i = 0; i < 20; ++i) (void)analyzer.Process(frames[i].view, i * 33333);
+  WarmAnalyzer w;
+  ASSERT_TRUE(w.Start({.frames = 40, .target = true, .target_at = {300, 160}}, {}));
 
   constexpr int kFrames = 200;
   int known = 0;
   testing::ArmHeapGuard();
   for (int i = 0; i < kFrames; ++i) {
-    const vision::FrameAnalysis a = analyzer.Process(frames[i % frames.size()].view, i * 33333);
-    known += analyzer.WorldShiftAroundTarget(a).known;
+    const vision::FrameAnalysis a = w.Process(i);
+    known += w.analyzer.WorldShiftAroundTarget(a).known;
   }
   EXPECT_EQ(testing::DisarmHeapGuard(), 0) << "allocations in " << kFrames << " frames";
   EXPECT_GT(known, 0);  // measured, not skipped

@@ -184,7 +184,6 @@ class TargetFinder {
     Box box;               // of its pieces, chroma grid
     uint16_t members = 0;  // bit k: pieces_[k] belongs to it
     bool ragged = false;   // fills less than min_fill of its box: followed, never acquired
-    bool too_big_to_acquire = false;  // over acquire_max_area: followed, never acquired
     double cx() const { return static_cast<double>(m.m10) / static_cast<double>(m.m00); }
     double cy() const { return static_cast<double>(m.m01) / static_cast<double>(m.m00); }
   };
