@@ -312,6 +312,10 @@ const std::vector<Binding>& Bindings() {
              "largest red group taken as a new target (px at 640x480); bigger ones only followed "
              "(0: max_area)",
              FS_FIELD(vision.target.acquire_max_area)),
+      IntKey("target.acquire_margin_px", 0, 320,
+             "a red group this close to the frame's edge is not taken as a new target, only "
+             "followed (px at 640x480; 0: off)",
+             FS_FIELD(vision.target.acquire_margin_px)),
       IntKey("target.held_frames", 0, vision::TargetParams::kMaxHeldFrames,
              "held red kept its outline this many frames (0: the opened mask alone)",
              FS_FIELD(vision.target.held_frames)),

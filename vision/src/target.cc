@@ -25,7 +25,7 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
       params.min_area < 0 || params.group_px < 0 || params.group_px > TargetParams::kMaxGroupPx ||
       params.gate_px < 1 || params.max_area < 0 || params.acquire_max_area < 0 ||
-      !(params.dominance >= 0.0) ||
+      params.acquire_margin_px < 0 || !(params.dominance >= 0.0) ||
       !(params.min_fill >= 0.0 && params.min_fill <= 1.0) || !(params.follow_dominance >= 0.0) ||
       params.held_frames < 0 || params.held_frames > TargetParams::kMaxHeldFrames ||
       !(params.min_held_outline >= 0.0 && params.min_held_outline <= 1.0)) {
@@ -46,6 +46,7 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   acquire_max_samples_ = static_cast<int64_t>(params.acquire_max_area * scale / 4.0 + 0.5);
   const double half_scale = ReferenceScale(width) / 2.0;  // full-frame px at 640 to samples
   group_gap_ = static_cast<int>(params.group_px * half_scale + 0.5);
+  acquire_margin_ = static_cast<int>(params.acquire_margin_px * half_scale + 0.5);
   const double gate = params.gate_px * half_scale;
   gate2_ = static_cast<int64_t>(gate * gate + 0.5);
   mask_ = arena.Take<uint8_t>(static_cast<size_t>(chroma_width_) * chroma_height_);
@@ -245,6 +246,11 @@ int TargetFinder::Groups(int pieces, Group* groups, TargetEstimate& t) const {
     groups[g].ragged =
         static_cast<double>(groups[g].m.m00) < params_.min_fill * static_cast<double>(box_area);
     t.ragged += groups[g].ragged ? 1 : 0;
+    const Box& b = groups[g].box;
+    groups[g].at_edge = acquire_margin_ > 0 && (b.x < acquire_margin_ || b.y < acquire_margin_ ||
+                                                b.x + b.width > chroma_width_ - acquire_margin_ ||
+                                                b.y + b.height > chroma_height_ - acquire_margin_);
+    t.at_edge += groups[g].at_edge ? 1 : 0;
     groups[kept++] = groups[g];
   }
   return kept;
@@ -331,14 +337,15 @@ int TargetFinder::Choose(const Group* groups, int count, int64_t rival, TargetEs
       return nearest;
     }
   }
-  // Acquiring afresh: a ragged group, or one over acquire_max_area, is never the target (a
-  // followed one may be: the tool covers part of it at contact, and it grows as the hand comes
-  // near), but it is still red the target must dominate, so the rule can only turn a guess
-  // into "none", never hand the choice to another group.
+  // Acquiring afresh: a ragged group, one over acquire_max_area or one at the frame's edge is
+  // never the target (a followed one may be: the tool covers part of it at contact, it grows
+  // as the hand comes near, and it leaves the frame), but it is still red the target must
+  // dominate, so the rules can only turn a guess into "none", never hand the choice to another
+  // group.
   int largest = -1;
   for (int g = 0; g < count; ++g) {
     const bool too_big = acquire_max_samples_ > 0 && groups[g].m.m00 > acquire_max_samples_;
-    if (groups[g].ragged || too_big) continue;
+    if (groups[g].ragged || too_big || groups[g].at_edge) continue;
     if (largest < 0 || groups[g].m.m00 > groups[largest].m.m00) largest = g;
   }
   if (largest < 0) return -1;

@@ -329,6 +329,34 @@ TEST(TargetFinder, ABigRedRegionIsFollowedButNeverAcquired) {
   EXPECT_TRUE(g.See({{{300, 220}, 50}}).found);
 }
 
+// Red at the frame's edge is only partly in view: on scenegen's contact tuning clips (seeds
+// 31-50) it was a napkin or a dish beside the plate more often than the food, and 18 of the 23
+// wrong cues came from it (5 of 92 with the rule). It is acquired once clear of the edge, and a
+// followed target may leave through the edge.
+TEST(TargetFinder, RedAtTheFramesEdgeIsFollowedOutButNotAcquiredUntilClear) {
+  const TargetParams defaults;
+  ASSERT_EQ(defaults.acquire_margin_px, 8);
+  Finder f;
+  // A disc of radius 20 cut by the left edge, then by the bottom edge: no target.
+  for (int x = 0; x <= 24; x += 6) {
+    const TargetEstimate t = f.See({{{x, 240}, 20}});
+    EXPECT_FALSE(t.found) << "x " << x;
+    EXPECT_EQ(t.at_edge, 1) << "x " << x;
+  }
+  EXPECT_FALSE(f.See({{{320, 470}, 20}}).found);
+  // Clear of the edge (its box 9 px in): acquired; then followed out until a sliver is left.
+  ASSERT_TRUE(f.See({{{29, 240}, 20}}).found);
+  for (int x = 24; x >= 0; x -= 6) EXPECT_TRUE(f.See({{{x, 240}, 20}}).found) << "x " << x;
+  // The edge still counts as red a new target must dominate: no guess beside it.
+  Finder g;
+  EXPECT_FALSE(g.See({{{320, 240}, 12}, {{636, 240}, 30}}).found);
+  // acquire_margin_px 0: the old rule, a red thing at the edge is a new target.
+  TargetParams any;
+  any.acquire_margin_px = 0;
+  Finder h(any);
+  EXPECT_TRUE(h.See({{{6, 240}, 20}}).found);
+}
+
 TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget) {
   // disc_radius 0: no strawberry.
   const auto frame_with = [](int disc_radius, bool stripe) {

@@ -65,7 +65,8 @@ std::string WriteClip(const std::string& name, const CalibrationClip& spec) {
     cv::warpAffine(photo, frame, shift, spec.size, cv::INTER_LINEAR, cv::BORDER_REFLECT);
     const bool outlier = spec.outliers > 0 && i % (spec.frames / spec.outliers) == 1;
     if (spec.target_frames < 0 || i < spec.target_frames) {
-      const cv::Point2d at = outlier ? cv::Point2d(spec.radius + 5, spec.radius + 5)
+      // Clear of the edge, where the finder would not take it as a new target at all.
+      const cv::Point2d at = outlier ? cv::Point2d(spec.radius + 20, spec.radius + 20)
                                      : centre + spec.offset + tremor +
                                            spec.drift * (static_cast<double>(i) / spec.frames);
       constexpr int kShift = 4;  // sub-pixel centre: 1/16 px

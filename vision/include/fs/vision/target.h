@@ -67,6 +67,11 @@ struct TargetParams {
   // ... and a bigger one is not taken as a new target: a region of a photograph's red more
   // often than food, which is acquired smaller and followed as it grows. 0: max_area.
   int acquire_max_area = 6000;
+  // ... and one whose box comes within this many px of the frame's edge is not taken as a new
+  // target either: only part of it is in view, so its size and shape say nothing yet, and more
+  // often than food it is the edge of a napkin or a dish beside the plate. A target enters,
+  // and is acquired once it is clear of the edge; one followed may leave. 0: off.
+  int acquire_margin_px = 8;
   // Area ratios, acquired and followed. 8, not 3 and 2: a cherry beside a strawberry, a tomato
   // a third of the target's size, is as likely what the wearer wants (README, How the target is
   // found).
@@ -116,6 +121,7 @@ struct TargetEstimate {
   int too_big = 0;         // red groups left out as larger than max_area
   int too_big_area = 0;    // full-frame pixels of the largest of them
   int ragged = 0;          // red groups filling less than min_fill of their box (not acquired)
+  int at_edge = 0;         // red groups at the frame's edge (not acquired)
   int held_area = 0;       // full-frame pixels of red left out as held by the hand
   int unsure_area = 0;     // ... as stationary, but with an outline that moved (a rival)
 };
@@ -179,11 +185,13 @@ class TargetFinder {
   int min_samples_ = 1;
   int acquire_samples_ = 1;
   int64_t acquire_max_samples_ = 0;  // 0: no bound
+  int acquire_margin_ = 0;           // chroma samples from the frame's edge; 0: no margin
   struct Group {
     Moments m;             // of its pieces, chroma grid
     Box box;               // of its pieces, chroma grid
     uint16_t members = 0;  // bit k: pieces_[k] belongs to it
     bool ragged = false;   // fills less than min_fill of its box: followed, never acquired
+    bool at_edge = false;  // its box within acquire_margin of the frame's edge: not acquired
     double cx() const { return static_cast<double>(m.m10) / static_cast<double>(m.m00); }
     double cy() const { return static_cast<double>(m.m01) / static_cast<double>(m.m00); }
   };
