@@ -14,6 +14,11 @@ std::vector<cv::Mat> MakeScene(const SceneSpec& spec) {
   } else {
     world = LoadRealBgr(RealPhotoPaths().front(), {spec.size.width * 3, spec.size.height * 3});
   }
+  if (spec.world_grey >= 0) {
+    const double mean = cv::mean(world)[0];
+    world.convertTo(world, CV_8UC3, spec.world_contrast,
+                    spec.world_grey - spec.world_contrast * mean);
+  }
   cv::RNG rng(11);
   std::vector<cv::Mat> frames;
   cv::Point2d pos(spec.size.width, spec.size.height);

@@ -14,6 +14,10 @@ struct SceneSpec {
   double speed_px = 12;  // background motion per frame while the hand waves
   int stop_after = -1;   // frame from which the hand is still (-1: never)
   bool plain = false;    // a low-texture surface instead of the photo
+  // >= 0: the world dimmed to this mean grey, with world_contrast of its contrast (a dark
+  // table, a crowd in the dark); the tool is drawn over it as it is.
+  double world_grey = -1;
+  double world_contrast = 1;
   bool tool = true;
   cv::Point tip{372, 238};  // where the drawn tool ends (farthest from the bottom-right corner)
   cv::Scalar bowl_bgr{215, 215, 215};  // the tool's bowl (a red one: a red-orange held tool)

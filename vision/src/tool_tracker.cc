@@ -15,6 +15,14 @@ constexpr int kMaxTineHalf = 64;  // the cross-section's half width at most, px
 constexpr int kMinTineRuns = 2;   // a fork has 3-4 tines; one run alone is a speck or a rim
 constexpr int kTineDrift = 2;     // px the span's centre (and half its width) may move a step
 constexpr int kTineMisses = 3;    // steps without tines before the walk ends
+// A cross-section all still at tine_h (a fork over a plain dark world: the gaps between its
+// tines blur to within tine_h of their mean too) is looked at again at tine_h / kTineRetry, where
+// the tines stand out as the valleys of the deviation they are: on scenegen's photo fork seeds
+// 55-64 the tines' cores deviated 1-9 grey levels, the gaps 9-22, the world beside the head 20-40.
+// There a tine's run must also hold a core within tine_h / kTineCore: without it, a spoon over
+// clipgen's photos took a lucky pair of runs in the world for tines on 1-6 frames a clip.
+constexpr int kTineRetry = 2;
+constexpr int kTineCore = 3;
 
 }  // namespace
 
@@ -298,17 +306,18 @@ bool ToolTracker::WithinJump(Point a, Point b) const {
   return dx * dx + dy * dy <= int64_t{jump_px_} * jump_px_;
 }
 
-bool ToolTracker::TineStill(int x, int y) const {
-  // |I - S/n| <= tine_h as n*|I| against S, the mean window's own test, on each recent frame
-  // against today's mean: a pixel that kept near it throughout, not one that passed once.
+int ToolTracker::TineDeviation(int x, int y, int limit) const {
+  // |I - S/n| as n*|I| against S, the mean window's own test, on each recent frame against
+  // today's mean: a pixel that kept near it throughout, not one that passed once.
   const int n = window_.n();
   const int sum = window_.Sum(x, y);
-  const int limit = n * params_.tine_h;
   const int frames = std::min(params_.persist_frames, window_.count());
+  int worst = 0;
   for (int age = 0; age < frames; ++age) {
-    if (std::abs(n * window_.Frame(age).Row(y)[x] - sum) > limit) return false;
+    worst = std::max(worst, std::abs(n * window_.Frame(age).Row(y)[x] - sum));
+    if (worst > limit) return limit + 1;  // enough to know it moved: the rest is not needed
   }
-  return true;
+  return worst;
 }
 
 Point ToolTracker::AlongTines(Point tip) const {
@@ -366,7 +375,8 @@ Point ToolTracker::AlongTines(Point tip) const {
   double last_mid = 0;
   bool found = false;
   int misses = 0;
-  bool still[2 * kMaxTineHalf + 1];
+  const int limit = window_.n() * params_.tine_h;
+  int deviation[2 * kMaxTineHalf + 1];  // TineDeviation across the axis, limit + 1: moved
   for (int d = 1; d <= tine_px_; ++d) {
     const double cx = ox + d * ax;
     const double cy = oy + d * ay;
@@ -376,37 +386,50 @@ Point ToolTracker::AlongTines(Point tip) const {
     };
     for (int o = -half; o <= half; ++o) {
       const Point p = at(o);
-      still[o + half] =
-          p.x >= 0 && p.y >= 0 && p.x < width_ && p.y < height_ && TineStill(p.x, p.y);
+      deviation[o + half] = p.x >= 0 && p.y >= 0 && p.x < width_ && p.y < height_
+                                ? TineDeviation(p.x, p.y, limit)
+                                : limit + 1;
     }
     int runs = 0;
-    int step_lo = half + 1;
-    int step_hi = -half - 1;
+    int step_lo = 0;
+    int step_hi = 0;
     int64_t step_reach = -1;
     Point step_best;
-    for (int o = -half; o <= half;) {
-      if (!still[o + half]) {
-        ++o;
-        continue;
-      }
-      int e = o;
-      while (e < half && still[e + 1 + half]) ++e;
-      // A tine: a narrow run with moving world on both sides, near last step's runs.
-      const bool tine = e - o + 1 <= tine_run_ && o > -half && e < half;
-      if (tine && e >= lo - 2 && o <= hi + 2) {
-        ++runs;
-        step_lo = std::min(step_lo, o);
-        step_hi = std::max(step_hi, e);
-        for (const int q : {o, e}) {
-          const Point p = at(q);
-          if (const int64_t r = components_.Reach(p.x, p.y, origin()); r > step_reach) {
-            step_reach = r;
-            step_best = p;
+    const auto find_tines = [&](int still_limit, int core_limit) {
+      runs = 0;
+      step_lo = half + 1;
+      step_hi = -half - 1;
+      step_reach = -1;
+      const auto still = [&](int o) { return deviation[o + half] <= still_limit; };
+      for (int o = -half; o <= half;) {
+        if (!still(o)) {
+          ++o;
+          continue;
+        }
+        int e = o;
+        while (e < half && still(e + 1)) ++e;
+        // A tine: a narrow run with moving world on both sides, near last step's runs, with a
+        // core that kept to the mean.
+        bool core = false;
+        for (int q = o; q <= e; ++q) core |= deviation[q + half] <= core_limit;
+        const bool tine = e - o + 1 <= tine_run_ && o > -half && e < half && core;
+        if (tine && e >= lo - 2 && o <= hi + 2) {
+          ++runs;
+          step_lo = std::min(step_lo, o);
+          step_hi = std::max(step_hi, e);
+          for (const int q : {o, e}) {
+            const Point p = at(q);
+            if (const int64_t r = components_.Reach(p.x, p.y, origin()); r > step_reach) {
+              step_reach = r;
+              step_best = p;
+            }
           }
         }
+        o = e + 1;
       }
-      o = e + 1;
-    }
+    };
+    find_tines(limit, limit);
+    if (runs < kMinTineRuns && kTineRetry > 1) find_tines(limit / kTineRetry, limit / kTineCore);
     // Tines run parallel: the span keeps its centre and its width from step to step.
     const double mid = (step_lo + step_hi) / 2.0;
     const bool in_line = !found || (std::abs(mid - last_mid) <= kTineDrift &&

@@ -182,6 +182,58 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
   EXPECT_EQ(near_end_without, 0);
 }
 
+TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
+  // A fork over a dark world of little contrast (a crowd in the dark, as on scenegen's photo
+  // forks): four 4 px tines 1.5 px apart, drawn soft and wobbling, so each gap is part tine and
+  // part world and mostly stays within tine_h of its mean like the tines: at tine_h the
+  // cross-section is one wide still run, no tine. At tine_h / 2 the tines stand out from their
+  // gaps. (Measured: 19 of the 30 frames near the end; 2 without the second reading.)
+  const testing::SceneSpec spec{.frames = 60, .world_grey = 40, .world_contrast = 0.6};
+  std::vector<cv::Mat> frames = testing::MakeScene(spec);
+  const cv::Point2d corner(spec.size.width + 10, spec.size.height + 10);
+  const cv::Point2d to_tip = cv::Point2d(spec.tip) - corner;
+  const cv::Point2d axis = to_tip / cv::norm(to_tip);
+  const cv::Point2d across(-axis.y, axis.x);
+  const cv::Point2d end = cv::Point2d(spec.tip) + 36 * axis;  // the tines' ends, on the axis
+  constexpr int kScale = 4;  // drawn at 4x and shrunk: a sub-pixel wobble and soft edges
+  for (size_t i = 0; i < frames.size(); ++i) {
+    cv::Mat big = cv::Mat::zeros(spec.size * kScale, CV_8U);
+    const double wobble = 0.3 * std::sin(0.5 * static_cast<double>(i));
+    for (int t = 0; t < 4; ++t) {
+      const cv::Point2d o = (5.5 * (t - 1.5) + wobble) * across;
+      const cv::Point2d from = cv::Point2d(spec.tip) - 4 * axis + o;
+      cv::line(big, cv::Point(kScale * from), cv::Point(kScale * (end + o)), cv::Scalar(255),
+               4 * kScale);
+    }
+    cv::Mat alpha;
+    cv::resize(big, alpha, spec.size, 0, 0, cv::INTER_AREA);
+    alpha.convertTo(alpha, CV_32F, 1.0 / 255);
+    cv::GaussianBlur(alpha, alpha, cv::Size(0, 0), 1.2);
+    cv::cvtColor(alpha, alpha, cv::COLOR_GRAY2BGR);
+    cv::Mat frame;
+    frames[i].convertTo(frame, CV_32FC3);
+    const cv::Mat ones(spec.size, CV_32FC3, cv::Scalar::all(1));
+    frame = frame.mul(ones - alpha) + alpha * 235;
+    frame.convertTo(frames[i], CV_8UC3);
+  }
+  ToolParams with;
+  with.min_edge_support = 0;  // the walk alone (the outline gates are tested above)
+  with.min_tip_persist = 0;
+  ToolParams without = with;
+  without.tine_px = 0;
+  const std::vector<ToolEstimate> walked = Track(frames, with);
+  const std::vector<ToolEstimate> plain = Track(frames, without);
+  int near_end = 0;
+  int near_end_without = 0;
+  for (size_t i = 30; i < frames.size(); ++i) {
+    // The outer tines' ends lie 8.25 px either side of the axis.
+    near_end += walked[i].state == ToolState::kTracking && Distance(walked[i].tip, end) < 12;
+    near_end_without += plain[i].state == ToolState::kTracking && Distance(plain[i].tip, end) < 12;
+  }
+  EXPECT_GE(near_end, 14) << "of 30 frames";
+  EXPECT_EQ(near_end_without, 0);
+}
+
 TEST(ToolTracker, TheTineWalkLeavesAToolWithoutTinesAlone) {
   // The drawn spoon ends in a round bowl: nothing ahead of it is a tine, so the tip is the
   // same with the walk as without, frame for frame.

@@ -85,7 +85,9 @@ TEST(WholeRun, AForksTipIsAtTheEndOfItsTines) {
   EXPECT_GE(DetectRate(run.accuracy), 0.95);
   EXPECT_LT(run.accuracy.mean_px, 15.0);
   EXPECT_LE(run.accuracy.wrong, run.accuracy.frames / 20);
-  const Replayed paper = Replay("checker_fork_near", {"tool.thin_k=0"});
+  // The paper's mask: no thin parts and no walk out along the tines (since stop 37 the walk
+  // alone finds most of these tines: 19.9 px mean).
+  const Replayed paper = Replay("checker_fork_near", {"tool.thin_k=0", "tool.tine_px=0"});
   EXPECT_GT(paper.accuracy.mean_px, 25.0) << "the opening alone should lose the tines";
 }
 

@@ -83,9 +83,13 @@ struct ToolParams {
   // least two thin runs of pixels that stayed within tine_h of the mean on each of the last
   // persist_frames frames, in line with the runs before (a fork's tines over a moving world); a
   // plain region is all still across and ends the walk, and so does a lone run (a speck, the
-  // rim of a plain patch). The tip moves to the walked run end farthest from the hand if that is
-  // at least 8 px farther out. At most tine_px (0: off, ..kMaxTinePx). Chosen on scenegen's photo
-  // seeds 39-54 and clipgen's tuning seeds (docs/eval/scoring.md, "Stop 33").
+  // rim of a plain patch). A cross-section with too few thin runs at tine_h is read again at
+  // tine_h / 2: over a dark world of little contrast the gaps between soft tines stay within
+  // tine_h as well, and the tines are then the deepest valleys of the deviation; each run there
+  // needs a core within tine_h / 3 (stop 37). The tip moves to the walked run end farthest from
+  // the hand if that is at least 8 px farther out. At most tine_px (0: off, ..kMaxTinePx).
+  // Chosen on scenegen's photo seeds 39-54 and clipgen's tuning seeds (docs/eval/scoring.md,
+  // "Stop 33"); the second reading on photo fork 55-74 and clipgen's 11-30 ("Stop 37").
   int tine_px = 50;
   int tine_h = 26;  // 0..255, looser than h: a tine's core mixes with the world behind it
   // Persistent edges (edges.h): pixels that are an edge (a step of edge_step), give or take a
@@ -288,8 +292,9 @@ class ToolTracker {
   bool OnFarBorder(Point tip) const;
   // The tip moved out along the tines the mask lost (ToolParams::tine_px), or `tip` as it is.
   Point AlongTines(Point tip) const;
-  // Pixel (x, y) within tine_h of the window's mean on each of the last persist_frames frames.
-  bool TineStill(int x, int y) const;
+  // The largest n * |I - M| of pixel (x, y) over the last persist_frames frames, against the
+  // window's mean M; limit + 1 as soon as it passes `limit` (the walk needs no more).
+  int TineDeviation(int x, int y, int limit) const;
   // Sets e.edge_support; false when the blob's outline is too little an edge of the frame.
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
   // Sets e.tip_persist; false when too little of the tip's outline stayed put (min_tip_persist).
