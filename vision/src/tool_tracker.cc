@@ -409,9 +409,9 @@ Point ToolTracker::AlongTines(Point tip) const {
         int e = o;
         while (e < half && still(e + 1)) ++e;
         // A tine: a narrow run with moving world on both sides, near last step's runs, with a
-        // core that kept to the mean.
-        bool core = false;
-        for (int q = o; q <= e; ++q) core |= deviation[q + half] <= core_limit;
+        // core that kept to the mean (every still pixel is one when the two limits agree).
+        bool core = core_limit >= still_limit;
+        for (int q = o; q <= e && !core; ++q) core = deviation[q + half] <= core_limit;
         const bool tine = e - o + 1 <= tine_run_ && o > -half && e < half && core;
         if (tine && e >= lo - 2 && o <= hi + 2) {
           ++runs;
@@ -429,7 +429,7 @@ Point ToolTracker::AlongTines(Point tip) const {
       }
     };
     find_tines(limit, limit);
-    if (runs < kMinTineRuns && kTineRetry > 1) find_tines(limit / kTineRetry, limit / kTineCore);
+    if (runs < kMinTineRuns) find_tines(limit / kTineRetry, limit / kTineCore);
     // Tines run parallel: the span keeps its centre and its width from step to step.
     const double mid = (step_lo + step_hi) / 2.0;
     const bool in_line = !found || (std::abs(mid - last_mid) <= kTineDrift &&
