@@ -40,6 +40,28 @@ std::vector<ToolEstimate> Track(const std::vector<cv::Mat>& frames, const ToolPa
 
 double Distance(Point a, cv::Point b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
+// The drawn tool's axis, from the hand's corner (MakeScene's, off the bottom right) through
+// spec.tip, and the direction across it.
+struct Axis {
+  cv::Point2d along;
+  cv::Point2d across;
+};
+Axis ToolAxis(const testing::SceneSpec& spec) {
+  const cv::Point2d corner(spec.size.width + 10, spec.size.height + 10);
+  const cv::Point2d to_tip = cv::Point2d(spec.tip) - corner;
+  const cv::Point2d along = to_tip / cv::norm(to_tip);
+  return {along, {-along.y, along.x}};
+}
+
+// Frames from the 30th on whose tip is tracked within `radius` of `at`.
+int TrackedNear(const std::vector<ToolEstimate>& est, cv::Point at, double radius) {
+  int near = 0;
+  for (size_t i = 30; i < est.size(); ++i) {
+    near += est[i].state == ToolState::kTracking && Distance(est[i].tip, at) < radius;
+  }
+  return near;
+}
+
 TEST(ToolTracker, ReportsNothingWhileTheWindowFills) {
   const std::vector<ToolEstimate> est = Track(testing::MakeScene({.frames = 12}));
   for (int i = 0; i < 9; ++i) {
@@ -125,16 +147,8 @@ TEST(ToolTracker, FindsTheEndOfATineThatTheOpeningErases) {
   with.min_edge_support = 0;  // the thin parts alone (the outline gate is tested above)
   ToolParams without = with;
   without.thin_k = 0;
-  const std::vector<ToolEstimate> plain = Track(frames, without);
-  const std::vector<ToolEstimate> thin = Track(frames, with);
-  int at_end = 0;
-  int at_end_without = 0;
-  for (size_t i = 30; i < frames.size(); ++i) {
-    at_end += thin[i].state == ToolState::kTracking && Distance(thin[i].tip, end) < 6;
-    at_end_without += plain[i].state == ToolState::kTracking && Distance(plain[i].tip, end) < 6;
-  }
-  EXPECT_GE(at_end, 25) << "of 30 frames";
-  EXPECT_EQ(at_end_without, 0);
+  EXPECT_GE(TrackedNear(Track(frames, with), end, 6), 25) << "of 30 frames";
+  EXPECT_EQ(TrackedNear(Track(frames, without), end, 6), 0);
 }
 
 TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
@@ -143,10 +157,7 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
   // walk along the axis finds their ends; without it the tip stays at the head.
   const testing::SceneSpec spec{.frames = 60};
   std::vector<cv::Mat> frames = testing::MakeScene(spec);
-  const cv::Point2d corner(spec.size.width + 10, spec.size.height + 10);
-  const cv::Point2d to_tip = cv::Point2d(spec.tip) - corner;
-  const cv::Point2d axis = to_tip / cv::norm(to_tip);
-  const cv::Point2d across(-axis.y, axis.x);
+  const auto [axis, across] = ToolAxis(spec);
   const cv::Point2d end = cv::Point2d(spec.tip) + 36 * axis;  // the middle tine's end
   for (size_t i = 0; i < frames.size(); ++i) {
     const int wobble[] = {0, 1, 0, -1};
@@ -163,14 +174,7 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
   without.tine_px = 0;
   const std::vector<ToolEstimate> walked = Track(frames, with);
   const std::vector<ToolEstimate> plain = Track(frames, without);
-  const cv::Point at_end(end);
-  int near_end = 0;
-  int near_end_without = 0;
   for (size_t i = 30; i < frames.size(); ++i) {
-    // Any of the three ends is the tool's end; they lie 7 px either side of the middle one.
-    near_end += walked[i].state == ToolState::kTracking && Distance(walked[i].tip, at_end) < 12;
-    near_end_without +=
-        plain[i].state == ToolState::kTracking && Distance(plain[i].tip, at_end) < 12;
     // Elsewhere the walk stops on the tines (the outer ones 7 px, +1 of wobble, +2 of line, off
     // the axis), or does not move the tip at all.
     const cv::Point2d p(walked[i].raw_tip.x, walked[i].raw_tip.y);
@@ -178,8 +182,9 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
     const double off_tines = cv::norm(p - (cv::Point2d(spec.tip) + t * axis));
     EXPECT_TRUE(walked[i].raw_tip == plain[i].raw_tip || off_tines < 12) << "frame " << i;
   }
-  EXPECT_GE(near_end, 20) << "of 30 frames";
-  EXPECT_EQ(near_end_without, 0);
+  // Any of the three ends is the tool's end; they lie 7 px either side of the middle one.
+  EXPECT_GE(TrackedNear(walked, cv::Point(end), 12), 20) << "of 30 frames";
+  EXPECT_EQ(TrackedNear(plain, cv::Point(end), 12), 0);
 }
 
 TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
@@ -190,10 +195,7 @@ TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
   // gaps. (Measured: 19 of the 30 frames near the end; 2 without the second reading.)
   const testing::SceneSpec spec{.frames = 60, .world_grey = 40, .world_contrast = 0.6};
   std::vector<cv::Mat> frames = testing::MakeScene(spec);
-  const cv::Point2d corner(spec.size.width + 10, spec.size.height + 10);
-  const cv::Point2d to_tip = cv::Point2d(spec.tip) - corner;
-  const cv::Point2d axis = to_tip / cv::norm(to_tip);
-  const cv::Point2d across(-axis.y, axis.x);
+  const auto [axis, across] = ToolAxis(spec);
   const cv::Point2d end = cv::Point2d(spec.tip) + 36 * axis;  // the tines' ends, on the axis
   constexpr int kScale = 4;  // drawn at 4x and shrunk: a sub-pixel wobble and soft edges
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -221,17 +223,9 @@ TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
   with.min_tip_persist = 0;
   ToolParams without = with;
   without.tine_px = 0;
-  const std::vector<ToolEstimate> walked = Track(frames, with);
-  const std::vector<ToolEstimate> plain = Track(frames, without);
-  int near_end = 0;
-  int near_end_without = 0;
-  for (size_t i = 30; i < frames.size(); ++i) {
-    // The outer tines' ends lie 8.25 px either side of the axis.
-    near_end += walked[i].state == ToolState::kTracking && Distance(walked[i].tip, end) < 12;
-    near_end_without += plain[i].state == ToolState::kTracking && Distance(plain[i].tip, end) < 12;
-  }
-  EXPECT_GE(near_end, 14) << "of 30 frames";
-  EXPECT_EQ(near_end_without, 0);
+  // The outer tines' ends lie 8.25 px either side of the axis.
+  EXPECT_GE(TrackedNear(Track(frames, with), cv::Point(end), 12), 14) << "of 30 frames";
+  EXPECT_EQ(TrackedNear(Track(frames, without), cv::Point(end), 12), 0);
 }
 
 TEST(ToolTracker, TheTineWalkLeavesAToolWithoutTinesAlone) {
