@@ -270,6 +270,7 @@ Decision Policy::Update(const vision::FrameAnalysis& a, const vision::QuadrantSu
     pending_ = dir;
     // Not sure yet (a new tip, or a direction one frame says): nothing, and no alert either.
     if (!TipConfirmed() || (dir != current_ && pending_run_ < g_.confirm_frames)) return d;
+    d.standing = dir;
     if (dir != current_ || t_us - last_guidance_us_ >= RepeatUs(a.target.area)) {
       d.cue = dir;
       d.pattern = Pulse(dir);

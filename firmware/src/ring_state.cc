@@ -163,6 +163,13 @@ Outgoing RingState::OnFrame(const Decision& decision, bool tool_seen, int64_t t_
     have_waiting_ = false;
     return out;
   }
+  // A direction held back while "ready" played (700 ms) can be stale by its end: the target or
+  // the tip moved on. It plays only while the policy still stands by it; a contact's sequence
+  // names an event that happened, and waits whatever the policy says now.
+  if (have_waiting_ && LineOf(static_cast<Cue>(waiting_.cue)) >= 0 &&
+      decision.standing != static_cast<Cue>(waiting_.cue)) {
+    have_waiting_ = false;
+  }
   // A state pattern would drop the cue (scheduler precedence): it waits for the pattern's end.
   if (decision.cue != Cue::kNone && (out.count > 0 || t_us < state_until_us_)) {
     waiting_ = decision.pattern;

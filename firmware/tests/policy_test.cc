@@ -116,6 +116,21 @@ TEST(Policy, ADirectionThatOneFrameSaysIsNotCued) {
   EXPECT_EQ(cues, (std::vector<Cue>{Cue::kNone, Cue::kNone, Cue::kUp}));
 }
 
+TEST(Policy, StandsByADirectionOnlyOnceItWouldCueIt) {
+  // What a cue held back while "ready" plays is checked against (RingState).
+  Policy policy({}, {}, Hand::kRight, 640, 480);  // confirm_frames = 3
+  std::vector<Cue> standing;
+  for (int f = 0; f < 5; ++f)
+    standing.push_back(Step(policy, Seen(300, 200, 500, 200), f * kFrameUs).standing);
+  // Not while the tip is new; from the cue on, also on the frames that repeat nothing.
+  EXPECT_EQ(standing,
+            (std::vector<Cue>{Cue::kNone, Cue::kNone, Cue::kRight, Cue::kRight, Cue::kRight}));
+  // The target swings above: not "right" any more, and not "up" until that is confirmed.
+  EXPECT_EQ(Step(policy, Seen(300, 200, 300, 0), 5 * kFrameUs).standing, Cue::kNone);
+  // On target: none.
+  EXPECT_EQ(Step(policy, Seen(300, 200, 305, 205), 6 * kFrameUs).standing, Cue::kNone);
+}
+
 TEST(Policy, HysteresisKeepsTheAxisWhenTheErrorIsDiagonal) {
   Policy policy(AtOnce(), {}, Hand::kRight, 640, 480);
   EXPECT_EQ(Step(policy, Seen(300, 200, 400, 290), 0).cue, Cue::kRight);  // (100, 90)

@@ -37,6 +37,14 @@ Decision Guide(Cue direction) {
   d.cue = direction;
   d.pattern = Pattern::Sequence({LineOf(direction)}, 90'000, 50'000, CuePriority::kGuidance,
                                 static_cast<uint8_t>(direction));
+  d.standing = direction;
+  return d;
+}
+
+// A frame on which the policy cues nothing new but still stands by `direction`.
+Decision Standing(Cue direction) {
+  Decision d;
+  d.standing = direction;
   return d;
 }
 
@@ -97,10 +105,36 @@ TEST(RingState, ACueDecidedWhileAStatePatternPlaysWaitsForItsEnd) {
   RingState ring(Params(), Mode::kTool, kLostMs);
   EXPECT_EQ(CuesOf(ring.OnFrame(Guide(Cue::kUp), false, 0)), std::vector<Cue>{Cue::kReady});
   EXPECT_TRUE(CuesOf(ring.OnFrame(Guide(Cue::kLeft), false, 300'000)).empty());
-  EXPECT_TRUE(CuesOf(ring.OnFrame({}, false, 699'000)).empty());
+  EXPECT_TRUE(CuesOf(ring.OnFrame(Standing(Cue::kLeft), false, 699'000)).empty());
   // The newest one, once ready has played (the policy would not repeat it for 500 ms).
-  EXPECT_EQ(CuesOf(ring.OnFrame({}, false, 700'000)), std::vector<Cue>{Cue::kLeft});
-  EXPECT_TRUE(CuesOf(ring.OnFrame({}, false, 733'000)).empty());
+  EXPECT_EQ(CuesOf(ring.OnFrame(Standing(Cue::kLeft), false, 700'000)),
+            std::vector<Cue>{Cue::kLeft});
+  EXPECT_TRUE(CuesOf(ring.OnFrame(Standing(Cue::kLeft), false, 733'000)).empty());
+}
+
+TEST(RingState, AHeldBackDirectionThePolicyNoLongerStandsByIsDropped) {
+  // The target swung from above the tip to its left while ready played: "up" at its end would
+  // send the hand the wrong way.
+  RingState ring(Params(), Mode::kTool, kLostMs);
+  EXPECT_EQ(CuesOf(ring.OnFrame({}, false, 0)), std::vector<Cue>{Cue::kReady});
+  EXPECT_TRUE(CuesOf(ring.OnFrame(Guide(Cue::kUp), false, 300'000)).empty());
+  EXPECT_TRUE(CuesOf(ring.OnFrame(Standing(Cue::kUp), false, 600'000)).empty());
+  EXPECT_TRUE(CuesOf(ring.OnFrame({}, false, 666'000)).empty());  // not sure of "left" yet
+  EXPECT_TRUE(CuesOf(ring.OnFrame({}, false, 700'000)).empty());  // ready's end: no "up"
+  // The policy's own cue of the new direction plays at once.
+  EXPECT_EQ(CuesOf(ring.OnFrame(Guide(Cue::kLeft), false, 733'000)), std::vector<Cue>{Cue::kLeft});
+}
+
+TEST(RingState, AHeldBackContactSequencePlaysWhateverThePolicyStandsByNow) {
+  RingState ring(Params(), Mode::kTool, kLostMs);
+  EXPECT_EQ(CuesOf(ring.OnFrame({}, false, 0)), std::vector<Cue>{Cue::kReady});
+  Decision miss;
+  miss.cue = Cue::kMiss;
+  miss.pattern = Pattern::Sequence({kUp, kDown}, 90'000, 50'000, CuePriority::kCorrective,
+                                   static_cast<uint8_t>(Cue::kMiss));
+  EXPECT_TRUE(CuesOf(ring.OnFrame(miss, false, 300'000)).empty());
+  EXPECT_TRUE(CuesOf(ring.OnFrame({}, false, 666'000)).empty());
+  EXPECT_EQ(CuesOf(ring.OnFrame({}, false, 700'000)), std::vector<Cue>{Cue::kMiss});
 }
 
 TEST(RingState, AHiccupOnlySilencesButALossIsSaidAndRepeated) {
@@ -120,7 +154,8 @@ TEST(RingState, AHiccupOnlySilencesButALossIsSaidAndRepeated) {
   // Frames again: camera_back, and the frame's own cue waits (the state pattern pre-empts it).
   EXPECT_EQ(CuesOf(ring.OnFrame(Guide(Cue::kLeft), false, 13'000'000)),
             std::vector<Cue>{Cue::kCameraBack});
-  EXPECT_EQ(CuesOf(ring.OnFrame({}, false, 13'700'000)), std::vector<Cue>{Cue::kLeft});
+  EXPECT_EQ(CuesOf(ring.OnFrame(Standing(Cue::kLeft), false, 13'700'000)),
+            std::vector<Cue>{Cue::kLeft});
 }
 
 TEST(RingState, AHiccupThatEndsBeforeTheLostTimeSaysNothingAfterwards) {

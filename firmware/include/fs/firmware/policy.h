@@ -95,6 +95,10 @@ vision::Point AimPoint(const GuidanceParams& guidance, int width, int height);
 struct Decision {
   Cue cue = Cue::kNone;  // a cue started this frame
   Pattern pattern;       // what to submit when cue != kNone
+  // The direction guidance stands by on this frame, cued now or earlier and not yet due again;
+  // kNone when it stands by none (not sure, on target, no target, a contact). A direction cue
+  // held back while a state pattern plays is played only if this still names it.
+  Cue standing = Cue::kNone;
   bool contact = false;  // contact imminent this frame
   Motion motion = Motion::kNone;
 };

@@ -24,8 +24,9 @@
 // watchdog, the silence on a camera stall) beat every pattern; then state patterns, then the
 // out-of-view alert and the contact sequences, then guidance. A cue the policy decides while a
 // state pattern plays waits for its end (the newest one; the policy would not repeat it for up to
-// guidance.repeat_ms). While paused the ring plays state patterns only; vision keeps running, so
-// guidance resumes without a warm-up.
+// guidance.repeat_ms); a direction plays then only if the policy still stands by it
+// (Decision::standing), since "ready" lasts 700 ms and the target moves. While paused the ring
+// plays state patterns only; vision keeps running, so guidance resumes without a warm-up.
 //
 // RingState is pure logic on fixed state (no clock, no I/O, no allocation), shared by the board
 // loop and the bench, so a replay plays the same patterns at the same moments as the ring.
