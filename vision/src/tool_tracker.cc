@@ -23,6 +23,14 @@ constexpr int kTineMisses = 3;    // steps without tines before the walk ends
 // clipgen's photos took a lucky pair of runs in the world for tines on 1-6 frames a clip.
 constexpr int kTineRetry = 2;
 constexpr int kTineCore = 3;
+// HeldTipFor's choices at 640 px wide (docs/eval/scoring.md "Stop 38"): a farther tip counts
+// from 10 px out (a spoon's tip jitters a few px, and the farthest of five jittered tips would
+// pull every held spoon outward), needs another history tip within 12 px (one lucky walk into
+// the world is not the tines), and must lie within ~26 degrees of the line from the hand
+// through `raw` (cos^2 >= 0.8: a place the tool has left since is mostly off that line).
+constexpr int kHeldMinPx = 10;
+constexpr int kHeldAgreePx = 12;
+constexpr double kHeldAxisCos2 = 0.8;
 
 }  // namespace
 
@@ -212,6 +220,8 @@ InitError ToolTracker::Init(int width, int height, const ToolParams& params, Are
   tine_run_ = std::max(1, static_cast<int>(std::lround(6 * scale)));
   tine_axis_ = std::max(4, static_cast<int>(std::lround(60 * scale)));
   tine_gain_ = std::max(1, static_cast<int>(std::lround(8 * scale)));
+  held_min_px_ = std::max(1, static_cast<int>(std::lround(kHeldMinPx * scale)));
+  held_agree_px_ = std::max(1, static_cast<int>(std::lround(kHeldAgreePx * scale)));
   max_edge_pixels_ = static_cast<int64_t>(params.edge_max_fraction * width * height);
   Reset();
   return InitError::kNone;
@@ -458,6 +468,43 @@ Point ToolTracker::AlongTines(Point tip) const {
   return gain >= tine_gain_ ? best : tip;
 }
 
+Point ToolTracker::HeldTipFor(Point raw) const {
+  if (tine_px_ <= 0) return raw;
+  const double ox = origin().TwiceX(width_) / 2.0;
+  const double oy = height_ - 1;
+  const double ax = raw.x - ox;
+  const double ay = raw.y - oy;
+  const int64_t near2 = int64_t{held_min_px_} * held_min_px_;
+  const int64_t far2 = int64_t{tine_px_} * tine_px_;
+  const int64_t agree2 = int64_t{held_agree_px_} * held_agree_px_;
+  Point held = raw;
+  int64_t best = components_.Reach(raw.x, raw.y, origin());
+  for (int i = 0; i < history_count_; ++i) {
+    if (!history_walked_[i]) continue;  // a spoon's tip, or a head's end: no tines out there
+    const Point h = history_[i];
+    const int64_t dx = h.x - raw.x;
+    const int64_t dy = h.y - raw.y;
+    const int64_t d2 = dx * dx + dy * dy;
+    if (d2 < near2 || d2 > far2) continue;
+    const double dot = ax * static_cast<double>(dx) + ay * static_cast<double>(dy);
+    if (dot <= 0 || dot * dot < kHeldAxisCos2 * (ax * ax + ay * ay) * static_cast<double>(d2)) {
+      continue;
+    }
+    const int64_t reach = components_.Reach(h.x, h.y, origin());
+    if (reach <= best) continue;
+    bool agreed = false;
+    for (int j = 0; j < history_count_ && !agreed; ++j) {
+      const int64_t jx = history_[j].x - h.x;
+      const int64_t jy = history_[j].y - h.y;
+      agreed = j != i && jx * jx + jy * jy <= agree2;
+    }
+    if (!agreed) continue;
+    best = reach;
+    held = h;
+  }
+  return held;
+}
+
 bool ToolTracker::OnFarBorder(Point tip) const {
   // Within the opening's size of the edge: the opening cannot keep a region's pixels closer to
   // the border than half of it, so a region cut by the border ends about there; the thin parts
@@ -521,8 +568,9 @@ bool ToolTracker::Confirmed(Point raw) const {
   return agree >= std::min(params_.confirm_frames, params_.history);
 }
 
-void ToolTracker::Remember(Point raw) {
+void ToolTracker::Remember(Point raw, bool walked) {
   history_[history_next_] = raw;
+  history_walked_[history_next_] = walked;
   history_next_ = (history_next_ + 1) % params_.history;
   if (history_count_ < params_.history) ++history_count_;
 }
@@ -565,6 +613,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
       components_.FarthestAcrossGaps(e.blob, origin(), merge_gap_, merge_min_area_, &joined_);
   Enter(Stage::kTines);
   // On a still frame everything is still across: the walk would stop at once.
+  const Point unwalked = e.raw_tip;
   if (moving) e.raw_tip = AlongTines(e.raw_tip);
   Enter(Stage::kDecision);
 
@@ -584,7 +633,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     // A believable blob: it enters the history whether or not it is a jump, so that a tip that
     // stays at its new place wins the median after history/2 frames.
     const bool jump = IsJump(e.raw_tip);
-    Remember(e.raw_tip);
+    Remember(e.raw_tip, e.raw_tip != unwalked);
     if (jump) {
       e.reason = ToolReason::kTipJump;
     } else {
@@ -614,7 +663,7 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
     e.state = ToolState::kTracking;
     e.tip = e.raw_tip;
     e.confidence = fresh;
-    held_tip_ = e.raw_tip;
+    held_tip_ = HeldTipFor(e.raw_tip);
     held_since_us_ = t_us;
     held_confidence_ = e.confidence;
     have_held_ = true;

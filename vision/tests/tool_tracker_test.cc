@@ -187,16 +187,16 @@ TEST(ToolTracker, WalksOutAlongTinesThatTheGripsWobbleKeepsOutOfTheMask) {
   EXPECT_EQ(TrackedNear(plain, cv::Point(end), 12), 0);
 }
 
-TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
-  // A fork over a dark world of little contrast (a crowd in the dark, as on scenegen's photo
-  // forks): four 4 px tines 1.5 px apart, drawn soft and wobbling, so each gap is part tine and
-  // part world and mostly stays within tine_h of its mean like the tines: at tine_h the
-  // cross-section is one wide still run, no tine. At tine_h / 2 the tines stand out from their
-  // gaps. (Measured: 19 of the 30 frames near the end; 2 without the second reading.)
+// A fork over a dark world of little contrast (a crowd in the dark, as on scenegen's photo
+// forks): four 4 px tines 1.5 px apart, drawn soft and wobbling, so each gap is part tine and
+// part world and mostly stays within tine_h of its mean like the tines: at tine_h the
+// cross-section is one wide still run, no tine. At tine_h / 2 the tines stand out from their
+// gaps. Returns the frames; `end` is set to the tines' ends on the axis.
+std::vector<cv::Mat> SoftForkOverADarkWorld(cv::Point2d& end) {
   const testing::SceneSpec spec{.frames = 60, .world_grey = 40, .world_contrast = 0.6};
   std::vector<cv::Mat> frames = testing::MakeScene(spec);
   const auto [axis, across] = ToolAxis(spec);
-  const cv::Point2d end = cv::Point2d(spec.tip) + 36 * axis;  // the tines' ends, on the axis
+  end = cv::Point2d(spec.tip) + 36 * axis;
   constexpr int kScale = 4;  // drawn at 4x and shrunk: a sub-pixel wobble and soft edges
   for (size_t i = 0; i < frames.size(); ++i) {
     cv::Mat big = cv::Mat::zeros(spec.size * kScale, CV_8U);
@@ -218,14 +218,60 @@ TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
     frame = frame.mul(ones - alpha) + alpha * 235;
     frame.convertTo(frames[i], CV_8UC3);
   }
-  ToolParams with;
-  with.min_edge_support = 0;  // the walk alone (the outline gates are tested above)
-  with.min_tip_persist = 0;
+  return frames;
+}
+
+// The walk alone (the outline gates are tested above).
+ToolParams WalkAlone() {
+  ToolParams p;
+  p.min_edge_support = 0;
+  p.min_tip_persist = 0;
+  return p;
+}
+
+TEST(ToolTracker, FindsTinesWhoseGapsBlurIntoAPlainDarkWorld) {
+  // (Measured: 19 of the 30 frames near the end; 2 without the second reading.)
+  cv::Point2d end;
+  const std::vector<cv::Mat> frames = SoftForkOverADarkWorld(end);
+  const ToolParams with = WalkAlone();
   ToolParams without = with;
   without.tine_px = 0;
   // The outer tines' ends lie 8.25 px either side of the axis.
   EXPECT_GE(TrackedNear(Track(frames, with), cv::Point(end), 12), 14) << "of 30 frames";
   EXPECT_EQ(TrackedNear(Track(frames, without), cv::Point(end), 12), 0);
+}
+
+TEST(ToolTracker, HoldsTheTinesEndAWalkFoundNotTheHeadsEndOfTheLastFrame) {
+  // On the soft fork above the walk finds the tines on some frames and stops at the head's end
+  // on others. The frames after one that stopped at the head are not believed (here: the
+  // background stops, a pause): the tip held is the tines' end the history agrees on.
+  cv::Point2d end;
+  const std::vector<cv::Mat> frames = SoftForkOverADarkWorld(end);
+  const std::vector<ToolEstimate> moving = Track(frames, WalkAlone());
+  // The first frame from the 30th whose believed tip is the head's end, after two at the end.
+  size_t cut = 0;
+  int at_end = 0;
+  for (size_t i = 10; i < frames.size() && cut == 0; ++i) {
+    if (moving[i].state != ToolState::kTracking) continue;
+    const double d = Distance(moving[i].tip, cv::Point(end));
+    if (d < 12) ++at_end;
+    if (i >= 30 && at_end >= 2 && d > 20) cut = i;
+  }
+  ASSERT_GT(cut, 0u) << "no frame stopped at the head after the walk found the tines";
+  std::vector<cv::Mat> paused(frames.begin(),
+                              frames.begin() + static_cast<std::ptrdiff_t>(cut) + 1);
+  for (int k = 0; k < 20; ++k) paused.push_back(frames[cut].clone());
+  const std::vector<ToolEstimate> est = Track(paused, WalkAlone());
+  int held = 0;
+  int held_near = 0;
+  for (size_t i = cut + 1; i < est.size(); ++i) {
+    if (est[i].state != ToolState::kHeld) continue;
+    ++held;
+    held_near += Distance(est[i].tip, cv::Point(end)) < 12;
+  }
+  EXPECT_GE(held, 5);
+  EXPECT_EQ(held_near, held) << "frame " << cut << " tip " << moving[cut].tip.x << ","
+                             << moving[cut].tip.y;
 }
 
 TEST(ToolTracker, TheTineWalkLeavesAToolWithoutTinesAlone) {

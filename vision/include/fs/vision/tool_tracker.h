@@ -23,7 +23,9 @@
 //     grip is accepted once it persists for half the history.
 // A believed tip is reported only once the history has seen it in that place confirm_frames times.
 // When the frame is not believed, the last accepted tip is reported as held for hold_ms: the tool
-// does not move relative to the camera, so it is still where it was. After that, no tool.
+// does not move relative to the camera, so it is still where it was. After that, no tool. With
+// the walk along the tines on, the tip held is the farthest one of the history ahead along the
+// tool (HeldTipFor): a fork's walk finds its tines on some frames and stops at its head on others.
 // Every reported tip carries a confidence (0..1): a seen tip its outline's edge support (1 with
 // the gate off), a held one that of the tip it holds, falling linearly to 0 over hold_ms. Below
 // min_confidence the ring reports no tool: a stale guess is not a tip.
@@ -292,6 +294,10 @@ class ToolTracker {
   bool OnFarBorder(Point tip) const;
   // The tip moved out along the tines the mask lost (ToolParams::tine_px), or `tip` as it is.
   Point AlongTines(Point tip) const;
+  // The tip to hold after the believed `raw`: the history's tip that reaches farthest from the
+  // hand among those the walk moved out along tines, 10..tine_px out from `raw` ahead along the
+  // tool and agreed with by another history tip, or `raw`.
+  Point HeldTipFor(Point raw) const;
   // The largest n * |I - M| of pixel (x, y) over the last persist_frames frames, against the
   // window's mean M; limit + 1 as soon as it passes `limit` (the walk needs no more).
   int TineDeviation(int x, int y, int limit) const;
@@ -299,7 +305,7 @@ class ToolTracker {
   bool HasOutline(ImageView luma, ToolEstimate& e) const;
   // Sets e.tip_persist; false when too little of the tip's outline stayed put (min_tip_persist).
   bool TipOutlineStill(ToolEstimate& e) const;
-  void Remember(Point raw);
+  void Remember(Point raw, bool walked);
   // At least confirm_frames history entries (this frame's among them) agree with `raw`.
   bool Confirmed(Point raw) const;
   // The held tip's confidence at t_us, faded over hold_ms; 0 without one or past hold_ms.
@@ -334,6 +340,9 @@ class ToolTracker {
   int tine_run_ = 0;
   int tine_axis_ = 0;
   int tine_gain_ = 0;
+  // HeldTipFor's lengths, scaled: the least step out, and how near another tip must agree.
+  int held_min_px_ = 0;
+  int held_agree_px_ = 0;
   int64_t max_edge_pixels_ = 0;
   Components::Joined joined_;  // the components the tip was found across
 
@@ -360,6 +369,7 @@ class ToolTracker {
   ExposureCompensator exposure_;
 
   Point history_[ToolParams::kMaxHistory];
+  bool history_walked_[ToolParams::kMaxHistory] = {};  // the walk moved that tip out
   int history_count_ = 0;
   int history_next_ = 0;
   Point held_tip_;
