@@ -176,6 +176,13 @@ int64_t Components::Reach(int x, int y, ToolOrigin origin) const {
   return dx * dx + 4 * up * up;  // quarter pixels
 }
 
+bool Components::Ahead(Point tip, double dx, double dy, ToolOrigin origin, double min_cos2) const {
+  const double ax = tip.x - origin.TwiceX(width_) / 2.0;
+  const double ay = tip.y - (height_ - 1);
+  const double dot = ax * dx + ay * dy;
+  return dot > 0 && dot * dot >= min_cos2 * (ax * ax + ay * ay) * (dx * dx + dy * dy);
+}
+
 Point Components::FarthestOf(const int* roots, int count, ToolOrigin origin,
                              int64_t* reach) const {
   Point tip;
@@ -244,8 +251,6 @@ Point Components::FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int ga
   Point tip = FarthestOf(roots, count, origin, &reach);
   if (gap_px <= 0) return tip;
   const int cx2 = origin.TwiceX(width_);
-  const double cx = cx2 / 2.0;
-  const int cy = height_ - 1;
   while (count < kMaxJoined) {
     // The nearest qualifying component beyond the gap, by box distance from the tip.
     int pick = -1;
@@ -270,10 +275,8 @@ Point Components::FarthestAcrossGaps(const Blob& tool, ToolOrigin origin, int ga
       const int64_t box_reach = Reach(x_out, b.y, origin);
       // And it must lie ahead of the tip along the tool (within ~37 degrees of the line from
       // the hand corner through the tip): a bowl beyond a cut neck does, stray specks mostly not.
-      const double ax = tip.x - cx, ay = tip.y - cy;
-      const double bx = b.x + b.width / 2.0 - tip.x, by = b.y + b.height / 2.0 - tip.y;
-      const double dot = ax * bx + ay * by;
-      const bool ahead = dot > 0 && dot * dot >= 0.64 * (ax * ax + ay * ay) * (bx * bx + by * by);
+      const bool ahead =
+          Ahead(tip, b.x + b.width / 2.0 - tip.x, b.y + b.height / 2.0 - tip.y, origin, 0.64);
       if (ahead && g2 < pick_gap && box_reach > reach) {
         pick = i;
         pick_gap = g2;

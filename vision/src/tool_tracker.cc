@@ -32,6 +32,12 @@ constexpr int kHeldMinPx = 10;
 constexpr int kHeldAgreePx = 12;
 constexpr double kHeldAxisCos2 = 0.8;
 
+int64_t Distance2(Point a, Point b) {
+  const int64_t dx = a.x - b.x;
+  const int64_t dy = a.y - b.y;
+  return dx * dx + dy * dy;
+}
+
 }  // namespace
 
 const char* Describe(ToolReason reason) {
@@ -311,9 +317,7 @@ bool ToolTracker::IsJump(Point raw) const {
 }
 
 bool ToolTracker::WithinJump(Point a, Point b) const {
-  const int64_t dx = a.x - b.x;
-  const int64_t dy = a.y - b.y;
-  return dx * dx + dy * dy <= int64_t{jump_px_} * jump_px_;
+  return Distance2(a, b) <= int64_t{jump_px_} * jump_px_;
 }
 
 int ToolTracker::TineDeviation(int x, int y, int limit) const {
@@ -470,10 +474,6 @@ Point ToolTracker::AlongTines(Point tip) const {
 
 Point ToolTracker::HeldTipFor(Point raw) const {
   if (tine_px_ <= 0) return raw;
-  const double ox = origin().TwiceX(width_) / 2.0;
-  const double oy = height_ - 1;
-  const double ax = raw.x - ox;
-  const double ay = raw.y - oy;
   const int64_t near2 = int64_t{held_min_px_} * held_min_px_;
   const int64_t far2 = int64_t{tine_px_} * tine_px_;
   const int64_t agree2 = int64_t{held_agree_px_} * held_agree_px_;
@@ -482,21 +482,14 @@ Point ToolTracker::HeldTipFor(Point raw) const {
   for (int i = 0; i < history_count_; ++i) {
     if (!history_walked_[i]) continue;  // a spoon's tip, or a head's end: no tines out there
     const Point h = history_[i];
-    const int64_t dx = h.x - raw.x;
-    const int64_t dy = h.y - raw.y;
-    const int64_t d2 = dx * dx + dy * dy;
+    const int64_t d2 = Distance2(h, raw);
     if (d2 < near2 || d2 > far2) continue;
-    const double dot = ax * static_cast<double>(dx) + ay * static_cast<double>(dy);
-    if (dot <= 0 || dot * dot < kHeldAxisCos2 * (ax * ax + ay * ay) * static_cast<double>(d2)) {
-      continue;
-    }
+    if (!components_.Ahead(raw, h.x - raw.x, h.y - raw.y, origin(), kHeldAxisCos2)) continue;
     const int64_t reach = components_.Reach(h.x, h.y, origin());
     if (reach <= best) continue;
     bool agreed = false;
     for (int j = 0; j < history_count_ && !agreed; ++j) {
-      const int64_t jx = history_[j].x - h.x;
-      const int64_t jy = history_[j].y - h.y;
-      agreed = j != i && jx * jx + jy * jy <= agree2;
+      agreed = j != i && Distance2(history_[j], h) <= agree2;
     }
     if (!agreed) continue;
     best = reach;

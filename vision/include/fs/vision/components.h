@@ -125,6 +125,9 @@ class Components {
   // squared distance in quarter pixels; from the bottom centre, the height above the bottom
   // row, ties to the pixel nearest the centre column.
   int64_t Reach(int x, int y, ToolOrigin origin) const;
+  // Whether a step (dx, dy) from `tip` goes on along the tool, away from the hand: forward and
+  // within the angle whose cos^2 is min_cos2 of the line from the origin through `tip`.
+  bool Ahead(Point tip, double dx, double dy, ToolOrigin origin, double min_cos2) const;
 
   int run_count() const { return run_count_; }
   int component_count() const { return component_count_; }
