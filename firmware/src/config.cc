@@ -316,6 +316,10 @@ const std::vector<Binding>& Bindings() {
              "a red group this close to the frame's edge is not taken as a new target, only "
              "followed (px at 640x480; 0: off)",
              FS_FIELD(vision.target.acquire_margin_px)),
+      IntKey("target.lost_wait_frames", 0, vision::TargetParams::kTrackFrames,
+             "no new target is taken for this many frames after the followed one was last seen "
+             "(0: off)",
+             FS_FIELD(vision.target.lost_wait_frames)),
       IntKey("target.held_frames", 0, vision::TargetParams::kMaxHeldFrames,
              "held red kept its outline this many frames (0: the opened mask alone)",
              FS_FIELD(vision.target.held_frames)),

@@ -25,7 +25,8 @@ InitError TargetFinder::Init(int width, int height, const TargetParams& params, 
   if (params.y_min > params.y_max || params.u_min > params.u_max || params.v_min > params.v_max ||
       params.min_area < 0 || params.group_px < 0 || params.group_px > TargetParams::kMaxGroupPx ||
       params.gate_px < 1 || params.max_area < 0 || params.acquire_max_area < 0 ||
-      params.acquire_margin_px < 0 || !(params.dominance >= 0.0) ||
+      params.acquire_margin_px < 0 || params.lost_wait_frames < 0 ||
+      params.lost_wait_frames > TargetParams::kTrackFrames || !(params.dominance >= 0.0) ||
       !(params.min_fill >= 0.0 && params.min_fill <= 1.0) || !(params.follow_dominance >= 0.0) ||
       params.held_frames < 0 || params.held_frames > TargetParams::kMaxHeldFrames ||
       !(params.min_held_outline >= 0.0 && params.min_held_outline <= 1.0)) {
@@ -336,6 +337,7 @@ int TargetFinder::Choose(const Group* groups, int count, int64_t rival, TargetEs
       if (!Dominates(groups, count, nearest, followed_samples_)) t.ambiguous = true;
       return nearest;
     }
+    if (since_seen_ < params_.lost_wait_frames) return -1;  // it may come back: wait for it
   }
   // Acquiring afresh: a ragged group, one over acquire_max_area or one at the frame's edge is
   // never the target (a followed one may be: the tool covers part of it at contact, it grows

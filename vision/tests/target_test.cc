@@ -357,6 +357,36 @@ TEST(TargetFinder, RedAtTheFramesEdgeIsFollowedOutButNotAcquiredUntilClear) {
   EXPECT_TRUE(h.See({{{6, 240}, 20}}).found);
 }
 
+// On clipgen's photo tuning clips (seeds 11-40) 6 of 30 wrong cues came after the target left
+// the view: 1-6 frames later the sweeping view brought in a red part of the photograph, which
+// was taken for a new target and cued (4 of the 6 go with the rule). The followed target may
+// come back: for lost_wait_frames (kTrackFrames) nothing else is taken.
+TEST(TargetFinder, AFollowedTargetThatLeftTheViewIsWaitedForBeforeAnotherIsTaken) {
+  const TargetParams defaults;
+  ASSERT_EQ(defaults.lost_wait_frames, TargetParams::kTrackFrames);
+  const auto leave_then_show_another = [](Finder& f, int frames) {
+    for (int x = 560; x <= 620; x += 20) EXPECT_TRUE(f.See({{{x, 240}, 20}}).found) << "x " << x;
+    int first = -1;
+    for (int k = 1; k <= frames && first < 0; ++k) {
+      if (f.See({{{120, 100}, 20}}).found) first = k;
+    }
+    return first;  // the frame after the last sighting the other is first taken, -1: never
+  };
+  Finder f;
+  EXPECT_EQ(leave_then_show_another(f, 30), defaults.lost_wait_frames + 1);
+  // The one followed, back within the wait, is followed again.
+  Finder back;
+  leave_then_show_another(back, 5);
+  const TargetEstimate again = back.See({{{600, 250}, 20}});
+  EXPECT_TRUE(again.found);
+  EXPECT_NEAR(again.x, 600, 2);
+  // lost_wait_frames 0: the rule before, the other is taken at once.
+  TargetParams now;
+  now.lost_wait_frames = 0;
+  Finder g(now);
+  EXPECT_EQ(leave_then_show_another(g, 30), 1);
+}
+
 TEST(TargetFinder, ARaggedRedRegionIsNeverAcquiredAndStillCountsAgainstTheTarget) {
   // disc_radius 0: no strawberry.
   const auto frame_with = [](int disc_radius, bool stripe) {

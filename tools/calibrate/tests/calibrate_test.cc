@@ -111,9 +111,19 @@ TEST(Calibrate, AFewFramesWithTheTargetElsewhereDoNotPullTheOffset) {
   const std::string clip = WriteClip("outliers", {.offset = {-60, 40}, .outliers = 5});
   CalibrateResult r;
   ASSERT_TRUE(RunCalibrate(Options(clip), nullptr, r).ok());
-  EXPECT_EQ(r.used, kFrames);
+  // The finder waits for the target it follows (target.lost_wait_frames): a red thing that
+  // appears elsewhere for a frame is no target, so those 5 frames are not used at all.
+  EXPECT_EQ(r.used, kFrames - 5);
   EXPECT_NEAR(r.dx, -60, kTolerancePx);
   EXPECT_NEAR(r.dy, 40, kTolerancePx);
+  // Without the wait they are used, and the interquartile mean leaves them out.
+  CalibrateOptions taken = Options(clip);
+  taken.config.vision.target.lost_wait_frames = 0;
+  CalibrateResult all;
+  ASSERT_TRUE(RunCalibrate(taken, nullptr, all).ok());
+  EXPECT_EQ(all.used, kFrames);
+  EXPECT_NEAR(all.dx, -60, kTolerancePx);
+  EXPECT_NEAR(all.dy, 40, kTolerancePx);
   stdfs::remove(clip);
 }
 

@@ -72,6 +72,11 @@ struct TargetParams {
   // often than food it is the edge of a napkin or a dish beside the plate. A target enters,
   // and is acquired once it is clear of the edge; one followed may leave. 0: off.
   int acquire_margin_px = 8;
+  // ... and none is taken away from a followed target unseen for fewer frames than this: it
+  // went behind the tool or out of the view's edge and may come back, and a red thing the
+  // sweeping view brings in meanwhile is more often the photograph's or the table's than the
+  // wearer's food. 0: off; at most kTrackFrames (after that a lost target is forgotten).
+  int lost_wait_frames = 15;
   // Area ratios, acquired and followed. 8, not 3 and 2: a cherry beside a strawberry, a tomato
   // a third of the target's size, is as likely what the wearer wants (README, How the target is
   // found).
