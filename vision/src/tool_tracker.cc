@@ -654,9 +654,11 @@ ToolEstimate ToolTracker::Process(ImageView luma, int64_t t_us) {
 
   if (e.reason == ToolReason::kOk) {
     e.state = ToolState::kTracking;
-    e.tip = e.raw_tip;
     e.confidence = fresh;
+    // The tool is held still in the finger camera's frame: the tines' end a recent walk found
+    // is where this frame's tip is too, when this frame's walk stopped at the head.
     held_tip_ = HeldTipFor(e.raw_tip);
+    e.tip = held_tip_;
     held_since_us_ = t_us;
     held_confidence_ = e.confidence;
     have_held_ = true;

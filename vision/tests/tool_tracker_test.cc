@@ -248,12 +248,12 @@ TEST(ToolTracker, HoldsTheTinesEndAWalkFoundNotTheHeadsEndOfTheLastFrame) {
   cv::Point2d end;
   const std::vector<cv::Mat> frames = SoftForkOverADarkWorld(end);
   const std::vector<ToolEstimate> moving = Track(frames, WalkAlone());
-  // The first frame from the 30th whose believed tip is the head's end, after two at the end.
+  // The first frame from the 30th whose walk stopped at the head's end, after two at the end.
   size_t cut = 0;
   int at_end = 0;
   for (size_t i = 10; i < frames.size() && cut == 0; ++i) {
     if (moving[i].state != ToolState::kTracking) continue;
-    const double d = Distance(moving[i].tip, cv::Point(end));
+    const double d = Distance(moving[i].raw_tip, cv::Point(end));
     if (d < 12) ++at_end;
     if (i >= 30 && at_end >= 2 && d > 20) cut = i;
   }
@@ -270,8 +270,33 @@ TEST(ToolTracker, HoldsTheTinesEndAWalkFoundNotTheHeadsEndOfTheLastFrame) {
     held_near += Distance(est[i].tip, cv::Point(end)) < 12;
   }
   EXPECT_GE(held, 5);
-  EXPECT_EQ(held_near, held) << "frame " << cut << " tip " << moving[cut].tip.x << ","
-                             << moving[cut].tip.y;
+  EXPECT_EQ(held_near, held) << "frame " << cut << " tip " << moving[cut].raw_tip.x << ","
+                             << moving[cut].raw_tip.y;
+}
+
+TEST(ToolTracker, ReportsTheTinesEndAWalkFoundWhenThisFramesWalkStoppedAtTheHead) {
+  // The same soft fork, moving on: a believed frame whose own walk stopped at the head reports
+  // the tines' end that recent walks found (scenegen's photo fork tuning seeds 55-74: tip
+  // median / p90 12.5 / 33.3 -> 11.2 / 29.1 px).
+  cv::Point2d end;
+  const std::vector<cv::Mat> frames = SoftForkOverADarkWorld(end);
+  const std::vector<ToolEstimate> est = Track(frames, WalkAlone());
+  int at_end = 0;
+  int stopped = 0;
+  int reported_at_end = 0;
+  for (size_t i = 10; i < frames.size(); ++i) {
+    if (est[i].state != ToolState::kTracking) continue;
+    if (Distance(est[i].raw_tip, cv::Point(end)) < 12) {
+      ++at_end;
+    } else if (at_end >= 2 && Distance(est[i].raw_tip, cv::Point(end)) > 20) {
+      ++stopped;
+      reported_at_end += Distance(est[i].tip, cv::Point(end)) < 12;
+    }
+  }
+  // 4 of 9 here, 0 of 9 with this frame's own tip reported: the rest come where the history
+  // holds fewer than two walks to the end.
+  ASSERT_GE(stopped, 5) << "too few walks stopped at the head to judge";
+  EXPECT_GE(reported_at_end, stopped / 3) << reported_at_end << " of " << stopped;
 }
 
 TEST(ToolTracker, TheTineWalkLeavesAToolWithoutTinesAlone) {

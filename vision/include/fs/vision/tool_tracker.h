@@ -24,8 +24,9 @@
 // A believed tip is reported only once the history has seen it in that place confirm_frames times.
 // When the frame is not believed, the last accepted tip is reported as held for hold_ms: the tool
 // does not move relative to the camera, so it is still where it was. After that, no tool. With
-// the walk along the tines on, the tip held is the farthest one of the history ahead along the
-// tool (HeldTipFor): a fork's walk finds its tines on some frames and stops at its head on others.
+// the walk along the tines on, the tip reported on a believed frame, and then held, is the
+// farthest one of the history ahead along the tool (HeldTipFor): a fork's walk finds its tines
+// on some frames and stops at its head on others. raw_tip stays this frame's own.
 // Every reported tip carries a confidence (0..1): a seen tip its outline's edge support (1 with
 // the gate off), a held one that of the tip it holds, falling linearly to 0 over hold_ms. Below
 // min_confidence the ring reports no tool: a stale guess is not a tip.
@@ -294,7 +295,7 @@ class ToolTracker {
   bool OnFarBorder(Point tip) const;
   // The tip moved out along the tines the mask lost (ToolParams::tine_px), or `tip` as it is.
   Point AlongTines(Point tip) const;
-  // The tip to hold after the believed `raw`: the history's tip that reaches farthest from the
+  // The tip to report for the believed `raw`, and to hold after it: the history's tip that reaches farthest from the
   // hand among those the walk moved out along tines, 10..tine_px out from `raw` ahead along the
   // tool and agreed with by another history tip, or `raw`.
   Point HeldTipFor(Point raw) const;
