@@ -357,7 +357,7 @@ TEST(TargetFinder, RedAtTheFramesEdgeIsFollowedOutButNotAcquiredUntilClear) {
   EXPECT_TRUE(h.See({{{6, 240}, 20}}).found);
 }
 
-// On clipgen's photo tuning clips (seeds 11-40) 6 of 30 wrong cues came after the target left
+// On clipgen's photo tuning clips (seeds 11-40) 6 of 11 wrong cues came after the target left
 // the view: 1-6 frames later the sweeping view brought in a red part of the photograph, which
 // was taken for a new target and cued (4 of the 6 go with the rule). The followed target may
 // come back: for lost_wait_frames (kTrackFrames) nothing else is taken.

@@ -286,9 +286,10 @@ TEST(ToolTracker, ReportsTheTinesEndAWalkFoundWhenThisFramesWalkStoppedAtTheHead
   int reported_at_end = 0;
   for (size_t i = 10; i < frames.size(); ++i) {
     if (est[i].state != ToolState::kTracking) continue;
-    if (Distance(est[i].raw_tip, cv::Point(end)) < 12) {
+    const double walked = Distance(est[i].raw_tip, cv::Point(end));
+    if (walked < 12) {
       ++at_end;
-    } else if (at_end >= 2 && Distance(est[i].raw_tip, cv::Point(end)) > 20) {
+    } else if (at_end >= 2 && walked > 20) {
       ++stopped;
       reported_at_end += Distance(est[i].tip, cv::Point(end)) < 12;
     }

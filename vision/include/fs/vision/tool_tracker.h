@@ -295,9 +295,9 @@ class ToolTracker {
   bool OnFarBorder(Point tip) const;
   // The tip moved out along the tines the mask lost (ToolParams::tine_px), or `tip` as it is.
   Point AlongTines(Point tip) const;
-  // The tip to report for the believed `raw`, and to hold after it: the history's tip that reaches farthest from the
-  // hand among those the walk moved out along tines, 10..tine_px out from `raw` ahead along the
-  // tool and agreed with by another history tip, or `raw`.
+  // The tip to report for the believed `raw`, and to hold after it: the history's tip that
+  // reaches farthest from the hand among those the walk moved out along tines, 10..tine_px out
+  // from `raw` ahead along the tool and agreed with by another history tip, or `raw`.
   Point HeldTipFor(Point raw) const;
   // The largest n * |I - M| of pixel (x, y) over the last persist_frames frames, against the
   // window's mean M; limit + 1 as soon as it passes `limit` (the walk needs no more).
